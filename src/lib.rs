@@ -1,0 +1,6 @@
+//! Crumble: a 2D Discrete Element Method engine for convex polygon grains that can break.
+//!
+//! Data flows one way: scene → [`sim::World`] → step → analysis → output.
+
+pub mod scene;
+pub mod sim;

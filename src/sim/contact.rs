@@ -1,0 +1,172 @@
+//! Contacts between unbonded bodies and the contact force law (DESIGN §3 "Contacts").
+//!
+//! From the overlap polygon of two bodies: its area A and the chord s₁s₂ joining the points
+//! where the boundaries cross (length L). The normal n is perpendicular to the chord and points
+//! from body i to body j; the equivalent depth is δ = A/L and the normal force F_n = k_n·δ.
+//! The tangential force is incremental, F_t ← F_t − k_t·v_t·dt, carried from step to step in
+//! the contact frame and capped at μ·F_n (Coulomb slip).
+
+use glam::DVec2;
+use serde::{Deserialize, Serialize};
+
+use super::geometry::Overlap;
+
+/// Where the contact force acts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum ContactPoint {
+    /// The midpoint of the chord s₁s₂ (the line of action of a force derived from the overlap
+    /// area, which makes the moment consistent with the normal).
+    #[default]
+    ChordMidpoint,
+    /// The centroid of the overlap polygon.
+    OverlapCentroid,
+}
+
+/// Parameters of the contact force law.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ContactLaw {
+    /// Normal stiffness k_n, N/m: F_n = k_n·δ.
+    pub normal_stiffness: f64,
+    /// Tangential stiffness k_t, N/m.
+    pub tangential_stiffness: f64,
+    /// Coulomb friction coefficient μ between bodies.
+    pub friction: f64,
+    /// Where the force acts.
+    pub point: ContactPoint,
+}
+
+/// Geometry of one contact: where it is, which way it points and how deep it is.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactFrame {
+    /// Point of action of the contact force, m.
+    pub point: DVec2,
+    /// Unit normal from body i (or the wall) to body j.
+    pub normal: DVec2,
+    /// Equivalent depth δ = A/L, m.
+    pub depth: f64,
+    /// Chord length L, m.
+    pub chord_length: f64,
+}
+
+/// One contact of the current step. For a body–body contact `i < j` are body indices; for a
+/// wall contact `i` is the body and `j` the wall index (kept in a separate list).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Contact {
+    /// First body (the lower index; for a wall contact, the body).
+    pub i: u32,
+    /// Second body (for a wall contact, the wall).
+    pub j: u32,
+    /// Point of action, m.
+    pub point: DVec2,
+    /// Unit normal from i to j (for a wall contact, from the wall into the body).
+    pub normal: DVec2,
+    /// Normal force on j (on the body for a wall), N, ≥ 0.
+    pub normal_force: f64,
+    /// Tangential force on j along t = (−n_y, n_x), N.
+    pub tangential_force: f64,
+    /// Equivalent depth δ, m.
+    pub depth: f64,
+}
+
+impl Contact {
+    /// Sort key: contacts are kept ordered by (i, j).
+    pub fn key(&self) -> (u32, u32) {
+        (self.i, self.j)
+    }
+
+    /// Force on body j (on the body, for a wall contact), N.
+    pub fn force(&self) -> DVec2 {
+        self.normal * self.normal_force + self.normal.perp() * self.tangential_force
+    }
+}
+
+/// The contact frame of an overlap between body i (centroid `center_i`) and body j.
+///
+/// When one polygon lies wholly inside the other there is no chord; the normal then runs
+/// between the centroids and L is the width of the overlap across that normal.
+pub fn frame_between_bodies(
+    overlap: &Overlap,
+    center_i: DVec2,
+    center_j: DVec2,
+    point_rule: ContactPoint,
+) -> Option<ContactFrame> {
+    let towards_j = center_j - center_i;
+    match overlap.chord {
+        Some((s1, s2)) => {
+            let chord = s2 - s1;
+            let length = chord.length();
+            if length <= 0.0 {
+                return None;
+            }
+            let mut normal = chord.perp() / length;
+            if normal.dot(towards_j) < 0.0 {
+                normal = -normal;
+            }
+            let point = match point_rule {
+                ContactPoint::ChordMidpoint => 0.5 * (s1 + s2),
+                ContactPoint::OverlapCentroid => overlap.centroid,
+            };
+            Some(ContactFrame {
+                point,
+                normal,
+                depth: overlap.area / length,
+                chord_length: length,
+            })
+        }
+        None => {
+            let normal = towards_j.try_normalize().unwrap_or(DVec2::Y);
+            // Without crossing points the overlap is a whole polygon: a square-root scale keeps
+            // δ = A/L finite and growing with the overlap.
+            let length = overlap.area.sqrt();
+            Some(ContactFrame {
+                point: overlap.centroid,
+                normal,
+                depth: overlap.area / length,
+                chord_length: length,
+            })
+        }
+    }
+}
+
+/// The contact frame of an overlap between a body and a wall with unit normal `wall_normal`.
+pub fn frame_with_wall(overlap: &Overlap, wall_normal: DVec2, point_rule: ContactPoint) -> Option<ContactFrame> {
+    let (s1, s2) = overlap.chord?;
+    let length = s1.distance(s2);
+    if length <= 0.0 {
+        return None;
+    }
+    let point = match point_rule {
+        ContactPoint::ChordMidpoint => 0.5 * (s1 + s2),
+        ContactPoint::OverlapCentroid => overlap.centroid,
+    };
+    Some(ContactFrame {
+        point,
+        normal: wall_normal,
+        depth: overlap.area / length,
+        chord_length: length,
+    })
+}
+
+/// Linear normal spring: F_n = k_n·δ, N.
+pub fn normal_force(normal_stiffness: f64, depth: f64) -> f64 {
+    normal_stiffness * depth
+}
+
+/// Incremental tangential spring with Coulomb slip:
+/// F_t ← F_t − k_t·v_t·dt, then |F_t| ≤ μ·F_n.
+///
+/// `relative_tangential_velocity` is (v_j − v_i)·t at the contact point; the force is the one
+/// on body j along t.
+pub fn tangential_force(
+    previous: f64,
+    relative_tangential_velocity: f64,
+    tangential_stiffness: f64,
+    friction: f64,
+    normal_force: f64,
+    dt: f64,
+) -> f64 {
+    let trial = previous - tangential_stiffness * relative_tangential_velocity * dt;
+    let limit = friction * normal_force;
+    trial.clamp(-limit, limit)
+}

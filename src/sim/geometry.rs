@@ -1,0 +1,428 @@
+//! Polygon geometry: area, centroid and inertia of a polygon, convexity checks, and the
+//! overlap region of two convex polygons (or of a polygon and a half-plane) together with the
+//! points where their boundaries cross.
+//!
+//! Everything here is allocation-free: the overlap is built in fixed-capacity buffers on the
+//! stack, since it runs once per candidate contact pair per step.
+
+use glam::DVec2;
+
+/// Largest vertex count of one polygon accepted by the engine. Scene validation enforces it.
+pub const MAX_POLYGON_VERTICES: usize = 32;
+
+/// Capacity of an overlap polygon: the overlap of an n-gon and an m-gon has at most n + m
+/// vertices.
+const OVERLAP_CAPACITY: usize = 2 * MAX_POLYGON_VERTICES;
+
+/// Area, centroid and polar second moment of area of a polygon.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AreaProperties {
+    /// Signed area (positive for a counter-clockwise polygon), m².
+    pub area: f64,
+    /// Centroid of the area, m.
+    pub centroid: DVec2,
+    /// Polar second moment of area about the centroid, ∫ r² dA, m⁴.
+    pub polar_moment: f64,
+}
+
+/// Area, centroid and polar second moment of a simple polygon, by the shoelace formulas:
+/// A = ½ Σ (pᵢ × pᵢ₊₁), c = Σ (pᵢ + pᵢ₊₁)(pᵢ × pᵢ₊₁) / 6A,
+/// J₀ = Σ (pᵢ × pᵢ₊₁)(pᵢ·pᵢ + pᵢ·pᵢ₊₁ + pᵢ₊₁·pᵢ₊₁) / 12, then J_c = J₀ − A|c|².
+///
+/// Vertices are shifted to the first vertex before summing, which keeps the result accurate
+/// for small polygons far from the origin.
+pub fn area_properties(vertices: &[DVec2]) -> AreaProperties {
+    let Some(&origin) = vertices.first() else {
+        return AreaProperties {
+            area: 0.0,
+            centroid: DVec2::ZERO,
+            polar_moment: 0.0,
+        };
+    };
+    let mut twice_area = 0.0;
+    let mut centroid_sum = DVec2::ZERO;
+    let mut moment_sum = 0.0;
+    let n = vertices.len();
+    for i in 0..n {
+        let p = vertices[i] - origin;
+        let q = vertices[(i + 1) % n] - origin;
+        let cross = p.perp_dot(q);
+        twice_area += cross;
+        centroid_sum += (p + q) * cross;
+        moment_sum += cross * (p.dot(p) + p.dot(q) + q.dot(q));
+    }
+    let area = 0.5 * twice_area;
+    if area == 0.0 {
+        return AreaProperties {
+            area,
+            centroid: origin,
+            polar_moment: 0.0,
+        };
+    }
+    let local_centroid = centroid_sum / (3.0 * twice_area);
+    let polar_about_origin = moment_sum / 12.0;
+    AreaProperties {
+        area,
+        centroid: origin + local_centroid,
+        polar_moment: polar_about_origin - area * local_centroid.length_squared(),
+    }
+}
+
+/// What makes a vertex list unusable as a rigid convex body.
+#[derive(Clone, Debug, PartialEq)]
+pub enum PolygonProblem {
+    /// Fewer than three vertices.
+    TooFewVertices(usize),
+    /// More than [`MAX_POLYGON_VERTICES`] vertices.
+    TooManyVertices(usize),
+    /// A coordinate is NaN or infinite.
+    NonFinite,
+    /// The polygon encloses no area.
+    ZeroArea,
+    /// The vertices run clockwise; the engine wants counter-clockwise.
+    Clockwise,
+    /// Vertex `index` lies on the line through its neighbours (or repeats one).
+    Collinear(usize),
+    /// The polygon turns the wrong way at vertex `index`.
+    NonConvex(usize),
+}
+
+impl std::fmt::Display for PolygonProblem {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::TooFewVertices(n) => write!(f, "a polygon needs at least 3 vertices, got {n}"),
+            Self::TooManyVertices(n) => write!(
+                f,
+                "a polygon may have at most {MAX_POLYGON_VERTICES} vertices, got {n}"
+            ),
+            Self::NonFinite => write!(f, "a vertex coordinate is not a finite number"),
+            Self::ZeroArea => write!(f, "the polygon has zero area"),
+            Self::Clockwise => write!(
+                f,
+                "the vertices run clockwise; list them counter-clockwise"
+            ),
+            Self::Collinear(i) => write!(
+                f,
+                "vertex {i} is collinear with its neighbours (or repeats one); remove it"
+            ),
+            Self::NonConvex(i) => write!(f, "the polygon is not convex at vertex {i}"),
+        }
+    }
+}
+
+/// Checks that `vertices` form a strictly convex, counter-clockwise polygon of positive area.
+///
+/// A vertex counts as collinear when the turn there is below 1e-9 of the product of its two
+/// edge lengths (an angle below about 1e-9 rad).
+pub fn check_convex_polygon(vertices: &[DVec2]) -> Result<(), PolygonProblem> {
+    let n = vertices.len();
+    if n < 3 {
+        return Err(PolygonProblem::TooFewVertices(n));
+    }
+    if n > MAX_POLYGON_VERTICES {
+        return Err(PolygonProblem::TooManyVertices(n));
+    }
+    if vertices.iter().any(|v| !v.is_finite()) {
+        return Err(PolygonProblem::NonFinite);
+    }
+    let area = area_properties(vertices).area;
+    let scale = vertices
+        .iter()
+        .map(|v| (*v - vertices[0]).length_squared())
+        .fold(0.0, f64::max);
+    if area.abs() <= 1e-12 * scale {
+        return Err(PolygonProblem::ZeroArea);
+    }
+    if area < 0.0 {
+        return Err(PolygonProblem::Clockwise);
+    }
+    for i in 0..n {
+        let prev = vertices[(i + n - 1) % n];
+        let here = vertices[i];
+        let next = vertices[(i + 1) % n];
+        let e_in = here - prev;
+        let e_out = next - here;
+        let turn = e_in.perp_dot(e_out);
+        let tolerance = 1e-9 * e_in.length() * e_out.length();
+        if turn.abs() <= tolerance {
+            return Err(PolygonProblem::Collinear(i));
+        }
+        if turn < 0.0 {
+            return Err(PolygonProblem::NonConvex(i));
+        }
+    }
+    // Positive turns everywhere and positive area still allow a star that winds twice.
+    let total_turn: f64 = (0..n)
+        .map(|i| {
+            let e_in = vertices[i] - vertices[(i + n - 1) % n];
+            let e_out = vertices[(i + 1) % n] - vertices[i];
+            e_in.perp_dot(e_out).atan2(e_in.dot(e_out))
+        })
+        .sum();
+    if total_turn > 3.0 * std::f64::consts::PI {
+        return Err(PolygonProblem::NonConvex(0));
+    }
+    Ok(())
+}
+
+/// The overlap region of two convex polygons (or of a polygon and a wall's half-plane).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Overlap {
+    /// Area of the overlap region, m².
+    pub area: f64,
+    /// Centroid of the overlap region.
+    pub centroid: DVec2,
+    /// The two points where the boundaries cross, when there are at least two (with more than
+    /// two, the pair farthest apart). `None` when one polygon lies inside the other.
+    pub chord: Option<(DVec2, DVec2)>,
+}
+
+/// Which polygon an edge of the overlap region comes from.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum EdgeOwner {
+    Subject,
+    Clip,
+}
+
+/// A polygon under construction whose vertices remember the owner of their outgoing edge.
+struct TaggedPolygon {
+    points: [DVec2; OVERLAP_CAPACITY],
+    owners: [EdgeOwner; OVERLAP_CAPACITY],
+    len: usize,
+}
+
+impl TaggedPolygon {
+    fn from_subject(vertices: &[DVec2]) -> Self {
+        let mut polygon = Self::empty();
+        for &v in vertices {
+            polygon.push(v, EdgeOwner::Subject);
+        }
+        polygon
+    }
+
+    fn empty() -> Self {
+        Self {
+            points: [DVec2::ZERO; OVERLAP_CAPACITY],
+            owners: [EdgeOwner::Subject; OVERLAP_CAPACITY],
+            len: 0,
+        }
+    }
+
+    fn push(&mut self, point: DVec2, owner: EdgeOwner) {
+        // Capacity n + m is never exceeded for convex inputs; a degenerate near-duplicate
+        // vertex is dropped rather than overflowing.
+        if self.len < OVERLAP_CAPACITY {
+            self.points[self.len] = point;
+            self.owners[self.len] = owner;
+            self.len += 1;
+        }
+    }
+
+    /// Sutherland–Hodgman step: keeps the part on the left of the directed line through
+    /// `origin` along `direction`. Edges created along the line belong to the clip polygon.
+    fn clip_by_line(&self, origin: DVec2, direction: DVec2, out: &mut Self) {
+        out.len = 0;
+        let n = self.len;
+        if n == 0 {
+            return;
+        }
+        let side = |p: DVec2| direction.perp_dot(p - origin);
+        let mut current = self.points[n - 1];
+        let mut current_side = side(current);
+        let mut current_owner = self.owners[n - 1];
+        for k in 0..n {
+            let next = self.points[k];
+            let next_side = side(next);
+            let crossing = || current + (next - current) * (current_side / (current_side - next_side));
+            if current_side >= 0.0 {
+                if next_side < 0.0 {
+                    // Leaving: the edge up to the exit point keeps its owner; the boundary then
+                    // runs along the clip line.
+                    out.push(crossing(), EdgeOwner::Clip);
+                }
+            } else if next_side >= 0.0 {
+                // Entering: from the entry point the boundary follows the original edge.
+                out.push(crossing(), current_owner);
+            }
+            if next_side >= 0.0 {
+                out.push(next, self.owners[k]);
+            }
+            current = next;
+            current_side = next_side;
+            current_owner = self.owners[k];
+        }
+    }
+
+    /// Area, centroid and the boundary-crossing chord of the finished overlap polygon.
+    fn into_overlap(self) -> Option<Overlap> {
+        if self.len < 3 {
+            return None;
+        }
+        let points = &self.points[..self.len];
+        let properties = area_properties(points);
+        if properties.area <= 0.0 {
+            return None;
+        }
+        // A vertex where the boundary switches from one polygon's edges to the other's is a
+        // point where the two boundaries cross.
+        let mut crossings = [DVec2::ZERO; OVERLAP_CAPACITY];
+        let mut count = 0;
+        for k in 0..self.len {
+            let incoming = self.owners[(k + self.len - 1) % self.len];
+            if incoming != self.owners[k] {
+                crossings[count] = points[k];
+                count += 1;
+            }
+        }
+        let chord = match count {
+            0 | 1 => None,
+            2 => Some((crossings[0], crossings[1])),
+            _ => farthest_pair(&crossings[..count]),
+        };
+        Some(Overlap {
+            area: properties.area,
+            centroid: properties.centroid,
+            chord,
+        })
+    }
+}
+
+fn farthest_pair(points: &[DVec2]) -> Option<(DVec2, DVec2)> {
+    let mut best = None;
+    let mut best_distance = -1.0;
+    for (i, &p) in points.iter().enumerate() {
+        for &q in &points[i + 1..] {
+            let d = p.distance_squared(q);
+            if d > best_distance {
+                best_distance = d;
+                best = Some((p, q));
+            }
+        }
+    }
+    best
+}
+
+/// The overlap of two convex counter-clockwise polygons, or `None` if they do not overlap.
+pub fn convex_overlap(subject: &[DVec2], clip: &[DVec2]) -> Option<Overlap> {
+    let mut current = TaggedPolygon::from_subject(subject);
+    let mut scratch = TaggedPolygon::empty();
+    let m = clip.len();
+    for k in 0..m {
+        let origin = clip[k];
+        let direction = clip[(k + 1) % m] - origin;
+        current.clip_by_line(origin, direction, &mut scratch);
+        std::mem::swap(&mut current, &mut scratch);
+        if current.len < 3 {
+            return None;
+        }
+    }
+    current.into_overlap()
+}
+
+/// The part of a convex polygon behind a wall: the half-plane (x − point)·normal ≤ 0, where
+/// `normal` is the wall's unit normal pointing into the free side.
+pub fn half_plane_overlap(polygon: &[DVec2], point: DVec2, normal: DVec2) -> Option<Overlap> {
+    let current = TaggedPolygon::from_subject(polygon);
+    let mut clipped = TaggedPolygon::empty();
+    // The left of the direction (−n_y, n_x) is where (x − point)·normal ≤ 0.
+    current.clip_by_line(point, DVec2::new(-normal.y, normal.x), &mut clipped);
+    clipped.into_overlap()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn square(center: DVec2, half: f64) -> Vec<DVec2> {
+        vec![
+            center + DVec2::new(-half, -half),
+            center + DVec2::new(half, -half),
+            center + DVec2::new(half, half),
+            center + DVec2::new(-half, half),
+        ]
+    }
+
+    #[test]
+    fn unit_square_properties_match_closed_form() {
+        // A square of side a has A = a², J = a⁴/6 about its centre.
+        let p = area_properties(&square(DVec2::new(3.0, -2.0), 0.5));
+        assert!((p.area - 1.0).abs() < 1e-14);
+        assert!(p.centroid.distance(DVec2::new(3.0, -2.0)) < 1e-14);
+        assert!((p.polar_moment - 1.0 / 6.0).abs() < 1e-14);
+    }
+
+    #[test]
+    fn overlapping_squares_give_rectangle_and_vertical_chord() {
+        // Two unit squares offset by 0.9 in x overlap in a 0.1 × 1 strip; the boundaries cross
+        // at x = 0.4 on the top and bottom edges.
+        let a = square(DVec2::ZERO, 0.5);
+        let b = square(DVec2::new(0.9, 0.0), 0.5);
+        let o = convex_overlap(&a, &b).expect("overlap");
+        assert!((o.area - 0.1).abs() < 1e-12);
+        let (s1, s2) = o.chord.expect("chord");
+        assert!((s1.x - 0.4).abs() < 1e-12 && (s2.x - 0.4).abs() < 1e-12);
+        assert!(((s1.y - s2.y).abs() - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn separated_squares_do_not_overlap() {
+        let a = square(DVec2::ZERO, 0.5);
+        let b = square(DVec2::new(1.01, 0.0), 0.5);
+        assert!(convex_overlap(&a, &b).is_none());
+    }
+
+    #[test]
+    fn contained_polygon_has_no_chord() {
+        let a = square(DVec2::ZERO, 0.5);
+        let b = square(DVec2::ZERO, 0.1);
+        let o = convex_overlap(&a, &b).expect("overlap");
+        assert!((o.area - 0.04).abs() < 1e-12);
+        assert!(o.chord.is_none());
+    }
+
+    #[test]
+    fn half_plane_cut_of_a_square() {
+        // The floor y = −0.4 under a unit square centred at the origin cuts a 1 × 0.1 strip.
+        let o = half_plane_overlap(
+            &square(DVec2::ZERO, 0.5),
+            DVec2::new(0.0, -0.4),
+            DVec2::Y,
+        )
+        .expect("overlap");
+        assert!((o.area - 0.1).abs() < 1e-12);
+        assert!((o.centroid.y + 0.45).abs() < 1e-12);
+        let (s1, s2) = o.chord.expect("chord");
+        assert!((s1.y + 0.4).abs() < 1e-12 && (s2.y + 0.4).abs() < 1e-12);
+    }
+
+    #[test]
+    fn polygon_problems_are_recognised() {
+        let ccw = square(DVec2::ZERO, 1.0);
+        assert_eq!(check_convex_polygon(&ccw), Ok(()));
+        let mut cw = ccw.clone();
+        cw.reverse();
+        assert_eq!(check_convex_polygon(&cw), Err(PolygonProblem::Clockwise));
+        let collinear = vec![
+            DVec2::new(0.0, 0.0),
+            DVec2::new(1.0, 0.0),
+            DVec2::new(2.0, 0.0),
+            DVec2::new(1.0, 1.0),
+        ];
+        assert_eq!(
+            check_convex_polygon(&collinear),
+            Err(PolygonProblem::Collinear(1))
+        );
+        let flat = vec![DVec2::ZERO, DVec2::X, DVec2::new(2.0, 0.0)];
+        assert_eq!(check_convex_polygon(&flat), Err(PolygonProblem::ZeroArea));
+        let dart = vec![
+            DVec2::new(0.0, 0.0),
+            DVec2::new(2.0, 0.0),
+            DVec2::new(1.0, 0.5),
+            DVec2::new(1.0, 2.0),
+        ];
+        assert_eq!(
+            check_convex_polygon(&dart),
+            Err(PolygonProblem::NonConvex(2))
+        );
+    }
+}

@@ -1,0 +1,64 @@
+//! Checkpoints: the whole [`World`] as JSON (f64 values round-trip exactly), and a hash of
+//! its state for determinism checks.
+
+use super::world::World;
+
+/// Serialises the world. Loading it and stepping on gives the same history, bit for bit, as
+/// never having stopped.
+pub fn save(world: &World) -> String {
+    serde_json::to_string(world).expect("a World always serialises")
+}
+
+/// Loads a world saved by [`save`].
+pub fn load(text: &str) -> Result<World, serde_json::Error> {
+    serde_json::from_str(text)
+}
+
+/// FNV-1a hash of the exact bits of the dynamic state: step, time, every body's position,
+/// angle and velocities, every wall's position and velocity, every contact's forces.
+pub fn state_hash(world: &World) -> u64 {
+    let mut hash = Fnv::default();
+    hash.u64(world.step_count());
+    hash.f64(world.time());
+    for b in world.bodies() {
+        hash.f64(b.position.x);
+        hash.f64(b.position.y);
+        hash.f64(b.angle);
+        hash.f64(b.velocity.x);
+        hash.f64(b.velocity.y);
+        hash.f64(b.angular_velocity);
+    }
+    for w in world.walls() {
+        hash.f64(w.point.x);
+        hash.f64(w.point.y);
+        hash.f64(w.velocity.x);
+        hash.f64(w.velocity.y);
+    }
+    for c in world.contacts().iter().chain(world.wall_contacts()) {
+        hash.u64(u64::from(c.i) << 32 | u64::from(c.j));
+        hash.f64(c.normal_force);
+        hash.f64(c.tangential_force);
+    }
+    hash.0
+}
+
+struct Fnv(u64);
+
+impl Default for Fnv {
+    fn default() -> Self {
+        Self(0xcbf2_9ce4_8422_2325)
+    }
+}
+
+impl Fnv {
+    fn u64(&mut self, value: u64) {
+        for byte in value.to_le_bytes() {
+            self.0 ^= u64::from(byte);
+            self.0 = self.0.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+
+    fn f64(&mut self, value: f64) {
+        self.u64(value.to_bits());
+    }
+}

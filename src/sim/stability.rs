@@ -1,0 +1,126 @@
+//! The stability guard: what makes a step fail, and the watch on the kinetic energy.
+
+use serde::{Deserialize, Serialize};
+
+/// Why a step was refused. The World keeps the state it had before the step.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum StepError {
+    /// A velocity became NaN or infinite.
+    #[error(
+        "unstable at step {step}: body {body} has a non-finite velocity; dt = {dt_ratio:.3} × dt_crit{}",
+        advice(*dt_ratio)
+    )]
+    NonFinite {
+        /// The step that failed.
+        step: u64,
+        /// The body.
+        body: usize,
+        /// dt / dt_crit at the time.
+        dt_ratio: f64,
+    },
+    /// A body would move a large part of its size in one step.
+    #[error(
+        "unstable at step {step}: body {body} would move {travel:.3e} m in one step ({:.0}% of its radius {radius:.3e} m); dt = {dt_ratio:.3} × dt_crit{}",
+        100.0 * travel / radius,
+        advice(*dt_ratio)
+    )]
+    RunawayMotion {
+        /// The step that failed.
+        step: u64,
+        /// The body.
+        body: usize,
+        /// Distance its farthest vertex would travel, m.
+        travel: f64,
+        /// Its radius, m.
+        radius: f64,
+        /// dt / dt_crit at the time.
+        dt_ratio: f64,
+    },
+    /// The kinetic energy grew by more than half every step for many steps.
+    #[error(
+        "unstable at step {step}: kinetic energy grew ×{growth:.3e} over the last {steps} steps; dt = {dt_ratio:.3} × dt_crit{}",
+        advice(*dt_ratio)
+    )]
+    EnergyBlowUp {
+        /// The step that failed.
+        step: u64,
+        /// Growth factor over the streak.
+        growth: f64,
+        /// Length of the streak, steps.
+        steps: u32,
+        /// dt / dt_crit at the time.
+        dt_ratio: f64,
+    },
+    /// Two bodies overlap by more than half the smaller one's radius.
+    #[error(
+        "unstable at step {step}: bodies {body_i} and {body_j} overlap by {depth:.3e} m, more than half the radius {radius:.3e} m of the smaller; the contact is far too soft for the load or the run is unstable; dt = {dt_ratio:.3} × dt_crit{}",
+        advice(*dt_ratio)
+    )]
+    ExcessiveOverlap {
+        /// The step that failed.
+        step: u64,
+        /// First body.
+        body_i: usize,
+        /// Second body.
+        body_j: usize,
+        /// Equivalent depth, m.
+        depth: f64,
+        /// Radius of the smaller body, m.
+        radius: f64,
+        /// dt / dt_crit at the time.
+        dt_ratio: f64,
+    },
+}
+
+fn advice(dt_ratio: f64) -> &'static str {
+    if dt_ratio >= 1.0 {
+        " (above the critical step: lower dt or dt_fraction)"
+    } else {
+        ""
+    }
+}
+
+/// Watches the kinetic energy step by step for exponential growth, the signature of a time
+/// step above the stability limit (each step multiplies the energy by a constant factor).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct StabilityWatch {
+    last_energy: f64,
+    streak: u32,
+    streak_start_energy: f64,
+}
+
+impl StabilityWatch {
+    /// Consecutive steps of growth by more than [`Self::GROWTH`] that count as a blow-up.
+    pub const STREAK: u32 = 20;
+    /// Per-step growth factor that counts towards a streak. Physical motion from rest under
+    /// bounded forces grows the energy like t², i.e. by more than ×1.5 per step only in its
+    /// first few steps.
+    pub const GROWTH: f64 = 1.5;
+
+    /// The watch after observing `energy`, or the total growth if it is a blow-up.
+    pub fn observe(&self, energy: f64) -> Result<Self, f64> {
+        let growing = self.last_energy > 0.0 && energy > Self::GROWTH * self.last_energy;
+        let next = if growing {
+            Self {
+                last_energy: energy,
+                streak: self.streak + 1,
+                streak_start_energy: if self.streak == 0 {
+                    self.last_energy
+                } else {
+                    self.streak_start_energy
+                },
+            }
+        } else {
+            Self {
+                last_energy: energy,
+                streak: 0,
+                streak_start_energy: 0.0,
+            }
+        };
+        if next.streak >= Self::STREAK {
+            Err(energy / next.streak_start_energy)
+        } else {
+            Ok(next)
+        }
+    }
+}

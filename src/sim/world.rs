@@ -1,0 +1,511 @@
+//! [`World`]: the bodies, walls and contacts of one simulation, advanced by [`World::step`].
+
+use glam::DVec2;
+use serde::{Deserialize, Serialize};
+
+use super::body::SubParticle;
+use super::broadphase::{Aabb, CandidatePairs};
+use super::contact::{
+    Contact, ContactLaw, frame_between_bodies, frame_with_wall, normal_force, tangential_force,
+};
+use super::geometry::{convex_overlap, half_plane_overlap};
+use super::integrate::{Damping, damped_velocity, damped_velocity_vec};
+use super::stability::{StabilityWatch, StepError};
+use super::wall::{Wall, WallSpan};
+
+/// Global parameters of a World.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct WorldParams {
+    /// Out-of-plane thickness t, m (mass = ρ·A·t).
+    pub thickness: f64,
+    /// Gravitational acceleration, m/s² (zero for none).
+    pub gravity: DVec2,
+    /// The contact force law.
+    pub contact: ContactLaw,
+    /// Global mass-proportional damping.
+    pub damping: Damping,
+    /// Time step, s.
+    pub dt: f64,
+}
+
+/// Everything that is recomputed from the state and never saved.
+#[derive(Clone, Debug, Default)]
+struct Scratch {
+    /// World-frame vertices of all bodies, body k at `vertex_start[k]..vertex_start[k + 1]`.
+    vertices: Vec<DVec2>,
+    vertex_start: Vec<usize>,
+    boxes: Vec<Aabb>,
+    radii: Vec<f64>,
+    candidates: Option<CandidatePairs>,
+    forces: Vec<DVec2>,
+    torques: Vec<f64>,
+    velocities: Vec<(DVec2, f64)>,
+}
+
+/// A 2D DEM world of rigid convex polygons and straight walls.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct World {
+    params: WorldParams,
+    bodies: Vec<SubParticle>,
+    walls: Vec<Wall>,
+    /// Body–body contacts of the last step, sorted by (i, j).
+    contacts: Vec<Contact>,
+    /// Body–wall contacts of the last step, sorted by (body, wall).
+    wall_contacts: Vec<Contact>,
+    step: u64,
+    time: f64,
+    stability: StabilityWatch,
+    #[serde(skip)]
+    scratch: Scratch,
+}
+
+impl World {
+    /// An empty world.
+    pub fn new(params: WorldParams) -> Self {
+        Self {
+            params,
+            bodies: Vec::new(),
+            walls: Vec::new(),
+            contacts: Vec::new(),
+            wall_contacts: Vec::new(),
+            step: 0,
+            time: 0.0,
+            stability: StabilityWatch::default(),
+            scratch: Scratch::default(),
+        }
+    }
+
+    /// Adds a body and returns its index.
+    pub fn add_body(&mut self, body: SubParticle) -> usize {
+        self.bodies.push(body);
+        self.scratch.candidates = None;
+        self.bodies.len() - 1
+    }
+
+    /// Adds a wall and returns its index.
+    pub fn add_wall(&mut self, wall: Wall) -> usize {
+        self.walls.push(wall);
+        self.walls.len() - 1
+    }
+
+    /// The global parameters.
+    pub fn params(&self) -> &WorldParams {
+        &self.params
+    }
+
+    /// Sets the time step, s.
+    pub fn set_dt(&mut self, dt: f64) {
+        self.params.dt = dt;
+    }
+
+    /// The bodies.
+    pub fn bodies(&self) -> &[SubParticle] {
+        &self.bodies
+    }
+
+    /// The bodies, to set initial velocities or loads.
+    pub fn bodies_mut(&mut self) -> &mut [SubParticle] {
+        self.scratch.candidates = None;
+        &mut self.bodies
+    }
+
+    /// The walls.
+    pub fn walls(&self) -> &[Wall] {
+        &self.walls
+    }
+
+    /// The walls, to change their control.
+    pub fn walls_mut(&mut self) -> &mut [Wall] {
+        &mut self.walls
+    }
+
+    /// Body–body contacts of the last step, sorted by (i, j).
+    pub fn contacts(&self) -> &[Contact] {
+        &self.contacts
+    }
+
+    /// Body–wall contacts of the last step (`i` the body, `j` the wall).
+    pub fn wall_contacts(&self) -> &[Contact] {
+        &self.wall_contacts
+    }
+
+    /// Steps taken so far.
+    pub fn step_count(&self) -> u64 {
+        self.step
+    }
+
+    /// Simulated time, s.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Total kinetic energy of the bodies, J.
+    pub fn kinetic_energy(&self) -> f64 {
+        self.bodies.iter().map(SubParticle::kinetic_energy).sum()
+    }
+
+    /// The loaded length of wall `index`, m.
+    pub fn wall_loaded_length(&self, index: usize) -> f64 {
+        let wall = &self.walls[index];
+        match wall.span {
+            WallSpan::Fixed(length) => length,
+            WallSpan::BetweenWalls(a, b) => {
+                let (a, b) = (&self.walls[a], &self.walls[b]);
+                (b.point - a.point).dot(a.normal).abs()
+            }
+        }
+    }
+
+    /// The normal stress on wall `index`, Pa (compression positive).
+    pub fn wall_stress(&self, index: usize) -> f64 {
+        self.walls[index].normal_stress(self.wall_loaded_length(index), self.params.thickness)
+    }
+
+    /// The critical time step of central differences, dt_crit = 2/ω_max, s.
+    ///
+    /// ω_max is the highest natural frequency of one spring of the stiffest kind (normal or
+    /// tangential contact stiffness k) between two copies of the lightest body: translation
+    /// ω² = 2k/m, rotation about the centroid with the spring at the farthest vertex
+    /// ω² = 2k·r²/I. A body pressed by several contacts at once can have a higher frequency,
+    /// so runs use a fraction of this value.
+    pub fn critical_time_step(&self) -> f64 {
+        let contact = &self.params.contact;
+        let stiffness = contact.normal_stiffness.max(contact.tangential_stiffness);
+        let omega_squared = self
+            .bodies
+            .iter()
+            .map(|b| {
+                let translation = 2.0 * stiffness / b.mass;
+                let rotation = 2.0 * stiffness * b.radius * b.radius / b.inertia;
+                translation.max(rotation)
+            })
+            .fold(0.0, f64::max);
+        if omega_squared > 0.0 {
+            2.0 / omega_squared.sqrt()
+        } else {
+            f64::INFINITY
+        }
+    }
+
+    /// dt / dt_crit.
+    pub fn dt_ratio(&self) -> f64 {
+        self.params.dt / self.critical_time_step()
+    }
+
+    /// World-frame vertices of body `index` as of the last step (computed if needed).
+    pub fn body_vertices(&self, index: usize) -> Vec<DVec2> {
+        let mut out = Vec::with_capacity(self.bodies[index].local_vertices.len());
+        self.bodies[index].world_vertices_into(&mut out);
+        out
+    }
+
+    /// How many times the broad-phase candidate list has been rebuilt since it was created.
+    pub fn broadphase_rebuilds(&self) -> u64 {
+        self.scratch
+            .candidates
+            .as_ref()
+            .map_or(0, CandidatePairs::rebuilds)
+    }
+
+    /// Advances the world by one time step.
+    ///
+    /// On a stability error nothing is changed: the world keeps its last good state.
+    pub fn step(&mut self) -> Result<(), StepError> {
+        let dt = self.params.dt;
+        self.refresh_geometry();
+        let contacts = self.detect_body_contacts(dt);
+        let wall_contacts = self.detect_wall_contacts(dt);
+        self.check_overlaps(&contacts)?;
+        let wall_forces = self.accumulate_forces(&contacts, &wall_contacts);
+        let kinetic_energy = self.integrate_velocities(dt);
+        let stability = self.check_motion(dt, kinetic_energy)?;
+
+        // Commit.
+        self.stability = stability;
+        self.contacts = contacts;
+        self.wall_contacts = wall_contacts;
+        for (body, &(velocity, angular_velocity)) in self.bodies.iter_mut().zip(&self.scratch.velocities) {
+            body.velocity = velocity;
+            body.angular_velocity = angular_velocity;
+            body.position += velocity * dt;
+            body.angle += angular_velocity * dt;
+        }
+        for (index, force) in wall_forces.into_iter().enumerate() {
+            self.walls[index].force = force;
+        }
+        self.move_walls(dt);
+        self.step += 1;
+        self.time += dt;
+        Ok(())
+    }
+
+    /// Recomputes world vertices, bounding boxes and the candidate pair list.
+    fn refresh_geometry(&mut self) {
+        let scratch = &mut self.scratch;
+        scratch.vertices.clear();
+        scratch.vertex_start.clear();
+        scratch.boxes.clear();
+        scratch.radii.clear();
+        for body in &self.bodies {
+            let start = scratch.vertices.len();
+            scratch.vertex_start.push(start);
+            body.world_vertices_into(&mut scratch.vertices);
+            scratch.boxes.push(Aabb::around(&scratch.vertices[start..]));
+            scratch.radii.push(body.radius);
+        }
+        scratch.vertex_start.push(scratch.vertices.len());
+        let candidates = scratch.candidates.get_or_insert_with(|| {
+            let mean_radius = self.bodies.iter().map(|b| b.radius).sum::<f64>()
+                / self.bodies.len().max(1) as f64;
+            CandidatePairs::new(0.2 * mean_radius)
+        });
+        candidates.update(
+            self.bodies.iter().map(|b| (b.position, b.angle)),
+            &scratch.radii,
+            &scratch.boxes,
+        );
+    }
+
+    fn vertices_of(&self, index: usize) -> &[DVec2] {
+        let s = &self.scratch;
+        &s.vertices[s.vertex_start[index]..s.vertex_start[index + 1]]
+    }
+
+    /// Narrow phase over the candidate pairs: the new body–body contacts, each carrying its
+    /// tangential force over from the previous step (matched by pair).
+    fn detect_body_contacts(&self, dt: f64) -> Vec<Contact> {
+        let pairs = self.scratch.candidates.as_ref().map_or(&[][..], |c| c.pairs());
+        let previous = carried_tangential_forces(pairs, &self.contacts);
+        let law = self.params.contact;
+        let items: Vec<((u32, u32), f64)> = pairs.iter().copied().zip(previous).collect();
+        map_in_order(&items, |&((i, j), previous_tangential)| {
+            let (i_index, j_index) = (i as usize, j as usize);
+            if !self.scratch.boxes[i_index].overlaps(&self.scratch.boxes[j_index]) {
+                return None;
+            }
+            let overlap = convex_overlap(self.vertices_of(i_index), self.vertices_of(j_index))?;
+            let (bi, bj) = (&self.bodies[i_index], &self.bodies[j_index]);
+            let frame = frame_between_bodies(&overlap, bi.position, bj.position, law.point)?;
+            let fn_ = normal_force(law.normal_stiffness, frame.depth);
+            let relative = bj.point_velocity(frame.point) - bi.point_velocity(frame.point);
+            let ft = tangential_force(
+                previous_tangential,
+                relative.dot(frame.normal.perp()),
+                law.tangential_stiffness,
+                law.friction,
+                fn_,
+                dt,
+            );
+            Some(Contact {
+                i,
+                j,
+                point: frame.point,
+                normal: frame.normal,
+                normal_force: fn_,
+                tangential_force: ft,
+                depth: frame.depth,
+            })
+        })
+    }
+
+    /// Contacts between bodies and walls, sorted by (body, wall).
+    fn detect_wall_contacts(&self, dt: f64) -> Vec<Contact> {
+        let law = self.params.contact;
+        let mut contacts = Vec::new();
+        let mut previous = self.wall_contacts.iter().peekable();
+        for (b, body) in self.bodies.iter().enumerate() {
+            for (w, wall) in self.walls.iter().enumerate() {
+                if wall.distance(body.position) > body.radius {
+                    continue;
+                }
+                let key = (b as u32, w as u32);
+                while previous.peek().is_some_and(|c| c.key() < key) {
+                    previous.next();
+                }
+                let previous_tangential = previous
+                    .peek()
+                    .filter(|c| c.key() == key)
+                    .map_or(0.0, |c| c.tangential_force);
+                let Some(overlap) = half_plane_overlap(self.vertices_of(b), wall.point, wall.normal)
+                else {
+                    continue;
+                };
+                let Some(frame) = frame_with_wall(&overlap, wall.normal, law.point) else {
+                    continue;
+                };
+                let fn_ = normal_force(law.normal_stiffness, frame.depth);
+                let relative = body.point_velocity(frame.point) - wall.velocity;
+                let ft = tangential_force(
+                    previous_tangential,
+                    relative.dot(frame.normal.perp()),
+                    law.tangential_stiffness,
+                    wall.friction,
+                    fn_,
+                    dt,
+                );
+                contacts.push(Contact {
+                    i: key.0,
+                    j: key.1,
+                    point: frame.point,
+                    normal: frame.normal,
+                    normal_force: fn_,
+                    tangential_force: ft,
+                    depth: frame.depth,
+                });
+            }
+        }
+        contacts
+    }
+
+    /// Stops a step whose contacts overlap by more than half the smaller body's radius: the
+    /// contacts are far too soft for the load, or the run is unstable.
+    fn check_overlaps(&self, contacts: &[Contact]) -> Result<(), StepError> {
+        for c in contacts {
+            let smaller = self.bodies[c.i as usize].radius.min(self.bodies[c.j as usize].radius);
+            if c.depth > 0.5 * smaller {
+                return Err(StepError::ExcessiveOverlap {
+                    step: self.step,
+                    body_i: c.i as usize,
+                    body_j: c.j as usize,
+                    depth: c.depth,
+                    radius: smaller,
+                    dt_ratio: self.dt_ratio(),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Sums contact forces and moments on the bodies (in contact order, so the result does not
+    /// depend on threads) and returns the force on each wall.
+    fn accumulate_forces(&mut self, contacts: &[Contact], wall_contacts: &[Contact]) -> Vec<DVec2> {
+        let scratch = &mut self.scratch;
+        scratch.forces.clear();
+        scratch.torques.clear();
+        for body in &self.bodies {
+            scratch.forces.push(body.applied_force);
+            scratch.torques.push(0.0);
+        }
+        for c in contacts {
+            let (i, j) = (c.i as usize, c.j as usize);
+            let force = c.force();
+            scratch.forces[j] += force;
+            scratch.forces[i] -= force;
+            scratch.torques[j] += (c.point - self.bodies[j].position).perp_dot(force);
+            scratch.torques[i] -= (c.point - self.bodies[i].position).perp_dot(force);
+        }
+        let mut wall_forces = vec![DVec2::ZERO; self.walls.len()];
+        for c in wall_contacts {
+            let b = c.i as usize;
+            let force = c.force();
+            scratch.forces[b] += force;
+            scratch.torques[b] += (c.point - self.bodies[b].position).perp_dot(force);
+            wall_forces[c.j as usize] -= force;
+        }
+        wall_forces
+    }
+
+    /// The damped central-difference velocities of the next half step (into scratch); returns
+    /// the kinetic energy they carry.
+    fn integrate_velocities(&mut self, dt: f64) -> f64 {
+        let Damping {
+            translational,
+            rotational,
+        } = self.params.damping;
+        let gravity = self.params.gravity;
+        let indices: Vec<usize> = (0..self.bodies.len()).collect();
+        let scratch = &self.scratch;
+        let bodies = &self.bodies;
+        let velocities = map_in_order(&indices, |&k| {
+            let body = &bodies[k];
+            let acceleration = scratch.forces[k] / body.mass + gravity;
+            let angular_acceleration = scratch.torques[k] / body.inertia;
+            Some((
+                damped_velocity_vec(body.velocity, acceleration, translational, dt),
+                damped_velocity(body.angular_velocity, angular_acceleration, rotational, dt),
+            ))
+        });
+        let kinetic_energy = bodies
+            .iter()
+            .zip(&velocities)
+            .map(|(b, (v, w))| 0.5 * b.mass * v.length_squared() + 0.5 * b.inertia * w * w)
+            .sum();
+        self.scratch.velocities = velocities;
+        kinetic_energy
+    }
+
+    /// Checks the new velocities: finite, no body moving more than a quarter of its radius in
+    /// one step, and no runaway growth of the kinetic energy.
+    fn check_motion(&self, dt: f64, kinetic_energy: f64) -> Result<StabilityWatch, StepError> {
+        for (k, (body, &(v, w))) in self.bodies.iter().zip(&self.scratch.velocities).enumerate() {
+            if !v.is_finite() || !w.is_finite() {
+                return Err(StepError::NonFinite {
+                    step: self.step,
+                    body: k,
+                    dt_ratio: self.dt_ratio(),
+                });
+            }
+            let travel = (v.length() + w.abs() * body.radius) * dt;
+            if travel > 0.25 * body.radius {
+                return Err(StepError::RunawayMotion {
+                    step: self.step,
+                    body: k,
+                    travel,
+                    radius: body.radius,
+                    dt_ratio: self.dt_ratio(),
+                });
+            }
+        }
+        self.stability
+            .observe(kinetic_energy)
+            .map_err(|growth| StepError::EnergyBlowUp {
+                step: self.step,
+                growth,
+                steps: StabilityWatch::STREAK,
+                dt_ratio: self.dt_ratio(),
+            })
+    }
+
+    /// Moves each wall by its commanded velocity for this step.
+    fn move_walls(&mut self, dt: f64) {
+        for index in 0..self.walls.len() {
+            let stress = self.wall_stress(index);
+            let wall = &mut self.walls[index];
+            wall.velocity = wall.commanded_velocity(stress);
+            wall.point += wall.velocity * dt;
+            wall.displacement += wall.velocity.dot(wall.normal) * dt;
+        }
+    }
+}
+
+/// For each candidate pair (sorted), the tangential force its contact had last step, or 0.
+/// Both lists are sorted by pair, so one merge pass finds them all.
+fn carried_tangential_forces(pairs: &[(u32, u32)], previous: &[Contact]) -> Vec<f64> {
+    let mut carried = Vec::with_capacity(pairs.len());
+    let mut k = 0;
+    for &pair in pairs {
+        while k < previous.len() && previous[k].key() < pair {
+            k += 1;
+        }
+        carried.push(if k < previous.len() && previous[k].key() == pair {
+            previous[k].tangential_force
+        } else {
+            0.0
+        });
+    }
+    carried
+}
+
+/// `items.filter_map(f)` keeping the input order, on all threads with the `parallel` feature.
+/// The order (and so every sum taken over the result) is the same whatever the thread count.
+fn map_in_order<T: Sync, R: Send>(items: &[T], f: impl Fn(&T) -> Option<R> + Sync + Send) -> Vec<R> {
+    #[cfg(feature = "parallel")]
+    {
+        use rayon::prelude::*;
+        items.par_iter().with_min_len(64).filter_map(f).collect()
+    }
+    #[cfg(not(feature = "parallel"))]
+    {
+        items.iter().filter_map(f).collect()
+    }
+}
