@@ -1,6 +1,8 @@
 //! Crumble: a 2D Discrete Element Method engine for convex polygon grains that can break.
 //!
-//! Data flows one way: scene → [`sim::World`] → step → analysis → output.
+//! Data flows one way: [`scene`] → [`sim::World`] → step → [`analysis`] → [`export`].
 
+pub mod analysis;
+pub mod export;
 pub mod scene;
 pub mod sim;

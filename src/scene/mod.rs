@@ -1,1 +1,102 @@
-//! Scenes.
+//! Scenes: what a simulation asks for (a TOML file or an embedded preset), checked field by
+//! field, and built into a [`World`].
+
+pub mod build;
+pub mod generate;
+pub mod presets;
+pub mod rng;
+pub mod source;
+pub mod spec;
+
+pub use source::{FieldPath, Problem, SceneError};
+pub use spec::SceneSpec;
+
+use crate::sim::World;
+
+/// When a run stops by itself.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum EndCondition {
+    /// After this many steps.
+    Steps(u64),
+    /// After this much simulated time, s.
+    Duration(f64),
+}
+
+impl EndCondition {
+    /// The number of steps this condition means at time step `dt`.
+    pub fn steps(&self, dt: f64) -> u64 {
+        match *self {
+            Self::Steps(steps) => steps,
+            Self::Duration(duration) => (duration / dt).ceil() as u64,
+        }
+    }
+}
+
+/// A built scene: the World at step 0 and what the scene says about running it.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    /// The scene's name.
+    pub name: String,
+    /// Its one-line description.
+    pub description: String,
+    /// The seed of its random choices.
+    pub seed: u64,
+    /// A history row every this many steps.
+    pub output_every: u64,
+    /// When a run ends by itself, if the scene says.
+    pub end: Option<EndCondition>,
+    /// The world, ready to step.
+    pub world: World,
+    /// The spec it was built from.
+    pub spec: SceneSpec,
+}
+
+/// Reads and builds a scene from TOML text; `origin` names it in messages.
+pub fn from_toml(origin: &str, text: &str) -> Result<Scene, SceneError> {
+    let source = source::SceneSource::parse(origin, text)?;
+    let spec = source.spec()?;
+    build::build(&source, spec)
+}
+
+/// Reads and checks a spec without building it, e.g. to change it before building.
+pub fn spec_from_toml(origin: &str, text: &str) -> Result<SceneSpec, SceneError> {
+    source::SceneSource::parse(origin, text)?.spec()
+}
+
+/// The TOML text of a scene given as a file path or a preset name, with its origin for
+/// messages.
+pub fn read(path_or_preset: &str) -> Result<(String, String), SceneError> {
+    let path = std::path::Path::new(path_or_preset);
+    if path.is_file() {
+        return std::fs::read_to_string(path)
+            .map(|text| (path_or_preset.to_owned(), text))
+            .map_err(|error| not_found(path_or_preset, format!("cannot read the file: {error}")));
+    }
+    match presets::find(path_or_preset) {
+        Some(preset) => Ok((format!("preset {}", preset.name), preset.text.to_owned())),
+        None => {
+            let names: Vec<&str> = presets::PRESETS.iter().map(|p| p.name).collect();
+            Err(not_found(
+                path_or_preset,
+                format!("no such file, and no preset of that name (presets: {})", names.join(", ")),
+            ))
+        }
+    }
+}
+
+/// Reads and builds a scene given as a file path or a preset name.
+pub fn load(path_or_preset: &str) -> Result<Scene, SceneError> {
+    let (origin, text) = read(path_or_preset)?;
+    from_toml(&origin, &text)
+}
+
+fn not_found(origin: &str, message: String) -> SceneError {
+    SceneError {
+        origin: origin.to_owned(),
+        problems: vec![Problem {
+            path: FieldPath::default(),
+            location: None,
+            message,
+        }],
+    }
+}

@@ -10,9 +10,12 @@ use glam::DVec2;
 /// Largest vertex count of one polygon accepted by the engine. Scene validation enforces it.
 pub const MAX_POLYGON_VERTICES: usize = 32;
 
-/// Capacity of an overlap polygon: the overlap of an n-gon and an m-gon has at most n + m
-/// vertices.
+/// Capacity of an overlap polygon: the overlap of an n-gon and an m-gon (and every
+/// intermediate polygon of the clipping) has at most n + m vertices.
 const OVERLAP_CAPACITY: usize = 2 * MAX_POLYGON_VERTICES;
+
+/// Capacity used when n + m is small, the common case: a smaller buffer is cheaper to set up.
+const SMALL_OVERLAP_CAPACITY: usize = 16;
 
 /// Area, centroid and polar second moment of area of a polygon.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -42,14 +45,14 @@ pub fn area_properties(vertices: &[DVec2]) -> AreaProperties {
     let mut twice_area = 0.0;
     let mut centroid_sum = DVec2::ZERO;
     let mut moment_sum = 0.0;
-    let n = vertices.len();
-    for i in 0..n {
-        let p = vertices[i] - origin;
-        let q = vertices[(i + 1) % n] - origin;
+    let mut p = vertices[vertices.len() - 1] - origin;
+    for &vertex in vertices {
+        let q = vertex - origin;
         let cross = p.perp_dot(q);
         twice_area += cross;
         centroid_sum += (p + q) * cross;
         moment_sum += cross * (p.dot(p) + p.dot(q) + q.dot(q));
+        p = q;
     }
     let area = 0.5 * twice_area;
     if area == 0.0 {
@@ -66,6 +69,25 @@ pub fn area_properties(vertices: &[DVec2]) -> AreaProperties {
         centroid: origin + local_centroid,
         polar_moment: polar_about_origin - area * local_centroid.length_squared(),
     }
+}
+
+/// Area and centroid of a polygon (the part of [`area_properties`] an overlap needs).
+pub fn area_centroid(vertices: &[DVec2]) -> (f64, DVec2) {
+    let origin = vertices[0];
+    let mut twice_area = 0.0;
+    let mut centroid_sum = DVec2::ZERO;
+    let mut p = DVec2::ZERO;
+    for &vertex in &vertices[1..] {
+        let q = vertex - origin;
+        let cross = p.perp_dot(q);
+        twice_area += cross;
+        centroid_sum += (p + q) * cross;
+        p = q;
+    }
+    if twice_area == 0.0 {
+        return (0.0, origin);
+    }
+    (0.5 * twice_area, origin + centroid_sum / (3.0 * twice_area))
 }
 
 /// What makes a vertex list unusable as a rigid convex body.
@@ -184,107 +206,126 @@ enum EdgeOwner {
     Clip,
 }
 
+/// Owners of the edges of an unclipped subject polygon.
+const SUBJECT_EDGES: [EdgeOwner; MAX_POLYGON_VERTICES] = [EdgeOwner::Subject; MAX_POLYGON_VERTICES];
+
 /// A polygon under construction whose vertices remember the owner of their outgoing edge.
-struct TaggedPolygon {
-    points: [DVec2; OVERLAP_CAPACITY],
-    owners: [EdgeOwner; OVERLAP_CAPACITY],
+struct TaggedPolygon<const CAP: usize> {
+    points: [DVec2; CAP],
+    owners: [EdgeOwner; CAP],
     len: usize,
 }
 
-impl TaggedPolygon {
-    fn from_subject(vertices: &[DVec2]) -> Self {
-        let mut polygon = Self::empty();
-        for &v in vertices {
-            polygon.push(v, EdgeOwner::Subject);
-        }
-        polygon
-    }
-
+impl<const CAP: usize> TaggedPolygon<CAP> {
     fn empty() -> Self {
         Self {
-            points: [DVec2::ZERO; OVERLAP_CAPACITY],
-            owners: [EdgeOwner::Subject; OVERLAP_CAPACITY],
+            points: [DVec2::ZERO; CAP],
+            owners: [EdgeOwner::Subject; CAP],
             len: 0,
         }
     }
 
-    fn push(&mut self, point: DVec2, owner: EdgeOwner) {
-        // Capacity n + m is never exceeded for convex inputs; a degenerate near-duplicate
-        // vertex is dropped rather than overflowing.
-        if self.len < OVERLAP_CAPACITY {
-            self.points[self.len] = point;
-            self.owners[self.len] = owner;
-            self.len += 1;
-        }
-    }
-
-    /// Sutherland–Hodgman step: keeps the part on the left of the directed line through
-    /// `origin` along `direction`. Edges created along the line belong to the clip polygon.
-    fn clip_by_line(&self, origin: DVec2, direction: DVec2, out: &mut Self) {
-        out.len = 0;
-        let n = self.len;
-        if n == 0 {
-            return;
-        }
-        let side = |p: DVec2| direction.perp_dot(p - origin);
-        let mut current = self.points[n - 1];
-        let mut current_side = side(current);
-        let mut current_owner = self.owners[n - 1];
-        for k in 0..n {
-            let next = self.points[k];
-            let next_side = side(next);
-            let crossing = || current + (next - current) * (current_side / (current_side - next_side));
-            if current_side >= 0.0 {
-                if next_side < 0.0 {
-                    // Leaving: the edge up to the exit point keeps its owner; the boundary then
-                    // runs along the clip line.
-                    out.push(crossing(), EdgeOwner::Clip);
-                }
-            } else if next_side >= 0.0 {
-                // Entering: from the entry point the boundary follows the original edge.
-                out.push(crossing(), current_owner);
-            }
-            if next_side >= 0.0 {
-                out.push(next, self.owners[k]);
-            }
-            current = next;
-            current_side = next_side;
-            current_owner = self.owners[k];
-        }
-    }
-
     /// Area, centroid and the boundary-crossing chord of the finished overlap polygon.
-    fn into_overlap(self) -> Option<Overlap> {
-        if self.len < 3 {
-            return None;
-        }
-        let points = &self.points[..self.len];
-        let properties = area_properties(points);
-        if properties.area <= 0.0 {
-            return None;
-        }
-        // A vertex where the boundary switches from one polygon's edges to the other's is a
-        // point where the two boundaries cross.
-        let mut crossings = [DVec2::ZERO; OVERLAP_CAPACITY];
-        let mut count = 0;
-        for k in 0..self.len {
-            let incoming = self.owners[(k + self.len - 1) % self.len];
-            if incoming != self.owners[k] {
-                crossings[count] = points[k];
-                count += 1;
-            }
-        }
-        let chord = match count {
-            0 | 1 => None,
-            2 => Some((crossings[0], crossings[1])),
-            _ => farthest_pair(&crossings[..count]),
-        };
-        Some(Overlap {
-            area: properties.area,
-            centroid: properties.centroid,
-            chord,
-        })
+    fn overlap(&self) -> Option<Overlap> {
+        overlap_of(&self.points[..self.len], &self.owners[..self.len])
     }
+}
+
+/// Sutherland–Hodgman step: the part of the polygon (`points`, with the owner of each
+/// vertex's outgoing edge in `owners`) on the left of the directed line through `origin` along
+/// `direction`, written to `out`. Edges created along the line belong to the clip polygon.
+/// Returns `false`, leaving `out` untouched, when every vertex is already on the left.
+#[inline]
+fn clip_by_line<const CAP: usize>(
+    points: &[DVec2],
+    owners: &[EdgeOwner],
+    origin: DVec2,
+    direction: DVec2,
+    out: &mut TaggedPolygon<CAP>,
+) -> bool {
+    let side = |p: DVec2| direction.perp_dot(p - origin);
+    if points.iter().all(|&p| side(p) >= 0.0) {
+        return false;
+    }
+    let n = points.len();
+    let mut len = 0;
+    let mut push = |point: DVec2, owner: EdgeOwner| {
+        // n + m is never exceeded for convex inputs; a degenerate extra vertex is dropped.
+        if len < CAP {
+            out.points[len] = point;
+            out.owners[len] = owner;
+            len += 1;
+        }
+    };
+    let mut current = points[n - 1];
+    let mut current_side = side(current);
+    let mut current_owner = owners[n - 1];
+    for k in 0..n {
+        let next = points[k];
+        let next_side = side(next);
+        let crossing = || current + (next - current) * (current_side / (current_side - next_side));
+        if current_side >= 0.0 {
+            if next_side < 0.0 {
+                // Leaving: the edge up to the exit point keeps its owner; the boundary then runs
+                // along the clip line.
+                push(crossing(), EdgeOwner::Clip);
+            }
+        } else if next_side >= 0.0 {
+            // Entering: from the entry point the boundary follows the original edge.
+            push(crossing(), current_owner);
+        }
+        if next_side >= 0.0 {
+            push(next, owners[k]);
+        }
+        current = next;
+        current_side = next_side;
+        current_owner = owners[k];
+    }
+    out.len = len;
+    true
+}
+
+/// Area, centroid and boundary-crossing chord of an overlap polygon whose vertices carry the
+/// owner of their outgoing edge.
+fn overlap_of(points: &[DVec2], owners: &[EdgeOwner]) -> Option<Overlap> {
+    let n = points.len();
+    if n < 3 {
+        return None;
+    }
+    let (area, centroid) = area_centroid(points);
+    if area <= 0.0 {
+        return None;
+    }
+    // A vertex where the boundary switches from one polygon's edges to the other's is a point
+    // where the two boundaries cross.
+    let mut first_pair: [DVec2; 2] = [DVec2::ZERO; 2];
+    let mut count = 0;
+    let mut incoming = owners[n - 1];
+    for k in 0..n {
+        if incoming != owners[k] {
+            if count < 2 {
+                first_pair[count] = points[k];
+            }
+            count += 1;
+        }
+        incoming = owners[k];
+    }
+    let chord = match count {
+        0 | 1 => None,
+        2 => Some((first_pair[0], first_pair[1])),
+        _ => {
+            let crossings: Vec<DVec2> = (0..n)
+                .filter(|&k| owners[(k + n - 1) % n] != owners[k])
+                .map(|k| points[k])
+                .collect();
+            farthest_pair(&crossings)
+        }
+    };
+    Some(Overlap {
+        area,
+        centroid,
+        chord,
+    })
 }
 
 fn farthest_pair(points: &[DVec2]) -> Option<(DVec2, DVec2)> {
@@ -304,29 +345,85 @@ fn farthest_pair(points: &[DVec2]) -> Option<(DVec2, DVec2)> {
 
 /// The overlap of two convex counter-clockwise polygons, or `None` if they do not overlap.
 pub fn convex_overlap(subject: &[DVec2], clip: &[DVec2]) -> Option<Overlap> {
-    let mut current = TaggedPolygon::from_subject(subject);
-    let mut scratch = TaggedPolygon::empty();
+    if subject.len() + clip.len() <= SMALL_OVERLAP_CAPACITY {
+        clipped_overlap::<SMALL_OVERLAP_CAPACITY>(subject, clip)
+    } else {
+        clipped_overlap::<OVERLAP_CAPACITY>(subject, clip)
+    }
+}
+
+/// Sutherland–Hodgman clipping of `subject` by every edge line of `clip`, starting with the
+/// clip edge that faces the subject: for separated polygons that edge usually leaves nothing
+/// at once, and for shallow overlaps it leaves a small sliver for the other edges to trim.
+fn clipped_overlap<const CAP: usize>(subject: &[DVec2], clip: &[DVec2]) -> Option<Overlap> {
+    let subject_edges = &SUBJECT_EDGES[..subject.len()];
+    let mut buffers = [TaggedPolygon::<CAP>::empty(), TaggedPolygon::<CAP>::empty()];
+    // Which buffer holds the polygon clipped so far (none: still the whole subject).
+    let mut current: Option<usize> = None;
     let m = clip.len();
-    for k in 0..m {
+    let mut k = first_facing_edge(clip, mean(subject) - mean(clip));
+    for _ in 0..m {
         let origin = clip[k];
-        let direction = clip[(k + 1) % m] - origin;
-        current.clip_by_line(origin, direction, &mut scratch);
-        std::mem::swap(&mut current, &mut scratch);
-        if current.len < 3 {
-            return None;
+        k = if k + 1 == m { 0 } else { k + 1 };
+        let direction = clip[k] - origin;
+        let target = current.map_or(0, |c| 1 - c);
+        let [a, b] = &mut buffers;
+        let (source, destination) = if target == 0 { (&*b, a) } else { (&*a, b) };
+        let clipped = match current {
+            None => clip_by_line(subject, subject_edges, origin, direction, destination),
+            Some(_) => clip_by_line(
+                &source.points[..source.len],
+                &source.owners[..source.len],
+                origin,
+                direction,
+                destination,
+            ),
+        };
+        if clipped {
+            if destination.len < 3 {
+                return None;
+            }
+            current = Some(target);
         }
     }
-    current.into_overlap()
+    match current {
+        // Never clipped: the subject lies wholly inside the clip polygon.
+        None => overlap_of(subject, subject_edges),
+        Some(c) => buffers[c].overlap(),
+    }
+}
+
+fn mean(points: &[DVec2]) -> DVec2 {
+    points.iter().copied().sum::<DVec2>() / points.len() as f64
+}
+
+/// The first of the two edges of a counter-clockwise polygon that meet at its support vertex
+/// in `direction` (the vertex farthest along it): the edges that face that way.
+fn first_facing_edge(polygon: &[DVec2], direction: DVec2) -> usize {
+    let mut support = 0;
+    let mut reach = f64::NEG_INFINITY;
+    for (k, v) in polygon.iter().enumerate() {
+        let d = v.dot(direction);
+        if d > reach {
+            reach = d;
+            support = k;
+        }
+    }
+    if support == 0 { polygon.len() - 1 } else { support - 1 }
 }
 
 /// The part of a convex polygon behind a wall: the half-plane (x − point)·normal ≤ 0, where
 /// `normal` is the wall's unit normal pointing into the free side.
 pub fn half_plane_overlap(polygon: &[DVec2], point: DVec2, normal: DVec2) -> Option<Overlap> {
-    let current = TaggedPolygon::from_subject(polygon);
-    let mut clipped = TaggedPolygon::empty();
+    let edges = &SUBJECT_EDGES[..polygon.len()];
+    let mut clipped = TaggedPolygon::<OVERLAP_CAPACITY>::empty();
     // The left of the direction (−n_y, n_x) is where (x − point)·normal ≤ 0.
-    current.clip_by_line(point, DVec2::new(-normal.y, normal.x), &mut clipped);
-    clipped.into_overlap()
+    if clip_by_line(polygon, edges, point, DVec2::new(-normal.y, normal.x), &mut clipped) {
+        clipped.overlap()
+    } else {
+        // Wholly behind the wall: the overlap is the polygon itself, with no chord.
+        overlap_of(polygon, edges)
+    }
 }
 
 #[cfg(test)]

@@ -207,6 +207,12 @@ impl World {
             .map_or(0, CandidatePairs::rebuilds)
     }
 
+    /// Number of pairs in the broad-phase candidate list (pairs whose boxes, grown by the skin
+    /// margin, overlapped when the list was last built).
+    pub fn candidate_pair_count(&self) -> usize {
+        self.scratch.candidates.as_ref().map_or(0, |c| c.pairs().len())
+    }
+
     /// Advances the world by one time step.
     ///
     /// On a stability error nothing is changed: the world keeps its last good state.

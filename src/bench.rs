@@ -1,0 +1,124 @@
+//! `crumble bench pile`: the speed of the engine on a settled dense pile, on one thread and
+//! (with the `parallel` feature) on two, measured in one run so that the ratio is fair.
+
+use std::fmt::Write as _;
+use std::path::Path;
+use std::time::Instant;
+
+use crumble::scene::{self, build, source::SceneSource};
+use crumble::sim::World;
+
+/// One timed configuration.
+struct Timing {
+    threads: usize,
+    micros_per_step: f64,
+    contacts: f64,
+}
+
+/// Builds the pile preset scaled to `bodies` polygons, settles it, then times `steps` steps.
+pub fn run(which: &str, bodies: usize, steps: u64, report: Option<&Path>) -> Result<(), String> {
+    if which != "pile" {
+        return Err(format!("unknown benchmark {which:?}; the only one is `pile`"));
+    }
+    let mut world = settled_pile(bodies)?;
+    eprintln!(
+        "settled: {} bodies, {} contacts, {} broad-phase candidate pairs, kinetic energy {:.3e} J after {} steps",
+        world.bodies().len(),
+        world.contacts().len(),
+        world.candidate_pair_count(),
+        world.kinetic_energy(),
+        world.step_count()
+    );
+    let mut timings = vec![time_steps(&mut world.clone(), steps, 1)?];
+    if cfg!(feature = "parallel") {
+        timings.push(time_steps(&mut world.clone(), steps, 2)?);
+    }
+    let mut text = String::new();
+    for t in &timings {
+        let line = format!(
+            "{} thread{}: {:.1} µs/step, {:.0} contacts, {:.4} µs per contact-step",
+            t.threads,
+            if t.threads == 1 { "" } else { "s" },
+            t.micros_per_step,
+            t.contacts,
+            t.micros_per_step / t.contacts.max(1.0)
+        );
+        println!("{line}");
+        let _ = writeln!(text, "- {line}");
+    }
+    if let Some(path) = report {
+        write_report(path, bodies, steps, &world, &text)?;
+    }
+    world.step().map_err(|e| e.to_string())
+}
+
+/// The `pile` preset with `bodies` polygons (box and generation region scaled by
+/// √(bodies/1500), so the packing is the same), stepped to the end of its settling time.
+fn settled_pile(bodies: usize) -> Result<World, String> {
+    let (origin, text) = scene::read("pile").map_err(|e| e.to_string())?;
+    let source = SceneSource::parse(&origin, &text).map_err(|e| e.to_string())?;
+    let mut spec = source.spec().map_err(|e| e.to_string())?;
+    let scale = (bodies as f64 / 1500.0).sqrt();
+    for generator in &mut spec.generate {
+        generator.count = bodies;
+        generator.max = [generator.max[0] * scale, generator.max[1] * scale];
+    }
+    for wall in &mut spec.walls {
+        wall.point = [wall.point[0] * scale, wall.point[1] * scale];
+        wall.length = wall.length.map(|l| l * scale);
+    }
+    let scene = build::build(&source, spec).map_err(|e| e.to_string())?;
+    let mut world = scene.world;
+    let steps = scene.end.map_or(0, |end| end.steps(world.params().dt));
+    for _ in 0..steps {
+        world.step().map_err(|e| e.to_string())?;
+    }
+    Ok(world)
+}
+
+fn time_steps(world: &mut World, steps: u64, threads: usize) -> Result<Timing, String> {
+    let mut contacts = 0usize;
+    let mut body = || -> Result<f64, String> {
+        let started = Instant::now();
+        for _ in 0..steps {
+            world.step().map_err(|e| e.to_string())?;
+            contacts += world.contacts().len() + world.wall_contacts().len();
+        }
+        Ok(started.elapsed().as_secs_f64())
+    };
+    #[cfg(feature = "parallel")]
+    let seconds = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| e.to_string())?
+        .install(body)?;
+    #[cfg(not(feature = "parallel"))]
+    let seconds = body()?;
+    Ok(Timing {
+        threads,
+        micros_per_step: seconds * 1e6 / steps as f64,
+        contacts: contacts as f64 / steps as f64,
+    })
+}
+
+fn write_report(path: &Path, bodies: usize, steps: u64, world: &World, lines: &str) -> Result<(), String> {
+    let features = if cfg!(feature = "parallel") { " --features parallel" } else { "" };
+    let text = format!(
+        "# Benchmarks\n\n\
+         Written by `cargo run --release{features} -- bench pile --bodies {bodies} --steps {steps} --report {}`.\n\n\
+         ## Settled pile\n\n\
+         {bodies} random convex polygons (4–6 vertices, 1.6–2.2 cm) settled under gravity in a box \
+         (the `pile` preset), then {steps} more steps timed from the same state on each thread count; \
+         {} contacts (body–body) when timing began, dt = {:.3e} s = {:.2} × dt_crit.\n\n{lines}\n\
+         Machine: {} cores (`nproc`). Goal: ≤ 300 µs per step on one thread.\n",
+        path.display(),
+        world.contacts().len(),
+        world.params().dt,
+        world.dt_ratio(),
+        std::thread::available_parallelism().map_or(0, |n| n.get()),
+    );
+    if let Some(parent) = path.parent() {
+        std::fs::create_dir_all(parent).map_err(|e| e.to_string())?;
+    }
+    std::fs::write(path, text).map_err(|e| format!("{}: {e}", path.display()))
+}

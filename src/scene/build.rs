@@ -1,0 +1,299 @@
+//! From a [`SceneSpec`] to a ready [`World`]: validation of every field (all problems at once),
+//! then bodies, walls and the time step.
+
+use glam::DVec2;
+
+use super::generate::{PolygonShape, lattice_capacity, place_polygons};
+use super::rng::Rng;
+use super::source::{FieldPath, Problem, SceneError, SceneSource};
+use super::spec::{DEFAULT_DT_FRACTION, GeneratorSpec, SceneSpec, WallSpec};
+use super::{EndCondition, Scene};
+use crate::sim::geometry::{MAX_POLYGON_VERTICES, check_convex_polygon};
+use crate::sim::{ContactLaw, Damping, SubParticle, Wall, WallControl, WallSpan, World, WorldParams};
+
+/// Collects problems found while checking a spec.
+struct Checker<'s, 'a> {
+    source: &'s SceneSource<'a>,
+    problems: Vec<Problem>,
+}
+
+impl Checker<'_, '_> {
+    fn report(&mut self, path: FieldPath, message: String) {
+        self.problems.push(self.source.problem(path, message));
+    }
+
+    /// Requires `value` > 0 and finite.
+    fn positive(&mut self, path: FieldPath, value: f64, what: &str) {
+        if !(value.is_finite() && value > 0.0) {
+            self.report(path, format!("{what} must be a positive number, got {value}"));
+        }
+    }
+
+    /// Requires `value` ≥ 0 and finite.
+    fn non_negative(&mut self, path: FieldPath, value: f64, what: &str) {
+        if !(value.is_finite() && value >= 0.0) {
+            self.report(path, format!("{what} must be zero or positive, got {value}"));
+        }
+    }
+
+    fn finite_vector(&mut self, path: FieldPath, value: [f64; 2], what: &str) {
+        if !value.iter().all(|c| c.is_finite()) {
+            self.report(path, format!("{what} must have finite components, got {value:?}"));
+        }
+    }
+}
+
+/// Builds the scene described by `spec` (read from `source`), or lists everything wrong.
+pub fn build(source: &SceneSource<'_>, spec: SceneSpec) -> Result<Scene, SceneError> {
+    let mut check = Checker {
+        source,
+        problems: Vec::new(),
+    };
+    check_globals(&mut check, &spec);
+    check_walls(&mut check, &spec.walls);
+    let polygons = collect_polygons(&mut check, &spec);
+    if !check.problems.is_empty() {
+        return Err(source.error(check.problems));
+    }
+
+    let params = WorldParams {
+        thickness: spec.thickness,
+        gravity: DVec2::from(spec.gravity.vector()),
+        contact: ContactLaw {
+            normal_stiffness: spec.contact.normal_stiffness,
+            tangential_stiffness: spec.contact.tangential_stiffness,
+            friction: spec.contact.friction,
+            point: spec.contact.point,
+        },
+        damping: Damping {
+            translational: spec.damping.translational,
+            rotational: spec.damping.rotational,
+        },
+        dt: 0.0,
+    };
+    let mut world = World::new(params);
+    for (index, (vertices, velocity, angular_velocity)) in polygons.into_iter().enumerate() {
+        let mut body = SubParticle::from_world_polygon(&vertices, spec.material.density, spec.thickness, index as u32);
+        body.velocity = velocity;
+        body.angular_velocity = angular_velocity;
+        world.add_body(body);
+    }
+    for wall in &spec.walls {
+        world.add_wall(make_wall(wall, &spec.walls));
+    }
+
+    let dt_crit = world.critical_time_step();
+    let dt = match (spec.time.dt, spec.time.dt_fraction) {
+        (Some(dt), _) => dt,
+        (None, fraction) => fraction.unwrap_or(DEFAULT_DT_FRACTION) * dt_crit,
+    };
+    if dt > dt_crit {
+        check.report(
+            FieldPath::key("time").field("dt"),
+            format!(
+                "dt = {dt:.4e} s is {:.2} × the critical step dt_crit = {dt_crit:.4e} s (stiffest spring, lightest body); \
+                 central differences are unstable above it: use dt below {dt_crit:.4e} s, or dt_fraction",
+                dt / dt_crit
+            ),
+        );
+        return Err(source.error(check.problems));
+    }
+    world.set_dt(dt);
+
+    let end = match (spec.time.steps, spec.time.duration) {
+        (Some(steps), _) => Some(EndCondition::Steps(steps)),
+        (None, Some(duration)) => Some(EndCondition::Duration(duration)),
+        (None, None) => None,
+    };
+    Ok(Scene {
+        name: spec.name.clone().unwrap_or_else(|| source.origin().to_owned()),
+        description: spec.description.clone().unwrap_or_default(),
+        seed: spec.seed,
+        output_every: spec.output.every,
+        end,
+        world,
+        spec,
+    })
+}
+
+fn check_globals(check: &mut Checker<'_, '_>, spec: &SceneSpec) {
+    check.positive(FieldPath::key("thickness"), spec.thickness, "the thickness");
+    check.finite_vector(FieldPath::key("gravity"), spec.gravity.vector(), "gravity");
+    check.positive(FieldPath::key("material").field("density"), spec.material.density, "the density");
+    let contact = FieldPath::key("contact");
+    check.positive(contact.field("normal_stiffness"), spec.contact.normal_stiffness, "the normal stiffness k_n");
+    check.positive(
+        contact.field("tangential_stiffness"),
+        spec.contact.tangential_stiffness,
+        "the tangential stiffness k_t",
+    );
+    check.non_negative(contact.field("friction"), spec.contact.friction, "the friction coefficient μ");
+    let damping = FieldPath::key("damping");
+    check.non_negative(damping.field("translational"), spec.damping.translational, "translational damping");
+    check.non_negative(damping.field("rotational"), spec.damping.rotational, "rotational damping");
+
+    let time = FieldPath::key("time");
+    match (spec.time.dt, spec.time.dt_fraction) {
+        (Some(_), Some(_)) => check.report(time.field("dt_fraction"), "give dt or dt_fraction, not both".to_owned()),
+        (Some(dt), None) => check.positive(time.field("dt"), dt, "the time step dt"),
+        (None, Some(fraction)) => {
+            if !(fraction > 0.0 && fraction < 1.0) {
+                check.report(
+                    time.field("dt_fraction"),
+                    format!("dt_fraction must lie strictly between 0 and 1 (a fraction of the critical step), got {fraction}"),
+                );
+            }
+        }
+        (None, None) => {}
+    }
+    if spec.time.steps == Some(0) {
+        check.report(time.field("steps"), "steps must be at least 1".to_owned());
+    }
+    if let Some(duration) = spec.time.duration {
+        check.positive(time.field("duration"), duration, "the duration");
+    }
+    if spec.output.every == 0 {
+        check.report(FieldPath::key("output").field("every"), "output.every must be at least 1 step".to_owned());
+    }
+}
+
+fn check_walls(check: &mut Checker<'_, '_>, walls: &[WallSpec]) {
+    for (k, wall) in walls.iter().enumerate() {
+        let path = FieldPath::key("walls").index(k);
+        if walls[..k].iter().any(|w| w.name == wall.name) {
+            check.report(path.field("name"), format!("another wall is already named {:?}", wall.name));
+        }
+        check.finite_vector(path.field("point"), wall.point, "the point");
+        let normal = DVec2::from(wall.normal);
+        if !(normal.is_finite() && normal.length() > 0.0) {
+            check.report(path.field("normal"), format!("the normal must be a non-zero vector, got {:?}", wall.normal));
+        }
+        check.non_negative(path.field("friction"), wall.friction, "the wall friction coefficient");
+        if let Some(velocity) = wall.velocity {
+            check.finite_vector(path.field("velocity"), velocity, "the velocity");
+            if wall.servo.is_some() {
+                check.report(path.field("servo"), "a wall has either a velocity or a servo, not both".to_owned());
+            }
+        }
+        if let Some(servo) = &wall.servo {
+            let servo_path = path.field("servo");
+            check.non_negative(servo_path.field("target_stress"), servo.target_stress, "the target stress");
+            check.positive(servo_path.field("gain"), servo.gain, "the servo gain");
+            check.positive(servo_path.field("max_speed"), servo.max_speed, "the servo's maximum speed");
+            if wall.length.is_none() && wall.span.is_none() {
+                check.report(
+                    servo_path,
+                    "a servo wall needs its loaded length: `length = …` or `span = [\"wall a\", \"wall b\"]`".to_owned(),
+                );
+            }
+        }
+        if let Some(length) = wall.length {
+            check.positive(path.field("length"), length, "the loaded length");
+            if wall.span.is_some() {
+                check.report(path.field("span"), "give length or span, not both".to_owned());
+            }
+        }
+        if let Some(span) = &wall.span {
+            for (s, name) in span.iter().enumerate() {
+                if name == &wall.name || !walls.iter().any(|w| &w.name == name) {
+                    check.report(
+                        path.field("span").index(s),
+                        format!("span must name two other walls; there is no other wall named {name:?}"),
+                    );
+                }
+            }
+        }
+    }
+}
+
+/// Every polygon of the scene, explicit and generated, with its initial velocities.
+fn collect_polygons(check: &mut Checker<'_, '_>, spec: &SceneSpec) -> Vec<(Vec<DVec2>, DVec2, f64)> {
+    let mut polygons = Vec::new();
+    for (k, body) in spec.bodies.iter().enumerate() {
+        let path = FieldPath::key("bodies").index(k);
+        let vertices: Vec<DVec2> = body.vertices.iter().map(|v| DVec2::from(*v)).collect();
+        if let Err(problem) = check_convex_polygon(&vertices) {
+            check.report(path.field("vertices"), problem.to_string());
+        }
+        check.finite_vector(path.field("velocity"), body.velocity, "the velocity");
+        if !body.angular_velocity.is_finite() {
+            check.report(path.field("angular_velocity"), "the angular velocity must be finite".to_owned());
+        }
+        polygons.push((vertices, DVec2::from(body.velocity), body.angular_velocity));
+    }
+    for (k, generator) in spec.generate.iter().enumerate() {
+        let path = FieldPath::key("generate").index(k);
+        if let Some(shape) = check_generator(check, &path, generator) {
+            let mut rng = Rng::new(generator.seed.unwrap_or(spec.seed) ^ (k as u64).wrapping_mul(0x9e37_79b9));
+            let (min, max) = (DVec2::from(generator.min), DVec2::from(generator.max));
+            match place_polygons(&mut rng, &shape, generator.count, min, max) {
+                Some(placed) => polygons.extend(placed.into_iter().map(|p| (p, DVec2::ZERO, 0.0))),
+                None => check.report(
+                    path.field("count"),
+                    format!(
+                        "{} polygons of size up to {} m do not fit in the region: it holds {} without overlap",
+                        generator.count,
+                        generator.size[1],
+                        lattice_capacity(min, max, generator.size[1])
+                    ),
+                ),
+            }
+        }
+    }
+    if polygons.is_empty() {
+        check.report(FieldPath::default(), "the scene has no bodies: add [[bodies]] or [[generate]]".to_owned());
+    }
+    polygons
+}
+
+/// Checks a generator's fields; returns its polygon shape if they are usable.
+fn check_generator(check: &mut Checker<'_, '_>, path: &FieldPath, generator: &GeneratorSpec) -> Option<PolygonShape> {
+    let before = check.problems.len();
+    if generator.count == 0 {
+        check.report(path.field("count"), "count must be at least 1".to_owned());
+    }
+    let (min, max) = (DVec2::from(generator.min), DVec2::from(generator.max));
+    if !(min.is_finite() && max.is_finite() && min.x < max.x && min.y < max.y) {
+        check.report(path.field("max"), format!("the region must have min < max in x and y, got min {:?}, max {:?}", generator.min, generator.max));
+    }
+    let [small, large] = generator.size;
+    if !(small.is_finite() && small > 0.0 && small <= large && large.is_finite()) {
+        check.report(path.field("size"), format!("size must be [smallest, largest] with 0 < smallest ≤ largest, got {:?}", generator.size));
+    }
+    let [fewest, most] = generator.vertices;
+    if !(3 <= fewest && fewest <= most && most <= MAX_POLYGON_VERTICES) {
+        check.report(
+            path.field("vertices"),
+            format!("vertices must be [fewest, most] with 3 ≤ fewest ≤ most ≤ {MAX_POLYGON_VERTICES}, got {:?}", generator.vertices),
+        );
+    }
+    if !(0.0..1.0).contains(&generator.elongation) {
+        check.report(path.field("elongation"), format!("elongation must be in [0, 1), got {}", generator.elongation));
+    }
+    (check.problems.len() == before).then_some(PolygonShape {
+        size: generator.size,
+        vertices: generator.vertices,
+        elongation: generator.elongation,
+    })
+}
+
+fn make_wall(spec: &WallSpec, all: &[WallSpec]) -> Wall {
+    let control = match (&spec.velocity, &spec.servo) {
+        (Some(v), _) => WallControl::Velocity(DVec2::from(*v)),
+        (None, Some(servo)) => WallControl::Servo {
+            target_stress: servo.target_stress,
+            gain: servo.gain,
+            max_speed: servo.max_speed,
+        },
+        (None, None) => WallControl::Fixed,
+    };
+    let index_of = |name: &str| all.iter().position(|w| w.name == name).expect("span names were checked");
+    let span = match (&spec.span, spec.length) {
+        (Some([a, b]), _) => WallSpan::BetweenWalls(index_of(a), index_of(b)),
+        (None, Some(length)) => WallSpan::Fixed(length),
+        (None, None) => WallSpan::Fixed(0.0),
+    };
+    let mut wall = Wall::new(spec.name.clone(), DVec2::from(spec.point), DVec2::from(spec.normal), control, span);
+    wall.friction = spec.friction;
+    wall
+}

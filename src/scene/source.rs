@@ -1,0 +1,230 @@
+//! Reading a scene file: TOML text → [`SceneSpec`], with every problem located by field path
+//! and by line and column in the text.
+
+use std::fmt;
+use std::ops::Range;
+
+use toml::Spanned;
+use toml::de::{DeTable, DeValue};
+
+use super::spec::SceneSpec;
+
+/// One step of a path into the scene document.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Segment {
+    /// A key of a table.
+    Key(String),
+    /// An index into an array (or array of tables).
+    Index(usize),
+}
+
+/// Where a field is in the scene, e.g. `walls[2].normal`.
+#[derive(Clone, Debug, PartialEq, Eq, Default)]
+pub struct FieldPath(pub Vec<Segment>);
+
+impl FieldPath {
+    /// The path of a top-level key.
+    pub fn key(key: &str) -> Self {
+        Self(vec![Segment::Key(key.to_owned())])
+    }
+
+    /// This path with `key` appended.
+    pub fn field(&self, key: &str) -> Self {
+        let mut segments = self.0.clone();
+        segments.push(Segment::Key(key.to_owned()));
+        Self(segments)
+    }
+
+    /// This path with `index` appended.
+    pub fn index(&self, index: usize) -> Self {
+        let mut segments = self.0.clone();
+        segments.push(Segment::Index(index));
+        Self(segments)
+    }
+
+    fn from_ignored(path: &serde_ignored::Path<'_>) -> Self {
+        use serde_ignored::Path;
+        match path {
+            Path::Root => Self::default(),
+            Path::Seq { parent, index } => Self::from_ignored(parent).index(*index),
+            Path::Map { parent, key } => Self::from_ignored(parent).field(key),
+            Path::Some { parent } | Path::NewtypeStruct { parent } | Path::NewtypeVariant { parent } => {
+                Self::from_ignored(parent)
+            }
+        }
+    }
+}
+
+impl fmt::Display for FieldPath {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.0.is_empty() {
+            return write!(f, "(top level)");
+        }
+        for (k, segment) in self.0.iter().enumerate() {
+            match segment {
+                Segment::Key(key) if k == 0 => write!(f, "{key}")?,
+                Segment::Key(key) => write!(f, ".{key}")?,
+                Segment::Index(index) => write!(f, "[{index}]")?,
+            }
+        }
+        Ok(())
+    }
+}
+
+/// One thing wrong with a scene.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Problem {
+    /// The field at fault.
+    pub path: FieldPath,
+    /// 1-based line and column in the scene text, when known.
+    pub location: Option<(usize, usize)>,
+    /// What is wrong, and what would be right.
+    pub message: String,
+}
+
+/// Everything wrong with a scene (never empty).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SceneError {
+    /// The file name or preset the scene came from.
+    pub origin: String,
+    /// The problems, in the order of the file where known.
+    pub problems: Vec<Problem>,
+}
+
+impl fmt::Display for SceneError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let count = self.problems.len();
+        writeln!(
+            f,
+            "{}: {count} problem{} in the scene:",
+            self.origin,
+            if count == 1 { "" } else { "s" }
+        )?;
+        for p in &self.problems {
+            match p.location {
+                Some((line, column)) => writeln!(f, "  {}:{line}:{column}: {}: {}", self.origin, p.path, p.message)?,
+                None => writeln!(f, "  {}: {}: {}", self.origin, p.path, p.message)?,
+            }
+        }
+        Ok(())
+    }
+}
+
+impl std::error::Error for SceneError {}
+
+/// A scene's text with its parsed document, for locating fields.
+pub struct SceneSource<'a> {
+    origin: String,
+    text: &'a str,
+    document: Spanned<DeTable<'a>>,
+}
+
+impl<'a> SceneSource<'a> {
+    /// Parses the TOML syntax of `text` (from `origin`, a file name or preset).
+    pub fn parse(origin: &str, text: &'a str) -> Result<Self, SceneError> {
+        match DeTable::parse(text) {
+            Ok(document) => Ok(Self {
+                origin: origin.to_owned(),
+                text,
+                document,
+            }),
+            Err(error) => Err(SceneError {
+                origin: origin.to_owned(),
+                problems: vec![Problem {
+                    path: FieldPath::default(),
+                    location: error.span().map(|s| line_column(text, s.start)),
+                    message: format!("not valid TOML: {}", error.message()),
+                }],
+            }),
+        }
+    }
+
+    /// Where the scene came from.
+    pub fn origin(&self) -> &str {
+        &self.origin
+    }
+
+    /// Deserialises the spec. Unknown keys are all reported (with the keys the table allows);
+    /// a value of the wrong type stops deserialisation with its own located message.
+    pub fn spec(&self) -> Result<SceneSpec, SceneError> {
+        let mut unknown = Vec::new();
+        let deserializer = toml::de::Deserializer::from(self.document.clone());
+        let result = serde_ignored::deserialize(deserializer, |path| {
+            unknown.push(FieldPath::from_ignored(&path));
+        });
+        let mut problems: Vec<Problem> = unknown
+            .into_iter()
+            .map(|path| self.problem(path, "unknown key (misspelt, or not part of the scene format)".to_owned()))
+            .collect();
+        match result {
+            Ok(spec) if problems.is_empty() => Ok(spec),
+            Ok(_) => Err(self.error(problems)),
+            Err(error) => {
+                problems.push(Problem {
+                    path: FieldPath::default(),
+                    location: error.span().map(|s| line_column(self.text, s.start)),
+                    message: error.message().trim().to_owned(),
+                });
+                Err(self.error(problems))
+            }
+        }
+    }
+
+    /// A problem at `path`, located in the text (at the nearest enclosing field that exists).
+    pub fn problem(&self, path: FieldPath, message: String) -> Problem {
+        Problem {
+            location: self.span_of(&path).map(|s| line_column(self.text, s.start)),
+            path,
+            message,
+        }
+    }
+
+    /// The error for a list of problems, sorted by their place in the file.
+    pub fn error(&self, mut problems: Vec<Problem>) -> SceneError {
+        problems.sort_by_key(|p| p.location.unwrap_or((usize::MAX, 0)));
+        SceneError {
+            origin: self.origin.clone(),
+            problems,
+        }
+    }
+
+    /// The span of the value at `path` (the key, for a key whose value is a table), or of the
+    /// deepest part of the path that exists.
+    fn span_of(&self, path: &FieldPath) -> Option<Range<usize>> {
+        let mut best = None;
+        let mut table: Option<&DeTable<'_>> = Some(self.document.get_ref());
+        let mut array: Option<&[Spanned<DeValue<'_>>]> = None;
+        for segment in &path.0 {
+            let found = match segment {
+                Segment::Key(key) => table
+                    .and_then(|t| t.iter().find(|(k, _)| k.get_ref() == key))
+                    .map(|(k, v)| (Some(k.span()), v)),
+                Segment::Index(index) => array.and_then(|a| a.get(*index)).map(|v| (None, v)),
+            };
+            let Some((key_span, value)) = found else {
+                break;
+            };
+            best = match (value.get_ref(), key_span) {
+                (DeValue::Table(_), Some(key_span)) => Some(key_span),
+                _ => Some(value.span()),
+            };
+            table = match value.get_ref() {
+                DeValue::Table(t) => Some(t),
+                _ => None,
+            };
+            array = match value.get_ref() {
+                DeValue::Array(a) => Some(a.as_ref()),
+                _ => None,
+            };
+        }
+        best
+    }
+}
+
+/// 1-based line and column of byte `offset` in `text`.
+pub fn line_column(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text[..offset.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, column)
+}

@@ -1,0 +1,274 @@
+//! What a scene file says, as plain data (deserialised from TOML with serde).
+//!
+//! Unknown keys are collected (not rejected one at a time) by [`super::source`], so that a
+//! scene with several mistakes reports them all. Every field is optional where a sensible
+//! default exists; the defaults are the paper's
+//! (Table 1) where it gives one. Units are SI throughout.
+
+use serde::Deserialize;
+
+/// A whole scene file.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+pub struct SceneSpec {
+    /// Short name, for output files and the preset list.
+    #[serde(default)]
+    pub name: Option<String>,
+    /// One-line description.
+    #[serde(default)]
+    pub description: Option<String>,
+    /// Seed of every random choice in the scene.
+    #[serde(default)]
+    pub seed: u64,
+    /// Out-of-plane thickness t, m.
+    #[serde(default = "default_thickness")]
+    pub thickness: f64,
+    /// Gravity: `true` for (0, −9.81) m/s², `false` for none, or a vector.
+    #[serde(default)]
+    pub gravity: GravitySpec,
+    /// Grain material.
+    #[serde(default)]
+    pub material: MaterialSpec,
+    /// Contact law parameters.
+    #[serde(default)]
+    pub contact: ContactSpec,
+    /// Global damping.
+    #[serde(default)]
+    pub damping: DampingSpec,
+    /// Time step and end condition.
+    #[serde(default)]
+    pub time: TimeSpec,
+    /// Output intervals.
+    #[serde(default)]
+    pub output: OutputSpec,
+    /// Rigid walls.
+    #[serde(default)]
+    pub walls: Vec<WallSpec>,
+    /// Explicit polygons.
+    #[serde(default)]
+    pub bodies: Vec<BodySpec>,
+    /// Generators of random convex polygons.
+    #[serde(default)]
+    pub generate: Vec<GeneratorSpec>,
+}
+
+fn default_thickness() -> f64 {
+    1.0
+}
+
+/// Gravity on, off, or a given vector.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(untagged)]
+pub enum GravitySpec {
+    /// `true`: (0, −9.81) m/s²; `false`: none.
+    Switch(bool),
+    /// An explicit acceleration, m/s².
+    Vector([f64; 2]),
+}
+
+impl Default for GravitySpec {
+    fn default() -> Self {
+        Self::Switch(false)
+    }
+}
+
+/// Standard gravity, m/s².
+pub const STANDARD_GRAVITY: f64 = 9.81;
+
+impl GravitySpec {
+    /// The acceleration vector, m/s².
+    pub fn vector(&self) -> [f64; 2] {
+        match *self {
+            Self::Switch(true) => [0.0, -STANDARD_GRAVITY],
+            Self::Switch(false) => [0.0, 0.0],
+            Self::Vector(v) => v,
+        }
+    }
+}
+
+/// Grain material.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+pub struct MaterialSpec {
+    /// Density ρ, kg/m³ (the paper's "unit weight" 2500).
+    #[serde(default = "default_density")]
+    pub density: f64,
+}
+
+fn default_density() -> f64 {
+    2500.0
+}
+
+impl Default for MaterialSpec {
+    fn default() -> Self {
+        Self {
+            density: default_density(),
+        }
+    }
+}
+
+/// Contact law parameters (DESIGN §3 "Contacts").
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+pub struct ContactSpec {
+    /// Normal stiffness k_n, N/m.
+    #[serde(default = "default_stiffness")]
+    pub normal_stiffness: f64,
+    /// Tangential stiffness k_t, N/m.
+    #[serde(default = "default_stiffness")]
+    pub tangential_stiffness: f64,
+    /// Coulomb friction coefficient μ between grains.
+    #[serde(default = "default_friction")]
+    pub friction: f64,
+    /// Point of action: `"chord-midpoint"` (default) or `"overlap-centroid"`.
+    #[serde(default)]
+    pub point: crate::sim::ContactPoint,
+}
+
+fn default_stiffness() -> f64 {
+    2.0e7
+}
+
+fn default_friction() -> f64 {
+    0.5
+}
+
+impl Default for ContactSpec {
+    fn default() -> Self {
+        Self {
+            normal_stiffness: default_stiffness(),
+            tangential_stiffness: default_stiffness(),
+            friction: default_friction(),
+            point: crate::sim::ContactPoint::default(),
+        }
+    }
+}
+
+/// Mass-proportional damping coefficients, 1/s.
+#[derive(Clone, Debug, Deserialize, PartialEq, Default)]
+pub struct DampingSpec {
+    /// Translational c_t, 1/s.
+    #[serde(default)]
+    pub translational: f64,
+    /// Rotational c_r, 1/s.
+    #[serde(default)]
+    pub rotational: f64,
+}
+
+/// Time step and end condition.
+#[derive(Clone, Debug, Deserialize, PartialEq, Default)]
+pub struct TimeSpec {
+    /// Time step, s. Give this or `dt_fraction`.
+    #[serde(default)]
+    pub dt: Option<f64>,
+    /// Time step as a fraction of the critical step (default 0.2 when `dt` is absent).
+    #[serde(default)]
+    pub dt_fraction: Option<f64>,
+    /// End after this many steps.
+    #[serde(default)]
+    pub steps: Option<u64>,
+    /// End after this much simulated time, s.
+    #[serde(default)]
+    pub duration: Option<f64>,
+}
+
+/// Default time step as a fraction of the critical step.
+pub const DEFAULT_DT_FRACTION: f64 = 0.2;
+
+/// How often results are written.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+pub struct OutputSpec {
+    /// A history row every this many steps.
+    #[serde(default = "default_output_every")]
+    pub every: u64,
+}
+
+fn default_output_every() -> u64 {
+    100
+}
+
+impl Default for OutputSpec {
+    fn default() -> Self {
+        Self {
+            every: default_output_every(),
+        }
+    }
+}
+
+/// A rigid straight wall: the half-plane behind `point` along −`normal` is solid.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+pub struct WallSpec {
+    /// Name (unique), used by `span` and in outputs.
+    pub name: String,
+    /// A point on the face, m.
+    pub point: [f64; 2],
+    /// Normal pointing into the free side (normalised on load).
+    pub normal: [f64; 2],
+    /// Friction coefficient with grains (default 0: frictionless).
+    #[serde(default)]
+    pub friction: f64,
+    /// Constant velocity, m/s (velocity control). Absent with neither this nor `servo`: fixed.
+    #[serde(default)]
+    pub velocity: Option<[f64; 2]>,
+    /// Stress control.
+    #[serde(default)]
+    pub servo: Option<ServoSpec>,
+    /// Loaded length for the stress, m …
+    #[serde(default)]
+    pub length: Option<f64>,
+    /// … or the names of two walls whose distance is the loaded length.
+    #[serde(default)]
+    pub span: Option<[String; 2]>,
+}
+
+/// A stress servo: v_n = clamp(gain·(σ_target − σ), ±max_speed).
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+pub struct ServoSpec {
+    /// Target normal stress, Pa (compression positive).
+    pub target_stress: f64,
+    /// Gain, m/(s·Pa).
+    pub gain: f64,
+    /// Largest speed, m/s.
+    pub max_speed: f64,
+}
+
+/// One explicit polygon.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+pub struct BodySpec {
+    /// Vertices in world coordinates, counter-clockwise, convex, m.
+    pub vertices: Vec<[f64; 2]>,
+    /// Initial velocity, m/s.
+    #[serde(default)]
+    pub velocity: [f64; 2],
+    /// Initial angular velocity, rad/s.
+    #[serde(default)]
+    pub angular_velocity: f64,
+}
+
+/// Random convex polygons placed without overlap in a rectangle.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+pub struct GeneratorSpec {
+    /// How many polygons.
+    pub count: usize,
+    /// Lower-left corner of the region, m.
+    pub min: [f64; 2],
+    /// Upper-right corner of the region, m.
+    pub max: [f64; 2],
+    /// Range of the polygon size (diameter of the circumscribed circle), m.
+    pub size: [f64; 2],
+    /// Range of vertex counts (inclusive).
+    #[serde(default = "default_vertex_range")]
+    pub vertices: [usize; 2],
+    /// Largest elongation: vertices lie on an ellipse whose minor/major axis ratio is drawn
+    /// from [1 − elongation, 1].
+    #[serde(default = "default_elongation")]
+    pub elongation: f64,
+    /// Seed for this generator (default: the scene seed).
+    #[serde(default)]
+    pub seed: Option<u64>,
+}
+
+fn default_vertex_range() -> [usize; 2] {
+    [4, 6]
+}
+
+fn default_elongation() -> f64 {
+    0.3
+}
