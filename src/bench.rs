@@ -57,7 +57,7 @@ pub fn run(which: &str, bodies: usize, steps: u64, report: Option<&Path>) -> Res
 fn settled_pile(bodies: usize) -> Result<World, String> {
     let (origin, text) = scene::read("pile").map_err(|e| e.to_string())?;
     let source = SceneSource::parse(&origin, &text).map_err(|e| e.to_string())?;
-    let mut spec = source.spec().map_err(|e| e.to_string())?;
+    let (mut spec, problems) = source.spec().map_err(|e| e.to_string())?;
     let scale = (bodies as f64 / 1500.0).sqrt();
     for generator in &mut spec.generate {
         generator.count = bodies;
@@ -67,7 +67,7 @@ fn settled_pile(bodies: usize) -> Result<World, String> {
         wall.point = [wall.point[0] * scale, wall.point[1] * scale];
         wall.length = wall.length.map(|l| l * scale);
     }
-    let scene = build::build(&source, spec).map_err(|e| e.to_string())?;
+    let scene = build::build(&source, spec, problems).map_err(|e| e.to_string())?;
     let mut world = scene.world;
     let steps = scene.end.map_or(0, |end| end.steps(world.params().dt));
     for _ in 0..steps {

@@ -43,12 +43,10 @@ impl Checker<'_, '_> {
     }
 }
 
-/// Builds the scene described by `spec` (read from `source`), or lists everything wrong.
-pub fn build(source: &SceneSource<'_>, spec: SceneSpec) -> Result<Scene, SceneError> {
-    let mut check = Checker {
-        source,
-        problems: Vec::new(),
-    };
+/// Builds the scene described by `spec` (read from `source`), or lists everything wrong:
+/// the `problems` already found in the text (unknown keys) and all found here.
+pub fn build(source: &SceneSource<'_>, spec: SceneSpec, problems: Vec<Problem>) -> Result<Scene, SceneError> {
+    let mut check = Checker { source, problems };
     check_globals(&mut check, &spec);
     check_walls(&mut check, &spec.walls);
     let polygons = collect_polygons(&mut check, &spec);

@@ -54,13 +54,17 @@ pub struct Scene {
 /// Reads and builds a scene from TOML text; `origin` names it in messages.
 pub fn from_toml(origin: &str, text: &str) -> Result<Scene, SceneError> {
     let source = source::SceneSource::parse(origin, text)?;
-    let spec = source.spec()?;
-    build::build(&source, spec)
+    let (spec, problems) = source.spec()?;
+    build::build(&source, spec, problems)
 }
 
-/// Reads and checks a spec without building it, e.g. to change it before building.
+/// Reads a spec without building it (e.g. for its description), refusing unknown keys.
 pub fn spec_from_toml(origin: &str, text: &str) -> Result<SceneSpec, SceneError> {
-    source::SceneSource::parse(origin, text)?.spec()
+    let source = source::SceneSource::parse(origin, text)?;
+    match source.spec()? {
+        (spec, problems) if problems.is_empty() => Ok(spec),
+        (_, problems) => Err(source.error(problems)),
+    }
 }
 
 /// The TOML text of a scene given as a file path or a preset name, with its origin for

@@ -144,9 +144,9 @@ impl<'a> SceneSource<'a> {
         &self.origin
     }
 
-    /// Deserialises the spec. Unknown keys are all reported (with the keys the table allows);
-    /// a value of the wrong type stops deserialisation with its own located message.
-    pub fn spec(&self) -> Result<SceneSpec, SceneError> {
+    /// Deserialises the spec, with a problem for every unknown key (all of them, each at its
+    /// key). A value of the wrong type stops deserialisation with its own located message.
+    pub fn spec(&self) -> Result<(SceneSpec, Vec<Problem>), SceneError> {
         let mut unknown = Vec::new();
         let deserializer = toml::de::Deserializer::from(self.document.clone());
         let result = serde_ignored::deserialize(deserializer, |path| {
@@ -154,15 +154,19 @@ impl<'a> SceneSource<'a> {
         });
         let mut problems: Vec<Problem> = unknown
             .into_iter()
-            .map(|path| self.problem(path, "unknown key (misspelt, or not part of the scene format)".to_owned()))
+            .map(|path| Problem {
+                location: self.spans_of(&path).0.map(|s| line_column(self.text, s.start)),
+                path,
+                message: "unknown key (misspelt, or not part of the scene format)".to_owned(),
+            })
             .collect();
         match result {
-            Ok(spec) if problems.is_empty() => Ok(spec),
-            Ok(_) => Err(self.error(problems)),
+            Ok(spec) => Ok((spec, problems)),
             Err(error) => {
+                let offset = error.span().map(|s| s.start);
                 problems.push(Problem {
-                    path: FieldPath::default(),
-                    location: error.span().map(|s| line_column(self.text, s.start)),
+                    path: offset.map(|o| self.path_at(o)).unwrap_or_default(),
+                    location: offset.map(|o| line_column(self.text, o)),
                     message: error.message().trim().to_owned(),
                 });
                 Err(self.error(problems))
@@ -170,10 +174,17 @@ impl<'a> SceneSource<'a> {
         }
     }
 
+    /// The path of the innermost field whose key or value spans byte `offset`.
+    fn path_at(&self, offset: usize) -> FieldPath {
+        let mut path = FieldPath::default();
+        find_in_table(self.document.get_ref(), offset, &mut path);
+        path
+    }
+
     /// A problem at `path`, located in the text (at the nearest enclosing field that exists).
     pub fn problem(&self, path: FieldPath, message: String) -> Problem {
         Problem {
-            location: self.span_of(&path).map(|s| line_column(self.text, s.start)),
+            location: self.spans_of(&path).1.map(|s| line_column(self.text, s.start)),
             path,
             message,
         }
@@ -188,10 +199,11 @@ impl<'a> SceneSource<'a> {
         }
     }
 
-    /// The span of the value at `path` (the key, for a key whose value is a table), or of the
-    /// deepest part of the path that exists.
-    fn span_of(&self, path: &FieldPath) -> Option<Range<usize>> {
-        let mut best = None;
+    /// The spans of the key and of the value at `path`; for a path that does not exist in the
+    /// text, those of its deepest part that does. A value that is a table is located at its key
+    /// (its header line).
+    fn spans_of(&self, path: &FieldPath) -> (Option<Range<usize>>, Option<Range<usize>>) {
+        let mut best = (None, None);
         let mut table: Option<&DeTable<'_>> = Some(self.document.get_ref());
         let mut array: Option<&[Spanned<DeValue<'_>>]> = None;
         for segment in &path.0 {
@@ -204,10 +216,11 @@ impl<'a> SceneSource<'a> {
             let Some((key_span, value)) = found else {
                 break;
             };
-            best = match (value.get_ref(), key_span) {
-                (DeValue::Table(_), Some(key_span)) => Some(key_span),
-                _ => Some(value.span()),
+            let value_span = match (value.get_ref(), &key_span) {
+                (DeValue::Table(_), Some(key_span)) => key_span.clone(),
+                _ => value.span(),
             };
+            best = (Some(key_span.unwrap_or_else(|| value_span.clone())), Some(value_span));
             table = match value.get_ref() {
                 DeValue::Table(t) => Some(t),
                 _ => None,
@@ -219,6 +232,39 @@ impl<'a> SceneSource<'a> {
         }
         best
     }
+}
+
+fn spans(span: &Range<usize>, offset: usize) -> bool {
+    span.start <= offset && offset < span.end.max(span.start + 1)
+}
+
+/// Searches `table` depth-first for the field at `offset`, extending `path` to it. (A table
+/// written as a `[header]` does not span its own keys, so every branch is searched.)
+fn find_in_table(table: &DeTable<'_>, offset: usize, path: &mut FieldPath) -> bool {
+    for (key, value) in table.iter() {
+        path.0.push(Segment::Key(key.get_ref().to_string()));
+        if find_in_value(value, offset, path) || spans(&key.span(), offset) {
+            return true;
+        }
+        path.0.pop();
+    }
+    false
+}
+
+fn find_in_value(value: &Spanned<DeValue<'_>>, offset: usize, path: &mut FieldPath) -> bool {
+    let inner = match value.get_ref() {
+        DeValue::Table(table) => find_in_table(table, offset, path),
+        DeValue::Array(array) => array.iter().enumerate().any(|(index, item)| {
+            path.0.push(Segment::Index(index));
+            let found = find_in_value(item, offset, path);
+            if !found {
+                path.0.pop();
+            }
+            found
+        }),
+        _ => false,
+    };
+    inner || spans(&value.span(), offset)
 }
 
 /// 1-based line and column of byte `offset` in `text`.

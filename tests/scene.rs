@@ -1,0 +1,179 @@
+//! Scene files: every kind of mistake gets its own message, naming the field and its line, and
+//! all mistakes of a file are listed together. The presets are valid.
+
+use crumble::scene::{self, SceneError, presets};
+
+/// A square body at the origin, to make a scene valid apart from the field under test.
+const SQUARE: &str = "[[bodies]]\nvertices = [[0.0, 0.0], [0.1, 0.0], [0.1, 0.1], [0.0, 0.1]]\n";
+
+fn problems(text: &str) -> SceneError {
+    match scene::from_toml("test.toml", text) {
+        Ok(_) => panic!("the scene should have been rejected:\n{text}"),
+        Err(error) => error,
+    }
+}
+
+/// Asserts that the error has a problem at `path`, on `line`, whose message contains `words`.
+fn assert_problem(error: &SceneError, path: &str, line: usize, words: &str) {
+    let found = error.problems.iter().any(|p| {
+        p.path.to_string() == path && p.location.map(|l| l.0) == Some(line) && p.message.contains(words)
+    });
+    assert!(found, "no problem at {path} (line {line}) saying {words:?} in:\n{error}");
+}
+
+#[test]
+fn unknown_keys_are_all_listed_at_their_lines() {
+    let text = format!("gravty = true\n[contact]\nfrcition = 0.3\n{SQUARE}colour = \"red\"\n");
+    let error = problems(&text);
+    assert_problem(&error, "gravty", 1, "unknown key");
+    assert_problem(&error, "contact.frcition", 3, "unknown key");
+    assert_problem(&error, "bodies[0].colour", 6, "unknown key");
+    assert_eq!(error.problems.len(), 3, "{error}");
+}
+
+#[test]
+fn non_convex_polygon() {
+    let error = problems("[[bodies]]\nvertices = [[0, 0], [2, 0], [1, 0.5], [1, 2]]\n");
+    assert_problem(&error, "bodies[0].vertices", 2, "not convex at vertex 2");
+}
+
+#[test]
+fn collinear_vertex() {
+    let error = problems("[[bodies]]\nvertices = [[0, 0], [1, 0], [2, 0], [1, 1]]\n");
+    assert_problem(&error, "bodies[0].vertices", 2, "vertex 1 is collinear");
+}
+
+#[test]
+fn zero_area_polygon() {
+    let error = problems("[[bodies]]\nvertices = [[0, 0], [1, 1], [2, 2]]\n");
+    assert_problem(&error, "bodies[0].vertices", 2, "zero area");
+}
+
+#[test]
+fn clockwise_polygon() {
+    let error = problems("[[bodies]]\nvertices = [[0, 0], [0, 1], [1, 1], [1, 0]]\n");
+    assert_problem(&error, "bodies[0].vertices", 2, "clockwise");
+}
+
+#[test]
+fn too_few_vertices() {
+    let error = problems("[[bodies]]\nvertices = [[0, 0], [1, 0]]\n");
+    assert_problem(&error, "bodies[0].vertices", 2, "at least 3 vertices");
+}
+
+#[test]
+fn zero_or_negative_stiffness() {
+    let text = format!("[contact]\nnormal_stiffness = 0.0\ntangential_stiffness = -2e7\n{SQUARE}");
+    let error = problems(&text);
+    assert_problem(&error, "contact.normal_stiffness", 2, "must be a positive number, got 0");
+    assert_problem(&error, "contact.tangential_stiffness", 3, "must be a positive number, got -20000000");
+}
+
+#[test]
+fn zero_or_negative_density() {
+    let error = problems(&format!("[material]\ndensity = -2500\n{SQUARE}"));
+    assert_problem(&error, "material.density", 2, "positive");
+}
+
+#[test]
+fn zero_thickness() {
+    let error = problems(&format!("thickness = 0.0\n{SQUARE}"));
+    assert_problem(&error, "thickness", 1, "positive");
+}
+
+#[test]
+fn negative_friction() {
+    let error = problems(&format!("[contact]\nfriction = -0.1\n{SQUARE}"));
+    assert_problem(&error, "contact.friction", 2, "zero or positive");
+}
+
+#[test]
+fn negative_wall_friction_and_zero_normal() {
+    let text = format!("[[walls]]\nname = \"floor\"\npoint = [0, 0]\nnormal = [0, 0]\nfriction = -1\n{SQUARE}");
+    let error = problems(&text);
+    assert_problem(&error, "walls[0].normal", 4, "non-zero");
+    assert_problem(&error, "walls[0].friction", 5, "zero or positive");
+}
+
+#[test]
+fn dt_above_critical_is_rejected_with_the_ratio() {
+    // The 0.1 m square of density 2500 kg/m³ (25 kg) with k = 2e7 N/m has
+    // dt_crit = 2/√(2k·r²/I) = 2/√(6k/m) ≈ 9.13e-4 s; 1e-3 s is 1.10 × that.
+    let error = problems(&format!("[time]\ndt = 1.0e-3\n{SQUARE}"));
+    assert_problem(&error, "time.dt", 2, "1.10 × the critical step");
+    assert!(error.to_string().contains("dt_crit"));
+}
+
+#[test]
+fn dt_fraction_must_be_below_one() {
+    let error = problems(&format!("[time]\ndt_fraction = 1.2\n{SQUARE}"));
+    assert_problem(&error, "time.dt_fraction", 2, "strictly between 0 and 1");
+}
+
+#[test]
+fn wrong_type_names_the_field() {
+    let error = problems(&format!("[contact]\nnormal_stiffness = \"stiff\"\n{SQUARE}"));
+    assert_problem(&error, "contact.normal_stiffness", 2, "invalid type");
+}
+
+#[test]
+fn toml_syntax_error_has_a_line() {
+    let error = problems("[contact\nfriction = 0.5\n");
+    assert_eq!(error.problems[0].location.map(|l| l.0), Some(1), "{error}");
+    assert!(error.problems[0].message.contains("not valid TOML"), "{error}");
+}
+
+#[test]
+fn servo_wall_needs_a_loaded_length_and_span_names_must_exist() {
+    let text = format!(
+        "[[walls]]\nname = \"top\"\npoint = [0, 1]\nnormal = [0, -1]\nservo = {{ target_stress = 1e5, gain = 1e-6, max_speed = 0.1 }}\n\
+         [[walls]]\nname = \"side\"\npoint = [0, 0]\nnormal = [1, 0]\nspan = [\"top\", \"bottom\"]\n{SQUARE}"
+    );
+    let error = problems(&text);
+    assert_problem(&error, "walls[0].servo", 5, "loaded length");
+    assert_problem(&error, "walls[1].span[1]", 10, "no other wall named \"bottom\"");
+}
+
+#[test]
+fn generator_that_cannot_fit_says_how_many_fit() {
+    let text = "[[generate]]\ncount = 100\nmin = [0, 0]\nmax = [0.1, 0.1]\nsize = [0.01, 0.02]\n";
+    let error = problems(text);
+    assert_problem(&error, "generate[0].count", 2, "it holds 25 without overlap");
+}
+
+#[test]
+fn several_mistakes_are_reported_together_in_file_order() {
+    let text = "thickness = -1\n[material]\ndensity = 0\n[contact]\nfriction = -1\n";
+    let error = problems(text);
+    let lines: Vec<usize> = error.problems.iter().filter_map(|p| p.location.map(|l| l.0)).collect();
+    assert!(lines.len() >= 3, "{error}");
+    assert!(lines.windows(2).all(|w| w[0] <= w[1]), "not in file order: {error}");
+}
+
+#[test]
+fn every_preset_is_valid_and_below_the_critical_step() {
+    for preset in presets::PRESETS {
+        let scene = scene::from_toml(preset.name, preset.text).unwrap_or_else(|e| panic!("{e}"));
+        assert!(!scene.world.bodies().is_empty(), "{}", preset.name);
+        assert!(scene.world.dt_ratio() < 1.0, "{}", preset.name);
+        assert!(!scene.description.is_empty(), "{} has no description", preset.name);
+    }
+}
+
+#[test]
+fn generated_polygons_do_not_overlap_and_follow_the_seed() {
+    let text = "seed = 9\n[[generate]]\ncount = 200\nmin = [0, 0]\nmax = [0.5, 0.5]\nsize = [0.02, 0.03]\nvertices = [4, 8]\n";
+    let a = scene::from_toml("a", text).expect("valid");
+    let b = scene::from_toml("b", text).expect("valid");
+    let c = scene::from_toml("c", &text.replace("seed = 9", "seed = 10")).expect("valid");
+    let vertices = |s: &scene::Scene| (0..s.world.bodies().len()).map(|k| s.world.body_vertices(k)).collect::<Vec<_>>();
+    assert_eq!(vertices(&a), vertices(&b), "same seed, same polygons");
+    assert_ne!(vertices(&a), vertices(&c), "another seed, other polygons");
+    let polygons = vertices(&a);
+    for (i, p) in polygons.iter().enumerate() {
+        assert!(crumble::sim::geometry::check_convex_polygon(p).is_ok());
+        for q in &polygons[i + 1..] {
+            assert!(crumble::sim::geometry::convex_overlap(p, q).is_none(), "generated polygons overlap");
+        }
+    }
+}
