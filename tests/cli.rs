@@ -1,0 +1,114 @@
+//! The command line: `presets`, `check`, `run` (outputs, end conditions, checkpoints, errors).
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn crumble(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_crumble"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+/// A fresh folder for one test's outputs.
+fn scratch(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("scratch folder");
+    dir
+}
+
+#[test]
+fn presets_lists_one_preset_a_line_name_first() {
+    let out = crumble(&["presets"]);
+    assert!(out.status.success());
+    let stdout = text(&out.stdout);
+    let names: Vec<&str> = stdout.lines().filter_map(|l| l.split_whitespace().next()).collect();
+    assert_eq!(names, ["pile", "collision", "servo-box"]);
+    assert!(stdout.lines().all(|l| l.split_whitespace().count() > 2), "each line has a description");
+}
+
+#[test]
+fn check_prints_resolved_parameters_and_the_critical_step() {
+    let out = crumble(&["check", "collision"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let stdout = text(&out.stdout);
+    assert!(stdout.contains("bodies       2"), "{stdout}");
+    assert!(stdout.contains("dt_crit"), "{stdout}");
+    assert!(stdout.contains("0.050 × dt_crit"), "{stdout}");
+}
+
+#[test]
+fn check_of_a_bad_file_fails_and_lists_problems_with_lines() {
+    let dir = scratch("check-bad");
+    let path = dir.join("bad.toml");
+    std::fs::write(&path, "[contact]\nfriction = -1\nkn = 5\n").expect("write");
+    let out = crumble(&["check", path.to_str().expect("utf-8")]);
+    assert!(!out.status.success());
+    let stderr = text(&out.stderr);
+    assert!(stderr.contains("bad.toml:2:12: contact.friction"), "{stderr}");
+    assert!(stderr.contains("bad.toml:3:1: contact.kn: unknown key"), "{stderr}");
+}
+
+#[test]
+fn check_of_an_unknown_name_lists_the_presets() {
+    let out = crumble(&["check", "no-such-scene"]);
+    assert!(!out.status.success());
+    assert!(text(&out.stderr).contains("presets: pile, collision, servo-box"));
+}
+
+#[test]
+fn run_writes_history_and_summary() {
+    let dir = scratch("run-collision");
+    let out = crumble(&["run", "collision", "--out", dir.to_str().expect("utf-8")]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let history = std::fs::read_to_string(dir.join("history.csv")).expect("history.csv");
+    let mut lines = history.lines();
+    let header: Vec<&str> = lines.next().expect("header").split(',').collect();
+    assert_eq!(&header[..4], ["step", "time", "kinetic_energy", "contacts"]);
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().expect("number")).collect())
+        .collect();
+    assert!(rows.iter().all(|r| r.len() == header.len() && r.iter().all(|v| v.is_finite())));
+    // The collision preset runs 0.03 s at dt = 0.05·dt_crit = 4.564e-5 s: 658 steps.
+    assert_eq!(rows.last().expect("rows")[0], 658.0);
+    assert!(rows.iter().any(|r| r[3] == 1.0), "the squares touched at some output step");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).expect("summary")).expect("json");
+    assert_eq!(summary["steps"], 658);
+    assert_eq!(summary["stopped"], "end");
+    assert!(summary["dt_ratio"].as_f64().expect("ratio") < 1.0);
+}
+
+#[test]
+fn run_steps_flag_overrides_the_scene_end_and_checkpoints_resume() {
+    let dir = scratch("run-resume");
+    let d = |name: &str| dir.join(name).to_str().expect("utf-8").to_owned();
+    let full = crumble(&["run", "servo-box", "--steps", "400", "--out", &d("full")]);
+    assert!(full.status.success(), "{}", text(&full.stderr));
+    let first = crumble(&["run", "servo-box", "--steps", "250", "--out", &d("a"), "--save", &d("ckpt.json")]);
+    assert!(first.status.success(), "{}", text(&first.stderr));
+    let second = crumble(&["run", "servo-box", "--steps", "150", "--out", &d("b"), "--resume", &d("ckpt.json")]);
+    assert!(second.status.success(), "{}", text(&second.stderr));
+    let summary = |folder: &str| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(dir.join(folder).join("summary.json")).expect("summary")).expect("json")
+    };
+    assert_eq!(summary("full")["steps"], 400);
+    assert_eq!(summary("b")["steps"], 400);
+    assert_eq!(summary("b")["steps_run"], 150);
+    assert_eq!(summary("full")["state_hash"], summary("b")["state_hash"]);
+}
+
+#[test]
+fn run_without_an_end_condition_asks_for_steps() {
+    let dir = scratch("run-no-end");
+    let path = dir.join("open.toml");
+    std::fs::write(&path, "[[bodies]]\nvertices = [[0, 0], [1, 0], [1, 1], [0, 1]]\n").expect("write");
+    let out = crumble(&["run", path.to_str().expect("utf-8"), "--out", dir.to_str().expect("utf-8")]);
+    assert!(!out.status.success());
+    assert!(text(&out.stderr).contains("give --steps"), "{}", text(&out.stderr));
+}
