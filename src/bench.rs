@@ -18,7 +18,9 @@ struct Timing {
 /// Builds the pile preset scaled to `bodies` polygons, settles it, then times `steps` steps.
 pub fn run(which: &str, bodies: usize, steps: u64, report: Option<&Path>) -> Result<(), String> {
     if which != "pile" {
-        return Err(format!("unknown benchmark {which:?}; the only one is `pile`"));
+        return Err(format!(
+            "unknown benchmark {which:?}; the only one is `pile`"
+        ));
     }
     let mut world = settled_pile(bodies)?;
     eprintln!(
@@ -77,23 +79,23 @@ fn settled_pile(bodies: usize) -> Result<World, String> {
 }
 
 fn time_steps(world: &mut World, steps: u64, threads: usize) -> Result<Timing, String> {
-    let mut contacts = 0usize;
-    let mut body = || -> Result<f64, String> {
+    let body = || -> Result<(f64, usize), String> {
+        let mut contacts = 0;
         let started = Instant::now();
         for _ in 0..steps {
             world.step().map_err(|e| e.to_string())?;
             contacts += world.contacts().len() + world.wall_contacts().len();
         }
-        Ok(started.elapsed().as_secs_f64())
+        Ok((started.elapsed().as_secs_f64(), contacts))
     };
     #[cfg(feature = "parallel")]
-    let seconds = rayon::ThreadPoolBuilder::new()
+    let (seconds, contacts) = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
         .map_err(|e| e.to_string())?
         .install(body)?;
     #[cfg(not(feature = "parallel"))]
-    let seconds = body()?;
+    let (seconds, contacts) = body()?;
     Ok(Timing {
         threads,
         micros_per_step: seconds * 1e6 / steps as f64,
@@ -101,8 +103,18 @@ fn time_steps(world: &mut World, steps: u64, threads: usize) -> Result<Timing, S
     })
 }
 
-fn write_report(path: &Path, bodies: usize, steps: u64, world: &World, lines: &str) -> Result<(), String> {
-    let features = if cfg!(feature = "parallel") { " --features parallel" } else { "" };
+fn write_report(
+    path: &Path,
+    bodies: usize,
+    steps: u64,
+    world: &World,
+    lines: &str,
+) -> Result<(), String> {
+    let features = if cfg!(feature = "parallel") {
+        " --features parallel"
+    } else {
+        ""
+    };
     let text = format!(
         "# Benchmarks\n\n\
          Written by `cargo run --release{features} -- bench pile --bodies {bodies} --steps {steps} --report {}`.\n\n\

@@ -140,7 +140,10 @@ fn check(scene_arg: &str) -> Result<(), String> {
     println!("walls        {}", world.walls().len());
     println!("thickness    {} m", params.thickness);
     println!("density      {} kg/m³", spec.material.density);
-    println!("gravity      ({}, {}) m/s²", params.gravity.x, params.gravity.y);
+    println!(
+        "gravity      ({}, {}) m/s²",
+        params.gravity.x, params.gravity.y
+    );
     println!(
         "contact      k_n = {:e} N/m, k_t = {:e} N/m, μ = {}, force at the {:?}",
         params.contact.normal_stiffness,
@@ -154,22 +157,37 @@ fn check(scene_arg: &str) -> Result<(), String> {
     );
     let dt_crit = world.critical_time_step();
     println!("dt_crit      {dt_crit:.4e} s");
-    println!("dt           {:.4e} s = {:.3} × dt_crit", params.dt, params.dt / dt_crit);
+    println!(
+        "dt           {:.4e} s = {:.3} × dt_crit",
+        params.dt,
+        params.dt / dt_crit
+    );
     match scene.end {
         Some(end) => println!("end          after {} steps", end.steps(params.dt)),
         None => println!("end          none (give --steps to `run`)"),
     }
-    println!("output       a history row every {} steps", scene.output_every);
+    println!(
+        "output       a history row every {} steps",
+        scene.output_every
+    );
     Ok(())
 }
 
 /// Runs a scene (or a checkpoint of one) and writes its outputs.
-fn run(scene_arg: &str, steps: Option<u64>, out: &Path, resume: Option<&Path>, save: Option<&Path>) -> Result<(), String> {
+fn run(
+    scene_arg: &str,
+    steps: Option<u64>,
+    out: &Path,
+    resume: Option<&Path>,
+    save: Option<&Path>,
+) -> Result<(), String> {
     let scene = scene::load(scene_arg).map_err(|e| e.to_string())?;
     let mut world = match resume {
         Some(path) => {
-            let text = fs::read_to_string(path).map_err(|e| format!("{}: cannot read the checkpoint: {e}", path.display()))?;
-            snapshot::load(&text).map_err(|e| format!("{}: not a Crumble checkpoint: {e}", path.display()))?
+            let text = fs::read_to_string(path)
+                .map_err(|e| format!("{}: cannot read the checkpoint: {e}", path.display()))?;
+            snapshot::load(&text)
+                .map_err(|e| format!("{}: not a Crumble checkpoint: {e}", path.display()))?
         }
         None => scene.world.clone(),
     };
@@ -183,7 +201,8 @@ fn run(scene_arg: &str, steps: Option<u64>, out: &Path, resume: Option<&Path>, s
             ));
         }
     };
-    fs::create_dir_all(out).map_err(|e| format!("{}: cannot create the folder: {e}", out.display()))?;
+    fs::create_dir_all(out)
+        .map_err(|e| format!("{}: cannot create the folder: {e}", out.display()))?;
 
     let first_step = world.step_count();
     let progress = progress_bar(total);
@@ -211,13 +230,20 @@ fn run(scene_arg: &str, steps: Option<u64>, out: &Path, resume: Option<&Path>, s
     }
 
     write_file(&out.join("history.csv"), |w| write_history(w, &history))?;
-    let summary = summary_json(&scene, &world, world.step_count() - first_step, seconds, failure.as_deref());
+    let summary = summary_json(
+        &scene,
+        &world,
+        world.step_count() - first_step,
+        seconds,
+        failure.as_deref(),
+    );
     write_file(&out.join("summary.json"), |w| {
         serde_json::to_writer_pretty(&mut *w, &summary).map_err(std::io::Error::other)?;
         writeln!(w)
     })?;
     if let Some(path) = save {
-        fs::write(path, snapshot::save(&world)).map_err(|e| format!("{}: cannot write the checkpoint: {e}", path.display()))?;
+        fs::write(path, snapshot::save(&world))
+            .map_err(|e| format!("{}: cannot write the checkpoint: {e}", path.display()))?;
     }
     eprintln!(
         "{}: {} steps in {seconds:.2} s ({:.0} steps/s), now at step {}; outputs in {}",
@@ -228,12 +254,21 @@ fn run(scene_arg: &str, steps: Option<u64>, out: &Path, resume: Option<&Path>, s
         out.display()
     );
     match failure {
-        Some(message) => Err(format!("{message}\nthe run stopped; its last good state is in {}", out.display())),
+        Some(message) => Err(format!(
+            "{message}\nthe run stopped; its last good state is in {}",
+            out.display()
+        )),
         None => Ok(()),
     }
 }
 
-fn summary_json(scene: &Scene, world: &World, steps_run: u64, seconds: f64, failure: Option<&str>) -> serde_json::Value {
+fn summary_json(
+    scene: &Scene,
+    world: &World,
+    steps_run: u64,
+    seconds: f64,
+    failure: Option<&str>,
+) -> serde_json::Value {
     serde_json::json!({
         "scene": scene.name,
         "seed": scene.seed,
@@ -255,8 +290,12 @@ fn summary_json(scene: &Scene, world: &World, steps_run: u64, seconds: f64, fail
     })
 }
 
-fn write_file(path: &Path, write: impl FnOnce(&mut BufWriter<fs::File>) -> std::io::Result<()>) -> Result<(), String> {
-    let file = fs::File::create(path).map_err(|e| format!("{}: cannot create: {e}", path.display()))?;
+fn write_file(
+    path: &Path,
+    write: impl FnOnce(&mut BufWriter<fs::File>) -> std::io::Result<()>,
+) -> Result<(), String> {
+    let file =
+        fs::File::create(path).map_err(|e| format!("{}: cannot create: {e}", path.display()))?;
     let mut writer = BufWriter::new(file);
     write(&mut writer)
         .and_then(|()| writer.flush())
@@ -269,8 +308,10 @@ fn progress_bar(total: u64) -> Option<indicatif::ProgressBar> {
     }
     let bar = indicatif::ProgressBar::new(total);
     bar.set_style(
-        indicatif::ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} steps ({per_sec}, {eta} left)")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        indicatif::ProgressStyle::with_template(
+            "{elapsed_precise} [{bar:40}] {pos}/{len} steps ({per_sec}, {eta} left)",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
     Some(bar)
 }

@@ -27,9 +27,15 @@ fn presets_lists_one_preset_a_line_name_first() {
     let out = crumble(&["presets"]);
     assert!(out.status.success());
     let stdout = text(&out.stdout);
-    let names: Vec<&str> = stdout.lines().filter_map(|l| l.split_whitespace().next()).collect();
+    let names: Vec<&str> = stdout
+        .lines()
+        .filter_map(|l| l.split_whitespace().next())
+        .collect();
     assert_eq!(names, ["pile", "collision", "servo-box"]);
-    assert!(stdout.lines().all(|l| l.split_whitespace().count() > 2), "each line has a description");
+    assert!(
+        stdout.lines().all(|l| l.split_whitespace().count() > 2),
+        "each line has a description"
+    );
 }
 
 #[test]
@@ -50,8 +56,14 @@ fn check_of_a_bad_file_fails_and_lists_problems_with_lines() {
     let out = crumble(&["check", path.to_str().expect("utf-8")]);
     assert!(!out.status.success());
     let stderr = text(&out.stderr);
-    assert!(stderr.contains("bad.toml:2:12: contact.friction"), "{stderr}");
-    assert!(stderr.contains("bad.toml:3:1: contact.kn: unknown key"), "{stderr}");
+    assert!(
+        stderr.contains("bad.toml:2:12: contact.friction"),
+        "{stderr}"
+    );
+    assert!(
+        stderr.contains("bad.toml:3:1: contact.kn: unknown key"),
+        "{stderr}"
+    );
 }
 
 #[test]
@@ -73,12 +85,19 @@ fn run_writes_history_and_summary() {
     let rows: Vec<Vec<f64>> = lines
         .map(|l| l.split(',').map(|v| v.parse().expect("number")).collect())
         .collect();
-    assert!(rows.iter().all(|r| r.len() == header.len() && r.iter().all(|v| v.is_finite())));
+    assert!(
+        rows.iter()
+            .all(|r| r.len() == header.len() && r.iter().all(|v| v.is_finite()))
+    );
     // The collision preset runs 0.03 s at dt = 0.05·dt_crit = 4.564e-5 s: 658 steps.
     assert_eq!(rows.last().expect("rows")[0], 658.0);
-    assert!(rows.iter().any(|r| r[3] == 1.0), "the squares touched at some output step");
+    assert!(
+        rows.iter().any(|r| r[3] == 1.0),
+        "the squares touched at some output step"
+    );
     let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).expect("summary")).expect("json");
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).expect("summary"))
+            .expect("json");
     assert_eq!(summary["steps"], 658);
     assert_eq!(summary["stopped"], "end");
     assert!(summary["dt_ratio"].as_f64().expect("ratio") < 1.0);
@@ -90,12 +109,33 @@ fn run_steps_flag_overrides_the_scene_end_and_checkpoints_resume() {
     let d = |name: &str| dir.join(name).to_str().expect("utf-8").to_owned();
     let full = crumble(&["run", "servo-box", "--steps", "400", "--out", &d("full")]);
     assert!(full.status.success(), "{}", text(&full.stderr));
-    let first = crumble(&["run", "servo-box", "--steps", "250", "--out", &d("a"), "--save", &d("ckpt.json")]);
+    let first = crumble(&[
+        "run",
+        "servo-box",
+        "--steps",
+        "250",
+        "--out",
+        &d("a"),
+        "--save",
+        &d("ckpt.json"),
+    ]);
     assert!(first.status.success(), "{}", text(&first.stderr));
-    let second = crumble(&["run", "servo-box", "--steps", "150", "--out", &d("b"), "--resume", &d("ckpt.json")]);
+    let second = crumble(&[
+        "run",
+        "servo-box",
+        "--steps",
+        "150",
+        "--out",
+        &d("b"),
+        "--resume",
+        &d("ckpt.json"),
+    ]);
     assert!(second.status.success(), "{}", text(&second.stderr));
     let summary = |folder: &str| -> serde_json::Value {
-        serde_json::from_str(&std::fs::read_to_string(dir.join(folder).join("summary.json")).expect("summary")).expect("json")
+        serde_json::from_str(
+            &std::fs::read_to_string(dir.join(folder).join("summary.json")).expect("summary"),
+        )
+        .expect("json")
     };
     assert_eq!(summary("full")["steps"], 400);
     assert_eq!(summary("b")["steps"], 400);
@@ -107,8 +147,21 @@ fn run_steps_flag_overrides_the_scene_end_and_checkpoints_resume() {
 fn run_without_an_end_condition_asks_for_steps() {
     let dir = scratch("run-no-end");
     let path = dir.join("open.toml");
-    std::fs::write(&path, "[[bodies]]\nvertices = [[0, 0], [1, 0], [1, 1], [0, 1]]\n").expect("write");
-    let out = crumble(&["run", path.to_str().expect("utf-8"), "--out", dir.to_str().expect("utf-8")]);
+    std::fs::write(
+        &path,
+        "[[bodies]]\nvertices = [[0, 0], [1, 0], [1, 1], [0, 1]]\n",
+    )
+    .expect("write");
+    let out = crumble(&[
+        "run",
+        path.to_str().expect("utf-8"),
+        "--out",
+        dir.to_str().expect("utf-8"),
+    ]);
     assert!(!out.status.success());
-    assert!(text(&out.stderr).contains("give --steps"), "{}", text(&out.stderr));
+    assert!(
+        text(&out.stderr).contains("give --steps"),
+        "{}",
+        text(&out.stderr)
+    );
 }

@@ -12,7 +12,9 @@ fn pile_300() -> World {
         .replace("count = 1500", "count = 300")
         .replace("max = [0.8, 1.0]", "max = [0.36, 0.45]")
         .replace("point = [0.8, 0.0]", "point = [0.36, 0.0]");
-    scene::from_toml("pile-300", &text).expect("valid scene").world
+    scene::from_toml("pile-300", &text)
+        .expect("valid scene")
+        .world
 }
 
 fn run(world: &mut World, steps: u64) -> u64 {
@@ -32,7 +34,10 @@ fn same_scene_same_hash() {
     let hash_b = run(&mut pile_300(), 20_000);
     assert_eq!(hash_a, hash_b);
     assert_ne!(hash_a, start);
-    assert!(!a.contacts().is_empty(), "the pile should have formed contacts");
+    assert!(
+        !a.contacts().is_empty(),
+        "the pile should have formed contacts"
+    );
 }
 
 /// Saving at step k, loading and continuing ends in the same state as never stopping; the
@@ -46,8 +51,15 @@ fn checkpoint_resume_is_bit_identical() {
     run(&mut first_half, 11_000);
     let saved = snapshot::save(&first_half);
     let mut resumed = snapshot::load(&saved).expect("loads");
-    assert_eq!(snapshot::state_hash(&resumed), snapshot::state_hash(&first_half));
-    assert_eq!(snapshot::save(&resumed), saved, "save → load → save is the identity");
+    assert_eq!(
+        snapshot::state_hash(&resumed),
+        snapshot::state_hash(&first_half)
+    );
+    assert_eq!(
+        snapshot::save(&resumed),
+        saved,
+        "save → load → save is the identity"
+    );
     assert_eq!(run(&mut resumed, 9_000), expected);
 }
 

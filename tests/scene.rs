@@ -16,9 +16,14 @@ fn problems(text: &str) -> SceneError {
 /// Asserts that the error has a problem at `path`, on `line`, whose message contains `words`.
 fn assert_problem(error: &SceneError, path: &str, line: usize, words: &str) {
     let found = error.problems.iter().any(|p| {
-        p.path.to_string() == path && p.location.map(|l| l.0) == Some(line) && p.message.contains(words)
+        p.path.to_string() == path
+            && p.location.map(|l| l.0) == Some(line)
+            && p.message.contains(words)
     });
-    assert!(found, "no problem at {path} (line {line}) saying {words:?} in:\n{error}");
+    assert!(
+        found,
+        "no problem at {path} (line {line}) saying {words:?} in:\n{error}"
+    );
 }
 
 #[test]
@@ -65,8 +70,18 @@ fn too_few_vertices() {
 fn zero_or_negative_stiffness() {
     let text = format!("[contact]\nnormal_stiffness = 0.0\ntangential_stiffness = -2e7\n{SQUARE}");
     let error = problems(&text);
-    assert_problem(&error, "contact.normal_stiffness", 2, "must be a positive number, got 0");
-    assert_problem(&error, "contact.tangential_stiffness", 3, "must be a positive number, got -20000000");
+    assert_problem(
+        &error,
+        "contact.normal_stiffness",
+        2,
+        "must be a positive number, got 0",
+    );
+    assert_problem(
+        &error,
+        "contact.tangential_stiffness",
+        3,
+        "must be a positive number, got -20000000",
+    );
 }
 
 #[test]
@@ -89,7 +104,9 @@ fn negative_friction() {
 
 #[test]
 fn negative_wall_friction_and_zero_normal() {
-    let text = format!("[[walls]]\nname = \"floor\"\npoint = [0, 0]\nnormal = [0, 0]\nfriction = -1\n{SQUARE}");
+    let text = format!(
+        "[[walls]]\nname = \"floor\"\npoint = [0, 0]\nnormal = [0, 0]\nfriction = -1\n{SQUARE}"
+    );
     let error = problems(&text);
     assert_problem(&error, "walls[0].normal", 4, "non-zero");
     assert_problem(&error, "walls[0].friction", 5, "zero or positive");
@@ -112,7 +129,9 @@ fn dt_fraction_must_be_below_one() {
 
 #[test]
 fn wrong_type_names_the_field() {
-    let error = problems(&format!("[contact]\nnormal_stiffness = \"stiff\"\n{SQUARE}"));
+    let error = problems(&format!(
+        "[contact]\nnormal_stiffness = \"stiff\"\n{SQUARE}"
+    ));
     assert_problem(&error, "contact.normal_stiffness", 2, "invalid type");
 }
 
@@ -120,7 +139,10 @@ fn wrong_type_names_the_field() {
 fn toml_syntax_error_has_a_line() {
     let error = problems("[contact\nfriction = 0.5\n");
     assert_eq!(error.problems[0].location.map(|l| l.0), Some(1), "{error}");
-    assert!(error.problems[0].message.contains("not valid TOML"), "{error}");
+    assert!(
+        error.problems[0].message.contains("not valid TOML"),
+        "{error}"
+    );
 }
 
 #[test]
@@ -131,23 +153,40 @@ fn servo_wall_needs_a_loaded_length_and_span_names_must_exist() {
     );
     let error = problems(&text);
     assert_problem(&error, "walls[0].servo", 5, "loaded length");
-    assert_problem(&error, "walls[1].span[1]", 10, "no other wall named \"bottom\"");
+    assert_problem(
+        &error,
+        "walls[1].span[1]",
+        10,
+        "no other wall named \"bottom\"",
+    );
 }
 
 #[test]
 fn generator_that_cannot_fit_says_how_many_fit() {
     let text = "[[generate]]\ncount = 100\nmin = [0, 0]\nmax = [0.1, 0.1]\nsize = [0.01, 0.02]\n";
     let error = problems(text);
-    assert_problem(&error, "generate[0].count", 2, "it holds 25 without overlap");
+    assert_problem(
+        &error,
+        "generate[0].count",
+        2,
+        "it holds 25 without overlap",
+    );
 }
 
 #[test]
 fn several_mistakes_are_reported_together_in_file_order() {
     let text = "thickness = -1\n[material]\ndensity = 0\n[contact]\nfriction = -1\n";
     let error = problems(text);
-    let lines: Vec<usize> = error.problems.iter().filter_map(|p| p.location.map(|l| l.0)).collect();
+    let lines: Vec<usize> = error
+        .problems
+        .iter()
+        .filter_map(|p| p.location.map(|l| l.0))
+        .collect();
     assert!(lines.len() >= 3, "{error}");
-    assert!(lines.windows(2).all(|w| w[0] <= w[1]), "not in file order: {error}");
+    assert!(
+        lines.windows(2).all(|w| w[0] <= w[1]),
+        "not in file order: {error}"
+    );
 }
 
 #[test]
@@ -156,7 +195,11 @@ fn every_preset_is_valid_and_below_the_critical_step() {
         let scene = scene::from_toml(preset.name, preset.text).unwrap_or_else(|e| panic!("{e}"));
         assert!(!scene.world.bodies().is_empty(), "{}", preset.name);
         assert!(scene.world.dt_ratio() < 1.0, "{}", preset.name);
-        assert!(!scene.description.is_empty(), "{} has no description", preset.name);
+        assert!(
+            !scene.description.is_empty(),
+            "{} has no description",
+            preset.name
+        );
     }
 }
 
@@ -166,14 +209,21 @@ fn generated_polygons_do_not_overlap_and_follow_the_seed() {
     let a = scene::from_toml("a", text).expect("valid");
     let b = scene::from_toml("b", text).expect("valid");
     let c = scene::from_toml("c", &text.replace("seed = 9", "seed = 10")).expect("valid");
-    let vertices = |s: &scene::Scene| (0..s.world.bodies().len()).map(|k| s.world.body_vertices(k)).collect::<Vec<_>>();
+    let vertices = |s: &scene::Scene| {
+        (0..s.world.bodies().len())
+            .map(|k| s.world.body_vertices(k))
+            .collect::<Vec<_>>()
+    };
     assert_eq!(vertices(&a), vertices(&b), "same seed, same polygons");
     assert_ne!(vertices(&a), vertices(&c), "another seed, other polygons");
     let polygons = vertices(&a);
     for (i, p) in polygons.iter().enumerate() {
         assert!(crumble::sim::geometry::check_convex_polygon(p).is_ok());
         for q in &polygons[i + 1..] {
-            assert!(crumble::sim::geometry::convex_overlap(p, q).is_none(), "generated polygons overlap");
+            assert!(
+                crumble::sim::geometry::convex_overlap(p, q).is_none(),
+                "generated polygons overlap"
+            );
         }
     }
 }

@@ -12,10 +12,17 @@ pub struct History {
 impl History {
     /// An empty history with the columns [`sample`] writes for `world`.
     pub fn for_world(world: &World) -> Self {
-        let mut columns: Vec<String> = ["step", "time", "kinetic_energy", "contacts", "wall_contacts", "dt"]
-            .iter()
-            .map(|c| (*c).to_owned())
-            .collect();
+        let mut columns: Vec<String> = [
+            "step",
+            "time",
+            "kinetic_energy",
+            "contacts",
+            "wall_contacts",
+            "dt",
+        ]
+        .iter()
+        .map(|c| (*c).to_owned())
+        .collect();
         for wall in world.walls() {
             for quantity in ["force_x", "force_y", "stress", "displacement"] {
                 columns.push(format!("wall_{}_{quantity}", wall.name));
@@ -60,7 +67,12 @@ pub fn sample(world: &World) -> Vec<f64> {
         world.params().dt,
     ];
     for (index, wall) in world.walls().iter().enumerate() {
-        row.extend([wall.force.x, wall.force.y, world.wall_stress(index), wall.displacement]);
+        row.extend([
+            wall.force.x,
+            wall.force.y,
+            world.wall_stress(index),
+            wall.displacement,
+        ]);
     }
     row
 }

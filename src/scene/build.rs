@@ -9,7 +9,9 @@ use super::source::{FieldPath, Problem, SceneError, SceneSource};
 use super::spec::{DEFAULT_DT_FRACTION, GeneratorSpec, SceneSpec, WallSpec};
 use super::{EndCondition, Scene};
 use crate::sim::geometry::{MAX_POLYGON_VERTICES, check_convex_polygon};
-use crate::sim::{ContactLaw, Damping, SubParticle, Wall, WallControl, WallSpan, World, WorldParams};
+use crate::sim::{
+    ContactLaw, Damping, SubParticle, Wall, WallControl, WallSpan, World, WorldParams,
+};
 
 /// Collects problems found while checking a spec.
 struct Checker<'s, 'a> {
@@ -25,27 +27,40 @@ impl Checker<'_, '_> {
     /// Requires `value` > 0 and finite.
     fn positive(&mut self, path: FieldPath, value: f64, what: &str) {
         if !(value.is_finite() && value > 0.0) {
-            self.report(path, format!("{what} must be a positive number, got {value}"));
+            self.report(
+                path,
+                format!("{what} must be a positive number, got {value}"),
+            );
         }
     }
 
     /// Requires `value` ≥ 0 and finite.
     fn non_negative(&mut self, path: FieldPath, value: f64, what: &str) {
         if !(value.is_finite() && value >= 0.0) {
-            self.report(path, format!("{what} must be zero or positive, got {value}"));
+            self.report(
+                path,
+                format!("{what} must be zero or positive, got {value}"),
+            );
         }
     }
 
     fn finite_vector(&mut self, path: FieldPath, value: [f64; 2], what: &str) {
         if !value.iter().all(|c| c.is_finite()) {
-            self.report(path, format!("{what} must have finite components, got {value:?}"));
+            self.report(
+                path,
+                format!("{what} must have finite components, got {value:?}"),
+            );
         }
     }
 }
 
 /// Builds the scene described by `spec` (read from `source`), or lists everything wrong:
 /// the `problems` already found in the text (unknown keys) and all found here.
-pub fn build(source: &SceneSource<'_>, spec: SceneSpec, problems: Vec<Problem>) -> Result<Scene, SceneError> {
+pub fn build(
+    source: &SceneSource<'_>,
+    spec: SceneSpec,
+    problems: Vec<Problem>,
+) -> Result<Scene, SceneError> {
     let mut check = Checker { source, problems };
     check_globals(&mut check, &spec);
     check_walls(&mut check, &spec.walls);
@@ -71,7 +86,12 @@ pub fn build(source: &SceneSource<'_>, spec: SceneSpec, problems: Vec<Problem>) 
     };
     let mut world = World::new(params);
     for (index, (vertices, velocity, angular_velocity)) in polygons.into_iter().enumerate() {
-        let mut body = SubParticle::from_world_polygon(&vertices, spec.material.density, spec.thickness, index as u32);
+        let mut body = SubParticle::from_world_polygon(
+            &vertices,
+            spec.material.density,
+            spec.thickness,
+            index as u32,
+        );
         body.velocity = velocity;
         body.angular_velocity = angular_velocity;
         world.add_body(body);
@@ -104,7 +124,10 @@ pub fn build(source: &SceneSource<'_>, spec: SceneSpec, problems: Vec<Problem>) 
         (None, None) => None,
     };
     Ok(Scene {
-        name: spec.name.clone().unwrap_or_else(|| source.origin().to_owned()),
+        name: spec
+            .name
+            .clone()
+            .unwrap_or_else(|| source.origin().to_owned()),
         description: spec.description.clone().unwrap_or_default(),
         seed: spec.seed,
         output_every: spec.output.every,
@@ -117,22 +140,45 @@ pub fn build(source: &SceneSource<'_>, spec: SceneSpec, problems: Vec<Problem>) 
 fn check_globals(check: &mut Checker<'_, '_>, spec: &SceneSpec) {
     check.positive(FieldPath::key("thickness"), spec.thickness, "the thickness");
     check.finite_vector(FieldPath::key("gravity"), spec.gravity.vector(), "gravity");
-    check.positive(FieldPath::key("material").field("density"), spec.material.density, "the density");
+    check.positive(
+        FieldPath::key("material").field("density"),
+        spec.material.density,
+        "the density",
+    );
     let contact = FieldPath::key("contact");
-    check.positive(contact.field("normal_stiffness"), spec.contact.normal_stiffness, "the normal stiffness k_n");
+    check.positive(
+        contact.field("normal_stiffness"),
+        spec.contact.normal_stiffness,
+        "the normal stiffness k_n",
+    );
     check.positive(
         contact.field("tangential_stiffness"),
         spec.contact.tangential_stiffness,
         "the tangential stiffness k_t",
     );
-    check.non_negative(contact.field("friction"), spec.contact.friction, "the friction coefficient μ");
+    check.non_negative(
+        contact.field("friction"),
+        spec.contact.friction,
+        "the friction coefficient μ",
+    );
     let damping = FieldPath::key("damping");
-    check.non_negative(damping.field("translational"), spec.damping.translational, "translational damping");
-    check.non_negative(damping.field("rotational"), spec.damping.rotational, "rotational damping");
+    check.non_negative(
+        damping.field("translational"),
+        spec.damping.translational,
+        "translational damping",
+    );
+    check.non_negative(
+        damping.field("rotational"),
+        spec.damping.rotational,
+        "rotational damping",
+    );
 
     let time = FieldPath::key("time");
     match (spec.time.dt, spec.time.dt_fraction) {
-        (Some(_), Some(_)) => check.report(time.field("dt_fraction"), "give dt or dt_fraction, not both".to_owned()),
+        (Some(_), Some(_)) => check.report(
+            time.field("dt_fraction"),
+            "give dt or dt_fraction, not both".to_owned(),
+        ),
         (Some(dt), None) => check.positive(time.field("dt"), dt, "the time step dt"),
         (None, Some(fraction)) => {
             if !(fraction > 0.0 && fraction < 1.0) {
@@ -151,7 +197,10 @@ fn check_globals(check: &mut Checker<'_, '_>, spec: &SceneSpec) {
         check.positive(time.field("duration"), duration, "the duration");
     }
     if spec.output.every == 0 {
-        check.report(FieldPath::key("output").field("every"), "output.every must be at least 1 step".to_owned());
+        check.report(
+            FieldPath::key("output").field("every"),
+            "output.every must be at least 1 step".to_owned(),
+        );
     }
 }
 
@@ -159,25 +208,49 @@ fn check_walls(check: &mut Checker<'_, '_>, walls: &[WallSpec]) {
     for (k, wall) in walls.iter().enumerate() {
         let path = FieldPath::key("walls").index(k);
         if walls[..k].iter().any(|w| w.name == wall.name) {
-            check.report(path.field("name"), format!("another wall is already named {:?}", wall.name));
+            check.report(
+                path.field("name"),
+                format!("another wall is already named {:?}", wall.name),
+            );
         }
         check.finite_vector(path.field("point"), wall.point, "the point");
         let normal = DVec2::from(wall.normal);
         if !(normal.is_finite() && normal.length() > 0.0) {
-            check.report(path.field("normal"), format!("the normal must be a non-zero vector, got {:?}", wall.normal));
+            check.report(
+                path.field("normal"),
+                format!(
+                    "the normal must be a non-zero vector, got {:?}",
+                    wall.normal
+                ),
+            );
         }
-        check.non_negative(path.field("friction"), wall.friction, "the wall friction coefficient");
+        check.non_negative(
+            path.field("friction"),
+            wall.friction,
+            "the wall friction coefficient",
+        );
         if let Some(velocity) = wall.velocity {
             check.finite_vector(path.field("velocity"), velocity, "the velocity");
             if wall.servo.is_some() {
-                check.report(path.field("servo"), "a wall has either a velocity or a servo, not both".to_owned());
+                check.report(
+                    path.field("servo"),
+                    "a wall has either a velocity or a servo, not both".to_owned(),
+                );
             }
         }
         if let Some(servo) = &wall.servo {
             let servo_path = path.field("servo");
-            check.non_negative(servo_path.field("target_stress"), servo.target_stress, "the target stress");
+            check.non_negative(
+                servo_path.field("target_stress"),
+                servo.target_stress,
+                "the target stress",
+            );
             check.positive(servo_path.field("gain"), servo.gain, "the servo gain");
-            check.positive(servo_path.field("max_speed"), servo.max_speed, "the servo's maximum speed");
+            check.positive(
+                servo_path.field("max_speed"),
+                servo.max_speed,
+                "the servo's maximum speed",
+            );
             if wall.length.is_none() && wall.span.is_none() {
                 check.report(
                     servo_path,
@@ -188,7 +261,10 @@ fn check_walls(check: &mut Checker<'_, '_>, walls: &[WallSpec]) {
         if let Some(length) = wall.length {
             check.positive(path.field("length"), length, "the loaded length");
             if wall.span.is_some() {
-                check.report(path.field("span"), "give length or span, not both".to_owned());
+                check.report(
+                    path.field("span"),
+                    "give length or span, not both".to_owned(),
+                );
             }
         }
         if let Some(span) = &wall.span {
@@ -196,7 +272,9 @@ fn check_walls(check: &mut Checker<'_, '_>, walls: &[WallSpec]) {
                 if name == &wall.name || !walls.iter().any(|w| &w.name == name) {
                     check.report(
                         path.field("span").index(s),
-                        format!("span must name two other walls; there is no other wall named {name:?}"),
+                        format!(
+                            "span must name two other walls; there is no other wall named {name:?}"
+                        ),
                     );
                 }
             }
@@ -205,7 +283,10 @@ fn check_walls(check: &mut Checker<'_, '_>, walls: &[WallSpec]) {
 }
 
 /// Every polygon of the scene, explicit and generated, with its initial velocities.
-fn collect_polygons(check: &mut Checker<'_, '_>, spec: &SceneSpec) -> Vec<(Vec<DVec2>, DVec2, f64)> {
+fn collect_polygons(
+    check: &mut Checker<'_, '_>,
+    spec: &SceneSpec,
+) -> Vec<(Vec<DVec2>, DVec2, f64)> {
     let mut polygons = Vec::new();
     for (k, body) in spec.bodies.iter().enumerate() {
         let path = FieldPath::key("bodies").index(k);
@@ -215,14 +296,19 @@ fn collect_polygons(check: &mut Checker<'_, '_>, spec: &SceneSpec) -> Vec<(Vec<D
         }
         check.finite_vector(path.field("velocity"), body.velocity, "the velocity");
         if !body.angular_velocity.is_finite() {
-            check.report(path.field("angular_velocity"), "the angular velocity must be finite".to_owned());
+            check.report(
+                path.field("angular_velocity"),
+                "the angular velocity must be finite".to_owned(),
+            );
         }
         polygons.push((vertices, DVec2::from(body.velocity), body.angular_velocity));
     }
     for (k, generator) in spec.generate.iter().enumerate() {
         let path = FieldPath::key("generate").index(k);
         if let Some(shape) = check_generator(check, &path, generator) {
-            let mut rng = Rng::new(generator.seed.unwrap_or(spec.seed) ^ (k as u64).wrapping_mul(0x9e37_79b9));
+            let mut rng = Rng::new(
+                generator.seed.unwrap_or(spec.seed) ^ (k as u64).wrapping_mul(0x9e37_79b9),
+            );
             let (min, max) = (DVec2::from(generator.min), DVec2::from(generator.max));
             match place_polygons(&mut rng, &shape, generator.count, min, max) {
                 Some(placed) => polygons.extend(placed.into_iter().map(|p| (p, DVec2::ZERO, 0.0))),
@@ -239,24 +325,43 @@ fn collect_polygons(check: &mut Checker<'_, '_>, spec: &SceneSpec) -> Vec<(Vec<D
         }
     }
     if polygons.is_empty() {
-        check.report(FieldPath::default(), "the scene has no bodies: add [[bodies]] or [[generate]]".to_owned());
+        check.report(
+            FieldPath::default(),
+            "the scene has no bodies: add [[bodies]] or [[generate]]".to_owned(),
+        );
     }
     polygons
 }
 
 /// Checks a generator's fields; returns its polygon shape if they are usable.
-fn check_generator(check: &mut Checker<'_, '_>, path: &FieldPath, generator: &GeneratorSpec) -> Option<PolygonShape> {
+fn check_generator(
+    check: &mut Checker<'_, '_>,
+    path: &FieldPath,
+    generator: &GeneratorSpec,
+) -> Option<PolygonShape> {
     let before = check.problems.len();
     if generator.count == 0 {
         check.report(path.field("count"), "count must be at least 1".to_owned());
     }
     let (min, max) = (DVec2::from(generator.min), DVec2::from(generator.max));
     if !(min.is_finite() && max.is_finite() && min.x < max.x && min.y < max.y) {
-        check.report(path.field("max"), format!("the region must have min < max in x and y, got min {:?}, max {:?}", generator.min, generator.max));
+        check.report(
+            path.field("max"),
+            format!(
+                "the region must have min < max in x and y, got min {:?}, max {:?}",
+                generator.min, generator.max
+            ),
+        );
     }
     let [small, large] = generator.size;
     if !(small.is_finite() && small > 0.0 && small <= large && large.is_finite()) {
-        check.report(path.field("size"), format!("size must be [smallest, largest] with 0 < smallest ≤ largest, got {:?}", generator.size));
+        check.report(
+            path.field("size"),
+            format!(
+                "size must be [smallest, largest] with 0 < smallest ≤ largest, got {:?}",
+                generator.size
+            ),
+        );
     }
     let [fewest, most] = generator.vertices;
     if !(3 <= fewest && fewest <= most && most <= MAX_POLYGON_VERTICES) {
@@ -266,7 +371,10 @@ fn check_generator(check: &mut Checker<'_, '_>, path: &FieldPath, generator: &Ge
         );
     }
     if !(0.0..1.0).contains(&generator.elongation) {
-        check.report(path.field("elongation"), format!("elongation must be in [0, 1), got {}", generator.elongation));
+        check.report(
+            path.field("elongation"),
+            format!("elongation must be in [0, 1), got {}", generator.elongation),
+        );
     }
     (check.problems.len() == before).then_some(PolygonShape {
         size: generator.size,
@@ -285,13 +393,23 @@ fn make_wall(spec: &WallSpec, all: &[WallSpec]) -> Wall {
         },
         (None, None) => WallControl::Fixed,
     };
-    let index_of = |name: &str| all.iter().position(|w| w.name == name).expect("span names were checked");
+    let index_of = |name: &str| {
+        all.iter()
+            .position(|w| w.name == name)
+            .expect("span names were checked")
+    };
     let span = match (&spec.span, spec.length) {
         (Some([a, b]), _) => WallSpan::BetweenWalls(index_of(a), index_of(b)),
         (None, Some(length)) => WallSpan::Fixed(length),
         (None, None) => WallSpan::Fixed(0.0),
     };
-    let mut wall = Wall::new(spec.name.clone(), DVec2::from(spec.point), DVec2::from(spec.normal), control, span);
+    let mut wall = Wall::new(
+        spec.name.clone(),
+        DVec2::from(spec.point),
+        DVec2::from(spec.normal),
+        control,
+        span,
+    );
     wall.friction = spec.friction;
     wall
 }

@@ -53,7 +53,13 @@ pub fn lattice_capacity(min: DVec2, max: DVec2, largest: f64) -> usize {
 /// Each lies in its own cell of a square lattice of pitch equal to the largest size (so no
 /// two can touch), filled row by row from the bottom, jittered inside its cell by the room
 /// its own size leaves. Returns `None` if they do not fit ([`lattice_capacity`]).
-pub fn place_polygons(rng: &mut Rng, shape: &PolygonShape, count: usize, min: DVec2, max: DVec2) -> Option<Vec<Vec<DVec2>>> {
+pub fn place_polygons(
+    rng: &mut Rng,
+    shape: &PolygonShape,
+    count: usize,
+    min: DVec2,
+    max: DVec2,
+) -> Option<Vec<Vec<DVec2>>> {
     let pitch = shape.size[1];
     if count > lattice_capacity(min, max, pitch) {
         return None;
@@ -61,12 +67,19 @@ pub fn place_polygons(rng: &mut Rng, shape: &PolygonShape, count: usize, min: DV
     let columns = ((max.x - min.x) / pitch).floor() as usize;
     let polygons = (0..count)
         .map(|k| {
-            let cell_center = min + DVec2::new(((k % columns) as f64 + 0.5) * pitch, ((k / columns) as f64 + 0.5) * pitch);
+            let cell_center = min
+                + DVec2::new(
+                    ((k % columns) as f64 + 0.5) * pitch,
+                    ((k / columns) as f64 + 0.5) * pitch,
+                );
             let polygon = random_convex_polygon(rng, shape);
             let reach = polygon.iter().map(|v| v.length()).fold(0.0, f64::max);
             let room = (0.5 * pitch - reach).max(0.0);
             let jitter = DVec2::new(rng.range(-room, room), rng.range(-room, room));
-            polygon.into_iter().map(|v| v + cell_center + jitter).collect()
+            polygon
+                .into_iter()
+                .map(|v| v + cell_center + jitter)
+                .collect()
         })
         .collect();
     Some(polygons)

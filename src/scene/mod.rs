@@ -82,7 +82,10 @@ pub fn read(path_or_preset: &str) -> Result<(String, String), SceneError> {
             let names: Vec<&str> = presets::PRESETS.iter().map(|p| p.name).collect();
             Err(not_found(
                 path_or_preset,
-                format!("no such file, and no preset of that name (presets: {})", names.join(", ")),
+                format!(
+                    "no such file, and no preset of that name (presets: {})",
+                    names.join(", ")
+                ),
             ))
         }
     }

@@ -48,9 +48,9 @@ impl FieldPath {
             Path::Root => Self::default(),
             Path::Seq { parent, index } => Self::from_ignored(parent).index(*index),
             Path::Map { parent, key } => Self::from_ignored(parent).field(key),
-            Path::Some { parent } | Path::NewtypeStruct { parent } | Path::NewtypeVariant { parent } => {
-                Self::from_ignored(parent)
-            }
+            Path::Some { parent }
+            | Path::NewtypeStruct { parent }
+            | Path::NewtypeVariant { parent } => Self::from_ignored(parent),
         }
     }
 }
@@ -102,7 +102,11 @@ impl fmt::Display for SceneError {
         )?;
         for p in &self.problems {
             match p.location {
-                Some((line, column)) => writeln!(f, "  {}:{line}:{column}: {}: {}", self.origin, p.path, p.message)?,
+                Some((line, column)) => writeln!(
+                    f,
+                    "  {}:{line}:{column}: {}: {}",
+                    self.origin, p.path, p.message
+                )?,
                 None => writeln!(f, "  {}: {}: {}", self.origin, p.path, p.message)?,
             }
         }
@@ -155,7 +159,10 @@ impl<'a> SceneSource<'a> {
         let mut problems: Vec<Problem> = unknown
             .into_iter()
             .map(|path| Problem {
-                location: self.spans_of(&path).0.map(|s| line_column(self.text, s.start)),
+                location: self
+                    .spans_of(&path)
+                    .0
+                    .map(|s| line_column(self.text, s.start)),
                 path,
                 message: "unknown key (misspelt, or not part of the scene format)".to_owned(),
             })
@@ -184,7 +191,10 @@ impl<'a> SceneSource<'a> {
     /// A problem at `path`, located in the text (at the nearest enclosing field that exists).
     pub fn problem(&self, path: FieldPath, message: String) -> Problem {
         Problem {
-            location: self.spans_of(&path).1.map(|s| line_column(self.text, s.start)),
+            location: self
+                .spans_of(&path)
+                .1
+                .map(|s| line_column(self.text, s.start)),
             path,
             message,
         }
@@ -220,7 +230,10 @@ impl<'a> SceneSource<'a> {
                 (DeValue::Table(_), Some(key_span)) => key_span.clone(),
                 _ => value.span(),
             };
-            best = (Some(key_span.unwrap_or_else(|| value_span.clone())), Some(value_span));
+            best = (
+                Some(key_span.unwrap_or_else(|| value_span.clone())),
+                Some(value_span),
+            );
             table = match value.get_ref() {
                 DeValue::Table(t) => Some(t),
                 _ => None,

@@ -40,8 +40,12 @@ impl SubParticle {
     /// with angle 0, so the body frame is the world frame shifted to the centroid.
     pub fn from_world_polygon(vertices: &[DVec2], density: f64, thickness: f64, base: u32) -> Self {
         let properties = area_properties(vertices);
-        let local_vertices: Vec<DVec2> = vertices.iter().map(|v| *v - properties.centroid).collect();
-        let radius = local_vertices.iter().map(|v| v.length()).fold(0.0, f64::max);
+        let local_vertices: Vec<DVec2> =
+            vertices.iter().map(|v| *v - properties.centroid).collect();
+        let radius = local_vertices
+            .iter()
+            .map(|v| v.length())
+            .fold(0.0, f64::max);
         Self {
             local_vertices,
             radius,

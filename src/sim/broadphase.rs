@@ -233,15 +233,18 @@ impl CandidatePairs {
 
     /// Rebuilds the list if a body has moved too far. `poses[k]` is body k's (position, angle),
     /// `radii[k]` its radius and `boxes[k]` its current bounding box.
-    pub fn update(&mut self, poses: impl ExactSizeIterator<Item = (DVec2, f64)> + Clone, radii: &[f64], boxes: &[Aabb]) {
+    pub fn update(
+        &mut self,
+        poses: impl ExactSizeIterator<Item = (DVec2, f64)> + Clone,
+        radii: &[f64],
+        boxes: &[Aabb],
+    ) {
         let moved_too_far = self.reference.len() != boxes.len()
-            || poses
-                .clone()
-                .zip(&self.reference)
-                .zip(radii)
-                .any(|(((x, angle), (x0, angle0)), r)| {
+            || poses.clone().zip(&self.reference).zip(radii).any(
+                |(((x, angle), (x0, angle0)), r)| {
                     x.distance(*x0) + (angle - angle0).abs() * r > 0.5 * self.margin
-                });
+                },
+            );
         if !moved_too_far {
             return;
         }

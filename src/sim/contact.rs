@@ -130,7 +130,11 @@ pub fn frame_between_bodies(
 }
 
 /// The contact frame of an overlap between a body and a wall with unit normal `wall_normal`.
-pub fn frame_with_wall(overlap: &Overlap, wall_normal: DVec2, point_rule: ContactPoint) -> Option<ContactFrame> {
+pub fn frame_with_wall(
+    overlap: &Overlap,
+    wall_normal: DVec2,
+    point_rule: ContactPoint,
+) -> Option<ContactFrame> {
     let (s1, s2) = overlap.chord?;
     let length = s1.distance(s2);
     if length <= 0.0 {

@@ -119,10 +119,7 @@ impl std::fmt::Display for PolygonProblem {
             ),
             Self::NonFinite => write!(f, "a vertex coordinate is not a finite number"),
             Self::ZeroArea => write!(f, "the polygon has zero area"),
-            Self::Clockwise => write!(
-                f,
-                "the vertices run clockwise; list them counter-clockwise"
-            ),
+            Self::Clockwise => write!(f, "the vertices run clockwise; list them counter-clockwise"),
             Self::Collinear(i) => write!(
                 f,
                 "vertex {i} is collinear with its neighbours (or repeats one); remove it"
@@ -409,7 +406,11 @@ fn first_facing_edge(polygon: &[DVec2], direction: DVec2) -> usize {
             support = k;
         }
     }
-    if support == 0 { polygon.len() - 1 } else { support - 1 }
+    if support == 0 {
+        polygon.len() - 1
+    } else {
+        support - 1
+    }
 }
 
 /// The part of a convex polygon behind a wall: the half-plane (x − point)·normal ≤ 0, where
@@ -418,7 +419,13 @@ pub fn half_plane_overlap(polygon: &[DVec2], point: DVec2, normal: DVec2) -> Opt
     let edges = &SUBJECT_EDGES[..polygon.len()];
     let mut clipped = TaggedPolygon::<OVERLAP_CAPACITY>::empty();
     // The left of the direction (−n_y, n_x) is where (x − point)·normal ≤ 0.
-    if clip_by_line(polygon, edges, point, DVec2::new(-normal.y, normal.x), &mut clipped) {
+    if clip_by_line(
+        polygon,
+        edges,
+        point,
+        DVec2::new(-normal.y, normal.x),
+        &mut clipped,
+    ) {
         clipped.overlap()
     } else {
         // Wholly behind the wall: the overlap is the polygon itself, with no chord.
@@ -480,12 +487,8 @@ mod tests {
     #[test]
     fn half_plane_cut_of_a_square() {
         // The floor y = −0.4 under a unit square centred at the origin cuts a 1 × 0.1 strip.
-        let o = half_plane_overlap(
-            &square(DVec2::ZERO, 0.5),
-            DVec2::new(0.0, -0.4),
-            DVec2::Y,
-        )
-        .expect("overlap");
+        let o = half_plane_overlap(&square(DVec2::ZERO, 0.5), DVec2::new(0.0, -0.4), DVec2::Y)
+            .expect("overlap");
         assert!((o.area - 0.1).abs() < 1e-12);
         assert!((o.centroid.y + 0.45).abs() < 1e-12);
         let (s1, s2) = o.chord.expect("chord");

@@ -57,7 +57,13 @@ pub struct Wall {
 
 impl Wall {
     /// A wall through `point` with unit normal `normal` (normalised here), at rest.
-    pub fn new(name: impl Into<String>, point: DVec2, normal: DVec2, control: WallControl, span: WallSpan) -> Self {
+    pub fn new(
+        name: impl Into<String>,
+        point: DVec2,
+        normal: DVec2,
+        control: WallControl,
+        span: WallSpan,
+    ) -> Self {
         Self {
             name: name.into(),
             point,

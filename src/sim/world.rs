@@ -210,7 +210,10 @@ impl World {
     /// Number of pairs in the broad-phase candidate list (pairs whose boxes, grown by the skin
     /// margin, overlapped when the list was last built).
     pub fn candidate_pair_count(&self) -> usize {
-        self.scratch.candidates.as_ref().map_or(0, |c| c.pairs().len())
+        self.scratch
+            .candidates
+            .as_ref()
+            .map_or(0, |c| c.pairs().len())
     }
 
     /// Advances the world by one time step.
@@ -230,7 +233,9 @@ impl World {
         self.stability = stability;
         self.contacts = contacts;
         self.wall_contacts = wall_contacts;
-        for (body, &(velocity, angular_velocity)) in self.bodies.iter_mut().zip(&self.scratch.velocities) {
+        for (body, &(velocity, angular_velocity)) in
+            self.bodies.iter_mut().zip(&self.scratch.velocities)
+        {
             body.velocity = velocity;
             body.angular_velocity = angular_velocity;
             body.position += velocity * dt;
@@ -261,8 +266,8 @@ impl World {
         }
         scratch.vertex_start.push(scratch.vertices.len());
         let candidates = scratch.candidates.get_or_insert_with(|| {
-            let mean_radius = self.bodies.iter().map(|b| b.radius).sum::<f64>()
-                / self.bodies.len().max(1) as f64;
+            let mean_radius =
+                self.bodies.iter().map(|b| b.radius).sum::<f64>() / self.bodies.len().max(1) as f64;
             CandidatePairs::new(0.2 * mean_radius)
         });
         candidates.update(
@@ -280,7 +285,11 @@ impl World {
     /// Narrow phase over the candidate pairs: the new body–body contacts, each carrying its
     /// tangential force over from the previous step (matched by pair).
     fn detect_body_contacts(&self, dt: f64) -> Vec<Contact> {
-        let pairs = self.scratch.candidates.as_ref().map_or(&[][..], |c| c.pairs());
+        let pairs = self
+            .scratch
+            .candidates
+            .as_ref()
+            .map_or(&[][..], |c| c.pairs());
         let previous = carried_tangential_forces(pairs, &self.contacts);
         let law = self.params.contact;
         let items: Vec<((u32, u32), f64)> = pairs.iter().copied().zip(previous).collect();
@@ -332,7 +341,8 @@ impl World {
                     .peek()
                     .filter(|c| c.key() == key)
                     .map_or(0.0, |c| c.tangential_force);
-                let Some(overlap) = half_plane_overlap(self.vertices_of(b), wall.point, wall.normal)
+                let Some(overlap) =
+                    half_plane_overlap(self.vertices_of(b), wall.point, wall.normal)
                 else {
                     continue;
                 };
@@ -367,7 +377,9 @@ impl World {
     /// contacts are far too soft for the load, or the run is unstable.
     fn check_overlaps(&self, contacts: &[Contact]) -> Result<(), StepError> {
         for c in contacts {
-            let smaller = self.bodies[c.i as usize].radius.min(self.bodies[c.j as usize].radius);
+            let smaller = self.bodies[c.i as usize]
+                .radius
+                .min(self.bodies[c.j as usize].radius);
             if c.depth > 0.5 * smaller {
                 return Err(StepError::ExcessiveOverlap {
                     step: self.step,
@@ -504,7 +516,10 @@ fn carried_tangential_forces(pairs: &[(u32, u32)], previous: &[Contact]) -> Vec<
 
 /// `items.filter_map(f)` keeping the input order, on all threads with the `parallel` feature.
 /// The order (and so every sum taken over the result) is the same whatever the thread count.
-fn map_in_order<T: Sync, R: Send>(items: &[T], f: impl Fn(&T) -> Option<R> + Sync + Send) -> Vec<R> {
+fn map_in_order<T: Sync, R: Send>(
+    items: &[T],
+    f: impl Fn(&T) -> Option<R> + Sync + Send,
+) -> Vec<R> {
     #[cfg(feature = "parallel")]
     {
         use rayon::prelude::*;
