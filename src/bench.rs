@@ -95,7 +95,7 @@ fn time_steps(world: &mut World, steps: u64, threads: usize) -> Result<Timing, S
         .map_err(|e| e.to_string())?
         .install(body)?;
     #[cfg(not(feature = "parallel"))]
-    let (seconds, contacts) = body()?;
+    let (seconds, contacts) = { body }()?;
     Ok(Timing {
         threads,
         micros_per_step: seconds * 1e6 / steps as f64,

@@ -70,15 +70,20 @@ pub struct Contact {
 }
 
 impl Contact {
-    /// Sort key: contacts are kept ordered by (i, j).
-    pub fn key(&self) -> (u32, u32) {
-        (self.i, self.j)
+    /// Sort key: contacts are kept ordered by (i, j), packed as i·2³² + j.
+    pub fn key(&self) -> u64 {
+        pair_key(self.i, self.j)
     }
 
     /// Force on body j (on the body, for a wall contact), N.
     pub fn force(&self) -> DVec2 {
         self.normal * self.normal_force + self.normal.perp() * self.tangential_force
     }
+}
+
+/// The pair (i, j) packed into one integer that sorts like the pair: i·2³² + j.
+pub fn pair_key(i: u32, j: u32) -> u64 {
+    (u64::from(i) << 32) | u64::from(j)
 }
 
 /// The contact frame of an overlap between body i (centroid `center_i`) and body j.

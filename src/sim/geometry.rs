@@ -12,10 +12,7 @@ pub const MAX_POLYGON_VERTICES: usize = 32;
 
 /// Capacity of an overlap polygon: the overlap of an n-gon and an m-gon (and every
 /// intermediate polygon of the clipping) has at most n + m vertices.
-const OVERLAP_CAPACITY: usize = 2 * MAX_POLYGON_VERTICES;
-
-/// Capacity used when n + m is small, the common case: a smaller buffer is cheaper to set up.
-const SMALL_OVERLAP_CAPACITY: usize = 16;
+const CAP: usize = 2 * MAX_POLYGON_VERTICES;
 
 /// Area, centroid and polar second moment of area of a polygon.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -207,13 +204,13 @@ enum EdgeOwner {
 const SUBJECT_EDGES: [EdgeOwner; MAX_POLYGON_VERTICES] = [EdgeOwner::Subject; MAX_POLYGON_VERTICES];
 
 /// A polygon under construction whose vertices remember the owner of their outgoing edge.
-struct TaggedPolygon<const CAP: usize> {
+struct TaggedPolygon {
     points: [DVec2; CAP],
     owners: [EdgeOwner; CAP],
     len: usize,
 }
 
-impl<const CAP: usize> TaggedPolygon<CAP> {
+impl TaggedPolygon {
     fn empty() -> Self {
         Self {
             points: [DVec2::ZERO; CAP],
@@ -233,12 +230,12 @@ impl<const CAP: usize> TaggedPolygon<CAP> {
 /// `direction`, written to `out`. Edges created along the line belong to the clip polygon.
 /// Returns `false`, leaving `out` untouched, when every vertex is already on the left.
 #[inline]
-fn clip_by_line<const CAP: usize>(
+fn clip_by_line(
     points: &[DVec2],
     owners: &[EdgeOwner],
     origin: DVec2,
     direction: DVec2,
-    out: &mut TaggedPolygon<CAP>,
+    out: &mut TaggedPolygon,
 ) -> bool {
     let side = |p: DVec2| direction.perp_dot(p - origin);
     if points.iter().all(|&p| side(p) >= 0.0) {
@@ -340,54 +337,68 @@ fn farthest_pair(points: &[DVec2]) -> Option<(DVec2, DVec2)> {
     best
 }
 
-/// The overlap of two convex counter-clockwise polygons, or `None` if they do not overlap.
-pub fn convex_overlap(subject: &[DVec2], clip: &[DVec2]) -> Option<Overlap> {
-    if subject.len() + clip.len() <= SMALL_OVERLAP_CAPACITY {
-        clipped_overlap::<SMALL_OVERLAP_CAPACITY>(subject, clip)
-    } else {
-        clipped_overlap::<OVERLAP_CAPACITY>(subject, clip)
+/// Working memory for [`OverlapScratch::convex_overlap`]: two polygon buffers, set up once
+/// and reused for every pair a thread examines.
+pub struct OverlapScratch {
+    buffers: [TaggedPolygon; 2],
+}
+
+impl Default for OverlapScratch {
+    fn default() -> Self {
+        Self {
+            buffers: [TaggedPolygon::empty(), TaggedPolygon::empty()],
+        }
     }
 }
 
-/// Sutherland–Hodgman clipping of `subject` by every edge line of `clip`, starting with the
-/// clip edge that faces the subject: for separated polygons that edge usually leaves nothing
-/// at once, and for shallow overlaps it leaves a small sliver for the other edges to trim.
-fn clipped_overlap<const CAP: usize>(subject: &[DVec2], clip: &[DVec2]) -> Option<Overlap> {
-    let subject_edges = &SUBJECT_EDGES[..subject.len()];
-    let mut buffers = [TaggedPolygon::<CAP>::empty(), TaggedPolygon::<CAP>::empty()];
-    // Which buffer holds the polygon clipped so far (none: still the whole subject).
-    let mut current: Option<usize> = None;
-    let m = clip.len();
-    let mut k = first_facing_edge(clip, mean(subject) - mean(clip));
-    for _ in 0..m {
-        let origin = clip[k];
-        k = if k + 1 == m { 0 } else { k + 1 };
-        let direction = clip[k] - origin;
-        let target = current.map_or(0, |c| 1 - c);
-        let [a, b] = &mut buffers;
-        let (source, destination) = if target == 0 { (&*b, a) } else { (&*a, b) };
-        let clipped = match current {
-            None => clip_by_line(subject, subject_edges, origin, direction, destination),
-            Some(_) => clip_by_line(
-                &source.points[..source.len],
-                &source.owners[..source.len],
-                origin,
-                direction,
-                destination,
-            ),
-        };
-        if clipped {
-            if destination.len < 3 {
-                return None;
+impl OverlapScratch {
+    /// The overlap of two convex counter-clockwise polygons, or `None` if they do not overlap.
+    ///
+    /// Sutherland–Hodgman clipping of `subject` by every edge line of `clip`, starting with the
+    /// two clip edges that face the subject: for separated polygons they usually leave nothing
+    /// at once, and for shallow overlaps a small sliver for the other edges to trim.
+    pub fn convex_overlap(&mut self, subject: &[DVec2], clip: &[DVec2]) -> Option<Overlap> {
+        let subject_edges = &SUBJECT_EDGES[..subject.len()];
+        // Which buffer holds the polygon clipped so far (none: still the whole subject).
+        let mut current: Option<usize> = None;
+        let m = clip.len();
+        let mut k = first_facing_edge(clip, mean(subject) - mean(clip));
+        for _ in 0..m {
+            let origin = clip[k];
+            k = if k + 1 == m { 0 } else { k + 1 };
+            let direction = clip[k] - origin;
+            let target = current.map_or(0, |c| 1 - c);
+            let [a, b] = &mut self.buffers;
+            let (source, destination) = if target == 0 { (&*b, a) } else { (&*a, b) };
+            let clipped = match current {
+                None => clip_by_line(subject, subject_edges, origin, direction, destination),
+                Some(_) => clip_by_line(
+                    &source.points[..source.len],
+                    &source.owners[..source.len],
+                    origin,
+                    direction,
+                    destination,
+                ),
+            };
+            if clipped {
+                if destination.len < 3 {
+                    return None;
+                }
+                current = Some(target);
             }
-            current = Some(target);
+        }
+        match current {
+            // Never clipped: the subject lies wholly inside the clip polygon.
+            None => overlap_of(subject, subject_edges),
+            Some(c) => self.buffers[c].overlap(),
         }
     }
-    match current {
-        // Never clipped: the subject lies wholly inside the clip polygon.
-        None => overlap_of(subject, subject_edges),
-        Some(c) => buffers[c].overlap(),
-    }
+}
+
+/// The overlap of two convex counter-clockwise polygons, or `None` if they do not overlap
+/// (with fresh working memory; see [`OverlapScratch`] to reuse it).
+pub fn convex_overlap(subject: &[DVec2], clip: &[DVec2]) -> Option<Overlap> {
+    OverlapScratch::default().convex_overlap(subject, clip)
 }
 
 fn mean(points: &[DVec2]) -> DVec2 {
@@ -417,7 +428,7 @@ fn first_facing_edge(polygon: &[DVec2], direction: DVec2) -> usize {
 /// `normal` is the wall's unit normal pointing into the free side.
 pub fn half_plane_overlap(polygon: &[DVec2], point: DVec2, normal: DVec2) -> Option<Overlap> {
     let edges = &SUBJECT_EDGES[..polygon.len()];
-    let mut clipped = TaggedPolygon::<OVERLAP_CAPACITY>::empty();
+    let mut clipped = TaggedPolygon::empty();
     // The left of the direction (−n_y, n_x) is where (x − point)·normal ≤ 0.
     if clip_by_line(
         polygon,

@@ -35,7 +35,7 @@ pub fn state_hash(world: &World) -> u64 {
         hash.f64(w.velocity.y);
     }
     for c in world.contacts().iter().chain(world.wall_contacts()) {
-        hash.u64(u64::from(c.i) << 32 | u64::from(c.j));
+        hash.u64(c.key());
         hash.f64(c.normal_force);
         hash.f64(c.tangential_force);
     }

@@ -6,9 +6,10 @@ use serde::{Deserialize, Serialize};
 use super::body::SubParticle;
 use super::broadphase::{Aabb, CandidatePairs};
 use super::contact::{
-    Contact, ContactLaw, frame_between_bodies, frame_with_wall, normal_force, tangential_force,
+    Contact, ContactLaw, frame_between_bodies, frame_with_wall, normal_force, pair_key,
+    tangential_force,
 };
-use super::geometry::{convex_overlap, half_plane_overlap};
+use super::geometry::{OverlapScratch, half_plane_overlap};
 use super::integrate::{Damping, damped_velocity, damped_velocity_vec};
 use super::stability::{StabilityWatch, StepError};
 use super::wall::{Wall, WallSpan};
@@ -293,34 +294,39 @@ impl World {
         let previous = carried_tangential_forces(pairs, &self.contacts);
         let law = self.params.contact;
         let items: Vec<((u32, u32), f64)> = pairs.iter().copied().zip(previous).collect();
-        map_in_order(&items, |&((i, j), previous_tangential)| {
-            let (i_index, j_index) = (i as usize, j as usize);
-            if !self.scratch.boxes[i_index].overlaps(&self.scratch.boxes[j_index]) {
-                return None;
-            }
-            let overlap = convex_overlap(self.vertices_of(i_index), self.vertices_of(j_index))?;
-            let (bi, bj) = (&self.bodies[i_index], &self.bodies[j_index]);
-            let frame = frame_between_bodies(&overlap, bi.position, bj.position, law.point)?;
-            let fn_ = normal_force(law.normal_stiffness, frame.depth);
-            let relative = bj.point_velocity(frame.point) - bi.point_velocity(frame.point);
-            let ft = tangential_force(
-                previous_tangential,
-                relative.dot(frame.normal.perp()),
-                law.tangential_stiffness,
-                law.friction,
-                fn_,
-                dt,
-            );
-            Some(Contact {
-                i,
-                j,
-                point: frame.point,
-                normal: frame.normal,
-                normal_force: fn_,
-                tangential_force: ft,
-                depth: frame.depth,
-            })
-        })
+        map_in_order(
+            &items,
+            OverlapScratch::default,
+            |clipper, &((i, j), previous_tangential)| {
+                let (i_index, j_index) = (i as usize, j as usize);
+                if !self.scratch.boxes[i_index].overlaps(&self.scratch.boxes[j_index]) {
+                    return None;
+                }
+                let overlap =
+                    clipper.convex_overlap(self.vertices_of(i_index), self.vertices_of(j_index))?;
+                let (bi, bj) = (&self.bodies[i_index], &self.bodies[j_index]);
+                let frame = frame_between_bodies(&overlap, bi.position, bj.position, law.point)?;
+                let fn_ = normal_force(law.normal_stiffness, frame.depth);
+                let relative = bj.point_velocity(frame.point) - bi.point_velocity(frame.point);
+                let ft = tangential_force(
+                    previous_tangential,
+                    relative.dot(frame.normal.perp()),
+                    law.tangential_stiffness,
+                    law.friction,
+                    fn_,
+                    dt,
+                );
+                Some(Contact {
+                    i,
+                    j,
+                    point: frame.point,
+                    normal: frame.normal,
+                    normal_force: fn_,
+                    tangential_force: ft,
+                    depth: frame.depth,
+                })
+            },
+        )
     }
 
     /// Contacts between bodies and walls, sorted by (body, wall).
@@ -333,7 +339,7 @@ impl World {
                 if wall.distance(body.position) > body.radius {
                     continue;
                 }
-                let key = (b as u32, w as u32);
+                let key = pair_key(b as u32, w as u32);
                 while previous.peek().is_some_and(|c| c.key() < key) {
                     previous.next();
                 }
@@ -360,8 +366,8 @@ impl World {
                     dt,
                 );
                 contacts.push(Contact {
-                    i: key.0,
-                    j: key.1,
+                    i: b as u32,
+                    j: w as u32,
                     point: frame.point,
                     normal: frame.normal,
                     normal_force: fn_,
@@ -434,15 +440,19 @@ impl World {
         let indices: Vec<usize> = (0..self.bodies.len()).collect();
         let scratch = &self.scratch;
         let bodies = &self.bodies;
-        let velocities = map_in_order(&indices, |&k| {
-            let body = &bodies[k];
-            let acceleration = scratch.forces[k] / body.mass + gravity;
-            let angular_acceleration = scratch.torques[k] / body.inertia;
-            Some((
-                damped_velocity_vec(body.velocity, acceleration, translational, dt),
-                damped_velocity(body.angular_velocity, angular_acceleration, rotational, dt),
-            ))
-        });
+        let velocities = map_in_order(
+            &indices,
+            || (),
+            |_, &k| {
+                let body = &bodies[k];
+                let acceleration = scratch.forces[k] / body.mass + gravity;
+                let angular_acceleration = scratch.torques[k] / body.inertia;
+                Some((
+                    damped_velocity_vec(body.velocity, acceleration, translational, dt),
+                    damped_velocity(body.angular_velocity, angular_acceleration, rotational, dt),
+                ))
+            },
+        );
         let kinetic_energy = bodies
             .iter()
             .zip(&velocities)
@@ -501,7 +511,8 @@ impl World {
 fn carried_tangential_forces(pairs: &[(u32, u32)], previous: &[Contact]) -> Vec<f64> {
     let mut carried = Vec::with_capacity(pairs.len());
     let mut k = 0;
-    for &pair in pairs {
+    for &(i, j) in pairs {
+        let pair = pair_key(i, j);
         while k < previous.len() && previous[k].key() < pair {
             k += 1;
         }
@@ -514,19 +525,30 @@ fn carried_tangential_forces(pairs: &[(u32, u32)], previous: &[Contact]) -> Vec<
     carried
 }
 
-/// `items.filter_map(f)` keeping the input order, on all threads with the `parallel` feature.
-/// The order (and so every sum taken over the result) is the same whatever the thread count.
-fn map_in_order<T: Sync, R: Send>(
+/// `items.filter_map(f)` keeping the input order, on all threads with the `parallel` feature;
+/// each thread gets working memory from `init`. The order (and so every sum taken over the
+/// result) is the same whatever the thread count.
+fn map_in_order<T: Sync, S, R: Send>(
     items: &[T],
-    f: impl Fn(&T) -> Option<R> + Sync + Send,
+    init: impl Fn() -> S + Sync + Send,
+    f: impl Fn(&mut S, &T) -> Option<R> + Sync + Send,
 ) -> Vec<R> {
     #[cfg(feature = "parallel")]
     {
         use rayon::prelude::*;
-        items.par_iter().with_min_len(64).filter_map(f).collect()
+        items
+            .par_iter()
+            .with_min_len(64)
+            .map_init(init, f)
+            .flatten()
+            .collect()
     }
     #[cfg(not(feature = "parallel"))]
     {
-        items.iter().filter_map(f).collect()
+        let mut scratch = init();
+        items
+            .iter()
+            .filter_map(|item| f(&mut scratch, item))
+            .collect()
     }
 }
