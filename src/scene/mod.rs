@@ -2,6 +2,7 @@
 //! field, and built into a [`World`].
 
 pub mod build;
+pub mod cutting;
 pub mod generate;
 pub mod presets;
 pub mod rng;

@@ -32,6 +32,8 @@ pub struct SubParticle {
     pub angular_velocity: f64,
     /// A constant external force applied at the centroid (besides gravity), N.
     pub applied_force: DVec2,
+    /// A constant external moment, N·m.
+    pub applied_torque: f64,
 }
 
 impl SubParticle {
@@ -58,6 +60,7 @@ impl SubParticle {
             velocity: DVec2::ZERO,
             angular_velocity: 0.0,
             applied_force: DVec2::ZERO,
+            applied_torque: 0.0,
         }
     }
 

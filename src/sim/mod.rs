@@ -1,8 +1,10 @@
-//! The engine: rigid convex polygons, soft contacts with Coulomb friction, walls, damping and
-//! central-difference time integration. No GUI code; compiles for wasm32; f64 throughout.
+//! The engine: rigid convex polygons, bonds between the sub-particles of breakable particles,
+//! soft contacts with Coulomb friction, walls, damping and central-difference time integration. No GUI code; compiles for wasm32; f64 throughout.
 
 pub mod body;
+pub mod bond;
 pub mod broadphase;
+pub mod cluster;
 pub mod contact;
 pub mod geometry;
 pub mod integrate;
@@ -12,6 +14,8 @@ pub mod wall;
 pub mod world;
 
 pub use body::SubParticle;
+pub use bond::{Bond, BondStiffness, BondStrength, BreakEvent, BreakMode};
+pub use cluster::Clusters;
 pub use contact::{Contact, ContactLaw, ContactPoint};
 pub use integrate::Damping;
 pub use stability::StepError;

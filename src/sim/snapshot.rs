@@ -15,7 +15,8 @@ pub fn load(text: &str) -> Result<World, serde_json::Error> {
 }
 
 /// FNV-1a hash of the exact bits of the dynamic state: step, time, every body's position,
-/// angle and velocities, every wall's position and velocity, every contact's forces.
+/// angle and velocities, every wall's position and velocity, every bond's state, every
+/// contact's forces.
 pub fn state_hash(world: &World) -> u64 {
     let mut hash = Fnv::default();
     hash.u64(world.step_count());
@@ -33,6 +34,9 @@ pub fn state_hash(world: &World) -> u64 {
         hash.f64(w.point.y);
         hash.f64(w.velocity.x);
         hash.f64(w.velocity.y);
+    }
+    for b in world.bonds() {
+        hash.u64(b.broken.map_or(0, |mode| mode as u64 + 1));
     }
     for c in world.contacts().iter().chain(world.wall_contacts()) {
         hash.u64(c.key());

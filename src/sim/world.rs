@@ -4,7 +4,9 @@ use glam::DVec2;
 use serde::{Deserialize, Serialize};
 
 use super::body::SubParticle;
+use super::bond::{Bond, BondLoad, BondStresses, BreakEvent, BreakMode};
 use super::broadphase::{Aabb, CandidatePairs};
+use super::cluster::Clusters;
 use super::contact::{
     Contact, ContactLaw, frame_between_bodies, frame_with_wall, normal_force, pair_key,
     tangential_force,
@@ -41,6 +43,16 @@ struct Scratch {
     forces: Vec<DVec2>,
     torques: Vec<f64>,
     velocities: Vec<(DVec2, f64)>,
+    /// Keys of the intact bonds, sorted (bonded pairs make no contacts); `None` when stale.
+    bonded_keys: Option<Vec<u64>>,
+}
+
+/// A bond's load this step and whether it breaks under it.
+struct BondResponse {
+    bond: usize,
+    load: BondLoad,
+    stresses: BondStresses,
+    failure: Option<BreakMode>,
 }
 
 /// A 2D DEM world of rigid convex polygons and straight walls.
@@ -53,6 +65,10 @@ pub struct World {
     contacts: Vec<Contact>,
     /// Body–wall contacts of the last step, sorted by (body, wall).
     wall_contacts: Vec<Contact>,
+    /// Bonds between sub-particles (empty, and never allocated, without breakage).
+    bonds: Vec<Bond>,
+    /// Every bond failure so far, in order.
+    breaks: Vec<BreakEvent>,
     step: u64,
     time: f64,
     stability: StabilityWatch,
@@ -69,6 +85,8 @@ impl World {
             walls: Vec::new(),
             contacts: Vec::new(),
             wall_contacts: Vec::new(),
+            bonds: Vec::new(),
+            breaks: Vec::new(),
             step: 0,
             time: 0.0,
             stability: StabilityWatch::default(),
@@ -81,6 +99,47 @@ impl World {
         self.bodies.push(body);
         self.scratch.candidates = None;
         self.bodies.len() - 1
+    }
+
+    /// Adds a bond (between bodies already added) and returns its index.
+    pub fn add_bond(&mut self, bond: Bond) -> usize {
+        self.bonds.push(bond);
+        self.scratch.bonded_keys = None;
+        self.bonds.len() - 1
+    }
+
+    /// The bonds, intact and broken, in the order they were added.
+    pub fn bonds(&self) -> &[Bond] {
+        &self.bonds
+    }
+
+    /// Every bond failure so far, in order.
+    pub fn breaks(&self) -> &[BreakEvent] {
+        &self.breaks
+    }
+
+    /// The load on bond `index` at the current poses.
+    pub fn bond_load(&self, index: usize) -> BondLoad {
+        let bond = &self.bonds[index];
+        bond.load(&self.bodies[bond.i as usize], &self.bodies[bond.j as usize])
+    }
+
+    /// The section stresses of bond `index` at the current poses, Pa.
+    pub fn bond_stresses(&self, index: usize) -> BondStresses {
+        self.bonds[index].stresses(&self.bond_load(index), self.params.thickness)
+    }
+
+    /// Elastic energy stored in the intact bonds, J.
+    pub fn bond_energy(&self) -> f64 {
+        (0..self.bonds.len())
+            .filter(|&k| self.bonds[k].is_intact())
+            .map(|k| self.bond_load(k).energy)
+            .sum()
+    }
+
+    /// Which bodies are still joined by intact bonds: the particles of the assembly.
+    pub fn clusters(&self) -> Clusters {
+        Clusters::new(self.bodies.len(), &self.bonds)
     }
 
     /// Adds a wall and returns its index.
@@ -164,20 +223,34 @@ impl World {
 
     /// The critical time step of central differences, dt_crit = 2/ω_max, s.
     ///
-    /// ω_max is the highest natural frequency of one spring of the stiffest kind (normal or
-    /// tangential contact stiffness k) between two copies of the lightest body: translation
-    /// ω² = 2k/m, rotation about the centroid with the spring at the farthest vertex
-    /// ω² = 2k·r²/I. A body pressed by several contacts at once can have a higher frequency,
+    /// ω_max is the highest natural frequency of one spring of the stiffest kind (contact or
+    /// bond, normal or tangential: k) between two copies of a body: translation ω² = 2k/m,
+    /// rotation about the centroid with the spring at the farthest vertex and the stiffest
+    /// rotational bond spring K_θ: ω² = 2(k·r² + K_θ)/I. A body pressed by several contacts at once can have a higher frequency,
     /// so runs use a fraction of this value.
     pub fn critical_time_step(&self) -> f64 {
         let contact = &self.params.contact;
-        let stiffness = contact.normal_stiffness.max(contact.tangential_stiffness);
+        let (bond_stiffness, bond_rotational) =
+            self.bonds
+                .iter()
+                .filter(|b| b.is_intact())
+                .fold((0.0_f64, 0.0_f64), |(k, r), b| {
+                    (
+                        k.max(b.stiffness.normal).max(b.stiffness.shear),
+                        r.max(b.stiffness.rotational),
+                    )
+                });
+        let stiffness = contact
+            .normal_stiffness
+            .max(contact.tangential_stiffness)
+            .max(bond_stiffness);
         let omega_squared = self
             .bodies
             .iter()
             .map(|b| {
                 let translation = 2.0 * stiffness / b.mass;
-                let rotation = 2.0 * stiffness * b.radius * b.radius / b.inertia;
+                let rotation =
+                    2.0 * (stiffness * b.radius * b.radius + bond_rotational) / b.inertia;
                 translation.max(rotation)
             })
             .fold(0.0, f64::max);
@@ -226,11 +299,13 @@ impl World {
         let contacts = self.detect_body_contacts(dt);
         let wall_contacts = self.detect_wall_contacts(dt);
         self.check_overlaps(&contacts)?;
-        let wall_forces = self.accumulate_forces(&contacts, &wall_contacts);
+        let bond_responses = self.bond_responses();
+        let wall_forces = self.accumulate_forces(&contacts, &wall_contacts, &bond_responses);
         let kinetic_energy = self.integrate_velocities(dt);
         let stability = self.check_motion(dt, kinetic_energy)?;
 
         // Commit.
+        self.record_breaks(&bond_responses);
         self.stability = stability;
         self.contacts = contacts;
         self.wall_contacts = wall_contacts;
@@ -276,6 +351,55 @@ impl World {
             &scratch.radii,
             &scratch.boxes,
         );
+        if scratch.bonded_keys.is_none() {
+            let mut keys: Vec<u64> = self
+                .bonds
+                .iter()
+                .filter(|b| b.is_intact())
+                .map(Bond::key)
+                .collect();
+            keys.sort_unstable();
+            scratch.bonded_keys = Some(keys);
+        }
+    }
+
+    /// The load on every intact bond and whether it fails under it.
+    fn bond_responses(&self) -> Vec<BondResponse> {
+        let thickness = self.params.thickness;
+        self.bonds
+            .iter()
+            .enumerate()
+            .filter(|(_, bond)| bond.is_intact())
+            .map(|(index, bond)| {
+                let load = bond.load(&self.bodies[bond.i as usize], &self.bodies[bond.j as usize]);
+                let stresses = bond.stresses(&load, thickness);
+                BondResponse {
+                    bond: index,
+                    load,
+                    stresses,
+                    failure: bond.strength.failure(&stresses),
+                }
+            })
+            .collect()
+    }
+
+    /// Marks the bonds that failed this step as broken and logs their events.
+    fn record_breaks(&mut self, responses: &[BondResponse]) {
+        for response in responses {
+            if let Some(mode) = response.failure {
+                let bond = &mut self.bonds[response.bond];
+                bond.broken = Some(mode);
+                self.breaks.push(BreakEvent {
+                    step: self.step,
+                    time: self.time,
+                    bond: response.bond,
+                    base: bond.base,
+                    mode,
+                    stresses: response.stresses,
+                });
+                self.scratch.bonded_keys = None;
+            }
+        }
     }
 
     fn vertices_of(&self, index: usize) -> &[DVec2] {
@@ -291,9 +415,9 @@ impl World {
             .candidates
             .as_ref()
             .map_or(&[][..], |c| c.pairs());
-        let previous = carried_tangential_forces(pairs, &self.contacts);
+        let bonded = self.scratch.bonded_keys.as_deref().unwrap_or(&[]);
+        let items = carried_tangential_forces(pairs, &self.contacts, bonded);
         let law = self.params.contact;
-        let items: Vec<((u32, u32), f64)> = pairs.iter().copied().zip(previous).collect();
         map_in_order(
             &items,
             OverlapScratch::default,
@@ -402,13 +526,18 @@ impl World {
 
     /// Sums contact forces and moments on the bodies (in contact order, so the result does not
     /// depend on threads) and returns the force on each wall.
-    fn accumulate_forces(&mut self, contacts: &[Contact], wall_contacts: &[Contact]) -> Vec<DVec2> {
+    fn accumulate_forces(
+        &mut self,
+        contacts: &[Contact],
+        wall_contacts: &[Contact],
+        bonds: &[BondResponse],
+    ) -> Vec<DVec2> {
         let scratch = &mut self.scratch;
         scratch.forces.clear();
         scratch.torques.clear();
         for body in &self.bodies {
             scratch.forces.push(body.applied_force);
-            scratch.torques.push(0.0);
+            scratch.torques.push(body.applied_torque);
         }
         for c in contacts {
             let (i, j) = (c.i as usize, c.j as usize);
@@ -417,6 +546,18 @@ impl World {
             scratch.forces[i] -= force;
             scratch.torques[j] += (c.point - self.bodies[j].position).perp_dot(force);
             scratch.torques[i] -= (c.point - self.bodies[i].position).perp_dot(force);
+        }
+        // A bond that fails this step carries no force in it.
+        for response in bonds.iter().filter(|r| r.failure.is_none()) {
+            let bond = &self.bonds[response.bond];
+            let (i, j) = (bond.i as usize, bond.j as usize);
+            let load = &response.load;
+            scratch.forces[j] += load.force_on_j;
+            scratch.forces[i] -= load.force_on_j;
+            scratch.torques[j] +=
+                (load.point - self.bodies[j].position).perp_dot(load.force_on_j) + load.moment_on_j;
+            scratch.torques[i] -=
+                (load.point - self.bodies[i].position).perp_dot(load.force_on_j) + load.moment_on_j;
         }
         let mut wall_forces = vec![DVec2::ZERO; self.walls.len()];
         for c in wall_contacts {
@@ -506,21 +647,32 @@ impl World {
     }
 }
 
-/// For each candidate pair (sorted), the tangential force its contact had last step, or 0.
-/// Both lists are sorted by pair, so one merge pass finds them all.
-fn carried_tangential_forces(pairs: &[(u32, u32)], previous: &[Contact]) -> Vec<f64> {
+/// The candidate pairs (sorted) that are not bonded, each with the tangential force its
+/// contact had last step (or 0). All three lists are sorted by pair, so one merge pass does it.
+fn carried_tangential_forces(
+    pairs: &[(u32, u32)],
+    previous: &[Contact],
+    bonded: &[u64],
+) -> Vec<((u32, u32), f64)> {
     let mut carried = Vec::with_capacity(pairs.len());
-    let mut k = 0;
+    let (mut k, mut b) = (0, 0);
     for &(i, j) in pairs {
         let pair = pair_key(i, j);
+        while b < bonded.len() && bonded[b] < pair {
+            b += 1;
+        }
+        if b < bonded.len() && bonded[b] == pair {
+            continue;
+        }
         while k < previous.len() && previous[k].key() < pair {
             k += 1;
         }
-        carried.push(if k < previous.len() && previous[k].key() == pair {
+        let force = if k < previous.len() && previous[k].key() == pair {
             previous[k].tangential_force
         } else {
             0.0
-        });
+        };
+        carried.push(((i, j), force));
     }
     carried
 }
