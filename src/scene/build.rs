@@ -3,6 +3,7 @@
 
 use glam::DVec2;
 
+use super::cutting::{CutSpec, Cutting, cut_along, cut_randomly};
 use super::generate::{PolygonShape, lattice_capacity, place_polygons};
 use super::rng::Rng;
 use super::source::{FieldPath, Problem, SceneError, SceneSource};
@@ -10,7 +11,8 @@ use super::spec::{DEFAULT_DT_FRACTION, GeneratorSpec, SceneSpec, WallSpec};
 use super::{EndCondition, Scene};
 use crate::sim::geometry::{MAX_POLYGON_VERTICES, check_convex_polygon};
 use crate::sim::{
-    ContactLaw, Damping, SubParticle, Wall, WallControl, WallSpan, World, WorldParams,
+    Bond, BondStiffness, BondStrength, ContactLaw, Damping, SubParticle, Wall, WallControl,
+    WallSpan, World, WorldParams,
 };
 
 /// Collects problems found while checking a spec.
@@ -64,7 +66,9 @@ pub fn build(
     let mut check = Checker { source, problems };
     check_globals(&mut check, &spec);
     check_walls(&mut check, &spec.walls);
+    check_breakage(&mut check, &spec);
     let polygons = collect_polygons(&mut check, &spec);
+    let particles = cut_particles(&mut check, &spec, polygons);
     if !check.problems.is_empty() {
         return Err(source.error(check.problems));
     }
@@ -85,16 +89,33 @@ pub fn build(
         dt: 0.0,
     };
     let mut world = World::new(params);
-    for (index, (vertices, velocity, angular_velocity)) in polygons.into_iter().enumerate() {
-        let mut body = SubParticle::from_world_polygon(
-            &vertices,
+    let bond_stiffness = |length: f64| {
+        BondStiffness::for_length(
+            spec.bonds
+                .normal_stiffness
+                .unwrap_or(spec.contact.normal_stiffness),
+            spec.bonds
+                .shear_ratio
+                .unwrap_or(spec.contact.tangential_stiffness / spec.contact.normal_stiffness),
+            spec.bonds.rotational,
+            length,
+        )
+    };
+    let strength = BondStrength {
+        tensile: spec.bonds.tensile_strength,
+        compressive: spec.bonds.compressive_strength,
+        cohesion: spec.bonds.cohesion,
+        friction: spec.bonds.friction,
+    };
+    for (base, particle) in particles.into_iter().enumerate() {
+        add_particle(
+            &mut world,
+            base as u32,
+            particle,
             spec.material.density,
-            spec.thickness,
-            index as u32,
+            &bond_stiffness,
+            strength,
         );
-        body.velocity = velocity;
-        body.angular_velocity = angular_velocity;
-        world.add_body(body);
     }
     for wall in &spec.walls {
         world.add_wall(make_wall(wall, &spec.walls));
@@ -132,6 +153,7 @@ pub fn build(
         seed: spec.seed,
         output_every: spec.output.every,
         end,
+        until_all_bonds_broken: spec.time.until_all_bonds_broken,
         world,
         spec,
     })
@@ -282,11 +304,196 @@ fn check_walls(check: &mut Checker<'_, '_>, walls: &[WallSpec]) {
     }
 }
 
-/// Every polygon of the scene, explicit and generated, with its initial velocities.
-fn collect_polygons(
+/// A base particle as placed: its polygon, its initial motion and its breakage lines.
+struct BasePolygon {
+    vertices: Vec<DVec2>,
+    velocity: DVec2,
+    angular_velocity: f64,
+    /// Explicit breakage lines, and where they were given.
+    cuts: Option<(Vec<[DVec2; 2]>, FieldPath)>,
+}
+
+/// A base particle ready to become bodies: its pieces (one, without breakage), the edges they
+/// share, and its motion.
+struct BaseParticle {
+    cutting: Cutting,
+    velocity: DVec2,
+    angular_velocity: f64,
+}
+
+fn check_breakage(check: &mut Checker<'_, '_>, spec: &SceneSpec) {
+    let breakage = spec.material.breakage;
+    if !breakage {
+        if spec.time.until_all_bonds_broken {
+            check.report(
+                FieldPath::key("time").field("until_all_bonds_broken"),
+                "there are no bonds to break: set material.breakage = true".to_owned(),
+            );
+        }
+        for (k, body) in spec.bodies.iter().enumerate() {
+            if body.cuts.is_some() {
+                check.report(
+                    FieldPath::key("bodies").index(k).field("cuts"),
+                    "breakage lines need a breakable material: set material.breakage = true"
+                        .to_owned(),
+                );
+            }
+        }
+        return;
+    }
+    let bonds = &spec.bonds;
+    let path = FieldPath::key("bonds");
+    check.positive(
+        path.field("tensile_strength"),
+        bonds.tensile_strength,
+        "the tensile strength σ_t",
+    );
+    if !(bonds.compressive_strength > bonds.tensile_strength
+        && bonds.compressive_strength.is_finite())
+    {
+        check.report(
+            path.field("compressive_strength"),
+            format!(
+                "the compressive strength σ_c must exceed the tensile strength σ_t = {}, got {}",
+                bonds.tensile_strength, bonds.compressive_strength
+            ),
+        );
+    }
+    check.positive(path.field("cohesion"), bonds.cohesion, "the cohesion c");
+    check.non_negative(
+        path.field("friction"),
+        bonds.friction,
+        "the bond friction μ_b",
+    );
+    if let Some(k) = bonds.normal_stiffness {
+        check.positive(
+            path.field("normal_stiffness"),
+            k,
+            "the bond normal stiffness",
+        );
+    }
+    if let Some(ratio) = bonds.shear_ratio {
+        check.positive(
+            path.field("shear_ratio"),
+            ratio,
+            "the bond shear ratio K_s/K_n",
+        );
+    }
+    let cutting = &spec.cutting;
+    let path = FieldPath::key("cutting");
+    if cutting.pieces == 0 {
+        check.report(path.field("pieces"), "pieces must be at least 1".to_owned());
+    }
+    if !(cutting.min_area_fraction > 0.0 && cutting.min_area_fraction < 0.5) {
+        check.report(
+            path.field("min_area_fraction"),
+            format!(
+                "min_area_fraction must lie strictly between 0 and 0.5, got {}",
+                cutting.min_area_fraction
+            ),
+        );
+    }
+    if !(0.0..=1.0).contains(&cutting.corner_fraction) {
+        check.report(
+            path.field("corner_fraction"),
+            format!(
+                "corner_fraction must lie in [0, 1], got {}",
+                cutting.corner_fraction
+            ),
+        );
+    }
+}
+
+/// Cuts every base polygon into its sub-particles (with breakage on), reporting breakage
+/// lines that cannot be used.
+fn cut_particles(
     check: &mut Checker<'_, '_>,
     spec: &SceneSpec,
-) -> Vec<(Vec<DVec2>, DVec2, f64)> {
+    polygons: Vec<BasePolygon>,
+) -> Vec<BaseParticle> {
+    let cut_spec = CutSpec {
+        pieces: spec.cutting.pieces,
+        min_area_fraction: spec.cutting.min_area_fraction,
+        corner_fraction: spec.cutting.corner_fraction,
+    };
+    // A stream of its own, so that switching breakage on does not move the grains.
+    let mut rng = Rng::new(spec.seed ^ 0x5eed_c0ff_ee00_0001);
+    let mut particles = Vec::with_capacity(polygons.len());
+    for polygon in polygons {
+        let cutting = match (&polygon.cuts, spec.material.breakage) {
+            (_, false) => Cutting {
+                pieces: vec![polygon.vertices.clone()],
+                shared_edges: Vec::new(),
+            },
+            (Some((lines, path)), true) => {
+                match cut_along(&polygon.vertices, lines, cut_spec.min_area_fraction) {
+                    Ok(cutting) => cutting,
+                    Err(problem) => {
+                        check.report(path.clone(), problem.to_string());
+                        continue;
+                    }
+                }
+            }
+            (None, true) => cut_randomly(&polygon.vertices, &cut_spec, &mut rng),
+        };
+        particles.push(BaseParticle {
+            cutting,
+            velocity: polygon.velocity,
+            angular_velocity: polygon.angular_velocity,
+        });
+    }
+    particles
+}
+
+/// Adds the bodies of one base particle (moving rigidly with its velocity and spin) and the
+/// bonds on the edges its pieces share.
+fn add_particle(
+    world: &mut World,
+    base: u32,
+    particle: BaseParticle,
+    density: f64,
+    stiffness: &impl Fn(f64) -> BondStiffness,
+    strength: BondStrength,
+) {
+    let thickness = world.params().thickness;
+    let first = world.bodies().len();
+    let pieces: Vec<SubParticle> = particle
+        .cutting
+        .pieces
+        .iter()
+        .map(|vertices| SubParticle::from_world_polygon(vertices, density, thickness, base))
+        .collect();
+    let total_mass: f64 = pieces.iter().map(|p| p.mass).sum();
+    let centre = pieces.iter().map(|p| p.position * p.mass).sum::<DVec2>() / total_mass;
+    for mut piece in pieces {
+        piece.velocity =
+            particle.velocity + particle.angular_velocity * (piece.position - centre).perp();
+        piece.angular_velocity = particle.angular_velocity;
+        world.add_body(piece);
+    }
+    for edge in &particle.cutting.shared_edges {
+        // Bonds join bodies i < j with the normal from i to j.
+        let (a, b) = ((first + edge.a) as u32, (first + edge.b) as u32);
+        let (i, j, normal) = if a < b {
+            (a, b, edge.normal_from_a())
+        } else {
+            (b, a, -edge.normal_from_a())
+        };
+        let bond = Bond::new(
+            (i, &world.bodies()[i as usize]),
+            (j, &world.bodies()[j as usize]),
+            edge.midpoint(),
+            normal,
+            edge.length(),
+            stiffness(edge.length()),
+            strength,
+        );
+        world.add_bond(bond);
+    }
+}
+
+/// Every polygon of the scene, explicit and generated, with its initial velocities.
+fn collect_polygons(check: &mut Checker<'_, '_>, spec: &SceneSpec) -> Vec<BasePolygon> {
     let mut polygons = Vec::new();
     for (k, body) in spec.bodies.iter().enumerate() {
         let path = FieldPath::key("bodies").index(k);
@@ -301,7 +508,19 @@ fn collect_polygons(
                 "the angular velocity must be finite".to_owned(),
             );
         }
-        polygons.push((vertices, DVec2::from(body.velocity), body.angular_velocity));
+        let cuts = body.cuts.as_ref().map(|lines| {
+            let lines = lines
+                .iter()
+                .map(|[p, q]| [DVec2::from(*p), DVec2::from(*q)])
+                .collect();
+            (lines, path.field("cuts"))
+        });
+        polygons.push(BasePolygon {
+            vertices,
+            velocity: DVec2::from(body.velocity),
+            angular_velocity: body.angular_velocity,
+            cuts,
+        });
     }
     for (k, generator) in spec.generate.iter().enumerate() {
         let path = FieldPath::key("generate").index(k);
@@ -311,7 +530,12 @@ fn collect_polygons(
             );
             let (min, max) = (DVec2::from(generator.min), DVec2::from(generator.max));
             match place_polygons(&mut rng, &shape, generator.count, min, max) {
-                Some(placed) => polygons.extend(placed.into_iter().map(|p| (p, DVec2::ZERO, 0.0))),
+                Some(placed) => polygons.extend(placed.into_iter().map(|vertices| BasePolygon {
+                    vertices,
+                    velocity: DVec2::ZERO,
+                    angular_velocity: 0.0,
+                    cuts: None,
+                })),
                 None => check.report(
                     path.field("count"),
                     format!(

@@ -24,7 +24,7 @@ const RELATIVE_TOLERANCE: f64 = 1e-9;
 
 /// Range of the fractions along the two edges at a vertex where a corner crack meets them,
 /// measured from the vertex.
-const CORNER_FRACTIONS: (f64, f64) = (0.25, 0.6);
+const CORNER_FRACTIONS: (f64, f64) = (0.45, 0.9);
 
 /// Range of the fractions along the two edges where a through-split crosses them.
 const THROUGH_FRACTIONS: (f64, f64) = (0.3, 0.7);
@@ -184,16 +184,25 @@ enum CutKind {
     Through,
 }
 
+impl CutKind {
+    fn other(self) -> Self {
+        match self {
+            Self::Corner => Self::Through,
+            Self::Through => Self::Corner,
+        }
+    }
+}
+
 /// Cuts a convex counter-clockwise `base` at random into about `spec.pieces` convex pieces.
 ///
 /// Each cut splits the currently largest piece (only that piece; its neighbours keep their
 /// long edges, which makes T-junctions) along a chord: with probability
-/// `spec.corner_fraction` a corner crack, from a random vertex v to points at fractions
-/// 0.25–0.6 along its two edges measured from v, otherwise a through-split across two
+/// `spec.corner_fraction` a corner crack (a through-split if no corner crack fits), from a random vertex v to points at fractions
+/// 0.45–0.9 along its two edges measured from v, otherwise a through-split across two
 /// non-adjacent edges (any two edges of a triangle) at fractions 0.3–0.7 along them. A cut is
-/// rejected, and another drawn, when a piece would be below `spec.min_area_fraction` of the
-/// base's area or fail [`check_convex_polygon`] (including its vertex limit). After 20
-/// rejections in a row the cutting stops with the pieces it has. The same `rng` state gives
+/// rejected, and another of the same kind drawn, when a piece would be below
+/// `spec.min_area_fraction` of the base's area or fail [`check_convex_polygon`] (including its
+/// vertex limit). After 20 rejections of each kind the cutting stops with the pieces it has. The same `rng` state gives
 /// the same cutting.
 pub fn cut_randomly(base: &[DVec2], spec: &CutSpec, rng: &mut Rng) -> Cutting {
     cut_randomly_traced(base, spec, rng).0
@@ -213,16 +222,23 @@ fn cut_randomly_traced(base: &[DVec2], spec: &CutSpec, rng: &mut Rng) -> (Cuttin
     let mut pieces = vec![base.to_vec()];
     'cuts: while pieces.len() < spec.pieces {
         let largest = largest_piece(&pieces);
-        for _ in 0..ATTEMPTS {
-            let (kind, line) = candidate_cut(&pieces[largest], spec.corner_fraction, rng);
-            let Some([left, right]) = split(&pieces[largest], line, tolerance) else {
-                continue;
-            };
-            if acceptable(&left) && acceptable(&right) {
-                pieces[largest] = left;
-                pieces.push(right);
-                kinds.push(kind);
-                continue 'cuts;
+        let preferred = if rng.unit() < spec.corner_fraction {
+            CutKind::Corner
+        } else {
+            CutKind::Through
+        };
+        for kind in [preferred, preferred.other()] {
+            for _ in 0..ATTEMPTS {
+                let line = candidate_cut(&pieces[largest], kind, rng);
+                let Some([left, right]) = split(&pieces[largest], line, tolerance) else {
+                    continue;
+                };
+                if acceptable(&left) && acceptable(&right) {
+                    pieces[largest] = left;
+                    pieces.push(right);
+                    kinds.push(kind);
+                    continue 'cuts;
+                }
             }
         }
         break;
@@ -244,21 +260,18 @@ fn largest_piece(pieces: &[Vec<DVec2>]) -> usize {
     best
 }
 
-/// A random corner crack or through-split of `piece`, as two points on its boundary.
-fn candidate_cut(piece: &[DVec2], corner_fraction: f64, rng: &mut Rng) -> (CutKind, [DVec2; 2]) {
+/// A random cut of the given kind across `piece`, as two points on its boundary.
+fn candidate_cut(piece: &[DVec2], kind: CutKind, rng: &mut Rng) -> [DVec2; 2] {
     let n = piece.len();
     let vertex = |k: usize| piece[k % n];
-    if rng.unit() < corner_fraction {
+    if kind == CutKind::Corner {
         let k = rng.range_inclusive(0, n - 1);
         let v = vertex(k);
         let previous = vertex(k + n - 1);
         let next = vertex(k + 1);
         let t1 = rng.range(CORNER_FRACTIONS.0, CORNER_FRACTIONS.1);
         let t2 = rng.range(CORNER_FRACTIONS.0, CORNER_FRACTIONS.1);
-        (
-            CutKind::Corner,
-            [v + (previous - v) * t1, v + (next - v) * t2],
-        )
+        [v + (previous - v) * t1, v + (next - v) * t2]
     } else {
         let i = rng.range_inclusive(0, n - 1);
         // Edge k runs from vertex k to vertex k + 1; edges i ± 1 are adjacent to edge i.
@@ -271,7 +284,7 @@ fn candidate_cut(piece: &[DVec2], corner_fraction: f64, rng: &mut Rng) -> (CutKi
         let on_edge = |k: usize, t: f64| vertex(k) + (vertex(k + 1) - vertex(k)) * t;
         let t1 = rng.range(THROUGH_FRACTIONS.0, THROUGH_FRACTIONS.1);
         let t2 = rng.range(THROUGH_FRACTIONS.0, THROUGH_FRACTIONS.1);
-        (CutKind::Through, [on_edge(i, t1), on_edge(j, t2)])
+        [on_edge(i, t1), on_edge(j, t2)]
     }
 }
 
@@ -479,6 +492,12 @@ mod tests {
             through += kinds.iter().filter(|&&k| k == CutKind::Through).count();
         }
         println!("accepted cuts: {corner} corner cracks, {through} through-splits");
-        assert!(corner > 0 && through > 0);
+        // corner_fraction = 0.5 asks for half; a corner crack that leaves a piece below the
+        // minimum area falls back to a through-split, so somewhat fewer than half.
+        let share = corner as f64 / (corner + through) as f64;
+        assert!(
+            (0.3..=0.55).contains(&share),
+            "corner-crack share {share:.2}"
+        );
     }
 }

@@ -46,6 +46,8 @@ pub struct Scene {
     pub output_every: u64,
     /// When a run ends by itself, if the scene says.
     pub end: Option<EndCondition>,
+    /// Whether a run also ends once every bond has broken.
+    pub until_all_bonds_broken: bool,
     /// The world, ready to step.
     pub world: World,
     /// The spec it was built from.

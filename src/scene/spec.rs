@@ -40,6 +40,12 @@ pub struct SceneSpec {
     /// Output intervals.
     #[serde(default)]
     pub output: OutputSpec,
+    /// Bond strength and stiffness (used when `material.breakage` is on).
+    #[serde(default)]
+    pub bonds: BondSpec,
+    /// How base particles are cut into sub-particles (when `material.breakage` is on).
+    #[serde(default)]
+    pub cutting: CuttingSpec,
     /// Rigid walls.
     #[serde(default)]
     pub walls: Vec<WallSpec>,
@@ -91,6 +97,10 @@ pub struct MaterialSpec {
     /// Density ρ, kg/m³ (the paper's "unit weight" 2500).
     #[serde(default = "default_density")]
     pub density: f64,
+    /// Breakable grains: each base particle is cut into bonded sub-particles. Off: each is
+    /// one rigid body and no bond is stored.
+    #[serde(default)]
+    pub breakage: bool,
 }
 
 fn default_density() -> f64 {
@@ -101,6 +111,7 @@ impl Default for MaterialSpec {
     fn default() -> Self {
         Self {
             density: default_density(),
+            breakage: false,
         }
     }
 }
@@ -141,6 +152,102 @@ impl Default for ContactSpec {
     }
 }
 
+/// Bond strength (DESIGN §3; defaults: the paper's Table 2) and stiffness.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+pub struct BondSpec {
+    /// Tensile strength σ_t, Pa.
+    #[serde(default = "default_tensile")]
+    pub tensile_strength: f64,
+    /// Compressive strength σ_c, Pa.
+    #[serde(default = "default_compressive")]
+    pub compressive_strength: f64,
+    /// Shear intercept c, Pa.
+    #[serde(default = "default_cohesion")]
+    pub cohesion: f64,
+    /// Friction coefficient μ_b of the bond's shear criterion.
+    #[serde(default = "default_bond_friction")]
+    pub friction: f64,
+    /// Normal spring K_n·L_b, N/m (default: the contact's k_n).
+    #[serde(default)]
+    pub normal_stiffness: Option<f64>,
+    /// K_s/K_n (default: the contact's k_t/k_n).
+    #[serde(default)]
+    pub shear_ratio: Option<f64>,
+    /// Whether bonds have the rotational spring K_θ = K_n·L_b³/12.
+    #[serde(default = "default_true")]
+    pub rotational: bool,
+}
+
+fn default_tensile() -> f64 {
+    35.0e6
+}
+
+fn default_compressive() -> f64 {
+    350.0e6
+}
+
+fn default_cohesion() -> f64 {
+    75.0e6
+}
+
+fn default_bond_friction() -> f64 {
+    1.60
+}
+
+fn default_true() -> bool {
+    true
+}
+
+impl Default for BondSpec {
+    fn default() -> Self {
+        Self {
+            tensile_strength: default_tensile(),
+            compressive_strength: default_compressive(),
+            cohesion: default_cohesion(),
+            friction: default_bond_friction(),
+            normal_stiffness: None,
+            shear_ratio: None,
+            rotational: true,
+        }
+    }
+}
+
+/// Random cutting of base particles along predefined lines.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+pub struct CuttingSpec {
+    /// Sub-particles per base particle (a target; small or odd shapes may get fewer).
+    #[serde(default = "default_pieces")]
+    pub pieces: usize,
+    /// No sub-particle below this fraction of its base particle's area.
+    #[serde(default = "default_min_area_fraction")]
+    pub min_area_fraction: f64,
+    /// Share of cuts that are corner cracks (the rest are through-splits).
+    #[serde(default = "default_corner_fraction")]
+    pub corner_fraction: f64,
+}
+
+fn default_pieces() -> usize {
+    3
+}
+
+fn default_min_area_fraction() -> f64 {
+    0.08
+}
+
+fn default_corner_fraction() -> f64 {
+    0.5
+}
+
+impl Default for CuttingSpec {
+    fn default() -> Self {
+        Self {
+            pieces: default_pieces(),
+            min_area_fraction: default_min_area_fraction(),
+            corner_fraction: default_corner_fraction(),
+        }
+    }
+}
+
 /// Mass-proportional damping coefficients, 1/s.
 #[derive(Clone, Debug, Deserialize, PartialEq, Default)]
 pub struct DampingSpec {
@@ -167,6 +274,9 @@ pub struct TimeSpec {
     /// End after this much simulated time, s.
     #[serde(default)]
     pub duration: Option<f64>,
+    /// Also end as soon as every bond has broken.
+    #[serde(default)]
+    pub until_all_bonds_broken: bool,
 }
 
 /// Default time step as a fraction of the critical step.
@@ -240,6 +350,10 @@ pub struct BodySpec {
     /// Initial angular velocity, rad/s.
     #[serde(default)]
     pub angular_velocity: f64,
+    /// Breakage lines (each through two points), for a breakable material; without them the
+    /// body is cut at random by `[cutting]`.
+    #[serde(default)]
+    pub cuts: Option<Vec<[[f64; 2]; 2]>>,
 }
 
 /// Random convex polygons placed without overlap in a rectangle.

@@ -16,10 +16,12 @@ use super::geometry::Overlap;
 #[serde(rename_all = "kebab-case")]
 pub enum ContactPoint {
     /// The midpoint of the chord s₁s₂ (the line of action of a force derived from the overlap
-    /// area, which makes the moment consistent with the normal).
-    #[default]
+    /// area alone). It gives a face contact no rocking stiffness: a block resting on a face
+    /// rocks and hops at the slightest disturbance (see tests/physics.rs).
     ChordMidpoint,
-    /// The centroid of the overlap polygon.
+    /// The centroid of the overlap polygon (default): the force moves towards the deeper side
+    /// of a tilted face, a distributed (Winkler-like) rocking stiffness.
+    #[default]
     OverlapCentroid,
 }
 
@@ -134,21 +136,33 @@ pub fn frame_between_bodies(
     }
 }
 
-/// The contact frame of an overlap between a body and a wall with unit normal `wall_normal`.
+/// The contact frame of an overlap between a body (vertices `body`) and a wall with unit
+/// normal `wall_normal`. A body wholly behind the wall (no chord) is pushed out all the same,
+/// with L its width along the wall and the force at its centroid.
 pub fn frame_with_wall(
     overlap: &Overlap,
+    body: &[DVec2],
     wall_normal: DVec2,
     point_rule: ContactPoint,
 ) -> Option<ContactFrame> {
-    let (s1, s2) = overlap.chord?;
-    let length = s1.distance(s2);
+    let (length, point) = match overlap.chord {
+        Some((s1, s2)) => (
+            s1.distance(s2),
+            match point_rule {
+                ContactPoint::ChordMidpoint => 0.5 * (s1 + s2),
+                ContactPoint::OverlapCentroid => overlap.centroid,
+            },
+        ),
+        None => {
+            let along = body.iter().map(|v| v.dot(wall_normal.perp()));
+            let width = along.clone().fold(f64::NEG_INFINITY, f64::max)
+                - along.fold(f64::INFINITY, f64::min);
+            (width, overlap.centroid)
+        }
+    };
     if length <= 0.0 {
         return None;
     }
-    let point = match point_rule {
-        ContactPoint::ChordMidpoint => 0.5 * (s1 + s2),
-        ContactPoint::OverlapCentroid => overlap.centroid,
-    };
     Some(ContactFrame {
         point,
         normal: wall_normal,

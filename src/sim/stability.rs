@@ -5,6 +5,19 @@ use serde::{Deserialize, Serialize};
 /// Why a step was refused. The World keeps the state it had before the step.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum StepError {
+    /// The time step is above the critical step of central differences.
+    #[error(
+        "refused to step at step {step}: dt = {:.3} × dt_crit (dt = {dt:.4e} s, dt_crit = {dt_crit:.4e} s); central differences are unstable above dt_crit: lower dt or dt_fraction",
+        dt / dt_crit
+    )]
+    TimeStepAboveCritical {
+        /// The step that was refused.
+        step: u64,
+        /// The time step, s.
+        dt: f64,
+        /// The critical time step, s.
+        dt_crit: f64,
+    },
     /// A velocity became NaN or infinite.
     #[error(
         "unstable at step {step}: body {body} has a non-finite velocity; dt = {dt_ratio:.3} × dt_crit{}",
@@ -48,6 +61,25 @@ pub enum StepError {
         growth: f64,
         /// Length of the streak, steps.
         steps: u32,
+        /// dt / dt_crit at the time.
+        dt_ratio: f64,
+    },
+    /// A body has gone more than half its radius into a wall.
+    #[error(
+        "unstable at step {step}: body {body} is {depth:.3e} m into wall {wall:?}, more than half its radius {radius:.3e} m; the contact is far too soft for the load or the run is unstable; dt = {dt_ratio:.3} × dt_crit{}",
+        advice(*dt_ratio)
+    )]
+    WallOverlap {
+        /// The step that failed.
+        step: u64,
+        /// The body.
+        body: usize,
+        /// The wall's name.
+        wall: String,
+        /// Equivalent depth, m.
+        depth: f64,
+        /// The body's radius, m.
+        radius: f64,
         /// dt / dt_crit at the time.
         dt_ratio: f64,
     },

@@ -45,6 +45,8 @@ struct Scratch {
     velocities: Vec<(DVec2, f64)>,
     /// Keys of the intact bonds, sorted (bonded pairs make no contacts); `None` when stale.
     bonded_keys: Option<Vec<u64>>,
+    /// The critical time step; `None` when stale (bodies or bonds changed).
+    critical_time_step: Option<f64>,
 }
 
 /// A bond's load this step and whether it breaks under it.
@@ -72,6 +74,8 @@ pub struct World {
     step: u64,
     time: f64,
     stability: StabilityWatch,
+    /// Whether `step` refuses a dt above the critical step (see [`World::set_dt_unchecked`]).
+    refuse_above_critical: bool,
     #[serde(skip)]
     scratch: Scratch,
 }
@@ -90,6 +94,7 @@ impl World {
             step: 0,
             time: 0.0,
             stability: StabilityWatch::default(),
+            refuse_above_critical: true,
             scratch: Scratch::default(),
         }
     }
@@ -97,14 +102,14 @@ impl World {
     /// Adds a body and returns its index.
     pub fn add_body(&mut self, body: SubParticle) -> usize {
         self.bodies.push(body);
-        self.scratch.candidates = None;
+        self.invalidate();
         self.bodies.len() - 1
     }
 
     /// Adds a bond (between bodies already added) and returns its index.
     pub fn add_bond(&mut self, bond: Bond) -> usize {
         self.bonds.push(bond);
-        self.scratch.bonded_keys = None;
+        self.invalidate();
         self.bonds.len() - 1
     }
 
@@ -153,9 +158,19 @@ impl World {
         &self.params
     }
 
-    /// Sets the time step, s.
+    /// Sets the time step, s. [`World::step`] refuses to advance while it is above the
+    /// critical step.
     pub fn set_dt(&mut self, dt: f64) {
         self.params.dt = dt;
+        self.refuse_above_critical = true;
+    }
+
+    /// Sets the time step without the refusal above the critical step, to study the stability
+    /// limit itself. The other guards (non-finite state, runaway motion, energy growth, deep
+    /// overlaps) still stop an unstable run.
+    pub fn set_dt_unchecked(&mut self, dt: f64) {
+        self.params.dt = dt;
+        self.refuse_above_critical = false;
     }
 
     /// The bodies.
@@ -165,7 +180,7 @@ impl World {
 
     /// The bodies, to set initial velocities or loads.
     pub fn bodies_mut(&mut self) -> &mut [SubParticle] {
-        self.scratch.candidates = None;
+        self.invalidate();
         &mut self.bodies
     }
 
@@ -229,6 +244,13 @@ impl World {
     /// rotational bond spring K_θ: ω² = 2(k·r² + K_θ)/I. A body pressed by several contacts at once can have a higher frequency,
     /// so runs use a fraction of this value.
     pub fn critical_time_step(&self) -> f64 {
+        if let Some(dt_crit) = self.scratch.critical_time_step {
+            return dt_crit;
+        }
+        self.compute_critical_time_step()
+    }
+
+    fn compute_critical_time_step(&self) -> f64 {
         let contact = &self.params.contact;
         let (bond_stiffness, bond_rotational) =
             self.bonds
@@ -273,6 +295,13 @@ impl World {
         out
     }
 
+    /// Forgets everything derived from the bodies and bonds.
+    fn invalidate(&mut self) {
+        self.scratch.candidates = None;
+        self.scratch.bonded_keys = None;
+        self.scratch.critical_time_step = None;
+    }
+
     /// How many times the broad-phase candidate list has been rebuilt since it was created.
     pub fn broadphase_rebuilds(&self) -> u64 {
         self.scratch
@@ -292,13 +321,25 @@ impl World {
 
     /// Advances the world by one time step.
     ///
-    /// On a stability error nothing is changed: the world keeps its last good state.
+    /// Refuses a time step above the critical one (unless set with
+    /// [`World::set_dt_unchecked`]), and stops when the step would leave a non-finite state,
+    /// move a body more than a quarter of its radius, overlap bodies (or a body and a wall) by
+    /// half a radius, or continue an exponential growth of the kinetic energy. On an error
+    /// nothing is changed: the world keeps its last good state.
     pub fn step(&mut self) -> Result<(), StepError> {
         let dt = self.params.dt;
-        self.refresh_geometry();
+        let dt_crit = self.critical_time_step();
+        if !(dt > 0.0 && (dt <= dt_crit || !self.refuse_above_critical)) {
+            return Err(StepError::TimeStepAboveCritical {
+                step: self.step,
+                dt,
+                dt_crit,
+            });
+        }
+        self.refresh_geometry(dt_crit);
         let contacts = self.detect_body_contacts(dt);
         let wall_contacts = self.detect_wall_contacts(dt);
-        self.check_overlaps(&contacts)?;
+        self.check_overlaps(&contacts, &wall_contacts)?;
         let bond_responses = self.bond_responses();
         let wall_forces = self.accumulate_forces(&contacts, &wall_contacts, &bond_responses);
         let kinetic_energy = self.integrate_velocities(dt);
@@ -327,7 +368,7 @@ impl World {
     }
 
     /// Recomputes world vertices, bounding boxes and the candidate pair list.
-    fn refresh_geometry(&mut self) {
+    fn refresh_geometry(&mut self, dt_crit: f64) {
         let scratch = &mut self.scratch;
         scratch.vertices.clear();
         scratch.vertex_start.clear();
@@ -351,6 +392,9 @@ impl World {
             &scratch.radii,
             &scratch.boxes,
         );
+        if scratch.critical_time_step.is_none() {
+            scratch.critical_time_step = Some(dt_crit);
+        }
         if scratch.bonded_keys.is_none() {
             let mut keys: Vec<u64> = self
                 .bonds
@@ -398,6 +442,7 @@ impl World {
                     stresses: response.stresses,
                 });
                 self.scratch.bonded_keys = None;
+                self.scratch.critical_time_step = None;
             }
         }
     }
@@ -476,7 +521,9 @@ impl World {
                 else {
                     continue;
                 };
-                let Some(frame) = frame_with_wall(&overlap, wall.normal, law.point) else {
+                let Some(frame) =
+                    frame_with_wall(&overlap, self.vertices_of(b), wall.normal, law.point)
+                else {
                     continue;
                 };
                 let fn_ = normal_force(law.normal_stiffness, frame.depth);
@@ -503,9 +550,27 @@ impl World {
         contacts
     }
 
-    /// Stops a step whose contacts overlap by more than half the smaller body's radius: the
-    /// contacts are far too soft for the load, or the run is unstable.
-    fn check_overlaps(&self, contacts: &[Contact]) -> Result<(), StepError> {
+    /// Stops a step whose contacts overlap by more than half the smaller body's radius (or a
+    /// body's radius, for a wall): the contacts are far too soft for the load, or the run is
+    /// unstable.
+    fn check_overlaps(
+        &self,
+        contacts: &[Contact],
+        wall_contacts: &[Contact],
+    ) -> Result<(), StepError> {
+        for c in wall_contacts {
+            let radius = self.bodies[c.i as usize].radius;
+            if c.depth > 0.5 * radius {
+                return Err(StepError::WallOverlap {
+                    step: self.step,
+                    body: c.i as usize,
+                    wall: self.walls[c.j as usize].name.clone(),
+                    depth: c.depth,
+                    radius,
+                    dt_ratio: self.dt_ratio(),
+                });
+            }
+        }
         for c in contacts {
             let smaller = self.bodies[c.i as usize]
                 .radius
