@@ -7,7 +7,7 @@ use std::time::Instant;
 
 use clap::{Parser, Subcommand};
 use crumble::analysis::History;
-use crumble::export::csv::write_history;
+use crumble::export::csv::{write_breaks, write_history};
 use crumble::scene::{self, Scene, presets};
 use crumble::sim::{World, snapshot};
 
@@ -215,8 +215,13 @@ fn run(
             failure = Some(error.to_string());
             break;
         }
-        if world.step_count() % scene.output_every == 0 || k + 1 == total {
+        let all_broken =
+            scene.until_all_bonds_broken && world.bonds().iter().all(|b| !b.is_intact());
+        if world.step_count() % scene.output_every == 0 || k + 1 == total || all_broken {
             history.record(&world);
+        }
+        if all_broken {
+            break;
         }
         if let Some(bar) = &progress
             && k % 256 == 0
@@ -230,6 +235,12 @@ fn run(
     }
 
     write_file(&out.join("history.csv"), |w| write_history(w, &history))?;
+    if !world.bonds().is_empty() {
+        // Stages arrive with the biaxial protocol; a plain run has none.
+        write_file(&out.join("breaks.csv"), |w| {
+            write_breaks(w, world.breaks(), |_| "none".to_owned())
+        })?;
+    }
     let summary = summary_json(
         &scene,
         &world,
@@ -278,6 +289,9 @@ fn summary_json(
         "wall_clock_seconds": seconds,
         "steps_per_second": steps_run as f64 / seconds.max(1e-9),
         "bodies": world.bodies().len(),
+        "bonds": world.bonds().len(),
+        "bonds_broken": world.breaks().len(),
+        "particles": world.clusters().count(),
         "contacts": world.contacts().len(),
         "wall_contacts": world.wall_contacts().len(),
         "kinetic_energy": world.kinetic_energy(),
@@ -285,7 +299,11 @@ fn summary_json(
         "dt_crit": world.critical_time_step(),
         "dt_ratio": world.dt_ratio(),
         "state_hash": format!("{:016x}", snapshot::state_hash(world)),
-        "stopped": if failure.is_some() { "error" } else { "end" },
+        "stopped": match failure {
+            Some(_) => "error",
+            None if scene.until_all_bonds_broken && world.bonds().iter().all(|b| !b.is_intact()) => "all bonds broken",
+            None => "end",
+        },
         "error": failure,
     })
 }

@@ -31,7 +31,16 @@ fn presets_lists_one_preset_a_line_name_first() {
         .lines()
         .filter_map(|l| l.split_whitespace().next())
         .collect();
-    assert_eq!(names, ["pile", "collision", "servo-box"]);
+    assert_eq!(
+        names,
+        [
+            "pile",
+            "collision",
+            "servo-box",
+            "crush-single",
+            "brazilian"
+        ]
+    );
     assert!(
         stdout.lines().all(|l| l.split_whitespace().count() > 2),
         "each line has a description"
@@ -70,7 +79,9 @@ fn check_of_a_bad_file_fails_and_lists_problems_with_lines() {
 fn check_of_an_unknown_name_lists_the_presets() {
     let out = crumble(&["check", "no-such-scene"]);
     assert!(!out.status.success());
-    assert!(text(&out.stderr).contains("presets: pile, collision, servo-box"));
+    assert!(
+        text(&out.stderr).contains("presets: pile, collision, servo-box, crush-single, brazilian")
+    );
 }
 
 #[test]

@@ -1,6 +1,16 @@
 //! [`History`]: a time series of named measurements, one row per output step.
 
-use crate::sim::World;
+use crate::sim::{BreakMode, World};
+
+/// Breakage columns, present when the world has bonds.
+const BREAKAGE_COLUMNS: [&str; 6] = [
+    "bonds_total",
+    "bonds_intact",
+    "broken_tension",
+    "broken_compression",
+    "broken_shear",
+    "particles",
+];
 
 /// Named columns and one row of values per output step.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -27,6 +37,9 @@ impl History {
             for quantity in ["force_x", "force_y", "stress", "displacement"] {
                 columns.push(format!("wall_{}_{quantity}", wall.name));
             }
+        }
+        if !world.bonds().is_empty() {
+            columns.extend(BREAKAGE_COLUMNS.iter().map(|c| (*c).to_owned()));
         }
         Self {
             columns,
@@ -72,6 +85,19 @@ pub fn sample(world: &World) -> Vec<f64> {
             wall.force.y,
             world.wall_stress(index),
             wall.displacement,
+        ]);
+    }
+    let bonds = world.bonds();
+    if !bonds.is_empty() {
+        let broken =
+            |mode: BreakMode| bonds.iter().filter(|b| b.broken == Some(mode)).count() as f64;
+        row.extend([
+            bonds.len() as f64,
+            bonds.iter().filter(|b| b.is_intact()).count() as f64,
+            broken(BreakMode::Tension),
+            broken(BreakMode::Compression),
+            broken(BreakMode::Shear),
+            world.clusters().count() as f64,
         ]);
     }
     row

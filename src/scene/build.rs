@@ -3,13 +3,15 @@
 
 use glam::DVec2;
 
-use super::cutting::{CutSpec, Cutting, cut_along, cut_randomly};
+use super::cutting::{CutSpec, Cutting, cut_along, cut_randomly, shared_edges};
 use super::generate::{PolygonShape, lattice_capacity, place_polygons};
 use super::rng::Rng;
 use super::source::{FieldPath, Problem, SceneError, SceneSource};
 use super::spec::{DEFAULT_DT_FRACTION, GeneratorSpec, SceneSpec, WallSpec};
 use super::{EndCondition, Scene};
-use crate::sim::geometry::{MAX_POLYGON_VERTICES, check_convex_polygon};
+use crate::sim::geometry::{
+    MAX_POLYGON_VERTICES, area_properties, check_convex_polygon, convex_overlap,
+};
 use crate::sim::{
     Bond, BondStiffness, BondStrength, ContactLaw, Damping, SubParticle, Wall, WallControl,
     WallSpan, World, WorldParams,
@@ -304,13 +306,22 @@ fn check_walls(check: &mut Checker<'_, '_>, walls: &[WallSpec]) {
     }
 }
 
-/// A base particle as placed: its polygon, its initial motion and its breakage lines.
+/// How a base particle is to be divided into sub-particles.
+enum Division {
+    /// At random, by `[cutting]` (or not at all, without breakage).
+    Random,
+    /// Along explicit breakage lines, given at the path.
+    Lines(Vec<[DVec2; 2]>, FieldPath),
+    /// Into the sub-particles the scene lists.
+    Pieces(Vec<Vec<DVec2>>),
+}
+
+/// A base particle as placed: its polygon, its initial motion and how it divides.
 struct BasePolygon {
     vertices: Vec<DVec2>,
     velocity: DVec2,
     angular_velocity: f64,
-    /// Explicit breakage lines, and where they were given.
-    cuts: Option<(Vec<[DVec2; 2]>, FieldPath)>,
+    division: Division,
 }
 
 /// A base particle ready to become bodies: its pieces (one, without breakage), the edges they
@@ -420,21 +431,25 @@ fn cut_particles(
     let mut rng = Rng::new(spec.seed ^ 0x5eed_c0ff_ee00_0001);
     let mut particles = Vec::with_capacity(polygons.len());
     for polygon in polygons {
-        let cutting = match (&polygon.cuts, spec.material.breakage) {
+        let cutting = match (polygon.division, spec.material.breakage) {
             (_, false) => Cutting {
-                pieces: vec![polygon.vertices.clone()],
+                pieces: vec![polygon.vertices],
                 shared_edges: Vec::new(),
             },
-            (Some((lines, path)), true) => {
-                match cut_along(&polygon.vertices, lines, cut_spec.min_area_fraction) {
+            (Division::Pieces(pieces), true) => Cutting {
+                shared_edges: shared_edges(&pieces),
+                pieces,
+            },
+            (Division::Lines(lines, path), true) => {
+                match cut_along(&polygon.vertices, &lines, cut_spec.min_area_fraction) {
                     Ok(cutting) => cutting,
                     Err(problem) => {
-                        check.report(path.clone(), problem.to_string());
+                        check.report(path, problem.to_string());
                         continue;
                     }
                 }
             }
-            (None, true) => cut_randomly(&polygon.vertices, &cut_spec, &mut rng),
+            (Division::Random, true) => cut_randomly(&polygon.vertices, &cut_spec, &mut rng),
         };
         particles.push(BaseParticle {
             cutting,
@@ -497,10 +512,40 @@ fn collect_polygons(check: &mut Checker<'_, '_>, spec: &SceneSpec) -> Vec<BasePo
     let mut polygons = Vec::new();
     for (k, body) in spec.bodies.iter().enumerate() {
         let path = FieldPath::key("bodies").index(k);
-        let vertices: Vec<DVec2> = body.vertices.iter().map(|v| DVec2::from(*v)).collect();
-        if let Err(problem) = check_convex_polygon(&vertices) {
-            check.report(path.field("vertices"), problem.to_string());
-        }
+        let to_points =
+            |list: &Vec<[f64; 2]>| list.iter().map(|v| DVec2::from(*v)).collect::<Vec<DVec2>>();
+        let (vertices, division) = match (&body.vertices, &body.pieces, &body.cuts) {
+            (Some(vertices), None, cuts) => {
+                let vertices = to_points(vertices);
+                if let Err(problem) = check_convex_polygon(&vertices) {
+                    check.report(path.field("vertices"), problem.to_string());
+                }
+                let division = match cuts {
+                    Some(lines) => Division::Lines(
+                        lines
+                            .iter()
+                            .map(|[p, q]| [DVec2::from(*p), DVec2::from(*q)])
+                            .collect(),
+                        path.field("cuts"),
+                    ),
+                    None => Division::Random,
+                };
+                (vertices, division)
+            }
+            (None, Some(pieces), None) => {
+                let pieces: Vec<Vec<DVec2>> = pieces.iter().map(to_points).collect();
+                check_pieces(check, &path.field("pieces"), &pieces);
+                (Vec::new(), Division::Pieces(pieces))
+            }
+            _ => {
+                check.report(
+                    path.clone(),
+                    "a body needs `vertices` (optionally with `cuts`) or `pieces`, not both"
+                        .to_owned(),
+                );
+                (Vec::new(), Division::Random)
+            }
+        };
         check.finite_vector(path.field("velocity"), body.velocity, "the velocity");
         if !body.angular_velocity.is_finite() {
             check.report(
@@ -508,18 +553,11 @@ fn collect_polygons(check: &mut Checker<'_, '_>, spec: &SceneSpec) -> Vec<BasePo
                 "the angular velocity must be finite".to_owned(),
             );
         }
-        let cuts = body.cuts.as_ref().map(|lines| {
-            let lines = lines
-                .iter()
-                .map(|[p, q]| [DVec2::from(*p), DVec2::from(*q)])
-                .collect();
-            (lines, path.field("cuts"))
-        });
         polygons.push(BasePolygon {
             vertices,
             velocity: DVec2::from(body.velocity),
             angular_velocity: body.angular_velocity,
-            cuts,
+            division,
         });
     }
     for (k, generator) in spec.generate.iter().enumerate() {
@@ -534,7 +572,7 @@ fn collect_polygons(check: &mut Checker<'_, '_>, spec: &SceneSpec) -> Vec<BasePo
                     vertices,
                     velocity: DVec2::ZERO,
                     angular_velocity: 0.0,
-                    cuts: None,
+                    division: Division::Random,
                 })),
                 None => check.report(
                     path.field("count"),
@@ -548,13 +586,57 @@ fn collect_polygons(check: &mut Checker<'_, '_>, spec: &SceneSpec) -> Vec<BasePo
             }
         }
     }
-    if polygons.is_empty() {
+    if spec.bodies.is_empty() && spec.generate.is_empty() {
         check.report(
             FieldPath::default(),
             "the scene has no bodies: add [[bodies]] or [[generate]]".to_owned(),
         );
     }
     polygons
+}
+
+/// Checks explicit sub-particles: each a convex polygon, no two overlapping, all joined into
+/// one particle by shared edges.
+fn check_pieces(check: &mut Checker<'_, '_>, path: &FieldPath, pieces: &[Vec<DVec2>]) {
+    let mut valid = true;
+    for (k, piece) in pieces.iter().enumerate() {
+        if let Err(problem) = check_convex_polygon(piece) {
+            check.report(path.index(k), problem.to_string());
+            valid = false;
+        }
+    }
+    if !valid || pieces.is_empty() {
+        return;
+    }
+    for (a, p) in pieces.iter().enumerate() {
+        for (b, q) in pieces.iter().enumerate().skip(a + 1) {
+            if let Some(overlap) = convex_overlap(p, q)
+                && overlap.area > 1e-9 * area_properties(p).area.min(area_properties(q).area)
+            {
+                check.report(
+                    path.index(b),
+                    format!("sub-particle {b} overlaps sub-particle {a}"),
+                );
+            }
+        }
+    }
+    let clusters = crate::scene::cutting::shared_edges(pieces);
+    let mut joined = vec![false; pieces.len()];
+    joined[0] = true;
+    for _ in 0..pieces.len() {
+        for edge in &clusters {
+            if joined[edge.a] || joined[edge.b] {
+                joined[edge.a] = true;
+                joined[edge.b] = true;
+            }
+        }
+    }
+    if let Some(k) = joined.iter().position(|j| !j) {
+        check.report(
+            path.index(k),
+            format!("sub-particle {k} shares no edge with the rest of the particle"),
+        );
+    }
 }
 
 /// Checks a generator's fields; returns its polygon shape if they are usable.

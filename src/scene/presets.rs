@@ -23,6 +23,14 @@ pub const PRESETS: &[Preset] = &[
         name: "servo-box",
         text: include_str!("../../assets/scenes/servo-box.toml"),
     },
+    Preset {
+        name: "crush-single",
+        text: include_str!("../../assets/scenes/crush-single.toml"),
+    },
+    Preset {
+        name: "brazilian",
+        text: include_str!("../../assets/scenes/brazilian.toml"),
+    },
 ];
 
 /// The preset called `name`.

@@ -339,11 +339,16 @@ pub struct ServoSpec {
     pub max_speed: f64,
 }
 
-/// One explicit polygon.
+/// One explicit polygon, or (breakable) one base particle given as its sub-particles.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 pub struct BodySpec {
     /// Vertices in world coordinates, counter-clockwise, convex, m.
-    pub vertices: Vec<[f64; 2]>,
+    #[serde(default)]
+    pub vertices: Option<Vec<[f64; 2]>>,
+    /// Instead of `vertices`, for a breakable material: the sub-particles (each convex,
+    /// counter-clockwise); bonds go on every edge two of them share.
+    #[serde(default)]
+    pub pieces: Option<Vec<Vec<[f64; 2]>>>,
     /// Initial velocity, m/s.
     #[serde(default)]
     pub velocity: [f64; 2],
