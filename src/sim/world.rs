@@ -763,9 +763,8 @@ fn map_in_order<T: Sync, S, R: Send>(
     #[cfg(not(feature = "parallel"))]
     {
         let mut scratch = init();
-        items
-            .iter()
-            .filter_map(|item| f(&mut scratch, item))
-            .collect()
+        let mut out = Vec::with_capacity(items.len());
+        out.extend(items.iter().filter_map(|item| f(&mut scratch, item)));
+        out
     }
 }
