@@ -4,5 +4,6 @@
 
 pub mod analysis;
 pub mod export;
+pub mod protocol;
 pub mod scene;
 pub mod sim;

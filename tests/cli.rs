@@ -80,7 +80,7 @@ fn check_of_an_unknown_name_lists_the_presets() {
     let out = crumble(&["check", "no-such-scene"]);
     assert!(!out.status.success());
     assert!(
-        text(&out.stderr).contains("presets: pile, collision, servo-box, crush-single, brazilian")
+        text(&out.stderr).contains("presets: pile, collision, servo-box, crush-single, brazilian, paper-a-small")
     );
 }
 

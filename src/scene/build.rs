@@ -7,8 +7,9 @@ use super::cutting::{CutSpec, Cutting, cut_along, cut_randomly, shared_edges};
 use super::generate::{PolygonShape, lattice_capacity, place_polygons};
 use super::rng::Rng;
 use super::source::{FieldPath, Problem, SceneError, SceneSource};
-use super::spec::{DEFAULT_DT_FRACTION, GeneratorSpec, SceneSpec, WallSpec};
+use super::spec::{BiaxialSceneSpec, DEFAULT_DT_FRACTION, GeneratorSpec, SceneSpec, WallSpec};
 use super::{EndCondition, Scene};
+use crate::protocol::{BiaxialSpec, BoxWalls};
 use crate::sim::geometry::{
     MAX_POLYGON_VERTICES, area_properties, check_convex_polygon, convex_overlap,
 };
@@ -69,6 +70,7 @@ pub fn build(
     check_globals(&mut check, &spec);
     check_walls(&mut check, &spec.walls);
     check_breakage(&mut check, &spec);
+    check_biaxial(&mut check, &spec);
     let polygons = collect_polygons(&mut check, &spec);
     let particles = cut_particles(&mut check, &spec, polygons);
     if !check.problems.is_empty() {
@@ -119,6 +121,10 @@ pub fn build(
             strength,
         );
     }
+    let biaxial = spec
+        .biaxial
+        .as_ref()
+        .map(|box_spec| make_box(&mut world, box_spec));
     for wall in &spec.walls {
         world.add_wall(make_wall(wall, &spec.walls));
     }
@@ -156,6 +162,7 @@ pub fn build(
         output_every: spec.output.every,
         end,
         until_all_bonds_broken: spec.time.until_all_bonds_broken,
+        biaxial,
         world,
         spec,
     })
@@ -687,6 +694,120 @@ fn check_generator(
         vertices: generator.vertices,
         elongation: generator.elongation,
     })
+}
+
+/// The four walls of a biaxial box [0, width] × [0, height] (bottom, top, left, right: each
+/// loaded over the gap between the two walls across it), and the test's parameters.
+fn make_box(world: &mut World, spec: &BiaxialSceneSpec) -> (BiaxialSpec, BoxWalls) {
+    let first = world.walls().len();
+    let walls = BoxWalls {
+        bottom: first,
+        top: first + 1,
+        left: first + 2,
+        right: first + 3,
+    };
+    let across = |a, b| WallSpan::BetweenWalls(a, b);
+    let (w, h) = (spec.width, spec.height);
+    world.add_wall(Wall::new(
+        "bottom",
+        DVec2::ZERO,
+        DVec2::Y,
+        WallControl::Fixed,
+        across(walls.left, walls.right),
+    ));
+    world.add_wall(Wall::new(
+        "top",
+        DVec2::new(0.0, h),
+        -DVec2::Y,
+        WallControl::Fixed,
+        across(walls.left, walls.right),
+    ));
+    world.add_wall(Wall::new(
+        "left",
+        DVec2::ZERO,
+        DVec2::X,
+        WallControl::Fixed,
+        across(walls.bottom, walls.top),
+    ));
+    world.add_wall(Wall::new(
+        "right",
+        DVec2::new(w, 0.0),
+        -DVec2::X,
+        WallControl::Fixed,
+        across(walls.bottom, walls.top),
+    ));
+    let test = BiaxialSpec {
+        confining_stress: spec.confining_stress,
+        axial_strain_rate: spec.axial_strain_rate,
+        max_axial_strain: spec.max_axial_strain,
+        stress_tolerance: spec.stress_tolerance,
+        unbalanced_force_limit: spec.unbalanced_force_limit,
+        compaction_friction: spec.compaction_friction,
+        servo_factor: spec.servo_factor,
+        servo_max_speed: spec.servo_max_speed,
+        min_stage_steps: spec.min_stage_steps,
+    };
+    (test, walls)
+}
+
+fn check_biaxial(check: &mut Checker<'_, '_>, spec: &SceneSpec) {
+    let Some(b) = &spec.biaxial else {
+        return;
+    };
+    let path = FieldPath::key("biaxial");
+    check.positive(path.field("width"), b.width, "the box width");
+    check.positive(path.field("height"), b.height, "the box height");
+    check.positive(
+        path.field("confining_stress"),
+        b.confining_stress,
+        "the confining stress σ₃",
+    );
+    check.positive(
+        path.field("axial_strain_rate"),
+        b.axial_strain_rate,
+        "the axial strain rate",
+    );
+    if !(b.max_axial_strain > 0.0 && b.max_axial_strain < 1.0) {
+        check.report(
+            path.field("max_axial_strain"),
+            format!(
+                "max_axial_strain must lie in (0, 1), got {}",
+                b.max_axial_strain
+            ),
+        );
+    }
+    check.positive(
+        path.field("stress_tolerance"),
+        b.stress_tolerance,
+        "the stress tolerance",
+    );
+    check.positive(
+        path.field("unbalanced_force_limit"),
+        b.unbalanced_force_limit,
+        "the unbalanced-force limit",
+    );
+    check.non_negative(
+        path.field("compaction_friction"),
+        b.compaction_friction,
+        "the compaction friction",
+    );
+    if !(b.servo_factor > 0.0 && b.servo_factor <= 1.0) {
+        check.report(
+            path.field("servo_factor"),
+            format!("servo_factor must lie in (0, 1], got {}", b.servo_factor),
+        );
+    }
+    check.positive(
+        path.field("servo_max_speed"),
+        b.servo_max_speed,
+        "the servo's maximum speed",
+    );
+    if !spec.walls.is_empty() {
+        check.report(
+            FieldPath::key("walls"),
+            "a biaxial scene makes its own four walls: remove [[walls]]".to_owned(),
+        );
+    }
 }
 
 fn make_wall(spec: &WallSpec, all: &[WallSpec]) -> Wall {

@@ -48,6 +48,8 @@ pub struct Scene {
     pub end: Option<EndCondition>,
     /// Whether a run also ends once every bond has broken.
     pub until_all_bonds_broken: bool,
+    /// The biaxial test the scene asks for, with the indices of its four walls.
+    pub biaxial: Option<(crate::protocol::BiaxialSpec, crate::protocol::BoxWalls)>,
     /// The world, ready to step.
     pub world: World,
     /// The spec it was built from.

@@ -31,6 +31,10 @@ pub const PRESETS: &[Preset] = &[
         name: "brazilian",
         text: include_str!("../../assets/scenes/brazilian.toml"),
     },
+    Preset {
+        name: "paper-a-small",
+        text: include_str!("../../assets/scenes/paper-a-small.toml"),
+    },
 ];
 
 /// The preset called `name`.

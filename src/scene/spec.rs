@@ -49,6 +49,9 @@ pub struct SceneSpec {
     /// Rigid walls.
     #[serde(default)]
     pub walls: Vec<WallSpec>,
+    /// A biaxial test: the box (its four walls are made from it) and the protocol.
+    #[serde(default)]
+    pub biaxial: Option<BiaxialSceneSpec>,
     /// Explicit polygons.
     #[serde(default)]
     pub bodies: Vec<BodySpec>,
@@ -326,6 +329,75 @@ pub struct WallSpec {
     /// … or the names of two walls whose distance is the loaded length.
     #[serde(default)]
     pub span: Option<[String; 2]>,
+}
+
+/// A biaxial test in a box [0, width] × [0, height] (DESIGN §3 "Biaxial test"; defaults: the
+/// paper's §4).
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+pub struct BiaxialSceneSpec {
+    /// Width of the box, m.
+    pub width: f64,
+    /// Height of the box, m.
+    pub height: f64,
+    /// Confining stress σ₃, Pa.
+    #[serde(default = "default_confining_stress")]
+    pub confining_stress: f64,
+    /// Axial strain rate of the shear stage, 1/s.
+    #[serde(default = "default_strain_rate")]
+    pub axial_strain_rate: f64,
+    /// The test ends at this axial strain.
+    #[serde(default = "default_max_axial_strain")]
+    pub max_axial_strain: f64,
+    /// Relative tolerance on the wall stresses for the stage transitions.
+    #[serde(default = "default_stress_tolerance")]
+    pub stress_tolerance: f64,
+    /// Equilibrium: unbalanced-force ratio below this.
+    #[serde(default = "default_unbalanced_force_limit")]
+    pub unbalanced_force_limit: f64,
+    /// Grain friction during compaction.
+    #[serde(default)]
+    pub compaction_friction: f64,
+    /// Share of the stress error a servo corrects per step.
+    #[serde(default = "default_servo_factor")]
+    pub servo_factor: f64,
+    /// Largest wall speed of the servos, m/s.
+    #[serde(default = "default_servo_max_speed")]
+    pub servo_max_speed: f64,
+    /// Fewest steps in compaction and confinement before their criteria are tested.
+    #[serde(default = "default_min_stage_steps")]
+    pub min_stage_steps: u64,
+}
+
+fn default_confining_stress() -> f64 {
+    2.0e6
+}
+
+fn default_strain_rate() -> f64 {
+    0.005
+}
+
+fn default_max_axial_strain() -> f64 {
+    0.15
+}
+
+fn default_stress_tolerance() -> f64 {
+    0.01
+}
+
+fn default_unbalanced_force_limit() -> f64 {
+    0.01
+}
+
+fn default_servo_factor() -> f64 {
+    0.2
+}
+
+fn default_servo_max_speed() -> f64 {
+    0.5
+}
+
+fn default_min_stage_steps() -> u64 {
+    200
 }
 
 /// A stress servo: v_n = clamp(gain·(σ_target − σ), ±max_speed).

@@ -142,6 +142,36 @@ impl World {
             .sum()
     }
 
+    /// The unbalanced-force ratio of the last step: the mean magnitude of the net force on a
+    /// body (contacts, bonds, loads and gravity) over the mean contact normal force. Near 0 in
+    /// static equilibrium; 1 when there are no contacts at all.
+    pub fn unbalanced_force_ratio(&self) -> f64 {
+        let forces = &self.scratch.forces;
+        let contact_forces: Vec<f64> = self
+            .contacts
+            .iter()
+            .chain(&self.wall_contacts)
+            .map(|c| c.normal_force)
+            .collect();
+        if forces.len() != self.bodies.len() || contact_forces.is_empty() {
+            return 1.0;
+        }
+        let gravity = self.params.gravity;
+        let net: f64 = self
+            .bodies
+            .iter()
+            .zip(forces)
+            .map(|(b, f)| (*f + b.mass * gravity).length())
+            .sum::<f64>()
+            / self.bodies.len() as f64;
+        let mean_contact = contact_forces.iter().sum::<f64>() / contact_forces.len() as f64;
+        if mean_contact > 0.0 {
+            net / mean_contact
+        } else {
+            1.0
+        }
+    }
+
     /// Which bodies are still joined by intact bonds: the particles of the assembly.
     pub fn clusters(&self) -> Clusters {
         Clusters::new(self.bodies.len(), &self.bonds)
@@ -163,6 +193,11 @@ impl World {
     pub fn set_dt(&mut self, dt: f64) {
         self.params.dt = dt;
         self.refuse_above_critical = true;
+    }
+
+    /// Sets the grains' Coulomb friction coefficient μ (e.g. off while a sample is compacted).
+    pub fn set_friction(&mut self, friction: f64) {
+        self.params.contact.friction = friction;
     }
 
     /// Sets the time step without the refusal above the critical step, to study the stability

@@ -1,0 +1,298 @@
+//! The biaxial test (DESIGN §3 "Biaxial test"): four rigid frictionless walls around the sample,
+//! driven through [`Stage::Compaction`] → [`Stage::Confinement`] → [`Stage::Shear`] →
+//! [`Stage::Done`], each transition taken on measured criteria.
+//!
+//! - Compaction: all four walls servo to σ₃ with the grains' friction switched off (or to
+//!   `compaction_friction`), so the sample packs densely.
+//! - Confinement: the grains' friction is restored and the walls servo to σ₃ until every wall
+//!   stress is within tolerance and the sample is in equilibrium.
+//! - Shear: top and bottom move towards each other at the constant axial strain rate (of the
+//!   height at the start of shear); the lateral walls keep servoing to σ₃.
+//! - Done at `max_axial_strain`; the walls stop.
+//!
+//! The servo gain is set every step from the wall's contact count so that one step corrects
+//! a fraction `servo_factor` of the stress error: v = α·(σ_target − σ)·L·t / (k_n·N_c·dt).
+
+use serde::{Deserialize, Serialize};
+
+use crate::sim::{WallControl, World};
+
+/// A stage of the biaxial test.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Stage {
+    /// Walls close in to a dense state.
+    Compaction,
+    /// Walls hold the confining stress until equilibrium.
+    Confinement,
+    /// Constant axial strain rate under constant lateral stress.
+    Shear,
+    /// The test is over.
+    Done,
+}
+
+impl Stage {
+    /// The stage's name in files: `compaction`, `confinement`, `shear`, `done`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Compaction => "compaction",
+            Self::Confinement => "confinement",
+            Self::Shear => "shear",
+            Self::Done => "done",
+        }
+    }
+
+    fn next(self) -> Self {
+        match self {
+            Self::Compaction => Self::Confinement,
+            Self::Confinement => Self::Shear,
+            Self::Shear | Self::Done => Self::Done,
+        }
+    }
+}
+
+/// Parameters of the biaxial test.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct BiaxialSpec {
+    /// Confining stress σ₃, Pa (compression positive).
+    pub confining_stress: f64,
+    /// Axial strain rate during shear, 1/s.
+    pub axial_strain_rate: f64,
+    /// The test ends at this axial strain.
+    pub max_axial_strain: f64,
+    /// A wall stress counts as on target within this relative tolerance.
+    pub stress_tolerance: f64,
+    /// Equilibrium: the unbalanced-force ratio below this.
+    pub unbalanced_force_limit: f64,
+    /// Grain friction during compaction.
+    pub compaction_friction: f64,
+    /// Share of the stress error a servo corrects in one step (0 < α ≤ 1).
+    pub servo_factor: f64,
+    /// Largest servo speed, m/s.
+    pub servo_max_speed: f64,
+    /// A stage lasts at least this many steps before its end criteria are tested.
+    pub min_stage_steps: u64,
+}
+
+/// Indices of the four walls of the box.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct BoxWalls {
+    /// Bottom platen (normal +y).
+    pub bottom: usize,
+    /// Top platen (normal −y).
+    pub top: usize,
+    /// Left wall (normal +x).
+    pub left: usize,
+    /// Right wall (normal −x).
+    pub right: usize,
+}
+
+/// When a stage began and ended (steps).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct StageSpan {
+    /// The stage.
+    pub stage: Stage,
+    /// First step of the stage.
+    pub start: u64,
+    /// First step of the next stage, once there is one.
+    pub end: Option<u64>,
+}
+
+/// The state of a running biaxial test.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Biaxial {
+    spec: BiaxialSpec,
+    walls: BoxWalls,
+    stage: Stage,
+    spans: Vec<StageSpan>,
+    /// The grains' friction, restored after compaction.
+    friction: f64,
+    /// Height and width at the start of shear, m.
+    reference: Option<(f64, f64)>,
+}
+
+impl Biaxial {
+    /// Starts a test on `world`, whose walls `walls` form the box: switches the grains'
+    /// friction to the compaction value and the walls to servo control.
+    pub fn new(world: &mut World, spec: BiaxialSpec, walls: BoxWalls) -> Self {
+        let friction = world.params().contact.friction;
+        world.set_friction(spec.compaction_friction);
+        let test = Self {
+            spec,
+            walls,
+            stage: Stage::Compaction,
+            spans: vec![StageSpan {
+                stage: Stage::Compaction,
+                start: world.step_count(),
+                end: None,
+            }],
+            friction,
+            reference: None,
+        };
+        test.drive_walls(world);
+        test
+    }
+
+    /// The current stage.
+    pub fn stage(&self) -> Stage {
+        self.stage
+    }
+
+    /// The test's parameters.
+    pub fn spec(&self) -> &BiaxialSpec {
+        &self.spec
+    }
+
+    /// The walls of the box.
+    pub fn walls(&self) -> BoxWalls {
+        self.walls
+    }
+
+    /// When each stage so far began and ended.
+    pub fn spans(&self) -> &[StageSpan] {
+        &self.spans
+    }
+
+    /// The stage that step `step` belonged to.
+    pub fn stage_at(&self, step: u64) -> Stage {
+        self.spans
+            .iter()
+            .rev()
+            .find(|span| span.start <= step)
+            .map_or(Stage::Compaction, |span| span.stage)
+    }
+
+    /// Sample height (top to bottom), m.
+    pub fn height(&self, world: &World) -> f64 {
+        let w = world.walls();
+        (w[self.walls.top].point - w[self.walls.bottom].point)
+            .y
+            .abs()
+    }
+
+    /// Sample width (left to right), m.
+    pub fn width(&self, world: &World) -> f64 {
+        let w = world.walls();
+        (w[self.walls.right].point - w[self.walls.left].point)
+            .x
+            .abs()
+    }
+
+    /// Axial strain ε_a = −Δh/h₀ since the start of shear (0 before), compression positive.
+    pub fn axial_strain(&self, world: &World) -> f64 {
+        self.reference
+            .map_or(0.0, |(h0, _)| (h0 - self.height(world)) / h0)
+    }
+
+    /// Volumetric strain ε_v = −ΔA/A₀ since the start of shear (0 before), contraction
+    /// positive.
+    pub fn volumetric_strain(&self, world: &World) -> f64 {
+        self.reference.map_or(0.0, |(h0, w0)| {
+            let a0 = h0 * w0;
+            (a0 - self.height(world) * self.width(world)) / a0
+        })
+    }
+
+    /// Wall stresses (σ_yy from the platens, σ_xx from the lateral walls), Pa: the means of
+    /// the two opposite walls.
+    pub fn wall_stresses(&self, world: &World) -> (f64, f64) {
+        let w = self.walls;
+        let axial = 0.5 * (world.wall_stress(w.bottom) + world.wall_stress(w.top));
+        let lateral = 0.5 * (world.wall_stress(w.left) + world.wall_stress(w.right));
+        (axial, lateral)
+    }
+
+    /// Checks the current stage's end criteria, moves on if they hold, and sets the walls'
+    /// controls for the next step. Call before every step.
+    pub fn update(&mut self, world: &mut World) {
+        if self.stage_complete(world) {
+            self.advance(world);
+        }
+        self.drive_walls(world);
+    }
+
+    fn stage_complete(&self, world: &World) -> bool {
+        let started = self.spans.last().map_or(0, |s| s.start);
+        let long_enough = world.step_count() >= started + self.spec.min_stage_steps;
+        match self.stage {
+            Stage::Compaction | Stage::Confinement => {
+                long_enough && self.stresses_on_target(world) && self.in_equilibrium(world)
+            }
+            Stage::Shear => self.axial_strain(world) >= self.spec.max_axial_strain,
+            Stage::Done => false,
+        }
+    }
+
+    /// Every wall's stress within `stress_tolerance` of σ₃.
+    pub fn stresses_on_target(&self, world: &World) -> bool {
+        let target = self.spec.confining_stress;
+        let w = self.walls;
+        [w.bottom, w.top, w.left, w.right]
+            .iter()
+            .all(|&k| (world.wall_stress(k) - target).abs() <= self.spec.stress_tolerance * target)
+    }
+
+    /// The unbalanced-force ratio below its limit.
+    pub fn in_equilibrium(&self, world: &World) -> bool {
+        world.unbalanced_force_ratio() < self.spec.unbalanced_force_limit
+    }
+
+    fn advance(&mut self, world: &mut World) {
+        let step = world.step_count();
+        if let Some(span) = self.spans.last_mut() {
+            span.end = Some(step);
+        }
+        self.stage = self.stage.next();
+        self.spans.push(StageSpan {
+            stage: self.stage,
+            start: step,
+            end: None,
+        });
+        match self.stage {
+            Stage::Confinement => world.set_friction(self.friction),
+            Stage::Shear => self.reference = Some((self.height(world), self.width(world))),
+            Stage::Compaction | Stage::Done => {}
+        }
+    }
+
+    /// Sets each wall's control for the coming step.
+    fn drive_walls(&self, world: &mut World) {
+        let w = self.walls;
+        let servo_all = matches!(self.stage, Stage::Compaction | Stage::Confinement);
+        for index in [w.bottom, w.top, w.left, w.right] {
+            let platen = index == w.bottom || index == w.top;
+            let control = match self.stage {
+                Stage::Done => WallControl::Fixed,
+                Stage::Shear if platen => {
+                    let h0 = self.reference.map_or(0.0, |(h0, _)| h0);
+                    let speed = 0.5 * self.spec.axial_strain_rate * h0;
+                    WallControl::Velocity(world.walls()[index].normal * speed)
+                }
+                _ => {
+                    debug_assert!(servo_all || !platen);
+                    self.servo(world, index)
+                }
+            };
+            world.walls_mut()[index].control = control;
+        }
+    }
+
+    /// A servo to σ₃ whose gain corrects `servo_factor` of the stress error in one step:
+    /// gain = α·L·t / (k_n·max(N_c, 1)·dt), N_c the wall's contacts.
+    fn servo(&self, world: &World, index: usize) -> WallControl {
+        let contacts = world
+            .wall_contacts()
+            .iter()
+            .filter(|c| c.j as usize == index)
+            .count()
+            .max(1);
+        let params = world.params();
+        let gain = self.spec.servo_factor * world.wall_loaded_length(index) * params.thickness
+            / (params.contact.normal_stiffness * contacts as f64 * params.dt);
+        WallControl::Servo {
+            target_stress: self.spec.confining_stress,
+            gain,
+            max_speed: self.spec.servo_max_speed,
+        }
+    }
+}
