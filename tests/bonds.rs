@@ -175,7 +175,8 @@ fn pure_bending_breaks_in_tension_at_the_bending_strength() {
 }
 
 /// Pressed together past σ_c, the bond breaks in compression (the shear criterion, lifted by
-/// μ_b·σ_nc, is not reached; σ at failure within 1 % of −σ_c).
+/// μ_b·σ_nc, is not reached; σ at failure within 1 % of −σ_c). While bonded, the two squares
+/// overlap by millimetres yet make no contact; once the bond has broken they do.
 #[test]
 fn crushing_breaks_in_compression() {
     let strength = BondStrength::PAPER;
@@ -185,6 +186,46 @@ fn crushing_breaks_in_compression() {
         drive_to_failure(&mut world, |k| (DVec2::new(-step * k as f64, 0.0), 0.0));
     assert_eq!(mode, BreakMode::Compression);
     assert!(within(-sigma, strength.compressive, 0.01), "σ = {sigma}");
+    let broke_at = world.breaks()[0].step;
+    assert!(broke_at > 100, "the bond carried load for a while");
+    // Pressed on after the break, the squares meet through an ordinary contact.
+    place(&mut world, DVec2::new(-step * 2000.0, 0.0), 0.0);
+    world.step().expect("stable");
+    assert_eq!(
+        world.contacts().len(),
+        1,
+        "broken: the squares now touch by contact"
+    );
+}
+
+/// While the bond holds, the overlapping squares make no contact.
+#[test]
+fn bonded_pair_makes_no_contact() {
+    let mut world = bonded_pair(BondStrength::PAPER, true);
+    place(&mut world, DVec2::new(-0.002, 0.0), 0.0);
+    world.step().expect("stable");
+    assert!(world.contacts().is_empty());
+    assert!(
+        world.bond_load(0).normal_force < 0.0,
+        "the bond is in compression"
+    );
+}
+
+/// Clusters: two bonded squares are one particle of twice the area (equivalent diameter
+/// √(4A/π)); broken, two particles.
+#[test]
+fn clusters_follow_the_intact_bonds() {
+    let strength = BondStrength::PAPER;
+    let mut world = bonded_pair(strength, true);
+    let clusters = world.clusters();
+    assert_eq!(clusters.count(), 1);
+    let area = 2.0 * SIDE * SIDE;
+    assert!(within(clusters.areas(world.bodies())[0], area, 1e-12));
+    let d = clusters.equivalent_diameters(world.bodies())[0];
+    assert!(within(d, (4.0 * area / std::f64::consts::PI).sqrt(), 1e-12));
+    let step = strength.tensile * SIDE * THICKNESS / K / 500.0;
+    drive_to_failure(&mut world, |k| (DVec2::new(step * k as f64, 0.0), 0.0));
+    assert_eq!(world.clusters().count(), 2);
 }
 
 /// The criteria pick the mode with the largest stress/strength ratio when several are
