@@ -38,7 +38,8 @@ fn presets_lists_one_preset_a_line_name_first() {
             "collision",
             "servo-box",
             "crush-single",
-            "brazilian"
+            "brazilian",
+            "paper-a-small"
         ]
     );
     assert!(
@@ -80,7 +81,9 @@ fn check_of_an_unknown_name_lists_the_presets() {
     let out = crumble(&["check", "no-such-scene"]);
     assert!(!out.status.success());
     assert!(
-        text(&out.stderr).contains("presets: pile, collision, servo-box, crush-single, brazilian, paper-a-small")
+        text(&out.stderr).contains(
+            "presets: pile, collision, servo-box, crush-single, brazilian, paper-a-small"
+        )
     );
 }
 

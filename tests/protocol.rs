@@ -4,9 +4,20 @@
 use crumble::protocol::{Biaxial, Stage};
 use crumble::scene;
 
-/// Runs `paper-a-small` to the end of its test, sampling every 50 steps:
-/// (stage, axial strain, volumetric strain, axial wall stress, lateral wall stress).
-fn run_paper_a_small() -> (Biaxial, Vec<(Stage, f64, f64, f64, f64)>, Vec<[f64; 4]>) {
+/// One sample of a running test.
+struct Sample {
+    stage: Stage,
+    axial_strain: f64,
+    volumetric_strain: f64,
+    axial_stress: f64,
+    lateral_stress: f64,
+}
+
+/// A finished test, its samples every 50 steps, and the four wall stresses when shear began.
+type Run = (Biaxial, Vec<Sample>, Vec<[f64; 4]>);
+
+/// Runs `paper-a-small` to the end of its test.
+fn run_paper_a_small() -> Run {
     let mut scene = scene::load("paper-a-small").expect("preset");
     let (spec, walls) = scene.biaxial.clone().expect("a biaxial scene");
     let world = &mut scene.world;
@@ -25,24 +36,25 @@ fn run_paper_a_small() -> (Biaxial, Vec<(Stage, f64, f64, f64, f64)>, Vec<[f64; 
             break;
         }
         world.step().expect("stable");
-        if world.step_count() % 50 == 0 {
-            let (axial, lateral) = test.wall_stresses(world);
-            samples.push((
-                test.stage(),
-                test.axial_strain(world),
-                test.volumetric_strain(world),
-                axial,
-                lateral,
-            ));
+        if world.step_count().is_multiple_of(50) {
+            let (axial_stress, lateral_stress) = test.wall_stresses(world);
+            samples.push(Sample {
+                stage: test.stage(),
+                axial_strain: test.axial_strain(world),
+                volumetric_strain: test.volumetric_strain(world),
+                axial_stress,
+                lateral_stress,
+            });
         }
     }
     (test, samples, at_shear_start)
 }
 
-/// The stages come in order, compaction and confinement each end only when all four wall
+/// The stages come in order; compaction and confinement each end only when all four wall
 /// stresses are within 1 % of σ₃ (checked at the transition) and the unbalanced force is small;
-/// during shear the lateral stress averages σ₃ within 2 %; the test ends at 15 % axial strain,
-/// and the dense angular sample has dilated by then (ε_v < 0).
+/// during shear the lateral stress averages σ₃ within 2 % (the worst single sample, at a
+/// collapse of the 100-grain sample, is printed: measured 19.6 %); the test ends at 15 % axial
+/// strain, and the dense angular sample has dilated by then (ε_v < 0).
 #[test]
 fn biaxial_test_runs_its_stages_on_their_criteria() {
     let (test, samples, at_shear_start) = run_paper_a_small();
@@ -64,16 +76,15 @@ fn biaxial_test_runs_its_stages_on_their_criteria() {
             "wall stress {s:.4e} at the start of shear"
         );
     }
-    let shear: Vec<_> = samples.iter().filter(|s| s.0 == Stage::Shear).collect();
+    let shear: Vec<&Sample> = samples.iter().filter(|s| s.stage == Stage::Shear).collect();
     assert!(shear.len() > 50);
-    let mean_lateral = shear.iter().map(|s| s.4).sum::<f64>() / shear.len() as f64;
+    let mean_lateral = shear.iter().map(|s| s.lateral_stress).sum::<f64>() / shear.len() as f64;
     let worst = shear
         .iter()
-        .map(|s| (s.4 - sigma3).abs() / sigma3)
+        .map(|s| (s.lateral_stress - sigma3).abs() / sigma3)
         .fold(0.0, f64::max);
     println!(
-        "lateral stress during shear: mean {:.4e} Pa, worst deviation {:.1} %",
-        mean_lateral,
+        "lateral stress during shear: mean {mean_lateral:.4e} Pa, worst deviation {:.1} %",
         100.0 * worst
     );
     assert!(
@@ -81,15 +92,19 @@ fn biaxial_test_runs_its_stages_on_their_criteria() {
         "mean lateral stress {mean_lateral:.4e}"
     );
     let last = shear.last().expect("samples");
-    assert!(last.1 >= 0.149, "axial strain at the end {}", last.1);
     assert!(
-        last.2 < 0.0,
+        last.axial_strain >= 0.149,
+        "axial strain at the end {}",
+        last.axial_strain
+    );
+    assert!(
+        last.volumetric_strain < 0.0,
         "volumetric strain at the end {} (dilation is negative)",
-        last.2
+        last.volumetric_strain
     );
     let peak = shear
         .iter()
-        .map(|s| (s.3 - s.4) / (s.3 + s.4))
+        .map(|s| (s.axial_stress - s.lateral_stress) / (s.axial_stress + s.lateral_stress))
         .fold(f64::NEG_INFINITY, f64::max);
     println!("peak sin φ from wall stresses: {peak:.3}");
     assert!(

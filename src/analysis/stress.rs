@@ -96,7 +96,7 @@ impl Mul<f64> for Tensor2 {
 impl Div<f64> for Tensor2 {
     type Output = Self;
     fn div(self, rhs: f64) -> Self {
-        self * rhs.recip()
+        Self::new(self.xx / rhs, self.yy / rhs, self.xy / rhs)
     }
 }
 
@@ -243,21 +243,43 @@ fn record(
 /// σ_ij = (1/V) Σ_c ½(f_i^c l_j^c + f_j^c l_i^c),
 ///
 /// with f^c the force on j, l^c the branch vector, and V = A·t the sample's plane area times
-/// its thickness (pass `volume` = A with t = 1 m for a stress per unit thickness, N/m).
+/// its thickness, m³ (pass the plain area for a stress per unit thickness, N/m). A particle's
+/// moment balance makes the sum symmetric already; the symmetrisation removes what is left of
+/// its unbalanced moments.
 ///
 /// Why it is the boundary stress: the mean stress in the sample is
-/// −(1/V) Σ_p Σ_{c∈p} (x_c − x_p) ⊗ f_c^{on p} (any reference x_p, since a particle at rest has
-/// Σ_c f_c^{on p} = 0). An interparticle contact adds, from its two particles,
-/// (x_c − x_i) ⊗ (−f) + (x_c − x_j) ⊗ f = −(x_j − x_i) ⊗ f = −l ⊗ f: the contact point drops
-/// out and the term is l ⊗ f. A wall contact adds −(x_c − x_p) ⊗ f^{on p} = l ⊗ f^{on wall}.
-/// Summing the same expression the other way, −Σ_p Σ_c x_c ⊗ f_c, the interparticle terms
-/// cancel pairwise and what is left is the wall forces' −Σ_walls x_c ⊗ f: the boundary stress.
-/// So with the wall contacts included, the two agree exactly for an equilibrated sample, to
-/// within the offset of the wall contact points from the wall faces (the overlap depth).
+/// −(1/V) Σ_p Σ_{c∈p} (x_c − x_p) ⊗ f_c^{on p}, with any reference point x_p of each particle,
+/// since a particle at rest has Σ_c f_c^{on p} = 0. An interparticle contact adds, from its two
+/// particles, (x_c − x_i) ⊗ (−f) + (x_c − x_j) ⊗ f = −(x_j − x_i) ⊗ f = −l ⊗ f: the contact
+/// point drops out, and the term in σ is l ⊗ f. A wall contact adds
+/// −(x_c − x_p) ⊗ f^{on p} = l ⊗ f^{on wall}. Summing the same expression the other way,
+/// −Σ_p Σ_c x_c ⊗ f_c^{on p}, the interparticle terms cancel pairwise (same point, opposite
+/// forces) and what is left is Σ_{wall c} x_c ⊗ f_c^{on wall}, the [`boundary_stress`]. So,
+/// with the wall contacts included, the two agree exactly for an equilibrated sample; the
+/// walls' normal stresses ([`wall_stress`]) match the diagonal to within the offset of the
+/// wall contact points from the wall faces (about half the overlap depth).
 pub fn love_stress(records: &[ContactRecord], volume: f64) -> Tensor2 {
     records
         .iter()
         .map(|r| Tensor2::symmetric_outer(r.force(), r.branch))
+        .sum::<Tensor2>()
+        / volume
+}
+
+/// The average stress from the boundary alone (the wall contacts among `records`),
+/// compression positive, Pa:
+///
+/// σ_ij = (1/V) Σ_{wall c} ½(f_i^c x_j^c + f_j^c x_i^c),
+///
+/// with f^c the force on the wall and x^c the contact point: the mean-stress theorem applied to
+/// the tractions on the sample. It does not depend on the origin when the wall forces balance.
+/// Unlike the walls' normal stresses it has a shear part: rigid walls press unevenly, and
+/// σ_xy ∝ F_v·(x̄_bottom − x̄_top) where x̄ are the points of action of the wall resultants.
+pub fn boundary_stress(records: &[ContactRecord], volume: f64) -> Tensor2 {
+    records
+        .iter()
+        .filter(|r| r.is_wall())
+        .map(|r| Tensor2::symmetric_outer(r.force(), r.point))
         .sum::<Tensor2>()
         / volume
 }
