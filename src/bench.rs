@@ -122,7 +122,16 @@ fn write_report(
          {bodies} random convex polygons (4–6 vertices, 1.6–2.2 cm) settled under gravity in a box \
          (the `pile` preset), then {steps} more steps timed from the same state on each thread count; \
          {} contacts (body–body) when timing began, dt = {:.3e} s = {:.2} × dt_crit.\n\n{lines}\n\
-         Machine: {} cores (`nproc`). Goal: ≤ 300 µs per step on one thread.\n",
+         Machine: {} cores (`nproc`). Goal: ≤ 300 µs per step on one thread. For scale \
+         (the issue's figures, not measured here): Rapier2D-f64 0.36 about 6,200 µs per step on a \
+         comparable pile of 1,500 polygons; YADE 2023 about 600 µs per step for 1,500 discs with \
+         2,400 contacts on one thread.\n\n\
+         Where the time goes (perf, one thread): the narrow phase — clipping each candidate \
+         pair's polygons to get the overlap area, centroid and chord — is about 60 %; see \
+         `docs/narrow-phase.md` for its cost per pair against parry2d-f64. With two threads only \
+         the narrow phase and the integration run in parallel; the broad-phase bookkeeping, the \
+         wall contacts, the force sums (kept serial so that the result does not depend on the \
+         thread count) and the pose update stay serial, which caps the gain.\n",
         path.display(),
         world.contacts().len(),
         world.params().dt,

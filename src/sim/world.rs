@@ -777,29 +777,28 @@ fn carried_tangential_forces(
     carried
 }
 
-/// `items.filter_map(f)` keeping the input order, on all threads with the `parallel` feature;
-/// each thread gets working memory from `init`. The order (and so every sum taken over the
-/// result) is the same whatever the thread count.
+/// `items.filter_map(f)` keeping the input order, on all threads of the current rayon pool
+/// with the `parallel` feature (and more than one thread); each thread gets working memory from
+/// `init`. The order, and so every sum taken over the result, is the same whatever the thread
+/// count.
 fn map_in_order<T: Sync, S, R: Send>(
     items: &[T],
     init: impl Fn() -> S + Sync + Send,
     f: impl Fn(&mut S, &T) -> Option<R> + Sync + Send,
 ) -> Vec<R> {
     #[cfg(feature = "parallel")]
-    {
+    if rayon::current_num_threads() > 1 {
         use rayon::prelude::*;
-        items
+        // An indexed collect writes straight into place; the `None`s go afterwards.
+        let mapped: Vec<Option<R>> = items
             .par_iter()
-            .with_min_len(64)
+            .with_min_len(256)
             .map_init(init, f)
-            .flatten()
-            .collect()
+            .collect();
+        return mapped.into_iter().flatten().collect();
     }
-    #[cfg(not(feature = "parallel"))]
-    {
-        let mut scratch = init();
-        let mut out = Vec::with_capacity(items.len());
-        out.extend(items.iter().filter_map(|item| f(&mut scratch, item)));
-        out
-    }
+    let mut scratch = init();
+    let mut out = Vec::with_capacity(items.len());
+    out.extend(items.iter().filter_map(|item| f(&mut scratch, item)));
+    out
 }
