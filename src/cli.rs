@@ -50,6 +50,9 @@ pub enum Command {
         /// Worker threads (with the `parallel` feature; results do not depend on it).
         #[arg(long)]
         threads: Option<usize>,
+        /// Biaxial tests: also write DIR/contacts/contacts-<step>.csv every N steps.
+        #[arg(long)]
+        contacts_every: Option<u64>,
     },
     /// List the embedded preset scenes: the name, then a short description.
     Presets,
@@ -80,9 +83,24 @@ pub fn execute(command: Command) -> Result<(), String> {
             resume,
             save,
             threads,
+            contacts_every,
         } => {
             configure_threads(threads)?;
-            run(&scene, steps, &out, resume.as_deref(), save.as_deref())
+            let loaded = scene::load(&scene).map_err(|e| e.to_string())?;
+            if loaded.biaxial.is_some() {
+                if resume.is_some() || save.is_some() {
+                    return Err(
+                        "checkpoints of biaxial tests are not supported yet: drop --resume/--save"
+                            .to_owned(),
+                    );
+                }
+                crate::biaxial_run::run(loaded, steps, &out, contacts_every)
+            } else {
+                if contacts_every.is_some() {
+                    return Err("--contacts-every is for biaxial tests".to_owned());
+                }
+                run(loaded, steps, &out, resume.as_deref(), save.as_deref())
+            }
         }
         Command::Presets => {
             for preset in presets::PRESETS {
@@ -175,13 +193,12 @@ fn check(scene_arg: &str) -> Result<(), String> {
 
 /// Runs a scene (or a checkpoint of one) and writes its outputs.
 fn run(
-    scene_arg: &str,
+    scene: Scene,
     steps: Option<u64>,
     out: &Path,
     resume: Option<&Path>,
     save: Option<&Path>,
 ) -> Result<(), String> {
-    let scene = scene::load(scene_arg).map_err(|e| e.to_string())?;
     let mut world = match resume {
         Some(path) => {
             let text = fs::read_to_string(path)
@@ -308,7 +325,7 @@ fn summary_json(
     })
 }
 
-fn write_file(
+pub(crate) fn write_file(
     path: &Path,
     write: impl FnOnce(&mut BufWriter<fs::File>) -> std::io::Result<()>,
 ) -> Result<(), String> {
@@ -320,7 +337,7 @@ fn write_file(
         .map_err(|e| format!("{}: cannot write: {e}", path.display()))
 }
 
-fn progress_bar(total: u64) -> Option<indicatif::ProgressBar> {
+pub(crate) fn progress_bar(total: u64) -> Option<indicatif::ProgressBar> {
     if !std::io::stderr().is_terminal() {
         return None;
     }

@@ -1,6 +1,7 @@
 //! The `crumble` program: with a subcommand, a headless tool (see `crumble --help`).
 
 mod bench;
+mod biaxial_run;
 mod cli;
 
 use clap::{CommandFactory, Parser};

@@ -39,7 +39,8 @@ fn presets_lists_one_preset_a_line_name_first() {
             "servo-box",
             "crush-single",
             "brazilian",
-            "paper-a-small"
+            "paper-a-small",
+            "paper-b-small"
         ]
     );
     assert!(
@@ -80,11 +81,9 @@ fn check_of_a_bad_file_fails_and_lists_problems_with_lines() {
 fn check_of_an_unknown_name_lists_the_presets() {
     let out = crumble(&["check", "no-such-scene"]);
     assert!(!out.status.success());
-    assert!(
-        text(&out.stderr).contains(
-            "presets: pile, collision, servo-box, crush-single, brazilian, paper-a-small"
-        )
-    );
+    assert!(text(&out.stderr).contains(
+        "presets: pile, collision, servo-box, crush-single, brazilian, paper-a-small, paper-b-small"
+    ));
 }
 
 #[test]

@@ -1,5 +1,6 @@
 //! [`History`]: a time series of named measurements, one row per output step.
 
+use crate::protocol::Stage;
 use crate::sim::{BreakMode, World};
 
 /// Breakage columns, present when the world has bonds.
@@ -12,14 +13,36 @@ const BREAKAGE_COLUMNS: [&str; 6] = [
     "particles",
 ];
 
-/// Named columns and one row of values per output step.
+/// Named columns and one row of values per output step. A history of a biaxial test also
+/// knows the stage of each row (its `stage` column is written as the stage's name).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct History {
     columns: Vec<String>,
     rows: Vec<Vec<f64>>,
+    stages: Vec<Option<Stage>>,
 }
 
 impl History {
+    /// An empty history with the given columns.
+    pub fn with_columns(columns: &[&str]) -> Self {
+        Self {
+            columns: columns.iter().map(|c| (*c).to_owned()).collect(),
+            ..Self::default()
+        }
+    }
+
+    /// Appends a row (one value per column) and the stage it was measured in, if any.
+    pub fn push(&mut self, row: Vec<f64>, stage: Option<Stage>) {
+        debug_assert_eq!(row.len(), self.columns.len());
+        self.rows.push(row);
+        self.stages.push(stage);
+    }
+
+    /// The stage of row `index`, for a biaxial test.
+    pub fn stage(&self, index: usize) -> Option<Stage> {
+        self.stages.get(index).copied().flatten()
+    }
+
     /// An empty history with the columns [`sample`] writes for `world`.
     pub fn for_world(world: &World) -> Self {
         let mut columns: Vec<String> = [
@@ -43,7 +66,7 @@ impl History {
         }
         Self {
             columns,
-            rows: Vec::new(),
+            ..Self::default()
         }
     }
 
@@ -63,9 +86,9 @@ impl History {
         Some(self.rows.iter().map(|row| row[index]).collect())
     }
 
-    /// Appends a row measured on `world` now.
+    /// Appends a row measured on `world` now (the columns of [`History::for_world`]).
     pub fn record(&mut self, world: &World) {
-        self.rows.push(sample(world));
+        self.push(sample(world), None);
     }
 }
 

@@ -1,5 +1,6 @@
 //! Measurements taken from a World at output steps, collected into a [`History`].
 
+pub mod biaxial;
 pub mod coordination;
 pub mod fabric;
 pub mod history;

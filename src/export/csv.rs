@@ -3,14 +3,26 @@
 use std::io::{self, Write};
 
 use crate::analysis::History;
+use crate::analysis::stress::ContactRecord;
 use crate::sim::BreakEvent;
 
 /// Writes the history as CSV: a header of column names, then one line per row. Integers
-/// (step, counts) print without a fraction; other values in Rust's shortest round-trip form.
+/// (step, counts) print without a fraction, other values in exponent form that round-trips;
+/// a `stage` column holds the stage's name.
 pub fn write_history(out: &mut impl Write, history: &History) -> io::Result<()> {
     writeln!(out, "{}", history.columns().join(","))?;
-    for row in history.rows() {
-        let line: Vec<String> = row.iter().map(|v| format_value(*v)).collect();
+    let stage_column = history.columns().iter().position(|c| c == "stage");
+    for (index, row) in history.rows().iter().enumerate() {
+        let line: Vec<String> = row
+            .iter()
+            .enumerate()
+            .map(
+                |(k, v)| match (Some(k) == stage_column, history.stage(index)) {
+                    (true, Some(stage)) => stage.name().to_owned(),
+                    _ => format_value(*v),
+                },
+            )
+            .collect();
         writeln!(out, "{}", line.join(","))?;
     }
     Ok(())
@@ -52,6 +64,33 @@ pub fn write_breaks(
             format_value(s.sigma),
             format_value(s.sigma_bending),
             format_value(s.tau)
+        )?;
+    }
+    Ok(())
+}
+
+/// Writes a contacts dump: `body_i,body_j,particle_i,particle_j,px,py,nx,ny,fn,ft,lx,ly` —
+/// the contact point, the unit normal from i to j, the normal force (≥ 0) and the tangential
+/// force along t = (−n_y, n_x) (both of the force on j), and the branch vector from particle
+/// i's centroid to particle j's (to the contact point for a wall contact, `particle_j = -1`).
+pub fn write_contacts(out: &mut impl Write, records: &[ContactRecord]) -> io::Result<()> {
+    writeln!(
+        out,
+        "body_i,body_j,particle_i,particle_j,px,py,nx,ny,fn,ft,lx,ly"
+    )?;
+    for r in records {
+        let values = [
+            r.point.x, r.point.y, r.normal.x, r.normal.y, r.f_n, r.f_t, r.branch.x, r.branch.y,
+        ];
+        let numbers: Vec<String> = values.iter().map(|v| format_value(*v)).collect();
+        writeln!(
+            out,
+            "{},{},{},{},{}",
+            r.body_i,
+            r.body_j,
+            r.particle_i,
+            r.particle_j,
+            numbers.join(",")
         )?;
     }
     Ok(())

@@ -35,6 +35,10 @@ pub const PRESETS: &[Preset] = &[
         name: "paper-a-small",
         text: include_str!("../../assets/scenes/paper-a-small.toml"),
     },
+    Preset {
+        name: "paper-b-small",
+        text: include_str!("../../assets/scenes/paper-b-small.toml"),
+    },
 ];
 
 /// The preset called `name`.
