@@ -2,7 +2,6 @@
 //! a row of the biaxial measurements, and the run ends when the test is done.
 
 use std::fs;
-use std::io::Write;
 use std::path::Path;
 use std::time::Instant;
 
@@ -13,7 +12,7 @@ use crumble::protocol::{Biaxial, Stage};
 use crumble::scene::Scene;
 use crumble::sim::BreakMode;
 
-use crate::cli::{progress_bar, write_file};
+use crate::cli::{outcome, progress_bar, write_file, write_summary};
 
 /// Runs the test to its end (or for `steps` steps) and writes `history.csv`, `summary.json`,
 /// `breaks.csv` (with breakage) and, every `contacts_every` steps, a contacts dump.
@@ -84,10 +83,7 @@ pub fn run(
         })?;
     }
     let summary = summary(&scene, &world, &test, &history, seconds, failure.as_deref());
-    write_file(&out.join("summary.json"), |w| {
-        serde_json::to_writer_pretty(&mut *w, &summary).map_err(std::io::Error::other)?;
-        writeln!(w)
-    })?;
+    write_summary(out, &summary)?;
     eprintln!(
         "{}: {} steps in {seconds:.1} s, stage {}; outputs in {}",
         scene.name,
@@ -95,13 +91,7 @@ pub fn run(
         test.stage().name(),
         out.display()
     );
-    match failure {
-        Some(message) => Err(format!(
-            "{message}\nthe run stopped; its last good state is in {}",
-            out.display()
-        )),
-        None => Ok(()),
-    }
+    outcome(failure, out)
 }
 
 /// summary.json of a biaxial test: the run, the peak sin φ and the strain at it, the final

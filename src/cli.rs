@@ -265,10 +265,7 @@ fn run(
         seconds,
         failure.as_deref(),
     );
-    write_file(&out.join("summary.json"), |w| {
-        serde_json::to_writer_pretty(&mut *w, &summary).map_err(std::io::Error::other)?;
-        writeln!(w)
-    })?;
+    write_summary(out, &summary)?;
     if let Some(path) = save {
         fs::write(path, snapshot::save(&world))
             .map_err(|e| format!("{}: cannot write the checkpoint: {e}", path.display()))?;
@@ -281,13 +278,7 @@ fn run(
         world.step_count(),
         out.display()
     );
-    match failure {
-        Some(message) => Err(format!(
-            "{message}\nthe run stopped; its last good state is in {}",
-            out.display()
-        )),
-        None => Ok(()),
-    }
+    outcome(failure, out)
 }
 
 fn summary_json(
@@ -323,6 +314,25 @@ fn summary_json(
         },
         "error": failure,
     })
+}
+
+/// Writes `DIR/summary.json`, pretty-printed.
+pub(crate) fn write_summary(out: &Path, summary: &serde_json::Value) -> Result<(), String> {
+    write_file(&out.join("summary.json"), |w| {
+        serde_json::to_writer_pretty(&mut *w, summary).map_err(std::io::Error::other)?;
+        writeln!(w)
+    })
+}
+
+/// A run's result: the stability error that stopped it, if any, with where its outputs are.
+pub(crate) fn outcome(failure: Option<String>, out: &Path) -> Result<(), String> {
+    match failure {
+        Some(message) => Err(format!(
+            "{message}\nthe run stopped; its last good state is in {}",
+            out.display()
+        )),
+        None => Ok(()),
+    }
 }
 
 pub(crate) fn write_file(

@@ -19,6 +19,7 @@ use crumble::analysis::{
     sin_phi_additive, sin_phi_eq7_as_transcribed, sin_phi_sff, wall_stress,
 };
 use crumble::scene;
+use crumble::scene::rng::Rng;
 use crumble::sim::{
     Bond, BondStiffness, BondStrength, ContactLaw, ContactPoint, Damping, SubParticle, Wall,
     WallControl, WallSpan, World, WorldParams,
@@ -28,25 +29,6 @@ use glam::DVec2;
 // ---------------------------------------------------------------------------------------------
 // Synthetic contact sets
 // ---------------------------------------------------------------------------------------------
-
-/// SplitMix64: a tiny deterministic generator.
-struct Rng(u64);
-
-impl Rng {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in [lo, hi).
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        let unit = (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
-        lo + (hi - lo) * unit
-    }
-}
 
 /// The parameters of the Rothenburg–Bathurst distributions (angles in radians).
 #[derive(Clone, Copy, Debug)]
@@ -79,12 +61,12 @@ impl Anisotropy {
 /// `count` contacts drawn from the distributions of `p`: directions over the whole circle by
 /// rejection from E(θ), forces as in the module comment, unit branch vectors l = n.
 fn synthetic_contacts(seed: u64, count: usize, p: &Anisotropy) -> Vec<ContactRecord> {
-    let mut rng = Rng(seed);
+    let mut rng = Rng::new(seed);
     let mut records = Vec::with_capacity(count);
     while records.len() < count {
-        let theta = rng.uniform(0.0, TAU);
+        let theta = rng.range(0.0, TAU);
         let density = 1.0 + p.a * (2.0 * (theta - p.theta_a)).cos();
-        if rng.uniform(0.0, 1.0 + p.a) > density {
+        if rng.range(0.0, 1.0 + p.a) > density {
             continue;
         }
         let mean_fn = p.f0 * (1.0 + p.a_n * (2.0 * (theta - p.theta_n)).cos());
@@ -99,8 +81,8 @@ fn synthetic_contacts(seed: u64, count: usize, p: &Anisotropy) -> Vec<ContactRec
             wall: -1,
             point: DVec2::ZERO,
             normal,
-            f_n: mean_fn * rng.uniform(0.5, 1.5),
-            f_t: mean_ft + p.f0 * rng.uniform(-0.2, 0.2),
+            f_n: mean_fn * rng.range(0.5, 1.5),
+            f_t: mean_ft + p.f0 * rng.range(-0.2, 0.2),
             branch: normal,
         });
     }

@@ -7,6 +7,7 @@
 use std::f64::consts::TAU;
 use std::sync::OnceLock;
 
+use crumble::scene::rng::Rng;
 use crumble::sim::broadphase::{Aabb, overlapping_pairs};
 use crumble::sim::geometry::{check_convex_polygon, convex_overlap};
 use crumble::sim::snapshot::state_hash;
@@ -22,30 +23,6 @@ const THICKNESS: f64 = 1.0;
 // ---------------------------------------------------------------------------------------------
 // Shared helpers
 // ---------------------------------------------------------------------------------------------
-
-/// SplitMix64: a tiny deterministic generator, so every test sees the same "random" input.
-struct Rng(u64);
-
-impl Rng {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in [lo, hi).
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        let unit = (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
-        lo + (hi - lo) * unit
-    }
-
-    /// Uniform in 0..n.
-    fn below(&mut self, n: usize) -> usize {
-        (self.next_u64() % n as u64) as usize
-    }
-}
 
 /// An axis-aligned rectangle of `size` (width, height) centred at `center`, counter-clockwise.
 fn rectangle(center: DVec2, size: DVec2) -> Vec<DVec2> {
@@ -65,10 +42,10 @@ fn square(center: DVec2, side: f64) -> Vec<DVec2> {
 /// `size`) at random sorted angles — no angular gap below 0.3 rad or above 2.5 rad, so it is
 /// never a sliver and contains the ellipse centre — turned by a random angle about `center`.
 fn random_polygon(rng: &mut Rng, center: DVec2, size: f64) -> Vec<DVec2> {
-    let n = 4 + rng.below(4);
-    let (a, b) = (size, size * rng.uniform(0.5, 1.0));
+    let n = 4 + rng.range_inclusive(0, 3);
+    let (a, b) = (size, size * rng.range(0.5, 1.0));
     let angles = loop {
-        let mut t: Vec<f64> = (0..n).map(|_| rng.uniform(0.0, TAU)).collect();
+        let mut t: Vec<f64> = (0..n).map(|_| rng.range(0.0, TAU)).collect();
         t.sort_by(f64::total_cmp);
         let gaps = (0..n).map(|k| {
             if k + 1 < n {
@@ -81,7 +58,7 @@ fn random_polygon(rng: &mut Rng, center: DVec2, size: f64) -> Vec<DVec2> {
             break t;
         }
     };
-    let turn = DVec2::from_angle(rng.uniform(0.0, TAU));
+    let turn = DVec2::from_angle(rng.range(0.0, TAU));
     let polygon: Vec<DVec2> = angles
         .iter()
         .map(|&t| center + turn.rotate(DVec2::new(a * t.cos(), b * t.sin())))
@@ -302,19 +279,19 @@ fn free_body_velocity_decays_exponentially() {
 /// (rim speed up to 0.4·v_rel), a random impact parameter and a random approach direction; the
 /// bodies start 2 steps of travel short of touching and run until they are apart for good.
 fn collision_energy_errors(point: ContactPoint) -> Vec<f64> {
-    let mut rng = Rng(0x5eed_0003);
+    let mut rng = Rng::new(0x5eed_0003);
     let k_n = 1.0e6;
     let v_rel = 2.0;
     let mut errors = Vec::new();
     for pair in 0..50 {
-        let size = rng.uniform(0.5, 1.0);
+        let size = rng.range(0.5, 1.0);
         let a = random_polygon(&mut rng, DVec2::ZERO, size);
-        let size = rng.uniform(0.5, 1.0);
+        let size = rng.range(0.5, 1.0);
         let b_shape = random_polygon(&mut rng, DVec2::ZERO, size);
         let reach = 2.5;
         // An impact parameter at which the two shapes do overlap when their centres align in x.
         let offset_y = loop {
-            let y = rng.uniform(-0.6, 0.6);
+            let y = rng.range(-0.6, 0.6);
             if overlap_at(&a, &b_shape, DVec2::new(0.0, y)) {
                 break y;
             }
@@ -343,8 +320,8 @@ fn collision_energy_errors(point: ContactPoint) -> Vec<f64> {
         let dt = world.params().dt;
         // Back off along the approach by two steps of relative travel, then turn everything
         // by a random angle so the approach direction is arbitrary.
-        let direction = DVec2::from_angle(rng.uniform(0.0, TAU));
-        let spins = [rng.uniform(-0.4, 0.4), rng.uniform(-0.4, 0.4)];
+        let direction = DVec2::from_angle(rng.range(0.0, TAU));
+        let spins = [rng.range(-0.4, 0.4), rng.range(-0.4, 0.4)];
         let bodies = world.bodies_mut();
         bodies[1].position.x += 2.0 * v_rel * dt;
         let velocities = [DVec2::new(0.5 * v_rel, 0.0), DVec2::new(-0.5 * v_rel, 0.0)];
@@ -698,11 +675,11 @@ const PILE_POINT: ContactPoint = ContactPoint::OverlapCentroid;
 fn settled_pile() -> &'static World {
     static PILE: OnceLock<World> = OnceLock::new();
     PILE.get_or_init(|| {
-        let mut rng = Rng(0x5eed_0005);
+        let mut rng = Rng::new(0x5eed_0005);
         let polygons: Vec<Vec<DVec2>> = (0..100)
             .map(|k| {
                 let center = DVec2::new(1.2 * (k % 10) as f64 + 0.6, 1.2 * (k / 10) as f64 + 0.6);
-                let size = rng.uniform(0.35, 0.5);
+                let size = rng.range(0.35, 0.5);
                 random_polygon(&mut rng, center, size)
             })
             .collect();
@@ -773,7 +750,7 @@ fn settled_pile_floor_carries_total_weight() {
 /// With `outliers`, five huge boxes (10–30 m) and one box 10 km away replace six of them, which
 /// makes the grid take its coarsening path.
 fn broadphase_boxes(outliers: bool) -> Vec<Aabb> {
-    let mut rng = Rng(0x5eed_0006);
+    let mut rng = Rng::new(0x5eed_0006);
     let sized = |min: DVec2, size: DVec2| Aabb {
         min,
         max: min + size,
@@ -784,29 +761,29 @@ fn broadphase_boxes(outliers: bool) -> Vec<Aabb> {
         boxes.push(sized(min, DVec2::splat(5.0)));
     }
     for _ in 0..550 {
-        let min = DVec2::new(rng.uniform(-50.0, 50.0), rng.uniform(-50.0, 50.0));
-        let size = DVec2::new(rng.uniform(0.1, 5.0), rng.uniform(0.1, 5.0));
+        let min = DVec2::new(rng.range(-50.0, 50.0), rng.range(-50.0, 50.0));
+        let size = DVec2::new(rng.range(0.1, 5.0), rng.range(0.1, 5.0));
         boxes.push(sized(min, size));
     }
     for _ in 0..250 {
-        let min = DVec2::new(rng.uniform(10.0, 12.0), rng.uniform(-3.0, -1.0));
-        let size = DVec2::new(rng.uniform(0.01, 1.0), rng.uniform(0.01, 1.0));
+        let min = DVec2::new(rng.range(10.0, 12.0), rng.range(-3.0, -1.0));
+        let size = DVec2::new(rng.range(0.01, 1.0), rng.range(0.01, 1.0));
         boxes.push(sized(min, size));
     }
     while boxes.len() < 1000 {
-        let p = DVec2::new(rng.uniform(-50.0, 50.0), rng.uniform(-50.0, 50.0));
+        let p = DVec2::new(rng.range(-50.0, 50.0), rng.range(-50.0, 50.0));
         boxes.push(sized(p, DVec2::ZERO));
     }
     if outliers {
         for b in &mut boxes[900..905] {
-            let min = DVec2::new(rng.uniform(-60.0, 30.0), rng.uniform(-60.0, 30.0));
-            *b = sized(min, DVec2::splat(rng.uniform(10.0, 30.0)));
+            let min = DVec2::new(rng.range(-60.0, 30.0), rng.range(-60.0, 30.0));
+            *b = sized(min, DVec2::splat(rng.range(10.0, 30.0)));
         }
         boxes[905] = sized(DVec2::splat(1.0e4), DVec2::ONE);
     }
     // Shuffle so the groups are interleaved in index order.
     for k in (1..boxes.len()).rev() {
-        boxes.swap(k, rng.below(k + 1));
+        boxes.swap(k, rng.range_inclusive(0, k));
     }
     boxes
 }
@@ -855,12 +832,12 @@ fn broadphase_pairs_equal_brute_force() {
 /// gravity. Measured: 493 contacts, 493 overlapping pairs, the same ones.
 #[test]
 fn world_contacts_equal_brute_force_overlaps() {
-    let mut rng = Rng(0x5eed_0066);
+    let mut rng = Rng::new(0x5eed_0066);
     let mut polygons: Vec<Vec<DVec2>> = Vec::new();
     let mut radii: Vec<f64> = Vec::new();
     while polygons.len() < 1000 {
-        let center = DVec2::new(rng.uniform(0.0, 24.0), rng.uniform(0.0, 24.0));
-        let size = rng.uniform(0.3, 0.6);
+        let center = DVec2::new(rng.range(0.0, 24.0), rng.range(0.0, 24.0));
+        let size = rng.range(0.3, 0.6);
         let candidate = random_polygon(&mut rng, center, size);
         let radius = candidate
             .iter()
