@@ -6,12 +6,13 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use clap::{Parser, Subcommand};
-use crumble::analysis::History;
-use crumble::export::csv::{write_breaks, write_history};
+use crumble::analysis::stress::{ContactRecord, contact_records};
+use crumble::export::csv::{write_breaks, write_contacts, write_history};
 use crumble::scene::{self, Scene, presets};
-use crumble::sim::{World, snapshot};
+use crumble::sim::snapshot;
+use crumble::simulation::Simulation;
 
-use crate::bench;
+use crate::{bench, summary};
 
 /// Crumble: 2D DEM of breakable angular grains.
 #[derive(Parser, Debug)]
@@ -50,7 +51,7 @@ pub enum Command {
         /// Worker threads (with the `parallel` feature; results do not depend on it).
         #[arg(long)]
         threads: Option<usize>,
-        /// Biaxial tests: also write DIR/contacts/contacts-<step>.csv every N steps.
+        /// Also write DIR/contacts/contacts-<step>.csv every N steps (with a history row each).
         #[arg(long)]
         contacts_every: Option<u64>,
     },
@@ -87,20 +88,14 @@ pub fn execute(command: Command) -> Result<(), String> {
         } => {
             configure_threads(threads)?;
             let loaded = scene::load(&scene).map_err(|e| e.to_string())?;
-            if loaded.biaxial.is_some() {
-                if resume.is_some() || save.is_some() {
-                    return Err(
-                        "checkpoints of biaxial tests are not supported yet: drop --resume/--save"
-                            .to_owned(),
-                    );
-                }
-                crate::biaxial_run::run(loaded, steps, &out, contacts_every)
-            } else {
-                if contacts_every.is_some() {
-                    return Err("--contacts-every is for biaxial tests".to_owned());
-                }
-                run(loaded, steps, &out, resume.as_deref(), save.as_deref())
-            }
+            let options = RunOptions {
+                steps,
+                out: &out,
+                resume: resume.as_deref(),
+                save: save.as_deref(),
+                contacts_every,
+            };
+            run(loaded, options)
         }
         Command::Presets => {
             for preset in presets::PRESETS {
@@ -191,15 +186,16 @@ fn check(scene_arg: &str) -> Result<(), String> {
     Ok(())
 }
 
-/// Runs a scene (or a checkpoint of one) and writes its outputs.
-fn run(
-    scene: Scene,
-    steps: Option<u64>,
-    out: &Path,
-    resume: Option<&Path>,
-    save: Option<&Path>,
-) -> Result<(), String> {
-    let mut world = match resume {
+/// Runs a scene (or a checkpoint of one) and writes its outputs: `history.csv`,
+/// `summary.json`, `breaks.csv` (with breakage), and contacts dumps every `contacts_every`
+/// steps (each with its history row).
+fn run(scene: Scene, options: RunOptions<'_>) -> Result<(), String> {
+    let world = match options.resume {
+        Some(_) if scene.biaxial.is_some() => {
+            return Err(
+                "checkpoints of biaxial tests are not supported yet: drop --resume".to_owned(),
+            );
+        }
         Some(path) => {
             let text = fs::read_to_string(path)
                 .map_err(|e| format!("{}: cannot read the checkpoint: {e}", path.display()))?;
@@ -208,9 +204,13 @@ fn run(
         }
         None => scene.world.clone(),
     };
-    let total = match (steps, scene.end) {
+    if options.save.is_some() && scene.biaxial.is_some() {
+        return Err("checkpoints of biaxial tests are not supported yet: drop --save".to_owned());
+    }
+    let limit = match (options.steps, scene.end) {
         (Some(steps), _) => steps,
         (None, Some(end)) => end.steps(world.params().dt),
+        (None, None) if scene.biaxial.is_some() => u64::MAX,
         (None, None) => {
             return Err(format!(
                 "{}: the scene has no end condition (time.steps or time.duration): give --steps",
@@ -218,32 +218,56 @@ fn run(
             ));
         }
     };
+    let out = options.out;
     fs::create_dir_all(out)
         .map_err(|e| format!("{}: cannot create the folder: {e}", out.display()))?;
+    let dump = |records: &[ContactRecord], step: u64| -> Result<(), String> {
+        let folder = out.join("contacts");
+        fs::create_dir_all(&folder).map_err(|e| format!("{}: {e}", folder.display()))?;
+        write_file(&folder.join(format!("contacts-{step}.csv")), |w| {
+            write_contacts(w, records)
+        })
+    };
 
-    let first_step = world.step_count();
-    let progress = progress_bar(total);
+    let mut simulation = Simulation::from_world(&scene, world);
+    let first_step = simulation.world.step_count();
+    if options.contacts_every.is_some() {
+        dump(&contact_records(&simulation.world), first_step)?;
+    }
+    let progress = progress_bar(if limit == u64::MAX { 0 } else { limit });
     let started = Instant::now();
-    let mut history = History::for_world(&world);
-    history.record(&world);
     let mut failure = None;
-    for k in 0..total {
-        if let Err(error) = world.step() {
-            failure = Some(error.to_string());
-            break;
+    for k in 0..limit {
+        match simulation.advance() {
+            Err(error) => {
+                failure = Some(error.to_string());
+                break;
+            }
+            Ok(recorded) => {
+                let step = simulation.world.step_count();
+                let dump_due = options
+                    .contacts_every
+                    .is_some_and(|n| step.is_multiple_of(n));
+                if dump_due {
+                    let records = if recorded {
+                        contact_records(&simulation.world)
+                    } else {
+                        simulation.record()
+                    };
+                    dump(&records, step)?;
+                } else if !recorded && k + 1 == limit {
+                    simulation.record();
+                }
+            }
         }
-        let all_broken =
-            scene.until_all_bonds_broken && world.bonds().iter().all(|b| !b.is_intact());
-        if world.step_count() % scene.output_every == 0 || k + 1 == total || all_broken {
-            history.record(&world);
-        }
-        if all_broken {
+        if simulation.finished() {
             break;
         }
         if let Some(bar) = &progress
             && k % 256 == 0
         {
             bar.set_position(k);
+            bar.set_message(simulation.stage().map_or("", |s| s.name()));
         }
     }
     let seconds = started.elapsed().as_secs_f64();
@@ -251,73 +275,48 @@ fn run(
         bar.finish_and_clear();
     }
 
-    write_file(&out.join("history.csv"), |w| write_history(w, &history))?;
+    let world = &simulation.world;
+    write_file(&out.join("history.csv"), |w| {
+        write_history(w, &simulation.history)
+    })?;
     if !world.bonds().is_empty() {
-        // Stages arrive with the biaxial protocol; a plain run has none.
         write_file(&out.join("breaks.csv"), |w| {
-            write_breaks(w, world.breaks(), |_| "none".to_owned())
+            write_breaks(w, world.breaks(), |step| {
+                simulation.stage_name_at(step).to_owned()
+            })
         })?;
     }
-    let summary = summary_json(
-        &scene,
-        &world,
-        world.step_count() - first_step,
-        seconds,
-        failure.as_deref(),
-    );
+    let steps_run = world.step_count() - first_step;
+    let summary = summary::of_run(&scene, &simulation, steps_run, seconds, failure.as_deref());
     write_summary(out, &summary)?;
-    if let Some(path) = save {
-        fs::write(path, snapshot::save(&world))
+    if let Some(path) = options.save {
+        fs::write(path, snapshot::save(world))
             .map_err(|e| format!("{}: cannot write the checkpoint: {e}", path.display()))?;
     }
     eprintln!(
-        "{}: {} steps in {seconds:.2} s ({:.0} steps/s), now at step {}; outputs in {}",
+        "{}: {steps_run} steps in {seconds:.2} s ({:.0} steps/s), now at step {}{}; outputs in {}",
         scene.name,
-        world.step_count() - first_step,
         summary["steps_per_second"].as_f64().unwrap_or(0.0),
         world.step_count(),
+        simulation
+            .stage()
+            .map_or(String::new(), |s| format!(", stage {}", s.name())),
         out.display()
     );
     outcome(failure, out)
 }
 
-fn summary_json(
-    scene: &Scene,
-    world: &World,
-    steps_run: u64,
-    seconds: f64,
-    failure: Option<&str>,
-) -> serde_json::Value {
-    serde_json::json!({
-        "scene": scene.name,
-        "seed": scene.seed,
-        "steps": world.step_count(),
-        "steps_run": steps_run,
-        "time": world.time(),
-        "wall_clock_seconds": seconds,
-        "steps_per_second": steps_run as f64 / seconds.max(1e-9),
-        "bodies": world.bodies().len(),
-        "bonds": world.bonds().len(),
-        "bonds_broken": world.breaks().len(),
-        "particles": world.clusters().count(),
-        "contacts": world.contacts().len(),
-        "wall_contacts": world.wall_contacts().len(),
-        "kinetic_energy": world.kinetic_energy(),
-        "dt": world.params().dt,
-        "dt_crit": world.critical_time_step(),
-        "dt_ratio": world.dt_ratio(),
-        "state_hash": format!("{:016x}", snapshot::state_hash(world)),
-        "stopped": match failure {
-            Some(_) => "error",
-            None if scene.until_all_bonds_broken && world.bonds().iter().all(|b| !b.is_intact()) => "all bonds broken",
-            None => "end",
-        },
-        "error": failure,
-    })
+/// The options of `crumble run` besides the scene.
+struct RunOptions<'a> {
+    steps: Option<u64>,
+    out: &'a Path,
+    resume: Option<&'a Path>,
+    save: Option<&'a Path>,
+    contacts_every: Option<u64>,
 }
 
 /// Writes `DIR/summary.json`, pretty-printed.
-pub(crate) fn write_summary(out: &Path, summary: &serde_json::Value) -> Result<(), String> {
+fn write_summary(out: &Path, summary: &serde_json::Value) -> Result<(), String> {
     write_file(&out.join("summary.json"), |w| {
         serde_json::to_writer_pretty(&mut *w, summary).map_err(std::io::Error::other)?;
         writeln!(w)
@@ -325,7 +324,7 @@ pub(crate) fn write_summary(out: &Path, summary: &serde_json::Value) -> Result<(
 }
 
 /// A run's result: the stability error that stopped it, if any, with where its outputs are.
-pub(crate) fn outcome(failure: Option<String>, out: &Path) -> Result<(), String> {
+fn outcome(failure: Option<String>, out: &Path) -> Result<(), String> {
     match failure {
         Some(message) => Err(format!(
             "{message}\nthe run stopped; its last good state is in {}",
@@ -335,7 +334,7 @@ pub(crate) fn outcome(failure: Option<String>, out: &Path) -> Result<(), String>
     }
 }
 
-pub(crate) fn write_file(
+fn write_file(
     path: &Path,
     write: impl FnOnce(&mut BufWriter<fs::File>) -> std::io::Result<()>,
 ) -> Result<(), String> {
@@ -347,7 +346,7 @@ pub(crate) fn write_file(
         .map_err(|e| format!("{}: cannot write: {e}", path.display()))
 }
 
-pub(crate) fn progress_bar(total: u64) -> Option<indicatif::ProgressBar> {
+fn progress_bar(total: u64) -> Option<indicatif::ProgressBar> {
     if !std::io::stderr().is_terminal() {
         return None;
     }

@@ -7,3 +7,4 @@ pub mod export;
 pub mod protocol;
 pub mod scene;
 pub mod sim;
+pub mod simulation;

@@ -1,8 +1,8 @@
 //! The `crumble` program: with a subcommand, a headless tool (see `crumble --help`).
 
 mod bench;
-mod biaxial_run;
 mod cli;
+mod summary;
 
 use clap::{CommandFactory, Parser};
 

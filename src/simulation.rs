@@ -1,0 +1,108 @@
+//! [`Simulation`]: a World, the protocol driving it (for a biaxial test) and the History of its
+//! measurements — what the command line runs and the viewer will show.
+
+use crate::analysis::History;
+use crate::analysis::biaxial::{BIAXIAL_COLUMNS, measure};
+use crate::analysis::stress::{ContactRecord, contact_records};
+use crate::protocol::{Biaxial, Stage};
+use crate::scene::Scene;
+use crate::sim::{StepError, World};
+
+/// A running scene.
+#[derive(Clone, Debug)]
+pub struct Simulation {
+    /// The world.
+    pub world: World,
+    /// The biaxial test driving the walls, if the scene has one.
+    pub protocol: Option<Biaxial>,
+    /// One row per output step.
+    pub history: History,
+    output_every: u64,
+    until_all_bonds_broken: bool,
+}
+
+impl Simulation {
+    /// The scene's world at step 0, its protocol started, and the history's first row.
+    pub fn new(scene: &Scene) -> Self {
+        Self::from_world(scene, scene.world.clone())
+    }
+
+    /// Like [`Simulation::new`] but from another state of the scene's world (a checkpoint).
+    pub fn from_world(scene: &Scene, mut world: World) -> Self {
+        let protocol = scene
+            .biaxial
+            .clone()
+            .map(|(spec, walls)| Biaxial::new(&mut world, spec, walls));
+        let history = match protocol {
+            Some(_) => History::with_columns(&BIAXIAL_COLUMNS),
+            None => History::for_world(&world),
+        };
+        let mut simulation = Self {
+            world,
+            protocol,
+            history,
+            output_every: scene.output_every,
+            until_all_bonds_broken: scene.until_all_bonds_broken,
+        };
+        simulation.record();
+        simulation
+    }
+
+    /// Whether the run has reached its own end: the biaxial test is done, or (if the scene
+    /// asks) every bond has broken.
+    pub fn finished(&self) -> bool {
+        let done = self
+            .protocol
+            .as_ref()
+            .is_some_and(|p| p.stage() == Stage::Done);
+        let all_broken =
+            self.until_all_bonds_broken && self.world.bonds().iter().all(|b| !b.is_intact());
+        done || all_broken
+    }
+
+    /// The stage of the biaxial test, if there is one.
+    pub fn stage(&self) -> Option<Stage> {
+        self.protocol.as_ref().map(Biaxial::stage)
+    }
+
+    /// Advances one step: the protocol sets the walls, the world steps, and a history row is
+    /// added at every output interval. Returns whether a row was added. When the test has just
+    /// finished, the final row is added and no step is taken.
+    pub fn advance(&mut self) -> Result<bool, StepError> {
+        if let Some(protocol) = &mut self.protocol {
+            protocol.update(&mut self.world);
+        }
+        if self.finished() {
+            self.record();
+            return Ok(true);
+        }
+        self.world.step()?;
+        let due = self.world.step_count().is_multiple_of(self.output_every) || self.finished();
+        if due {
+            self.record();
+        }
+        Ok(due)
+    }
+
+    /// Adds a history row measured now; returns the contact records it used (for a dump).
+    pub fn record(&mut self) -> Vec<ContactRecord> {
+        match &self.protocol {
+            Some(protocol) => {
+                let (row, records) = measure(&self.world, protocol);
+                self.history.push(row, Some(protocol.stage()));
+                records
+            }
+            None => {
+                self.history.record(&self.world);
+                contact_records(&self.world)
+            }
+        }
+    }
+
+    /// The stage name of step `step`, for outputs (`none` without a protocol).
+    pub fn stage_name_at(&self, step: u64) -> &'static str {
+        self.protocol
+            .as_ref()
+            .map_or("none", |p| p.stage_at(step).name())
+    }
+}

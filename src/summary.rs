@@ -1,0 +1,101 @@
+//! `summary.json`: what a run did and where it ended up.
+
+use crumble::analysis::History;
+use crumble::protocol::{Biaxial, Stage};
+use crumble::scene::Scene;
+use crumble::sim::{BreakMode, snapshot};
+use crumble::simulation::Simulation;
+use serde_json::{Map, Value, json};
+
+/// The summary of a run: scene, seed, steps, wall-clock time and speed, the final state
+/// (bodies, bonds, particles, contacts, energy, time step, a hash of the state), how it stopped;
+/// for a biaxial test also the peak sin φ and the strain at it, the final value of every
+/// history column, breaks by mode and by stage, and the stages' steps.
+pub fn of_run(
+    scene: &Scene,
+    simulation: &Simulation,
+    steps_run: u64,
+    seconds: f64,
+    failure: Option<&str>,
+) -> Value {
+    let world = &simulation.world;
+    let stopped = match failure {
+        Some(_) => "error",
+        None if simulation.stage() == Some(Stage::Done) => "done",
+        None if simulation.finished() => "all bonds broken",
+        None => "end",
+    };
+    let mut summary = json!({
+        "scene": scene.name,
+        "seed": scene.seed,
+        "steps": world.step_count(),
+        "steps_run": steps_run,
+        "time": world.time(),
+        "wall_clock_seconds": seconds,
+        "steps_per_second": steps_run as f64 / seconds.max(1e-9),
+        "bodies": world.bodies().len(),
+        "bonds": world.bonds().len(),
+        "bonds_broken": world.breaks().len(),
+        "particles": world.clusters().count(),
+        "contacts": world.contacts().len(),
+        "wall_contacts": world.wall_contacts().len(),
+        "kinetic_energy": world.kinetic_energy(),
+        "dt": world.params().dt,
+        "dt_crit": world.critical_time_step(),
+        "dt_ratio": world.dt_ratio(),
+        "state_hash": format!("{:016x}", snapshot::state_hash(world)),
+        "stopped": stopped,
+        "error": failure,
+    });
+    if let (Some(protocol), Value::Object(map)) = (&simulation.protocol, &mut summary) {
+        map.extend(biaxial(simulation, protocol, &simulation.history));
+    }
+    summary
+}
+
+/// The biaxial part of the summary.
+fn biaxial(simulation: &Simulation, test: &Biaxial, history: &History) -> Map<String, Value> {
+    let column = |name: &str| history.column(name).unwrap_or_default();
+    let (sin_phi, strain) = (column("sin_phi"), column("axial_strain"));
+    let peak = (0..history.rows().len())
+        .filter(|&k| history.stage(k) == Some(Stage::Shear))
+        .max_by(|&a, &b| sin_phi[a].total_cmp(&sin_phi[b]));
+    let mut last = Map::new();
+    if let Some(row) = history.rows().last() {
+        for (name, value) in history.columns().iter().zip(row) {
+            last.insert(name.clone(), json!(value));
+        }
+        if let Some(stage) = history.stage(history.rows().len() - 1) {
+            last.insert("stage".to_owned(), json!(stage.name()));
+        }
+    }
+    let mut breaks = Map::new();
+    for mode in BreakMode::ALL {
+        let mut by_stage = Map::new();
+        for stage in [Stage::Compaction, Stage::Confinement, Stage::Shear] {
+            let count = simulation
+                .world
+                .breaks()
+                .iter()
+                .filter(|e| e.mode == mode && test.stage_at(e.step) == stage)
+                .count();
+            by_stage.insert(stage.name().to_owned(), json!(count));
+        }
+        breaks.insert(mode.name().to_owned(), Value::Object(by_stage));
+    }
+    let stages: Vec<Value> = test
+        .spans()
+        .iter()
+        .map(|s| json!({"stage": s.stage.name(), "start": s.start, "end": s.end}))
+        .collect();
+    let mut map = Map::new();
+    map.insert("peak_sin_phi".to_owned(), json!(peak.map(|k| sin_phi[k])));
+    map.insert(
+        "axial_strain_at_peak".to_owned(),
+        json!(peak.map(|k| strain[k])),
+    );
+    map.insert("final".to_owned(), Value::Object(last));
+    map.insert("breaks".to_owned(), Value::Object(breaks));
+    map.insert("stages".to_owned(), Value::Array(stages));
+    map
+}
