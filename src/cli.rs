@@ -9,7 +9,6 @@ use clap::{Parser, Subcommand};
 use crumble::analysis::stress::{ContactRecord, contact_records};
 use crumble::export::csv::{write_breaks, write_contacts, write_history};
 use crumble::scene::{self, Scene, presets};
-use crumble::sim::snapshot;
 use crumble::simulation::Simulation;
 
 use crate::{bench, summary};
@@ -42,7 +41,8 @@ pub enum Command {
         /// Output folder (created if missing).
         #[arg(long)]
         out: PathBuf,
-        /// Start from this checkpoint (written by --save) instead of the scene's step 0.
+        /// Start from this checkpoint (written by --save, with the protocol's state) instead
+        /// of the scene's step 0.
         #[arg(long)]
         resume: Option<PathBuf>,
         /// Write a checkpoint of the final World here.
@@ -190,26 +190,18 @@ fn check(scene_arg: &str) -> Result<(), String> {
 /// `summary.json`, `breaks.csv` (with breakage), and contacts dumps every `contacts_every`
 /// steps (each with its history row).
 fn run(scene: Scene, options: RunOptions<'_>) -> Result<(), String> {
-    let world = match options.resume {
-        Some(_) if scene.biaxial.is_some() => {
-            return Err(
-                "checkpoints of biaxial tests are not supported yet: drop --resume".to_owned(),
-            );
-        }
+    let mut simulation = match options.resume {
         Some(path) => {
             let text = fs::read_to_string(path)
                 .map_err(|e| format!("{}: cannot read the checkpoint: {e}", path.display()))?;
-            snapshot::load(&text)
+            Simulation::resume(&scene, &text)
                 .map_err(|e| format!("{}: not a Crumble checkpoint: {e}", path.display()))?
         }
-        None => scene.world.clone(),
+        None => Simulation::new(&scene),
     };
-    if options.save.is_some() && scene.biaxial.is_some() {
-        return Err("checkpoints of biaxial tests are not supported yet: drop --save".to_owned());
-    }
     let limit = match (options.steps, scene.end) {
         (Some(steps), _) => steps,
-        (None, Some(end)) => end.steps(world.params().dt),
+        (None, Some(end)) => end.steps(simulation.world.params().dt),
         (None, None) if scene.biaxial.is_some() => u64::MAX,
         (None, None) => {
             return Err(format!(
@@ -229,7 +221,6 @@ fn run(scene: Scene, options: RunOptions<'_>) -> Result<(), String> {
         })
     };
 
-    let mut simulation = Simulation::from_world(&scene, world);
     let first_step = simulation.world.step_count();
     if options.contacts_every.is_some() {
         dump(&contact_records(&simulation.world), first_step)?;
@@ -290,7 +281,7 @@ fn run(scene: Scene, options: RunOptions<'_>) -> Result<(), String> {
     let summary = summary::of_run(&scene, &simulation, steps_run, seconds, failure.as_deref());
     write_summary(out, &summary)?;
     if let Some(path) = options.save {
-        fs::write(path, snapshot::save(world))
+        fs::write(path, simulation.checkpoint())
             .map_err(|e| format!("{}: cannot write the checkpoint: {e}", path.display()))?;
     }
     eprintln!(

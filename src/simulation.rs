@@ -7,6 +7,22 @@ use crate::analysis::stress::{ContactRecord, contact_records};
 use crate::protocol::{Biaxial, Stage};
 use crate::scene::Scene;
 use crate::sim::{StepError, World};
+use serde::{Deserialize, Serialize};
+
+/// What a checkpoint holds: the world and the state of its protocol. (The history is not
+/// saved: a resumed run records from where it resumes.)
+#[derive(Serialize, Deserialize)]
+struct Checkpoint {
+    world: World,
+    protocol: Option<Biaxial>,
+}
+
+/// [`Checkpoint`] by reference, for saving without a copy.
+#[derive(Serialize)]
+struct CheckpointRef<'a> {
+    world: &'a World,
+    protocol: Option<&'a Biaxial>,
+}
 
 /// A running scene.
 #[derive(Clone, Debug)]
@@ -24,11 +40,7 @@ pub struct Simulation {
 impl Simulation {
     /// The scene's world at step 0, its protocol started, and the history's first row.
     pub fn new(scene: &Scene) -> Self {
-        Self::from_world(scene, scene.world.clone())
-    }
-
-    /// Like [`Simulation::new`] but from another state of the scene's world (a checkpoint).
-    pub fn from_world(scene: &Scene, mut world: World) -> Self {
+        let mut world = scene.world.clone();
         let protocol = scene
             .biaxial
             .clone()
@@ -46,6 +58,34 @@ impl Simulation {
         };
         simulation.record();
         simulation
+    }
+
+    /// A checkpoint of the world and the protocol, as JSON (exact: resuming from it gives the
+    /// same future, bit for bit).
+    pub fn checkpoint(&self) -> String {
+        serde_json::to_string(&CheckpointRef {
+            world: &self.world,
+            protocol: self.protocol.as_ref(),
+        })
+        .expect("a simulation always serialises")
+    }
+
+    /// The simulation of `scene` resumed from a [`Simulation::checkpoint`].
+    pub fn resume(scene: &Scene, checkpoint: &str) -> Result<Self, serde_json::Error> {
+        let Checkpoint { world, protocol } = serde_json::from_str(checkpoint)?;
+        let history = match protocol {
+            Some(_) => History::with_columns(&BIAXIAL_COLUMNS),
+            None => History::for_world(&world),
+        };
+        let mut simulation = Self {
+            world,
+            protocol,
+            history,
+            output_every: scene.output_every,
+            until_all_bonds_broken: scene.until_all_bonds_broken,
+        };
+        simulation.record();
+        Ok(simulation)
     }
 
     /// Whether the run has reached its own end: the biaxial test is done, or (if the scene

@@ -205,3 +205,54 @@ fn contacts_dump_recomputes_the_history_stress() {
         );
     }
 }
+
+/// A biaxial run saved part-way (world and protocol) and resumed ends in the same state, bit
+/// for bit, as the run that never stopped.
+#[test]
+fn biaxial_checkpoint_resumes_bit_for_bit() {
+    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("biaxial-resume");
+    let _ = std::fs::remove_dir_all(&dir);
+    let path = |name: &str| dir.join(name).to_str().expect("utf-8").to_owned();
+    let crumble = |args: &[&str]| {
+        let status = std::process::Command::new(env!("CARGO_BIN_EXE_crumble"))
+            .args(args)
+            .status()
+            .expect("runs");
+        assert!(status.success(), "{args:?}");
+    };
+    crumble(&[
+        "run",
+        "paper-a-small",
+        "--steps",
+        "3000",
+        "--out",
+        &path("full"),
+    ]);
+    crumble(&[
+        "run",
+        "paper-a-small",
+        "--steps",
+        "1700",
+        "--out",
+        &path("a"),
+        "--save",
+        &path("ckpt.json"),
+    ]);
+    crumble(&[
+        "run",
+        "paper-a-small",
+        "--steps",
+        "1300",
+        "--out",
+        &path("b"),
+        "--resume",
+        &path("ckpt.json"),
+    ]);
+    let summary = |folder: &str| -> serde_json::Value {
+        let text = std::fs::read_to_string(dir.join(folder).join("summary.json")).expect("summary");
+        serde_json::from_str(&text).expect("json")
+    };
+    assert_eq!(summary("b")["steps"], 3000);
+    assert_eq!(summary("full")["state_hash"], summary("b")["state_hash"]);
+    assert_eq!(summary("full")["stages"], summary("b")["stages"]);
+}
