@@ -32,6 +32,14 @@ pub const PRESETS: &[Preset] = &[
         text: include_str!("../../assets/scenes/brazilian.toml"),
     },
     Preset {
+        name: "paper-a",
+        text: include_str!("../../assets/scenes/paper-a.toml"),
+    },
+    Preset {
+        name: "paper-b",
+        text: include_str!("../../assets/scenes/paper-b.toml"),
+    },
+    Preset {
         name: "paper-a-small",
         text: include_str!("../../assets/scenes/paper-a-small.toml"),
     },
