@@ -57,6 +57,19 @@ pub enum Command {
     },
     /// List the embedded preset scenes: the name, then a short description.
     Presets,
+    /// Run the paper's tests A and B and compare them with its statements: SVG plots into
+    /// --out and a Markdown table into --report.
+    ComparePaper {
+        /// Folder for the plots.
+        #[arg(long, default_value = "docs/paper")]
+        out: PathBuf,
+        /// The comparison table.
+        #[arg(long, default_value = "docs/paper-comparison.md")]
+        report: PathBuf,
+        /// Use the small, fast variants (paper-a-small, paper-b-small).
+        #[arg(long)]
+        small: bool,
+    },
     /// Measure the speed of the engine.
     Bench {
         /// Which benchmark (only `pile`).
@@ -97,6 +110,7 @@ pub fn execute(command: Command) -> Result<(), String> {
             };
             run(loaded, options)
         }
+        Command::ComparePaper { out, report, small } => crate::compare::run(&out, &report, small),
         Command::Presets => {
             for preset in presets::PRESETS {
                 let description = scene::spec_from_toml(preset.name, preset.text)

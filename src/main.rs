@@ -2,6 +2,7 @@
 
 mod bench;
 mod cli;
+mod compare;
 mod summary;
 
 use clap::{CommandFactory, Parser};

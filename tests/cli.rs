@@ -180,3 +180,48 @@ fn run_without_an_end_condition_asks_for_steps() {
         text(&out.stderr)
     );
 }
+
+/// `compare-paper --small` runs both small tests and writes the eight plots and a table with a
+/// verdict on every statement.
+#[test]
+fn compare_paper_writes_plots_and_verdicts() {
+    let dir = scratch("compare-paper");
+    let plots = dir.join("plots");
+    let report = dir.join("comparison.md");
+    let out = crumble(&[
+        "compare-paper",
+        "--small",
+        "--out",
+        plots.to_str().expect("utf-8"),
+        "--report",
+        report.to_str().expect("utf-8"),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    for name in [
+        "sin-phi",
+        "volumetric-strain",
+        "coordination",
+        "anisotropy-a",
+        "anisotropy-an",
+        "anisotropy-at",
+        "stress-force-fabric",
+        "breakage",
+    ] {
+        let svg = std::fs::read_to_string(plots.join(format!("{name}.svg"))).expect(name);
+        assert!(
+            svg.starts_with("<svg") && svg.contains("<polyline"),
+            "{name}.svg has no lines"
+        );
+    }
+    let table = std::fs::read_to_string(&report).expect("report");
+    let rows: Vec<&str> = table
+        .lines()
+        .filter(|l| l.starts_with("| ") && !l.starts_with("| statement"))
+        .collect();
+    assert_eq!(rows.len(), 12, "{table}");
+    assert!(rows.iter().all(|r| {
+        ["agrees", "disagrees", "not testable"]
+            .iter()
+            .any(|v| r.contains(&format!("| {v} |")))
+    }));
+}
