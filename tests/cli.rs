@@ -216,7 +216,7 @@ fn compare_paper_writes_plots_and_verdicts() {
     let table = std::fs::read_to_string(&report).expect("report");
     let rows: Vec<&str> = table
         .lines()
-        .filter(|l| l.starts_with("| ") && !l.starts_with("| statement"))
+        .filter(|l| l.starts_with("| ") && !l.starts_with("| statement") && !l.starts_with("| ---"))
         .collect();
     assert_eq!(rows.len(), 12, "{table}");
     assert!(rows.iter().all(|r| {
