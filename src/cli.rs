@@ -117,7 +117,7 @@ pub fn execute(command: Command) -> Result<(), String> {
                     .ok()
                     .and_then(|spec| spec.description)
                     .unwrap_or_default();
-                println!("{:<12} {description}", preset.name);
+                println!("{:<14} {description}", preset.name);
             }
             Ok(())
         }

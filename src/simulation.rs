@@ -45,6 +45,11 @@ impl Simulation {
             .biaxial
             .clone()
             .map(|(spec, walls)| Biaxial::new(&mut world, spec, walls));
+        Self::start(scene, world, protocol)
+    }
+
+    /// A simulation of `scene` from this world and protocol state, with the first history row.
+    fn start(scene: &Scene, world: World, protocol: Option<Biaxial>) -> Self {
         let history = match protocol {
             Some(_) => History::with_columns(&BIAXIAL_COLUMNS),
             None => History::for_world(&world),
@@ -73,19 +78,7 @@ impl Simulation {
     /// The simulation of `scene` resumed from a [`Simulation::checkpoint`].
     pub fn resume(scene: &Scene, checkpoint: &str) -> Result<Self, serde_json::Error> {
         let Checkpoint { world, protocol } = serde_json::from_str(checkpoint)?;
-        let history = match protocol {
-            Some(_) => History::with_columns(&BIAXIAL_COLUMNS),
-            None => History::for_world(&world),
-        };
-        let mut simulation = Self {
-            world,
-            protocol,
-            history,
-            output_every: scene.output_every,
-            until_all_bonds_broken: scene.until_all_bonds_broken,
-        };
-        simulation.record();
-        Ok(simulation)
+        Ok(Self::start(scene, world, protocol))
     }
 
     /// Whether the run has reached its own end: the biaxial test is done, or (if the scene

@@ -9,44 +9,27 @@ pub struct Preset {
     pub text: &'static str,
 }
 
+/// The preset `assets/scenes/<name>.toml`, embedded.
+macro_rules! preset {
+    ($name:literal) => {
+        Preset {
+            name: $name,
+            text: include_str!(concat!("../../assets/scenes/", $name, ".toml")),
+        }
+    };
+}
+
 /// All presets, in the order `crumble presets` lists them.
 pub const PRESETS: &[Preset] = &[
-    Preset {
-        name: "pile",
-        text: include_str!("../../assets/scenes/pile.toml"),
-    },
-    Preset {
-        name: "collision",
-        text: include_str!("../../assets/scenes/collision.toml"),
-    },
-    Preset {
-        name: "servo-box",
-        text: include_str!("../../assets/scenes/servo-box.toml"),
-    },
-    Preset {
-        name: "crush-single",
-        text: include_str!("../../assets/scenes/crush-single.toml"),
-    },
-    Preset {
-        name: "brazilian",
-        text: include_str!("../../assets/scenes/brazilian.toml"),
-    },
-    Preset {
-        name: "paper-a",
-        text: include_str!("../../assets/scenes/paper-a.toml"),
-    },
-    Preset {
-        name: "paper-b",
-        text: include_str!("../../assets/scenes/paper-b.toml"),
-    },
-    Preset {
-        name: "paper-a-small",
-        text: include_str!("../../assets/scenes/paper-a-small.toml"),
-    },
-    Preset {
-        name: "paper-b-small",
-        text: include_str!("../../assets/scenes/paper-b-small.toml"),
-    },
+    preset!("pile"),
+    preset!("collision"),
+    preset!("servo-box"),
+    preset!("crush-single"),
+    preset!("brazilian"),
+    preset!("paper-a"),
+    preset!("paper-b"),
+    preset!("paper-a-small"),
+    preset!("paper-b-small"),
 ];
 
 /// The preset called `name`.
