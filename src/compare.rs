@@ -226,6 +226,17 @@ fn comparison(a: &Test, b: &Test, plots: &Path, report: &Path) -> String {
     };
     let all_broken = total_broken(Stage::Shear);
     let no_breakage = "no bond of B broke: bond section stresses stay of the order of σ₃, far below σ_t = 35 MPa (see below)";
+    let utilisation = |stage: Stage| {
+        let values = b.history.column("bond_utilisation_max").unwrap_or_default();
+        (0..values.len())
+            .filter(|&k| b.history.stage(k) == Some(stage))
+            .map(|k| values[k])
+            .fold(0.0, f64::max)
+    };
+    let (in_confinement, in_shear) = (
+        utilisation(Stage::Compaction).max(utilisation(Stage::Confinement)),
+        utilisation(Stage::Shear),
+    );
     let sff = |t: &Test| {
         let measured = t.shear_series("sin_phi");
         let estimate = t.shear_series("sin_phi_sff");
@@ -399,9 +410,10 @@ fn comparison(a: &Test, b: &Test, plots: &Path, report: &Path) -> String {
         "\n## Why B does not break\n\n\
          A bond carries the contact forces of its sub-particles across a whole common edge, so its \
          section stresses σ = F_n/(L_b·t), σ_b = 6|M|/(L_b²·t), τ = |F_s|/(L_b·t) are of the order \
-         of the confining stress: on `paper-b-small` the largest stress/strength ratio of any bond \
-         was about 0.11 in confinement and 0.18 in shear, with the strengths of Table 2 \
-         (σ_t = 35, σ_c = 350, c = 75 MPa). The paper reports most of its breakage during \
+         of the confining stress: in `{}` the largest stress/strength ratio of any bond (column \
+         `bond_utilisation_max`) was {in_confinement:.3} up to the end of confinement and \
+         {in_shear:.3} during shear, with the strengths of Table 2 (σ_t = 35, σ_c = 350, \
+         c = 75 MPa). The paper reports most of its breakage during \
          confinement at 2 MPa, which needs ratios above 1: either its bond stresses are defined \
          differently (Table 2 lists a modulus E among the breakage parameters, which suggests \
          stresses from bond deformation), or its strengths are not compared with section stresses. \
@@ -411,7 +423,8 @@ fn comparison(a: &Test, b: &Test, plots: &Path, report: &Path) -> String {
          Z = 2·N_c/N_p counts contacts between different particles (clusters of sub-particles). A \
          particle of B meets a neighbour through several sub-particles, each a contact, so B's Z \
          is higher than A's; the paper's three quarters suggests it counted differently (e.g. one \
-         contact per pair of particles).\n"
+         contact per pair of particles).\n",
+        b.name
     );
     text
 }

@@ -8,7 +8,7 @@ use crate::protocol::Biaxial;
 use crate::sim::{BreakMode, World};
 
 /// The columns of a biaxial test's history, in order.
-pub const BIAXIAL_COLUMNS: [&str; 31] = [
+pub const BIAXIAL_COLUMNS: [&str; 32] = [
     "step",
     "time",
     "stage",
@@ -37,6 +37,7 @@ pub const BIAXIAL_COLUMNS: [&str; 31] = [
     "broken_tension",
     "broken_compression",
     "broken_shear",
+    "bond_utilisation_max",
     "kinetic_energy",
     "unbalanced_force",
     "dt",
@@ -49,6 +50,21 @@ pub fn sin_phi_mobilised(sigma_1: f64, sigma_3: f64) -> f64 {
     } else {
         0.0
     }
+}
+
+/// The largest stress/strength ratio of any intact bond, over the three criteria (0 without
+/// bonds): how close the sample is to its next break.
+pub fn largest_bond_utilisation(world: &World) -> f64 {
+    (0..world.bonds().len())
+        .filter(|&k| world.bonds()[k].is_intact())
+        .map(|k| {
+            world.bonds()[k]
+                .strength
+                .utilisation(&world.bond_stresses(k))
+                .governing()
+                .1
+        })
+        .fold(0.0, f64::max)
 }
 
 /// The contact stress of the sample in its box: Love's formula over every contact (walls
@@ -103,6 +119,7 @@ pub fn measure(world: &World, test: &Biaxial) -> (Vec<f64>, Vec<ContactRecord>) 
         broken(BreakMode::Tension),
         broken(BreakMode::Compression),
         broken(BreakMode::Shear),
+        largest_bond_utilisation(world),
         world.kinetic_energy(),
         world.unbalanced_force_ratio(),
         world.params().dt,
