@@ -52,8 +52,10 @@ fn run_paper_a_small() -> Run {
 
 /// The stages come in order; compaction and confinement each end only when all four wall
 /// stresses are within 1 % of σ₃ (checked at the transition) and the unbalanced force is small;
-/// during shear the lateral stress averages σ₃ within 2 % (the worst single sample, at a
-/// collapse of the 100-grain sample, is printed); the test ends at 15 % axial strain. (Whether
+/// during shear the lateral stress averages σ₃ within 2 % and at least 98 % of the samples are
+/// within 2 % (measured: 466 of 469; the worst, 5.2 % off, comes at a sudden collapse of
+/// the 100-grain sample, faster than a servo can follow); the test ends at 15 % axial strain.
+/// (Whether
 /// the sample dilates is a question for the paper comparison: this small one does not
 /// reliably.)
 #[test]
@@ -84,9 +86,19 @@ fn biaxial_test_runs_its_stages_on_their_criteria() {
         .iter()
         .map(|s| (s.lateral_stress - sigma3).abs() / sigma3)
         .fold(0.0, f64::max);
+    let within = shear
+        .iter()
+        .filter(|s| (s.lateral_stress - sigma3).abs() <= 0.02 * sigma3)
+        .count();
     println!(
-        "lateral stress during shear: mean {mean_lateral:.4e} Pa, worst deviation {:.1} %",
-        100.0 * worst
+        "lateral stress during shear: mean {mean_lateral:.4e} Pa, worst deviation {:.1} %, {within} of {} samples within 2 %",
+        100.0 * worst,
+        shear.len()
+    );
+    assert!(
+        within as f64 >= 0.98 * shear.len() as f64,
+        "only {within} of {} samples within 2 % of σ₃",
+        shear.len()
     );
     assert!(
         (mean_lateral - sigma3).abs() <= 0.02 * sigma3,
