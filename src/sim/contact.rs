@@ -77,6 +77,38 @@ impl Contact {
         pair_key(self.i, self.j)
     }
 
+    /// The contact of pair (i, j) at `frame`: the normal spring F_n = k_n·δ and the incremental
+    /// tangential spring with Coulomb slip (friction `friction`), from the relative velocity of
+    /// j with respect to i at the contact point and last step's tangential force.
+    pub fn from_frame(
+        (i, j): (u32, u32),
+        frame: &ContactFrame,
+        relative_velocity: DVec2,
+        previous_tangential: f64,
+        law: &ContactLaw,
+        friction: f64,
+        dt: f64,
+    ) -> Self {
+        let normal_force = normal_force(law.normal_stiffness, frame.depth);
+        let tangential_force = tangential_force(
+            previous_tangential,
+            relative_velocity.dot(frame.normal.perp()),
+            law.tangential_stiffness,
+            friction,
+            normal_force,
+            dt,
+        );
+        Self {
+            i,
+            j,
+            point: frame.point,
+            normal: frame.normal,
+            normal_force,
+            tangential_force,
+            depth: frame.depth,
+        }
+    }
+
     /// Force on body j (on the body, for a wall contact), N.
     pub fn force(&self) -> DVec2 {
         self.normal * self.normal_force + self.normal.perp() * self.tangential_force

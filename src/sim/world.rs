@@ -7,10 +7,7 @@ use super::body::SubParticle;
 use super::bond::{Bond, BondLoad, BondStresses, BreakEvent, BreakMode};
 use super::broadphase::{Aabb, CandidatePairs};
 use super::cluster::Clusters;
-use super::contact::{
-    Contact, ContactLaw, frame_between_bodies, frame_with_wall, normal_force, pair_key,
-    tangential_force,
-};
+use super::contact::{Contact, ContactLaw, frame_between_bodies, frame_with_wall, pair_key};
 use super::geometry::{OverlapScratch, half_plane_overlap};
 use super::integrate::{Damping, damped_velocity, damped_velocity_vec};
 use super::stability::{StabilityWatch, StepError};
@@ -510,25 +507,16 @@ impl World {
                     clipper.convex_overlap(self.vertices_of(i_index), self.vertices_of(j_index))?;
                 let (bi, bj) = (&self.bodies[i_index], &self.bodies[j_index]);
                 let frame = frame_between_bodies(&overlap, bi.position, bj.position, law.point)?;
-                let fn_ = normal_force(law.normal_stiffness, frame.depth);
                 let relative = bj.point_velocity(frame.point) - bi.point_velocity(frame.point);
-                let ft = tangential_force(
+                Some(Contact::from_frame(
+                    (i, j),
+                    &frame,
+                    relative,
                     previous_tangential,
-                    relative.dot(frame.normal.perp()),
-                    law.tangential_stiffness,
+                    &law,
                     law.friction,
-                    fn_,
                     dt,
-                );
-                Some(Contact {
-                    i,
-                    j,
-                    point: frame.point,
-                    normal: frame.normal,
-                    normal_force: fn_,
-                    tangential_force: ft,
-                    depth: frame.depth,
-                })
+                ))
             },
         )
     }
@@ -561,25 +549,16 @@ impl World {
                 else {
                     continue;
                 };
-                let fn_ = normal_force(law.normal_stiffness, frame.depth);
                 let relative = body.point_velocity(frame.point) - wall.velocity;
-                let ft = tangential_force(
+                contacts.push(Contact::from_frame(
+                    (b as u32, w as u32),
+                    &frame,
+                    relative,
                     previous_tangential,
-                    relative.dot(frame.normal.perp()),
-                    law.tangential_stiffness,
+                    &law,
                     wall.friction,
-                    fn_,
                     dt,
-                );
-                contacts.push(Contact {
-                    i: b as u32,
-                    j: w as u32,
-                    point: frame.point,
-                    normal: frame.normal,
-                    normal_force: fn_,
-                    tangential_force: ft,
-                    depth: frame.depth,
-                });
+                ));
             }
         }
         contacts
