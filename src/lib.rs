@@ -3,6 +3,8 @@
 //! Data flows one way: [`scene`] → [`sim::World`] → step → [`analysis`] → [`export`].
 
 pub mod analysis;
+#[cfg(feature = "gui")]
+pub mod app;
 pub mod export;
 pub mod protocol;
 pub mod scene;

@@ -5,14 +5,14 @@ mod cli;
 mod compare;
 mod summary;
 
-use clap::{CommandFactory, Parser};
+#[cfg(not(feature = "gui"))]
+use clap::CommandFactory;
+use clap::Parser;
 
 fn main() -> std::process::ExitCode {
     let args = cli::Cli::parse();
     let Some(command) = args.command else {
-        // The viewer arrives with the viewer issue; until then, show what there is.
-        let _ = cli::Cli::command().print_help();
-        return std::process::ExitCode::SUCCESS;
+        return viewer();
     };
     match cli::execute(command) {
         Ok(()) => std::process::ExitCode::SUCCESS,
@@ -21,4 +21,24 @@ fn main() -> std::process::ExitCode {
             std::process::ExitCode::FAILURE
         }
     }
+}
+
+/// No subcommand: the viewer on the default scene (or, in a build without it, the help).
+#[cfg(feature = "gui")]
+fn viewer() -> std::process::ExitCode {
+    match crumble::app::native::run() {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(error) => {
+            eprintln!("error: cannot open the viewer window: {error}");
+            eprintln!("(the headless commands need no window: see `crumble --help`)");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+/// No subcommand in a build without the viewer: the help.
+#[cfg(not(feature = "gui"))]
+fn viewer() -> std::process::ExitCode {
+    let _ = cli::Cli::command().print_help();
+    std::process::ExitCode::SUCCESS
 }

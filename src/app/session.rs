@@ -1,0 +1,235 @@
+//! [`Session`]: the scene the viewer shows, its running [`Simulation`], and what went wrong
+//! last (an error banner). Panels read it; commands (reset, new seed, apply edits) rebuild it.
+
+use super::run_control::RunControl;
+use crate::scene::{self, Scene, SceneError};
+use crate::simulation::Simulation;
+use web_time::Instant;
+
+/// The scene shown when the viewer starts.
+pub const DEFAULT_PRESET: &str = "paper-b-small";
+
+/// Something the user must be told, shown as a banner above the canvas until dismissed.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Banner {
+    /// A scene could not be built; the previous scene stays.
+    InvalidScene(String),
+    /// A step failed; the simulation keeps its last good state and is paused.
+    Unstable(String),
+    /// The scene's run has reached its end (the biaxial test is done).
+    Finished(String),
+}
+
+impl Banner {
+    /// The text of the banner.
+    pub fn message(&self) -> &str {
+        match self {
+            Self::InvalidScene(m) | Self::Unstable(m) | Self::Finished(m) => m,
+        }
+    }
+
+    /// Whether it reports an error (as opposed to news).
+    pub fn is_error(&self) -> bool {
+        !matches!(self, Self::Finished(_))
+    }
+}
+
+/// The scene on screen and its simulation.
+pub struct Session {
+    /// Where the scene came from ("preset paper-b-small" or a file name), for messages.
+    pub origin: String,
+    /// The scene's TOML text (edits rebuild from it).
+    pub text: String,
+    /// The built scene at step 0.
+    pub scene: Scene,
+    /// The running simulation.
+    pub simulation: Simulation,
+    /// What the user must be told, if anything.
+    pub banner: Option<Banner>,
+    /// Steps per second of wall-clock time while stepping, smoothed over recent frames.
+    pub steps_per_second: f64,
+}
+
+impl Session {
+    /// A session on the TOML text of a scene; `origin` names it in messages.
+    pub fn from_toml(origin: &str, text: &str) -> Result<Self, SceneError> {
+        let scene = scene::from_toml(origin, text)?;
+        let simulation = Simulation::new(&scene);
+        Ok(Self {
+            origin: origin.to_owned(),
+            text: text.to_owned(),
+            scene,
+            simulation,
+            banner: None,
+            steps_per_second: 0.0,
+        })
+    }
+
+    /// A session on an embedded preset.
+    pub fn from_preset(name: &str) -> Result<Self, SceneError> {
+        let (origin, text) = scene::read(name)?;
+        Self::from_toml(&origin, &text)
+    }
+
+    /// The default scene ([`DEFAULT_PRESET`]).
+    pub fn default_scene() -> Self {
+        Self::from_preset(DEFAULT_PRESET).expect("the default preset is valid (tests check it)")
+    }
+
+    /// Starts the same scene again from step 0 (same seed: the same history).
+    pub fn reset(&mut self) {
+        self.simulation = Simulation::new(&self.scene);
+        self.banner = None;
+    }
+
+    /// This scene's text with `edit` applied to its TOML table, rebuilt. The session is
+    /// unchanged; on success the caller replaces it with the result.
+    pub fn rebuilt(&self, edit: impl FnOnce(&mut toml::Table)) -> Result<Self, SceneError> {
+        let mut table: toml::Table = self.text.parse().map_err(|error: toml::de::Error| {
+            // The text was valid when this session was built; a failure here is ours.
+            SceneError {
+                origin: self.origin.clone(),
+                problems: vec![scene::Problem {
+                    path: scene::FieldPath::default(),
+                    location: None,
+                    message: format!("cannot re-read the scene text: {error}"),
+                }],
+            }
+        })?;
+        edit(&mut table);
+        Self::from_toml(&self.origin, &table.to_string())
+    }
+
+    /// The same scene with another seed (a new random assembly).
+    pub fn reseeded(&self, seed: u64) -> Result<Self, SceneError> {
+        self.rebuilt(|table| {
+            // Seeds above i64::MAX do not fit TOML's integers; fold them into range.
+            let seed = (seed & i64::MAX as u64) as i64;
+            table.insert("seed".to_owned(), toml::Value::Integer(seed));
+        })
+    }
+
+    /// Takes this frame's steps as `control` plans them, stopping early at the end of the test
+    /// or at the first failed step (which pauses the run and raises a banner; the world keeps
+    /// its last good state). Returns the number of steps taken.
+    pub fn advance(&mut self, control: &mut RunControl) -> u64 {
+        let plan = control.plan();
+        if plan.max_steps == 0 {
+            return 0;
+        }
+        if self.simulation.finished() {
+            control.halted();
+            return 0;
+        }
+        let start = Instant::now();
+        let mut taken = 0;
+        while taken < plan.max_steps {
+            if let Err(error) = self.simulation.advance() {
+                self.banner = Some(Banner::Unstable(format!(
+                    "the run stopped at step {}: {error}. The last good state is shown; \
+                     press R to reset or change the scene.",
+                    self.simulation.world.step_count()
+                )));
+                control.halted();
+                break;
+            }
+            taken += 1;
+            if self.simulation.finished() {
+                self.banner = Some(Banner::Finished(format!(
+                    "the test is done at step {} (press R to run it again)",
+                    self.simulation.world.step_count()
+                )));
+                control.halted();
+                break;
+            }
+            if plan
+                .budget_s
+                .is_some_and(|budget| start.elapsed().as_secs_f64() >= budget)
+            {
+                break;
+            }
+        }
+        control.completed(taken);
+        let elapsed = start.elapsed().as_secs_f64();
+        if taken > 0 && elapsed > 0.0 {
+            let rate = taken as f64 / elapsed;
+            self.steps_per_second = if self.steps_per_second > 0.0 {
+                0.8 * self.steps_per_second + 0.2 * rate
+            } else {
+                rate
+            };
+        }
+        taken
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_default_scene_builds_paused_at_step_zero() {
+        let session = Session::default_scene();
+        assert_eq!(session.simulation.world.step_count(), 0);
+        assert!(session.banner.is_none());
+    }
+
+    #[test]
+    fn stepping_takes_exactly_the_planned_steps() {
+        let mut session = Session::from_preset("pile").unwrap();
+        let mut control = RunControl {
+            step_n: 3,
+            ..RunControl::default()
+        };
+        control.step_many();
+        // A budget of several seconds: all three steps fit in one frame.
+        control.frame_budget_s = 10.0;
+        assert_eq!(session.advance(&mut control), 3);
+        assert_eq!(session.simulation.world.step_count(), 3);
+        assert!(!control.is_active());
+        assert_eq!(session.advance(&mut control), 0);
+    }
+
+    #[test]
+    fn reset_gives_the_same_history() {
+        let mut session = Session::from_preset("pile").unwrap();
+        let mut control = RunControl::default();
+        control.frame_budget_s = 10.0;
+        control.step_n = 20;
+        control.step_many();
+        session.advance(&mut control);
+        let first = crate::sim::snapshot::state_hash(&session.simulation.world);
+        session.reset();
+        assert_eq!(session.simulation.world.step_count(), 0);
+        control.step_many();
+        session.advance(&mut control);
+        assert_eq!(
+            crate::sim::snapshot::state_hash(&session.simulation.world),
+            first
+        );
+    }
+
+    #[test]
+    fn an_invalid_edit_leaves_the_session_and_names_the_field() {
+        let session = Session::from_preset("pile").unwrap();
+        let error = session
+            .rebuilt(|table| {
+                let contact = table.get_mut("contact").unwrap().as_table_mut().unwrap();
+                contact.insert("friction".into(), toml::Value::Float(-1.0));
+            })
+            .err()
+            .expect("negative friction is refused");
+        assert!(error.to_string().contains("contact.friction"), "{error}");
+    }
+
+    #[test]
+    fn a_new_seed_changes_the_assembly() {
+        let session = Session::from_preset("paper-a-small").unwrap();
+        let other = session.reseeded(12345).unwrap();
+        assert_eq!(other.scene.seed, 12345);
+        assert_ne!(
+            session.scene.world.bodies()[0].position,
+            other.scene.world.bodies()[0].position
+        );
+    }
+}

@@ -1,0 +1,53 @@
+//! The status bar: stage, step, time, strains, stresses, speed and the time-step margin.
+
+use super::run_control::{RunControl, RunMode};
+use super::session::Session;
+
+/// One line of figures about the run.
+pub fn show(ui: &mut egui::Ui, session: &Session, control: &RunControl, fps: f64) {
+    let simulation = &session.simulation;
+    let world = &simulation.world;
+    ui.horizontal_wrapped(|ui| {
+        let mode = match control.mode() {
+            RunMode::Paused => "paused".to_owned(),
+            RunMode::Running => "running".to_owned(),
+            RunMode::Stepping(n) => format!("{n} steps to go"),
+        };
+        ui.label(mode);
+        ui.separator();
+        if let Some(stage) = simulation.stage() {
+            ui.label(format!("stage: {}", stage.name()));
+            ui.separator();
+        }
+        ui.label(format!("step {}", world.step_count()));
+        ui.label(format!("t = {:.4} s", world.time()));
+        if let Some(protocol) = &simulation.protocol {
+            let (sigma_yy, sigma_xx) = protocol.wall_stresses(world);
+            let (sigma_1, sigma_3) = (sigma_yy.max(sigma_xx), sigma_yy.min(sigma_xx));
+            let sin_phi = if sigma_1 + sigma_3 > 0.0 {
+                (sigma_1 - sigma_3) / (sigma_1 + sigma_3)
+            } else {
+                0.0
+            };
+            ui.separator();
+            ui.label(format!(
+                "εa = {:.3} %",
+                100.0 * protocol.axial_strain(world)
+            ));
+            ui.label(format!(
+                "σ₁ = {:.3} MPa, σ₃ = {:.3} MPa",
+                sigma_1 * 1e-6,
+                sigma_3 * 1e-6
+            ));
+            ui.label(format!("sin φ = {sin_phi:.3}"));
+        }
+        ui.separator();
+        ui.label(format!("{:.0} steps/s", session.steps_per_second));
+        ui.label(format!("{fps:.0} fps"));
+        ui.label(format!("dt/dt_crit = {:.2}", world.dt_ratio()));
+        if world.step_count() == 0 && control.mode() == RunMode::Paused {
+            ui.separator();
+            ui.strong("press Space to run");
+        }
+    });
+}

@@ -1,0 +1,1 @@
+//! The browser entry point (wasm32). (Placeholder until the web build lands.)
