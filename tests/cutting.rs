@@ -411,3 +411,28 @@ fn bad_breakage_lines_are_refused() {
         Err(CutProblem::DegenerateLine { line: 0, .. })
     ));
 }
+
+/// `corner_size` sets where a corner crack meets the edges: with every cut a corner crack at
+/// exactly 0.2 of each edge from the vertex, a unit square loses a right triangle with legs 0.2,
+/// area 0.02 (within 1e-12), and the common edge has length 0.2·√2 (within 1e-12).
+#[test]
+fn corner_size_sets_the_size_of_the_cut_off_corner() {
+    let spec = CutSpec {
+        pieces: 2,
+        min_area_fraction: 0.01,
+        corner_fraction: 1.0,
+        corner_size: [0.2, 0.2],
+    };
+    let cutting = cut_randomly(&square(1.0), &spec, &mut Rng::new(5));
+    assert_eq!(cutting.pieces.len(), 2);
+    let smallest = cutting
+        .pieces
+        .iter()
+        .map(|p| area(p))
+        .fold(f64::INFINITY, f64::min);
+    assert!((smallest - 0.02).abs() < 1e-12, "corner area {smallest}");
+    assert_eq!(cutting.shared_edges.len(), 1);
+    let edge = cutting.shared_edges[0];
+    let length = edge.start.distance(edge.end);
+    assert!((length - 0.2 * 2f64.sqrt()).abs() < 1e-12, "edge {length}");
+}

@@ -420,6 +420,13 @@ fn check_breakage(check: &mut Checker<'_, '_>, spec: &SceneSpec) {
             ),
         );
     }
+    let [low, high] = cutting.corner_size;
+    if !(low > 0.0 && low <= high && high < 1.0) {
+        check.report(
+            path.field("corner_size"),
+            format!("corner_size must be [low, high] with 0 < low ≤ high < 1, got [{low}, {high}]"),
+        );
+    }
 }
 
 /// Cuts every base polygon into its sub-particles (with breakage on), reporting breakage
@@ -433,6 +440,7 @@ fn cut_particles(
         pieces: spec.cutting.pieces,
         min_area_fraction: spec.cutting.min_area_fraction,
         corner_fraction: spec.cutting.corner_fraction,
+        corner_size: spec.cutting.corner_size,
     };
     // A stream of its own, so that switching breakage on does not move the grains.
     let mut rng = Rng::new(spec.seed ^ 0x5eed_c0ff_ee00_0001);

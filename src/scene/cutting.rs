@@ -22,9 +22,9 @@ const ATTEMPTS: usize = 20;
 /// line lies on it, and edges this close to collinear are one line.
 const RELATIVE_TOLERANCE: f64 = 1e-9;
 
-/// Range of the fractions along the two edges at a vertex where a corner crack meets them,
-/// measured from the vertex.
-const CORNER_FRACTIONS: (f64, f64) = (0.45, 0.9);
+/// Default range of the fractions along the two edges at a vertex where a corner crack meets
+/// them, measured from the vertex.
+pub const DEFAULT_CORNER_SIZE: [f64; 2] = [0.45, 0.9];
 
 /// Range of the fractions along the two edges where a through-split crosses them.
 const THROUGH_FRACTIONS: (f64, f64) = (0.3, 0.7);
@@ -41,6 +41,9 @@ pub struct CutSpec {
     /// (default 0.5). Corner cracks are rejected more often (the corner they cut off is often
     /// below the minimum area), so the share of accepted cuts that are corner cracks is lower.
     pub corner_fraction: f64,
+    /// Range of the fractions along the two edges at a vertex where a corner crack meets
+    /// them, from the vertex (default [`DEFAULT_CORNER_SIZE`]).
+    pub corner_size: [f64; 2],
 }
 
 impl Default for CutSpec {
@@ -49,6 +52,7 @@ impl Default for CutSpec {
             pieces: 3,
             min_area_fraction: 0.08,
             corner_fraction: 0.5,
+            corner_size: DEFAULT_CORNER_SIZE,
         }
     }
 }
@@ -197,8 +201,9 @@ impl CutKind {
 ///
 /// Each cut splits the currently largest piece (only that piece; its neighbours keep their
 /// long edges, which makes T-junctions) along a chord: with probability
-/// `spec.corner_fraction` a corner crack (a through-split if no corner crack fits), from a random vertex v to points at fractions
-/// 0.45–0.9 along its two edges measured from v, otherwise a through-split across two
+/// `spec.corner_fraction` a corner crack (a through-split if no corner crack fits), from a
+/// random vertex v to points at fractions in `spec.corner_size` (default 0.45–0.9) along its
+/// two edges measured from v, otherwise a through-split across two
 /// non-adjacent edges (any two edges of a triangle) at fractions 0.3–0.7 along them. A cut is
 /// rejected, and another of the same kind drawn, when a piece would be below
 /// `spec.min_area_fraction` of the base's area or fail [`check_convex_polygon`] (including its
@@ -229,7 +234,7 @@ fn cut_randomly_traced(base: &[DVec2], spec: &CutSpec, rng: &mut Rng) -> (Cuttin
         };
         for kind in [preferred, preferred.other()] {
             for _ in 0..ATTEMPTS {
-                let line = candidate_cut(&pieces[largest], kind, rng);
+                let line = candidate_cut(&pieces[largest], kind, spec.corner_size, rng);
                 let Some([left, right]) = split(&pieces[largest], line, tolerance) else {
                     continue;
                 };
@@ -261,7 +266,12 @@ fn largest_piece(pieces: &[Vec<DVec2>]) -> usize {
 }
 
 /// A random cut of the given kind across `piece`, as two points on its boundary.
-fn candidate_cut(piece: &[DVec2], kind: CutKind, rng: &mut Rng) -> [DVec2; 2] {
+fn candidate_cut(
+    piece: &[DVec2],
+    kind: CutKind,
+    [low, high]: [f64; 2],
+    rng: &mut Rng,
+) -> [DVec2; 2] {
     let n = piece.len();
     let vertex = |k: usize| piece[k % n];
     if kind == CutKind::Corner {
@@ -269,8 +279,8 @@ fn candidate_cut(piece: &[DVec2], kind: CutKind, rng: &mut Rng) -> [DVec2; 2] {
         let v = vertex(k);
         let previous = vertex(k + n - 1);
         let next = vertex(k + 1);
-        let t1 = rng.range(CORNER_FRACTIONS.0, CORNER_FRACTIONS.1);
-        let t2 = rng.range(CORNER_FRACTIONS.0, CORNER_FRACTIONS.1);
+        let t1 = rng.range(low, high);
+        let t2 = rng.range(low, high);
         [v + (previous - v) * t1, v + (next - v) * t2]
     } else {
         let i = rng.range_inclusive(0, n - 1);

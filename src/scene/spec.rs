@@ -227,6 +227,11 @@ pub struct CuttingSpec {
     /// Share of cuts that are corner cracks (the rest are through-splits).
     #[serde(default = "default_corner_fraction")]
     pub corner_fraction: f64,
+    /// Where a corner crack meets the two edges at its vertex: a range of fractions of each
+    /// edge's length, measured from the vertex (default [0.45, 0.9]: large corners). Small
+    /// values cut off small tips, with short bonds.
+    #[serde(default = "default_corner_size")]
+    pub corner_size: [f64; 2],
 }
 
 fn default_pieces() -> usize {
@@ -241,12 +246,17 @@ fn default_corner_fraction() -> f64 {
     0.5
 }
 
+fn default_corner_size() -> [f64; 2] {
+    crate::scene::cutting::DEFAULT_CORNER_SIZE
+}
+
 impl Default for CuttingSpec {
     fn default() -> Self {
         Self {
             pieces: default_pieces(),
             min_area_fraction: default_min_area_fraction(),
             corner_fraction: default_corner_fraction(),
+            corner_size: default_corner_size(),
         }
     }
 }
