@@ -54,6 +54,10 @@ pub enum Command {
         /// Also write DIR/contacts/contacts-<step>.csv every N steps (with a history row each).
         #[arg(long)]
         contacts_every: Option<u64>,
+        /// Change a value of the scene before it is built, e.g. `--set contact.friction=0.3`
+        /// or `--set generate[0].count=50` (repeatable; checked like the scene itself).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
     },
     /// List the embedded preset scenes: the name, then a short description.
     Presets,
@@ -98,9 +102,10 @@ pub fn execute(command: Command) -> Result<(), String> {
             save,
             threads,
             contacts_every,
+            set,
         } => {
             configure_threads(threads)?;
-            let loaded = scene::load(&scene).map_err(|e| e.to_string())?;
+            let loaded = load_with_overrides(&scene, &set)?;
             let options = RunOptions {
                 steps,
                 out: &out,
@@ -203,6 +208,21 @@ fn check(scene_arg: &str) -> Result<(), String> {
 /// Runs a scene (or a checkpoint of one) and writes its outputs: `history.csv`,
 /// `summary.json`, `breaks.csv` (with breakage), and contacts dumps every `contacts_every`
 /// steps (each with its history row).
+/// The scene `path_or_preset` with the `KEY=VALUE` changes applied, built and checked.
+fn load_with_overrides(path_or_preset: &str, set: &[String]) -> Result<Scene, String> {
+    let (origin, text) = scene::read(path_or_preset).map_err(|e| e.to_string())?;
+    if set.is_empty() {
+        return scene::from_toml(&origin, &text).map_err(|e| e.to_string());
+    }
+    let assignments = set
+        .iter()
+        .map(|a| scene::overrides::parse_assignment(a))
+        .collect::<Result<Vec<_>, _>>()?;
+    let text = scene::overrides::apply(&text, &assignments).map_err(|e| format!("--set: {e}"))?;
+    let origin = format!("{origin} with --set {}", set.join(" --set "));
+    scene::from_toml(&origin, &text).map_err(|e| e.to_string())
+}
+
 fn run(scene: Scene, options: RunOptions<'_>) -> Result<(), String> {
     let mut simulation = match options.resume {
         Some(path) => {

@@ -225,3 +225,44 @@ fn compare_paper_writes_plots_and_verdicts() {
             .any(|v| r.contains(&format!("| {v} |")))
     }));
 }
+
+/// `run --set KEY=VALUE` changes the scene before it is built: a valid change shows in the
+/// summary's scene (friction 0.3 in the history's first row is not observable, so the test
+/// reads the checkpoint's friction), and an invalid one fails naming the field.
+#[test]
+fn run_set_changes_a_value_and_checks_it() {
+    let dir = scratch("run-set");
+    let save = dir.join("end.json");
+    let out = crumble(&[
+        "run",
+        "pile",
+        "--steps",
+        "5",
+        "--set",
+        "contact.friction=0.3",
+        "--out",
+        dir.to_str().unwrap(),
+        "--save",
+        save.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let checkpoint = std::fs::read_to_string(&save).unwrap();
+    assert!(
+        checkpoint.contains("\"friction\":0.3"),
+        "friction 0.3 not in the checkpoint"
+    );
+
+    let out = crumble(&[
+        "run",
+        "pile",
+        "--steps",
+        "5",
+        "--set",
+        "contact.friction=-1",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(!out.status.success());
+    let stderr = text(&out.stderr);
+    assert!(stderr.contains("contact.friction"), "{stderr}");
+}

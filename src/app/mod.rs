@@ -151,9 +151,9 @@ impl CrumbleApp {
     fn top_bar(&mut self, ui: &mut egui::Ui) {
         ui.horizontal_wrapped(|ui| {
             let label = if self.control.mode() == run_control::RunMode::Running {
-                "⏸ Pause"
+                "Pause"
             } else {
-                "▶ Run"
+                "Run"
             };
             if ui.button(label).on_hover_text("Space").clicked() {
                 self.control.toggle_play();

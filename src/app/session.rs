@@ -177,10 +177,8 @@ mod tests {
     #[test]
     fn stepping_takes_exactly_the_planned_steps() {
         let mut session = Session::from_preset("pile").unwrap();
-        let mut control = RunControl {
-            step_n: 3,
-            ..RunControl::default()
-        };
+        let mut control = RunControl::default();
+        control.step_n = 3;
         control.step_many();
         // A budget of several seconds: all three steps fit in one frame.
         control.frame_budget_s = 10.0;

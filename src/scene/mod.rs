@@ -4,6 +4,7 @@
 pub mod build;
 pub mod cutting;
 pub mod generate;
+pub mod overrides;
 pub mod presets;
 pub mod rng;
 pub mod source;
