@@ -74,6 +74,19 @@ pub enum Command {
         #[arg(long)]
         small: bool,
     },
+    /// Run a breakable biaxial scene with its bond strengths divided by each factor and
+    /// tabulate the breakage by stage and mode (why test B breaks less than the paper's).
+    StrengthStudy {
+        /// The scene (file or preset).
+        #[arg(long, default_value = "paper-b-small")]
+        scene: String,
+        /// The factors, comma-separated (each ≥ 1).
+        #[arg(long, value_delimiter = ',', default_value = "1,8,16,32")]
+        factors: Vec<f64>,
+        /// The report.
+        #[arg(long, default_value = "docs/strength-study.md")]
+        report: PathBuf,
+    },
     /// Measure the speed of the engine.
     Bench {
         /// Which benchmark (only `pile`).
@@ -116,6 +129,11 @@ pub fn execute(command: Command) -> Result<(), String> {
             run(loaded, options)
         }
         Command::ComparePaper { out, report, small } => crate::compare::run(&out, &report, small),
+        Command::StrengthStudy {
+            scene,
+            factors,
+            report,
+        } => crate::study::run(&scene, &factors, &report),
         Command::Presets => {
             for preset in presets::PRESETS {
                 let description = scene::spec_from_toml(preset.name, preset.text)

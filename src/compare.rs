@@ -11,14 +11,16 @@ use crumble::simulation::Simulation;
 use plotters::prelude::*;
 
 /// One finished test: its name and its history.
-struct Test {
-    name: String,
-    history: History,
+pub struct Test {
+    /// The scene's name.
+    pub name: String,
+    /// Its history, one row per output step.
+    pub history: History,
 }
 
 impl Test {
     /// Column `name` over the shear stage, paired with the axial strain.
-    fn shear_series(&self, name: &str) -> Vec<(f64, f64)> {
+    pub fn shear_series(&self, name: &str) -> Vec<(f64, f64)> {
         let strain = self.history.column("axial_strain").unwrap_or_default();
         let values = self.history.column(name).unwrap_or_default();
         (0..strain.len())
@@ -28,7 +30,7 @@ impl Test {
     }
 
     /// Column `name` on the last row of a stage.
-    fn at_end_of(&self, stage: Stage, name: &str) -> Option<f64> {
+    pub fn at_end_of(&self, stage: Stage, name: &str) -> Option<f64> {
         let values = self.history.column(name)?;
         (0..values.len())
             .rev()
@@ -103,12 +105,19 @@ pub fn run(out: &Path, report: &Path, small: bool) -> Result<(), String> {
 
 fn run_test(name: &str) -> Result<Test, String> {
     let scene = scene::load(name).map_err(|e| e.to_string())?;
-    let mut simulation = Simulation::new(&scene);
+    run_to_end(&scene)
+}
+
+/// Runs a biaxial scene until its test is done.
+pub fn run_to_end(scene: &scene::Scene) -> Result<Test, String> {
+    let mut simulation = Simulation::new(scene);
     while !simulation.finished() {
-        simulation.advance().map_err(|e| format!("{name}: {e}"))?;
+        simulation
+            .advance()
+            .map_err(|e| format!("{}: {e}", scene.name))?;
     }
     Ok(Test {
-        name: name.to_owned(),
+        name: scene.name.clone(),
         history: simulation.history,
     })
 }
@@ -414,10 +423,17 @@ fn comparison(a: &Test, b: &Test, plots: &Path, report: &Path) -> String {
          `bond_utilisation_max`) was {in_confinement:.3} up to the end of confinement and \
          {in_shear:.3} during shear, with the strengths of Table 2 (σ_t = 35, σ_c = 350, \
          c = 75 MPa). The paper reports most of its breakage during \
-         confinement at 2 MPa, which needs ratios above 1: either its bond stresses are defined \
-         differently (Table 2 lists a modulus E among the breakage parameters, which suggests \
-         stresses from bond deformation), or its strengths are not compared with section stresses. \
-         Until that is settled, B differs from A only in that its particles are bonded clusters \
+         confinement at 2 MPa, which needs ratios above 1. The ratio does not depend on the grain \
+         size or the thickness (both the contact forces and the bond sections scale with d·t), \
+         and shorter bonds do not change it much (corner cracks cutting off tips with \
+         `[cutting] corner_size = [0.12, 0.3]` raised the largest ratio only to 0.17 in \
+         confinement, and needed a 5× smaller time step than the paper's). `crumble strength-study` (docs/strength-study.md) divides all strengths \
+         by a factor: breakage in confinement starts near a factor of 16, and even at 32 the \
+         failures are mostly tension and next to no shear, while the paper's confinement breakage \
+         is mostly shear. So the paper's bond stresses are defined differently from DESIGN §3 \
+         (Table 2 lists a modulus E among the breakage parameters, which suggests stresses from \
+         bond deformation), and its definition is in the cited thesis, not in the paper. Until \
+         that is settled, B differs from A only in that its particles are bonded clusters \
          (slightly softer), and the breakage statements cannot be tested.\n\n\
          ## Coordination number\n\n\
          Z = 2·N_c/N_p counts contacts between different particles (clusters of sub-particles). A \

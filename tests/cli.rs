@@ -266,3 +266,16 @@ fn run_set_changes_a_value_and_checks_it() {
     let stderr = text(&out.stderr);
     assert!(stderr.contains("contact.friction"), "{stderr}");
 }
+
+/// `strength-study` refuses factors below 1 (they would make bonds stronger than Table 2's,
+/// which the study does not ask about) before running anything.
+#[test]
+fn strength_study_refuses_factors_below_one() {
+    let out = crumble(&["strength-study", "--factors", "1,0.5"]);
+    assert!(!out.status.success());
+    assert!(
+        text(&out.stderr).contains("--factors"),
+        "{}",
+        text(&out.stderr)
+    );
+}

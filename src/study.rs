@@ -1,0 +1,113 @@
+//! `crumble strength-study`: how much of test B breaks, and how, when every bond strength is
+//! divided by a factor — the study behind the paper comparison's "why B does not break".
+//!
+//! Dividing σ_t, σ_c and c by one factor keeps the shape of the failure envelope (μ_b is a
+//! ratio and stays); it is the same as raising every bond stress by that factor, so it asks
+//! how far the paper's bond stresses would have to exceed ours for its breakage to appear.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use crate::compare::{Test, run_to_end};
+use crumble::protocol::Stage;
+use crumble::scene::{self, overrides};
+
+/// The strengths of Table 2 that the study scales, with their TOML fields.
+const STRENGTHS: [(&str, f64); 3] = [
+    ("bonds.tensile_strength", 35.0e6),
+    ("bonds.compressive_strength", 350.0e6),
+    ("bonds.cohesion", 75.0e6),
+];
+
+/// Breakage counts of one history row, by mode: tension, compression, shear.
+const MODES: [&str; 3] = ["broken_tension", "broken_compression", "broken_shear"];
+
+/// Runs `scene_name` once per factor in `factors` (in parallel) with its bond strengths
+/// divided by the factor, and writes the table of breakage by stage and mode to `report`.
+pub fn run(scene_name: &str, factors: &[f64], report: &Path) -> Result<(), String> {
+    if factors.is_empty() || factors.iter().any(|f| !(f.is_finite() && *f >= 1.0)) {
+        return Err("--factors must be numbers ≥ 1, e.g. 1,8,16,32".to_owned());
+    }
+    let (origin, text) = scene::read(scene_name).map_err(|e| e.to_string())?;
+    let scenes = factors
+        .iter()
+        .map(|&factor| {
+            let assignments: Vec<(String, toml::Value)> = STRENGTHS
+                .iter()
+                .map(|&(key, table2)| (key.to_owned(), toml::Value::Float(table2 / factor)))
+                .collect();
+            let text = overrides::apply(&text, &assignments)?;
+            scene::from_toml(&format!("{origin} / {factor}"), &text).map_err(|e| e.to_string())
+        })
+        .collect::<Result<Vec<_>, String>>()?;
+    let tests: Vec<Result<Test, String>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = scenes
+            .iter()
+            .map(|scene| scope.spawn(move || run_to_end(scene)))
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| {
+                h.join()
+                    .unwrap_or_else(|_| Err("a run panicked".to_owned()))
+            })
+            .collect()
+    });
+    let tests = tests.into_iter().collect::<Result<Vec<_>, _>>()?;
+    let text = table(scene_name, factors, &tests, report);
+    std::fs::write(report, text).map_err(|e| format!("{}: {e}", report.display()))
+}
+
+/// Broken bonds by mode at the end of `stage` (zeros before any row of it).
+fn broken_at_end_of(test: &Test, stage: Stage) -> [f64; 3] {
+    MODES.map(|mode| test.at_end_of(stage, mode).unwrap_or(0.0))
+}
+
+/// The Markdown report.
+fn table(scene_name: &str, factors: &[f64], tests: &[Test], report: &Path) -> String {
+    let factor_list: Vec<String> = factors.iter().map(|f| format!("{f}")).collect();
+    let mut text = String::new();
+    let _ = writeln!(
+        text,
+        "# Breakage of `{scene_name}` with the bond strengths divided by a factor\n\n\
+         Written by `cargo run --release -- strength-study --scene {scene_name} --factors {} \
+         --report {}`. Each run divides σ_t = 35, σ_c = 350 and c = 75 MPa of Table 2 by the \
+         factor (μ_b = 1.6 stays), which is the same as multiplying every bond stress by it. \
+         Counts are broken bonds (percent of all bonds) at the end of confinement (compaction \
+         included) and at the end of shear (ε_a = 15 %). The paper reports, at 2 MPa: no \
+         compression failures, shear failures dominant in confinement (35 % of bonds), tension \
+         failures growing through shear from 13 % to just under 40 %.\n",
+        factor_list.join(","),
+        report.display()
+    );
+    let _ = writeln!(
+        text,
+        "| factor | σ_t, MPa | bonds | confinement: tension / compression / shear | end of shear: tension / compression / shear | peak sin φ | ε_v at end |"
+    );
+    let _ = writeln!(text, "| --- | --- | --- | --- | --- | --- | --- |");
+    for (factor, test) in factors.iter().zip(tests) {
+        let bonds = test
+            .history
+            .column("bonds_total")
+            .and_then(|c| c.first().copied())
+            .unwrap_or(0.0);
+        let percent = |counts: [f64; 3]| {
+            counts
+                .map(|n| format!("{n:.0} ({:.1} %)", 100.0 * n / bonds.max(1.0)))
+                .join(" / ")
+        };
+        let shear = test.shear_series("sin_phi");
+        let peak = shear.iter().map(|&(_, s)| s).fold(f64::NAN, f64::max);
+        let volumetric = test
+            .at_end_of(Stage::Shear, "volumetric_strain")
+            .unwrap_or(f64::NAN);
+        let _ = writeln!(
+            text,
+            "| {factor} | {:.3} | {bonds:.0} | {} | {} | {peak:.3} | {volumetric:.4} |",
+            35.0 / factor,
+            percent(broken_at_end_of(test, Stage::Confinement)),
+            percent(broken_at_end_of(test, Stage::Shear)),
+        );
+    }
+    text
+}
