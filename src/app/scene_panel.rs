@@ -549,7 +549,9 @@ fn parameter_row(ui: &mut egui::Ui, field: &mut ParameterField) {
             .label(parameter.label())
             .on_hover_text(parameter.path().to_string());
         ui.add_space((LABEL_WIDTH - label.rect.width()).max(0.0));
-        let response = ui.add(egui::TextEdit::singleline(&mut field.text).desired_width(90.0));
+        let response = ui
+            .add(egui::TextEdit::singleline(&mut field.text).desired_width(90.0))
+            .labelled_by(label.id);
         if response.changed() {
             field.problems.clear();
         }

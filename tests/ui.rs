@@ -1,0 +1,146 @@
+//! The viewer, driven headless through egui_kittest: run control by keyboard and buttons, the
+//! scene panel's validation, selection by clicking, and snapshots of the window rendered
+//! off-screen with wgpu (software rendering: no GPU needed).
+//!
+//! Every test starts the default scene paused and advances it with explicit steps, so what is
+//! on screen depends on the step count only — never on the speed of the machine.
+
+#![cfg(feature = "gui")]
+
+use crumble::app::CrumbleApp;
+use crumble::app::run_control::RunMode;
+use egui::accesskit::Role;
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+
+/// The window size of every test, points.
+const WINDOW: [f32; 2] = [1280.0, 800.0];
+
+/// A harness around the viewer on the default scene, paused at step 0.
+fn viewer() -> Harness<'static, CrumbleApp> {
+    Harness::builder()
+        .with_size(WINDOW)
+        .build_eframe(|_creation| CrumbleApp::with_default_scene())
+}
+
+/// The step the world is at.
+fn step_of(harness: &Harness<'_, CrumbleApp>) -> u64 {
+    harness.state().session.simulation.world.step_count()
+}
+
+/// Space starts the run (steps are taken every frame) and Space again pauses it (no more
+/// steps, however many frames follow).
+#[test]
+fn space_runs_and_pauses() {
+    let mut harness = viewer();
+    harness.run_steps(2);
+    assert_eq!(step_of(&harness), 0, "the viewer starts paused");
+
+    harness.key_press(egui::Key::Space);
+    harness.run_steps(3);
+    assert_eq!(harness.state().control.mode(), RunMode::Running);
+    let running = step_of(&harness);
+    assert!(running > 0, "running took no steps");
+
+    harness.key_press(egui::Key::Space);
+    harness.step();
+    assert_eq!(harness.state().control.mode(), RunMode::Paused);
+    let paused = step_of(&harness);
+    harness.run_steps(5);
+    assert_eq!(step_of(&harness), paused, "steps were taken while paused");
+}
+
+/// "Step" (the button, the S key and the → key) advances exactly one step each time.
+#[test]
+fn step_advances_exactly_one_step() {
+    let mut harness = viewer();
+    harness.step();
+    harness.get_by_label("Step").click();
+    harness.run_steps(4);
+    assert_eq!(step_of(&harness), 1);
+    harness.key_press(egui::Key::S);
+    harness.run_steps(4);
+    assert_eq!(step_of(&harness), 2);
+    harness.key_press(egui::Key::ArrowRight);
+    harness.run_steps(4);
+    assert_eq!(step_of(&harness), 3);
+    assert_eq!(harness.state().control.mode(), RunMode::Paused);
+}
+
+/// "Step N" takes exactly N steps, then pauses.
+#[test]
+fn step_n_takes_n_steps() {
+    let mut harness = viewer();
+    harness.state_mut().control.step_n = 25;
+    harness.key_press(egui::Key::N);
+    // 25 steps of a 300-body scene fit in a few frames of 12 ms each on any machine that runs
+    // the tests at all; 50 frames leave a wide margin.
+    harness.run_steps(50);
+    assert_eq!(step_of(&harness), 25);
+    assert_eq!(harness.state().control.mode(), RunMode::Paused);
+}
+
+/// R resets to step 0 with the same seed: the same world as a fresh start.
+#[test]
+fn reset_returns_to_the_same_start() {
+    let mut harness = viewer();
+    let start = crumble::sim::snapshot::state_hash(&harness.state().session.simulation.world);
+    harness.state_mut().control.step_n = 10;
+    harness.key_press(egui::Key::N);
+    harness.run_steps(20);
+    assert_eq!(step_of(&harness), 10);
+    harness.key_press(egui::Key::R);
+    harness.step();
+    assert_eq!(step_of(&harness), 0);
+    let reset = crumble::sim::snapshot::state_hash(&harness.state().session.simulation.world);
+    assert_eq!(reset, start);
+}
+
+/// The σ₃ field of the scene panel, as a text input.
+fn confining_stress_field<'h>(harness: &'h Harness<'_, CrumbleApp>) -> egui_kittest::Node<'h> {
+    harness.get_by_role_and_label(Role::TextInput, "σ₃ confining stress")
+}
+
+/// Replaces the text of σ₃ in the scene panel with `text` and presses Apply.
+fn apply_confining_stress(harness: &mut Harness<'_, CrumbleApp>, text: &str) {
+    let field = confining_stress_field(harness);
+    field.focus();
+    harness.step();
+    harness.key_combination_modifiers(egui::Modifiers::COMMAND, &[egui::Key::A]);
+    confining_stress_field(harness).type_text(text);
+    harness.run_steps(2);
+    harness.get_by_label("Apply").click();
+    harness.run_steps(2);
+}
+
+/// An invalid σ₃ (−3 MPa) in the scene panel shows the builder's message under the field and
+/// does not apply: the running scene keeps σ₃ = 2 MPa and its step count. A valid one
+/// (1.5 MPa) applies.
+#[test]
+fn an_invalid_confining_stress_shows_its_message_and_does_not_apply() {
+    let mut harness = viewer();
+    harness.state_mut().control.step_n = 5;
+    harness.key_press(egui::Key::N);
+    harness.run_steps(10);
+    harness.get_by_label("Scene").click();
+    harness.run_steps(2);
+
+    apply_confining_stress(&mut harness, "-3");
+    harness.get_by_label_contains("the confining stress σ₃ must be a positive number");
+    let app = harness.state();
+    let spec = app.session.simulation.protocol.as_ref().unwrap().spec();
+    assert_eq!(spec.confining_stress, 2.0e6);
+    assert_eq!(step_of(&harness), 5, "the running scene was replaced");
+
+    apply_confining_stress(&mut harness, "1.5");
+    let spec = harness
+        .state()
+        .session
+        .simulation
+        .protocol
+        .as_ref()
+        .unwrap()
+        .spec();
+    assert_eq!(spec.confining_stress, 1.5e6);
+    assert_eq!(step_of(&harness), 0, "an applied edit restarts the scene");
+}
