@@ -1,17 +1,479 @@
-//! Live rose diagrams of contact normals and mean forces. (Placeholder until the roses land.)
+//! Live rose diagrams (DESIGN §4 "Roses"): the contact normals and the mean normal and
+//! tangential forces of the interparticle contacts by direction, as polar petals with the
+//! fitted second-harmonic curves of [`Fabric`](crate::analysis::fabric::Fabric) overlaid.
+//!
+//! Directions are axes: a bin at θ is drawn at θ and θ + π. The diagrams have y up (the
+//! axial direction of a biaxial test) and x to the right, like the canvas. The rose is
+//! computed only while the panel is shown, and again only when the world has stepped or the
+//! bin count has changed.
+
+use std::f64::consts::PI;
+use std::hash::{DefaultHasher, Hash, Hasher};
+use std::ops::RangeInclusive;
+
+use egui::{Color32, Pos2, Shape, Stroke, Vec2};
 
 use super::session::Session;
+use crate::analysis::fabric::{Rose, rose};
+use crate::analysis::stress::contact_records;
 
-/// The rose panel's settings.
-#[derive(Clone, Debug, Default)]
-pub struct RosePanel {}
+/// The bin counts the slider offers (bins over [0, π)).
+pub const BIN_RANGE: RangeInclusive<usize> = 8..=72;
+
+/// The bin count of a new panel.
+pub const DEFAULT_BINS: usize = 18;
+
+/// Side of a rose diagram, points.
+const DIAGRAM_SIZE: f32 = 150.0;
+
+/// Arc segments per radian of a petal's or the fit's outline.
+const SEGMENTS_PER_RADIAN: f64 = 12.0;
+
+/// Normal petals.
+const NORMAL_FILL: Color32 = Color32::from_rgb(70, 130, 200);
+/// Normal force petals.
+const NORMAL_FORCE_FILL: Color32 = Color32::from_rgb(210, 120, 50);
+/// Tangential force petals where the mean f_t is positive (along t = (−n_y, n_x), that is
+/// counter-clockwise on particle j).
+const POSITIVE_SHEAR_FILL: Color32 = Color32::from_rgb(60, 170, 90);
+/// Tangential force petals where the mean f_t is negative (clockwise on particle j).
+const NEGATIVE_SHEAR_FILL: Color32 = Color32::from_rgb(170, 80, 170);
+/// The fitted curves.
+const FIT_COLOUR: Color32 = Color32::from_rgb(240, 220, 80);
+/// The major direction.
+const MAJOR_COLOUR: Color32 = Color32::from_rgb(230, 60, 60);
+
+/// Which state of the world a rose was computed from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct RoseKey {
+    /// [`scene_fingerprint`] of the session.
+    scene: u64,
+    /// The world's step count.
+    step: u64,
+    /// Bins over [0, π).
+    bins: usize,
+}
+
+/// A rose and the state it was computed from.
+#[derive(Clone, Debug)]
+struct CachedRose {
+    key: RoseKey,
+    rose: Rose,
+}
+
+/// The rose panel: its bin count and the rose last computed.
+#[derive(Clone, Debug)]
+pub struct RosePanel {
+    /// Number of angular bins over [0, π).
+    pub bins: usize,
+    cache: Option<CachedRose>,
+}
+
+impl Default for RosePanel {
+    /// [`DEFAULT_BINS`] bins, nothing computed yet.
+    fn default() -> Self {
+        Self {
+            bins: DEFAULT_BINS,
+            cache: None,
+        }
+    }
+}
+
+/// Identifies the scene a session runs (its TOML text, which holds the seed and every edit),
+/// so that a cache keyed on the step count is not fooled by a new scene at the same step.
+/// A reset scene at the same step is the same state (runs are deterministic).
+pub(super) fn scene_fingerprint(session: &Session) -> u64 {
+    let mut hasher = DefaultHasher::new();
+    session.text.hash(&mut hasher);
+    hasher.finish()
+}
 
 impl RosePanel {
-    /// Draws the roses of the current contacts.
+    /// Draws the bin slider, the three roses of the current contacts and their anisotropies.
     pub fn show(&mut self, ui: &mut egui::Ui, session: &Session) {
+        ui.horizontal(|ui| {
+            ui.strong("Roses");
+            ui.add(egui::Slider::new(&mut self.bins, BIN_RANGE).text("bins"));
+        });
+        let rose = self.rose(session);
+        let fabric = &rose.fabric;
+        if fabric.contacts == 0 {
+            ui.label("no contacts yet");
+            return;
+        }
         ui.label(format!(
-            "{} contacts",
-            session.simulation.world.contacts().len()
+            "{} contacts, sin φ_SFF = {:.3}",
+            fabric.contacts,
+            fabric.sin_phi_sff()
         ));
+        let half_width = 0.5 * rose.bin_width();
+
+        ui.label("contact normals");
+        let normals = RoseDiagram {
+            petals: petals(rose, &rose.normal_fraction, |_| NORMAL_FILL),
+            half_width,
+            fit: &|theta| rose.fitted_normal_fraction(theta).max(0.0),
+            major: fabric.theta_a,
+        };
+        show_rose(ui, &normals, |ui| {
+            ui.label(format!("a = {:.3}", fabric.a));
+            ui.label(format!("θ_a = {:.1}°", fabric.theta_a.to_degrees()));
+        });
+
+        ui.label("mean normal force");
+        let normal_force = RoseDiagram {
+            petals: petals(rose, &rose.mean_fn, |_| NORMAL_FORCE_FILL),
+            half_width,
+            fit: &|theta| rose.fitted_mean_fn(theta).max(0.0),
+            major: fabric.theta_n,
+        };
+        show_rose(ui, &normal_force, |ui| {
+            ui.label(format!("f₀ = {:.3} kN", fabric.f0 * 1e-3));
+            ui.label(format!("aₙ = {:.3}", fabric.a_n));
+            ui.label(format!("θₙ = {:.1}°", fabric.theta_n.to_degrees()));
+        });
+
+        ui.label("mean tangential force |f̄ₜ|");
+        let shear = RoseDiagram {
+            petals: petals(rose, &rose.mean_ft, shear_fill),
+            half_width,
+            fit: &|theta| rose.fitted_mean_ft(theta).abs(),
+            major: fabric.theta_t,
+        };
+        show_rose(ui, &shear, |ui| {
+            ui.label(format!("aₜ = {:.3}", fabric.a_t));
+            ui.label(format!("θₜ = {:.1}°", fabric.theta_t.to_degrees()));
+            ui.colored_label(POSITIVE_SHEAR_FILL, "■ f̄ₜ > 0");
+            ui.colored_label(NEGATIVE_SHEAR_FILL, "■ f̄ₜ < 0");
+        });
+        ui.weak(format!(
+            "at step {}",
+            self.computed_at().unwrap_or_default()
+        ))
+        .on_hover_text(
+            "Petals: bins; yellow: the fitted second-harmonic curve; red: its major \
+                 direction (for f̄ₜ, θₜ where the fit changes sign). The tangential rose \
+                 shows |f̄ₜ| coloured by sign, and the magnitude of the fit.",
+        );
+    }
+
+    /// The step the cached rose was computed at, if one is cached.
+    pub fn computed_at(&self) -> Option<u64> {
+        self.cache.as_ref().map(|cached| cached.key.step)
+    }
+
+    /// The rose of the session's current contacts, computed again only when the world has
+    /// stepped, the scene has changed or the bin count has changed.
+    fn rose(&mut self, session: &Session) -> &Rose {
+        let world = &session.simulation.world;
+        let key = RoseKey {
+            scene: scene_fingerprint(session),
+            step: world.step_count(),
+            bins: self.bins.clamp(*BIN_RANGE.start(), *BIN_RANGE.end()),
+        };
+        if self.cache.as_ref().is_none_or(|cached| cached.key != key) {
+            self.cache = Some(CachedRose {
+                key,
+                rose: rose(&contact_records(world), key.bins),
+            });
+        }
+        &self.cache.as_ref().expect("the rose was cached above").rose
+    }
+}
+
+/// The colour of a tangential force petal: by the sign of the bin's mean f_t.
+fn shear_fill(mean_ft: f64) -> Color32 {
+    if mean_ft >= 0.0 {
+        POSITIVE_SHEAR_FILL
+    } else {
+        NEGATIVE_SHEAR_FILL
+    }
+}
+
+/// One bin of a rose diagram, drawn at θ and θ + π.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Petal {
+    /// Bin centre, rad in [0, π).
+    theta: f64,
+    /// Length in the diagram's units (≥ 0).
+    length: f64,
+    /// Fill colour.
+    fill: Color32,
+}
+
+/// The petals of `values` (one per bin of `rose`): lengths |value|, coloured by `fill` of
+/// the value.
+fn petals(rose: &Rose, values: &[f64], fill: impl Fn(f64) -> Color32) -> Vec<Petal> {
+    rose.bin_centres
+        .iter()
+        .zip(values)
+        .map(|(&theta, &value)| Petal {
+            theta,
+            length: value.abs(),
+            fill: fill(value),
+        })
+        .collect()
+}
+
+/// A polar diagram: petals, a fitted curve and its major direction.
+struct RoseDiagram<'a> {
+    petals: Vec<Petal>,
+    /// Half the angular width of a petal, rad.
+    half_width: f64,
+    /// The fitted curve's radius at θ in the petals' units (≥ 0), π-periodic.
+    fit: &'a dyn Fn(f64) -> f64,
+    /// The major direction, rad.
+    major: f64,
+}
+
+impl RoseDiagram<'_> {
+    /// The largest radius of the petals and the fitted curve (0 when all are 0 or not
+    /// finite), which the diagram's outer circle stands for.
+    fn extent(&self) -> f64 {
+        let petals = self.petals.iter().map(|p| p.length);
+        let fit = (0..180).map(|k| (self.fit)(k as f64 * PI / 180.0));
+        petals
+            .chain(fit)
+            .filter(|r| r.is_finite())
+            .fold(0.0, f64::max)
+    }
+
+    /// The shapes of the diagram centred at `centre` with outer radius `radius`: a reference
+    /// circle, the petals, the fit and the major direction.
+    fn shapes(&self, centre: Pos2, radius: f32, visuals: &egui::Visuals) -> Vec<Shape> {
+        let frame = Stroke::new(1.0, visuals.weak_text_color());
+        let mut shapes = vec![
+            Shape::circle_stroke(centre, radius, frame),
+            Shape::line_segment(
+                [centre - radius * Vec2::X, centre + radius * Vec2::X],
+                frame,
+            ),
+            Shape::line_segment(
+                [centre - radius * Vec2::Y, centre + radius * Vec2::Y],
+                frame,
+            ),
+        ];
+        let extent = self.extent();
+        if extent <= 0.0 {
+            return shapes;
+        }
+        let scale = f64::from(radius) / extent;
+        for petal in &self.petals {
+            let length = (petal.length * scale) as f32;
+            // Empty bins, and NaN lengths, have no petal.
+            if length.is_nan() || length <= 0.0 {
+                continue;
+            }
+            for theta in [petal.theta, petal.theta + PI] {
+                let outline = petal_outline(centre, theta, self.half_width, length);
+                shapes.push(Shape::convex_polygon(
+                    outline,
+                    petal.fill.gamma_multiply(0.75),
+                    Stroke::new(0.5, petal.fill),
+                ));
+            }
+        }
+        let steps = (2.0 * PI * SEGMENTS_PER_RADIAN).ceil() as usize;
+        let fit = (0..steps)
+            .map(|k| {
+                let theta = 2.0 * PI * k as f64 / steps as f64;
+                let r = (self.fit)(theta) * scale;
+                centre + (if r.is_finite() { r as f32 } else { 0.0 }) * screen_direction(theta)
+            })
+            .collect();
+        shapes.push(Shape::closed_line(fit, Stroke::new(1.5, FIT_COLOUR)));
+        let major = radius * screen_direction(self.major);
+        shapes.push(Shape::line_segment(
+            [centre - major, centre + major],
+            Stroke::new(1.5, MAJOR_COLOUR),
+        ));
+        shapes
+    }
+}
+
+/// The unit vector on screen of the direction θ measured counter-clockwise from x, with y
+/// up (screen y grows downwards).
+fn screen_direction(theta: f64) -> Vec2 {
+    Vec2::new(theta.cos() as f32, -theta.sin() as f32)
+}
+
+/// The outline of a petal: the circular sector at `centre` of radius `length` from
+/// θ − half_width to θ + half_width.
+fn petal_outline(centre: Pos2, theta: f64, half_width: f64, length: f32) -> Vec<Pos2> {
+    let segments = ((2.0 * half_width * SEGMENTS_PER_RADIAN).ceil() as usize).max(2);
+    std::iter::once(centre)
+        .chain((0..=segments).map(|k| {
+            let angle = theta - half_width + 2.0 * half_width * k as f64 / segments as f64;
+            centre + length * screen_direction(angle)
+        }))
+        .collect()
+}
+
+/// Draws `diagram` with its figures (`figures`) beside it.
+fn show_rose(ui: &mut egui::Ui, diagram: &RoseDiagram<'_>, figures: impl FnOnce(&mut egui::Ui)) {
+    ui.horizontal(|ui| {
+        let (response, painter) =
+            ui.allocate_painter(Vec2::splat(DIAGRAM_SIZE), egui::Sense::hover());
+        let rect = response.rect;
+        painter.extend(diagram.shapes(rect.center(), 0.47 * rect.width(), ui.visuals()));
+        ui.vertical(figures);
+    });
+}
+
+#[cfg(test)]
+pub(super) mod tests {
+    use super::*;
+    use crate::analysis::stress::ContactRecord;
+    use glam::DVec2;
+
+    /// An interparticle contact with this normal and these forces.
+    fn contact(normal: DVec2, f_n: f64, f_t: f64) -> ContactRecord {
+        ContactRecord {
+            body_i: 0,
+            body_j: 1,
+            particle_i: 0,
+            particle_j: 1,
+            wall: -1,
+            point: DVec2::ZERO,
+            normal: normal.normalize(),
+            f_n,
+            f_t,
+            branch: normal,
+        }
+    }
+
+    /// Runs one frame of a fresh egui context with `show` as its ui, as the viewer would.
+    pub(in crate::app) fn frame(show: impl FnMut(&mut egui::Ui)) {
+        let ctx = egui::Context::default();
+        let mut output = ctx.run_ui(egui::RawInput::default(), show);
+        // Nothing renders the font atlas here.
+        output.textures_delta.clear();
+    }
+
+    /// Draws the panel once on `session`.
+    fn draw(panel: &mut RosePanel, session: &Session) {
+        frame(|ui| panel.show(ui, session));
+    }
+
+    #[test]
+    fn rose_petals_of_vertical_normals_are_longest_upwards() {
+        let mut records = vec![contact(DVec2::Y, 2.0, 0.0); 10];
+        records.extend([
+            contact(DVec2::X, 1.0, 0.0),
+            contact(DVec2::new(1.0, 1.0), 1.0, 0.0),
+        ]);
+        let rose = rose(&records, 18);
+        let diagram = RoseDiagram {
+            petals: petals(&rose, &rose.normal_fraction, |_| NORMAL_FILL),
+            half_width: 0.5 * rose.bin_width(),
+            fit: &|theta| rose.fitted_normal_fraction(theta).max(0.0),
+            major: rose.fabric.theta_a,
+        };
+        let centre = Pos2::new(100.0, 100.0);
+        // The point of the petals and the fit farthest from the centre.
+        let farthest = diagram
+            .shapes(centre, 50.0, &egui::Visuals::dark())
+            .iter()
+            .filter_map(|shape| match shape {
+                Shape::Path(path) => Some(path.points.clone()),
+                _ => None,
+            })
+            .flatten()
+            .max_by(|p, q| p.distance(centre).total_cmp(&q.distance(centre)))
+            .unwrap();
+        assert!(
+            (farthest.distance(centre) - 50.0).abs() < 1e-3,
+            "{farthest:?}"
+        );
+        assert!(
+            (farthest.x - centre.x).abs() < 10.0,
+            "{farthest:?} not vertical"
+        );
+        // The longest petal points up (screen y decreases) and down.
+        let longest = diagram
+            .petals
+            .iter()
+            .max_by(|p, q| p.length.total_cmp(&q.length))
+            .unwrap();
+        assert!((longest.theta - 0.5 * PI).abs() <= diagram.half_width);
+        let tip = petal_outline(centre, longest.theta, 0.0, 50.0)[1];
+        assert!(tip.y < centre.y - 49.0, "{tip:?} is not above {centre:?}");
+        assert!((diagram.major - 0.5 * PI).abs() < 0.1, "{}", diagram.major);
+    }
+
+    #[test]
+    fn a_rose_petal_is_the_sector_of_its_bin() {
+        let centre = Pos2::new(10.0, 20.0);
+        let outline = petal_outline(centre, 0.0, 0.1, 30.0);
+        assert_eq!(outline[0], centre);
+        for point in &outline[1..] {
+            assert!((point.distance(centre) - 30.0).abs() < 1e-4);
+            let angle = f64::from(-(point.y - centre.y)).atan2(f64::from(point.x - centre.x));
+            assert!(angle.abs() <= 0.1 + 1e-6, "{angle}");
+        }
+        // It spans the whole bin, from one edge to the other.
+        let first = outline[1] - centre;
+        let last = outline.last().unwrap().to_owned() - centre;
+        assert!(first.y > 0.0 && last.y < 0.0, "{first:?} {last:?}");
+    }
+
+    /// `session` after `steps` more steps.
+    fn stepped(mut session: Session, steps: u64) -> Session {
+        for _ in 0..steps {
+            session.simulation.advance().unwrap();
+        }
+        session
+    }
+
+    #[test]
+    fn the_rose_cache_skips_recomputation_until_the_world_steps() {
+        let session = stepped(Session::from_preset("paper-b-small").unwrap(), 400);
+        let mut panel = RosePanel::default();
+        draw(&mut panel, &session);
+        assert_eq!(panel.computed_at(), Some(400));
+        let cached = panel.rose(&session).clone();
+
+        // Another assembly at the same step, passed off as the same scene: its own rose
+        // differs, but the cache (keyed on scene and step) must not recompute it.
+        let mut other = stepped(session.reseeded(12).unwrap(), 400);
+        other.text.clone_from(&session.text);
+        let own = rose(&contact_records(&other.simulation.world), DEFAULT_BINS);
+        assert_ne!(
+            own, cached,
+            "the test needs a different state at the same step"
+        );
+        draw(&mut panel, &other);
+        assert_eq!(panel.rose(&other), &cached);
+
+        // Under its own scene text it is recomputed at the same step.
+        other.text = session.reseeded(12).unwrap().text;
+        assert_eq!(panel.rose(&other), &own);
+
+        // One step later it is recomputed.
+        let other = stepped(other, 1);
+        draw(&mut panel, &other);
+        assert_eq!(panel.computed_at(), Some(401));
+        let fresh = rose(&contact_records(&other.simulation.world), DEFAULT_BINS);
+        assert_eq!(panel.rose(&other), &fresh);
+    }
+
+    #[test]
+    fn the_rose_is_recomputed_for_a_new_bin_count() {
+        let session = Session::from_preset("paper-b-small").unwrap();
+        let mut panel = RosePanel::default();
+        assert_eq!(panel.rose(&session).counts.len(), DEFAULT_BINS);
+        panel.bins = 36;
+        assert_eq!(panel.rose(&session).counts.len(), 36);
+        // Out of the slider's range: clamped, never zero bins.
+        panel.bins = 0;
+        assert_eq!(panel.rose(&session).counts.len(), *BIN_RANGE.start());
+    }
+
+    #[test]
+    fn the_rose_panel_says_so_without_contacts() {
+        let session = Session::from_preset("collision").unwrap();
+        let mut panel = RosePanel::default();
+        draw(&mut panel, &session);
+        assert_eq!(panel.rose(&session).fabric.contacts, 0);
     }
 }
