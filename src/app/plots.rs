@@ -1,14 +1,543 @@
-//! Live plots against axial strain. (Placeholder until the plots land.)
+//! Live plots of the history (DESIGN §4): for a biaxial test sin φ (from the contacts, the
+//! walls and the stress–force–fabric relation), ε_v, the coordination number, the
+//! anisotropies and the broken bonds by mode against the axial strain ε_a, with the test's
+//! stages shaded; for other scenes whatever the history holds (kinetic energy, contacts,
+//! wall stresses, broken bonds) against time.
+//!
+//! A plot is offered only when the history has at least one of its columns, and a missing
+//! column is left out. Series are built only for the plots shown, and kept: a frame with no
+//! new history rows copies nothing (the lines borrow the kept points), and new rows are
+//! appended to them.
 
+use egui_plot::{Legend, Line, Plot, PlotPoint, Span};
+
+use super::roses::scene_fingerprint;
 use super::session::Session;
+use crate::analysis::History;
+use crate::protocol::Stage;
 
-/// The plot panel's settings.
+/// Which history columns a plot draws.
+#[derive(Clone, Copy, Debug)]
+enum Columns {
+    /// These columns, each with its legend label.
+    Named(&'static [(&'static str, &'static str)]),
+    /// Every column named `wall_<name>_<suffix>`, labelled with the wall's name.
+    OfEachWall(&'static str),
+}
+
+/// A plot the panel offers.
+#[derive(Clone, Copy, Debug)]
+struct PlotKind {
+    /// Title, with the unit of the values shown.
+    title: &'static str,
+    /// What it draws.
+    columns: Columns,
+    /// Factor from the history's values to the values shown (e.g. 100 for %).
+    scale: f64,
+    /// Shown in a new panel.
+    shown_by_default: bool,
+}
+
+/// The plots the panel offers, in order.
+const PLOT_KINDS: [PlotKind; 8] = [
+    PlotKind {
+        title: "sin φ",
+        columns: Columns::Named(&[
+            ("sin_phi", "contacts"),
+            ("wall_sin_phi", "walls"),
+            ("sin_phi_sff", "stress–force–fabric"),
+        ]),
+        scale: 1.0,
+        shown_by_default: true,
+    },
+    PlotKind {
+        title: "ε_v (%)",
+        columns: Columns::Named(&[("volumetric_strain", "ε_v")]),
+        scale: 100.0,
+        shown_by_default: true,
+    },
+    PlotKind {
+        title: "coordination",
+        columns: Columns::Named(&[
+            ("coordination", "Z"),
+            ("coordination_nonrattler", "Z without rattlers"),
+        ]),
+        scale: 1.0,
+        shown_by_default: false,
+    },
+    PlotKind {
+        title: "anisotropy",
+        columns: Columns::Named(&[("a", "a"), ("a_n", "aₙ"), ("a_t", "aₜ")]),
+        scale: 1.0,
+        shown_by_default: false,
+    },
+    PlotKind {
+        title: "broken bonds",
+        columns: Columns::Named(&[
+            ("broken_tension", "tension"),
+            ("broken_compression", "compression"),
+            ("broken_shear", "shear"),
+        ]),
+        scale: 1.0,
+        shown_by_default: false,
+    },
+    PlotKind {
+        title: "kinetic energy (J)",
+        columns: Columns::Named(&[("kinetic_energy", "E_k")]),
+        scale: 1.0,
+        shown_by_default: true,
+    },
+    PlotKind {
+        title: "contacts",
+        columns: Columns::Named(&[("contacts", "between bodies"), ("wall_contacts", "walls")]),
+        scale: 1.0,
+        shown_by_default: false,
+    },
+    PlotKind {
+        title: "wall stress (MPa)",
+        columns: Columns::OfEachWall("stress"),
+        scale: 1e-6,
+        shown_by_default: false,
+    },
+];
+
+/// The quantity along the horizontal axis.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Abscissa {
+    /// Axial strain ε_a, % (0 before shear), when the history has it.
+    AxialStrain,
+    /// Time, s.
+    Time,
+}
+
+impl Abscissa {
+    /// The axis label.
+    fn label(self) -> &'static str {
+        match self {
+            Self::AxialStrain => "ε_a (%)",
+            Self::Time => "t (s)",
+        }
+    }
+
+    /// The history column and the factor to the values shown.
+    fn column(self) -> (&'static str, f64) {
+        match self {
+            Self::AxialStrain => ("axial_strain", 100.0),
+            Self::Time => ("time", 1.0),
+        }
+    }
+}
+
+/// The shaded range of one stage of a biaxial test along the horizontal axis.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct StageBand {
+    stage: Stage,
+    start: f64,
+    end: f64,
+}
+
+/// The points of one plot's lines, built from the first `rows` history rows.
 #[derive(Clone, Debug, Default)]
-pub struct PlotPanel {}
+struct PlotSeries {
+    rows: usize,
+    /// One line per column found: its label and points.
+    lines: Vec<(String, Vec<PlotPoint>)>,
+}
+
+/// Which history the kept series were built from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct SeriesKey {
+    /// [`scene_fingerprint`] of the session.
+    scene: u64,
+    abscissa: Abscissa,
+}
+
+/// The kept series of every plot (`None` until first shown) and the stage bands.
+#[derive(Clone, Debug)]
+struct SeriesCache {
+    key: SeriesKey,
+    /// History rows folded into `stages`.
+    stage_rows: usize,
+    stages: Vec<StageBand>,
+    plots: [Option<PlotSeries>; PLOT_KINDS.len()],
+}
+
+impl SeriesCache {
+    fn new(key: SeriesKey) -> Self {
+        Self {
+            key,
+            stage_rows: 0,
+            stages: Vec::new(),
+            plots: Default::default(),
+        }
+    }
+}
+
+/// The plot panel: which plots are shown, the horizontal axis, and the series kept.
+#[derive(Clone, Debug)]
+pub struct PlotPanel {
+    /// Whether each plot is shown.
+    shown: [bool; PLOT_KINDS.len()],
+    /// The preferred horizontal axis (time when the history has no axial strain).
+    pub abscissa: Abscissa,
+    cache: Option<SeriesCache>,
+}
+
+impl Default for PlotPanel {
+    /// sin φ, ε_v and the kinetic energy against ε_a; nothing built yet.
+    fn default() -> Self {
+        Self {
+            shown: PLOT_KINDS.map(|kind| kind.shown_by_default),
+            abscissa: Abscissa::AxialStrain,
+            cache: None,
+        }
+    }
+}
+
+/// Where `name` is among `history`'s columns.
+fn column_index(history: &History, name: &str) -> Option<usize> {
+    history.columns().iter().position(|c| c == name)
+}
+
+impl Columns {
+    /// The history columns this draws that exist: index and legend label.
+    fn find(self, history: &History) -> Vec<(usize, String)> {
+        match self {
+            Self::Named(columns) => columns
+                .iter()
+                .filter_map(|&(name, label)| Some((column_index(history, name)?, label.to_owned())))
+                .collect(),
+            Self::OfEachWall(suffix) => history
+                .columns()
+                .iter()
+                .enumerate()
+                .filter_map(|(index, column)| {
+                    let wall = column.strip_prefix("wall_")?.strip_suffix(suffix)?;
+                    Some((index, wall.strip_suffix('_')?.to_owned()))
+                })
+                .collect(),
+        }
+    }
+}
+
+/// The horizontal axis used for `history` when `preferred` is chosen: the preferred one if
+/// the history has its column, else time; `None` when it has neither.
+fn abscissa_of(history: &History, preferred: Abscissa) -> Option<(Abscissa, usize)> {
+    [preferred, Abscissa::Time]
+        .into_iter()
+        .find_map(|abscissa| Some((abscissa, column_index(history, abscissa.column().0)?)))
+}
+
+/// Appends to `series` the points of the history rows it has not seen.
+fn extend_series(
+    series: &mut PlotSeries,
+    kind: &PlotKind,
+    history: &History,
+    (x, x_scale): (usize, f64),
+) {
+    let columns = kind.columns.find(history);
+    if series.lines.len() != columns.len() {
+        series.rows = 0;
+        series.lines = columns
+            .iter()
+            .map(|(_, label)| (label.clone(), Vec::new()))
+            .collect();
+    }
+    let rows = &history.rows()[series.rows.min(history.rows().len())..];
+    for ((column, _), (_, points)) in columns.iter().zip(&mut series.lines) {
+        points.extend(rows.iter().filter_map(|row| {
+            let point = PlotPoint::new(row.get(x)? * x_scale, row.get(*column)? * kind.scale);
+            (point.x.is_finite() && point.y.is_finite()).then_some(point)
+        }));
+    }
+    series.rows = history.rows().len();
+}
+
+/// Folds the stages of the history rows from `cache.stage_rows` on into its bands.
+fn extend_stages(cache: &mut SeriesCache, history: &History, (x, x_scale): (usize, f64)) {
+    for (index, row) in history.rows().iter().enumerate().skip(cache.stage_rows) {
+        let (Some(stage), Some(&value)) = (history.stage(index), row.get(x)) else {
+            continue;
+        };
+        let value = value * x_scale;
+        match cache.stages.last_mut() {
+            Some(band) if band.stage == stage => band.end = value,
+            _ => cache.stages.push(StageBand {
+                stage,
+                start: value,
+                end: value,
+            }),
+        }
+    }
+    cache.stage_rows = history.rows().len();
+}
+
+/// The shading of a stage.
+fn stage_fill(stage: Stage) -> egui::Color32 {
+    let [r, g, b] = match stage {
+        Stage::Compaction => [90, 90, 160],
+        Stage::Confinement => [90, 160, 90],
+        Stage::Shear => [160, 120, 60],
+        Stage::Done => [120, 120, 120],
+    };
+    egui::Color32::from_rgba_unmultiplied(r, g, b, 40)
+}
 
 impl PlotPanel {
-    /// Draws the history's plots.
+    /// Draws the plot choice and the plots shown, side by side with their x axes linked.
     pub fn show(&mut self, ui: &mut egui::Ui, session: &Session) {
-        ui.label(format!("{} rows", session.simulation.history.rows().len()));
+        let history = &session.simulation.history;
+        let offered: Vec<bool> = PLOT_KINDS
+            .iter()
+            .map(|kind| !kind.columns.find(history).is_empty())
+            .collect();
+        let used = abscissa_of(history, self.abscissa);
+        ui.horizontal_wrapped(|ui| {
+            ui.strong("Plots");
+            for ((kind, shown), &offered) in PLOT_KINDS.iter().zip(&mut self.shown).zip(&offered) {
+                if offered {
+                    ui.checkbox(shown, kind.title);
+                }
+            }
+            ui.separator();
+            if column_index(history, Abscissa::AxialStrain.column().0).is_some() {
+                ui.label("x:");
+                for abscissa in [Abscissa::AxialStrain, Abscissa::Time] {
+                    ui.selectable_value(&mut self.abscissa, abscissa, abscissa.label())
+                        .on_hover_text(
+                            "ε_a is 0 until shear starts: the stages before it are seen \
+                             against time",
+                        );
+                }
+            }
+        });
+        let Some((abscissa, x)) = used else {
+            ui.label("this history has no time column to plot against");
+            return;
+        };
+        let visible: Vec<usize> = (0..PLOT_KINDS.len())
+            .filter(|&k| self.shown[k] && offered[k])
+            .collect();
+        if visible.is_empty() {
+            ui.label("choose a plot above");
+            return;
+        }
+        let x = (x, abscissa.column().1);
+        let cache = self.series(session, abscissa, x, &visible);
+        let link = ui.make_persistent_id("plots x");
+        ui.columns(visible.len(), |columns| {
+            for (ui, &k) in columns.iter_mut().zip(&visible) {
+                let kind = &PLOT_KINDS[k];
+                ui.label(kind.title);
+                let series = cache.plots[k].as_ref();
+                Plot::new(("plot", k))
+                    .link_axis(link, [true, false])
+                    .link_cursor(link, [true, false])
+                    .x_axis_label(abscissa.label())
+                    .legend(Legend::default())
+                    .show(ui, |plot| {
+                        for band in &cache.stages {
+                            plot.span(
+                                Span::new(band.stage.name(), band.start..=band.end)
+                                    .fill(stage_fill(band.stage))
+                                    .border_width(0.5),
+                            );
+                        }
+                        for (label, points) in series.map_or(&[][..], |s| &s.lines) {
+                            plot.line(Line::new(label.as_str(), points.as_slice()));
+                        }
+                    });
+            }
+        });
+    }
+
+    /// The kept series brought up to date for the `visible` plots: rebuilt after a new
+    /// scene or horizontal axis, extended by the new rows otherwise, untouched when there
+    /// are none.
+    fn series(
+        &mut self,
+        session: &Session,
+        abscissa: Abscissa,
+        x: (usize, f64),
+        visible: &[usize],
+    ) -> &SeriesCache {
+        let history = &session.simulation.history;
+        let key = SeriesKey {
+            scene: scene_fingerprint(session),
+            abscissa,
+        };
+        let rows = history.rows().len();
+        // A new scene or axis, or a history that has shrunk (a reset): start again.
+        if self
+            .cache
+            .as_ref()
+            .is_none_or(|cache| cache.key != key || cache.stage_rows > rows)
+        {
+            self.cache = Some(SeriesCache::new(key));
+        }
+        let cache = self.cache.as_mut().expect("the cache was set above");
+        if cache.stage_rows != rows {
+            extend_stages(cache, history, x);
+        }
+        for &k in visible {
+            let series = cache.plots[k].get_or_insert_with(PlotSeries::default);
+            if series.rows > rows {
+                *series = PlotSeries::default();
+            }
+            if series.rows != rows {
+                extend_series(series, &PLOT_KINDS[k], history, x);
+            }
+        }
+        cache
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::analysis::biaxial::BIAXIAL_COLUMNS;
+
+    /// Draws the panel once on `session`, as a frame of the viewer would.
+    fn draw(panel: &mut PlotPanel, session: &Session) {
+        super::super::roses::tests::frame(|ui| panel.show(ui, session));
+    }
+
+    /// The kept points of plot `title`'s line `label`.
+    fn points<'a>(panel: &'a PlotPanel, title: &str, label: &str) -> &'a [PlotPoint] {
+        let k = PLOT_KINDS
+            .iter()
+            .position(|kind| kind.title == title)
+            .unwrap();
+        let series = panel.cache.as_ref().unwrap().plots[k].as_ref().unwrap();
+        let (_, points) = series.lines.iter().find(|(l, _)| l == label).unwrap();
+        points
+    }
+
+    /// A biaxial history of `rows` rows where every value is `value` but the step, time and
+    /// axial strain, which grow with the row.
+    fn biaxial_history(rows: usize, value: f64) -> History {
+        let mut history = History::with_columns(&BIAXIAL_COLUMNS);
+        for index in 0..rows {
+            history.push(biaxial_row(index, value), Some(Stage::Shear));
+        }
+        history
+    }
+
+    fn biaxial_row(index: usize, value: f64) -> Vec<f64> {
+        BIAXIAL_COLUMNS
+            .iter()
+            .map(|&column| match column {
+                "step" | "time" => index as f64,
+                "axial_strain" => 0.01 * index as f64,
+                _ => value,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn plot_series_are_kept_while_no_rows_are_added() {
+        let mut session = Session::from_preset("paper-b-small").unwrap();
+        session.simulation.history = biaxial_history(5, 0.25);
+        let mut panel = PlotPanel::default();
+        draw(&mut panel, &session);
+        let first = points(&panel, "sin φ", "contacts").to_vec();
+        assert_eq!(first.len(), 5);
+        assert_eq!(first[4], PlotPoint::new(4.0, 0.25), "x is ε_a in %");
+
+        // Other values, as many rows: the kept series are not rebuilt.
+        session.simulation.history = biaxial_history(5, 0.5);
+        draw(&mut panel, &session);
+        assert_eq!(points(&panel, "sin φ", "contacts"), first.as_slice());
+
+        // A new row is appended to them.
+        session
+            .simulation
+            .history
+            .push(biaxial_row(5, 0.75), Some(Stage::Shear));
+        draw(&mut panel, &session);
+        let extended = points(&panel, "sin φ", "contacts");
+        assert_eq!(&extended[..5], first.as_slice());
+        assert_eq!(extended[5], PlotPoint::new(5.0, 0.75));
+    }
+
+    #[test]
+    fn plot_series_are_built_only_for_plots_shown() {
+        let session = Session::from_preset("paper-b-small").unwrap();
+        let mut panel = PlotPanel::default();
+        draw(&mut panel, &session);
+        let cache = panel.cache.as_ref().unwrap();
+        for (kind, series) in PLOT_KINDS.iter().zip(&cache.plots) {
+            assert_eq!(series.is_some(), kind.shown_by_default, "{}", kind.title);
+        }
+    }
+
+    #[test]
+    fn plot_stages_are_bands_along_the_axis() {
+        let mut session = Session::from_preset("paper-b-small").unwrap();
+        let mut history = History::with_columns(&BIAXIAL_COLUMNS);
+        for (index, stage) in [Stage::Compaction, Stage::Compaction, Stage::Confinement]
+            .into_iter()
+            .chain([Stage::Shear; 3])
+            .enumerate()
+        {
+            history.push(biaxial_row(index, 0.0), Some(stage));
+        }
+        session.simulation.history = history;
+        let mut panel = PlotPanel {
+            abscissa: Abscissa::Time,
+            ..PlotPanel::default()
+        };
+        draw(&mut panel, &session);
+        let band = |stage, start, end| StageBand { stage, start, end };
+        assert_eq!(
+            panel.cache.as_ref().unwrap().stages,
+            [
+                band(Stage::Compaction, 0.0, 1.0),
+                band(Stage::Confinement, 2.0, 2.0),
+                band(Stage::Shear, 3.0, 5.0),
+            ]
+        );
+    }
+
+    #[test]
+    fn plotting_a_history_without_biaxial_columns_plots_against_time() {
+        let mut session = Session::from_preset("collision").unwrap();
+        for _ in 0..3 {
+            session.simulation.history.record(&session.simulation.world);
+        }
+        let mut panel = PlotPanel::default();
+        draw(&mut panel, &session);
+        let energy = points(&panel, "kinetic energy (J)", "E_k");
+        assert_eq!(energy.len(), 4);
+        let time = session.simulation.history.column("time").unwrap();
+        assert_eq!(energy[3].x, time[3]);
+        // Plots of missing columns are neither offered nor built.
+        let cache = panel.cache.as_ref().unwrap();
+        assert!(cache.plots[0].is_none(), "no sin φ without a biaxial test");
+        assert!(cache.stages.is_empty());
+    }
+
+    #[test]
+    fn plotting_odd_histories_does_not_panic() {
+        let mut session = Session::from_preset("collision").unwrap();
+        let mut panel = PlotPanel {
+            shown: [true; PLOT_KINDS.len()],
+            ..PlotPanel::default()
+        };
+        for history in [
+            History::default(),
+            History::with_columns(&["time"]),
+            History::with_columns(&["kinetic_energy"]),
+            {
+                let mut history = History::with_columns(&["time", "kinetic_energy"]);
+                history.push(vec![0.0, f64::NAN], None);
+                history.push(vec![1.0, 2.0], Some(Stage::Done));
+                history
+            },
+        ] {
+            session.simulation.history = history;
+            draw(&mut panel, &session);
+        }
+        assert_eq!(points(&panel, "kinetic energy (J)", "E_k").len(), 1);
     }
 }
