@@ -129,11 +129,11 @@ impl RosePanel {
         };
         show_rose(ui, &normal_force, |ui| {
             ui.label(format!("f₀ = {:.3} kN", fabric.f0 * 1e-3));
-            ui.label(format!("aₙ = {:.3}", fabric.a_n));
-            ui.label(format!("θₙ = {:.1}°", fabric.theta_n.to_degrees()));
+            ui.label(format!("a_n = {:.3}", fabric.a_n));
+            ui.label(format!("θ_n = {:.1}°", fabric.theta_n.to_degrees()));
         });
 
-        ui.label("mean tangential force |f̄ₜ|");
+        ui.label("mean tangential force |f_t|");
         let shear = RoseDiagram {
             petals: petals(rose, &rose.mean_ft, shear_fill),
             half_width,
@@ -141,10 +141,10 @@ impl RosePanel {
             major: fabric.theta_t,
         };
         show_rose(ui, &shear, |ui| {
-            ui.label(format!("aₜ = {:.3}", fabric.a_t));
-            ui.label(format!("θₜ = {:.1}°", fabric.theta_t.to_degrees()));
-            ui.colored_label(POSITIVE_SHEAR_FILL, "■ f̄ₜ > 0");
-            ui.colored_label(NEGATIVE_SHEAR_FILL, "■ f̄ₜ < 0");
+            ui.label(format!("a_t = {:.3}", fabric.a_t));
+            ui.label(format!("θ_t = {:.1}°", fabric.theta_t.to_degrees()));
+            ui.colored_label(POSITIVE_SHEAR_FILL, "f_t > 0");
+            ui.colored_label(NEGATIVE_SHEAR_FILL, "f_t < 0");
         });
         ui.weak(format!(
             "at step {}",
@@ -152,8 +152,8 @@ impl RosePanel {
         ))
         .on_hover_text(
             "Petals: bins; yellow: the fitted second-harmonic curve; red: its major \
-                 direction (for f̄ₜ, θₜ where the fit changes sign). The tangential rose \
-                 shows |f̄ₜ| coloured by sign, and the magnitude of the fit.",
+                 direction (for f_t, θ_t where the fit changes sign). The tangential rose \
+                 shows the bins' |mean f_t| coloured by sign, and the magnitude of the fit.",
         );
     }
 
