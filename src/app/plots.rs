@@ -9,7 +9,7 @@
 //! new history rows copies nothing (the lines borrow the kept points), and new rows are
 //! appended to them.
 
-use egui_plot::{Legend, Line, Plot, PlotPoint, Span};
+use egui_plot::{Legend, Line, Plot, PlotPoint, PlotTransform, Span};
 
 use super::roses::scene_fingerprint;
 use super::session::Session;
@@ -37,6 +37,9 @@ struct PlotKind {
     /// Shown in a new panel.
     shown_by_default: bool,
 }
+
+/// Space between a stage's label and its band's edges, points.
+const STAGE_LABEL_PADDING: f32 = 4.0;
 
 /// The plots the panel offers, in order.
 const PLOT_KINDS: [PlotKind; 8] = [
@@ -67,7 +70,7 @@ const PLOT_KINDS: [PlotKind; 8] = [
     },
     PlotKind {
         title: "anisotropy",
-        columns: Columns::Named(&[("a", "a"), ("a_n", "aₙ"), ("a_t", "aₜ")]),
+        columns: Columns::Named(&[("a", "a"), ("a_n", "a_n"), ("a_t", "a_t")]),
         scale: 1.0,
         shown_by_default: false,
     },
@@ -272,15 +275,35 @@ fn extend_stages(cache: &mut SeriesCache, history: &History, (x, x_scale): (usiz
     cache.stage_rows = history.rows().len();
 }
 
-/// The shading of a stage.
-fn stage_fill(stage: Stage) -> egui::Color32 {
-    let [r, g, b] = match stage {
-        Stage::Compaction => [90, 90, 160],
-        Stage::Confinement => [90, 160, 90],
-        Stage::Shear => [160, 120, 60],
-        Stage::Done => [120, 120, 120],
-    };
-    egui::Color32::from_rgba_unmultiplied(r, g, b, 40)
+/// The colour of a stage's band.
+fn stage_colour(stage: Stage) -> egui::Color32 {
+    match stage {
+        Stage::Compaction => egui::Color32::from_rgb(110, 110, 200),
+        Stage::Confinement => egui::Color32::from_rgb(110, 200, 110),
+        Stage::Shear => egui::Color32::from_rgb(200, 150, 80),
+        Stage::Done => egui::Color32::from_rgb(150, 150, 150),
+    }
+}
+
+/// Writes each stage's name at the top left of its band, where the band is wide enough on
+/// screen. (Painted over the plot, so that the labels do not widen its bounds.)
+fn label_stages(ui: &egui::Ui, transform: &PlotTransform, stages: &[StageBand]) {
+    let frame = *transform.frame();
+    let font = egui::TextStyle::Small.resolve(ui.style());
+    let colour = ui.visuals().weak_text_color();
+    for band in stages {
+        let left = transform
+            .position_from_point_x(band.start)
+            .max(frame.left());
+        let right = transform.position_from_point_x(band.end).min(frame.right());
+        let galley =
+            ui.painter()
+                .layout_no_wrap(band.stage.name().to_owned(), font.clone(), colour);
+        if right - left >= galley.size().x + 2.0 * STAGE_LABEL_PADDING {
+            let corner = egui::pos2(left, frame.top()) + egui::Vec2::splat(STAGE_LABEL_PADDING);
+            ui.painter().galley(corner, galley, colour);
+        }
+    }
 }
 
 impl PlotPanel {
@@ -310,6 +333,12 @@ impl PlotPanel {
                         );
                 }
             }
+            if history.stage(0).is_some() {
+                ui.separator();
+                for stage in [Stage::Compaction, Stage::Confinement, Stage::Shear] {
+                    ui.colored_label(stage_colour(stage), stage.name());
+                }
+            }
         });
         let Some((abscissa, x)) = used else {
             ui.label("this history has no time column to plot against");
@@ -330,23 +359,26 @@ impl PlotPanel {
                 let kind = &PLOT_KINDS[k];
                 ui.label(kind.title);
                 let series = cache.plots[k].as_ref();
-                Plot::new(("plot", k))
+                let response = Plot::new(("plot", k))
                     .link_axis(link, [true, false])
                     .link_cursor(link, [true, false])
                     .x_axis_label(abscissa.label())
                     .legend(Legend::default())
                     .show(ui, |plot| {
                         for band in &cache.stages {
+                            // Unnamed, so that the legend lists only the lines; labelled
+                            // below.
                             plot.span(
-                                Span::new(band.stage.name(), band.start..=band.end)
-                                    .fill(stage_fill(band.stage))
-                                    .border_width(0.5),
+                                Span::new("", band.start..=band.end)
+                                    .fill(stage_colour(band.stage).gamma_multiply(0.12))
+                                    .border(egui::Stroke::new(1.0, stage_colour(band.stage))),
                             );
                         }
                         for (label, points) in series.map_or(&[][..], |s| &s.lines) {
                             plot.line(Line::new(label.as_str(), points.as_slice()));
                         }
                     });
+                label_stages(ui, &response.transform, &cache.stages);
             }
         });
     }
