@@ -5,6 +5,7 @@
 pub mod analysis;
 #[cfg(feature = "gui")]
 pub mod app;
+pub mod draw;
 pub mod export;
 pub mod protocol;
 pub mod scene;
