@@ -1,13 +1,203 @@
-//! The canvas: the world drawn to scale, with pan, zoom, fit and selection.
-//! (Placeholder until the canvas lands: draws nothing but keeps the selection.)
+//! The canvas: the world drawn to scale from its [`DrawList`], with pan (drag), zoom (wheel or
+//! pinch, about the pointer), fit (F, and on a new scene), click-to-select, layer toggles and a
+//! legend.
+//!
+//! All polygon fills go into one [`egui::Mesh`] ([`mesh_of`]); outlines, bonds, force chains
+//! and marks are separate shapes ([`shapes_of`]).
+
+use egui::{Align2, Color32, FontId, Mesh, Pos2, Rect, Sense, Shape, Stroke, StrokeKind, Vec2};
+use glam::DVec2;
 
 use super::session::Session;
+use crate::draw::{self, DrawList, Extent, Layers, MarkerShape, Rgba};
 
-/// The canvas's view and selection.
+/// The map from world coordinates (m, y up) to screen points (y down):
+/// screen = screen_centre + (x − centre)·scale, with y flipped.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ScreenTransform {
+    /// The world point at the middle of the canvas, m.
+    pub centre: DVec2,
+    /// Screen points per metre (> 0).
+    pub scale: f64,
+    /// The middle of the canvas, screen points.
+    pub screen_centre: Pos2,
+}
+
+impl ScreenTransform {
+    /// The transform that shows all of `extent` in `rect`, centred, with 3 % to spare.
+    pub fn fit(extent: Extent, rect: Rect) -> Self {
+        let size = extent.size();
+        let scale =
+            0.97 * (f64::from(rect.width()) / size.x).min(f64::from(rect.height()) / size.y);
+        Self {
+            centre: extent.centre(),
+            scale: if scale.is_finite() && scale > 0.0 {
+                scale
+            } else {
+                1.0
+            },
+            screen_centre: rect.center(),
+        }
+    }
+
+    /// Where world point `p` (m) is on screen.
+    pub fn to_screen(&self, p: DVec2) -> Pos2 {
+        let d = (p - self.centre) * self.scale;
+        Pos2::new(
+            self.screen_centre.x + d.x as f32,
+            self.screen_centre.y - d.y as f32,
+        )
+    }
+
+    /// The world point (m) under screen point `p`.
+    pub fn to_world(&self, p: Pos2) -> DVec2 {
+        let d = p - self.screen_centre;
+        self.centre + DVec2::new(f64::from(d.x), -f64::from(d.y)) / self.scale
+    }
+
+    /// The view moved with a drag of `delta` screen points (the world follows the pointer).
+    pub fn panned(self, delta: Vec2) -> Self {
+        Self {
+            centre: self.centre - DVec2::new(f64::from(delta.x), -f64::from(delta.y)) / self.scale,
+            ..self
+        }
+    }
+
+    /// The view zoomed by `factor` (> 1 closer) keeping the world point under `pointer` fixed.
+    /// The scale stays within 10⁻⁶‥10⁹ points per metre.
+    pub fn zoomed_about(self, pointer: Pos2, factor: f64) -> Self {
+        let anchor = self.to_world(pointer);
+        let scale = (self.scale * factor).clamp(1e-6, 1e9);
+        if !scale.is_finite() {
+            return self;
+        }
+        Self {
+            centre: anchor - (anchor - self.centre) * (self.scale / scale),
+            scale,
+            ..self
+        }
+    }
+}
+
+/// The egui colour of a draw-list colour.
+pub fn colour32(c: Rgba) -> Color32 {
+    Color32::from_rgba_unmultiplied(c.r, c.g, c.b, c.a)
+}
+
+/// The egui stroke of a draw-list stroke.
+fn stroke(s: draw::Stroke) -> Stroke {
+    Stroke::new(s.width_px, colour32(s.colour))
+}
+
+/// All polygon fills of `list` as one mesh in screen coordinates (fan triangulation of each
+/// convex polygon).
+pub fn mesh_of(list: &DrawList, transform: &ScreenTransform) -> Mesh {
+    let mut mesh = Mesh::default();
+    let vertices: usize = list.polygons.iter().map(|p| p.vertices.len()).sum();
+    mesh.reserve_vertices(vertices);
+    mesh.reserve_triangles(vertices.saturating_sub(2 * list.polygons.len()));
+    for polygon in list.polygons.iter().filter(|p| p.vertices.len() >= 3) {
+        let first = mesh.vertices.len() as u32;
+        let fill = colour32(polygon.fill);
+        for &v in &polygon.vertices {
+            mesh.colored_vertex(transform.to_screen(v), fill);
+        }
+        for k in 1..polygon.vertices.len() as u32 - 1 {
+            mesh.add_triangle(first, first + k, first + k + 1);
+        }
+    }
+    mesh
+}
+
+/// Everything of `list` but its labels as shapes, in drawing order: the fill mesh, outlines,
+/// segments, arrows, markers and the selection outlines on top.
+pub fn shapes_of(list: &DrawList, transform: &ScreenTransform) -> Vec<Shape> {
+    let screen = |p| transform.to_screen(p);
+    let outline = |polygon: &draw::DrawPolygon| {
+        Shape::closed_line(
+            polygon.vertices.iter().copied().map(screen).collect(),
+            stroke(polygon.outline),
+        )
+    };
+    let mut shapes = Vec::with_capacity(
+        1 + list.polygons.len()
+            + list.segments.len()
+            + 3 * (list.arrows.len() + list.markers.len())
+            + list.highlights.len(),
+    );
+    shapes.push(Shape::mesh(mesh_of(list, transform)));
+    shapes.extend(list.polygons.iter().map(outline));
+    shapes.extend(
+        list.segments
+            .iter()
+            .map(|s| Shape::line_segment([screen(s.a), screen(s.b)], stroke(s.stroke))),
+    );
+    for arrow in &list.arrows {
+        arrow_shapes(
+            &mut shapes,
+            screen(arrow.tail),
+            screen(arrow.tip),
+            stroke(arrow.stroke),
+        );
+    }
+    for marker in &list.markers {
+        marker_shapes(&mut shapes, marker, screen(marker.at));
+    }
+    shapes.extend(list.highlights.iter().map(outline));
+    shapes
+}
+
+/// An arrow from `tail` to `tip` with a head a quarter of its length.
+fn arrow_shapes(shapes: &mut Vec<Shape>, tail: Pos2, tip: Pos2, stroke: Stroke) {
+    let along = tip - tail;
+    let head = along * 0.25;
+    let side = head.rot90() * 0.6;
+    shapes.push(Shape::line_segment([tail, tip], stroke));
+    shapes.push(Shape::line_segment([tip, tip - head + side], stroke));
+    shapes.push(Shape::line_segment([tip, tip - head - side], stroke));
+}
+
+/// The glyph of `marker` at screen point `at`.
+fn marker_shapes(shapes: &mut Vec<Shape>, marker: &draw::Marker, at: Pos2) {
+    let r = marker.radius_px;
+    let stroke = Stroke::new(1.8, colour32(marker.colour));
+    match marker.shape {
+        MarkerShape::Ring => shapes.push(Shape::circle_stroke(at, r, stroke)),
+        MarkerShape::Square => shapes.push(Shape::rect_stroke(
+            Rect::from_center_size(at, Vec2::splat(2.0 * r)),
+            0.0,
+            stroke,
+            StrokeKind::Middle,
+        )),
+        MarkerShape::Cross => {
+            shapes.push(Shape::line_segment(
+                [at + Vec2::new(-r, -r), at + Vec2::new(r, r)],
+                stroke,
+            ));
+            shapes.push(Shape::line_segment(
+                [at + Vec2::new(-r, r), at + Vec2::new(r, -r)],
+                stroke,
+            ));
+        }
+    }
+}
+
+/// Where the canvas looks: the world point at its middle and the zoom.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct View {
+    centre: DVec2,
+    scale: f64,
+}
+
+/// The canvas's view, layers and selection.
 #[derive(Clone, Debug, Default)]
 pub struct CanvasView {
     /// The selected body, if any.
     pub selection: Option<usize>,
+    /// Which optional layers are drawn.
+    pub layers: Layers,
+    /// `None` until the first frame fits the world.
+    view: Option<View>,
     fit_requested: bool,
 }
 
@@ -23,11 +213,192 @@ impl CanvasView {
         self.fit_requested = true;
     }
 
-    /// Draws the world and handles pan, zoom and clicks.
+    /// Draws the world (layer toggles above it, a legend over its corner) and handles pan,
+    /// zoom and clicks.
     pub fn show(&mut self, ui: &mut egui::Ui, session: &Session) {
-        ui.label(format!(
-            "{} bodies",
-            session.simulation.world.bodies().len()
-        ));
+        self.layer_toggles(ui);
+        let world = &session.simulation.world;
+        if self.selection.is_some_and(|k| k >= world.bodies().len()) {
+            self.selection = None;
+        }
+        let (response, painter) = ui.allocate_painter(ui.available_size(), Sense::click_and_drag());
+        let rect = response.rect;
+        let list = DrawList::of_world(world, &self.layers, self.selection);
+        let Some(mut transform) = self.transform(&list, rect) else {
+            painter.text(
+                rect.center(),
+                Align2::CENTER_CENTER,
+                "nothing to draw: the scene has no bodies or walls",
+                FontId::proportional(14.0),
+                ui.visuals().weak_text_color(),
+            );
+            return;
+        };
+        transform = navigate(ui, &response, transform);
+        if response.clicked()
+            && let Some(pointer) = response.interact_pointer_pos()
+        {
+            self.selection = list.body_at(transform.to_world(pointer));
+            ui.ctx().request_repaint();
+        }
+        self.view = Some(View {
+            centre: transform.centre,
+            scale: transform.scale,
+        });
+        painter.extend(shapes_of(&list, &transform));
+        for label in &list.labels {
+            painter.text(
+                transform.to_screen(label.at),
+                Align2::CENTER_CENTER,
+                &label.text,
+                FontId::proportional(10.0),
+                colour32(label.colour),
+            );
+        }
+        self.legend(ui, rect);
+    }
+
+    /// This frame's transform: the stored view on `rect`, or a fit of the world when asked
+    /// for (or on the first frame). `None` when there is nothing to draw.
+    fn transform(&mut self, list: &DrawList, rect: Rect) -> Option<ScreenTransform> {
+        let extent = list.extent?;
+        if self.fit_requested || self.view.is_none() {
+            self.fit_requested = false;
+            let fit = ScreenTransform::fit(extent, rect);
+            self.view = Some(View {
+                centre: fit.centre,
+                scale: fit.scale,
+            });
+        }
+        let view = self.view?;
+        Some(ScreenTransform {
+            centre: view.centre,
+            scale: view.scale,
+            screen_centre: rect.center(),
+        })
+    }
+
+    /// The row of layer toggles.
+    fn layer_toggles(&mut self, ui: &mut egui::Ui) {
+        let layers = &mut self.layers;
+        ui.horizontal_wrapped(|ui| {
+            ui.checkbox(&mut layers.bond_utilisation, "Bonds")
+                .on_hover_text("intact bonds by utilisation; recent breaks by mode");
+            ui.checkbox(&mut layers.force_chains, "Force chains")
+                .on_hover_text("width ∝ normal force");
+            ui.checkbox(&mut layers.contact_normals, "Contact normals");
+            ui.checkbox(&mut layers.particle_ids, "Ids")
+                .on_hover_text("body index at each centroid");
+            if ui.button("Fit").on_hover_text("F").clicked() {
+                self.fit_requested = true;
+            }
+        });
+    }
+
+    /// The legend, collapsible, over the canvas's lower-left corner.
+    fn legend(&self, ui: &egui::Ui, rect: Rect) {
+        egui::Area::new(ui.scope_id().with("canvas legend"))
+            .pivot(Align2::LEFT_BOTTOM)
+            .fixed_pos(rect.left_bottom() + Vec2::new(6.0, -6.0))
+            .constrain_to(rect)
+            .show(ui.ctx(), |ui| {
+                egui::Frame::popup(ui.style()).show(ui, |ui| {
+                    egui::CollapsingHeader::new("Legend")
+                        .default_open(true)
+                        .show(ui, |ui| {
+                            ui.spacing_mut().item_spacing.y = 1.0;
+                            for entry in draw::legend(&self.layers) {
+                                ui.horizontal(|ui| {
+                                    let (swatch, _) = ui
+                                        .allocate_exact_size(Vec2::new(14.0, 10.0), Sense::hover());
+                                    ui.painter()
+                                        .rect_filled(swatch, 2.0, colour32(entry.colour));
+                                    ui.small(entry.text);
+                                });
+                            }
+                        });
+                });
+            });
+    }
+}
+
+/// Pan by dragging; zoom about the pointer by the wheel, or by pinch or ctrl + wheel.
+fn navigate(
+    ui: &egui::Ui,
+    response: &egui::Response,
+    transform: ScreenTransform,
+) -> ScreenTransform {
+    let mut transform = transform;
+    if response.dragged() {
+        transform = transform.panned(response.drag_delta());
+    }
+    if response.hovered()
+        && let Some(pointer) = response.hover_pos()
+    {
+        let (zoom, scroll) = ui.input(|i| (i.zoom_delta(), i.smooth_scroll_delta()));
+        let factor = f64::from(zoom) * (f64::from(scroll.y) * 0.0025).exp();
+        if factor.is_finite() && factor > 0.0 && factor != 1.0 {
+            transform = transform.zoomed_about(pointer, factor);
+        }
+    }
+    transform
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn transform() -> ScreenTransform {
+        ScreenTransform {
+            centre: DVec2::new(1.0, 2.0),
+            scale: 100.0,
+            screen_centre: Pos2::new(400.0, 300.0),
+        }
+    }
+
+    #[test]
+    fn canvas_transform_round_trips_and_flips_y() {
+        let t = transform();
+        let p = DVec2::new(1.5, 2.25);
+        let s = t.to_screen(p);
+        assert_eq!(s, Pos2::new(450.0, 275.0));
+        assert!(t.to_world(s).distance(p) < 1e-9);
+    }
+
+    #[test]
+    fn canvas_zoom_keeps_the_point_under_the_pointer() {
+        let t = transform();
+        let pointer = Pos2::new(123.0, 456.0);
+        let before = t.to_world(pointer);
+        let zoomed = t.zoomed_about(pointer, 2.5);
+        assert!((zoomed.scale - 250.0).abs() < 1e-9);
+        assert!(zoomed.to_world(pointer).distance(before) < 1e-9);
+        let panned = t.panned(Vec2::new(10.0, -20.0));
+        assert!((panned.to_screen(DVec2::new(1.0, 2.0)) - Pos2::new(410.0, 280.0)).length() < 1e-4);
+    }
+
+    #[test]
+    fn canvas_fit_shows_the_whole_extent() {
+        let extent = Extent {
+            min: DVec2::new(-1.0, 0.0),
+            max: DVec2::new(3.0, 1.0),
+        };
+        let rect = Rect::from_min_size(Pos2::new(10.0, 20.0), Vec2::new(800.0, 600.0));
+        let t = ScreenTransform::fit(extent, rect);
+        assert!(rect.contains(t.to_screen(extent.min)) && rect.contains(t.to_screen(extent.max)));
+        let zero = ScreenTransform::fit(extent, Rect::NOTHING);
+        assert!(zero.scale.is_finite() && zero.scale > 0.0);
+    }
+
+    #[test]
+    fn canvas_mesh_has_one_fan_per_polygon() {
+        let scene = crate::scene::load("paper-b-small").unwrap();
+        let list = DrawList::of_world(&scene.world, &Layers::default(), None);
+        let mesh = mesh_of(&list, &transform());
+        let vertices: usize = list.polygons.iter().map(|p| p.vertices.len()).sum();
+        assert_eq!(mesh.vertices.len(), vertices);
+        assert_eq!(mesh.indices.len(), 3 * (vertices - 2 * list.polygons.len()));
+        assert!(mesh.is_valid());
+        assert_eq!(mesh.vertices[0].color, colour32(list.polygons[0].fill));
     }
 }

@@ -127,8 +127,8 @@ pub fn utilisation_colour(u: f64) -> Rgba {
 pub fn break_colour(mode: BreakMode) -> Rgba {
     match mode {
         BreakMode::Tension => Rgba::rgb(70, 170, 255),
-        BreakMode::Compression => Rgba::rgb(190, 90, 255),
-        BreakMode::Shear => Rgba::rgb(255, 255, 255),
+        BreakMode::Compression => Rgba::rgb(160, 100, 255),
+        BreakMode::Shear => Rgba::rgb(255, 110, 210),
     }
 }
 

@@ -345,9 +345,9 @@ pub fn legend(layers: &Layers) -> Vec<LegendEntry> {
                     "broke in {} ({})",
                     mode.name(),
                     match MarkerShape::of_break(mode) {
-                        MarkerShape::Ring => "○",
-                        MarkerShape::Square => "□",
-                        MarkerShape::Cross => "×",
+                        MarkerShape::Ring => "ring",
+                        MarkerShape::Square => "square",
+                        MarkerShape::Cross => "cross",
                     }
                 ),
             )
