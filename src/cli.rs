@@ -1,4 +1,4 @@
-//! The headless subcommands: `check`, `run`, `presets`, `bench`.
+//! The headless subcommands: `check`, `run`, `presets`, `bench`, `bench-draw`.
 
 use std::fs;
 use std::io::{BufWriter, IsTerminal, Write};
@@ -84,6 +84,22 @@ pub enum Command {
         #[arg(long)]
         report: Option<PathBuf>,
     },
+    /// Measure the cost of drawing a frame: the draw list, its one fill mesh and the
+    /// tessellation of all its shapes (median and 95th percentile over frames).
+    BenchDraw {
+        /// Scene file or preset name.
+        #[arg(long, default_value = "paper-b")]
+        scene: String,
+        /// Steps to take before timing (at least one, so that contacts are listed).
+        #[arg(long, default_value_t = 1)]
+        steps: u64,
+        /// Frames to time.
+        #[arg(long, default_value_t = 200)]
+        frames: usize,
+        /// Also write the figures as Markdown to this file (e.g. docs/draw-benchmark.md).
+        #[arg(long)]
+        report: Option<PathBuf>,
+    },
 }
 
 /// Runs a subcommand; the error is the message to print.
@@ -127,6 +143,12 @@ pub fn execute(command: Command) -> Result<(), String> {
             steps,
             report,
         } => bench::run(&which, bodies, steps, report.as_deref()),
+        Command::BenchDraw {
+            scene,
+            steps,
+            frames,
+            report,
+        } => bench::draw(&scene, steps, frames, report.as_deref()),
     }
 }
 
