@@ -144,3 +144,150 @@ fn an_invalid_confining_stress_shows_its_message_and_does_not_apply() {
     assert_eq!(spec.confining_stress, 1.5e6);
     assert_eq!(step_of(&harness), 0, "an applied edit restarts the scene");
 }
+
+/// Clicking the middle of a body on the canvas selects it, and the inspector shows it.
+#[test]
+fn clicking_a_body_selects_it() {
+    let mut harness = viewer();
+    harness.run_steps(2);
+    let target = 17;
+    let centre = harness.state().session.simulation.world.bodies()[target].position;
+    let at = harness
+        .state()
+        .canvas
+        .to_screen(centre)
+        .expect("the canvas was drawn");
+    click_at(&mut harness, at);
+    assert_eq!(harness.state().canvas.selection, Some(target));
+    harness.get_by_label(&format!("Body {target}"));
+}
+
+/// A primary click at `at`, screen points.
+fn click_at(harness: &mut Harness<'_, CrumbleApp>, at: egui::Pos2) {
+    harness.hover_at(at);
+    harness.step();
+    for pressed in [true, false] {
+        harness.event(egui::Event::PointerButton {
+            pos: at,
+            button: egui::PointerButton::Primary,
+            pressed,
+            modifiers: egui::Modifiers::NONE,
+        });
+        harness.step();
+    }
+    harness.run_steps(2);
+}
+
+/// Takes `steps` steps of the harness's simulation directly (as "Step N" would, without
+/// depending on the frame budget), then draws two frames.
+fn advance(harness: &mut Harness<'_, CrumbleApp>, steps: u64) {
+    let simulation = &mut harness.state_mut().session.simulation;
+    for _ in 0..steps {
+        simulation.advance().expect("the scene is stable");
+    }
+    harness.run_steps(2);
+}
+
+/// Hides what depends on the machine (steps/s, fps, frame time) and compares the window with
+/// `tests/snapshots/NAME.png`. The tolerance is set once, in `kittest.toml`.
+fn snapshot(harness: &mut Harness<'_, CrumbleApp>, name: &str) {
+    for label in ["steps/s", "fps", "frame CPU"] {
+        if let Some(node) = harness.query_by_label_contains(label) {
+            let rect = node.rect();
+            harness.mask(rect);
+        }
+    }
+    harness.snapshot(name);
+}
+
+/// The whole window after 3,000 steps of the default scene (`paper-b-small`, seed 11):
+/// compaction under way, bonds drawn by utilisation, the roses and the inspector panel.
+#[test]
+fn snapshot_window_after_steps() {
+    let mut harness = viewer();
+    advance(&mut harness, 3_000);
+    snapshot(&mut harness, "window_after_3000_steps");
+}
+
+/// The rose panel (normals, mean normal and tangential force, with their fits and figures) of
+/// the default scene in shear, with the plots panel open below the canvas.
+#[test]
+fn snapshot_roses_and_plots_in_shear() {
+    let mut harness = viewer();
+    {
+        let app = harness.state_mut();
+        app.panels.plots = true;
+        app.panels.inspector = false;
+        let simulation = &mut app.session.simulation;
+        while simulation.stage() != Some(crumble::protocol::Stage::Shear) {
+            simulation.advance().expect("the scene is stable");
+        }
+        for _ in 0..4_000 {
+            simulation.advance().expect("the scene is stable");
+        }
+    }
+    harness.run_steps(3);
+    snapshot(&mut harness, "roses_and_plots_in_shear");
+}
+
+/// `crush-single` after its first bond failures: the broken particle's fragments in fragment
+/// colours, the intact bonds by utilisation, the break marked by its mode; one fragment
+/// selected (its particle highlighted) and shown in the inspector.
+#[test]
+fn snapshot_broken_particle_selected() {
+    let mut harness = viewer();
+    {
+        let app = harness.state_mut();
+        let session = crumble::app::session::Session::from_preset("crush-single").unwrap();
+        app.replace_session(session);
+        app.panels.roses = false;
+        let simulation = &mut app.session.simulation;
+        while simulation.world.breaks().len() < 2 {
+            assert!(
+                simulation.world.step_count() < 200_000,
+                "crush-single did not break"
+            );
+            simulation.advance().expect("the scene is stable");
+        }
+        let broken = simulation.world.breaks()[0].bond;
+        app.canvas.selection = Some(app.session.simulation.world.bonds()[broken].i as usize);
+    }
+    harness.run_steps(3);
+    snapshot(&mut harness, "broken_particle_selected");
+}
+
+/// An unstable run (the time step forced to 3 × dt_crit) stops with the error banner; the
+/// world keeps its last good state and the run is paused.
+#[test]
+fn snapshot_error_banner() {
+    let mut harness = viewer();
+    {
+        let app = harness.state_mut();
+        let world = &mut app.session.simulation.world;
+        let dt = world.critical_time_step() * 3.0;
+        world.set_dt_unchecked(dt);
+        app.control.step_n = 1_000_000;
+        app.control.frame_budget_s = 60.0;
+        app.control.step_many();
+    }
+    harness.run_steps(3);
+    let app = harness.state();
+    assert!(
+        matches!(
+            app.session.banner,
+            Some(crumble::app::session::Banner::Unstable(_))
+        ),
+        "no instability banner: {:?}",
+        app.session.banner
+    );
+    assert_eq!(app.control.mode(), RunMode::Paused);
+    assert!(
+        app.session
+            .simulation
+            .world
+            .bodies()
+            .iter()
+            .all(|b| b.position.is_finite())
+    );
+    snapshot(&mut harness, "error_banner");
+}

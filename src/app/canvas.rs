@@ -198,6 +198,8 @@ pub struct CanvasView {
     pub layers: Layers,
     /// `None` until the first frame fits the world.
     view: Option<View>,
+    /// The transform of the last frame drawn.
+    last_transform: Option<ScreenTransform>,
     fit_requested: bool,
 }
 
@@ -205,6 +207,11 @@ impl CanvasView {
     /// Fit the world to the canvas on the next frame.
     pub fn request_fit(&mut self) {
         self.fit_requested = true;
+    }
+
+    /// Where world point `p` was drawn in the last frame, if one was drawn.
+    pub fn to_screen(&self, p: DVec2) -> Option<Pos2> {
+        self.last_transform.map(|t| t.to_screen(p))
     }
 
     /// A new scene is on screen: clear the selection and fit the view.
@@ -245,6 +252,7 @@ impl CanvasView {
             centre: transform.centre,
             scale: transform.scale,
         });
+        self.last_transform = Some(transform);
         painter.extend(shapes_of(&list, &transform));
         for label in &list.labels {
             painter.text(
@@ -304,7 +312,7 @@ impl CanvasView {
             .show(ui.ctx(), |ui| {
                 egui::Frame::popup(ui.style()).show(ui, |ui| {
                     egui::CollapsingHeader::new("Legend")
-                        .default_open(true)
+                        .default_open(false)
                         .show(ui, |ui| {
                             ui.spacing_mut().item_spacing.y = 1.0;
                             for entry in draw::legend(&self.layers) {

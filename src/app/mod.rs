@@ -49,27 +49,39 @@ impl Default for Panels {
     }
 }
 
-/// Frames per second, smoothed.
+/// How fast the viewer runs, measured over windows of about half a second of wall-clock time.
 #[derive(Clone, Copy, Debug, Default)]
-struct FrameClock {
-    last: Option<Instant>,
-    fps: f64,
+pub struct FrameStats {
+    /// Frames per second.
+    pub fps: f64,
+    /// Simulation steps per second of wall-clock time.
+    pub steps_per_second: f64,
+    /// CPU time of the last frame (simulation, UI and tessellation), ms, when eframe reports it.
+    pub cpu_ms: Option<f64>,
+    window_start: Option<Instant>,
+    window_frames: u32,
+    window_steps: u64,
 }
 
-impl FrameClock {
-    fn tick(&mut self) {
+impl FrameStats {
+    /// The length of a measuring window, s.
+    const WINDOW_S: f64 = 0.5;
+
+    /// Counts one frame that took `steps` simulation steps.
+    fn frame(&mut self, steps: u64, cpu_s: Option<f32>) {
+        self.cpu_ms = cpu_s.map(|s| f64::from(s) * 1e3);
         let now = Instant::now();
-        if let Some(last) = self.last {
-            let dt = now.duration_since(last).as_secs_f64();
-            if dt > 0.0 {
-                self.fps = if self.fps > 0.0 {
-                    0.9 * self.fps + 0.1 / dt
-                } else {
-                    1.0 / dt
-                };
-            }
+        let start = *self.window_start.get_or_insert(now);
+        self.window_frames += 1;
+        self.window_steps += steps;
+        let elapsed = now.duration_since(start).as_secs_f64();
+        if elapsed >= Self::WINDOW_S {
+            self.fps = f64::from(self.window_frames) / elapsed;
+            self.steps_per_second = self.window_steps as f64 / elapsed;
+            self.window_start = Some(now);
+            self.window_frames = 0;
+            self.window_steps = 0;
         }
-        self.last = Some(now);
     }
 }
 
@@ -89,7 +101,8 @@ pub struct CrumbleApp {
     pub plots: plots::PlotPanel,
     /// The scene panel: preset choice and parameter edits.
     pub scene_panel: scene_panel::ScenePanel,
-    frames: FrameClock,
+    /// Frame rate, simulation speed and frame time.
+    pub stats: FrameStats,
 }
 
 impl CrumbleApp {
@@ -104,7 +117,7 @@ impl CrumbleApp {
             roses: roses::RosePanel::default(),
             plots: plots::PlotPanel::default(),
             scene_panel,
-            frames: FrameClock::default(),
+            stats: FrameStats::default(),
         }
     }
 
@@ -198,9 +211,9 @@ impl CrumbleApp {
             return;
         };
         let (fill, text) = if banner.is_error() {
-            (egui::Color32::from_rgb(120, 30, 30), "⚠ ")
+            (egui::Color32::from_rgb(120, 30, 30), "Error: ")
         } else {
-            (egui::Color32::from_rgb(30, 80, 50), "✔ ")
+            (egui::Color32::from_rgb(30, 80, 50), "")
         };
         let mut dismissed = false;
         egui::Frame::new()
@@ -209,7 +222,7 @@ impl CrumbleApp {
             .show(ui, |ui| {
                 ui.horizontal_wrapped(|ui| {
                     ui.colored_label(egui::Color32::WHITE, format!("{text}{}", banner.message()));
-                    dismissed = ui.small_button("✖").clicked();
+                    dismissed = ui.small_button("Dismiss").clicked();
                 });
             });
         if dismissed {
@@ -252,10 +265,10 @@ fn speed_control(ui: &mut egui::Ui, control: &mut RunControl) {
 }
 
 impl eframe::App for CrumbleApp {
-    fn logic(&mut self, ctx: &egui::Context, _frame: &mut eframe::Frame) {
-        self.frames.tick();
+    fn logic(&mut self, ctx: &egui::Context, frame: &mut eframe::Frame) {
         self.handle_keys(ctx);
-        self.session.advance(&mut self.control);
+        let steps = self.session.advance(&mut self.control);
+        self.stats.frame(steps, frame.info().cpu_usage);
         if self.control.is_active() {
             ctx.request_repaint();
         }
@@ -264,7 +277,7 @@ impl eframe::App for CrumbleApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         egui::Panel::top("run").show(ui, |ui| self.top_bar(ui));
         egui::Panel::bottom("status").show(ui, |ui| {
-            status::show(ui, &self.session, &self.control, self.frames.fps);
+            status::show(ui, &self.session, &self.control, &self.stats);
         });
         if self.panels.scene {
             egui::Panel::left("scene")

@@ -46,8 +46,6 @@ pub struct Session {
     pub simulation: Simulation,
     /// What the user must be told, if anything.
     pub banner: Option<Banner>,
-    /// Steps per second of wall-clock time while stepping, smoothed over recent frames.
-    pub steps_per_second: f64,
 }
 
 impl Session {
@@ -61,7 +59,6 @@ impl Session {
             scene,
             simulation,
             banner: None,
-            steps_per_second: 0.0,
         })
     }
 
@@ -150,15 +147,6 @@ impl Session {
             }
         }
         control.completed(taken);
-        let elapsed = start.elapsed().as_secs_f64();
-        if taken > 0 && elapsed > 0.0 {
-            let rate = taken as f64 / elapsed;
-            self.steps_per_second = if self.steps_per_second > 0.0 {
-                0.8 * self.steps_per_second + 0.2 * rate
-            } else {
-                rate
-            };
-        }
         taken
     }
 }

@@ -1,10 +1,11 @@
 //! The status bar: stage, step, time, strains, stresses, speed and the time-step margin.
 
+use super::FrameStats;
 use super::run_control::{RunControl, RunMode};
 use super::session::Session;
 
 /// One line of figures about the run.
-pub fn show(ui: &mut egui::Ui, session: &Session, control: &RunControl, fps: f64) {
+pub fn show(ui: &mut egui::Ui, session: &Session, control: &RunControl, stats: &FrameStats) {
     let simulation = &session.simulation;
     let world = &simulation.world;
     ui.horizontal_wrapped(|ui| {
@@ -42,8 +43,11 @@ pub fn show(ui: &mut egui::Ui, session: &Session, control: &RunControl, fps: f64
             ui.label(format!("sin φ = {sin_phi:.3}"));
         }
         ui.separator();
-        ui.label(format!("{:.0} steps/s", session.steps_per_second));
-        ui.label(format!("{fps:.0} fps"));
+        ui.label(format!("{:.0} steps/s", stats.steps_per_second));
+        ui.label(format!("{:.0} fps", stats.fps));
+        if let Some(cpu_ms) = stats.cpu_ms {
+            ui.label(format!("frame CPU {cpu_ms:.1} ms"));
+        }
         ui.label(format!("dt/dt_crit = {:.2}", world.dt_ratio()));
         if world.step_count() == 0 && control.mode() == RunMode::Paused {
             ui.separator();
