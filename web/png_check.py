@@ -5,8 +5,8 @@ Usage: python3 web/png_check.py SHOT.png
 Decodes the PNG with the standard library only (8-bit greyscale, RGB or RGBA, no
 interlacing: what Chromium writes) and requires many distinct colours (egui's antialiased
 text and widgets give hundreds; a page whose WebGL canvas drew nothing has one or two) and
-no single colour covering all but a sliver of the image. It also prints how many colours
-the middle of the window has, where the canvas draws the grains.
+no single colour covering all but a sliver of the image, and many colours in the middle of
+the window, where the canvas draws the grains (an empty canvas has one).
 """
 
 import struct
@@ -15,6 +15,7 @@ import zlib
 
 MIN_COLOURS = 200  # the whole screenshot: panels, text, grains
 MAX_DOMINANT_SHARE = 0.99  # the commonest colour (the background) may not cover more
+MIN_CENTRE_COLOURS = 50  # the middle fifth, where the canvas draws the grains (thousands when drawn)
 
 
 def decode(path):
@@ -88,6 +89,8 @@ def main(path):
         problems.append(f"fewer than {MIN_COLOURS} colours")
     if dominant > MAX_DOMINANT_SHARE:
         problems.append(f"one colour covers more than {MAX_DOMINANT_SHARE:.0%}")
+    if len(centre) < MIN_CENTRE_COLOURS:
+        problems.append(f"fewer than {MIN_CENTRE_COLOURS} colours where the grains are drawn")
     if problems:
         print("blank or nearly blank: " + "; ".join(problems), file=sys.stderr)
         return 1
