@@ -44,20 +44,11 @@ impl Test {
 pub fn run(out: &Path, report: &Path, small: bool) -> Result<(), String> {
     let suffix = if small { "-small" } else { "" };
     let names = [format!("paper-a{suffix}"), format!("paper-b{suffix}")];
-    let runs: Vec<Result<Test, String>> = std::thread::scope(|scope| {
-        let handles: Vec<_> = names
-            .iter()
-            .map(|name| scope.spawn(move || run_test(name)))
-            .collect();
-        handles
-            .into_iter()
-            .map(|h| {
-                h.join()
-                    .unwrap_or_else(|_| Err("a test panicked".to_owned()))
-            })
-            .collect()
-    });
-    let mut tests = runs.into_iter().collect::<Result<Vec<Test>, String>>()?;
+    let scenes = names
+        .iter()
+        .map(|name| scene::load(name).map_err(|e| e.to_string()))
+        .collect::<Result<Vec<_>, _>>()?;
+    let mut tests = run_all(&scenes)?;
     let b = tests.pop().ok_or("no test B")?;
     let a = tests.pop().ok_or("no test A")?;
     std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
@@ -103,13 +94,25 @@ pub fn run(out: &Path, report: &Path, small: bool) -> Result<(), String> {
     std::fs::write(report, text).map_err(|e| format!("{}: {e}", report.display()))
 }
 
-fn run_test(name: &str) -> Result<Test, String> {
-    let scene = scene::load(name).map_err(|e| e.to_string())?;
-    run_to_end(&scene)
+/// Runs every scene to the end of its test, each on its own thread; the tests in order.
+pub fn run_all(scenes: &[scene::Scene]) -> Result<Vec<Test>, String> {
+    std::thread::scope(|scope| {
+        let handles: Vec<_> = scenes
+            .iter()
+            .map(|scene| scope.spawn(move || run_to_end(scene)))
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| {
+                h.join()
+                    .unwrap_or_else(|_| Err("a run panicked".to_owned()))
+            })
+            .collect()
+    })
 }
 
 /// Runs a biaxial scene until its test is done.
-pub fn run_to_end(scene: &scene::Scene) -> Result<Test, String> {
+fn run_to_end(scene: &scene::Scene) -> Result<Test, String> {
     let mut simulation = Simulation::new(scene);
     while !simulation.finished() {
         simulation

@@ -8,15 +8,15 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use crate::compare::{Test, run_to_end};
+use crate::compare::{Test, run_all};
 use crumble::protocol::Stage;
-use crumble::scene::{self, overrides};
+use crumble::scene::{self, FieldPath, overrides};
 
-/// The strengths of Table 2 that the study scales, with their TOML fields.
+/// The strengths of Table 2 that the study scales, with their fields of `[bonds]`.
 const STRENGTHS: [(&str, f64); 3] = [
-    ("bonds.tensile_strength", 35.0e6),
-    ("bonds.compressive_strength", 350.0e6),
-    ("bonds.cohesion", 75.0e6),
+    ("tensile_strength", 35.0e6),
+    ("compressive_strength", 350.0e6),
+    ("cohesion", 75.0e6),
 ];
 
 /// Breakage counts of one history row, by mode: tension, compression, shear.
@@ -32,28 +32,18 @@ pub fn run(scene_name: &str, factors: &[f64], report: &Path) -> Result<(), Strin
     let scenes = factors
         .iter()
         .map(|&factor| {
-            let assignments: Vec<(String, toml::Value)> = STRENGTHS
+            let assignments: Vec<(FieldPath, toml::Value)> = STRENGTHS
                 .iter()
-                .map(|&(key, table2)| (key.to_owned(), toml::Value::Float(table2 / factor)))
+                .map(|&(key, table2)| {
+                    let path = FieldPath::key("bonds").field(key);
+                    (path, toml::Value::Float(table2 / factor))
+                })
                 .collect();
             let text = overrides::apply(&text, &assignments)?;
             scene::from_toml(&format!("{origin} / {factor}"), &text).map_err(|e| e.to_string())
         })
         .collect::<Result<Vec<_>, String>>()?;
-    let tests: Vec<Result<Test, String>> = std::thread::scope(|scope| {
-        let handles: Vec<_> = scenes
-            .iter()
-            .map(|scene| scope.spawn(move || run_to_end(scene)))
-            .collect();
-        handles
-            .into_iter()
-            .map(|h| {
-                h.join()
-                    .unwrap_or_else(|_| Err("a run panicked".to_owned()))
-            })
-            .collect()
-    });
-    let tests = tests.into_iter().collect::<Result<Vec<_>, _>>()?;
+    let tests = run_all(&scenes)?;
     let text = table(scene_name, factors, &tests, report);
     std::fs::write(report, text).map_err(|e| format!("{}: {e}", report.display()))
 }

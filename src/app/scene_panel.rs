@@ -6,8 +6,8 @@
 //! window.
 
 use super::session::Session;
-use crate::scene::source::{Segment, line_column};
-use crate::scene::{self, FieldPath, Problem, SceneError, presets};
+use crate::scene::source::line_column;
+use crate::scene::{self, FieldPath, Problem, SceneError, overrides, presets};
 
 /// A scene parameter the panel edits.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -312,19 +312,14 @@ impl ScenePanel {
         let mut misplaced = Vec::new();
         let rebuilt = session.rebuilt(|table| {
             for (parameter, value) in edits {
-                if let Some(old) = parameter.replaces()
-                    && let Some((parent, key)) = containing_table(table, &old.0)
-                {
-                    parent.remove(key);
+                if let Some(old) = parameter.replaces() {
+                    overrides::remove(table, &old);
                 }
-                match containing_table(table, &parameter.path().0) {
-                    Some((parent, key)) => {
-                        parent.insert(key.to_owned(), value);
-                    }
-                    None => misplaced.push(FieldMessage {
+                if let Err(message) = overrides::set(table, &parameter.path(), value) {
+                    misplaced.push(FieldMessage {
                         parameter: Some(parameter),
-                        message: format!("the scene has no place for {}", parameter.path()),
-                    }),
+                        message,
+                    });
                 }
             }
         });
@@ -569,34 +564,6 @@ fn preset_description(preset: &presets::Preset) -> String {
     match scene::spec_from_toml(preset.name, preset.text) {
         Ok(spec) => spec.description.unwrap_or_default(),
         Err(error) => error.to_string(),
-    }
-}
-
-/// The table holding the last key of `path` in `table` and that key, making the tables on the
-/// way if missing (an array element must exist). `None` if `path` does not end in a key or
-/// crosses a value that is not a table.
-fn containing_table<'t, 'p>(
-    table: &'t mut toml::Table,
-    path: &'p [Segment],
-) -> Option<(&'t mut toml::Table, &'p str)> {
-    match path {
-        [Segment::Key(key)] => Some((table, key)),
-        [Segment::Key(key), Segment::Index(index), rest @ ..] => containing_table(
-            table
-                .get_mut(key)?
-                .as_array_mut()?
-                .get_mut(*index)?
-                .as_table_mut()?,
-            rest,
-        ),
-        [Segment::Key(key), rest @ ..] => containing_table(
-            table
-                .entry(key.clone())
-                .or_insert_with(|| toml::Value::Table(toml::Table::new()))
-                .as_table_mut()?,
-            rest,
-        ),
-        _ => None,
     }
 }
 
@@ -927,11 +894,10 @@ mod tests {
     #[test]
     fn scene_panel_makes_missing_tables_but_not_array_elements() {
         let mut table = toml::Table::new();
-        let path = Parameter::DtFraction.path();
-        let (time, key) = containing_table(&mut table, &path.0).unwrap();
-        assert_eq!(key, "dt_fraction");
-        time.insert(key.to_owned(), toml::Value::Float(0.3));
+        let fraction = toml::Value::Float(0.3);
+        overrides::set(&mut table, &Parameter::DtFraction.path(), fraction).unwrap();
         assert_eq!(table.to_string().trim(), "[time]\ndt_fraction = 0.3");
-        assert!(containing_table(&mut table, &Parameter::ParticleCount.path().0).is_none());
+        let count = toml::Value::Integer(5);
+        assert!(overrides::set(&mut table, &Parameter::ParticleCount.path(), count).is_err());
     }
 }

@@ -3,37 +3,54 @@
 //! changed text is then built and checked like any scene, so a bad value is reported with the
 //! field it names.
 
-/// Sets the value at a dotted `path` of a scene's TOML table (`biaxial.confining_stress`,
-/// `generate[0].count`), creating missing tables; refuses a path through a value that is
-/// not a table or an index past the end of an array.
-pub fn set(table: &mut toml::Table, path: &str, value: toml::Value) -> Result<(), String> {
-    let keys: Vec<&str> = path.split('.').collect();
-    if keys.iter().any(|k| k.trim().is_empty()) {
-        return Err(format!(
-            "`{path}` is not a field path (e.g. contact.friction)"
-        ));
-    }
-    let (last, parents) = keys.split_last().expect("split gives at least one key");
-    let mut current = table;
-    for key in parents {
-        current = child_table(current, key).map_err(|why| format!("{path}: {why}"))?;
-    }
-    let (name, index) = split_index(last).map_err(|why| format!("{path}: {why}"))?;
-    match index {
-        None => {
-            current.insert(name.to_owned(), value);
-        }
-        Some(k) => match current.get_mut(name) {
-            Some(toml::Value::Array(items)) if k < items.len() => items[k] = value,
-            _ => return Err(format!("{path}: `{name}` has no item {k}")),
-        },
-    }
+use super::source::{FieldPath, Segment};
+
+/// Sets the value at `path` of a scene's TOML table, creating missing tables on the way;
+/// refuses a path through a value that is not a table, an index past the end of an array, or
+/// a path that does not end in a key.
+pub fn set(table: &mut toml::Table, path: &FieldPath, value: toml::Value) -> Result<(), String> {
+    let (parent, key) = containing_table(table, &path.0).map_err(|why| format!("{path}: {why}"))?;
+    parent.insert(key.to_owned(), value);
     Ok(())
+}
+
+/// Removes the value at `path`, if there is one.
+pub fn remove(table: &mut toml::Table, path: &FieldPath) {
+    if let Ok((parent, key)) = containing_table(table, &path.0) {
+        parent.remove(key);
+    }
+}
+
+/// Parses a dotted field path such as `contact.friction` or `generate[0].count`.
+pub fn parse_path(text: &str) -> Result<FieldPath, String> {
+    let mut path = FieldPath::default();
+    for part in text.trim().split('.') {
+        let (name, index) = match part.split_once('[') {
+            None => (part, None),
+            Some((name, rest)) => {
+                let index = rest
+                    .strip_suffix(']')
+                    .and_then(|k| k.parse().ok())
+                    .ok_or_else(|| format!("`{part}` is not name[index]"))?;
+                (name, Some(index))
+            }
+        };
+        if name.trim().is_empty() {
+            return Err(format!(
+                "`{text}` is not a field path (e.g. contact.friction)"
+            ));
+        }
+        path = path.field(name.trim());
+        if let Some(index) = index {
+            path = path.index(index);
+        }
+    }
+    Ok(path)
 }
 
 /// Parses `KEY=VALUE` into the path and a TOML value: a number, boolean, array or quoted
 /// string as in TOML; anything else is taken as a bare string.
-pub fn parse_assignment(text: &str) -> Result<(String, toml::Value), String> {
+pub fn parse_assignment(text: &str) -> Result<(FieldPath, toml::Value), String> {
     let Some((key, value)) = text.split_once('=') else {
         return Err(format!(
             "`{text}` is not KEY=VALUE (e.g. contact.friction=0.3)"
@@ -44,11 +61,11 @@ pub fn parse_assignment(text: &str) -> Result<(String, toml::Value), String> {
         .ok()
         .and_then(|mut t| t.remove("value"))
         .unwrap_or_else(|| toml::Value::String(value.to_owned()));
-    Ok((key.trim().to_owned(), parsed))
+    Ok((parse_path(key)?, parsed))
 }
 
 /// `text` (a scene's TOML) with every assignment applied, as TOML text again.
-pub fn apply(text: &str, assignments: &[(String, toml::Value)]) -> Result<String, String> {
+pub fn apply(text: &str, assignments: &[(FieldPath, toml::Value)]) -> Result<String, String> {
     let mut table: toml::Table = text
         .parse()
         .map_err(|e: toml::de::Error| format!("the scene is not TOML: {e}"))?;
@@ -58,36 +75,34 @@ pub fn apply(text: &str, assignments: &[(String, toml::Value)]) -> Result<String
     Ok(table.to_string())
 }
 
-/// The table under `key` (`key` or `key[k]` for an array of tables), created if missing.
-fn child_table<'t>(table: &'t mut toml::Table, key: &str) -> Result<&'t mut toml::Table, String> {
-    let (name, index) = split_index(key)?;
-    let entry = table
-        .entry(name.to_owned())
-        .or_insert_with(|| toml::Value::Table(toml::Table::new()));
-    let entry = match (entry, index) {
-        (toml::Value::Array(items), Some(k)) => items
-            .get_mut(k)
-            .ok_or_else(|| format!("`{name}` has no item {k}"))?,
-        (entry, None) => entry,
-        (_, Some(k)) => return Err(format!("`{name}` is not a list, so it has no item {k}")),
-    };
-    entry
-        .as_table_mut()
-        .ok_or_else(|| format!("`{name}` is a value, not a table"))
-}
-
-/// Splits `name[k]` into the name and the index (none without brackets).
-fn split_index(key: &str) -> Result<(&str, Option<usize>), String> {
-    let key = key.trim();
-    match key.split_once('[') {
-        None => Ok((key, None)),
-        Some((name, rest)) => {
-            let index = rest
-                .strip_suffix(']')
-                .and_then(|k| k.parse().ok())
-                .ok_or_else(|| format!("`{key}` is not name[index]"))?;
-            Ok((name, Some(index)))
+/// The table holding the last key of `path` and that key, making the tables on the way if
+/// missing (an array item must exist).
+fn containing_table<'t, 'p>(
+    table: &'t mut toml::Table,
+    path: &'p [Segment],
+) -> Result<(&'t mut toml::Table, &'p str), String> {
+    match path {
+        [Segment::Key(key)] => Ok((table, key)),
+        [Segment::Key(key), Segment::Index(index), rest @ ..] => {
+            let item = table
+                .get_mut(key)
+                .and_then(toml::Value::as_array_mut)
+                .and_then(|items| items.get_mut(*index))
+                .ok_or_else(|| format!("`{key}` has no item {index}"))?;
+            let item = item
+                .as_table_mut()
+                .ok_or_else(|| format!("`{key}[{index}]` is a value, not a table"))?;
+            containing_table(item, rest)
         }
+        [Segment::Key(key), rest @ ..] => {
+            let child = table
+                .entry(key.clone())
+                .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+                .as_table_mut()
+                .ok_or_else(|| format!("`{key}` is a value, not a table"))?;
+            containing_table(child, rest)
+        }
+        _ => Err("the path does not end in a key".to_owned()),
     }
 }
 
@@ -95,7 +110,7 @@ fn split_index(key: &str) -> Result<(&str, Option<usize>), String> {
 mod tests {
     use super::*;
 
-    fn assignment(text: &str) -> (String, toml::Value) {
+    fn assignment(text: &str) -> (FieldPath, toml::Value) {
         parse_assignment(text).unwrap()
     }
 
@@ -108,11 +123,15 @@ mod tests {
             assignment("a=centroid").1,
             toml::Value::String("centroid".into())
         );
+        assert_eq!(
+            assignment("generate[0].count=1").0,
+            FieldPath::key("generate").index(0).field("count")
+        );
         assert!(parse_assignment("no equals sign").is_err());
     }
 
     #[test]
-    fn nested_fields_and_array_items_are_set() {
+    fn nested_fields_and_array_items_are_set_and_removed() {
         let text = "seed = 1\n[contact]\nfriction = 0.5\n[[generate]]\ncount = 10\n";
         let changed = apply(
             text,
@@ -123,22 +142,25 @@ mod tests {
             ],
         )
         .unwrap();
-        let table: toml::Table = changed.parse().unwrap();
+        let mut table: toml::Table = changed.parse().unwrap();
         assert_eq!(table["contact"]["friction"].as_float(), Some(0.3));
         assert_eq!(table["generate"][0]["count"].as_integer(), Some(25));
         assert_eq!(table["biaxial"]["confining_stress"].as_float(), Some(1e6));
         assert_eq!(table["seed"].as_integer(), Some(1));
+        remove(&mut table, &FieldPath::key("contact").field("friction"));
+        assert!(table["contact"].get("friction").is_none());
     }
 
     #[test]
     fn impossible_paths_are_refused_with_the_path() {
         let text = "seed = 1\n[[generate]]\ncount = 10\n";
-        for bad in ["seed.x=1", "generate[3].count=1", "a..b=1", "seed[0]=1"] {
+        for bad in ["seed.x=1", "generate[3].count=1", "seed[0]=1"] {
             let error = apply(text, &[assignment(bad)]).unwrap_err();
-            assert!(
-                error.contains(bad.split('=').next().unwrap()),
-                "{bad}: {error}"
-            );
+            let key = bad.split('=').next().unwrap();
+            let shown = parse_path(key).unwrap().to_string();
+            assert!(error.contains(&shown), "{bad}: {error}");
         }
+        assert!(parse_assignment("a..b=1").is_err());
+        assert!(parse_assignment("a[x]=1").is_err());
     }
 }
