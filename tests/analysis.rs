@@ -21,8 +21,8 @@ use crumble::analysis::{
 use crumble::scene;
 use crumble::scene::rng::Rng;
 use crumble::sim::{
-    Bond, BondStiffness, BondStrength, ContactLaw, ContactPoint, Damping, SubParticle, Wall,
-    WallControl, WallSpan, World, WorldParams,
+    Bond, BondModel, BondStiffness, BondStrength, ContactLaw, ContactPoint, Damping,
+    FailureCriterion, NormalLaw, SubParticle, Wall, WallControl, WallSpan, World, WorldParams,
 };
 use glam::DVec2;
 
@@ -455,6 +455,7 @@ fn hand_made_world() -> World {
         thickness: 1.0,
         gravity: DVec2::ZERO,
         contact: ContactLaw {
+            law: NormalLaw::AreaOverChord,
             normal_stiffness: 1e5,
             tangential_stiffness: 1e5,
             friction: 0.5,
@@ -490,8 +491,8 @@ fn hand_made_world() -> World {
             0.5 * (bi.position + bj.position),
             normal,
             1.0,
-            stiffness,
-            BondStrength::PAPER,
+            (stiffness, BondModel::BondOnly),
+            (BondStrength::PAPER, FailureCriterion::CoulombCapped),
         );
         world.add_bond(bond);
     }

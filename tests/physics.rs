@@ -12,8 +12,8 @@ use crumble::sim::broadphase::{Aabb, overlapping_pairs};
 use crumble::sim::geometry::{check_convex_polygon, convex_overlap};
 use crumble::sim::snapshot::state_hash;
 use crumble::sim::{
-    ContactLaw, ContactPoint, Damping, StepError, SubParticle, Wall, WallControl, WallSpan, World,
-    WorldParams,
+    ContactLaw, ContactPoint, Damping, NormalLaw, StepError, SubParticle, Wall, WallControl,
+    WallSpan, World, WorldParams,
 };
 use glam::DVec2;
 
@@ -70,6 +70,7 @@ fn random_polygon(rng: &mut Rng, center: DVec2, size: f64) -> Vec<DVec2> {
 /// A contact law with k_t = k_n.
 fn law(normal_stiffness: f64, friction: f64, point: ContactPoint) -> ContactLaw {
     ContactLaw {
+        law: NormalLaw::AreaOverChord,
         normal_stiffness,
         tangential_stiffness: normal_stiffness,
         friction,
@@ -947,7 +948,8 @@ fn guard_refuses_unstable_steps(ratio: f64, max_steps: usize, checked: bool) -> 
                     | StepError::RunawayMotion { step, .. }
                     | StepError::EnergyBlowUp { step, .. }
                     | StepError::ExcessiveOverlap { step, .. }
-                    | StepError::WallOverlap { step, .. } => step,
+                    | StepError::WallOverlap { step, .. }
+                    | StepError::BondOverstretched { step, .. } => step,
                 };
                 let message = error.to_string();
                 println!("guard at {ratio}·dt_crit: refused after {accepted} steps: {message}");

@@ -59,7 +59,6 @@ pub fn largest_bond_utilisation(world: &World) -> f64 {
         .filter(|&k| world.bonds()[k].is_intact())
         .map(|k| {
             world.bonds()[k]
-                .strength
                 .utilisation(&world.bond_stresses(k))
                 .governing()
                 .1

@@ -3,6 +3,7 @@
 pub mod biaxial;
 pub mod coordination;
 pub mod fabric;
+pub mod gradation;
 pub mod history;
 pub mod stress;
 

@@ -102,7 +102,7 @@ fn bond_grid(ui: &mut egui::Ui, world: &World, k: usize) {
                         )
                     }
                 };
-                let u = bond.strength.utilisation(&stresses);
+                let u = bond.utilisation(&stresses);
                 ui.label(format!("body {partner}"));
                 ui.label(state);
                 for ratio in [u.tension, u.compression, u.shear] {

@@ -479,10 +479,7 @@ fn intact_bonds(world: &World) -> impl Iterator<Item = Segment> + '_ {
         .enumerate()
         .filter(|(_, bond)| bond.is_intact())
         .map(|(k, bond)| {
-            let (_, utilisation) = bond
-                .strength
-                .utilisation(&world.bond_stresses(k))
-                .governing();
+            let (_, utilisation) = bond.utilisation(&world.bond_stresses(k)).governing();
             let (a, b) = bond_edge(world, k);
             Segment {
                 a,

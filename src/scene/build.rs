@@ -7,15 +7,17 @@ use super::cutting::{CutSpec, Cutting, cut_along, cut_randomly, shared_edges};
 use super::generate::{PolygonShape, lattice_capacity, place_polygons};
 use super::rng::Rng;
 use super::source::{FieldPath, Problem, SceneError, SceneSource};
-use super::spec::{BiaxialSceneSpec, DEFAULT_DT_FRACTION, GeneratorSpec, SceneSpec, WallSpec};
+use super::spec::{
+    BiaxialSceneSpec, BondModelSpec, DEFAULT_DT_FRACTION, GeneratorSpec, SceneSpec, WallSpec,
+};
 use super::{EndCondition, Scene};
 use crate::protocol::{BiaxialSpec, BoxWalls};
 use crate::sim::geometry::{
     MAX_POLYGON_VERTICES, area_properties, check_convex_polygon, convex_overlap,
 };
 use crate::sim::{
-    Bond, BondStiffness, BondStrength, ContactLaw, Damping, SubParticle, Wall, WallControl,
-    WallSpan, World, WorldParams,
+    Bond, BondModel, BondStiffness, BondStrength, ContactLaw, Damping, FailureCriterion,
+    GlueStiffness, ParallelBond, SubParticle, Wall, WallControl, WallSpan, World, WorldParams,
 };
 
 /// Collects problems found while checking a spec.
@@ -81,6 +83,7 @@ pub fn build(
         thickness: spec.thickness,
         gravity: DVec2::from(spec.gravity.vector()),
         contact: ContactLaw {
+            law: spec.contact.law,
             normal_stiffness: spec.contact.normal_stiffness,
             tangential_stiffness: spec.contact.tangential_stiffness,
             friction: spec.contact.friction,
@@ -93,32 +96,14 @@ pub fn build(
         dt: 0.0,
     };
     let mut world = World::new(params);
-    let bond_stiffness = |length: f64| {
-        BondStiffness::for_length(
-            spec.bonds
-                .normal_stiffness
-                .unwrap_or(spec.contact.normal_stiffness),
-            spec.bonds
-                .shear_ratio
-                .unwrap_or(spec.contact.tangential_stiffness / spec.contact.normal_stiffness),
-            spec.bonds.rotational,
-            length,
-        )
-    };
-    let strength = BondStrength {
-        tensile: spec.bonds.tensile_strength,
-        compressive: spec.bonds.compressive_strength,
-        cohesion: spec.bonds.cohesion,
-        friction: spec.bonds.friction,
-    };
+    let rule = BondRule::of(&spec);
     for (base, particle) in particles.into_iter().enumerate() {
         add_particle(
             &mut world,
             base as u32,
             particle,
             spec.material.density,
-            &bond_stiffness,
-            strength,
+            &rule,
         );
     }
     let biaxial = spec
@@ -397,6 +382,7 @@ fn check_breakage(check: &mut Checker<'_, '_>, spec: &SceneSpec) {
             "the bond shear ratio K_s/K_n",
         );
     }
+    check_bond_model(check, bonds);
     let cutting = &spec.cutting;
     let path = FieldPath::key("cutting");
     if cutting.pieces == 0 {
@@ -427,6 +413,38 @@ fn check_breakage(check: &mut Checker<'_, '_>, spec: &SceneSpec) {
             format!("corner_size must be [low, high] with 0 < low ≤ high < 1, got [{low}, {high}]"),
         );
     }
+}
+
+/// Checks the bond model's keys: a parallel bond needs its patch fraction 0 < λ ≤ 1; the
+/// parallel-only keys are refused for bond-only bonds; the modulus is positive.
+fn check_bond_model(check: &mut Checker<'_, '_>, bonds: &super::spec::BondSpec) {
+    let path = FieldPath::key("bonds");
+    match (bonds.model, bonds.patch_fraction) {
+        (BondModelSpec::Parallel, None) => check.report(
+            path.field("model"),
+            "model = \"parallel\" needs patch_fraction = λ, the glue patch's share of the edge (0 < λ ≤ 1; see docs/calibration.md)".to_owned(),
+        ),
+        (BondModelSpec::Parallel, Some(fraction)) => {
+            if !(fraction > 0.0 && fraction <= 1.0) {
+                check.report(
+                    path.field("patch_fraction"),
+                    format!("patch_fraction must lie in (0, 1], got {fraction}"),
+                );
+            }
+        }
+        (BondModelSpec::BondOnly, Some(_)) => check.report(
+            path.field("patch_fraction"),
+            "patch_fraction applies to model = \"parallel\" (a bond-only bond spans its whole edge)".to_owned(),
+        ),
+        (BondModelSpec::BondOnly, None) => {}
+    }
+    if bonds.model == BondModelSpec::BondOnly && bonds.glue_stiffness != GlueStiffness::default() {
+        check.report(
+            path.field("glue_stiffness"),
+            "glue_stiffness applies to model = \"parallel\"".to_owned(),
+        );
+    }
+    check.positive(path.field("modulus"), bonds.modulus, "the modulus E");
 }
 
 /// Cuts every base polygon into its sub-particles (with breakage on), reporting breakage
@@ -475,6 +493,88 @@ fn cut_particles(
     particles
 }
 
+/// How the scene makes the bond on an edge two pieces share: its springs, its model and its
+/// failure criterion, from `[bonds]` (and the contact's k_n and k_t where it gives none).
+struct BondRule {
+    /// K_n·L_b of a bond-only bond, N/m.
+    normal: f64,
+    /// K_s/K_n.
+    shear_ratio: f64,
+    /// Whether bonds have a rotational spring.
+    rotational: bool,
+    /// bond-only, or parallel with its patch fraction λ.
+    model: BondModelSpec,
+    patch_fraction: f64,
+    /// Where a parallel bond's glue gets its normal spring, and the modulus it may use, Pa.
+    glue: GlueStiffness,
+    modulus: f64,
+    /// The grains' friction μ, for a parallel bond's contact part.
+    friction: f64,
+    /// Out-of-plane thickness, m.
+    thickness: f64,
+    strength: BondStrength,
+    criterion: FailureCriterion,
+}
+
+impl BondRule {
+    /// The rule of a (checked) scene.
+    fn of(spec: &SceneSpec) -> Self {
+        let bonds = &spec.bonds;
+        Self {
+            normal: bonds
+                .normal_stiffness
+                .unwrap_or(spec.contact.normal_stiffness),
+            shear_ratio: bonds
+                .shear_ratio
+                .unwrap_or(spec.contact.tangential_stiffness / spec.contact.normal_stiffness),
+            rotational: bonds.rotational,
+            model: bonds.model,
+            patch_fraction: bonds.patch_fraction.unwrap_or(1.0),
+            glue: bonds.glue_stiffness,
+            modulus: bonds.modulus,
+            friction: spec.contact.friction,
+            thickness: spec.thickness,
+            strength: BondStrength {
+                tensile: bonds.tensile_strength,
+                compressive: bonds.compressive_strength,
+                cohesion: bonds.cohesion,
+                friction: bonds.friction,
+            },
+            criterion: bonds.criterion,
+        }
+    }
+
+    /// The bond on a shared edge of length `length` whose line lies `distances` from the two
+    /// pieces' centroids: its springs (for a parallel bond, the glue's, over the patch λ·L) and
+    /// its model.
+    fn springs(&self, length: f64, distances: (f64, f64)) -> (BondStiffness, BondModel) {
+        match self.model {
+            BondModelSpec::BondOnly => (
+                BondStiffness::for_length(self.normal, self.shear_ratio, self.rotational, length),
+                BondModel::BondOnly,
+            ),
+            BondModelSpec::Parallel => {
+                let width = self.patch_fraction * length;
+                let normal = self.glue.normal_spring(
+                    self.normal,
+                    self.modulus,
+                    width,
+                    self.thickness,
+                    distances,
+                );
+                (
+                    BondStiffness::for_length(normal, self.shear_ratio, self.rotational, width),
+                    BondModel::Parallel(ParallelBond {
+                        patch_fraction: self.patch_fraction,
+                        friction: self.friction,
+                        slip: 0.0,
+                    }),
+                )
+            }
+        }
+    }
+}
+
 /// Adds the bodies of one base particle (moving rigidly with its velocity and spin) and the
 /// bonds on the edges its pieces share.
 fn add_particle(
@@ -482,8 +582,7 @@ fn add_particle(
     base: u32,
     particle: BaseParticle,
     density: f64,
-    stiffness: &impl Fn(f64) -> BondStiffness,
-    strength: BondStrength,
+    rule: &BondRule,
 ) {
     let thickness = world.params().thickness;
     let first = world.bodies().len();
@@ -509,14 +608,16 @@ fn add_particle(
         } else {
             (b, a, -edge.normal_from_a())
         };
+        let (body_i, body_j) = (&world.bodies()[i as usize], &world.bodies()[j as usize]);
+        let to_edge = |body: &SubParticle| (edge.midpoint() - body.position).dot(normal).abs();
         let bond = Bond::new(
-            (i, &world.bodies()[i as usize]),
-            (j, &world.bodies()[j as usize]),
+            (i, body_i),
+            (j, body_j),
             edge.midpoint(),
             normal,
             edge.length(),
-            stiffness(edge.length()),
-            strength,
+            rule.springs(edge.length(), (to_edge(body_i), to_edge(body_j))),
+            (rule.strength, rule.criterion),
         );
         world.add_bond(bond);
     }

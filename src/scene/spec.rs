@@ -131,9 +131,12 @@ pub struct ContactSpec {
     /// Coulomb friction coefficient μ between grains.
     #[serde(default = "default_friction")]
     pub friction: f64,
-    /// Point of action: `"chord-midpoint"` (default) or `"overlap-centroid"`.
+    /// Point of action: `"overlap-centroid"` (default) or `"chord-midpoint"`.
     #[serde(default)]
     pub point: crate::sim::ContactPoint,
+    /// The normal force law: `"area-over-chord"` (default).
+    #[serde(default)]
+    pub law: crate::sim::NormalLaw,
 }
 
 fn default_stiffness() -> f64 {
@@ -151,6 +154,7 @@ impl Default for ContactSpec {
             tangential_stiffness: default_stiffness(),
             friction: default_friction(),
             point: crate::sim::ContactPoint::default(),
+            law: crate::sim::NormalLaw::default(),
         }
     }
 }
@@ -179,6 +183,38 @@ pub struct BondSpec {
     /// Whether bonds have the rotational spring K_θ = K_n·L_b³/12.
     #[serde(default = "default_true")]
     pub rotational: bool,
+    /// The failure criterion: `"coulomb-capped"` (default, the paper's).
+    #[serde(default)]
+    pub criterion: crate::sim::FailureCriterion,
+    /// The load path: `"bond-only"` (default) or `"parallel"`.
+    #[serde(default)]
+    pub model: BondModelSpec,
+    /// λ: a parallel bond's glue patch width over the edge length, 0 < λ ≤ 1 (required with
+    /// `model = "parallel"`).
+    #[serde(default)]
+    pub patch_fraction: Option<f64>,
+    /// Where a parallel bond's glue gets its normal spring: `"contact"` (default) or
+    /// `"modulus"`.
+    #[serde(default)]
+    pub glue_stiffness: crate::sim::GlueStiffness,
+    /// E, Pa, for `glue_stiffness = "modulus"` (default: Table 2's 9.0e10).
+    #[serde(default = "default_modulus")]
+    pub modulus: f64,
+}
+
+/// The scene's choice of bond model (its parameters are separate keys of `[bonds]`).
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum BondModelSpec {
+    /// `bond-only`: the bond is the only link.
+    #[default]
+    BondOnly,
+    /// `parallel`: a contact part beside a glue patch of width λ·L.
+    Parallel,
+}
+
+fn default_modulus() -> f64 {
+    crate::sim::bond::PAPER_MODULUS
 }
 
 fn default_tensile() -> f64 {
@@ -211,6 +247,11 @@ impl Default for BondSpec {
             normal_stiffness: None,
             shear_ratio: None,
             rotational: true,
+            criterion: crate::sim::FailureCriterion::default(),
+            model: BondModelSpec::default(),
+            patch_fraction: None,
+            glue_stiffness: crate::sim::GlueStiffness::default(),
+            modulus: default_modulus(),
         }
     }
 }

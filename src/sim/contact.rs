@@ -4,7 +4,7 @@
 //! where the boundaries cross (length L). The normal n is perpendicular to the chord and points
 //! from body i to body j; the equivalent depth is δ = A/L and the normal force F_n = k_n·δ.
 //! The tangential force is incremental, F_t ← F_t − k_t·v_t·dt, carried from step to step in
-//! the contact frame and capped at μ·F_n (Coulomb slip).
+//! the contact frame and capped at μ·F_n (Coulomb slip, [`coulomb_cap`]).
 
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
@@ -25,9 +25,37 @@ pub enum ContactPoint {
     OverlapCentroid,
 }
 
+/// How the overlap of two polygons becomes a normal force (scene key `contact.law`). Every use
+/// of the law goes through [`ContactLaw`], which dispatches on this choice in one place; a new
+/// law is a new variant, its arms here, its scene key and its tests.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum NormalLaw {
+    /// `area-over-chord` (DISC/POLY, the default): the equivalent depth δ = A/L of the overlap
+    /// (area A, chord length L) and a linear spring, F_n = k_n·δ. Not derived from a potential:
+    /// an oblique frictionless collision can gain or lose energy (see tests/physics.rs).
+    #[default]
+    AreaOverChord,
+}
+
+impl NormalLaw {
+    /// Every law, in the order a scene's documentation lists them.
+    pub const ALL: [Self; 1] = [Self::AreaOverChord];
+
+    /// The law's name in scene files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::AreaOverChord => "area-over-chord",
+        }
+    }
+}
+
 /// Parameters of the contact force law.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ContactLaw {
+    /// Which normal force law.
+    #[serde(default)]
+    pub law: NormalLaw,
     /// Normal stiffness k_n, N/m: F_n = k_n·δ.
     pub normal_stiffness: f64,
     /// Tangential stiffness k_t, N/m.
@@ -69,6 +97,68 @@ pub struct Contact {
     pub tangential_force: f64,
     /// Equivalent depth δ, m.
     pub depth: f64,
+    /// Energy taken by Coulomb slip in the step that made this contact, J ([`slip_work`]; not
+    /// saved).
+    #[serde(skip)]
+    pub dissipated: f64,
+}
+
+impl ContactLaw {
+    /// The contact frame of an overlap between body i (centroid `center_i`) and body j, by this
+    /// law.
+    pub fn frame_between_bodies(
+        &self,
+        overlap: &Overlap,
+        center_i: DVec2,
+        center_j: DVec2,
+    ) -> Option<ContactFrame> {
+        match self.law {
+            NormalLaw::AreaOverChord => {
+                chord_frame_between_bodies(overlap, center_i, center_j, self.point)
+            }
+        }
+    }
+
+    /// The contact frame of an overlap between a body (vertices `body`) and a wall with unit
+    /// normal `wall_normal`, by this law.
+    pub fn frame_with_wall(
+        &self,
+        overlap: &Overlap,
+        body: &[DVec2],
+        wall_normal: DVec2,
+    ) -> Option<ContactFrame> {
+        match self.law {
+            NormalLaw::AreaOverChord => {
+                chord_frame_with_wall(overlap, body, wall_normal, self.point)
+            }
+        }
+    }
+
+    /// The normal force of a contact with this frame, N (≥ 0).
+    pub fn normal_force(&self, frame: &ContactFrame) -> f64 {
+        match self.law {
+            NormalLaw::AreaOverChord => linear_normal_force(self.normal_stiffness, frame.depth),
+        }
+    }
+
+    /// The elastic energy stored in a contact of this law, J: ½F_n²/k_n + ½F_t²/k_t (for the
+    /// area-over-chord law, ½k_n·δ² of its linear normal spring).
+    pub fn elastic_energy(&self, contact: &Contact) -> f64 {
+        match self.law {
+            NormalLaw::AreaOverChord => {
+                0.5 * (contact.normal_force * contact.normal_force / self.normal_stiffness
+                    + contact.tangential_force * contact.tangential_force
+                        / self.tangential_stiffness)
+            }
+        }
+    }
+
+    /// The stiffest spring of the law, N/m: what the critical time step must resolve.
+    pub fn stiffest_spring(&self) -> f64 {
+        match self.law {
+            NormalLaw::AreaOverChord => self.normal_stiffness.max(self.tangential_stiffness),
+        }
+    }
 }
 
 impl Contact {
@@ -77,7 +167,7 @@ impl Contact {
         pair_key(self.i, self.j)
     }
 
-    /// The contact of pair (i, j) at `frame`: the normal spring F_n = k_n·δ and the incremental
+    /// The contact of pair (i, j) at `frame`: the law's normal force and the incremental
     /// tangential spring with Coulomb slip (friction `friction`), from the relative velocity of
     /// j with respect to i at the contact point and last step's tangential force.
     pub fn from_frame(
@@ -89,15 +179,10 @@ impl Contact {
         friction: f64,
         dt: f64,
     ) -> Self {
-        let normal_force = normal_force(law.normal_stiffness, frame.depth);
-        let tangential_force = tangential_force(
-            previous_tangential,
-            relative_velocity.dot(frame.normal.perp()),
-            law.tangential_stiffness,
-            friction,
-            normal_force,
-            dt,
-        );
+        let normal_force = law.normal_force(frame);
+        let k_t = law.tangential_stiffness;
+        let trial = previous_tangential - k_t * relative_velocity.dot(frame.normal.perp()) * dt;
+        let tangential_force = coulomb_cap(trial, friction, normal_force);
         Self {
             i,
             j,
@@ -106,6 +191,7 @@ impl Contact {
             normal_force,
             tangential_force,
             depth: frame.depth,
+            dissipated: slip_work(trial, tangential_force, k_t),
         }
     }
 
@@ -120,11 +206,12 @@ pub fn pair_key(i: u32, j: u32) -> u64 {
     (u64::from(i) << 32) | u64::from(j)
 }
 
-/// The contact frame of an overlap between body i (centroid `center_i`) and body j.
+/// The contact frame of an overlap between body i (centroid `center_i`) and body j, from its
+/// chord: the normal ⟂ the chord, δ = A/L, the force at `point_rule`.
 ///
 /// When one polygon lies wholly inside the other there is no chord; the normal then runs
 /// between the centroids and L is the width of the overlap across that normal.
-pub fn frame_between_bodies(
+fn chord_frame_between_bodies(
     overlap: &Overlap,
     center_i: DVec2,
     center_j: DVec2,
@@ -169,9 +256,9 @@ pub fn frame_between_bodies(
 }
 
 /// The contact frame of an overlap between a body (vertices `body`) and a wall with unit
-/// normal `wall_normal`. A body wholly behind the wall (no chord) is pushed out all the same,
+/// normal `wall_normal`, from its chord. A body wholly behind the wall (no chord) is pushed out all the same,
 /// with L its width along the wall and the force at its centroid.
-pub fn frame_with_wall(
+fn chord_frame_with_wall(
     overlap: &Overlap,
     body: &[DVec2],
     wall_normal: DVec2,
@@ -204,24 +291,21 @@ pub fn frame_with_wall(
 }
 
 /// Linear normal spring: F_n = k_n·δ, N.
-pub fn normal_force(normal_stiffness: f64, depth: f64) -> f64 {
+pub fn linear_normal_force(normal_stiffness: f64, depth: f64) -> f64 {
     normal_stiffness * depth
 }
 
-/// Incremental tangential spring with Coulomb slip:
-/// F_t ← F_t − k_t·v_t·dt, then |F_t| ≤ μ·F_n.
-///
-/// `relative_tangential_velocity` is (v_j − v_i)·t at the contact point; the force is the one
-/// on body j along t.
-pub fn tangential_force(
-    previous: f64,
-    relative_tangential_velocity: f64,
-    tangential_stiffness: f64,
-    friction: f64,
-    normal_force: f64,
-    dt: f64,
-) -> f64 {
-    let trial = previous - tangential_stiffness * relative_tangential_velocity * dt;
+/// The work taken by one step of Coulomb slip, J: the force that acts, F_t, times the slip
+/// (F_trial − F_t)/k_t by which the trial of the elastic spring exceeded the cap (≥ 0; zero
+/// while the contact sticks, and zero without friction, where no force acts).
+pub fn slip_work(trial: f64, tangential_force: f64, tangential_stiffness: f64) -> f64 {
+    tangential_force * (trial - tangential_force) / tangential_stiffness
+}
+
+/// Coulomb slip: the tangential force `trial` of an elastic spring, capped at |F_t| ≤ μ·F_n.
+/// The incremental spring of a contact is F_t ← F_t − k_t·v_t·dt, with v_t = (v_j − v_i)·t at
+/// the contact point, then this cap.
+pub fn coulomb_cap(trial: f64, friction: f64, normal_force: f64) -> f64 {
     let limit = friction * normal_force;
     trial.clamp(-limit, limit)
 }

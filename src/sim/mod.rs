@@ -6,6 +6,7 @@ pub mod bond;
 pub mod broadphase;
 pub mod cluster;
 pub mod contact;
+pub mod energy;
 pub mod geometry;
 pub mod integrate;
 pub mod snapshot;
@@ -14,9 +15,13 @@ pub mod wall;
 pub mod world;
 
 pub use body::SubParticle;
-pub use bond::{Bond, BondStiffness, BondStrength, BreakEvent, BreakMode};
+pub use bond::{
+    Bond, BondModel, BondStiffness, BondStrength, BreakEvent, BreakMode, FailureCriterion,
+    GlueStiffness, ParallelBond,
+};
 pub use cluster::Clusters;
-pub use contact::{Contact, ContactLaw, ContactPoint};
+pub use contact::{Contact, ContactLaw, ContactPoint, NormalLaw};
+pub use energy::EnergyLedger;
 pub use integrate::Damping;
 pub use stability::StepError;
 pub use wall::{Wall, WallControl, WallSpan};

@@ -15,7 +15,8 @@ pub fn load(text: &str) -> Result<World, serde_json::Error> {
 }
 
 /// FNV-1a hash of the exact bits of the dynamic state: step, time, every body's position,
-/// angle and velocities, every wall's position and velocity, every bond's state, every
+/// angle and velocities, every wall's position and velocity, every bond's state (and a parallel
+/// bond's slip), every
 /// contact's forces.
 pub fn state_hash(world: &World) -> u64 {
     let mut hash = Fnv::default();
@@ -37,6 +38,9 @@ pub fn state_hash(world: &World) -> u64 {
     }
     for b in world.bonds() {
         hash.u64(b.broken.map_or(0, |mode| mode as u64 + 1));
+        if let crate::sim::BondModel::Parallel(parallel) = b.model {
+            hash.f64(parallel.slip);
+        }
     }
     for c in world.contacts().iter().chain(world.wall_contacts()) {
         hash.u64(c.key());

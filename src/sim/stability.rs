@@ -102,6 +102,30 @@ pub enum StepError {
         /// dt / dt_crit at the time.
         dt_ratio: f64,
     },
+    /// An intact bond's two points have moved apart by more than half the smaller body's
+    /// radius.
+    #[error(
+        "unstable at step {step}: bond {bond} between bodies {body_i} and {body_j} is deformed by Δn = {opening:.3e} m across and Δs = {sliding:.3e} m along its edge, more than half the radius {radius:.3e} m of the smaller body; the bond is far too soft for the load or the run is unstable; dt = {dt_ratio:.3} × dt_crit{}",
+        advice(*dt_ratio)
+    )]
+    BondOverstretched {
+        /// The step that failed.
+        step: u64,
+        /// The bond.
+        bond: usize,
+        /// Its first body.
+        body_i: usize,
+        /// Its second body.
+        body_j: usize,
+        /// Δn, m.
+        opening: f64,
+        /// Δs, m.
+        sliding: f64,
+        /// Radius of the smaller body, m.
+        radius: f64,
+        /// dt / dt_crit at the time.
+        dt_ratio: f64,
+    },
 }
 
 fn advice(dt_ratio: f64) -> &'static str {

@@ -7,7 +7,8 @@ use super::body::SubParticle;
 use super::bond::{Bond, BondLoad, BondStresses, BreakEvent, BreakMode};
 use super::broadphase::{Aabb, CandidatePairs};
 use super::cluster::Clusters;
-use super::contact::{Contact, ContactLaw, frame_between_bodies, frame_with_wall, pair_key};
+use super::contact::{Contact, ContactLaw, pair_key};
+use super::energy::EnergyLedger;
 use super::geometry::{OverlapScratch, half_plane_overlap};
 use super::integrate::{Damping, damped_velocity, damped_velocity_vec};
 use super::stability::{StabilityWatch, StepError};
@@ -68,6 +69,8 @@ pub struct World {
     bonds: Vec<Bond>,
     /// Every bond failure so far, in order.
     breaks: Vec<BreakEvent>,
+    /// Where the energy came from and went, since step 0.
+    energy: EnergyLedger,
     step: u64,
     time: f64,
     stability: StabilityWatch,
@@ -88,6 +91,7 @@ impl World {
             wall_contacts: Vec::new(),
             bonds: Vec::new(),
             breaks: Vec::new(),
+            energy: EnergyLedger::default(),
             step: 0,
             time: 0.0,
             stability: StabilityWatch::default(),
@@ -123,12 +127,28 @@ impl World {
     /// The load on bond `index` at the current poses.
     pub fn bond_load(&self, index: usize) -> BondLoad {
         let bond = &self.bonds[index];
-        bond.load(&self.bodies[bond.i as usize], &self.bodies[bond.j as usize])
+        bond.load(
+            &self.bodies[bond.i as usize],
+            &self.bodies[bond.j as usize],
+            &self.params.contact,
+        )
     }
 
     /// The section stresses of bond `index` at the current poses, Pa.
     pub fn bond_stresses(&self, index: usize) -> BondStresses {
         self.bonds[index].stresses(&self.bond_load(index), self.params.thickness)
+    }
+
+    /// The energy ledger: work of walls and loads, damping, friction and fracture since step 0,
+    /// and the elastic energy of the last step.
+    pub fn energy(&self) -> &EnergyLedger {
+        &self.energy
+    }
+
+    /// How far the energy balance is from closing, as a share of the energy involved
+    /// ([`EnergyLedger::relative_error`]).
+    pub fn energy_balance_error(&self) -> f64 {
+        self.energy.relative_error()
     }
 
     /// Elastic energy stored in the intact bonds, J.
@@ -289,15 +309,10 @@ impl World {
                 .iter()
                 .filter(|b| b.is_intact())
                 .fold((0.0_f64, 0.0_f64), |(k, r), b| {
-                    (
-                        k.max(b.stiffness.normal).max(b.stiffness.shear),
-                        r.max(b.stiffness.rotational),
-                    )
+                    let (translational, rotational) = b.springs(contact);
+                    (k.max(translational), r.max(rotational))
                 });
-        let stiffness = contact
-            .normal_stiffness
-            .max(contact.tangential_stiffness)
-            .max(bond_stiffness);
+        let stiffness = contact.stiffest_spring().max(bond_stiffness);
         let omega_squared = self
             .bodies
             .iter()
@@ -373,11 +388,14 @@ impl World {
         let wall_contacts = self.detect_wall_contacts(dt);
         self.check_overlaps(&contacts, &wall_contacts)?;
         let bond_responses = self.bond_responses();
+        self.check_bond_deformation(&bond_responses)?;
         let wall_forces = self.accumulate_forces(&contacts, &wall_contacts, &bond_responses);
         let kinetic_energy = self.integrate_velocities(dt);
         let stability = self.check_motion(dt, kinetic_energy)?;
+        let energy = self.energy_after(&contacts, &wall_contacts, &bond_responses, dt);
 
         // Commit.
+        self.energy = energy;
         self.record_breaks(&bond_responses);
         self.stability = stability;
         self.contacts = contacts;
@@ -442,26 +460,35 @@ impl World {
     /// The load on every intact bond and whether it fails under it.
     fn bond_responses(&self) -> Vec<BondResponse> {
         let thickness = self.params.thickness;
+        let law = &self.params.contact;
         self.bonds
             .iter()
             .enumerate()
             .filter(|(_, bond)| bond.is_intact())
             .map(|(index, bond)| {
-                let load = bond.load(&self.bodies[bond.i as usize], &self.bodies[bond.j as usize]);
+                let load = bond.load(
+                    &self.bodies[bond.i as usize],
+                    &self.bodies[bond.j as usize],
+                    law,
+                );
                 let stresses = bond.stresses(&load, thickness);
                 BondResponse {
                     bond: index,
                     load,
                     stresses,
-                    failure: bond.strength.failure(&stresses),
+                    failure: bond.failure(&stresses),
                 }
             })
             .collect()
     }
 
-    /// Marks the bonds that failed this step as broken and logs their events.
+    /// Keeps the state of the bonds that held this step (a parallel bond's slip), marks the
+    /// bonds that failed as broken and logs their events.
     fn record_breaks(&mut self, responses: &[BondResponse]) {
         for response in responses {
+            if response.failure.is_none() {
+                self.bonds[response.bond].commit(&response.load);
+            }
             if let Some(mode) = response.failure {
                 let bond = &mut self.bonds[response.bond];
                 bond.broken = Some(mode);
@@ -506,7 +533,7 @@ impl World {
                 let overlap =
                     clipper.convex_overlap(self.vertices_of(i_index), self.vertices_of(j_index))?;
                 let (bi, bj) = (&self.bodies[i_index], &self.bodies[j_index]);
-                let frame = frame_between_bodies(&overlap, bi.position, bj.position, law.point)?;
+                let frame = law.frame_between_bodies(&overlap, bi.position, bj.position)?;
                 let relative = bj.point_velocity(frame.point) - bi.point_velocity(frame.point);
                 Some(Contact::from_frame(
                     (i, j),
@@ -544,8 +571,7 @@ impl World {
                 else {
                     continue;
                 };
-                let Some(frame) =
-                    frame_with_wall(&overlap, self.vertices_of(b), wall.normal, law.point)
+                let Some(frame) = law.frame_with_wall(&overlap, self.vertices_of(b), wall.normal)
                 else {
                     continue;
                 };
@@ -603,6 +629,34 @@ impl World {
         Ok(())
     }
 
+    /// Stops a step in which an intact bond's two points have moved apart (across or along the
+    /// edge) by more than half the smaller body's radius: the bond is far too soft for the load,
+    /// or the run is unstable. A bonded pair then never interpenetrates further than a contact
+    /// could.
+    fn check_bond_deformation(&self, responses: &[BondResponse]) -> Result<(), StepError> {
+        for response in responses {
+            let bond = &self.bonds[response.bond];
+            let smaller = self.bodies[bond.i as usize]
+                .radius
+                .min(self.bodies[bond.j as usize].radius);
+            let load = &response.load;
+            let deformation = load.opening.abs().max(load.sliding.abs());
+            if deformation > 0.5 * smaller {
+                return Err(StepError::BondOverstretched {
+                    step: self.step,
+                    bond: response.bond,
+                    body_i: bond.i as usize,
+                    body_j: bond.j as usize,
+                    opening: load.opening,
+                    sliding: load.sliding,
+                    radius: smaller,
+                    dt_ratio: self.dt_ratio(),
+                });
+            }
+        }
+        Ok(())
+    }
+
     /// Sums contact forces and moments on the bodies (in contact order, so the result does not
     /// depend on threads) and returns the force on each wall.
     fn accumulate_forces(
@@ -626,17 +680,21 @@ impl World {
             scratch.torques[j] += (c.point - self.bodies[j].position).perp_dot(force);
             scratch.torques[i] -= (c.point - self.bodies[i].position).perp_dot(force);
         }
-        // A bond that fails this step carries no force in it.
-        for response in bonds.iter().filter(|r| r.failure.is_none()) {
+        // A bond whose glue fails this step carries no glue force in it (a parallel bond's
+        // contact part still acts; a bond-only bond carries nothing).
+        for response in bonds {
+            let load = &response.load;
+            let (force, moment) = match response.failure {
+                None => (load.force_on_j, load.moment_on_j),
+                Some(_) if load.contact.is_some() => load.after_glue_failure(),
+                Some(_) => continue,
+            };
             let bond = &self.bonds[response.bond];
             let (i, j) = (bond.i as usize, bond.j as usize);
-            let load = &response.load;
-            scratch.forces[j] += load.force_on_j;
-            scratch.forces[i] -= load.force_on_j;
-            scratch.torques[j] +=
-                (load.point - self.bodies[j].position).perp_dot(load.force_on_j) + load.moment_on_j;
-            scratch.torques[i] -=
-                (load.point - self.bodies[i].position).perp_dot(load.force_on_j) + load.moment_on_j;
+            scratch.forces[j] += force;
+            scratch.forces[i] -= force;
+            scratch.torques[j] += (load.point - self.bodies[j].position).perp_dot(force) + moment;
+            scratch.torques[i] -= (load.point - self.bodies[i].position).perp_dot(force) + moment;
         }
         let mut wall_forces = vec![DVec2::ZERO; self.walls.len()];
         for c in wall_contacts {
@@ -682,6 +740,63 @@ impl World {
         kinetic_energy
     }
 
+    /// The energy ledger after this step: the kinetic energy ½m·v⁻·v⁺, damping and load work
+    /// from the mid-step velocities v̄ = (v⁻ + v⁺)/2 (the new ones are in scratch), friction
+    /// from every slip, fracture from the bonds that fail, and the elastic energy of the
+    /// springs that act.
+    fn energy_after(
+        &self,
+        contacts: &[Contact],
+        wall_contacts: &[Contact],
+        bonds: &[BondResponse],
+        dt: f64,
+    ) -> EnergyLedger {
+        let mut energy = self.energy;
+        let Damping {
+            translational,
+            rotational,
+        } = self.params.damping;
+        let gravity = self.params.gravity;
+        let mut kinetic = 0.0;
+        for (body, &(v, w)) in self.bodies.iter().zip(&self.scratch.velocities) {
+            kinetic +=
+                0.5 * (body.mass * body.velocity.dot(v) + body.inertia * body.angular_velocity * w);
+            let v_mid = 0.5 * (body.velocity + v);
+            let w_mid = 0.5 * (body.angular_velocity + w);
+            energy.damping += (translational * body.mass * v_mid.length_squared()
+                + rotational * body.inertia * w_mid * w_mid)
+                * dt;
+            energy.load_work += ((body.mass * gravity + body.applied_force).dot(v_mid)
+                + body.applied_torque * w_mid)
+                * dt;
+        }
+        let law = &self.params.contact;
+        let mut elastic = 0.0;
+        for c in contacts.iter().chain(wall_contacts) {
+            energy.friction += c.dissipated;
+            elastic += law.elastic_energy(c);
+        }
+        for response in bonds {
+            let load = &response.load;
+            if let Some(part) = &load.contact {
+                energy.friction += part.dissipated;
+            }
+            if response.failure.is_some() {
+                let handed_on = load.contact.map_or(0.0, |c| c.normal_energy);
+                elastic += handed_on;
+                energy.fracture += load.energy - handed_on;
+            } else {
+                elastic += load.energy;
+            }
+        }
+        energy.kinetic = kinetic;
+        energy.elastic = elastic;
+        if self.step == 0 {
+            energy.initial = kinetic + elastic;
+        }
+        energy
+    }
+
     /// Checks the new velocities: finite, no body moving more than a quarter of its radius in
     /// one step, and no runaway growth of the kinetic energy.
     fn check_motion(&self, dt: f64, kinetic_energy: f64) -> Result<StabilityWatch, StepError> {
@@ -720,6 +835,8 @@ impl World {
             let stress = self.wall_stress(index);
             let wall = &mut self.walls[index];
             wall.velocity = wall.commanded_velocity(stress);
+            // The grains push on the wall with `force`; the wall does −force·v·dt on them.
+            self.energy.wall_work -= wall.force.dot(wall.velocity) * dt;
             wall.point += wall.velocity * dt;
             wall.displacement += wall.velocity.dot(wall.normal) * dt;
         }
