@@ -2,7 +2,9 @@
 //! parry2d-f64's `convex_polygons_intersection_points`, on the same shallow overlaps of random
 //! 4–6-gons (the typical contact of a dense pile), and checks that the areas agree.
 //!
-//! `cargo run --release --example overlap_vs_parry [-- --report docs/narrow-phase.md]`
+//! `cargo run --release --features parry-comparison --example overlap_vs_parry [-- --report docs/narrow-phase.md]`
+//! (parry2d-f64 is an optional dependency, behind the feature `parry-comparison`, for this
+//! measurement only).
 
 use std::time::Instant;
 
@@ -69,8 +71,10 @@ fn main() {
     }
     let parry = started.elapsed().as_secs_f64() / (repeats * pairs.len()) as f64;
     let line = format!(
-        "{} shallow overlaps of random 4–6-gons: Crumble clipping {:.1} ns/pair (area, centroid and crossing chord), parry2d-f64 convex_polygons_intersection_points {:.1} ns/pair (vertices only, area added); total areas agree to {:.1e} relative",
+        "{} shallow overlaps of random {}–{}-gons: Crumble clipping {:.1} ns/pair (area, centroid and crossing chord), parry2d-f64 convex_polygons_intersection_points {:.1} ns/pair (vertices only, area added); total areas agree to {:.1e} relative",
         pairs.len(),
+        shape.vertices[0],
+        shape.vertices[1],
         ours * 1e9,
         parry * 1e9,
         ((ours_total - parry_total) / ours_total).abs()
@@ -84,12 +88,13 @@ fn main() {
     {
         let text = format!(
             "# Narrow phase: Crumble against parry2d-f64\n\n\
-             Written by `cargo run --release --example overlap_vs_parry -- --report {path}`.\n\n\
+             Written by `cargo run --release --features parry-comparison --example overlap_vs_parry -- --report {path}`.\n\n\
              - {line}\n\n\
              Both are timed in the same run on the same pairs. parry's routine returns only the \
              vertices of the overlap; the engine also needs the two boundary-crossing points (the \
              chord), which the tagged clipping records as it goes. The engine keeps its own \
-             clipping on the hot path; parry2d-f64 is a dev-dependency for this measurement only.\n"
+             clipping on the hot path; parry2d-f64 is an optional dependency (feature \
+             `parry-comparison`) for this measurement only.\n"
         );
         std::fs::write(path, text).expect("write the report");
     }

@@ -5,6 +5,8 @@
 pub mod analysis;
 #[cfg(feature = "gui")]
 pub mod app;
+#[cfg(feature = "cli")]
+pub mod cli;
 pub mod draw;
 pub mod export;
 pub mod protocol;

@@ -1,21 +1,17 @@
-//! The `crumble` program: with a subcommand, a headless tool (see `crumble --help`).
-
-mod bench;
-mod cli;
-mod compare;
-mod study;
-mod summary;
+//! The `crumble` program: the viewer, or with a subcommand a headless tool (`crumble --help`).
+//! Entry points only: the command line is `crumble::cli`, the viewer `crumble::app`.
 
 #[cfg(not(feature = "gui"))]
 use clap::CommandFactory;
 use clap::Parser;
+use crumble::cli::{Cli, execute};
 
 fn main() -> std::process::ExitCode {
-    let args = cli::Cli::parse();
+    let args = Cli::parse();
     let Some(command) = args.command else {
         return viewer();
     };
-    match cli::execute(command) {
+    match execute(command) {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(message) => {
             eprintln!("error: {message}");
@@ -40,6 +36,6 @@ fn viewer() -> std::process::ExitCode {
 /// No subcommand in a build without the viewer: the help.
 #[cfg(not(feature = "gui"))]
 fn viewer() -> std::process::ExitCode {
-    let _ = cli::Cli::command().print_help();
+    let _ = Cli::command().print_help();
     std::process::ExitCode::SUCCESS
 }

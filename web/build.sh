@@ -24,7 +24,8 @@ fi
 
 # CARGO_TARGET_DIR or a config file may move the target directory; cargo knows where it is.
 target_dir=$(cargo metadata --format-version 1 --no-deps | sed -n 's/.*"target_directory":"\([^"]*\)".*/\1/p')
-cargo build --lib --release --target wasm32-unknown-unknown
+# The viewer without the command line (feature `cli`: clap, indicatif, plotters).
+cargo build --lib --release --no-default-features --features gui --target wasm32-unknown-unknown
 rm -rf web/pkg
 wasm-bindgen --target web --no-typescript --out-dir web/pkg \
   "$target_dir/wasm32-unknown-unknown/release/crumble.wasm"

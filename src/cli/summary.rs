@@ -1,10 +1,10 @@
 //! `summary.json`: what a run did and where it ended up.
 
-use crumble::analysis::History;
-use crumble::protocol::{Biaxial, Stage};
-use crumble::scene::Scene;
-use crumble::sim::{BreakMode, snapshot};
-use crumble::simulation::Simulation;
+use crate::analysis::History;
+use crate::protocol::{Biaxial, Stage};
+use crate::scene::Scene;
+use crate::sim::{BreakMode, snapshot};
+use crate::simulation::Simulation;
 use serde_json::{Map, Value, json};
 
 /// The summary of a run: scene, seed, steps, wall-clock time and speed, the final state

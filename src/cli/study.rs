@@ -8,9 +8,9 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use crate::compare::{Test, run_all};
-use crumble::protocol::Stage;
-use crumble::scene::{self, FieldPath, overrides};
+use super::compare::{Test, run_all};
+use crate::protocol::Stage;
+use crate::scene::{self, FieldPath, overrides};
 
 /// The strengths of Table 2 that the study scales, with their fields of `[bonds]`.
 const STRENGTHS: [(&str, f64); 3] = [

@@ -4,10 +4,10 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use crumble::analysis::History;
-use crumble::protocol::Stage;
-use crumble::scene;
-use crumble::simulation::Simulation;
+use crate::analysis::History;
+use crate::protocol::Stage;
+use crate::scene;
+use crate::simulation::Simulation;
 use plotters::prelude::*;
 
 /// One finished test: its name and its history.

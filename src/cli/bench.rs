@@ -6,8 +6,8 @@ use std::fmt::Write as _;
 use std::path::Path;
 use std::time::Instant;
 
-use crumble::scene::{self, build, source::SceneSource};
-use crumble::sim::World;
+use crate::scene::{self, build, source::SceneSource};
+use crate::sim::World;
 
 /// One timed configuration.
 struct Timing {
@@ -155,10 +155,10 @@ pub fn draw(
     frames: usize,
     report: Option<&Path>,
 ) -> Result<(), String> {
-    use crumble::draw::{DrawList, Layers};
+    use crate::draw::{DrawList, Layers};
 
     let scene = scene::load(scene_name).map_err(|e| e.to_string())?;
-    let mut simulation = crumble::simulation::Simulation::new(&scene);
+    let mut simulation = crate::simulation::Simulation::new(&scene);
     for _ in 0..steps.max(1) {
         simulation.advance().map_err(|e| e.to_string())?;
     }
@@ -238,8 +238,8 @@ fn time_frames(frames: usize, mut frame: impl FnMut()) -> FrameTiming {
 
 /// The viewer's part of a frame: the one fill mesh, and every shape tessellated by egui.
 #[cfg(feature = "gui")]
-fn gui_timings(list: &crumble::draw::DrawList, frames: usize) -> Vec<(&'static str, FrameTiming)> {
-    use crumble::app::canvas::{ScreenTransform, mesh_of, shapes_of};
+fn gui_timings(list: &crate::draw::DrawList, frames: usize) -> Vec<(&'static str, FrameTiming)> {
+    use crate::app::canvas::{ScreenTransform, mesh_of, shapes_of};
     let Some(extent) = list.extent else {
         return Vec::new();
     };
@@ -274,10 +274,7 @@ fn gui_timings(list: &crumble::draw::DrawList, frames: usize) -> Vec<(&'static s
 
 /// Without the viewer there is no mesh to time.
 #[cfg(not(feature = "gui"))]
-fn gui_timings(
-    _list: &crumble::draw::DrawList,
-    _frames: usize,
-) -> Vec<(&'static str, FrameTiming)> {
+fn gui_timings(_list: &crate::draw::DrawList, _frames: usize) -> Vec<(&'static str, FrameTiming)> {
     Vec::new()
 }
 

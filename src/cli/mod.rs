@@ -1,0 +1,174 @@
+//! The command line (feature `cli`): every subcommand of `crumble`, each in its own module.
+//!
+//! - `check SCENE`, `run SCENE --out DIR …`, `presets` ([`run`]): check, run and list scenes;
+//! - `compare-paper` ([`compare`]): the paper's tests A and B against its statements;
+//! - `strength-study` ([`study`]): breakage with the bond strengths divided by factors;
+//! - `bench` and `bench-draw` ([`bench`]): the speed of the engine and of drawing a frame.
+//!
+//! With no subcommand the program opens the viewer (see `src/main.rs`).
+
+pub mod bench;
+pub mod compare;
+pub mod run;
+pub mod study;
+pub mod summary;
+
+use std::path::PathBuf;
+
+use clap::{Parser, Subcommand};
+
+/// Crumble: 2D DEM of breakable angular grains.
+#[derive(Parser, Debug)]
+#[command(version, about)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Option<Command>,
+}
+
+/// The subcommands.
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Check a scene (a file or a preset name): list every problem, or print the resolved
+    /// parameters, the critical time step and the body count.
+    Check {
+        /// Scene file or preset name.
+        scene: String,
+    },
+    /// Run a scene headless and write DIR/history.csv and DIR/summary.json.
+    Run {
+        /// Scene file or preset name.
+        scene: String,
+        /// Number of steps (default: the scene's own end condition).
+        #[arg(long)]
+        steps: Option<u64>,
+        /// Output folder (created if missing).
+        #[arg(long)]
+        out: PathBuf,
+        /// Start from this checkpoint (written by --save, with the protocol's state) instead
+        /// of the scene's step 0.
+        #[arg(long)]
+        resume: Option<PathBuf>,
+        /// Write a checkpoint of the final World here.
+        #[arg(long)]
+        save: Option<PathBuf>,
+        /// Worker threads (with the `parallel` feature; results do not depend on it).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Also write DIR/contacts/contacts-<step>.csv every N steps (with a history row each).
+        #[arg(long)]
+        contacts_every: Option<u64>,
+        /// Change a value of the scene before it is built, e.g. `--set contact.friction=0.3`
+        /// or `--set generate[0].count=50` (repeatable; checked like the scene itself).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+    },
+    /// List the embedded preset scenes: the name, then a short description.
+    Presets,
+    /// Run the paper's tests A and B and compare them with its statements: SVG plots into
+    /// --out and a Markdown table into --report.
+    ComparePaper {
+        /// Folder for the plots.
+        #[arg(long, default_value = "docs/paper")]
+        out: PathBuf,
+        /// The comparison table.
+        #[arg(long, default_value = "docs/paper-comparison.md")]
+        report: PathBuf,
+        /// Use the small, fast variants (paper-a-small, paper-b-small).
+        #[arg(long)]
+        small: bool,
+    },
+    /// Run a breakable biaxial scene with its bond strengths divided by each factor and
+    /// tabulate the breakage by stage and mode (why test B breaks less than the paper's).
+    StrengthStudy {
+        /// The scene (file or preset).
+        #[arg(long, default_value = "paper-b-small")]
+        scene: String,
+        /// The factors, comma-separated (each ≥ 1).
+        #[arg(long, value_delimiter = ',', default_value = "1,8,16,32")]
+        factors: Vec<f64>,
+        /// The report.
+        #[arg(long, default_value = "docs/strength-study.md")]
+        report: PathBuf,
+    },
+    /// Measure the speed of the engine.
+    Bench {
+        /// Which benchmark (only `pile`).
+        which: String,
+        /// Number of polygons in the pile.
+        #[arg(long, default_value_t = 1500)]
+        bodies: usize,
+        /// Steps to time on each thread count.
+        #[arg(long, default_value_t = 2000)]
+        steps: u64,
+        /// Also write the figures as Markdown to this file (e.g. docs/benchmarks.md).
+        #[arg(long)]
+        report: Option<PathBuf>,
+    },
+    /// Measure the cost of drawing a frame: the draw list, its one fill mesh and the
+    /// tessellation of all its shapes (median and 95th percentile over frames).
+    BenchDraw {
+        /// Scene file or preset name.
+        #[arg(long, default_value = "paper-b")]
+        scene: String,
+        /// Steps to take before timing (at least one, so that contacts are listed).
+        #[arg(long, default_value_t = 1)]
+        steps: u64,
+        /// Frames to time.
+        #[arg(long, default_value_t = 200)]
+        frames: usize,
+        /// Also write the figures as Markdown to this file (e.g. docs/draw-benchmark.md).
+        #[arg(long)]
+        report: Option<PathBuf>,
+    },
+}
+
+/// Runs a subcommand; the error is the message to print.
+pub fn execute(command: Command) -> Result<(), String> {
+    match command {
+        Command::Check { scene } => run::check(&scene),
+        Command::Run {
+            scene,
+            steps,
+            out,
+            resume,
+            save,
+            threads,
+            contacts_every,
+            set,
+        } => {
+            run::configure_threads(threads)?;
+            let scene = run::load_with_overrides(&scene, &set)?;
+            let options = run::RunOptions {
+                steps,
+                out,
+                resume,
+                save,
+                contacts_every,
+            };
+            run::run(&scene, &options)
+        }
+        Command::Presets => {
+            run::presets();
+            Ok(())
+        }
+        Command::ComparePaper { out, report, small } => compare::run(&out, &report, small),
+        Command::StrengthStudy {
+            scene,
+            factors,
+            report,
+        } => study::run(&scene, &factors, &report),
+        Command::Bench {
+            which,
+            bodies,
+            steps,
+            report,
+        } => bench::run(&which, bodies, steps, report.as_deref()),
+        Command::BenchDraw {
+            scene,
+            steps,
+            frames,
+            report,
+        } => bench::draw(&scene, steps, frames, report.as_deref()),
+    }
+}

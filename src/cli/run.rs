@@ -1,0 +1,315 @@
+//! `crumble presets`, `crumble check SCENE` and `crumble run SCENE --out DIR`.
+
+use std::fs;
+use std::io::{BufWriter, IsTerminal, Write};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use super::summary;
+use crate::analysis::stress::{ContactRecord, contact_records};
+use crate::export::csv::{write_breaks, write_contacts, write_history};
+use crate::scene::{self, Scene, presets};
+use crate::simulation::Simulation;
+
+/// Prints the embedded presets, one a line: the name, then the description.
+pub fn presets() {
+    for preset in presets::PRESETS {
+        let description = scene::spec_from_toml(preset.name, preset.text)
+            .ok()
+            .and_then(|spec| spec.description)
+            .unwrap_or_default();
+        println!("{:<14} {description}", preset.name);
+    }
+}
+
+/// Sets up `threads` worker threads (with the `parallel` feature; without it only 1 is
+/// accepted). `None` leaves the default.
+pub fn configure_threads(threads: Option<usize>) -> Result<(), String> {
+    let Some(threads) = threads else {
+        return Ok(());
+    };
+    #[cfg(feature = "parallel")]
+    {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build_global()
+            .map_err(|e| format!("cannot set up {threads} threads: {e}"))
+    }
+    #[cfg(not(feature = "parallel"))]
+    {
+        if threads == 1 {
+            Ok(())
+        } else {
+            Err(format!(
+                "--threads {threads}: this build is single-threaded (build with --features parallel)"
+            ))
+        }
+    }
+}
+
+/// Checks a scene and prints its resolved parameters, the critical time step and the body
+/// count; the error lists every problem of a bad scene.
+pub fn check(scene_arg: &str) -> Result<(), String> {
+    let scene = scene::load(scene_arg).map_err(|e| e.to_string())?;
+    let world = &scene.world;
+    let params = world.params();
+    let spec = &scene.spec;
+    println!("scene        {}", scene.name);
+    if !scene.description.is_empty() {
+        println!("description  {}", scene.description);
+    }
+    println!("seed         {}", scene.seed);
+    println!("bodies       {}", world.bodies().len());
+    println!("walls        {}", world.walls().len());
+    println!("thickness    {} m", params.thickness);
+    println!("density      {} kg/m³", spec.material.density);
+    println!(
+        "gravity      ({}, {}) m/s²",
+        params.gravity.x, params.gravity.y
+    );
+    println!(
+        "contact      k_n = {:e} N/m, k_t = {:e} N/m, μ = {}, force at the {:?}",
+        params.contact.normal_stiffness,
+        params.contact.tangential_stiffness,
+        params.contact.friction,
+        params.contact.point
+    );
+    println!(
+        "damping      c_t = {} 1/s, c_r = {} 1/s",
+        params.damping.translational, params.damping.rotational
+    );
+    let dt_crit = world.critical_time_step();
+    println!("dt_crit      {dt_crit:.4e} s");
+    println!(
+        "dt           {:.4e} s = {:.3} × dt_crit",
+        params.dt,
+        params.dt / dt_crit
+    );
+    match scene.end {
+        Some(end) => println!("end          after {} steps", end.steps(params.dt)),
+        None => println!("end          none (give --steps to `run`)"),
+    }
+    println!(
+        "output       a history row every {} steps",
+        scene.output_every
+    );
+    Ok(())
+}
+
+/// The scene `path_or_preset` with the `KEY=VALUE` changes applied, built and checked.
+pub fn load_with_overrides(path_or_preset: &str, set: &[String]) -> Result<Scene, String> {
+    let (origin, text) = scene::read(path_or_preset).map_err(|e| e.to_string())?;
+    if set.is_empty() {
+        return scene::from_toml(&origin, &text).map_err(|e| e.to_string());
+    }
+    let assignments = set
+        .iter()
+        .map(|a| scene::overrides::parse_assignment(a))
+        .collect::<Result<Vec<_>, _>>()?;
+    let text = scene::overrides::apply(&text, &assignments).map_err(|e| format!("--set: {e}"))?;
+    let origin = format!("{origin} with --set {}", set.join(" --set "));
+    scene::from_toml(&origin, &text).map_err(|e| e.to_string())
+}
+
+/// The options of `crumble run` besides the scene.
+#[derive(Clone, Debug)]
+pub struct RunOptions {
+    /// Steps to run (default: the scene's own end).
+    pub steps: Option<u64>,
+    /// The output folder.
+    pub out: PathBuf,
+    /// A checkpoint to start from instead of step 0.
+    pub resume: Option<PathBuf>,
+    /// Where to write a checkpoint of the final state.
+    pub save: Option<PathBuf>,
+    /// A contacts dump every this many steps.
+    pub contacts_every: Option<u64>,
+}
+
+/// How a run went: the stability error that stopped it, if any, and its wall-clock time.
+struct Outcome {
+    failure: Option<String>,
+    seconds: f64,
+}
+
+/// Runs a scene (or a checkpoint of one) and writes its outputs: `history.csv`,
+/// `summary.json`, `breaks.csv` (with breakage), a checkpoint (with `--save`), and contacts
+/// dumps every `contacts_every` steps (each with its history row).
+pub fn run(scene: &Scene, options: &RunOptions) -> Result<(), String> {
+    let mut simulation = start(scene, options.resume.as_deref())?;
+    let limit = step_limit(scene, options.steps, &simulation)?;
+    let out = options.out.as_path();
+    fs::create_dir_all(out)
+        .map_err(|e| format!("{}: cannot create the folder: {e}", out.display()))?;
+    let first_step = simulation.world.step_count();
+    let outcome = advance(&mut simulation, limit, out, options.contacts_every)?;
+    let steps_run = simulation.world.step_count() - first_step;
+    let summary = summary::of_run(
+        scene,
+        &simulation,
+        steps_run,
+        outcome.seconds,
+        outcome.failure.as_deref(),
+    );
+    write_outputs(&simulation, out, &summary)?;
+    if let Some(path) = &options.save {
+        fs::write(path, simulation.checkpoint())
+            .map_err(|e| format!("{}: cannot write the checkpoint: {e}", path.display()))?;
+    }
+    eprintln!(
+        "{}: {steps_run} steps in {:.2} s ({:.0} steps/s), now at step {}{}; outputs in {}",
+        scene.name,
+        outcome.seconds,
+        summary["steps_per_second"].as_f64().unwrap_or(0.0),
+        simulation.world.step_count(),
+        simulation
+            .stage()
+            .map_or(String::new(), |s| format!(", stage {}", s.name())),
+        out.display()
+    );
+    match outcome.failure {
+        Some(message) => Err(format!(
+            "{message}\nthe run stopped; its last good state is in {}",
+            out.display()
+        )),
+        None => Ok(()),
+    }
+}
+
+/// The simulation of `scene` at step 0, or resumed from the checkpoint at `resume`.
+fn start(scene: &Scene, resume: Option<&Path>) -> Result<Simulation, String> {
+    let Some(path) = resume else {
+        return Ok(Simulation::new(scene));
+    };
+    let text = fs::read_to_string(path)
+        .map_err(|e| format!("{}: cannot read the checkpoint: {e}", path.display()))?;
+    Simulation::resume(scene, &text)
+        .map_err(|e| format!("{}: not a Crumble checkpoint: {e}", path.display()))
+}
+
+/// How many steps to run: `steps` if given, else the scene's own end; a biaxial test without
+/// one runs until it is done.
+fn step_limit(scene: &Scene, steps: Option<u64>, simulation: &Simulation) -> Result<u64, String> {
+    match (steps, scene.end) {
+        (Some(steps), _) => Ok(steps),
+        (None, Some(end)) => Ok(end.steps(simulation.world.params().dt)),
+        (None, None) if scene.biaxial.is_some() => Ok(u64::MAX),
+        (None, None) => Err(format!(
+            "{}: the scene has no end condition (time.steps or time.duration): give --steps",
+            scene.name
+        )),
+    }
+}
+
+/// Advances up to `limit` steps (or to the run's own end), with a history row at the last
+/// step and a contacts dump into `out/contacts/` every `contacts_every` steps, showing a
+/// progress bar on a terminal.
+fn advance(
+    simulation: &mut Simulation,
+    limit: u64,
+    out: &Path,
+    contacts_every: Option<u64>,
+) -> Result<Outcome, String> {
+    if contacts_every.is_some() {
+        let records = contact_records(&simulation.world);
+        dump_contacts(out, &records, simulation.world.step_count())?;
+    }
+    let progress = progress_bar(if limit == u64::MAX { 0 } else { limit });
+    let started = Instant::now();
+    let mut failure = None;
+    for k in 0..limit {
+        match simulation.advance() {
+            Err(error) => {
+                failure = Some(error.to_string());
+                break;
+            }
+            Ok(recorded) => {
+                let step = simulation.world.step_count();
+                if contacts_every.is_some_and(|n| step.is_multiple_of(n)) {
+                    let records = if recorded {
+                        contact_records(&simulation.world)
+                    } else {
+                        simulation.record()
+                    };
+                    dump_contacts(out, &records, step)?;
+                } else if !recorded && k + 1 == limit {
+                    simulation.record();
+                }
+            }
+        }
+        if simulation.finished() {
+            break;
+        }
+        if let Some(bar) = &progress
+            && k % 256 == 0
+        {
+            bar.set_position(k);
+            bar.set_message(simulation.stage().map_or("", |s| s.name()));
+        }
+    }
+    let seconds = started.elapsed().as_secs_f64();
+    if let Some(bar) = progress {
+        bar.finish_and_clear();
+    }
+    Ok(Outcome { failure, seconds })
+}
+
+/// Writes `out/contacts/contacts-<step>.csv`.
+fn dump_contacts(out: &Path, records: &[ContactRecord], step: u64) -> Result<(), String> {
+    let folder = out.join("contacts");
+    fs::create_dir_all(&folder).map_err(|e| format!("{}: {e}", folder.display()))?;
+    write_file(&folder.join(format!("contacts-{step}.csv")), |w| {
+        write_contacts(w, records)
+    })
+}
+
+/// Writes `history.csv`, `breaks.csv` (with bonds) and `summary.json` into `out`.
+fn write_outputs(
+    simulation: &Simulation,
+    out: &Path,
+    summary: &serde_json::Value,
+) -> Result<(), String> {
+    let world = &simulation.world;
+    write_file(&out.join("history.csv"), |w| {
+        write_history(w, &simulation.history)
+    })?;
+    if !world.bonds().is_empty() {
+        write_file(&out.join("breaks.csv"), |w| {
+            write_breaks(w, world.breaks(), |step| {
+                simulation.stage_name_at(step).to_owned()
+            })
+        })?;
+    }
+    write_file(&out.join("summary.json"), |w| {
+        serde_json::to_writer_pretty(&mut *w, summary).map_err(std::io::Error::other)?;
+        writeln!(w)
+    })
+}
+
+/// Creates `path` and writes it through a buffer; the error names the file.
+fn write_file(
+    path: &Path,
+    write: impl FnOnce(&mut BufWriter<fs::File>) -> std::io::Result<()>,
+) -> Result<(), String> {
+    let file =
+        fs::File::create(path).map_err(|e| format!("{}: cannot create: {e}", path.display()))?;
+    let mut writer = BufWriter::new(file);
+    write(&mut writer)
+        .and_then(|()| writer.flush())
+        .map_err(|e| format!("{}: cannot write: {e}", path.display()))
+}
+
+/// A progress bar of `total` steps (0: unknown) on a terminal; none otherwise.
+fn progress_bar(total: u64) -> Option<indicatif::ProgressBar> {
+    if !std::io::stderr().is_terminal() {
+        return None;
+    }
+    let bar = indicatif::ProgressBar::new(total);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{elapsed_precise} [{bar:40}] {pos}/{len} steps ({per_sec}, {eta} left)",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    Some(bar)
+}
