@@ -1,5 +1,5 @@
 //! [`Simulation`]: a World, the protocol driving it (for a biaxial test) and the History of its
-//! measurements — what the command line runs and the viewer will show.
+//! measurements — what the command line runs and the viewer shows.
 
 use crate::analysis::History;
 use crate::analysis::biaxial::{BIAXIAL_COLUMNS, measure};
@@ -7,22 +7,6 @@ use crate::analysis::stress::{ContactRecord, contact_records};
 use crate::protocol::{Biaxial, Stage};
 use crate::scene::Scene;
 use crate::sim::{StepError, World};
-use serde::{Deserialize, Serialize};
-
-/// What a checkpoint holds: the world and the state of its protocol. (The history is not
-/// saved: a resumed run records from where it resumes.)
-#[derive(Serialize, Deserialize)]
-struct Checkpoint {
-    world: World,
-    protocol: Option<Biaxial>,
-}
-
-/// [`Checkpoint`] by reference, for saving without a copy.
-#[derive(Serialize)]
-struct CheckpointRef<'a> {
-    world: &'a World,
-    protocol: Option<&'a Biaxial>,
-}
 
 /// A running scene.
 #[derive(Clone, Debug)]
@@ -45,11 +29,12 @@ impl Simulation {
             .biaxial
             .clone()
             .map(|(spec, walls)| Biaxial::new(&mut world, spec, walls));
-        Self::start(scene, world, protocol)
+        Self::from_state(scene, world, protocol)
     }
 
-    /// A simulation of `scene` from this world and protocol state, with the first history row.
-    fn start(scene: &Scene, world: World, protocol: Option<Biaxial>) -> Self {
+    /// A simulation of `scene` from this world and protocol state (e.g. a checkpoint's, see
+    /// [`crate::export::checkpoint`]), with its first history row measured now.
+    pub fn from_state(scene: &Scene, world: World, protocol: Option<Biaxial>) -> Self {
         let history = match protocol {
             Some(_) => History::with_columns(&BIAXIAL_COLUMNS),
             None => History::for_world(&world),
@@ -63,22 +48,6 @@ impl Simulation {
         };
         simulation.record();
         simulation
-    }
-
-    /// A checkpoint of the world and the protocol, as JSON (exact: resuming from it gives the
-    /// same future, bit for bit).
-    pub fn checkpoint(&self) -> String {
-        serde_json::to_string(&CheckpointRef {
-            world: &self.world,
-            protocol: self.protocol.as_ref(),
-        })
-        .expect("a simulation always serialises")
-    }
-
-    /// The simulation of `scene` resumed from a [`Simulation::checkpoint`].
-    pub fn resume(scene: &Scene, checkpoint: &str) -> Result<Self, serde_json::Error> {
-        let Checkpoint { world, protocol } = serde_json::from_str(checkpoint)?;
-        Ok(Self::start(scene, world, protocol))
     }
 
     /// Whether the run has reached its own end: the biaxial test is done, or (if the scene

@@ -5,10 +5,13 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use crate::analysis::History;
+use crate::export::svg::line_plot;
 use crate::protocol::Stage;
 use crate::scene;
 use crate::simulation::Simulation;
-use plotters::prelude::*;
+
+/// The horizontal axis of every plot.
+const AXIAL_STRAIN_LABEL: &str = "axial strain ε_a";
 
 /// One finished test: its name and its history.
 pub struct Test {
@@ -78,16 +81,22 @@ pub fn run(out: &Path, report: &Path, small: bool) -> Result<(), String> {
             series.push(("A: sin_phi".to_owned(), a.shear_series("sin_phi")));
             series.push(("B: sin_phi".to_owned(), b.shear_series("sin_phi")));
         }
-        plot(&out.join(format!("{file}.svg")), title, &series)?;
+        line_plot(
+            &out.join(format!("{file}.svg")),
+            title,
+            AXIAL_STRAIN_LABEL,
+            &series,
+        )?;
     }
     let breakage: Vec<(String, Vec<(f64, f64)>)> =
         ["broken_tension", "broken_compression", "broken_shear"]
             .iter()
             .map(|c| (format!("B: {c} (% of bonds)"), percent_of_bonds(&b, c)))
             .collect();
-    plot(
+    line_plot(
         &out.join("breakage.svg"),
         "broken bonds by mode, % of all bonds",
+        AXIAL_STRAIN_LABEL,
         &breakage,
     )?;
     let text = comparison(&a, &b, out, report);
@@ -132,55 +141,6 @@ fn percent_of_bonds(test: &Test, column: &str) -> Vec<(f64, f64)> {
         .zip(total)
         .map(|((e, n), (_, all))| (e, if all > 0.0 { 100.0 * n / all } else { 0.0 }))
         .collect()
-}
-
-/// An SVG line plot of `series` against the axial strain.
-fn plot(path: &Path, title: &str, series: &[(String, Vec<(f64, f64)>)]) -> Result<(), String> {
-    let error = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
-    let points = series.iter().flat_map(|(_, s)| s.iter());
-    let (x_max, mut y_min, mut y_max) = points.fold(
-        (0.0_f64, f64::INFINITY, f64::NEG_INFINITY),
-        |(x, lo, hi), p| (x.max(p.0), lo.min(p.1), hi.max(p.1)),
-    );
-    if !y_min.is_finite() {
-        (y_min, y_max) = (0.0, 1.0);
-    }
-    let pad = 0.05 * (y_max - y_min).max(1e-9);
-    let root = SVGBackend::new(path, (720, 440)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| error(&e))?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 18))
-        .margin(12)
-        .x_label_area_size(36)
-        .y_label_area_size(56)
-        .build_cartesian_2d(0.0..x_max.max(1e-6), (y_min - pad)..(y_max + pad))
-        .map_err(|e| error(&e))?;
-    chart
-        .configure_mesh()
-        .x_desc("axial strain ε_a")
-        .draw()
-        .map_err(|e| error(&e))?;
-    let colours = [RED, BLUE, MAGENTA, CYAN];
-    for (k, (label, data)) in series.iter().enumerate() {
-        let colour = colours[k % colours.len()];
-        chart
-            .draw_series(LineSeries::new(
-                data.iter().copied(),
-                colour.stroke_width(2),
-            ))
-            .map_err(|e| error(&e))?
-            .label(label.as_str())
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(2))
-            });
-    }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()
-        .map_err(|e| error(&e))?;
-    root.present().map_err(|e| error(&e))
 }
 
 /// A statement of the paper, what we measured, and whether they agree.

@@ -11,7 +11,6 @@ pub mod bench;
 pub mod compare;
 pub mod run;
 pub mod study;
-pub mod summary;
 
 use std::path::PathBuf;
 

@@ -1,13 +1,13 @@
 //! `crumble presets`, `crumble check SCENE` and `crumble run SCENE --out DIR`.
 
 use std::fs;
-use std::io::{BufWriter, IsTerminal, Write};
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use super::summary;
 use crate::analysis::stress::{ContactRecord, contact_records};
 use crate::export::csv::{write_breaks, write_contacts, write_history};
+use crate::export::{checkpoint, summary, to_file};
 use crate::scene::{self, Scene, presets};
 use crate::simulation::Simulation;
 
@@ -153,7 +153,7 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<(), String> {
     );
     write_outputs(&simulation, out, &summary)?;
     if let Some(path) = &options.save {
-        fs::write(path, simulation.checkpoint())
+        fs::write(path, checkpoint::save(&simulation))
             .map_err(|e| format!("{}: cannot write the checkpoint: {e}", path.display()))?;
     }
     eprintln!(
@@ -183,7 +183,7 @@ fn start(scene: &Scene, resume: Option<&Path>) -> Result<Simulation, String> {
     };
     let text = fs::read_to_string(path)
         .map_err(|e| format!("{}: cannot read the checkpoint: {e}", path.display()))?;
-    Simulation::resume(scene, &text)
+    checkpoint::load(scene, &text)
         .map_err(|e| format!("{}: not a Crumble checkpoint: {e}", path.display()))
 }
 
@@ -258,7 +258,7 @@ fn advance(
 fn dump_contacts(out: &Path, records: &[ContactRecord], step: u64) -> Result<(), String> {
     let folder = out.join("contacts");
     fs::create_dir_all(&folder).map_err(|e| format!("{}: {e}", folder.display()))?;
-    write_file(&folder.join(format!("contacts-{step}.csv")), |w| {
+    to_file(&folder.join(format!("contacts-{step}.csv")), |w| {
         write_contacts(w, records)
     })
 }
@@ -267,36 +267,22 @@ fn dump_contacts(out: &Path, records: &[ContactRecord], step: u64) -> Result<(),
 fn write_outputs(
     simulation: &Simulation,
     out: &Path,
-    summary: &serde_json::Value,
+    run_summary: &serde_json::Value,
 ) -> Result<(), String> {
     let world = &simulation.world;
-    write_file(&out.join("history.csv"), |w| {
+    to_file(&out.join("history.csv"), |w| {
         write_history(w, &simulation.history)
     })?;
     if !world.bonds().is_empty() {
-        write_file(&out.join("breaks.csv"), |w| {
+        to_file(&out.join("breaks.csv"), |w| {
             write_breaks(w, world.breaks(), |step| {
                 simulation.stage_name_at(step).to_owned()
             })
         })?;
     }
-    write_file(&out.join("summary.json"), |w| {
-        serde_json::to_writer_pretty(&mut *w, summary).map_err(std::io::Error::other)?;
-        writeln!(w)
+    to_file(&out.join("summary.json"), |w| {
+        summary::write(w, run_summary)
     })
-}
-
-/// Creates `path` and writes it through a buffer; the error names the file.
-fn write_file(
-    path: &Path,
-    write: impl FnOnce(&mut BufWriter<fs::File>) -> std::io::Result<()>,
-) -> Result<(), String> {
-    let file =
-        fs::File::create(path).map_err(|e| format!("{}: cannot create: {e}", path.display()))?;
-    let mut writer = BufWriter::new(file);
-    write(&mut writer)
-        .and_then(|()| writer.flush())
-        .map_err(|e| format!("{}: cannot write: {e}", path.display()))
 }
 
 /// A progress bar of `total` steps (0: unknown) on a terminal; none otherwise.

@@ -1,4 +1,5 @@
-//! CSV output of a [`History`].
+//! CSV tables: the [`History`] (`history.csv`), the bond failures (`breaks.csv`) and the
+//! contacts dumps (`contacts/contacts-<step>.csv`).
 
 use std::io::{self, Write};
 

@@ -1,3 +1,30 @@
-//! Files written by runs: CSV time series and the JSON summary.
+//! Files written by runs, one module a format:
+//!
+//! - [`csv`]: the history, the bond failures and the contacts dumps;
+//! - [`summary`]: the JSON summary of a run (`summary.json`);
+//! - [`svg`]: SVG line plots (feature `cli`);
+//! - [`checkpoint`]: a simulation's whole state, to resume bit for bit (`--save`, `--resume`).
+//!
+//! Each writer takes an `impl Write` (or returns the text); [`to_file`] puts one in a file.
 
+pub mod checkpoint;
 pub mod csv;
+pub mod summary;
+#[cfg(feature = "cli")]
+pub mod svg;
+
+use std::fs::File;
+use std::io::{self, BufWriter, Write};
+use std::path::Path;
+
+/// Creates `path` and writes it with `write` through a buffer; the error names the file.
+pub fn to_file(
+    path: &Path,
+    write: impl FnOnce(&mut BufWriter<File>) -> io::Result<()>,
+) -> Result<(), String> {
+    let file = File::create(path).map_err(|e| format!("{}: cannot create: {e}", path.display()))?;
+    let mut writer = BufWriter::new(file);
+    write(&mut writer)
+        .and_then(|()| writer.flush())
+        .map_err(|e| format!("{}: cannot write: {e}", path.display()))
+}

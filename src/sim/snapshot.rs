@@ -1,18 +1,7 @@
-//! Checkpoints: the whole [`World`] as JSON (f64 values round-trip exactly), and a hash of
-//! its state for determinism checks.
+//! A hash of a [`World`]'s dynamic state, for determinism checks (`summary.json`'s
+//! `state_hash`). Checkpoints are [`crate::export::checkpoint`].
 
 use super::world::World;
-
-/// Serialises the world. Loading it and stepping on gives the same history, bit for bit, as
-/// never having stopped.
-pub fn save(world: &World) -> String {
-    serde_json::to_string(world).expect("a World always serialises")
-}
-
-/// Loads a world saved by [`save`].
-pub fn load(text: &str) -> Result<World, serde_json::Error> {
-    serde_json::from_str(text)
-}
 
 /// FNV-1a hash of the exact bits of the dynamic state: step, time, every body's position,
 /// angle and velocities, every wall's position and velocity, every bond's state, every

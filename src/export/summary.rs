@@ -1,4 +1,4 @@
-//! `summary.json`: what a run did and where it ended up.
+//! `summary.json`: what a run did and where it ended up, as JSON.
 
 use crate::analysis::History;
 use crate::protocol::{Biaxial, Stage};
@@ -6,6 +6,7 @@ use crate::scene::Scene;
 use crate::sim::{BreakMode, snapshot};
 use crate::simulation::Simulation;
 use serde_json::{Map, Value, json};
+use std::io::{self, Write};
 
 /// The summary of a run: scene, seed, steps, wall-clock time and speed, the final state
 /// (bodies, bonds, particles, contacts, energy, time step, a hash of the state), how it stopped;
@@ -98,4 +99,10 @@ fn biaxial(simulation: &Simulation, test: &Biaxial, history: &History) -> Map<St
     map.insert("breaks".to_owned(), Value::Object(breaks));
     map.insert("stages".to_owned(), Value::Array(stages));
     map
+}
+
+/// Writes a summary as pretty-printed JSON with a final newline.
+pub fn write(out: &mut impl Write, summary: &Value) -> io::Result<()> {
+    serde_json::to_writer_pretty(&mut *out, summary).map_err(io::Error::other)?;
+    writeln!(out)
 }
