@@ -10,14 +10,18 @@ use std::path::Path;
 
 use super::compare::{Test, run_all};
 use crate::protocol::Stage;
+use crate::scene::spec::BondSpec;
 use crate::scene::{self, FieldPath, overrides};
 
-/// The strengths of Table 2 that the study scales, with their fields of `[bonds]`.
-const STRENGTHS: [(&str, f64); 3] = [
-    ("tensile_strength", 35.0e6),
-    ("compressive_strength", 350.0e6),
-    ("cohesion", 75.0e6),
-];
+/// The strengths the study divides, with their fields of `[bonds]`: the scene's own σ_t, σ_c
+/// and c (Table 2's unless the scene sets them).
+fn strengths(bonds: &BondSpec) -> [(&'static str, f64); 3] {
+    [
+        ("tensile_strength", bonds.tensile_strength),
+        ("compressive_strength", bonds.compressive_strength),
+        ("cohesion", bonds.cohesion),
+    ]
+}
 
 /// Breakage counts of one history row, by mode: tension, compression, shear.
 const MODES: [&str; 3] = ["broken_tension", "broken_compression", "broken_shear"];
@@ -29,14 +33,19 @@ pub fn run(scene_name: &str, factors: &[f64], report: &Path) -> Result<(), Strin
         return Err("--factors must be numbers ≥ 1, e.g. 1,8,16,32".to_owned());
     }
     let (origin, text) = scene::read(scene_name).map_err(|e| e.to_string())?;
+    let base = scene::from_toml(&origin, &text).map_err(|e| e.to_string())?;
+    if base.world.bonds().is_empty() {
+        return Err(format!("{scene_name}: the scene has no bonds to weaken"));
+    }
+    let bonds = &base.spec.bonds;
     let scenes = factors
         .iter()
         .map(|&factor| {
-            let assignments: Vec<(FieldPath, toml::Value)> = STRENGTHS
+            let assignments: Vec<(FieldPath, toml::Value)> = strengths(bonds)
                 .iter()
-                .map(|&(key, table2)| {
+                .map(|&(key, strength)| {
                     let path = FieldPath::key("bonds").field(key);
-                    (path, toml::Value::Float(table2 / factor))
+                    (path, toml::Value::Float(strength / factor))
                 })
                 .collect();
             let text = overrides::apply(&text, &assignments)?;
@@ -44,7 +53,7 @@ pub fn run(scene_name: &str, factors: &[f64], report: &Path) -> Result<(), Strin
         })
         .collect::<Result<Vec<_>, String>>()?;
     let tests = run_all(&scenes)?;
-    let text = table(scene_name, factors, &tests, report);
+    let text = table(scene_name, bonds, factors, &tests, report);
     std::fs::write(report, text).map_err(|e| format!("{}: {e}", report.display()))
 }
 
@@ -54,7 +63,13 @@ fn broken_at_end_of(test: &Test, stage: Stage) -> [f64; 3] {
 }
 
 /// The Markdown report.
-fn table(scene_name: &str, factors: &[f64], tests: &[Test], report: &Path) -> String {
+fn table(
+    scene_name: &str,
+    strength: &BondSpec,
+    factors: &[f64],
+    tests: &[Test],
+    report: &Path,
+) -> String {
     let factor_list: Vec<String> = factors.iter().map(|f| format!("{f}")).collect();
     let mut text = String::new();
     let _ = writeln!(
@@ -94,7 +109,7 @@ fn table(scene_name: &str, factors: &[f64], tests: &[Test], report: &Path) -> St
         let _ = writeln!(
             text,
             "| {factor} | {:.3} | {bonds:.0} | {} | {} | {peak:.3} | {volumetric:.4} |",
-            35.0 / factor,
+            1e-6 * strength.tensile_strength / factor,
             percent(broken_at_end_of(test, Stage::Confinement)),
             percent(broken_at_end_of(test, Stage::Shear)),
         );

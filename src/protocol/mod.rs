@@ -51,27 +51,81 @@ impl Stage {
     }
 }
 
-/// Parameters of the biaxial test.
+/// Parameters of the biaxial test: the scene's `[biaxial]` table. Every key but the box's
+/// `width` and `height` is optional; the defaults are the paper's §4 where it gives one.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct BiaxialSpec {
+    /// Width of the box [0, width] × [0, height], m.
+    pub width: f64,
+    /// Height of the box, m.
+    pub height: f64,
     /// Confining stress σ₃, Pa (compression positive).
+    #[serde(default = "default_confining_stress")]
     pub confining_stress: f64,
     /// Axial strain rate during shear, 1/s.
+    #[serde(default = "default_axial_strain_rate")]
     pub axial_strain_rate: f64,
     /// The test ends at this axial strain.
+    #[serde(default = "default_max_axial_strain")]
     pub max_axial_strain: f64,
     /// A wall stress counts as on target within this relative tolerance.
+    #[serde(default = "default_stress_tolerance")]
     pub stress_tolerance: f64,
     /// Equilibrium: the unbalanced-force ratio below this.
+    #[serde(default = "default_unbalanced_force_limit")]
     pub unbalanced_force_limit: f64,
-    /// Grain friction during compaction.
+    /// Grain friction during compaction (default 0: frictionless, for a dense packing).
+    #[serde(default)]
     pub compaction_friction: f64,
     /// Share of the stress error a servo corrects in one step (0 < α ≤ 1).
+    #[serde(default = "default_servo_factor")]
     pub servo_factor: f64,
     /// Largest servo speed, m/s.
+    #[serde(default = "default_servo_max_speed")]
     pub servo_max_speed: f64,
     /// A stage lasts at least this many steps before its end criteria are tested.
+    #[serde(default = "default_min_stage_steps")]
     pub min_stage_steps: u64,
+}
+
+/// σ₃ = 2 MPa, the paper's confining stress.
+fn default_confining_stress() -> f64 {
+    2.0e6
+}
+
+/// 0.5 % per second.
+fn default_axial_strain_rate() -> f64 {
+    0.005
+}
+
+/// The paper's tests end at 15 % axial strain.
+fn default_max_axial_strain() -> f64 {
+    0.15
+}
+
+/// Within 1 % of σ₃.
+fn default_stress_tolerance() -> f64 {
+    0.01
+}
+
+/// An unbalanced-force ratio below 1 %.
+fn default_unbalanced_force_limit() -> f64 {
+    0.01
+}
+
+/// A fifth of the stress error a step.
+fn default_servo_factor() -> f64 {
+    0.2
+}
+
+/// 0.5 m/s.
+fn default_servo_max_speed() -> f64 {
+    0.5
+}
+
+/// 200 steps.
+fn default_min_stage_steps() -> u64 {
+    200
 }
 
 /// Indices of the four walls of the box.

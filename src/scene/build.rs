@@ -3,19 +3,18 @@
 
 use glam::DVec2;
 
-use super::cutting::{CutSpec, Cutting, cut_along, cut_randomly, shared_edges};
+use super::cutting::{Cutting, cut_along, cut_randomly, shared_edges};
 use super::generate::{PolygonShape, lattice_capacity, place_polygons};
 use super::rng::Rng;
 use super::source::{FieldPath, Problem, SceneError, SceneSource};
-use super::spec::{BiaxialSceneSpec, DEFAULT_DT_FRACTION, GeneratorSpec, SceneSpec, WallSpec};
+use super::spec::{DEFAULT_DT_FRACTION, GeneratorSpec, SceneSpec, WallSpec};
 use super::{EndCondition, Scene};
 use crate::protocol::{BiaxialSpec, BoxWalls};
 use crate::sim::geometry::{
     MAX_POLYGON_VERTICES, area_properties, check_convex_polygon, convex_overlap,
 };
 use crate::sim::{
-    Bond, BondStiffness, BondStrength, ContactLaw, Damping, SubParticle, Wall, WallControl,
-    WallSpan, World, WorldParams,
+    Bond, BondStiffness, BondStrength, SubParticle, Wall, WallControl, WallSpan, World, WorldParams,
 };
 
 /// Collects problems found while checking a spec.
@@ -80,16 +79,8 @@ pub fn build(
     let params = WorldParams {
         thickness: spec.thickness,
         gravity: DVec2::from(spec.gravity.vector()),
-        contact: ContactLaw {
-            normal_stiffness: spec.contact.normal_stiffness,
-            tangential_stiffness: spec.contact.tangential_stiffness,
-            friction: spec.contact.friction,
-            point: spec.contact.point,
-        },
-        damping: Damping {
-            translational: spec.damping.translational,
-            rotational: spec.damping.rotational,
-        },
+        contact: spec.contact.law(),
+        damping: spec.damping,
         dt: 0.0,
     };
     let mut world = World::new(params);
@@ -105,12 +96,7 @@ pub fn build(
             length,
         )
     };
-    let strength = BondStrength {
-        tensile: spec.bonds.tensile_strength,
-        compressive: spec.bonds.compressive_strength,
-        cohesion: spec.bonds.cohesion,
-        friction: spec.bonds.friction,
-    };
+    let strength = spec.bonds.strength();
     for (base, particle) in particles.into_iter().enumerate() {
         add_particle(
             &mut world,
@@ -124,7 +110,7 @@ pub fn build(
     let biaxial = spec
         .biaxial
         .as_ref()
-        .map(|box_spec| make_box(&mut world, box_spec));
+        .map(|test| (test.clone(), make_box(&mut world, test)));
     for wall in &spec.walls {
         world.add_wall(make_wall(wall, &spec.walls));
     }
@@ -436,12 +422,7 @@ fn cut_particles(
     spec: &SceneSpec,
     polygons: Vec<BasePolygon>,
 ) -> Vec<BaseParticle> {
-    let cut_spec = CutSpec {
-        pieces: spec.cutting.pieces,
-        min_area_fraction: spec.cutting.min_area_fraction,
-        corner_fraction: spec.cutting.corner_fraction,
-        corner_size: spec.cutting.corner_size,
-    };
+    let cut_spec = spec.cutting;
     // A stream of its own, so that switching breakage on does not move the grains.
     let mut rng = Rng::new(spec.seed ^ 0x5eed_c0ff_ee00_0001);
     let mut particles = Vec::with_capacity(polygons.len());
@@ -704,9 +685,9 @@ fn check_generator(
     })
 }
 
-/// The four walls of a biaxial box [0, width] × [0, height] (bottom, top, left, right: each
-/// loaded over the gap between the two walls across it), and the test's parameters.
-fn make_box(world: &mut World, spec: &BiaxialSceneSpec) -> (BiaxialSpec, BoxWalls) {
+/// Adds the four walls of a biaxial box [0, width] × [0, height] (bottom, top, left, right:
+/// each loaded over the gap between the two walls across it) and returns their indices.
+fn make_box(world: &mut World, spec: &BiaxialSpec) -> BoxWalls {
     let first = world.walls().len();
     let walls = BoxWalls {
         bottom: first,
@@ -744,18 +725,7 @@ fn make_box(world: &mut World, spec: &BiaxialSceneSpec) -> (BiaxialSpec, BoxWall
         WallControl::Fixed,
         across(walls.bottom, walls.top),
     ));
-    let test = BiaxialSpec {
-        confining_stress: spec.confining_stress,
-        axial_strain_rate: spec.axial_strain_rate,
-        max_axial_strain: spec.max_axial_strain,
-        stress_tolerance: spec.stress_tolerance,
-        unbalanced_force_limit: spec.unbalanced_force_limit,
-        compaction_friction: spec.compaction_friction,
-        servo_factor: spec.servo_factor,
-        servo_max_speed: spec.servo_max_speed,
-        min_stage_steps: spec.min_stage_steps,
-    };
-    (test, walls)
+    walls
 }
 
 fn check_biaxial(check: &mut Checker<'_, '_>, spec: &SceneSpec) {

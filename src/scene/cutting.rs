@@ -11,6 +11,7 @@
 //! gets a crossing point that duplicates a vertex.
 
 use glam::DVec2;
+use serde::Deserialize;
 
 use crate::scene::rng::Rng;
 use crate::sim::geometry::{PolygonProblem, area_properties, check_convex_polygon};
@@ -22,37 +23,37 @@ const ATTEMPTS: usize = 20;
 /// line lies on it, and edges this close to collinear are one line.
 const RELATIVE_TOLERANCE: f64 = 1e-9;
 
-/// Default range of the fractions along the two edges at a vertex where a corner crack meets
-/// them, measured from the vertex.
-pub const DEFAULT_CORNER_SIZE: [f64; 2] = [0.45, 0.9];
-
 /// Range of the fractions along the two edges where a through-split crosses them.
 const THROUGH_FRACTIONS: (f64, f64) = (0.3, 0.7);
 
-/// Parameters of random cutting ([`cut_randomly`]).
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// Parameters of random cutting ([`cut_randomly`]): the scene's `[cutting]` table, every key
+/// optional (the defaults are [`CutSpec::default`]).
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(default)]
 pub struct CutSpec {
-    /// Target number of pieces per base particle (default 3). A base that cannot be cut that
-    /// often within the other limits ends with fewer; 0 or 1 leaves it whole.
+    /// Target number of pieces per base particle. A base that cannot be cut that often within
+    /// the other limits ends with fewer; 0 or 1 leaves it whole.
     pub pieces: usize,
-    /// No piece may be smaller than this fraction of the base's area (default 0.08).
+    /// No piece may be smaller than this fraction of the base's area.
     pub min_area_fraction: f64,
-    /// Probability that a candidate cut is a corner crack rather than a through-split
-    /// (default 0.5). Corner cracks are rejected more often (the corner they cut off is often
-    /// below the minimum area), so the share of accepted cuts that are corner cracks is lower.
+    /// Probability that a candidate cut is a corner crack rather than a through-split.
+    /// Corner cracks are rejected more often (the corner they cut off is often below the
+    /// minimum area), so the share of accepted cuts that are corner cracks is lower.
     pub corner_fraction: f64,
     /// Range of the fractions along the two edges at a vertex where a corner crack meets
-    /// them, from the vertex (default [`DEFAULT_CORNER_SIZE`]).
+    /// them, measured from the vertex. Small values cut off small tips, with short bonds.
     pub corner_size: [f64; 2],
 }
 
 impl Default for CutSpec {
+    /// Three pieces, none below 8 % of the base, half the candidate cuts corner cracks,
+    /// meeting the edges at 45–90 % of their length from the vertex (large corners).
     fn default() -> Self {
         Self {
             pieces: 3,
             min_area_fraction: 0.08,
             corner_fraction: 0.5,
-            corner_size: DEFAULT_CORNER_SIZE,
+            corner_size: [0.45, 0.9],
         }
     }
 }

@@ -80,14 +80,21 @@ pub fn read(path_or_preset: &str) -> Result<(String, String), SceneError> {
     if path.is_file() {
         return std::fs::read_to_string(path)
             .map(|text| (path_or_preset.to_owned(), text))
-            .map_err(|error| not_found(path_or_preset, format!("cannot read the file: {error}")));
+            .map_err(|error| {
+                SceneError::whole(
+                    path_or_preset,
+                    None,
+                    format!("cannot read the file: {error}"),
+                )
+            });
     }
     match presets::find(path_or_preset) {
         Some(preset) => Ok((format!("preset {}", preset.name), preset.text.to_owned())),
         None => {
             let names: Vec<&str> = presets::PRESETS.iter().map(|p| p.name).collect();
-            Err(not_found(
+            Err(SceneError::whole(
                 path_or_preset,
+                None,
                 format!(
                     "no such file, and no preset of that name (presets: {})",
                     names.join(", ")
@@ -101,15 +108,4 @@ pub fn read(path_or_preset: &str) -> Result<(String, String), SceneError> {
 pub fn load(path_or_preset: &str) -> Result<Scene, SceneError> {
     let (origin, text) = read(path_or_preset)?;
     from_toml(&origin, &text)
-}
-
-fn not_found(origin: &str, message: String) -> SceneError {
-    SceneError {
-        origin: origin.to_owned(),
-        problems: vec![Problem {
-            path: FieldPath::default(),
-            location: None,
-            message,
-        }],
-    }
 }

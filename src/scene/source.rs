@@ -116,6 +116,22 @@ impl fmt::Display for SceneError {
 
 impl std::error::Error for SceneError {}
 
+impl SceneError {
+    /// The error of a scene with one problem that concerns it as a whole rather than a field:
+    /// a file that cannot be read, text that is not UTF-8 or not TOML. `location` is the line
+    /// and column of the problem, where known.
+    pub fn whole(origin: &str, location: Option<(usize, usize)>, message: String) -> Self {
+        Self {
+            origin: origin.to_owned(),
+            problems: vec![Problem {
+                path: FieldPath::default(),
+                location,
+                message,
+            }],
+        }
+    }
+}
+
 /// A scene's text with its parsed document, for locating fields.
 pub struct SceneSource<'a> {
     origin: String,
@@ -132,14 +148,11 @@ impl<'a> SceneSource<'a> {
                 text,
                 document,
             }),
-            Err(error) => Err(SceneError {
-                origin: origin.to_owned(),
-                problems: vec![Problem {
-                    path: FieldPath::default(),
-                    location: error.span().map(|s| line_column(text, s.start)),
-                    message: format!("not valid TOML: {}", error.message()),
-                }],
-            }),
+            Err(error) => Err(SceneError::whole(
+                origin,
+                error.span().map(|s| line_column(text, s.start)),
+                format!("not valid TOML: {}", error.message()),
+            )),
         }
     }
 

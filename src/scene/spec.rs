@@ -2,10 +2,16 @@
 //!
 //! Unknown keys are collected (not rejected one at a time) by [`super::source`], so that a
 //! scene with several mistakes reports them all. Every field is optional where a sensible
-//! default exists; the defaults are the paper's
-//! (Table 1) where it gives one. Units are SI throughout.
+//! default exists; the defaults are the paper's (Tables 1 and 2, §4) where it gives one. Where
+//! the engine has a type of the same shape, the scene deserialises into it and its default is
+//! the engine's ([`Damping`], [`CutSpec`], [`BiaxialSpec`], [`BondStrength::PAPER`]). Units are
+//! SI throughout.
 
 use serde::Deserialize;
+
+use crate::protocol::BiaxialSpec;
+use crate::scene::cutting::CutSpec;
+use crate::sim::{BondStrength, ContactLaw, ContactPoint, Damping};
 
 /// A whole scene file.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
@@ -33,7 +39,7 @@ pub struct SceneSpec {
     pub contact: ContactSpec,
     /// Global damping.
     #[serde(default)]
-    pub damping: DampingSpec,
+    pub damping: Damping,
     /// Time step and end condition.
     #[serde(default)]
     pub time: TimeSpec,
@@ -45,13 +51,13 @@ pub struct SceneSpec {
     pub bonds: BondSpec,
     /// How base particles are cut into sub-particles (when `material.breakage` is on).
     #[serde(default)]
-    pub cutting: CuttingSpec,
+    pub cutting: CutSpec,
     /// Rigid walls.
     #[serde(default)]
     pub walls: Vec<WallSpec>,
     /// A biaxial test: the box (its four walls are made from it) and the protocol.
     #[serde(default)]
-    pub biaxial: Option<BiaxialSceneSpec>,
+    pub biaxial: Option<BiaxialSpec>,
     /// Explicit polygons.
     #[serde(default)]
     pub bodies: Vec<BodySpec>,
@@ -119,7 +125,7 @@ impl Default for MaterialSpec {
     }
 }
 
-/// Contact law parameters (DESIGN §3 "Contacts").
+/// Contact law parameters (`docs/ARCHITECTURE.md`, "The contact law").
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 pub struct ContactSpec {
     /// Normal stiffness k_n, N/m.
@@ -131,15 +137,18 @@ pub struct ContactSpec {
     /// Coulomb friction coefficient μ between grains.
     #[serde(default = "default_friction")]
     pub friction: f64,
-    /// Point of action: `"chord-midpoint"` (default) or `"overlap-centroid"`.
+    /// Point of action: `"overlap-centroid"` (the default, [`ContactPoint::default`]) or
+    /// `"chord-midpoint"`.
     #[serde(default)]
-    pub point: crate::sim::ContactPoint,
+    pub point: ContactPoint,
 }
 
+/// k_n and k_t of the paper's Table 1, N/m.
 fn default_stiffness() -> f64 {
     2.0e7
 }
 
+/// μ of the paper's Table 1.
 fn default_friction() -> f64 {
     0.5
 }
@@ -150,12 +159,25 @@ impl Default for ContactSpec {
             normal_stiffness: default_stiffness(),
             tangential_stiffness: default_stiffness(),
             friction: default_friction(),
-            point: crate::sim::ContactPoint::default(),
+            point: ContactPoint::default(),
         }
     }
 }
 
-/// Bond strength (DESIGN §3; defaults: the paper's Table 2) and stiffness.
+impl ContactSpec {
+    /// The engine's contact law with these parameters.
+    pub fn law(&self) -> ContactLaw {
+        ContactLaw {
+            normal_stiffness: self.normal_stiffness,
+            tangential_stiffness: self.tangential_stiffness,
+            friction: self.friction,
+            point: self.point,
+        }
+    }
+}
+
+/// Bond strength and stiffness (`docs/ARCHITECTURE.md`, "Bonds"). The strengths default to the
+/// paper's Table 2, [`BondStrength::PAPER`].
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 pub struct BondSpec {
     /// Tensile strength σ_t, Pa.
@@ -182,19 +204,19 @@ pub struct BondSpec {
 }
 
 fn default_tensile() -> f64 {
-    35.0e6
+    BondStrength::PAPER.tensile
 }
 
 fn default_compressive() -> f64 {
-    350.0e6
+    BondStrength::PAPER.compressive
 }
 
 fn default_cohesion() -> f64 {
-    75.0e6
+    BondStrength::PAPER.cohesion
 }
 
 fn default_bond_friction() -> f64 {
-    1.60
+    BondStrength::PAPER.friction
 }
 
 fn default_true() -> bool {
@@ -210,53 +232,19 @@ impl Default for BondSpec {
             friction: default_bond_friction(),
             normal_stiffness: None,
             shear_ratio: None,
-            rotational: true,
+            rotational: default_true(),
         }
     }
 }
 
-/// Random cutting of base particles along predefined lines.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
-pub struct CuttingSpec {
-    /// Sub-particles per base particle (a target; small or odd shapes may get fewer).
-    #[serde(default = "default_pieces")]
-    pub pieces: usize,
-    /// No sub-particle below this fraction of its base particle's area.
-    #[serde(default = "default_min_area_fraction")]
-    pub min_area_fraction: f64,
-    /// Share of cuts that are corner cracks (the rest are through-splits).
-    #[serde(default = "default_corner_fraction")]
-    pub corner_fraction: f64,
-    /// Where a corner crack meets the two edges at its vertex: a range of fractions of each
-    /// edge's length, measured from the vertex (default [0.45, 0.9]: large corners). Small
-    /// values cut off small tips, with short bonds.
-    #[serde(default = "default_corner_size")]
-    pub corner_size: [f64; 2],
-}
-
-fn default_pieces() -> usize {
-    3
-}
-
-fn default_min_area_fraction() -> f64 {
-    0.08
-}
-
-fn default_corner_fraction() -> f64 {
-    0.5
-}
-
-fn default_corner_size() -> [f64; 2] {
-    crate::scene::cutting::DEFAULT_CORNER_SIZE
-}
-
-impl Default for CuttingSpec {
-    fn default() -> Self {
-        Self {
-            pieces: default_pieces(),
-            min_area_fraction: default_min_area_fraction(),
-            corner_fraction: default_corner_fraction(),
-            corner_size: default_corner_size(),
+impl BondSpec {
+    /// The engine's bond strength with these parameters.
+    pub fn strength(&self) -> BondStrength {
+        BondStrength {
+            tensile: self.tensile_strength,
+            compressive: self.compressive_strength,
+            cohesion: self.cohesion,
+            friction: self.friction,
         }
     }
 }
@@ -339,75 +327,6 @@ pub struct WallSpec {
     /// … or the names of two walls whose distance is the loaded length.
     #[serde(default)]
     pub span: Option<[String; 2]>,
-}
-
-/// A biaxial test in a box [0, width] × [0, height] (DESIGN §3 "Biaxial test"; defaults: the
-/// paper's §4).
-#[derive(Clone, Debug, Deserialize, PartialEq)]
-pub struct BiaxialSceneSpec {
-    /// Width of the box, m.
-    pub width: f64,
-    /// Height of the box, m.
-    pub height: f64,
-    /// Confining stress σ₃, Pa.
-    #[serde(default = "default_confining_stress")]
-    pub confining_stress: f64,
-    /// Axial strain rate of the shear stage, 1/s.
-    #[serde(default = "default_strain_rate")]
-    pub axial_strain_rate: f64,
-    /// The test ends at this axial strain.
-    #[serde(default = "default_max_axial_strain")]
-    pub max_axial_strain: f64,
-    /// Relative tolerance on the wall stresses for the stage transitions.
-    #[serde(default = "default_stress_tolerance")]
-    pub stress_tolerance: f64,
-    /// Equilibrium: unbalanced-force ratio below this.
-    #[serde(default = "default_unbalanced_force_limit")]
-    pub unbalanced_force_limit: f64,
-    /// Grain friction during compaction.
-    #[serde(default)]
-    pub compaction_friction: f64,
-    /// Share of the stress error a servo corrects per step.
-    #[serde(default = "default_servo_factor")]
-    pub servo_factor: f64,
-    /// Largest wall speed of the servos, m/s.
-    #[serde(default = "default_servo_max_speed")]
-    pub servo_max_speed: f64,
-    /// Fewest steps in compaction and confinement before their criteria are tested.
-    #[serde(default = "default_min_stage_steps")]
-    pub min_stage_steps: u64,
-}
-
-fn default_confining_stress() -> f64 {
-    2.0e6
-}
-
-fn default_strain_rate() -> f64 {
-    0.005
-}
-
-fn default_max_axial_strain() -> f64 {
-    0.15
-}
-
-fn default_stress_tolerance() -> f64 {
-    0.01
-}
-
-fn default_unbalanced_force_limit() -> f64 {
-    0.01
-}
-
-fn default_servo_factor() -> f64 {
-    0.2
-}
-
-fn default_servo_max_speed() -> f64 {
-    0.5
-}
-
-fn default_min_stage_steps() -> u64 {
-    200
 }
 
 /// A stress servo: v_n = clamp(gain·(σ_target − σ), ±max_speed).

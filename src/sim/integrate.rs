@@ -8,8 +8,10 @@
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
 
-/// Mass-proportional viscous damping coefficients, 1/s.
+/// Mass-proportional viscous damping coefficients, 1/s (a scene's `[damping]` table; a
+/// coefficient left out is 0: no damping).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, Default)]
+#[serde(default)]
 pub struct Damping {
     /// Translational coefficient c_t, 1/s.
     pub translational: f64,
