@@ -13,10 +13,10 @@ use std::collections::BTreeSet;
 use std::f64::consts::{PI, TAU};
 
 use crumble::analysis::fabric::normal_angle;
-use crumble::analysis::stress::{axis_angle, boundary_stress, box_volume};
+use crumble::analysis::stress::axis_angle;
 use crumble::analysis::{
-    ContactRecord, Coordination, Fabric, contact_records, coordination, love_stress, rose,
-    sin_phi_additive, sin_phi_eq7_as_transcribed, sin_phi_sff, wall_stress,
+    ContactRecord, Coordination, Fabric, Tensor2, contact_records, coordination, love_stress, rose,
+    sin_phi_additive, sin_phi_eq7_as_transcribed, sin_phi_sff,
 };
 use crumble::scene;
 use crumble::scene::rng::Rng;
@@ -339,43 +339,44 @@ size = [0.016, 0.022]
 vertices = [4, 6]
 "#;
 
-/// The unbalanced-force ratio: mean over particles of |Σ forces on it| over the mean contact
-/// force magnitude (interparticle and wall contacts).
-fn unbalanced_force_ratio(records: &[ContactRecord], particles: usize) -> f64 {
-    let mut net = vec![DVec2::ZERO; particles];
-    for r in records {
-        let f = r.force();
-        net[r.particle_i as usize] -= f;
-        if !r.is_wall() {
-            net[r.particle_j as usize] += f;
-        }
-    }
-    let mean_contact =
-        records.iter().map(|r| r.force().length()).sum::<f64>() / records.len() as f64;
-    net.iter().map(|f| f.length()).sum::<f64>() / particles as f64 / mean_contact
+/// The boundary stress, computed here independently of the library as the check of Love's
+/// formula: σ_ij = (1/V) Σ_{wall c} ½(f_i x_j + f_j x_i), f the force on the wall and x the
+/// contact point (the mean-stress theorem applied to the tractions on the sample).
+fn boundary_stress(records: &[ContactRecord], volume: f64) -> Tensor2 {
+    records
+        .iter()
+        .filter(|r| r.is_wall())
+        .map(|r| Tensor2::symmetric_outer(r.force(), r.point))
+        .sum::<Tensor2>()
+        / volume
+}
+
+/// The means of the normal stresses of opposite walls of `SERVO_BOX` (walls 0 bottom, 1 top,
+/// 2 left, 3 right): (σ_yy, σ_xx), Pa.
+fn box_wall_stresses(world: &World) -> (f64, f64) {
+    let mean = |a: usize, b: usize| 0.5 * (world.wall_stress(a) + world.wall_stress(b));
+    (mean(0, 1), mean(2, 3))
 }
 
 /// Love's stress with the wall contacts included equals the stress from the boundary for a
 /// sample in equilibrium (the identity in `love_stress`'s documentation). The servos compact
 /// the sample to within 5 % of 200 kPa, then the walls are held and damping brings it to rest
-/// (unbalanced-force ratio below 1e-4). Then Love's σ from `contact_records` and the box volume
-/// equals `boundary_stress` (Σ over wall contacts of f ⊗ x) in every component within 0.1 % of
-/// the mean stress — including σ_xy, which is not small: rigid walls press unevenly — and its
-/// σ_xx, σ_yy equal the walls' normal stresses within 2 % (residual: the unbalanced force, and
-/// the wall contact points ≈ δ/2 inside the walls, δ/H ≈ 1e-3).
+/// (the World's unbalanced-force ratio below 1e-4). Then Love's σ from `contact_records` and
+/// the box volume equals the boundary stress (Σ over wall contacts of f ⊗ x) in every
+/// component within 0.1 % of the mean stress — including σ_xy, which is not small: rigid walls
+/// press unevenly — and its σ_xx, σ_yy equal the walls' normal stresses within 2 % (residual:
+/// the unbalanced force, and the wall contact points ≈ δ/2 inside the walls, δ/H ≈ 1e-3).
 /// The damping is heavy (200 /s) because with lighter damping (40 /s, or the paper's 75/450)
 /// this compressed sample does not come to rest: its kinetic energy stays at 0.2–2 J for
 /// tens of thousands of steps whatever dt (0.05–0.25 dt_crit).
-/// Measured (55,500 steps, unbalanced ratio 9.6e-5): Love (177161, 196247, −27269) Pa against
-/// boundary (177155, 196248, −27265) Pa — 3e-5 of the mean; walls σ_xx 176755, σ_yy 195759 Pa
-/// (Love +0.23 %, +0.25 %).
+/// Measured (55,500 steps, unbalanced-force ratio 9.9e-5): Love (177161, 196247, −27269) Pa
+/// against boundary (177155, 196248, −27265) Pa — 3e-5 of the mean; walls σ_xx 176755,
+/// σ_yy 195759 Pa (Love +0.23 %, +0.25 %).
 #[test]
 fn love_stress_equals_wall_stress_in_equilibrium() {
     let mut world = scene::from_toml("love-box", SERVO_BOX)
         .expect("valid scene")
         .world;
-    let walls = [0, 1, 2, 3];
-    let particles = world.clusters().count();
     let mut steps = 0;
     // Compaction: the servos close the box until both stresses are within 5 % of the target.
     loop {
@@ -383,7 +384,7 @@ fn love_stress_equals_wall_stress_in_equilibrium() {
             world.step().expect("stable");
         }
         steps += 500;
-        let (syy, sxx) = wall_stress(&world, walls);
+        let (syy, sxx) = box_wall_stresses(&world);
         if (syy / 2.0e5 - 1.0).abs() < 0.05 && (sxx / 2.0e5 - 1.0).abs() < 0.05 {
             break;
         }
@@ -396,19 +397,19 @@ fn love_stress_equals_wall_stress_in_equilibrium() {
     for wall in world.walls_mut() {
         wall.control = WallControl::Fixed;
     }
-    let mut ratio = f64::INFINITY;
-    while ratio >= 1e-4 && steps < 80_000 {
+    while world.unbalanced_force_ratio() >= 1e-4 && steps < 80_000 {
         for _ in 0..500 {
             world.step().expect("stable");
         }
         steps += 500;
-        ratio = unbalanced_force_ratio(&contact_records(&world), particles);
     }
+    let ratio = world.unbalanced_force_ratio();
     let records = contact_records(&world);
-    let volume = box_volume(&world, walls);
+    let volume =
+        world.wall_loaded_length(0) * world.wall_loaded_length(2) * world.params().thickness;
     let love = love_stress(&records, volume);
     let boundary = boundary_stress(&records, volume);
-    let (syy, sxx) = wall_stress(&world, walls);
+    let (syy, sxx) = box_wall_stresses(&world);
     println!(
         "steps {steps}, unbalanced {ratio:.2e}, KE {:.3e} J\n  walls (σxx, σyy) = ({sxx:.1}, {syy:.1}) Pa\n  love {love:?}\n  boundary {boundary:?}",
         world.kinetic_energy()

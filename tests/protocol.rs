@@ -178,7 +178,6 @@ fn biaxial_run_writes_the_named_columns_without_nan() {
 #[test]
 fn contacts_dump_recomputes_the_history_stress() {
     use crumble::analysis::biaxial::{BIAXIAL_COLUMNS, measure};
-    use crumble::analysis::stress::box_volume;
     use crumble::export::csv::write_contacts;
     let mut scene = scene::load("paper-a-small").expect("preset");
     let (spec, walls) = scene.biaxial.clone().expect("biaxial");
@@ -192,7 +191,7 @@ fn contacts_dump_recomputes_the_history_stress() {
     let mut text = Vec::new();
     write_contacts(&mut text, &records).expect("written");
     let text = String::from_utf8(text).expect("utf-8");
-    let volume = box_volume(world, [walls.bottom, walls.top, walls.left, walls.right]);
+    let volume = test.volume(world);
     let (mut xx, mut yy, mut xy, mut yx) = (0.0, 0.0, 0.0, 0.0);
     for line in text.lines().skip(1) {
         let v: Vec<f64> = line

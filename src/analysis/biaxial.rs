@@ -3,7 +3,7 @@
 
 use super::coordination::Coordination;
 use super::fabric::Fabric;
-use super::stress::{ContactRecord, Tensor2, box_volume, contact_records, love_stress};
+use super::stress::{ContactRecord, Tensor2, contact_records, love_stress};
 use crate::protocol::Biaxial;
 use crate::sim::{BreakMode, World};
 
@@ -70,11 +70,7 @@ pub fn largest_bond_utilisation(world: &World) -> f64 {
 /// The contact stress of the sample in its box: Love's formula over every contact (walls
 /// included), σ = (1/V)·Σ f ⊗ l.
 pub fn sample_stress(world: &World, test: &Biaxial, records: &[ContactRecord]) -> Tensor2 {
-    let w = test.walls();
-    love_stress(
-        records,
-        box_volume(world, [w.bottom, w.top, w.left, w.right]),
-    )
+    love_stress(records, test.volume(world))
 }
 
 /// One row of [`BIAXIAL_COLUMNS`], and the contact records it was measured from. The `stage`

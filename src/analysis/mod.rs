@@ -9,6 +9,4 @@ pub mod stress;
 pub use coordination::{Coordination, coordination};
 pub use fabric::{Fabric, Rose, rose, sin_phi_additive, sin_phi_eq7_as_transcribed, sin_phi_sff};
 pub use history::History;
-pub use stress::{
-    ContactRecord, Tensor2, boundary_stress, contact_records, love_stress, wall_stress,
-};
+pub use stress::{ContactRecord, Tensor2, contact_records, love_stress};

@@ -1,7 +1,8 @@
-//! Stress of an assembly, two ways (DESIGN §3 "Biaxial test", §4): from the contacts (the Love
-//! average σ_ij = (1/V) Σ_c f_i l_j) and from the forces on the walls of a box. Also the
-//! per-contact records that both this module and [`super::fabric`] and
-//! [`super::coordination`] read, oriented between *particles* (clusters of bonded bodies).
+//! Stress of an assembly from its contacts, the Love average σ_ij = (1/V) Σ_c f_i l_j
+//! (`docs/ARCHITECTURE.md`, "Measurements"; the stress on each wall is
+//! [`World::wall_stress`]). Also the per-contact records that this module, [`super::fabric`]
+//! and [`super::coordination`] read, oriented between *particles* (clusters of bonded
+//! bodies).
 //!
 //! Compression is positive throughout.
 
@@ -254,9 +255,10 @@ fn record(
 /// point drops out, and the term in σ is l ⊗ f. A wall contact adds
 /// −(x_c − x_p) ⊗ f^{on p} = l ⊗ f^{on wall}. Summing the same expression the other way,
 /// −Σ_p Σ_c x_c ⊗ f_c^{on p}, the interparticle terms cancel pairwise (same point, opposite
-/// forces) and what is left is Σ_{wall c} x_c ⊗ f_c^{on wall}, the [`boundary_stress`]. So,
-/// with the wall contacts included, the two agree exactly for an equilibrated sample; the
-/// walls' normal stresses ([`wall_stress`]) match the diagonal to within the offset of the
+/// forces) and what is left is Σ_{wall c} x_c ⊗ f_c^{on wall}, the boundary stress. So,
+/// with the wall contacts included, the two agree exactly for an equilibrated sample
+/// (tests/analysis.rs computes the boundary stress independently to check it); the walls'
+/// normal stresses ([`World::wall_stress`]) match the diagonal to within the offset of the
 /// wall contact points from the wall faces (about half the overlap depth).
 pub fn love_stress(records: &[ContactRecord], volume: f64) -> Tensor2 {
     records
@@ -264,54 +266,4 @@ pub fn love_stress(records: &[ContactRecord], volume: f64) -> Tensor2 {
         .map(|r| Tensor2::symmetric_outer(r.force(), r.branch))
         .sum::<Tensor2>()
         / volume
-}
-
-/// The average stress from the boundary alone (the wall contacts among `records`),
-/// compression positive, Pa:
-///
-/// σ_ij = (1/V) Σ_{wall c} ½(f_i^c x_j^c + f_j^c x_i^c),
-///
-/// with f^c the force on the wall and x^c the contact point: the mean-stress theorem applied to
-/// the tractions on the sample. It does not depend on the origin when the wall forces balance.
-/// Unlike the walls' normal stresses it has a shear part: rigid walls press unevenly, and
-/// σ_xy ∝ F_v·(x̄_bottom − x̄_top) where x̄ are the points of action of the wall resultants.
-pub fn boundary_stress(records: &[ContactRecord], volume: f64) -> Tensor2 {
-    records
-        .iter()
-        .filter(|r| r.is_wall())
-        .map(|r| Tensor2::symmetric_outer(r.force(), r.point))
-        .sum::<Tensor2>()
-        / volume
-}
-
-/// Width and height of a box of four walls `[bottom, top, left, right]`, m: the distances
-/// between the faces of the opposite walls, measured along their normals.
-pub fn box_size(world: &World, walls: [usize; 4]) -> DVec2 {
-    let w = world.walls();
-    let [bottom, top, left, right] = walls.map(|k| &w[k]);
-    DVec2::new(
-        (right.point - left.point).dot(left.normal).abs(),
-        (top.point - bottom.point).dot(bottom.normal).abs(),
-    )
-}
-
-/// The box's plane area times the world's thickness, V = W·H·t, m³ (the `volume` of
-/// [`love_stress`]).
-pub fn box_volume(world: &World, walls: [usize; 4]) -> f64 {
-    let size = box_size(world, walls);
-    size.x * size.y * world.params().thickness
-}
-
-/// The stresses on a box of four walls `[bottom, top, left, right]`, Pa, compression positive:
-/// (σ_yy, σ_xx), each the mean of the two opposite walls' σ = −(F·n)/(L·t), with the wall's
-/// loaded length L the box's width (top, bottom) or height (left, right).
-pub fn wall_stress(world: &World, walls: [usize; 4]) -> (f64, f64) {
-    let size = box_size(world, walls);
-    let thickness = world.params().thickness;
-    let stress = |k: usize, length: f64| world.walls()[k].normal_stress(length, thickness);
-    let [bottom, top, left, right] = walls;
-    (
-        0.5 * (stress(bottom, size.x) + stress(top, size.x)),
-        0.5 * (stress(left, size.y) + stress(right, size.y)),
-    )
 }

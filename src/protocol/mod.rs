@@ -13,6 +13,7 @@
 //! The servo gain is set every step from the wall's contact count so that one step corrects
 //! a fraction `servo_factor` of the stress error: v = α·(σ_target − σ)·L·t / (k_n·N_c·dt).
 
+use glam::DVec2;
 use serde::{Deserialize, Serialize};
 
 use crate::sim::{WallControl, World};
@@ -216,20 +217,32 @@ impl Biaxial {
             .map_or(Stage::Compaction, |span| span.stage)
     }
 
-    /// Sample height (top to bottom), m.
+    /// The box's width and height, m: each the gap between two opposite walls measured along
+    /// their normal, which is the loaded length of the two walls across it
+    /// ([`World::wall_loaded_length`]: the platens span the lateral walls, and these the
+    /// platens).
+    pub fn size(&self, world: &World) -> DVec2 {
+        DVec2::new(
+            world.wall_loaded_length(self.walls.bottom),
+            world.wall_loaded_length(self.walls.left),
+        )
+    }
+
+    /// Sample height (bottom to top), m.
     pub fn height(&self, world: &World) -> f64 {
-        let w = world.walls();
-        (w[self.walls.top].point - w[self.walls.bottom].point)
-            .y
-            .abs()
+        self.size(world).y
     }
 
     /// Sample width (left to right), m.
     pub fn width(&self, world: &World) -> f64 {
-        let w = world.walls();
-        (w[self.walls.right].point - w[self.walls.left].point)
-            .x
-            .abs()
+        self.size(world).x
+    }
+
+    /// The sample's volume V = W·H·t, m³: the box times the world's thickness (the `volume` of
+    /// [`crate::analysis::stress::love_stress`]).
+    pub fn volume(&self, world: &World) -> f64 {
+        let size = self.size(world);
+        size.x * size.y * world.params().thickness
     }
 
     /// Axial strain ε_a = −Δh/h₀ since the start of shear (0 before), compression positive.
@@ -247,8 +260,8 @@ impl Biaxial {
         })
     }
 
-    /// Wall stresses (σ_yy from the platens, σ_xx from the lateral walls), Pa: the means of
-    /// the two opposite walls.
+    /// Wall stresses (σ_yy from the platens, σ_xx from the lateral walls), Pa, compression
+    /// positive: the means of the two opposite walls' [`World::wall_stress`].
     pub fn wall_stresses(&self, world: &World) -> (f64, f64) {
         let w = self.walls;
         let axial = 0.5 * (world.wall_stress(w.bottom) + world.wall_stress(w.top));
