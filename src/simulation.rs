@@ -1,9 +1,8 @@
 //! [`Simulation`]: a World, the protocol driving it (for a biaxial test) and the History of its
 //! measurements — what the command line runs and the viewer shows.
 
-use crate::analysis::History;
-use crate::analysis::biaxial::{BIAXIAL_COLUMNS, measure};
-use crate::analysis::stress::{ContactRecord, contact_records};
+use crate::analysis::stress::ContactRecord;
+use crate::analysis::{History, record};
 use crate::protocol::{Biaxial, Stage};
 use crate::scene::Scene;
 use crate::sim::{StepError, World};
@@ -35,10 +34,7 @@ impl Simulation {
     /// A simulation of `scene` from this world and protocol state (e.g. a checkpoint's, see
     /// [`crate::export::checkpoint`]), with its first history row measured now.
     pub fn from_state(scene: &Scene, world: World, protocol: Option<Biaxial>) -> Self {
-        let history = match protocol {
-            Some(_) => History::with_columns(&BIAXIAL_COLUMNS),
-            None => History::for_world(&world),
-        };
+        let history = History::new(record::columns(protocol.as_ref(), &world));
         let mut simulation = Self {
             world,
             protocol,
@@ -88,17 +84,9 @@ impl Simulation {
 
     /// Adds a history row measured now; returns the contact records it used (for a dump).
     pub fn record(&mut self) -> Vec<ContactRecord> {
-        match &self.protocol {
-            Some(protocol) => {
-                let (row, records) = measure(&self.world, protocol);
-                self.history.push(row, Some(protocol.stage()));
-                records
-            }
-            None => {
-                self.history.record(&self.world);
-                contact_records(&self.world)
-            }
-        }
+        let (row, records) = record::measure(self.protocol.as_ref(), &self.world);
+        self.history.push(row, self.stage());
+        records
     }
 
     /// The stage name of step `step`, for outputs (`none` without a protocol).

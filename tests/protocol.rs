@@ -147,7 +147,11 @@ fn biaxial_run_writes_the_named_columns_without_nan() {
     let history = std::fs::read_to_string(out.join("history.csv")).expect("history.csv");
     let mut lines = history.lines();
     let header: Vec<&str> = lines.next().expect("header").split(',').collect();
-    assert_eq!(header, crumble::analysis::biaxial::BIAXIAL_COLUMNS);
+    let table: Vec<String> = crumble::analysis::biaxial::columns()
+        .iter()
+        .map(|c| c.info.name.to_string())
+        .collect();
+    assert_eq!(header, table);
     let mut stages = Vec::new();
     for line in lines {
         let cells: Vec<&str> = line.split(',').collect();
@@ -177,7 +181,7 @@ fn biaxial_run_writes_the_named_columns_without_nan() {
 /// give σ_xx, σ_yy, σ_xy within 1e-9 relative.
 #[test]
 fn contacts_dump_recomputes_the_history_stress() {
-    use crumble::analysis::biaxial::{BIAXIAL_COLUMNS, measure};
+    use crumble::analysis::biaxial::{self, BiaxialSample};
     use crumble::export::csv::write_contacts;
     let mut scene = scene::load("paper-a-small").expect("preset");
     let (spec, walls) = scene.biaxial.clone().expect("biaxial");
@@ -187,7 +191,7 @@ fn contacts_dump_recomputes_the_history_stress() {
         test.update(world);
         world.step().expect("stable");
     }
-    let (row, records) = measure(world, &test);
+    let (sample, records) = BiaxialSample::measure(world, &test);
     let mut text = Vec::new();
     write_contacts(&mut text, &records).expect("written");
     let text = String::from_utf8(text).expect("utf-8");
@@ -205,9 +209,18 @@ fn contacts_dump_recomputes_the_history_stress() {
         xy += fx * ly;
         yx += fy * lx;
     }
-    let column = |name: &str| row[BIAXIAL_COLUMNS.iter().position(|c| *c == name).expect(name)];
+    // The history's values of these columns: the table's, read from the sample.
+    let table = biaxial::columns();
+    let column = |name: &str| {
+        let column = table.iter().find(|c| c.info.name == name).expect(name);
+        column.value(&sample)
+    };
     let recomputed = [xx / volume, yy / volume, 0.5 * (xy + yx) / volume];
-    let history = [column("sigma_xx"), column("sigma_yy"), column("sigma_xy")];
+    let history = [
+        column(biaxial::SIGMA_XX),
+        column(biaxial::SIGMA_YY),
+        column(biaxial::SIGMA_XY),
+    ];
     let scale = history[0].abs().max(history[1].abs());
     for (r, h) in recomputed.iter().zip(history) {
         assert!(

@@ -1,11 +1,17 @@
-//! Measurements taken from a World at output steps, collected into a [`History`].
+//! Measurements taken from a World at output steps, collected into a [`History`] whose
+//! columns are one table ([`column`]): the world's own ([`record`]) or a biaxial test's
+//! ([`biaxial`]), from the stress ([`stress`]), fabric ([`fabric`]) and coordination
+//! ([`coordination`]) of the contacts.
 
 pub mod biaxial;
+pub mod column;
 pub mod coordination;
 pub mod fabric;
 pub mod history;
+pub mod record;
 pub mod stress;
 
+pub use column::{Column, ColumnInfo};
 pub use coordination::{Coordination, coordination};
 pub use fabric::{Fabric, Rose, rose, sin_phi_additive, sin_phi_eq7_as_transcribed, sin_phi_sff};
 pub use history::History;

@@ -14,7 +14,15 @@ use egui_plot::{Legend, Line, Plot, PlotPoint, PlotTransform, Span};
 use super::roses::scene_fingerprint;
 use super::session::Session;
 use crate::analysis::History;
+use crate::analysis::biaxial::{
+    A, A_N, A_T, AXIAL_STRAIN, COORDINATION, COORDINATION_NONRATTLER, SIN_PHI, SIN_PHI_SFF,
+    VOLUMETRIC_STRAIN, WALL_SIN_PHI,
+};
+use crate::analysis::record::{
+    CONTACTS, KINETIC_ENERGY, TIME, WALL_CONTACTS, WALL_STRESS, broken_name,
+};
 use crate::protocol::Stage;
+use crate::sim::BreakMode;
 
 /// Which history columns a plot draws.
 #[derive(Clone, Copy, Debug)]
@@ -23,6 +31,8 @@ enum Columns {
     Named(&'static [(&'static str, &'static str)]),
     /// Every column named `wall_<name>_<suffix>`, labelled with the wall's name.
     OfEachWall(&'static str),
+    /// The broken-bond column of each failure mode, labelled with the mode's name.
+    OfEachMode,
 }
 
 /// A plot the panel offers.
@@ -46,59 +56,55 @@ const PLOT_KINDS: [PlotKind; 8] = [
     PlotKind {
         title: "sin φ",
         columns: Columns::Named(&[
-            ("sin_phi", "contacts"),
-            ("wall_sin_phi", "walls"),
-            ("sin_phi_sff", "stress–force–fabric"),
+            (SIN_PHI, "contacts"),
+            (WALL_SIN_PHI, "walls"),
+            (SIN_PHI_SFF, "stress–force–fabric"),
         ]),
         scale: 1.0,
         shown_by_default: true,
     },
     PlotKind {
         title: "ε_v (%)",
-        columns: Columns::Named(&[("volumetric_strain", "ε_v")]),
+        columns: Columns::Named(&[(VOLUMETRIC_STRAIN, "ε_v")]),
         scale: 100.0,
         shown_by_default: true,
     },
     PlotKind {
         title: "coordination",
         columns: Columns::Named(&[
-            ("coordination", "Z"),
-            ("coordination_nonrattler", "Z without rattlers"),
+            (COORDINATION, "Z"),
+            (COORDINATION_NONRATTLER, "Z without rattlers"),
         ]),
         scale: 1.0,
         shown_by_default: false,
     },
     PlotKind {
         title: "anisotropy",
-        columns: Columns::Named(&[("a", "a"), ("a_n", "a_n"), ("a_t", "a_t")]),
+        columns: Columns::Named(&[(A, "a"), (A_N, "a_n"), (A_T, "a_t")]),
         scale: 1.0,
         shown_by_default: false,
     },
     PlotKind {
         title: "broken bonds",
-        columns: Columns::Named(&[
-            ("broken_tension", "tension"),
-            ("broken_compression", "compression"),
-            ("broken_shear", "shear"),
-        ]),
+        columns: Columns::OfEachMode,
         scale: 1.0,
         shown_by_default: false,
     },
     PlotKind {
         title: "kinetic energy (J)",
-        columns: Columns::Named(&[("kinetic_energy", "E_k")]),
+        columns: Columns::Named(&[(KINETIC_ENERGY, "E_k")]),
         scale: 1.0,
         shown_by_default: true,
     },
     PlotKind {
         title: "contacts",
-        columns: Columns::Named(&[("contacts", "between bodies"), ("wall_contacts", "walls")]),
+        columns: Columns::Named(&[(CONTACTS, "between bodies"), (WALL_CONTACTS, "walls")]),
         scale: 1.0,
         shown_by_default: false,
     },
     PlotKind {
         title: "wall stress (MPa)",
-        columns: Columns::OfEachWall("stress"),
+        columns: Columns::OfEachWall(WALL_STRESS),
         scale: 1e-6,
         shown_by_default: false,
     },
@@ -125,8 +131,8 @@ impl Abscissa {
     /// The history column and the factor to the values shown.
     fn column(self) -> (&'static str, f64) {
         match self {
-            Self::AxialStrain => ("axial_strain", 100.0),
-            Self::Time => ("time", 1.0),
+            Self::AxialStrain => (AXIAL_STRAIN, 100.0),
+            Self::Time => (TIME, 1.0),
         }
     }
 }
@@ -199,7 +205,7 @@ impl Default for PlotPanel {
 
 /// Where `name` is among `history`'s columns.
 fn column_index(history: &History, name: &str) -> Option<usize> {
-    history.columns().iter().position(|c| c == name)
+    history.position(name)
 }
 
 impl Columns {
@@ -215,8 +221,17 @@ impl Columns {
                 .iter()
                 .enumerate()
                 .filter_map(|(index, column)| {
-                    let wall = column.strip_prefix("wall_")?.strip_suffix(suffix)?;
+                    let wall = column.name.strip_prefix("wall_")?.strip_suffix(suffix)?;
                     Some((index, wall.strip_suffix('_')?.to_owned()))
+                })
+                .collect(),
+            Self::OfEachMode => BreakMode::ALL
+                .iter()
+                .filter_map(|&mode| {
+                    Some((
+                        column_index(history, &broken_name(mode))?,
+                        mode.name().to_owned(),
+                    ))
                 })
                 .collect(),
         }
@@ -427,7 +442,9 @@ impl PlotPanel {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::analysis::biaxial::BIAXIAL_COLUMNS;
+    use crate::analysis::biaxial;
+    use crate::analysis::column::{ColumnInfo, infos};
+    use crate::analysis::record::STEP;
 
     /// Draws the panel once on `session`, as a frame of the viewer would.
     fn draw(panel: &mut PlotPanel, session: &Session) {
@@ -445,22 +462,42 @@ mod tests {
         points
     }
 
+    /// An empty biaxial history: the columns of the biaxial table.
+    fn empty_biaxial_history() -> History {
+        History::new(infos(&biaxial::columns()))
+    }
+
+    /// A history with columns of these names (no units or meanings).
+    fn history_of(names: &[&'static str]) -> History {
+        History::new(
+            names
+                .iter()
+                .map(|&name| ColumnInfo {
+                    name: name.into(),
+                    unit: "",
+                    doc: "".into(),
+                })
+                .collect(),
+        )
+    }
+
     /// A biaxial history of `rows` rows where every value is `value` but the step, time and
     /// axial strain, which grow with the row.
     fn biaxial_history(rows: usize, value: f64) -> History {
-        let mut history = History::with_columns(&BIAXIAL_COLUMNS);
+        let mut history = empty_biaxial_history();
         for index in 0..rows {
-            history.push(biaxial_row(index, value), Some(Stage::Shear));
+            history.push(biaxial_row(&history, index, value), Some(Stage::Shear));
         }
         history
     }
 
-    fn biaxial_row(index: usize, value: f64) -> Vec<f64> {
-        BIAXIAL_COLUMNS
+    fn biaxial_row(history: &History, index: usize, value: f64) -> Vec<f64> {
+        history
+            .columns()
             .iter()
-            .map(|&column| match column {
-                "step" | "time" => index as f64,
-                "axial_strain" => 0.01 * index as f64,
+            .map(|column| match column.name.as_ref() {
+                STEP | TIME => index as f64,
+                AXIAL_STRAIN => 0.01 * index as f64,
                 _ => value,
             })
             .collect()
@@ -482,10 +519,8 @@ mod tests {
         assert_eq!(points(&panel, "sin φ", "contacts"), first.as_slice());
 
         // A new row is appended to them.
-        session
-            .simulation
-            .history
-            .push(biaxial_row(5, 0.75), Some(Stage::Shear));
+        let row = biaxial_row(&session.simulation.history, 5, 0.75);
+        session.simulation.history.push(row, Some(Stage::Shear));
         draw(&mut panel, &session);
         let extended = points(&panel, "sin φ", "contacts");
         assert_eq!(&extended[..5], first.as_slice());
@@ -506,13 +541,14 @@ mod tests {
     #[test]
     fn plot_stages_are_bands_along_the_axis() {
         let mut session = Session::from_preset("paper-b-small").unwrap();
-        let mut history = History::with_columns(&BIAXIAL_COLUMNS);
+        let mut history = empty_biaxial_history();
         for (index, stage) in [Stage::Compaction, Stage::Compaction, Stage::Confinement]
             .into_iter()
             .chain([Stage::Shear; 3])
             .enumerate()
         {
-            history.push(biaxial_row(index, 0.0), Some(stage));
+            let row = biaxial_row(&history, index, 0.0);
+            history.push(row, Some(stage));
         }
         session.simulation.history = history;
         let mut panel = PlotPanel {
@@ -535,13 +571,13 @@ mod tests {
     fn plotting_a_history_without_biaxial_columns_plots_against_time() {
         let mut session = Session::from_preset("collision").unwrap();
         for _ in 0..3 {
-            session.simulation.history.record(&session.simulation.world);
+            session.simulation.record();
         }
         let mut panel = PlotPanel::default();
         draw(&mut panel, &session);
         let energy = points(&panel, "kinetic energy (J)", "E_k");
         assert_eq!(energy.len(), 4);
-        let time = session.simulation.history.column("time").unwrap();
+        let time = session.simulation.history.column(TIME).unwrap();
         assert_eq!(energy[3].x, time[3]);
         // Plots of missing columns are neither offered nor built.
         let cache = panel.cache.as_ref().unwrap();
@@ -558,10 +594,10 @@ mod tests {
         };
         for history in [
             History::default(),
-            History::with_columns(&["time"]),
-            History::with_columns(&["kinetic_energy"]),
+            history_of(&[TIME]),
+            history_of(&[KINETIC_ENERGY]),
             {
-                let mut history = History::with_columns(&["time", "kinetic_energy"]);
+                let mut history = history_of(&[TIME, KINETIC_ENERGY]);
                 history.push(vec![0.0, f64::NAN], None);
                 history.push(vec![1.0, 2.0], Some(Stage::Done));
                 history

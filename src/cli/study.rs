@@ -9,9 +9,12 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use super::compare::{Test, run_all};
+use crate::analysis::biaxial::{SIN_PHI, VOLUMETRIC_STRAIN};
+use crate::analysis::record::{BONDS_TOTAL, broken_name};
 use crate::protocol::Stage;
 use crate::scene::spec::BondSpec;
 use crate::scene::{self, FieldPath, overrides};
+use crate::sim::BreakMode;
 
 /// The strengths the study divides, with their fields of `[bonds]`: the scene's own σ_t, σ_c
 /// and c (Table 2's unless the scene sets them).
@@ -22,9 +25,6 @@ fn strengths(bonds: &BondSpec) -> [(&'static str, f64); 3] {
         ("cohesion", bonds.cohesion),
     ]
 }
-
-/// Breakage counts of one history row, by mode: tension, compression, shear.
-const MODES: [&str; 3] = ["broken_tension", "broken_compression", "broken_shear"];
 
 /// Runs `scene_name` once per factor in `factors` (in parallel) with its bond strengths
 /// divided by the factor, and writes the table of breakage by stage and mode to `report`.
@@ -59,7 +59,7 @@ pub fn run(scene_name: &str, factors: &[f64], report: &Path) -> Result<(), Strin
 
 /// Broken bonds by mode at the end of `stage` (zeros before any row of it).
 fn broken_at_end_of(test: &Test, stage: Stage) -> [f64; 3] {
-    MODES.map(|mode| test.at_end_of(stage, mode).unwrap_or(0.0))
+    BreakMode::ALL.map(|mode| test.at_end_of(stage, &broken_name(mode)).unwrap_or(0.0))
 }
 
 /// The Markdown report.
@@ -93,7 +93,7 @@ fn table(
     for (factor, test) in factors.iter().zip(tests) {
         let bonds = test
             .history
-            .column("bonds_total")
+            .column(BONDS_TOTAL)
             .and_then(|c| c.first().copied())
             .unwrap_or(0.0);
         let percent = |counts: [f64; 3]| {
@@ -101,10 +101,10 @@ fn table(
                 .map(|n| format!("{n:.0} ({:.1} %)", 100.0 * n / bonds.max(1.0)))
                 .join(" / ")
         };
-        let shear = test.shear_series("sin_phi");
+        let shear = test.shear_series(SIN_PHI);
         let peak = shear.iter().map(|&(_, s)| s).fold(f64::NAN, f64::max);
         let volumetric = test
-            .at_end_of(Stage::Shear, "volumetric_strain")
+            .at_end_of(Stage::Shear, VOLUMETRIC_STRAIN)
             .unwrap_or(f64::NAN);
         let _ = writeln!(
             text,

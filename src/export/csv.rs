@@ -4,15 +4,17 @@
 use std::io::{self, Write};
 
 use crate::analysis::History;
+use crate::analysis::history::STAGE;
 use crate::analysis::stress::ContactRecord;
 use crate::sim::BreakEvent;
 
 /// Writes the history as CSV: a header of column names, then one line per row. Integers
 /// (step, counts) print without a fraction, other values in exponent form that round-trips;
-/// a `stage` column holds the stage's name.
+/// the [`STAGE`] column holds the stage's name.
 pub fn write_history(out: &mut impl Write, history: &History) -> io::Result<()> {
-    writeln!(out, "{}", history.columns().join(","))?;
-    let stage_column = history.columns().iter().position(|c| c == "stage");
+    let names: Vec<&str> = history.columns().iter().map(|c| c.name.as_ref()).collect();
+    writeln!(out, "{}", names.join(","))?;
+    let stage_column = history.position(STAGE);
     for (index, row) in history.rows().iter().enumerate() {
         let line: Vec<String> = row
             .iter()

@@ -1,6 +1,8 @@
 //! `summary.json`: what a run did and where it ended up, as JSON.
 
 use crate::analysis::History;
+use crate::analysis::biaxial::{AXIAL_STRAIN, SIN_PHI};
+use crate::analysis::history::STAGE;
 use crate::protocol::{Biaxial, Stage};
 use crate::scene::Scene;
 use crate::sim::{BreakMode, snapshot};
@@ -57,17 +59,17 @@ pub fn of_run(
 /// The biaxial part of the summary.
 fn biaxial(simulation: &Simulation, test: &Biaxial, history: &History) -> Map<String, Value> {
     let column = |name: &str| history.column(name).unwrap_or_default();
-    let (sin_phi, strain) = (column("sin_phi"), column("axial_strain"));
+    let (sin_phi, strain) = (column(SIN_PHI), column(AXIAL_STRAIN));
     let peak = (0..history.rows().len())
         .filter(|&k| history.stage(k) == Some(Stage::Shear))
         .max_by(|&a, &b| sin_phi[a].total_cmp(&sin_phi[b]));
     let mut last = Map::new();
     if let Some(row) = history.rows().last() {
-        for (name, value) in history.columns().iter().zip(row) {
-            last.insert(name.clone(), json!(value));
+        for (column, value) in history.columns().iter().zip(row) {
+            last.insert(column.name.to_string(), json!(value));
         }
         if let Some(stage) = history.stage(history.rows().len() - 1) {
-            last.insert("stage".to_owned(), json!(stage.name()));
+            last.insert(STAGE.to_owned(), json!(stage.name()));
         }
     }
     let mut breaks = Map::new();
