@@ -1,9 +1,9 @@
-//! [`Simulation`]: a World, the protocol driving it (for a biaxial test) and the History of its
-//! measurements — what the command line runs and the viewer shows.
+//! [`Simulation`]: a World, the [`Protocol`] driving it and the History of its measurements —
+//! what the command line runs and the viewer shows.
 
 use crate::analysis::stress::ContactRecord;
 use crate::analysis::{History, record};
-use crate::protocol::{Biaxial, Stage};
+use crate::protocol::{Protocol, Stage};
 use crate::scene::Scene;
 use crate::sim::{StepError, World};
 
@@ -12,9 +12,9 @@ use crate::sim::{StepError, World};
 pub struct Simulation {
     /// The world.
     pub world: World,
-    /// The biaxial test driving the walls, if the scene has one.
-    pub protocol: Option<Biaxial>,
-    /// One row per output step.
+    /// The protocol driving the walls and its state.
+    pub protocol: Protocol,
+    /// One row per output step, with the columns of the protocol's table.
     pub history: History,
     output_every: u64,
     until_all_bonds_broken: bool,
@@ -24,17 +24,14 @@ impl Simulation {
     /// The scene's world at step 0, its protocol started, and the history's first row.
     pub fn new(scene: &Scene) -> Self {
         let mut world = scene.world.clone();
-        let protocol = scene
-            .biaxial
-            .clone()
-            .map(|(spec, walls)| Biaxial::new(&mut world, spec, walls));
+        let protocol = Protocol::start(scene.biaxial.clone(), &mut world);
         Self::from_state(scene, world, protocol)
     }
 
     /// A simulation of `scene` from this world and protocol state (e.g. a checkpoint's, see
     /// [`crate::export::checkpoint`]), with its first history row measured now.
-    pub fn from_state(scene: &Scene, world: World, protocol: Option<Biaxial>) -> Self {
-        let history = History::new(record::columns(protocol.as_ref(), &world));
+    pub fn from_state(scene: &Scene, world: World, protocol: Protocol) -> Self {
+        let history = History::new(record::columns(&protocol, &world));
         let mut simulation = Self {
             world,
             protocol,
@@ -46,30 +43,24 @@ impl Simulation {
         simulation
     }
 
-    /// Whether the run has reached its own end: the biaxial test is done, or (if the scene
+    /// Whether the run has reached its own end: the protocol's test is over, or (if the scene
     /// asks) every bond has broken.
     pub fn finished(&self) -> bool {
-        let done = self
-            .protocol
-            .as_ref()
-            .is_some_and(|p| p.stage() == Stage::Done);
         let all_broken =
             self.until_all_bonds_broken && self.world.bonds().iter().all(|b| !b.is_intact());
-        done || all_broken
+        self.protocol.finished() || all_broken
     }
 
-    /// The stage of the biaxial test, if there is one.
+    /// The protocol's current stage, for a protocol with stages.
     pub fn stage(&self) -> Option<Stage> {
-        self.protocol.as_ref().map(Biaxial::stage)
+        self.protocol.stage()
     }
 
     /// Advances one step: the protocol sets the walls, the world steps, and a history row is
     /// added at every output interval. Returns whether a row was added. When the test has just
     /// finished, the final row is added and no step is taken.
     pub fn advance(&mut self) -> Result<bool, StepError> {
-        if let Some(protocol) = &mut self.protocol {
-            protocol.update(&mut self.world);
-        }
+        self.protocol.update(&mut self.world);
         if self.finished() {
             self.record();
             return Ok(true);
@@ -84,15 +75,13 @@ impl Simulation {
 
     /// Adds a history row measured now; returns the contact records it used (for a dump).
     pub fn record(&mut self) -> Vec<ContactRecord> {
-        let (row, records) = record::measure(self.protocol.as_ref(), &self.world);
+        let (row, records) = record::measure(&self.protocol, &self.world);
         self.history.push(row, self.stage());
         records
     }
 
-    /// The stage name of step `step`, for outputs (`none` without a protocol).
+    /// The stage name of step `step`, for outputs (`none` without stages).
     pub fn stage_name_at(&self, step: u64) -> &'static str {
-        self.protocol
-            .as_ref()
-            .map_or("none", |p| p.stage_at(step).name())
+        self.protocol.stage_at(step).map_or("none", Stage::name)
     }
 }

@@ -128,7 +128,7 @@ fn an_invalid_confining_stress_shows_its_message_and_does_not_apply() {
     apply_confining_stress(&mut harness, "-3");
     harness.get_by_label_contains("the confining stress σ₃ must be a positive number");
     let app = harness.state();
-    let spec = app.session.simulation.protocol.as_ref().unwrap().spec();
+    let spec = app.session.simulation.protocol.biaxial().unwrap().spec();
     assert_eq!(spec.confining_stress, 2.0e6);
     assert_eq!(step_of(&harness), 5, "the running scene was replaced");
 
@@ -138,7 +138,7 @@ fn an_invalid_confining_stress_shows_its_message_and_does_not_apply() {
         .session
         .simulation
         .protocol
-        .as_ref()
+        .biaxial()
         .unwrap()
         .spec();
     assert_eq!(spec.confining_stress, 1.5e6);

@@ -8,7 +8,7 @@ use glam::DVec2;
 use super::biaxial::{self, BiaxialSample};
 use super::column::{Column, ColumnInfo, infos, row_of};
 use super::stress::{ContactRecord, contact_records};
-use crate::protocol::Biaxial;
+use crate::protocol::Protocol;
 use crate::sim::{BreakMode, World};
 
 /// Name of the step column.
@@ -43,26 +43,27 @@ pub fn wall_column_name(wall: &str, quantity: &str) -> String {
     format!("wall_{wall}_{quantity}")
 }
 
-/// The history columns of a run driven by `protocol` (the world's own without one).
-pub fn columns(protocol: Option<&Biaxial>, world: &World) -> Vec<ColumnInfo> {
+/// The history columns of a run driven by `protocol`: its table (the world's own for
+/// [`Protocol::Free`]).
+pub fn columns(protocol: &Protocol, world: &World) -> Vec<ColumnInfo> {
     match protocol {
-        Some(_) => infos(&biaxial::columns()),
-        None => infos(&world_columns(world)),
+        Protocol::Free => infos(&world_columns(world)),
+        Protocol::Biaxial(_) => infos(&biaxial::columns()),
     }
 }
 
 /// The row of [`columns`] measured on `world` now, and the contact records it was measured
 /// from (for a contacts dump).
-pub fn measure(protocol: Option<&Biaxial>, world: &World) -> (Vec<f64>, Vec<ContactRecord>) {
+pub fn measure(protocol: &Protocol, world: &World) -> (Vec<f64>, Vec<ContactRecord>) {
     match protocol {
-        Some(test) => {
-            let (sample, records) = BiaxialSample::measure(world, test);
-            (row_of(&biaxial::columns(), &sample), records)
-        }
-        None => (
+        Protocol::Free => (
             row_of(&world_columns(world), &WorldSample::of(world)),
             contact_records(world),
         ),
+        Protocol::Biaxial(test) => {
+            let (sample, records) = BiaxialSample::measure(world, test);
+            (row_of(&biaxial::columns(), &sample), records)
+        }
     }
 }
 

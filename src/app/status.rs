@@ -22,7 +22,7 @@ pub fn show(ui: &mut egui::Ui, session: &Session, control: &RunControl, stats: &
         }
         ui.label(format!("step {}", world.step_count()));
         ui.label(format!("t = {:.4} s", world.time()));
-        if let Some(protocol) = &simulation.protocol {
+        if let Some(protocol) = simulation.protocol.biaxial() {
             let (sigma_yy, sigma_xx) = protocol.wall_stresses(world);
             let (sigma_1, sigma_3) = (sigma_yy.max(sigma_xx), sigma_yy.min(sigma_xx));
             let sin_phi = if sigma_1 + sigma_3 > 0.0 {

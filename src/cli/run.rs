@@ -187,13 +187,13 @@ fn start(scene: &Scene, resume: Option<&Path>) -> Result<Simulation, String> {
         .map_err(|e| format!("{}: not a Crumble checkpoint: {e}", path.display()))
 }
 
-/// How many steps to run: `steps` if given, else the scene's own end; a biaxial test without
-/// one runs until it is done.
+/// How many steps to run: `steps` if given, else the scene's own end; a protocol that ends by
+/// itself (a biaxial test) runs until it does.
 fn step_limit(scene: &Scene, steps: Option<u64>, simulation: &Simulation) -> Result<u64, String> {
     match (steps, scene.end) {
         (Some(steps), _) => Ok(steps),
         (None, Some(end)) => Ok(end.steps(simulation.world.params().dt)),
-        (None, None) if scene.biaxial.is_some() => Ok(u64::MAX),
+        (None, None) if simulation.protocol.ends_by_itself() => Ok(u64::MAX),
         (None, None) => Err(format!(
             "{}: the scene has no end condition (time.steps or time.duration): give --steps",
             scene.name

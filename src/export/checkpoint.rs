@@ -5,7 +5,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::protocol::Biaxial;
+use crate::protocol::Protocol;
 use crate::scene::Scene;
 use crate::sim::World;
 use crate::simulation::Simulation;
@@ -14,21 +14,21 @@ use crate::simulation::Simulation;
 #[derive(Deserialize)]
 struct Checkpoint {
     world: World,
-    protocol: Option<Biaxial>,
+    protocol: Protocol,
 }
 
 /// [`Checkpoint`] by reference, for saving without a copy.
 #[derive(Serialize)]
 struct CheckpointRef<'a> {
     world: &'a World,
-    protocol: Option<&'a Biaxial>,
+    protocol: &'a Protocol,
 }
 
 /// The checkpoint of `simulation`, as JSON text.
 pub fn save(simulation: &Simulation) -> String {
     serde_json::to_string(&CheckpointRef {
         world: &simulation.world,
-        protocol: simulation.protocol.as_ref(),
+        protocol: &simulation.protocol,
     })
     .expect("a simulation always serialises")
 }

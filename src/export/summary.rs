@@ -3,7 +3,7 @@
 use crate::analysis::History;
 use crate::analysis::biaxial::{AXIAL_STRAIN, SIN_PHI};
 use crate::analysis::history::STAGE;
-use crate::protocol::{Biaxial, Stage};
+use crate::protocol::Stage;
 use crate::scene::Scene;
 use crate::sim::{BreakMode, snapshot};
 use crate::simulation::Simulation;
@@ -12,8 +12,9 @@ use std::io::{self, Write};
 
 /// The summary of a run: scene, seed, steps, wall-clock time and speed, the final state
 /// (bodies, bonds, particles, contacts, energy, time step, a hash of the state), how it stopped;
-/// for a biaxial test also the peak sin φ and the strain at it, the final value of every
-/// history column, breaks by mode and by stage, and the stages' steps.
+/// for a protocol with stages also the final value of every history column, breaks by mode and
+/// by stage, and the stages' steps; for a history with sin φ the peak in shear and the axial
+/// strain at it.
 pub fn of_run(
     scene: &Scene,
     simulation: &Simulation,
@@ -50,19 +51,21 @@ pub fn of_run(
         "stopped": stopped,
         "error": failure,
     });
-    if let (Some(protocol), Value::Object(map)) = (&simulation.protocol, &mut summary) {
-        map.extend(biaxial(simulation, protocol, &simulation.history));
+    if let Value::Object(map) = &mut summary {
+        if !simulation.protocol.stages().is_empty() {
+            map.extend(stages(simulation));
+        }
+        if let Some(peak) = peak_sin_phi(&simulation.history) {
+            map.extend(peak);
+        }
     }
     summary
 }
 
-/// The biaxial part of the summary.
-fn biaxial(simulation: &Simulation, test: &Biaxial, history: &History) -> Map<String, Value> {
-    let column = |name: &str| history.column(name).unwrap_or_default();
-    let (sin_phi, strain) = (column(SIN_PHI), column(AXIAL_STRAIN));
-    let peak = (0..history.rows().len())
-        .filter(|&k| history.stage(k) == Some(Stage::Shear))
-        .max_by(|&a, &b| sin_phi[a].total_cmp(&sin_phi[b]));
+/// For a protocol with stages: the final value of every history column (the stage by name),
+/// the breaks by mode and stage, and when each stage began and ended.
+fn stages(simulation: &Simulation) -> Map<String, Value> {
+    let (history, protocol) = (&simulation.history, &simulation.protocol);
     let mut last = Map::new();
     if let Some(row) = history.rows().last() {
         for (column, value) in history.columns().iter().zip(row) {
@@ -75,32 +78,43 @@ fn biaxial(simulation: &Simulation, test: &Biaxial, history: &History) -> Map<St
     let mut breaks = Map::new();
     for mode in BreakMode::ALL {
         let mut by_stage = Map::new();
-        for stage in [Stage::Compaction, Stage::Confinement, Stage::Shear] {
+        for &stage in protocol.stages() {
             let count = simulation
                 .world
                 .breaks()
                 .iter()
-                .filter(|e| e.mode == mode && test.stage_at(e.step) == stage)
+                .filter(|e| e.mode == mode && protocol.stage_at(e.step) == Some(stage))
                 .count();
             by_stage.insert(stage.name().to_owned(), json!(count));
         }
         breaks.insert(mode.name().to_owned(), Value::Object(by_stage));
     }
-    let stages: Vec<Value> = test
+    let spans: Vec<Value> = protocol
         .spans()
         .iter()
         .map(|s| json!({"stage": s.stage.name(), "start": s.start, "end": s.end}))
         .collect();
+    let mut map = Map::new();
+    map.insert("final".to_owned(), Value::Object(last));
+    map.insert("breaks".to_owned(), Value::Object(breaks));
+    map.insert("stages".to_owned(), Value::Array(spans));
+    map
+}
+
+/// For a history with sin φ and the axial strain: the peak sin φ during shear and the axial
+/// strain at it (null before shear).
+fn peak_sin_phi(history: &History) -> Option<Map<String, Value>> {
+    let (sin_phi, strain) = (history.column(SIN_PHI)?, history.column(AXIAL_STRAIN)?);
+    let peak = (0..history.rows().len())
+        .filter(|&k| history.stage(k) == Some(Stage::Shear))
+        .max_by(|&a, &b| sin_phi[a].total_cmp(&sin_phi[b]));
     let mut map = Map::new();
     map.insert("peak_sin_phi".to_owned(), json!(peak.map(|k| sin_phi[k])));
     map.insert(
         "axial_strain_at_peak".to_owned(),
         json!(peak.map(|k| strain[k])),
     );
-    map.insert("final".to_owned(), Value::Object(last));
-    map.insert("breaks".to_owned(), Value::Object(breaks));
-    map.insert("stages".to_owned(), Value::Array(stages));
-    map
+    Some(map)
 }
 
 /// Writes a summary as pretty-printed JSON with a final newline.
