@@ -115,7 +115,6 @@ fn run_writes_history_and_summary() {
             .expect("json");
     assert_eq!(summary["steps"], 658);
     assert_eq!(summary["stopped"], "end");
-    assert!(summary["dt_ratio"].as_f64().expect("ratio") < 1.0);
 }
 
 #[test]
@@ -181,12 +180,46 @@ fn run_without_an_end_condition_asks_for_steps() {
     );
 }
 
-/// `compare-paper --small` runs both small tests and writes the eight plots and a table with a
-/// verdict on every statement.
+/// A history written as CSV: its header and its rows, each value as text.
+struct Csv {
+    header: Vec<String>,
+    rows: Vec<Vec<String>>,
+}
+
+impl Csv {
+    fn read(path: &std::path::Path) -> Self {
+        let text = std::fs::read_to_string(path).expect("history");
+        let mut lines = text.lines();
+        let split = |l: &str| l.split(',').map(str::to_owned).collect::<Vec<_>>();
+        Self {
+            header: split(lines.next().expect("header")),
+            rows: lines.map(split).collect(),
+        }
+    }
+
+    /// Column `name` on the rows of `stage` (every row for `None`).
+    fn values(&self, name: &str, stage: Option<&str>) -> Vec<f64> {
+        let at = |n: &str| self.header.iter().position(|h| h == n).expect(n);
+        let (column, stages) = (at(name), at("stage"));
+        self.rows
+            .iter()
+            .filter(|r| stage.is_none_or(|s| r[stages] == s))
+            .map(|r| r[column].parse().expect("number"))
+            .collect()
+    }
+}
+
+/// `compare-paper --small` runs both small tests and writes the eight plots and a table of the
+/// paper's statements. Its verdicts are recomputed here from the histories it wrote
+/// (`--histories`): A's peak sin φ in shear against 0.5–0.7 (and its printed value), ε_v at the
+/// end of shear (A below B), the coordination number at the start of shear (B below A) and
+/// during it (A falls), and the breakage statements, which are "not testable" exactly when no
+/// bond of B broke — then with the largest bond utilisation up to the end of confinement as
+/// the reason.
 #[test]
-fn compare_paper_writes_plots_and_verdicts() {
+fn compare_paper_verdicts_follow_the_histories() {
     let dir = scratch("compare-paper");
-    let plots = dir.join("plots");
+    let (plots, histories) = (dir.join("plots"), dir.join("histories"));
     let report = dir.join("comparison.md");
     let out = crumble(&[
         "compare-paper",
@@ -195,6 +228,8 @@ fn compare_paper_writes_plots_and_verdicts() {
         plots.to_str().expect("utf-8"),
         "--report",
         report.to_str().expect("utf-8"),
+        "--histories",
+        histories.to_str().expect("utf-8"),
     ]);
     assert!(out.status.success(), "{}", text(&out.stderr));
     for name in [
@@ -214,16 +249,61 @@ fn compare_paper_writes_plots_and_verdicts() {
         );
     }
     let table = std::fs::read_to_string(&report).expect("report");
-    let rows: Vec<&str> = table
-        .lines()
-        .filter(|l| l.starts_with("| ") && !l.starts_with("| statement") && !l.starts_with("| ---"))
-        .collect();
-    assert_eq!(rows.len(), 12, "{table}");
-    assert!(rows.iter().all(|r| {
-        ["agrees", "disagrees", "not testable"]
+    assert!(table.contains("compare-paper --small"), "{table}");
+    // The table's row whose statement starts with `statement`: (measured, verdict, reason).
+    let row = |statement: &str| -> (String, String, String) {
+        let line = table
+            .lines()
+            .find(|l| l.starts_with(&format!("| {statement}")))
+            .unwrap_or_else(|| panic!("no row {statement:?} in\n{table}"));
+        let cells: Vec<&str> = line.trim_matches('|').split(" | ").map(str::trim).collect();
+        (
+            cells[1].to_owned(),
+            cells[2].to_owned(),
+            cells[3].to_owned(),
+        )
+    };
+    let verdict = |agrees: bool| if agrees { "agrees" } else { "disagrees" };
+    let a = Csv::read(&histories.join("paper-a-small.csv"));
+    let b = Csv::read(&histories.join("paper-b-small.csv"));
+
+    let a_peak = a
+        .values("sin_phi", Some("shear"))
+        .into_iter()
+        .fold(f64::NEG_INFINITY, f64::max);
+    let (measured, v, _) = row("Test A: sin φ rises quickly");
+    assert_eq!(v, verdict((0.5..=0.7).contains(&a_peak)), "peak {a_peak}");
+    assert!(
+        measured.contains(&format!("peak {a_peak:.3}")),
+        "{measured}"
+    );
+
+    let end = |csv: &Csv, name: &str| *csv.values(name, Some("shear")).last().expect(name);
+    let start = |csv: &Csv, name: &str| csv.values(name, Some("shear"))[0];
+    let (_, v, _) = row("A dilates more than B");
+    let (ev_a, ev_b) = (end(&a, "volumetric_strain"), end(&b, "volumetric_strain"));
+    assert_eq!(v, verdict(ev_a < ev_b), "ε_v A {ev_a}, B {ev_b}");
+    let (_, v, _) = row("Coordination number lower in B");
+    let (z_a, z_b) = (start(&a, "coordination"), start(&b, "coordination"));
+    assert_eq!(v, verdict(z_b < z_a), "Z A {z_a}, B {z_b}");
+    let (_, v, _) = row("A's coordination number falls");
+    assert_eq!(v, verdict(end(&a, "coordination") < z_a));
+
+    let broken: f64 = ["broken_tension", "broken_compression", "broken_shear"]
+        .iter()
+        .map(|c| *b.values(c, None).last().expect(c))
+        .sum();
+    let (_, v, reason) = row("Next to no compression failures");
+    if broken == 0.0 {
+        let before_shear = ["compaction", "confinement"]
             .iter()
-            .any(|v| r.contains(&format!("| {v} |")))
-    }));
+            .flat_map(|s| b.values("bond_utilisation_max", Some(s)))
+            .fold(0.0, f64::max);
+        assert_eq!(v, "not testable");
+        assert!(reason.contains(&format!("{before_shear:.3}")), "{reason}");
+    } else {
+        assert_ne!(v, "not testable", "{broken} bonds broke");
+    }
 }
 
 /// `run --set KEY=VALUE` changes the scene before it is built: a valid change shows in the

@@ -9,6 +9,9 @@ use std::time::Instant;
 use crate::scene::{self, build, source::SceneSource};
 use crate::sim::World;
 
+/// The canvas `bench-draw` fits the scene to, points.
+const CANVAS: [f32; 2] = [1280.0, 800.0];
+
 /// One timed configuration.
 struct Timing {
     threads: usize,
@@ -23,7 +26,7 @@ pub fn run(which: &str, bodies: usize, steps: u64, report: Option<&Path>) -> Res
             "unknown benchmark {which:?}; the only one is `pile`"
         ));
     }
-    let mut world = settled_pile(bodies)?;
+    let (mut world, grains) = settled_pile(bodies)?;
     eprintln!(
         "settled: {} bodies, {} contacts, {} broad-phase candidate pairs, kinetic energy {:.3e} J after {} steps",
         world.bodies().len(),
@@ -50,18 +53,26 @@ pub fn run(which: &str, bodies: usize, steps: u64, report: Option<&Path>) -> Res
         let _ = writeln!(text, "- {line}");
     }
     if let Some(path) = report {
-        write_report(path, bodies, steps, &world, &text)?;
+        write_report(path, (bodies, &grains), steps, &world, &text)?;
     }
     world.step().map_err(|e| e.to_string())
 }
 
 /// The `pile` preset with `bodies` polygons (box and generation region scaled by
-/// √(bodies/1500), so the packing is the same), stepped to the end of its settling time.
-fn settled_pile(bodies: usize) -> Result<World, String> {
+/// √(bodies / the preset's count), so the packing is the same), stepped to the end of its
+/// settling time; with its grains' shape as the scene gives it, for the report.
+fn settled_pile(bodies: usize) -> Result<(World, String), String> {
     let (origin, text) = scene::read("pile").map_err(|e| e.to_string())?;
     let source = SceneSource::parse(&origin, &text).map_err(|e| e.to_string())?;
     let (mut spec, problems) = source.spec().map_err(|e| e.to_string())?;
-    let scale = (bodies as f64 / 1500.0).sqrt();
+    let preset_count: usize = spec.generate.iter().map(|g| g.count).sum();
+    let scale = (bodies as f64 / preset_count.max(1) as f64).sqrt();
+    let grains = spec.generate.first().map_or(String::new(), |g| {
+        format!(
+            " ({}–{} vertices, {}–{} m across)",
+            g.vertices[0], g.vertices[1], g.size[0], g.size[1]
+        )
+    });
     for generator in &mut spec.generate {
         generator.count = bodies;
         generator.max = [generator.max[0] * scale, generator.max[1] * scale];
@@ -76,7 +87,7 @@ fn settled_pile(bodies: usize) -> Result<World, String> {
     for _ in 0..steps {
         world.step().map_err(|e| e.to_string())?;
     }
-    Ok(world)
+    Ok((world, grains))
 }
 
 fn time_steps(world: &mut World, steps: u64, threads: usize) -> Result<Timing, String> {
@@ -104,9 +115,10 @@ fn time_steps(world: &mut World, steps: u64, threads: usize) -> Result<Timing, S
     })
 }
 
+/// Writes the pile benchmark's report: how it was made, the scene, the timings `lines`.
 fn write_report(
     path: &Path,
-    bodies: usize,
+    (bodies, grains): (usize, &str),
     steps: u64,
     world: &World,
     lines: &str,
@@ -120,24 +132,21 @@ fn write_report(
         "# Benchmarks\n\n\
          Written by `cargo run --release{features} -- bench pile --bodies {bodies} --steps {steps} --report {}`.\n\n\
          ## Settled pile\n\n\
-         {bodies} random convex polygons (4–6 vertices, 1.6–2.2 cm) settled under gravity in a box \
-         (the `pile` preset), then {steps} more steps timed from the same state on each thread count; \
-         {} contacts (body–body) when timing began, dt = {:.3e} s = {:.2} × dt_crit.\n\n{lines}\n\
-         Machine: {} cores (`nproc`). Goal: ≤ 300 µs per step on one thread. For scale \
-         (the issue's figures, not measured here): Rapier2D-f64 0.36 about 6,200 µs per step on a \
-         comparable pile of 1,500 polygons; YADE 2023 about 600 µs per step for 1,500 discs with \
-         2,400 contacts on one thread.\n\n\
-         Where the time goes (perf, one thread): the narrow phase — clipping each candidate \
-         pair's polygons to get the overlap area, centroid and chord — is about 60 %; see \
-         `docs/narrow-phase.md` for its cost per pair against parry2d-f64. With two threads only \
-         the narrow phase and the integration run in parallel; the broad-phase bookkeeping, the \
-         wall contacts, the force sums (kept serial so that the result does not depend on the \
-         thread count) and the pose update stay serial, which caps the gain.\n",
+         {bodies} random convex polygons{grains} settled under gravity in a box (the `pile` \
+         preset, scaled), then {steps} more steps timed from the same state on each thread \
+         count; {} contacts (body–body) when timing began, dt = {:.3e} s = {:.2} × dt_crit.\n\n{lines}\n\
+         With two threads only the narrow phase and the integration run in parallel; the \
+         broad-phase bookkeeping, the wall contacts, the force sums (kept serial so that the \
+         result does not depend on the thread count) and the pose update stay serial. The cost \
+         of the narrow phase per pair is measured in `docs/narrow-phase.md` (`cargo run \
+         --release --features parry-comparison --example overlap_vs_parry`).\n\n\
+         Machine: {} cores (`nproc`){}.\n",
         path.display(),
         world.contacts().len(),
         world.params().dt,
         world.dt_ratio(),
         std::thread::available_parallelism().map_or(0, |n| n.get()),
+        machine_load(),
     );
     if let Some(parent) = path.parent() {
         std::fs::create_dir_all(parent).map_err(|e| e.to_string())?;
@@ -146,7 +155,7 @@ fn write_report(
 }
 
 /// `crumble bench-draw`: the cost per frame of drawing `scene` after `steps` steps (at least
-/// one, so that its contacts are listed) on a 1280 × 800 canvas, over `frames` frames:
+/// one, so that its contacts are listed) on a canvas of [`CANVAS`] points, over `frames` frames:
 /// building the draw list, batching its fills into one mesh, and (with the viewer) all its
 /// shapes tessellated by egui. Median and 95th percentile of each.
 pub fn draw(
@@ -243,7 +252,7 @@ fn gui_timings(list: &crate::draw::DrawList, frames: usize) -> Vec<(&'static str
     let Some(extent) = list.extent else {
         return Vec::new();
     };
-    let rect = egui::Rect::from_min_size(egui::Pos2::ZERO, egui::vec2(1280.0, 800.0));
+    let rect = egui::Rect::from_min_size(egui::Pos2::ZERO, egui::vec2(CANVAS[0], CANVAS[1]));
     let transform = ScreenTransform::fit(extent, rect);
     let ctx = egui::Context::default();
     // One pass loads the fonts the tessellator needs.
@@ -290,26 +299,47 @@ fn write_draw_report(
         "# Draw benchmark\n\n\
          Written by `cargo run --release -- bench-draw --scene {scene_name} --steps {steps} --frames {frames} --report {}`.\n\n\
          The `{scene_name}` world after {steps} steps: {} sub-particles, {} bonds, {} contacts \
-         ({} with walls), drawn on a 1280 × 800 canvas fitted to the scene, with body 0 \
+         ({} with walls), drawn on a {} × {} canvas fitted to the scene, with body 0 \
          selected. Each stage is timed over {frames} frames; the draw list is rebuilt every \
-         frame, as the viewer does. Goal: the {} polygons batched into one mesh in < 2 ms.\n\n\
+         frame, as the viewer does.\n\n\
          {tables}\
          The 95th percentile is sensitive to other load on the machine (a rerun on an idle \
          machine gives a cleaner tail); the medians are the figures to compare. \
          What is not measured: the GPU's share (uploading the tessellated vertices and \
          rasterising them). It needs a window and a GPU, which a headless run has not; the \
          viewer's frame-rate readout shows the whole frame on a real machine.\n\n\
-         Machine: {} cores (`nproc`).\n",
+         Machine: {} cores (`nproc`){}.\n",
         path.display(),
         world.bodies().len(),
         world.bonds().len(),
         world.contacts().len() + world.wall_contacts().len(),
         world.wall_contacts().len(),
-        world.bodies().len(),
+        CANVAS[0],
+        CANVAS[1],
         std::thread::available_parallelism().map_or(0, |n| n.get()),
+        machine_load(),
     );
     if let Some(parent) = path.parent() {
         std::fs::create_dir_all(parent).map_err(|e| e.to_string())?;
     }
     std::fs::write(path, text).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// How loaded the machine was as the report was written: the load averages over 1, 5 and 15
+/// minutes from `/proc/loadavg` (Linux), as a clause of the report's last sentence; empty
+/// where the file cannot be read.
+fn machine_load() -> String {
+    std::fs::read_to_string("/proc/loadavg")
+        .ok()
+        .and_then(|text| {
+            let averages: Vec<&str> = text.split_whitespace().take(3).collect();
+            (averages.len() == 3).then(|| {
+                format!(
+                    ", load average {} (1 min), {} (5 min), {} (15 min) from `/proc/loadavg` as \
+                     the report was written: the timings are only as steady as the machine",
+                    averages[0], averages[1], averages[2]
+                )
+            })
+        })
+        .unwrap_or_default()
 }

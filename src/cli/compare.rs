@@ -1,51 +1,62 @@
 //! `crumble compare-paper`: runs the paper's tests A and B, plots them against each other and
 //! checks the paper's statements (§5–§6) on the results.
+//!
+//! Everything the report says of the runs is computed from that invocation's histories: each
+//! measured value, each verdict and each reason. The statements quote the paper; the criteria
+//! that turn a statement into a verdict are the constants below, and the statement's text
+//! shows them.
 
 use std::fmt::Write as _;
-use std::path::Path;
+use std::ops::RangeInclusive;
+use std::path::{Path, PathBuf};
 
-use crate::analysis::History;
-use crate::export::svg::line_plot;
+use super::batch::{Test, run_all};
+use crate::analysis::biaxial::{
+    A, A_N, A_T, BOND_UTILISATION_MAX, COORDINATION, SIN_PHI, SIN_PHI_SFF, VOLUMETRIC_STRAIN,
+};
+use crate::analysis::record::{BONDS_TOTAL, broken_name};
+use crate::export::csv::write_history;
+use crate::export::svg::{Series, line_plot};
+use crate::export::to_file;
 use crate::protocol::Stage;
 use crate::scene;
-use crate::simulation::Simulation;
+use crate::sim::BreakMode;
 
 /// The horizontal axis of every plot.
 const AXIAL_STRAIN_LABEL: &str = "axial strain ε_a";
 
-/// One finished test: its name and its history.
-pub struct Test {
-    /// The scene's name.
-    pub name: String,
-    /// Its history, one row per output step.
-    pub history: History,
-}
+/// The range of A's peak sin φ that counts as the paper's "about 0.6".
+const A_PEAK: RangeInclusive<f64> = 0.5..=0.7;
+/// How far B's plateau must lie below A's peak.
+const PLATEAU_GAP: f64 = 0.05;
+/// The share of its value at the start of shear that B's coordination number keeps at least,
+/// for "about constant".
+const KEPT_COORDINATION: f64 = 0.95;
+/// The largest mean |sin φ − sin φ_SFF| for "tracks".
+const SFF_TOLERANCE: f64 = 0.05;
+/// The stress–force–fabric comparison starts at this axial strain (the first rows of shear
+/// are transient).
+const SFF_FROM_STRAIN: f64 = 0.01;
+/// The largest share of the broken bonds that are compression failures, for "next to none".
+const COMPRESSION_SHARE: f64 = 0.05;
 
-impl Test {
-    /// Column `name` over the shear stage, paired with the axial strain.
-    pub fn shear_series(&self, name: &str) -> Vec<(f64, f64)> {
-        let strain = self.history.column("axial_strain").unwrap_or_default();
-        let values = self.history.column(name).unwrap_or_default();
-        (0..strain.len())
-            .filter(|&k| self.history.stage(k) == Some(Stage::Shear))
-            .map(|k| (strain[k], values[k]))
-            .collect()
-    }
-
-    /// Column `name` on the last row of a stage.
-    pub fn at_end_of(&self, stage: Stage, name: &str) -> Option<f64> {
-        let values = self.history.column(name)?;
-        (0..values.len())
-            .rev()
-            .find(|&k| self.history.stage(k) == Some(stage))
-            .map(|k| values[k])
-    }
+/// What `compare-paper` was asked for.
+#[derive(Clone, Debug)]
+pub struct Options {
+    /// Folder for the plots.
+    pub out: PathBuf,
+    /// The comparison table.
+    pub report: PathBuf,
+    /// The small, fast variants of the two tests.
+    pub small: bool,
+    /// A folder for each test's history (`<scene>.csv`), if wanted.
+    pub histories: Option<PathBuf>,
 }
 
 /// Runs `paper-a` and `paper-b` (or their small variants) side by side, writes the SVG plots
-/// into `out` and the comparison table to `report`.
-pub fn run(out: &Path, report: &Path, small: bool) -> Result<(), String> {
-    let suffix = if small { "-small" } else { "" };
+/// into `out`, the comparison table to `report` and, if asked, the histories.
+pub fn run(options: &Options) -> Result<(), String> {
+    let suffix = if options.small { "-small" } else { "" };
     let names = [format!("paper-a{suffix}"), format!("paper-b{suffix}")];
     let scenes = names
         .iter()
@@ -54,32 +65,46 @@ pub fn run(out: &Path, report: &Path, small: bool) -> Result<(), String> {
     let mut tests = run_all(&scenes)?;
     let b = tests.pop().ok_or("no test B")?;
     let a = tests.pop().ok_or("no test A")?;
+    if let Some(folder) = &options.histories {
+        std::fs::create_dir_all(folder).map_err(|e| format!("{}: {e}", folder.display()))?;
+        for test in [&a, &b] {
+            let path = folder.join(format!("{}.csv", test.name));
+            to_file(&path, |w| write_history(w, &test.history))?;
+        }
+    }
+    plots(&a, &b, &options.out)?;
+    let text = report(&a, &b, options);
+    std::fs::write(&options.report, text).map_err(|e| format!("{}: {e}", options.report.display()))
+}
+
+/// Writes the plots of the shear stage of both tests into `out`.
+fn plots(a: &Test, b: &Test, out: &Path) -> Result<(), String> {
     std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
     let plots: [(&str, &str, &str); 7] = [
-        ("sin-phi", "sin_phi", "sin φ mobilised"),
+        ("sin-phi", SIN_PHI, "sin φ mobilised"),
         (
             "volumetric-strain",
-            "volumetric_strain",
+            VOLUMETRIC_STRAIN,
             "volumetric strain (contraction +)",
         ),
-        ("coordination", "coordination", "coordination number"),
-        ("anisotropy-a", "a", "contact-normal anisotropy a"),
-        ("anisotropy-an", "a_n", "normal-force anisotropy aₙ"),
-        ("anisotropy-at", "a_t", "tangential-force anisotropy aₜ"),
+        ("coordination", COORDINATION, "coordination number"),
+        ("anisotropy-a", A, "contact-normal anisotropy a"),
+        ("anisotropy-an", A_N, "normal-force anisotropy aₙ"),
+        ("anisotropy-at", A_T, "tangential-force anisotropy aₜ"),
         (
             "stress-force-fabric",
-            "sin_phi_sff",
+            SIN_PHI_SFF,
             "sin φ: measured and stress–force–fabric",
         ),
     ];
     for (file, column, title) in plots {
-        let mut series = vec![
+        let mut series: Vec<Series> = vec![
             (format!("A: {column}"), a.shear_series(column)),
             (format!("B: {column}"), b.shear_series(column)),
         ];
-        if column == "sin_phi_sff" {
-            series.push(("A: sin_phi".to_owned(), a.shear_series("sin_phi")));
-            series.push(("B: sin_phi".to_owned(), b.shear_series("sin_phi")));
+        if column == SIN_PHI_SFF {
+            series.push((format!("A: {SIN_PHI}"), a.shear_series(SIN_PHI)));
+            series.push((format!("B: {SIN_PHI}"), b.shear_series(SIN_PHI)));
         }
         line_plot(
             &out.join(format!("{file}.svg")),
@@ -88,54 +113,25 @@ pub fn run(out: &Path, report: &Path, small: bool) -> Result<(), String> {
             &series,
         )?;
     }
-    let breakage: Vec<(String, Vec<(f64, f64)>)> =
-        ["broken_tension", "broken_compression", "broken_shear"]
-            .iter()
-            .map(|c| (format!("B: {c} (% of bonds)"), percent_of_bonds(&b, c)))
-            .collect();
+    let breakage: Vec<Series> = BreakMode::ALL
+        .iter()
+        .map(|&mode| {
+            let column = broken_name(mode);
+            let label = format!("B: {column} (% of bonds)");
+            (label, percent_of_bonds(b, &column))
+        })
+        .collect();
     line_plot(
         &out.join("breakage.svg"),
         "broken bonds by mode, % of all bonds",
         AXIAL_STRAIN_LABEL,
         &breakage,
-    )?;
-    let text = comparison(&a, &b, out, report);
-    std::fs::write(report, text).map_err(|e| format!("{}: {e}", report.display()))
+    )
 }
 
-/// Runs every scene to the end of its test, each on its own thread; the tests in order.
-pub fn run_all(scenes: &[scene::Scene]) -> Result<Vec<Test>, String> {
-    std::thread::scope(|scope| {
-        let handles: Vec<_> = scenes
-            .iter()
-            .map(|scene| scope.spawn(move || run_to_end(scene)))
-            .collect();
-        handles
-            .into_iter()
-            .map(|h| {
-                h.join()
-                    .unwrap_or_else(|_| Err("a run panicked".to_owned()))
-            })
-            .collect()
-    })
-}
-
-/// Runs a biaxial scene until its test is done.
-fn run_to_end(scene: &scene::Scene) -> Result<Test, String> {
-    let mut simulation = Simulation::new(scene);
-    while !simulation.finished() {
-        simulation
-            .advance()
-            .map_err(|e| format!("{}: {e}", scene.name))?;
-    }
-    Ok(Test {
-        name: scene.name.clone(),
-        history: simulation.history,
-    })
-}
-
+/// Column `column` over shear as a percentage of the bonds.
 fn percent_of_bonds(test: &Test, column: &str) -> Vec<(f64, f64)> {
-    let total = test.shear_series("bonds_total");
+    let total = test.shear_series(BONDS_TOTAL);
     test.shear_series(column)
         .into_iter()
         .zip(total)
@@ -143,19 +139,38 @@ fn percent_of_bonds(test: &Test, column: &str) -> Vec<(f64, f64)> {
         .collect()
 }
 
-/// A statement of the paper, what we measured, and whether they agree.
+/// A statement of the paper, what we measured, and whether they agree (`None`: the runs
+/// cannot tell), with the reason where there is more to say.
 struct Check {
-    statement: &'static str,
+    statement: String,
     measured: String,
     verdict: Option<bool>,
     reason: String,
 }
 
+impl Check {
+    fn new(statement: impl Into<String>, measured: String, verdict: Option<bool>) -> Self {
+        Self {
+            statement: statement.into(),
+            measured,
+            verdict,
+            reason: String::new(),
+        }
+    }
+
+    fn because(mut self, reason: String) -> Self {
+        self.reason = reason;
+        self
+    }
+}
+
+/// The mean of `values` (NaN for none).
 fn mean(values: impl Iterator<Item = f64>) -> f64 {
     let (sum, n) = values.fold((0.0, 0usize), |(s, n), v| (s + v, n + 1));
     if n == 0 { f64::NAN } else { sum / n as f64 }
 }
 
+/// The point of `series` with the largest value, (x, y).
 fn peak(series: &[(f64, f64)]) -> (f64, f64) {
     series
         .iter()
@@ -170,181 +185,293 @@ fn plateau(series: &[(f64, f64)]) -> f64 {
     mean(series[2 * series.len() / 3..].iter().map(|p| p.1))
 }
 
-/// Checks the paper's statements on the two histories and writes the Markdown report.
-fn comparison(a: &Test, b: &Test, plots: &Path, report: &Path) -> String {
-    let (a_sin, b_sin) = (a.shear_series("sin_phi"), b.shear_series("sin_phi"));
+/// The first x at which `series` reaches `fraction` of its peak value.
+fn strain_to_reach(series: &[(f64, f64)], fraction: f64) -> f64 {
+    let (_, top) = peak(series);
+    series
+        .iter()
+        .find(|p| p.1 >= fraction * top)
+        .map_or(f64::NAN, |p| p.0)
+}
+
+/// Every bond of `test` broken by the end of `stage`, all modes.
+fn broken_by(test: &Test, stage: Stage) -> f64 {
+    test.broken_at_end_of(stage).iter().sum()
+}
+
+/// The statements on sin φ: A's peak and B's plateau below it.
+fn strength_checks(a: &Test, b: &Test) -> [Check; 2] {
+    let (a_sin, b_sin) = (a.shear_series(SIN_PHI), b.shear_series(SIN_PHI));
     let (a_peak_strain, a_peak) = peak(&a_sin);
-    let b_plateau = plateau(&b_sin);
     let (_, b_peak) = peak(&b_sin);
+    let b_plateau = plateau(&b_sin);
+    let rise = |series: &[(f64, f64)]| 100.0 * strain_to_reach(series, 0.9);
+    let broken = broken_by(b, Stage::Shear);
+    let about_b = if broken == 0.0 {
+        format!(
+            "no bond of B broke, so its particles stayed bonded clusters throughout; \
+             sin φ reached 90 % of its peak at ε_a = {:.1} % in A and {:.1} % in B",
+            rise(&a_sin),
+            rise(&b_sin)
+        )
+    } else {
+        format!(
+            "{broken:.0} bonds of B ({:.1} %) broke by the end of shear; sin φ reached 90 % \
+             of its peak at ε_a = {:.1} % in A and {:.1} % in B",
+            100.0 * broken / b.bonds().max(1.0),
+            rise(&a_sin),
+            rise(&b_sin)
+        )
+    };
+    [
+        Check::new(
+            format!(
+                "Test A: sin φ rises quickly to a peak of about 0.6 ({:.2}–{:.2})",
+                A_PEAK.start(),
+                A_PEAK.end()
+            ),
+            format!("peak {a_peak:.3} at ε_a = {:.1} %", 100.0 * a_peak_strain),
+            Some(A_PEAK.contains(&a_peak)),
+        )
+        .because(format!(
+            "the peak comes at ε_a = {:.1} %; whether that is \"quickly\" is for the plot",
+            100.0 * a_peak_strain
+        )),
+        Check::new(
+            format!(
+                "Test B: sin φ rises gradually to a plateau just under 0.5, at least \
+                 {PLATEAU_GAP} below A's peak"
+            ),
+            format!(
+                "B peak {b_peak:.3}, plateau (last third of shear) {b_plateau:.3}; A peak − B \
+                 plateau = {:.3}",
+                a_peak - b_plateau
+            ),
+            Some(a_peak - b_plateau >= PLATEAU_GAP),
+        )
+        .because(about_b),
+    ]
+}
+
+/// The statements on dilatancy and the coordination number.
+fn structure_checks(a: &Test, b: &Test) -> [Check; 4] {
     let ev_end = |t: &Test| {
-        t.at_end_of(Stage::Shear, "volumetric_strain")
+        t.at_end_of(Stage::Shear, VOLUMETRIC_STRAIN)
             .unwrap_or(f64::NAN)
     };
     let z_start = |t: &Test| {
-        t.shear_series("coordination")
+        t.shear_series(COORDINATION)
             .first()
             .map_or(f64::NAN, |p| p.1)
     };
-    let z_end = |t: &Test| {
-        t.at_end_of(Stage::Shear, "coordination")
-            .unwrap_or(f64::NAN)
+    let z_end = |t: &Test| t.at_end_of(Stage::Shear, COORDINATION).unwrap_or(f64::NAN);
+    let counted_by_pairs = match (a.pairs_at_shear_start, b.pairs_at_shear_start) {
+        (Some(pa), Some(pb)) => format!(
+            "a particle touches each neighbour at {:.2} contacts on average in A and {:.2} in \
+             B; counting one contact per pair of touching particles, Z is A {:.2}, B {:.2} \
+             (B/A = {:.2})",
+            pa.contacts_per_pair(),
+            pb.contacts_per_pair(),
+            pa.z_of_pairs(),
+            pb.z_of_pairs(),
+            pb.z_of_pairs() / pa.z_of_pairs()
+        ),
+        _ => String::new(),
     };
-    let broken = |t: &Test, stage: Stage, column: &str| t.at_end_of(stage, column).unwrap_or(0.0);
-    let total_broken = |stage: Stage| {
-        ["broken_tension", "broken_compression", "broken_shear"]
-            .iter()
-            .map(|c| broken(b, stage, c))
-            .sum::<f64>()
-    };
-    let all_broken = total_broken(Stage::Shear);
-    let no_breakage = "no bond of B broke: bond section stresses stay of the order of σ₃, far below σ_t = 35 MPa (see below)";
-    let utilisation = |stage: Stage| {
-        let values = b.history.column("bond_utilisation_max").unwrap_or_default();
-        (0..values.len())
-            .filter(|&k| b.history.stage(k) == Some(stage))
-            .map(|k| values[k])
-            .fold(0.0, f64::max)
-    };
-    let (in_confinement, in_shear) = (
-        utilisation(Stage::Compaction).max(utilisation(Stage::Confinement)),
-        utilisation(Stage::Shear),
-    );
+    [
+        Check::new(
+            "A dilates more than B (ε_v at the end of shear lower for A, contraction positive)",
+            format!("ε_v end: A {:.4}, B {:.4}", ev_end(a), ev_end(b)),
+            Some(ev_end(a) < ev_end(b)),
+        ),
+        Check::new(
+            "Coordination number lower in B than in A at the start of shear (about ¾)",
+            format!(
+                "Z at start of shear: A {:.2}, B {:.2} (B/A = {:.2})",
+                z_start(a),
+                z_start(b),
+                z_start(b) / z_start(a)
+            ),
+            Some(z_start(b) < z_start(a)),
+        )
+        .because(counted_by_pairs),
+        Check::new(
+            "A's coordination number falls during shear",
+            format!("A: Z {:.2} → {:.2}", z_start(a), z_end(a)),
+            Some(z_end(a) < z_start(a)),
+        ),
+        Check::new(
+            format!(
+                "B's coordination number stays about constant or grows during shear (at least \
+                 {KEPT_COORDINATION} of its start)"
+            ),
+            format!("B: Z {:.2} → {:.2}", z_start(b), z_end(b)),
+            Some(z_end(b) >= KEPT_COORDINATION * z_start(b)),
+        ),
+    ]
+}
+
+/// The statements on the anisotropies and the stress–force–fabric relation.
+fn fabric_checks(a: &Test, b: &Test) -> [Check; 2] {
+    let mean_of = |t: &Test, column: &str| mean(t.shear_series(column).iter().map(|p| p.1));
     let sff = |t: &Test| {
-        let measured = t.shear_series("sin_phi");
-        let estimate = t.shear_series("sin_phi_sff");
+        let measured = t.shear_series(SIN_PHI);
+        let estimate = t.shear_series(SIN_PHI_SFF);
         mean(
             measured
                 .iter()
                 .zip(&estimate)
-                .filter(|(m, _)| m.0 > 0.01)
+                .filter(|(m, _)| m.0 > SFF_FROM_STRAIN)
                 .map(|(m, e)| (m.1 - e.1).abs()),
         )
     };
-    let mean_of = |t: &Test, column: &str| mean(t.shear_series(column).iter().map(|p| p.1));
-    let mut checks = vec![
-        Check {
-            statement: "Test A: sin φ rises quickly to a peak of about 0.6 (0.50–0.70)",
-            measured: format!("peak {a_peak:.3} at ε_a = {:.1} %", 100.0 * a_peak_strain),
-            verdict: Some((0.5..=0.7).contains(&a_peak)),
-            reason: format!("the peak comes at ε_a = {:.1} %; whether that is \"quickly\" is for the plot", 100.0 * a_peak_strain),
-        },
-        Check {
-            statement: "Test B: sin φ rises gradually to a plateau just under 0.5, at least 0.05 below A's peak",
-            measured: format!("B peak {b_peak:.3}, plateau (last third of shear) {b_plateau:.3}; A peak − B plateau = {:.3}", a_peak - b_plateau),
-            verdict: Some(a_peak - b_plateau >= 0.05),
-            reason: if all_broken == 0.0 { format!("B is softer (its particles are bonded clusters) but {no_breakage}") } else { String::new() },
-        },
-        Check {
-            statement: "A dilates more than B (ε_v at the end of shear lower for A, contraction positive)",
-            measured: format!("ε_v end: A {:.4}, B {:.4}", ev_end(a), ev_end(b)),
-            verdict: Some(ev_end(a) < ev_end(b)),
-            reason: String::new(),
-        },
-        Check {
-            statement: "Coordination number lower in B than in A at the start of shear (about ¾)",
-            measured: format!("Z at start of shear: A {:.2}, B {:.2}", z_start(a), z_start(b)),
-            verdict: Some(z_start(b) < z_start(a)),
-            reason: "Z counts contacts between particles (clusters); a B particle touches its neighbours through several sub-particles, so each neighbour counts several times".to_owned(),
-        },
-        Check {
-            statement: "A's coordination number falls during shear",
-            measured: format!("A: Z {:.2} → {:.2}", z_start(a), z_end(a)),
-            verdict: Some(z_end(a) < z_start(a)),
-            reason: String::new(),
-        },
-        Check {
-            statement: "B's coordination number stays about constant or grows during shear",
-            measured: format!("B: Z {:.2} → {:.2}", z_start(b), z_end(b)),
-            verdict: Some(z_end(b) >= 0.95 * z_start(b)),
-            reason: String::new(),
-        },
-        Check {
-            statement: "Anisotropies a, aₙ, aₜ smaller in B than in A",
-            measured: format!(
-                "means over shear — a: A {:.3}, B {:.3}; aₙ: A {:.3}, B {:.3}; aₜ: A {:.3}, B {:.3}",
-                mean_of(a, "a"), mean_of(b, "a"), mean_of(a, "a_n"), mean_of(b, "a_n"), mean_of(a, "a_t"), mean_of(b, "a_t")
-            ),
-            verdict: Some(["a", "a_n", "a_t"].iter().all(|c| mean_of(b, c) < mean_of(a, c))),
-            reason: String::new(),
-        },
-        Check {
-            statement: "The stress–force–fabric estimate tracks the measured sin φ (mean \\|difference\\| ≤ 0.05 for ε_a > 1 %), both tests",
-            measured: format!("mean \\|sin φ − sin φ_SFF\\|: A {:.3}, B {:.3}", sff(a), sff(b)),
-            verdict: Some(sff(a) <= 0.05 && sff(b) <= 0.05),
-            reason: String::new(),
-        },
-    ];
-    let breakage_statements = [
-        "Next to no compression failures (≤ 5 % of broken bonds)",
-        "Shear failures dominate during confinement",
-        "Tension failures grow through shear",
-        "The breakage rate is highest early",
-    ];
-    if all_broken == 0.0 {
-        for statement in breakage_statements {
-            checks.push(Check {
-                statement,
-                measured: "0 broken bonds".to_owned(),
-                verdict: None,
-                reason: no_breakage.to_owned(),
-            });
-        }
-    } else {
-        let compression = broken(b, Stage::Shear, "broken_compression");
-        let confinement_shear = broken(b, Stage::Confinement, "broken_shear");
-        let confinement_all = total_broken(Stage::Confinement);
-        let tension = b.shear_series("broken_tension");
-        let total = b.shear_series("bonds_total");
-        let rate = |from: usize, to: usize| {
-            let sum = |k: usize| {
-                ["broken_tension", "broken_compression", "broken_shear"]
+    let anisotropies = [(A, "a"), (A_N, "aₙ"), (A_T, "aₜ")];
+    let means: Vec<String> = anisotropies
+        .iter()
+        .map(|&(column, symbol)| {
+            format!(
+                "{symbol}: A {:.3}, B {:.3}",
+                mean_of(a, column),
+                mean_of(b, column)
+            )
+        })
+        .collect();
+    [
+        Check::new(
+            "Anisotropies a, aₙ, aₜ smaller in B than in A",
+            format!("means over shear — {}", means.join("; ")),
+            Some(
+                anisotropies
                     .iter()
-                    .map(|c| b.shear_series(c).get(k).map_or(0.0, |p| p.1))
-                    .sum::<f64>()
-            };
-            sum(to.min(total.len().saturating_sub(1))) - sum(from)
-        };
-        let n = total.len();
-        checks.push(Check {
-            statement: breakage_statements[0],
-            measured: format!(
-                "{compression} of {all_broken} ({:.1} %)",
+                    .all(|&(c, _)| mean_of(b, c) < mean_of(a, c)),
+            ),
+        ),
+        Check::new(
+            format!(
+                "The stress–force–fabric estimate tracks the measured sin φ (mean \\|difference\\| \
+                 ≤ {SFF_TOLERANCE} for ε_a > {} %), both tests",
+                100.0 * SFF_FROM_STRAIN
+            ),
+            format!(
+                "mean \\|sin φ − sin φ_SFF\\|: A {:.3}, B {:.3}",
+                sff(a),
+                sff(b)
+            ),
+            Some(sff(a) <= SFF_TOLERANCE && sff(b) <= SFF_TOLERANCE),
+        ),
+    ]
+}
+
+/// The largest bond utilisation of `test` up to the end of confinement and during shear.
+fn utilisation(test: &Test) -> (f64, f64) {
+    (
+        test.largest_in(
+            &[Stage::Compaction, Stage::Confinement],
+            BOND_UTILISATION_MAX,
+        ),
+        test.largest_in(&[Stage::Shear], BOND_UTILISATION_MAX),
+    )
+}
+
+/// The statements on B's breakage (not testable when no bond broke).
+fn breakage_checks(b: &Test) -> Vec<Check> {
+    let statements = [
+        format!(
+            "Next to no compression failures (at most {:.0} % of broken bonds)",
+            100.0 * COMPRESSION_SHARE
+        ),
+        "Shear failures dominate during confinement".to_owned(),
+        "Tension failures grow through shear".to_owned(),
+        "The breakage rate is highest early".to_owned(),
+    ];
+    let all_broken = broken_by(b, Stage::Shear);
+    if all_broken == 0.0 {
+        let (in_confinement, in_shear) = utilisation(b);
+        let reason = format!(
+            "no bond of B broke: the largest stress/strength ratio of any bond was \
+             {in_confinement:.3} up to the end of confinement and {in_shear:.3} during shear \
+             (a bond breaks above 1)"
+        );
+        return statements
+            .into_iter()
+            .map(|s| Check::new(s, "0 broken bonds".to_owned(), None).because(reason.clone()))
+            .collect();
+    }
+    let [_, compression, _] = b.broken_at_end_of(Stage::Shear);
+    let [_, _, confinement_shear] = b.broken_at_end_of(Stage::Confinement);
+    let confinement_all = broken_by(b, Stage::Confinement);
+    let tension = b.shear_series(&broken_name(BreakMode::Tension));
+    let (tension_start, tension_end) = (
+        tension.first().map_or(0.0, |p| p.1),
+        tension.last().map_or(0.0, |p| p.1),
+    );
+    // Bonds broken in shear between two of its rows.
+    let all: Vec<f64> = {
+        let by_mode: Vec<Vec<(f64, f64)>> = BreakMode::ALL
+            .iter()
+            .map(|&m| b.shear_series(&broken_name(m)))
+            .collect();
+        (0..tension.len())
+            .map(|k| by_mode.iter().map(|s| s[k].1).sum())
+            .collect()
+    };
+    let n = all.len();
+    let between = |from: usize, to: usize| match n {
+        0 => 0.0,
+        _ => all[to.min(n - 1)] - all[from.min(n - 1)],
+    };
+    let (early, late) = (between(0, n / 3), between(2 * n / 3, n - 1));
+    let [
+        compression_statement,
+        confinement_statement,
+        tension_statement,
+        rate_statement,
+    ] = statements;
+    vec![
+        Check::new(
+            compression_statement,
+            format!(
+                "{compression:.0} of {all_broken:.0} ({:.1} %)",
                 100.0 * compression / all_broken
             ),
-            verdict: Some(compression <= 0.05 * all_broken),
-            reason: String::new(),
-        });
-        checks.push(Check {
-            statement: breakage_statements[1],
-            measured: format!(
-                "shear {confinement_shear} of {confinement_all} broken by the end of confinement"
+            Some(compression <= COMPRESSION_SHARE * all_broken),
+        ),
+        Check::new(
+            confinement_statement,
+            format!(
+                "shear {confinement_shear:.0} of {confinement_all:.0} broken by the end of \
+                 confinement"
             ),
-            verdict: Some(confinement_all > 0.0 && 2.0 * confinement_shear > confinement_all),
-            reason: String::new(),
-        });
-        checks.push(Check {
-            statement: breakage_statements[2],
-            measured: format!(
-                "tension {} at the start of shear → {} at the end",
-                tension.first().map_or(0.0, |p| p.1),
-                tension.last().map_or(0.0, |p| p.1)
+            (confinement_all > 0.0).then_some(2.0 * confinement_shear > confinement_all),
+        )
+        .because(if confinement_all > 0.0 {
+            String::new()
+        } else {
+            "no bond broke before shear".to_owned()
+        }),
+        Check::new(
+            tension_statement,
+            format!(
+                "tension {tension_start:.0} at the start of shear → {tension_end:.0} at the end"
             ),
-            verdict: Some(
-                tension.last().map_or(0.0, |p| p.1) > tension.first().map_or(0.0, |p| p.1),
-            ),
-            reason: String::new(),
-        });
-        checks.push(Check {
-            statement: breakage_statements[3],
-            measured: format!(
-                "breaks in the first / last third of shear: {} / {}",
-                rate(0, n / 3),
-                rate(2 * n / 3, n - 1)
-            ),
-            verdict: Some(rate(0, n / 3) > rate(2 * n / 3, n - 1)),
-            reason: String::new(),
-        });
-    }
+            Some(tension_end > tension_start),
+        ),
+        Check::new(
+            rate_statement,
+            format!("breaks in the first / last third of shear: {early:.0} / {late:.0}"),
+            (n > 0 && early + late > 0.0).then_some(early > late),
+        ),
+    ]
+}
+
+/// The Markdown report: how it was made, the table of statements, and notes computed from
+/// the runs.
+fn report(a: &Test, b: &Test, options: &Options) -> String {
+    let mut checks = Vec::new();
+    checks.extend(strength_checks(a, b));
+    checks.extend(structure_checks(a, b));
+    checks.extend(fabric_checks(a, b));
+    checks.extend(breakage_checks(b));
     let mut text = String::new();
     let _ = writeln!(
         text,
@@ -352,13 +479,16 @@ fn comparison(a: &Test, b: &Test, plots: &Path, report: &Path) -> String {
     );
     let _ = writeln!(
         text,
-        "Written by `cargo run --release -- compare-paper --out {} --report {}` from the presets `{}` and `{}`. \
-         The plots (against the axial strain, shear stage) are in `{}/`.\n",
-        plots.display(),
-        report.display(),
+        "Written by `cargo run --release -- compare-paper{} --out {} --report {}` from the \
+         presets `{}` and `{}`. The plots (against the axial strain, shear stage) are in `{}/`. \
+         Every measured value, verdict and reason below is computed from the histories of that \
+         run.\n",
+        if options.small { " --small" } else { "" },
+        options.out.display(),
+        options.report.display(),
         a.name,
         b.name,
-        plots.display()
+        options.out.display()
     );
     let _ = writeln!(
         text,
@@ -377,33 +507,153 @@ fn comparison(a: &Test, b: &Test, plots: &Path, report: &Path) -> String {
             c.statement, c.measured, c.reason
         );
     }
-    let _ = writeln!(
-        text,
-        "\n## Why B does not break\n\n\
-         A bond carries the contact forces of its sub-particles across a whole common edge, so its \
-         section stresses σ = F_n/(L_b·t), σ_b = 6|M|/(L_b²·t), τ = |F_s|/(L_b·t) are of the order \
-         of the confining stress: in `{}` the largest stress/strength ratio of any bond (column \
-         `bond_utilisation_max`) was {in_confinement:.3} up to the end of confinement and \
-         {in_shear:.3} during shear, with the strengths of Table 2 (σ_t = 35, σ_c = 350, \
-         c = 75 MPa). The paper reports most of its breakage during \
-         confinement at 2 MPa, which needs ratios above 1. The ratio does not depend on the grain \
-         size or the thickness (both the contact forces and the bond sections scale with d·t), \
-         and shorter bonds do not change it much (corner cracks cutting off tips with \
-         `[cutting] corner_size = [0.12, 0.3]` raised the largest ratio only to 0.17 in \
-         confinement, and needed a 5× smaller time step than the paper's). `crumble strength-study` (docs/strength-study.md) divides all strengths \
-         by a factor: breakage in confinement starts near a factor of 16, and even at 32 the \
-         failures are mostly tension and next to no shear, while the paper's confinement breakage \
-         is mostly shear. So the paper's bond stresses are defined differently from DESIGN §3 \
-         (Table 2 lists a modulus E among the breakage parameters, which suggests stresses from \
-         bond deformation), and its definition is in the cited thesis, not in the paper. Until \
-         that is settled, B differs from A only in that its particles are bonded clusters \
-         (slightly softer), and the breakage statements cannot be tested.\n\n\
-         ## Coordination number\n\n\
-         Z = 2·N_c/N_p counts contacts between different particles (clusters of sub-particles). A \
-         particle of B meets a neighbour through several sub-particles, each a contact, so B's Z \
-         is higher than A's; the paper's three quarters suggests it counted differently (e.g. one \
-         contact per pair of particles).\n",
+    text.push_str(&breakage_note(b));
+    text
+}
+
+/// What the report says of B's breakage beside the table: the breaks by stage and mode, or,
+/// when no bond broke, how close the bonds came and with which strengths.
+fn breakage_note(b: &Test) -> String {
+    let bonds = b.bonds().max(1.0);
+    if broken_by(b, Stage::Shear) == 0.0 {
+        let (in_confinement, in_shear) = utilisation(b);
+        let s = &b.strength;
+        return format!(
+            "\n## Why B does not break\n\n\
+             No bond of `{}` broke. The largest ratio of a bond's stress to its strength over all \
+             bonds and all three criteria (column `{BOND_UTILISATION_MAX}`) was \
+             {in_confinement:.3} up to the end of confinement and {in_shear:.3} during shear, \
+             with the scene's strengths σ_t = {} MPa, σ_c = {} MPa, c = {} MPa and μ_b = {}; a \
+             bond breaks when a ratio exceeds 1. `crumble strength-study` \
+             (docs/strength-study.md) runs a test with its strengths divided by factors.\n",
+            b.name,
+            s.tensile / 1e6,
+            s.compressive / 1e6,
+            s.cohesion / 1e6,
+            s.friction
+        );
+    }
+    let mut text = format!(
+        "\n## Breakage of B\n\n\
+         Broken bonds of `{}` by mode, count (percent of its {bonds:.0} bonds):\n\n\
+         | at the end of | tension | compression | shear |\n| --- | --- | --- | --- |\n",
         b.name
     );
+    for stage in [Stage::Compaction, Stage::Confinement, Stage::Shear] {
+        let cells: Vec<String> = b
+            .broken_at_end_of(stage)
+            .iter()
+            .map(|n| format!("{n:.0} ({:.1} %)", 100.0 * n / bonds))
+            .collect();
+        let _ = writeln!(text, "| {} | {} |", stage.name(), cells.join(" | "));
+    }
     text
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::analysis::History;
+    use crate::analysis::biaxial::AXIAL_STRAIN;
+    use crate::analysis::column::ColumnInfo;
+    use crate::analysis::history::STAGE;
+    use crate::sim::BondStrength;
+
+    /// A test whose history has the stage, axial strain, bond count, broken bonds by mode and
+    /// bond utilisation, one row per entry of `rows`: (stage, ε_a, [tension, compression,
+    /// shear], utilisation), with 100 bonds.
+    fn test_of(rows: &[(Stage, f64, [f64; 3], f64)]) -> Test {
+        let names = [
+            STAGE.to_owned(),
+            AXIAL_STRAIN.to_owned(),
+            BONDS_TOTAL.to_owned(),
+            broken_name(BreakMode::Tension),
+            broken_name(BreakMode::Compression),
+            broken_name(BreakMode::Shear),
+            BOND_UTILISATION_MAX.to_owned(),
+        ];
+        let columns = names
+            .into_iter()
+            .map(|name| ColumnInfo {
+                name: name.into(),
+                unit: "",
+                doc: "".into(),
+            })
+            .collect();
+        let mut history = History::new(columns);
+        for &(stage, strain, [t, c, s], utilisation) in rows {
+            let row = vec![stage as u8 as f64, strain, 100.0, t, c, s, utilisation];
+            history.push(row, Some(stage));
+        }
+        Test {
+            name: "synthetic".to_owned(),
+            strength: BondStrength::PAPER,
+            history,
+            pairs_at_shear_start: None,
+        }
+    }
+
+    fn verdicts(checks: &[Check]) -> Vec<Option<bool>> {
+        checks.iter().map(|c| c.verdict).collect()
+    }
+
+    /// Without a broken bond, the four breakage statements are not testable, and the reason
+    /// gives the largest utilisation before and during shear.
+    #[test]
+    fn breakage_without_breaks_is_not_testable_and_says_how_close_the_bonds_came() {
+        let b = test_of(&[
+            (Stage::Compaction, 0.0, [0.0; 3], 0.05),
+            (Stage::Confinement, 0.0, [0.0; 3], 0.125),
+            (Stage::Shear, 0.0, [0.0; 3], 0.2),
+            (Stage::Shear, 0.1, [0.0; 3], 0.375),
+        ]);
+        let checks = breakage_checks(&b);
+        assert_eq!(verdicts(&checks), [None; 4]);
+        assert!(checks[0].reason.contains("0.125"), "{}", checks[0].reason);
+        assert!(checks[0].reason.contains("0.375"), "{}", checks[0].reason);
+        assert!(breakage_note(&b).contains("Why B does not break"));
+    }
+
+    /// With breaks, each verdict follows the counts: 1 compression failure of 20 (5 %: next to
+    /// none), shear 3 of 4 broken by the end of confinement (dominant), tension 1 → 15
+    /// (growing), and 12 of the 16 breaks in shear in its first third (highest early). With
+    /// the counts the other way, each verdict turns.
+    #[test]
+    fn breakage_verdicts_follow_the_counts() {
+        let shear = |strain: f64, counts: [f64; 3]| (Stage::Shear, strain, counts, 0.5);
+        let b = test_of(&[
+            (Stage::Compaction, 0.0, [0.0; 3], 0.5),
+            (Stage::Confinement, 0.0, [1.0, 0.0, 3.0], 0.5),
+            shear(0.0, [1.0, 0.0, 3.0]),
+            shear(0.05, [13.0, 0.0, 3.0]),
+            shear(0.1, [14.0, 0.0, 3.0]),
+            shear(0.15, [15.0, 1.0, 4.0]),
+        ]);
+        assert_eq!(verdicts(&breakage_checks(&b)), [Some(true); 4]);
+        assert!(breakage_note(&b).contains("| shear | 15 (15.0 %) | 1 (1.0 %) | 4 (4.0 %) |"));
+
+        let b = test_of(&[
+            (Stage::Compaction, 0.0, [0.0; 3], 0.5),
+            (Stage::Confinement, 0.0, [3.0, 0.0, 1.0], 0.5),
+            shear(0.0, [3.0, 0.0, 1.0]),
+            shear(0.05, [3.0, 1.0, 1.0]),
+            shear(0.1, [3.0, 2.0, 1.0]),
+            shear(0.15, [3.0, 12.0, 1.0]),
+        ]);
+        assert_eq!(verdicts(&breakage_checks(&b)), [Some(false); 4]);
+    }
+
+    /// Bonds broken only in shear leave "shear failures dominate during confinement" not
+    /// testable.
+    #[test]
+    fn no_breaks_before_shear_leave_the_confinement_statement_open() {
+        let b = test_of(&[
+            (Stage::Confinement, 0.0, [0.0; 3], 0.5),
+            (Stage::Shear, 0.0, [0.0; 3], 0.5),
+            (Stage::Shear, 0.15, [2.0, 0.0, 0.0], 0.5),
+        ]);
+        let checks = breakage_checks(&b);
+        assert_eq!(checks[1].verdict, None);
+        assert_eq!(checks[1].reason, "no bond broke before shear");
+    }
 }

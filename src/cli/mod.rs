@@ -7,6 +7,7 @@
 //!
 //! With no subcommand the program opens the viewer (see `src/main.rs`).
 
+pub mod batch;
 pub mod bench;
 pub mod compare;
 pub mod run;
@@ -76,6 +77,9 @@ pub enum Command {
         /// Use the small, fast variants (paper-a-small, paper-b-small).
         #[arg(long)]
         small: bool,
+        /// Also write each test's history into this folder, as `<scene>.csv`.
+        #[arg(long)]
+        histories: Option<PathBuf>,
     },
     /// Run a breakable biaxial scene with its bond strengths divided by each factor and
     /// tabulate the breakage by stage and mode (why test B breaks less than the paper's).
@@ -151,7 +155,17 @@ pub fn execute(command: Command) -> Result<(), String> {
             run::presets();
             Ok(())
         }
-        Command::ComparePaper { out, report, small } => compare::run(&out, &report, small),
+        Command::ComparePaper {
+            out,
+            report,
+            small,
+            histories,
+        } => compare::run(&compare::Options {
+            out,
+            report,
+            small,
+            histories,
+        }),
         Command::StrengthStudy {
             scene,
             factors,

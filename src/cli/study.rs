@@ -1,5 +1,5 @@
-//! `crumble strength-study`: how much of test B breaks, and how, when every bond strength is
-//! divided by a factor — the study behind the paper comparison's "why B does not break".
+//! `crumble strength-study`: how much of a breakable biaxial test breaks, and how, when every
+//! bond strength of its scene is divided by a factor.
 //!
 //! Dividing σ_t, σ_c and c by one factor keeps the shape of the failure envelope (μ_b is a
 //! ratio and stays); it is the same as raising every bond stress by that factor, so it asks
@@ -8,13 +8,11 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use super::compare::{Test, run_all};
+use super::batch::{Test, run_all};
 use crate::analysis::biaxial::{SIN_PHI, VOLUMETRIC_STRAIN};
-use crate::analysis::record::{BONDS_TOTAL, broken_name};
 use crate::protocol::Stage;
 use crate::scene::spec::BondSpec;
-use crate::scene::{self, FieldPath, overrides};
-use crate::sim::BreakMode;
+use crate::scene::{self, FieldPath, Scene, overrides};
 
 /// The strengths the study divides, with their fields of `[bonds]`: the scene's own σ_t, σ_c
 /// and c (Table 2's unless the scene sets them).
@@ -53,37 +51,33 @@ pub fn run(scene_name: &str, factors: &[f64], report: &Path) -> Result<(), Strin
         })
         .collect::<Result<Vec<_>, String>>()?;
     let tests = run_all(&scenes)?;
-    let text = table(scene_name, bonds, factors, &tests, report);
+    let text = table(&base, scene_name, factors, &tests, report);
     std::fs::write(report, text).map_err(|e| format!("{}: {e}", report.display()))
 }
 
-/// Broken bonds by mode at the end of `stage` (zeros before any row of it).
-fn broken_at_end_of(test: &Test, stage: Stage) -> [f64; 3] {
-    BreakMode::ALL.map(|mode| test.at_end_of(stage, &broken_name(mode)).unwrap_or(0.0))
-}
-
-/// The Markdown report.
-fn table(
-    scene_name: &str,
-    strength: &BondSpec,
-    factors: &[f64],
-    tests: &[Test],
-    report: &Path,
-) -> String {
+/// The Markdown report: how it was made, then one row per factor.
+fn table(base: &Scene, scene_name: &str, factors: &[f64], tests: &[Test], report: &Path) -> String {
     let factor_list: Vec<String> = factors.iter().map(|f| format!("{f}")).collect();
+    let strength = base.spec.bonds.strength();
+    let end_of_shear = base.biaxial.as_ref().map_or(String::new(), |(test, _)| {
+        format!(" (ε_a = {:.1} %)", 100.0 * test.max_axial_strain)
+    });
     let mut text = String::new();
     let _ = writeln!(
         text,
         "# Breakage of `{scene_name}` with the bond strengths divided by a factor\n\n\
          Written by `cargo run --release -- strength-study --scene {scene_name} --factors {} \
-         --report {}`. Each run divides σ_t = 35, σ_c = 350 and c = 75 MPa of Table 2 by the \
-         factor (μ_b = 1.6 stays), which is the same as multiplying every bond stress by it. \
-         Counts are broken bonds (percent of all bonds) at the end of confinement (compaction \
-         included) and at the end of shear (ε_a = 15 %). The paper reports, at 2 MPa: no \
-         compression failures, shear failures dominant in confinement (35 % of bonds), tension \
-         failures growing through shear from 13 % to just under 40 %.\n",
+         --report {}`. Each run divides the scene's σ_t = {} MPa, σ_c = {} MPa and c = {} MPa \
+         by the factor (μ_b = {} stays), which is the same as multiplying every bond stress by \
+         it. Counts are broken bonds (percent of all bonds) at the end of confinement \
+         (compaction included) and at the end of shear{end_of_shear}. The paper's statements \
+         on breakage are checked in docs/paper-comparison.md (`crumble compare-paper`).\n",
         factor_list.join(","),
-        report.display()
+        report.display(),
+        strength.tensile / 1e6,
+        strength.compressive / 1e6,
+        strength.cohesion / 1e6,
+        strength.friction,
     );
     let _ = writeln!(
         text,
@@ -91,11 +85,7 @@ fn table(
     );
     let _ = writeln!(text, "| --- | --- | --- | --- | --- | --- | --- |");
     for (factor, test) in factors.iter().zip(tests) {
-        let bonds = test
-            .history
-            .column(BONDS_TOTAL)
-            .and_then(|c| c.first().copied())
-            .unwrap_or(0.0);
+        let bonds = test.bonds();
         let percent = |counts: [f64; 3]| {
             counts
                 .map(|n| format!("{n:.0} ({:.1} %)", 100.0 * n / bonds.max(1.0)))
@@ -109,9 +99,9 @@ fn table(
         let _ = writeln!(
             text,
             "| {factor} | {:.3} | {bonds:.0} | {} | {} | {peak:.3} | {volumetric:.4} |",
-            1e-6 * strength.tensile_strength / factor,
-            percent(broken_at_end_of(test, Stage::Confinement)),
-            percent(broken_at_end_of(test, Stage::Shear)),
+            test.strength.tensile / 1e6,
+            percent(test.broken_at_end_of(Stage::Confinement)),
+            percent(test.broken_at_end_of(Stage::Shear)),
         );
     }
     text
