@@ -15,8 +15,7 @@ use std::f64::consts::{PI, TAU};
 use crumble::analysis::fabric::normal_angle;
 use crumble::analysis::stress::axis_angle;
 use crumble::analysis::{
-    ContactRecord, Coordination, Fabric, Tensor2, contact_records, coordination, love_stress, rose,
-    sin_phi_additive, sin_phi_eq7_as_transcribed, sin_phi_sff,
+    ContactRecord, Coordination, Fabric, Tensor2, contact_records, love_stress, rose, sin_phi_sff,
 };
 use crumble::scene;
 use crumble::scene::rng::Rng;
@@ -238,6 +237,17 @@ fn rose_follows_its_fitted_curves() {
 // 2. Stress–force–fabric
 // ---------------------------------------------------------------------------------------------
 
+/// The paper's eq. 7 as it is printed, sin φ = (a + a_n + a_t)/(2 + a_n + a_t): one of the two
+/// forms the test below tells apart from the library's [`sin_phi_sff`].
+fn sin_phi_eq7_as_printed(a: f64, a_n: f64, a_t: f64) -> f64 {
+    (a + a_n + a_t) / (2.0 + a_n + a_t)
+}
+
+/// The first-order stress–force–fabric relation, sin φ ≈ ½(a + a_n + a_t): the other form.
+fn sin_phi_first_order(a: f64, a_n: f64, a_t: f64) -> f64 {
+    0.5 * (a + a_n + a_t)
+}
+
 /// The stress–force–fabric relation: for contacts drawn from the RB distributions with one
 /// branch length (l = n) and coaxial anisotropies, Love's stress σ = (1/V) Σ f ⊗ l tends to
 /// m_v l₀ ∫ (f̄_n n⊗n + f̄_t t⊗n) E dθ, whose sin φ is exactly (a + a_n + a_t)/(2 + a·a_n).
@@ -259,8 +269,8 @@ fn love_stress_of_rb_contacts_obeys_the_stress_force_fabric_relation() {
         let measured = sigma.sin_phi();
         let expected = sin_phi_sff(p.a, p.a_n, p.a_t);
         let fitted = Fabric::of(&records).sin_phi_sff();
-        let transcribed = sin_phi_eq7_as_transcribed(p.a, p.a_n, p.a_t);
-        let additive = sin_phi_additive(p.a, p.a_n, p.a_t);
+        let transcribed = sin_phi_eq7_as_printed(p.a, p.a_n, p.a_t);
+        let additive = sin_phi_first_order(p.a, p.a_n, p.a_t);
         println!(
             "{p:?}: love {measured:.4}, sff {expected:.4}, fitted sff {fitted:.4}, eq7 {transcribed:.4}, half-sum {additive:.4}, direction {:.2}°",
             sigma.major_direction().to_degrees()
@@ -536,7 +546,7 @@ fn coordination_of_a_hand_made_configuration() {
     assert_eq!(walls, [6, 7]);
     assert_eq!(world.clusters().count(), 10);
 
-    let c = coordination(&world);
+    let c = Coordination::of(&contact_records(&world), world.clusters().count());
     println!("{c:?}");
     assert_eq!(
         c,

@@ -211,8 +211,7 @@ fn bonded_pair_makes_no_contact() {
     );
 }
 
-/// Clusters: two bonded squares are one particle of twice the area (equivalent diameter
-/// √(4A/π)); broken, two particles.
+/// Clusters: two bonded squares are one particle of twice the area; broken, two particles.
 #[test]
 fn clusters_follow_the_intact_bonds() {
     let strength = BondStrength::PAPER;
@@ -221,8 +220,6 @@ fn clusters_follow_the_intact_bonds() {
     assert_eq!(clusters.count(), 1);
     let area = 2.0 * SIDE * SIDE;
     assert!(within(clusters.areas(world.bodies())[0], area, 1e-12));
-    let d = clusters.equivalent_diameters(world.bodies())[0];
-    assert!(within(d, (4.0 * area / std::f64::consts::PI).sqrt(), 1e-12));
     let step = strength.tensile * SIDE * THICKNESS / K / 500.0;
     drive_to_failure(&mut world, |k| (DVec2::new(step * k as f64, 0.0), 0.0));
     assert_eq!(world.clusters().count(), 2);

@@ -1,5 +1,6 @@
 //! The biaxial protocol on the small test-A sample: stages in order, each ended by its measured
-//! criteria, σ₃ reached before shear, held during it, and the shear run to its strain.
+//! criteria (wall stresses and the unbalanced force at both transitions), σ₃ held during shear,
+//! and the shear run to its strain.
 
 use crumble::protocol::{Biaxial, Stage};
 use crumble::scene;
@@ -13,8 +14,17 @@ struct Sample {
     lateral_stress: f64,
 }
 
-/// A finished test, its samples every 50 steps, and the four wall stresses when shear began.
-type Run = (Biaxial, Vec<Sample>, Vec<[f64; 4]>);
+/// The state of the world at a stage transition: the stage left, the step, the four wall
+/// stresses (bottom, top, left, right) and the unbalanced-force ratio.
+struct Transition {
+    from: Stage,
+    step: u64,
+    wall_stresses: [f64; 4],
+    unbalanced_force: f64,
+}
+
+/// A finished test, its samples every 50 steps, and its stage transitions.
+type Run = (Biaxial, Vec<Sample>, Vec<Transition>);
 
 /// Runs `paper-a-small` to the end of its test.
 fn run_paper_a_small() -> Run {
@@ -23,14 +33,19 @@ fn run_paper_a_small() -> Run {
     let world = &mut scene.world;
     let mut test = Biaxial::new(world, spec, walls);
     let mut samples = Vec::new();
-    let mut at_shear_start = Vec::new();
+    let mut transitions = Vec::new();
     for _ in 0..200_000 {
         let before = test.stage();
         test.update(world);
-        if before == Stage::Confinement && test.stage() == Stage::Shear {
-            at_shear_start.push(
-                [walls.bottom, walls.top, walls.left, walls.right].map(|k| world.wall_stress(k)),
-            );
+        if test.stage() != before {
+            // The world as the criteria saw it: update takes no step.
+            transitions.push(Transition {
+                from: before,
+                step: world.step_count(),
+                wall_stresses: [walls.bottom, walls.top, walls.left, walls.right]
+                    .map(|k| world.wall_stress(k)),
+                unbalanced_force: world.unbalanced_force_ratio(),
+            });
         }
         if test.stage() == Stage::Done {
             break;
@@ -47,20 +62,20 @@ fn run_paper_a_small() -> Run {
             });
         }
     }
-    (test, samples, at_shear_start)
+    (test, samples, transitions)
 }
 
-/// The stages come in order; compaction and confinement each end only when all four wall
-/// stresses are within 1 % of σ₃ (checked at the transition) and the unbalanced force is small;
-/// during shear the lateral stress averages σ₃ within 2 % and at least 98 % of the samples are
-/// within 2 % (measured: 466 of 469; the worst, 5.2 % off, comes at a sudden collapse of
-/// the 100-grain sample, faster than a servo can follow); the test ends at 15 % axial strain.
-/// (Whether
-/// the sample dilates is a question for the paper comparison: this small one does not
-/// reliably.)
+/// The stages come in order; compaction and confinement each end only after their
+/// `min_stage_steps` and when all four wall stresses are within `stress_tolerance` (1 %) of σ₃
+/// and the unbalanced-force ratio is below `unbalanced_force_limit` (both checked at each of
+/// the two transitions, on the world the criteria saw); during shear the lateral stress
+/// averages σ₃ within 2 % and at least 98 % of the samples are within 2 % (measured: 466 of
+/// 469; the worst, 5.2 % off, comes at a sudden collapse of the 100-grain sample, faster than a
+/// servo can follow); the test ends at 15 % axial strain. (Whether the sample dilates is a
+/// question for the paper comparison: this small one does not reliably.)
 #[test]
 fn biaxial_test_runs_its_stages_on_their_criteria() {
-    let (test, samples, at_shear_start) = run_paper_a_small();
+    let (test, samples, transitions) = run_paper_a_small();
     let stages: Vec<Stage> = test.spans().iter().map(|s| s.stage).collect();
     assert_eq!(
         stages,
@@ -71,12 +86,37 @@ fn biaxial_test_runs_its_stages_on_their_criteria() {
             Stage::Done
         ]
     );
-    let sigma3 = test.spec().confining_stress;
-    let stresses = at_shear_start.first().expect("shear started");
-    for s in stresses {
+    let spec = test.spec();
+    let sigma3 = spec.confining_stress;
+    let from: Vec<Stage> = transitions.iter().map(|t| t.from).collect();
+    assert_eq!(from, [Stage::Compaction, Stage::Confinement, Stage::Shear]);
+    for (t, span) in transitions.iter().zip(test.spans()).take(2) {
+        println!(
+            "{} → next at step {}: wall stresses {:?} Pa, unbalanced-force ratio {:.2e}",
+            t.from.name(),
+            t.step,
+            t.wall_stresses,
+            t.unbalanced_force
+        );
         assert!(
-            (s - sigma3).abs() <= 0.01 * sigma3,
-            "wall stress {s:.4e} at the start of shear"
+            t.step >= span.start + spec.min_stage_steps,
+            "{} ended at step {} after starting at {}",
+            t.from.name(),
+            t.step,
+            span.start
+        );
+        for s in t.wall_stresses {
+            assert!(
+                (s - sigma3).abs() <= spec.stress_tolerance * sigma3,
+                "wall stress {s:.4e} at the end of {}",
+                t.from.name()
+            );
+        }
+        assert!(
+            t.unbalanced_force < spec.unbalanced_force_limit,
+            "unbalanced-force ratio {:.3e} at the end of {}",
+            t.unbalanced_force,
+            t.from.name()
         );
     }
     let shear: Vec<&Sample> = samples.iter().filter(|s| s.stage == Stage::Shear).collect();

@@ -189,12 +189,13 @@ fn several_mistakes_are_reported_together_in_file_order() {
     );
 }
 
+/// Every preset builds (the builder refuses a dt above the critical step), has bodies and a
+/// description for `crumble presets`.
 #[test]
-fn every_preset_is_valid_and_below_the_critical_step() {
+fn every_preset_builds_with_bodies_and_a_description() {
     for preset in presets::PRESETS {
         let scene = scene::from_toml(preset.name, preset.text).unwrap_or_else(|e| panic!("{e}"));
         assert!(!scene.world.bodies().is_empty(), "{}", preset.name);
-        assert!(scene.world.dt_ratio() < 1.0, "{}", preset.name);
         assert!(
             !scene.description.is_empty(),
             "{} has no description",

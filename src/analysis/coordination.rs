@@ -12,8 +12,7 @@
 //!   this repeats until none is left. Z without rattlers is 2·N_c′/N_p′ over what remains
 //!   (again interparticle contacts only).
 
-use super::stress::{ContactRecord, contact_records};
-use crate::sim::World;
+use super::stress::ContactRecord;
 
 /// The coordination numbers of an assembly.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -79,8 +78,8 @@ pub fn rattlers(particles: usize, records: &[ContactRecord]) -> Vec<bool> {
 
 impl Coordination {
     /// The coordination numbers of `particles` particles with contacts `records` (as from
-    /// [`contact_records`]: interparticle contacts between different particles, and wall
-    /// contacts).
+    /// [`super::stress::contact_records`]: interparticle contacts between different particles,
+    /// and wall contacts).
     pub fn of(records: &[ContactRecord], particles: usize) -> Self {
         let between = || records.iter().filter(|r| !r.is_wall());
         let rattler = rattlers(particles, records);
@@ -103,9 +102,4 @@ impl Coordination {
             ),
         }
     }
-}
-
-/// The coordination numbers of the particles of `world` (its clusters) at the last step.
-pub fn coordination(world: &World) -> Coordination {
-    Coordination::of(&contact_records(world), world.clusters().count())
 }

@@ -56,20 +56,11 @@ pub fn mean_tangential_force(f0: f64, a_t: f64, theta_t: f64, theta: f64) -> f64
 
 /// The coaxial stress–force–fabric relation (Rothenburg & Bathurst 1989), exact for the
 /// distributions of eqs. 3–5 with one branch length l₀ and θ_a = θ_n = θ_t:
-/// sin φ = (a + a_n + a_t)/(2 + a·a_n).
+/// sin φ = (a + a_n + a_t)/(2 + a·a_n). (The paper's eq. 7 as printed has 2 + a_n + a_t in the
+/// denominator; tests/analysis.rs shows that synthetic contacts follow this form and not that
+/// one, nor the first-order ½(a + a_n + a_t).)
 pub fn sin_phi_sff(a: f64, a_n: f64, a_t: f64) -> f64 {
     (a + a_n + a_t) / (2.0 + a * a_n)
-}
-
-/// The paper's eq. 7 as it is printed: sin φ = (a + a_n + a_t)/(2 + a_n + a_t). It differs from
-/// [`sin_phi_sff`] at second order in the anisotropies.
-pub fn sin_phi_eq7_as_transcribed(a: f64, a_n: f64, a_t: f64) -> f64 {
-    (a + a_n + a_t) / (2.0 + a_n + a_t)
-}
-
-/// The additive (first-order) stress–force–fabric relation: sin φ ≈ ½(a + a_n + a_t).
-pub fn sin_phi_additive(a: f64, a_n: f64, a_t: f64) -> f64 {
-    0.5 * (a + a_n + a_t)
 }
 
 /// The least-squares fit v(θ) ≈ c₀ + c_cos·cos 2θ + c_sin·sin 2θ.
@@ -238,16 +229,6 @@ impl Fabric {
     /// [`sin_phi_sff`] of these anisotropies (coaxial form).
     pub fn sin_phi_sff(&self) -> f64 {
         sin_phi_sff(self.a, self.a_n, self.a_t)
-    }
-
-    /// [`sin_phi_eq7_as_transcribed`] of these anisotropies.
-    pub fn sin_phi_eq7_as_transcribed(&self) -> f64 {
-        sin_phi_eq7_as_transcribed(self.a, self.a_n, self.a_t)
-    }
-
-    /// [`sin_phi_additive`] of these anisotropies.
-    pub fn sin_phi_additive(&self) -> f64 {
-        sin_phi_additive(self.a, self.a_n, self.a_t)
     }
 }
 

@@ -12,7 +12,7 @@ pub mod record;
 pub mod stress;
 
 pub use column::{Column, ColumnInfo};
-pub use coordination::{Coordination, coordination};
-pub use fabric::{Fabric, Rose, rose, sin_phi_additive, sin_phi_eq7_as_transcribed, sin_phi_sff};
+pub use coordination::Coordination;
+pub use fabric::{Fabric, Rose, rose, sin_phi_sff};
 pub use history::History;
 pub use stress::{ContactRecord, Tensor2, contact_records, love_stress};

@@ -48,6 +48,14 @@ impl Checker<'_, '_> {
         }
     }
 
+    /// Reports `message` at `path` when two keys that exclude each other are `both` given.
+    fn not_both(&mut self, path: FieldPath, both: bool, message: &str) {
+        if both {
+            self.report(path, message.to_owned());
+        }
+    }
+
+    /// Requires both components of `value` finite.
     fn finite_vector(&mut self, path: FieldPath, value: [f64; 2], what: &str) {
         if !value.iter().all(|c| c.is_finite()) {
             self.report(
@@ -248,12 +256,23 @@ fn check_walls(check: &mut Checker<'_, '_>, walls: &[WallSpec]) {
         );
         if let Some(velocity) = wall.velocity {
             check.finite_vector(path.field("velocity"), velocity, "the velocity");
-            if wall.servo.is_some() {
-                check.report(
-                    path.field("servo"),
-                    "a wall has either a velocity or a servo, not both".to_owned(),
-                );
-            }
+        }
+        if let Some(length) = wall.length {
+            check.positive(path.field("length"), length, "the loaded length");
+        }
+        for (second, both, message) in [
+            (
+                "servo",
+                wall.velocity.is_some() && wall.servo.is_some(),
+                "a wall has either a velocity or a servo, not both",
+            ),
+            (
+                "span",
+                wall.length.is_some() && wall.span.is_some(),
+                "give length or span, not both",
+            ),
+        ] {
+            check.not_both(path.field(second), both, message);
         }
         if let Some(servo) = &wall.servo {
             let servo_path = path.field("servo");
@@ -272,15 +291,6 @@ fn check_walls(check: &mut Checker<'_, '_>, walls: &[WallSpec]) {
                 check.report(
                     servo_path,
                     "a servo wall needs its loaded length: `length = …` or `span = [\"wall a\", \"wall b\"]`".to_owned(),
-                );
-            }
-        }
-        if let Some(length) = wall.length {
-            check.positive(path.field("length"), length, "the loaded length");
-            if wall.span.is_some() {
-                check.report(
-                    path.field("span"),
-                    "give length or span, not both".to_owned(),
                 );
             }
         }
@@ -695,36 +705,17 @@ fn make_box(world: &mut World, spec: &BiaxialSpec) -> BoxWalls {
         left: first + 2,
         right: first + 3,
     };
-    let across = |a, b| WallSpan::BetweenWalls(a, b);
     let (w, h) = (spec.width, spec.height);
-    world.add_wall(Wall::new(
-        "bottom",
-        DVec2::ZERO,
-        DVec2::Y,
-        WallControl::Fixed,
-        across(walls.left, walls.right),
-    ));
-    world.add_wall(Wall::new(
-        "top",
-        DVec2::new(0.0, h),
-        -DVec2::Y,
-        WallControl::Fixed,
-        across(walls.left, walls.right),
-    ));
-    world.add_wall(Wall::new(
-        "left",
-        DVec2::ZERO,
-        DVec2::X,
-        WallControl::Fixed,
-        across(walls.bottom, walls.top),
-    ));
-    world.add_wall(Wall::new(
-        "right",
-        DVec2::new(w, 0.0),
-        -DVec2::X,
-        WallControl::Fixed,
-        across(walls.bottom, walls.top),
-    ));
+    let platens = WallSpan::BetweenWalls(walls.left, walls.right);
+    let lateral = WallSpan::BetweenWalls(walls.bottom, walls.top);
+    for (name, point, normal, span) in [
+        ("bottom", DVec2::ZERO, DVec2::Y, platens),
+        ("top", DVec2::new(0.0, h), -DVec2::Y, platens),
+        ("left", DVec2::ZERO, DVec2::X, lateral),
+        ("right", DVec2::new(w, 0.0), -DVec2::X, lateral),
+    ] {
+        world.add_wall(Wall::new(name, point, normal, WallControl::Fixed, span));
+    }
     walls
 }
 

@@ -199,7 +199,6 @@ pub struct CandidatePairs {
     margin: f64,
     pairs: Vec<(u32, u32)>,
     reference: Vec<(DVec2, f64)>,
-    rebuilds: u64,
 }
 
 impl CandidatePairs {
@@ -211,24 +210,9 @@ impl CandidatePairs {
         }
     }
 
-    /// The skin margin, m.
-    pub fn margin(&self) -> f64 {
-        self.margin
-    }
-
-    /// How many times the list has been rebuilt.
-    pub fn rebuilds(&self) -> u64 {
-        self.rebuilds
-    }
-
     /// The current candidate pairs, sorted.
     pub fn pairs(&self) -> &[(u32, u32)] {
         &self.pairs
-    }
-
-    /// Forgets the list, so that the next update rebuilds it.
-    pub fn invalidate(&mut self) {
-        self.reference.clear();
     }
 
     /// Rebuilds the list if a body has moved too far. `poses[k]` is body k's (position, angle),
@@ -253,6 +237,5 @@ impl CandidatePairs {
         self.pairs = overlapping_pairs(&inflated);
         self.reference.clear();
         self.reference.extend(poses);
-        self.rebuilds += 1;
     }
 }

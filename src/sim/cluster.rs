@@ -73,12 +73,4 @@ impl Clusters {
         }
         areas
     }
-
-    /// Equivalent diameter of each cluster, √(4A/π), m.
-    pub fn equivalent_diameters(&self, bodies: &[SubParticle]) -> Vec<f64> {
-        self.areas(bodies)
-            .into_iter()
-            .map(|a| (4.0 * a / std::f64::consts::PI).sqrt())
-            .collect()
-    }
 }

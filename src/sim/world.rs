@@ -334,14 +334,6 @@ impl World {
         self.scratch.critical_time_step = None;
     }
 
-    /// How many times the broad-phase candidate list has been rebuilt since it was created.
-    pub fn broadphase_rebuilds(&self) -> u64 {
-        self.scratch
-            .candidates
-            .as_ref()
-            .map_or(0, CandidatePairs::rebuilds)
-    }
-
     /// Number of pairs in the broad-phase candidate list (pairs whose boxes, grown by the skin
     /// margin, overlapped when the list was last built).
     pub fn candidate_pair_count(&self) -> usize {
