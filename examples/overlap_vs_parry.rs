@@ -1,4 +1,4 @@
-//! Measures the narrow phase: Crumble's allocation-free clipping (`OverlapScratch`) against
+//! Measures the narrow phase: Crumble's clipping in fixed buffers (`OverlapScratch`) against
 //! parry2d-f64's `convex_polygons_intersection_points`, on the same shallow overlaps of random
 //! 4–6-gons (the typical contact of a dense pile), and checks that the areas agree.
 //!

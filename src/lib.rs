@@ -1,6 +1,8 @@
 //! Crumble: a 2D Discrete Element Method engine for convex polygon grains that can break.
 //!
-//! Data flows one way: [`scene`] → [`sim::World`] → step → [`analysis`] → [`export`].
+//! Data flows one way: [`scene`] → [`sim::World`] → [`protocol`] → step → [`analysis`] →
+//! [`History`](analysis::History) → [`export`] and [`draw`] → screen or files
+//! (`docs/ARCHITECTURE.md`).
 
 pub mod analysis;
 #[cfg(feature = "gui")]

@@ -29,7 +29,7 @@ impl Simulation {
     }
 
     /// A simulation of `scene` from this world and protocol state (e.g. a checkpoint's, see
-    /// [`crate::export::checkpoint`]), with its first history row measured now.
+    /// `export::checkpoint`), with its first history row measured now.
     pub fn from_state(scene: &Scene, world: World, protocol: Protocol) -> Self {
         let history = History::new(record::columns(&protocol, &world));
         let mut simulation = Self {

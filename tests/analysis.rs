@@ -1,5 +1,6 @@
-//! Analyses of an assembly (DESIGN §4): stress from contacts and from walls, fabric and force
-//! anisotropies, the stress–force–fabric relation, roses, and the coordination number —
+//! Analyses of an assembly (`docs/ARCHITECTURE.md`, "Measurements"): stress from contacts and
+//! from walls, fabric and force anisotropies, the stress–force–fabric relation, roses, and the
+//! coordination number —
 //! checked on synthetic contact sets with known statistics, on an equilibrated DEM sample, and
 //! on a hand-made configuration.
 //!

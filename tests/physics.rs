@@ -1,6 +1,7 @@
 //! Physics of the engine checked against closed-form results and conservation laws, through
-//! the public `crumble::sim` API only (DESIGN §3): collisions, damping, energy, friction,
-//! static equilibrium, the broad phase and the stability guard.
+//! the public `crumble::sim` API only (`docs/ARCHITECTURE.md`, "The physical model"):
+//! collisions, damping, energy, friction, static equilibrium, the broad phase and the
+//! stability guard.
 //!
 //! Units: SI with density 1 kg/m³ and thickness 1 m, so a body's mass equals its area.
 

@@ -1,4 +1,4 @@
-//! Coordination number (DESIGN §4): Z = 2·N_c/N_p over particles (clusters of bodies still
+//! Coordination number (`docs/ARCHITECTURE.md`, "Measurements"): Z = 2·N_c/N_p over particles (clusters of bodies still
 //! joined by intact bonds), and Z without rattlers.
 //!
 //! Decisions:

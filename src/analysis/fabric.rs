@@ -1,7 +1,8 @@
-//! Fabric and force anisotropy (DESIGN §4, the paper's §5.2, eqs. 3–7; Rothenburg & Bathurst):
-//! the distribution of interparticle contact normals E(θ), the direction-averaged normal and
-//! tangential forces f̄_n(θ), f̄_t(θ), their second-harmonic coefficients a, a_n, a_t, the
-//! stress–force–fabric relation, and roses (angular histograms) with the fitted curves.
+//! Fabric and force anisotropy (`docs/ARCHITECTURE.md`, "Measurements"; the paper's §5.2,
+//! eqs. 3–7; Rothenburg & Bathurst): the distribution of interparticle contact normals E(θ),
+//! the direction-averaged normal and tangential forces f̄_n(θ), f̄_t(θ), their second-harmonic
+//! coefficients a, a_n, a_t, the stress–force–fabric relation, and roses (angular histograms)
+//! with the fitted curves.
 //!
 //! Angles are radians in [0, π): a contact normal and its opposite are the same direction, and
 //! every quantity here is π-periodic (f_n, f_t do not change when i and j swap, see

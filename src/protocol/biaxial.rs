@@ -242,7 +242,7 @@ impl Biaxial {
     }
 
     /// The sample's volume V = W·H·t, m³: the box times the world's thickness (the `volume` of
-    /// [`crate::analysis::stress::love_stress`]).
+    /// `analysis::stress::love_stress`).
     pub fn volume(&self, world: &World) -> f64 {
         let size = self.size(world);
         size.x * size.y * world.params().thickness

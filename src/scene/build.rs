@@ -83,7 +83,39 @@ pub fn build(
     if !check.problems.is_empty() {
         return Err(source.error(check.problems));
     }
+    let (mut world, biaxial) = populate(&spec, particles);
+    if let Err(message) = set_time_step(&mut world, &spec) {
+        check.report(FieldPath::key("time").field("dt"), message);
+        return Err(source.error(check.problems));
+    }
+    let end = match (spec.time.steps, spec.time.duration) {
+        (Some(steps), _) => Some(EndCondition::Steps(steps)),
+        (None, Some(duration)) => Some(EndCondition::Duration(duration)),
+        (None, None) => None,
+    };
+    Ok(Scene {
+        name: spec
+            .name
+            .clone()
+            .unwrap_or_else(|| source.origin().to_owned()),
+        description: spec.description.clone().unwrap_or_default(),
+        seed: spec.seed,
+        output_every: spec.output.every,
+        end,
+        until_all_bonds_broken: spec.time.until_all_bonds_broken,
+        biaxial,
+        world,
+        spec,
+    })
+}
 
+/// The world of a checked spec: its parameters, the bodies and bonds of its particles, the
+/// biaxial box (with the test's parameters and the box's walls) and the scene's walls. Its time
+/// step is not set yet.
+fn populate(
+    spec: &SceneSpec,
+    particles: Vec<BaseParticle>,
+) -> (World, Option<(BiaxialSpec, BoxWalls)>) {
     let params = WorldParams {
         thickness: spec.thickness,
         gravity: DVec2::from(spec.gravity.vector()),
@@ -122,44 +154,26 @@ pub fn build(
     for wall in &spec.walls {
         world.add_wall(make_wall(wall, &spec.walls));
     }
+    (world, biaxial)
+}
 
+/// Sets the world's time step from `time.dt` or `time.dt_fraction` of the critical step;
+/// the error is the problem of a dt above the critical step.
+fn set_time_step(world: &mut World, spec: &SceneSpec) -> Result<(), String> {
     let dt_crit = world.critical_time_step();
     let dt = match (spec.time.dt, spec.time.dt_fraction) {
         (Some(dt), _) => dt,
         (None, fraction) => fraction.unwrap_or(DEFAULT_DT_FRACTION) * dt_crit,
     };
     if dt > dt_crit {
-        check.report(
-            FieldPath::key("time").field("dt"),
-            format!(
-                "dt = {dt:.4e} s is {:.2} × the critical step dt_crit = {dt_crit:.4e} s (stiffest spring, lightest body); \
-                 central differences are unstable above it: use dt below {dt_crit:.4e} s, or dt_fraction",
-                dt / dt_crit
-            ),
-        );
-        return Err(source.error(check.problems));
+        return Err(format!(
+            "dt = {dt:.4e} s is {:.2} × the critical step dt_crit = {dt_crit:.4e} s (stiffest spring, lightest body); \
+             central differences are unstable above it: use dt below {dt_crit:.4e} s, or dt_fraction",
+            dt / dt_crit
+        ));
     }
     world.set_dt(dt);
-
-    let end = match (spec.time.steps, spec.time.duration) {
-        (Some(steps), _) => Some(EndCondition::Steps(steps)),
-        (None, Some(duration)) => Some(EndCondition::Duration(duration)),
-        (None, None) => None,
-    };
-    Ok(Scene {
-        name: spec
-            .name
-            .clone()
-            .unwrap_or_else(|| source.origin().to_owned()),
-        description: spec.description.clone().unwrap_or_default(),
-        seed: spec.seed,
-        output_every: spec.output.every,
-        end,
-        until_all_bonds_broken: spec.time.until_all_bonds_broken,
-        biaxial,
-        world,
-        spec,
-    })
+    Ok(())
 }
 
 fn check_globals(check: &mut Checker<'_, '_>, spec: &SceneSpec) {

@@ -2,8 +2,9 @@
 //! overlap region of two convex polygons (or of a polygon and a half-plane) together with the
 //! points where their boundaries cross.
 //!
-//! Everything here is allocation-free: the overlap is built in fixed-capacity buffers on the
-//! stack, since it runs once per candidate contact pair per step.
+//! The overlap is built in fixed-capacity buffers (no heap allocation), since it runs once per
+//! candidate contact pair per step; only an overlap whose boundaries cross more than twice (a
+//! rare, degenerate case) collects its crossing points into a `Vec` to pick the chord.
 
 use glam::DVec2;
 

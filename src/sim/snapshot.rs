@@ -1,5 +1,5 @@
 //! A hash of a [`World`]'s dynamic state, for determinism checks (`summary.json`'s
-//! `state_hash`). Checkpoints are [`crate::export::checkpoint`].
+//! `state_hash`). Checkpoints are written by `export::checkpoint`.
 
 use super::world::World;
 
