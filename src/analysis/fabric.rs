@@ -1,7 +1,8 @@
-//! Fabric and force anisotropy (DESIGN §4, the paper's §5.2, eqs. 3–7; Rothenburg & Bathurst):
-//! the distribution of interparticle contact normals E(θ), the direction-averaged normal and
-//! tangential forces f̄_n(θ), f̄_t(θ), their second-harmonic coefficients a, a_n, a_t, the
-//! stress–force–fabric relation, and roses (angular histograms) with the fitted curves.
+//! Fabric and force anisotropy (`docs/ARCHITECTURE.md`, "Measurements"; the paper's §5.2,
+//! eqs. 3–7; Rothenburg & Bathurst): the distribution of interparticle contact normals E(θ),
+//! the direction-averaged normal and tangential forces f̄_n(θ), f̄_t(θ), their second-harmonic
+//! coefficients a, a_n, a_t, the stress–force–fabric relation, and roses (angular histograms)
+//! with the fitted curves.
 //!
 //! Angles are radians in [0, π): a contact normal and its opposite are the same direction, and
 //! every quantity here is π-periodic (f_n, f_t do not change when i and j swap, see
@@ -56,20 +57,11 @@ pub fn mean_tangential_force(f0: f64, a_t: f64, theta_t: f64, theta: f64) -> f64
 
 /// The coaxial stress–force–fabric relation (Rothenburg & Bathurst 1989), exact for the
 /// distributions of eqs. 3–5 with one branch length l₀ and θ_a = θ_n = θ_t:
-/// sin φ = (a + a_n + a_t)/(2 + a·a_n).
+/// sin φ = (a + a_n + a_t)/(2 + a·a_n). (The paper's eq. 7 as printed has 2 + a_n + a_t in the
+/// denominator; tests/analysis.rs shows that synthetic contacts follow this form and not that
+/// one, nor the first-order ½(a + a_n + a_t).)
 pub fn sin_phi_sff(a: f64, a_n: f64, a_t: f64) -> f64 {
     (a + a_n + a_t) / (2.0 + a * a_n)
-}
-
-/// The paper's eq. 7 as it is printed: sin φ = (a + a_n + a_t)/(2 + a_n + a_t). It differs from
-/// [`sin_phi_sff`] at second order in the anisotropies.
-pub fn sin_phi_eq7_as_transcribed(a: f64, a_n: f64, a_t: f64) -> f64 {
-    (a + a_n + a_t) / (2.0 + a_n + a_t)
-}
-
-/// The additive (first-order) stress–force–fabric relation: sin φ ≈ ½(a + a_n + a_t).
-pub fn sin_phi_additive(a: f64, a_n: f64, a_t: f64) -> f64 {
-    0.5 * (a + a_n + a_t)
 }
 
 /// The least-squares fit v(θ) ≈ c₀ + c_cos·cos 2θ + c_sin·sin 2θ.
@@ -238,16 +230,6 @@ impl Fabric {
     /// [`sin_phi_sff`] of these anisotropies (coaxial form).
     pub fn sin_phi_sff(&self) -> f64 {
         sin_phi_sff(self.a, self.a_n, self.a_t)
-    }
-
-    /// [`sin_phi_eq7_as_transcribed`] of these anisotropies.
-    pub fn sin_phi_eq7_as_transcribed(&self) -> f64 {
-        sin_phi_eq7_as_transcribed(self.a, self.a_n, self.a_t)
-    }
-
-    /// [`sin_phi_additive`] of these anisotropies.
-    pub fn sin_phi_additive(&self) -> f64 {
-        sin_phi_additive(self.a, self.a_n, self.a_t)
     }
 }
 

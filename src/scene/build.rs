@@ -3,21 +3,19 @@
 
 use glam::DVec2;
 
-use super::cutting::{CutSpec, Cutting, cut_along, cut_randomly, shared_edges};
+use super::cutting::{Cutting, cut_along, cut_randomly, shared_edges};
 use super::generate::{PolygonShape, lattice_capacity, place_polygons};
 use super::rng::Rng;
 use super::source::{FieldPath, Problem, SceneError, SceneSource};
-use super::spec::{
-    BiaxialSceneSpec, BondModelSpec, DEFAULT_DT_FRACTION, GeneratorSpec, SceneSpec, WallSpec,
-};
+use super::spec::{BondModelSpec, DEFAULT_DT_FRACTION, GeneratorSpec, SceneSpec, WallSpec};
 use super::{EndCondition, Scene};
 use crate::protocol::{BiaxialSpec, BoxWalls};
 use crate::sim::geometry::{
     MAX_POLYGON_VERTICES, area_properties, check_convex_polygon, convex_overlap,
 };
 use crate::sim::{
-    Bond, BondModel, BondStiffness, BondStrength, ContactLaw, Damping, FailureCriterion,
-    GlueStiffness, ParallelBond, SubParticle, Wall, WallControl, WallSpan, World, WorldParams,
+    Bond, BondModel, BondStiffness, BondStrength, FailureCriterion, GlueStiffness, ParallelBond,
+    SubParticle, Wall, WallControl, WallSpan, World, WorldParams,
 };
 
 /// Collects problems found while checking a spec.
@@ -51,6 +49,14 @@ impl Checker<'_, '_> {
         }
     }
 
+    /// Reports `message` at `path` when two keys that exclude each other are `both` given.
+    fn not_both(&mut self, path: FieldPath, both: bool, message: &str) {
+        if both {
+            self.report(path, message.to_owned());
+        }
+    }
+
+    /// Requires both components of `value` finite.
     fn finite_vector(&mut self, path: FieldPath, value: [f64; 2], what: &str) {
         if !value.iter().all(|c| c.is_finite()) {
             self.report(
@@ -78,60 +84,11 @@ pub fn build(
     if !check.problems.is_empty() {
         return Err(source.error(check.problems));
     }
-
-    let params = WorldParams {
-        thickness: spec.thickness,
-        gravity: DVec2::from(spec.gravity.vector()),
-        contact: ContactLaw {
-            law: spec.contact.law,
-            normal_stiffness: spec.contact.normal_stiffness,
-            tangential_stiffness: spec.contact.tangential_stiffness,
-            friction: spec.contact.friction,
-            point: spec.contact.point,
-        },
-        damping: Damping {
-            translational: spec.damping.translational,
-            rotational: spec.damping.rotational,
-        },
-        dt: 0.0,
-    };
-    let mut world = World::new(params);
-    let rule = BondRule::of(&spec);
-    for (base, particle) in particles.into_iter().enumerate() {
-        add_particle(
-            &mut world,
-            base as u32,
-            particle,
-            spec.material.density,
-            &rule,
-        );
-    }
-    let biaxial = spec
-        .biaxial
-        .as_ref()
-        .map(|box_spec| make_box(&mut world, box_spec));
-    for wall in &spec.walls {
-        world.add_wall(make_wall(wall, &spec.walls));
-    }
-
-    let dt_crit = world.critical_time_step();
-    let dt = match (spec.time.dt, spec.time.dt_fraction) {
-        (Some(dt), _) => dt,
-        (None, fraction) => fraction.unwrap_or(DEFAULT_DT_FRACTION) * dt_crit,
-    };
-    if dt > dt_crit {
-        check.report(
-            FieldPath::key("time").field("dt"),
-            format!(
-                "dt = {dt:.4e} s is {:.2} × the critical step dt_crit = {dt_crit:.4e} s (stiffest spring, lightest body); \
-                 central differences are unstable above it: use dt below {dt_crit:.4e} s, or dt_fraction",
-                dt / dt_crit
-            ),
-        );
+    let (mut world, biaxial) = populate(&spec, particles);
+    if let Err(message) = set_time_step(&mut world, &spec) {
+        check.report(FieldPath::key("time").field("dt"), message);
         return Err(source.error(check.problems));
     }
-    world.set_dt(dt);
-
     let end = match (spec.time.steps, spec.time.duration) {
         (Some(steps), _) => Some(EndCondition::Steps(steps)),
         (None, Some(duration)) => Some(EndCondition::Duration(duration)),
@@ -151,6 +108,60 @@ pub fn build(
         world,
         spec,
     })
+}
+
+/// The world of a checked spec: its parameters, the bodies and bonds of its particles, the
+/// biaxial box (with the test's parameters and the box's walls) and the scene's walls. Its time
+/// step is not set yet.
+fn populate(
+    spec: &SceneSpec,
+    particles: Vec<BaseParticle>,
+) -> (World, Option<(BiaxialSpec, BoxWalls)>) {
+    let params = WorldParams {
+        thickness: spec.thickness,
+        gravity: DVec2::from(spec.gravity.vector()),
+        contact: spec.contact.contact_law(),
+        damping: spec.damping,
+        dt: 0.0,
+    };
+    let mut world = World::new(params);
+    let rule = BondRule::of(spec);
+    for (base, particle) in particles.into_iter().enumerate() {
+        add_particle(
+            &mut world,
+            base as u32,
+            particle,
+            spec.material.density,
+            &rule,
+        );
+    }
+    let biaxial = spec
+        .biaxial
+        .as_ref()
+        .map(|test| (test.clone(), make_box(&mut world, test)));
+    for wall in &spec.walls {
+        world.add_wall(make_wall(wall, &spec.walls));
+    }
+    (world, biaxial)
+}
+
+/// Sets the world's time step from `time.dt` or `time.dt_fraction` of the critical step;
+/// the error is the problem of a dt above the critical step.
+fn set_time_step(world: &mut World, spec: &SceneSpec) -> Result<(), String> {
+    let dt_crit = world.critical_time_step();
+    let dt = match (spec.time.dt, spec.time.dt_fraction) {
+        (Some(dt), _) => dt,
+        (None, fraction) => fraction.unwrap_or(DEFAULT_DT_FRACTION) * dt_crit,
+    };
+    if dt > dt_crit {
+        return Err(format!(
+            "dt = {dt:.4e} s is {:.2} × the critical step dt_crit = {dt_crit:.4e} s (stiffest spring, lightest body); \
+             central differences are unstable above it: use dt below {dt_crit:.4e} s, or dt_fraction",
+            dt / dt_crit
+        ));
+    }
+    world.set_dt(dt);
+    Ok(())
 }
 
 fn check_globals(check: &mut Checker<'_, '_>, spec: &SceneSpec) {
@@ -247,12 +258,23 @@ fn check_walls(check: &mut Checker<'_, '_>, walls: &[WallSpec]) {
         );
         if let Some(velocity) = wall.velocity {
             check.finite_vector(path.field("velocity"), velocity, "the velocity");
-            if wall.servo.is_some() {
-                check.report(
-                    path.field("servo"),
-                    "a wall has either a velocity or a servo, not both".to_owned(),
-                );
-            }
+        }
+        if let Some(length) = wall.length {
+            check.positive(path.field("length"), length, "the loaded length");
+        }
+        for (second, both, message) in [
+            (
+                "servo",
+                wall.velocity.is_some() && wall.servo.is_some(),
+                "a wall has either a velocity or a servo, not both",
+            ),
+            (
+                "span",
+                wall.length.is_some() && wall.span.is_some(),
+                "give length or span, not both",
+            ),
+        ] {
+            check.not_both(path.field(second), both, message);
         }
         if let Some(servo) = &wall.servo {
             let servo_path = path.field("servo");
@@ -271,15 +293,6 @@ fn check_walls(check: &mut Checker<'_, '_>, walls: &[WallSpec]) {
                 check.report(
                     servo_path,
                     "a servo wall needs its loaded length: `length = …` or `span = [\"wall a\", \"wall b\"]`".to_owned(),
-                );
-            }
-        }
-        if let Some(length) = wall.length {
-            check.positive(path.field("length"), length, "the loaded length");
-            if wall.span.is_some() {
-                check.report(
-                    path.field("span"),
-                    "give length or span, not both".to_owned(),
                 );
             }
         }
@@ -454,12 +467,7 @@ fn cut_particles(
     spec: &SceneSpec,
     polygons: Vec<BasePolygon>,
 ) -> Vec<BaseParticle> {
-    let cut_spec = CutSpec {
-        pieces: spec.cutting.pieces,
-        min_area_fraction: spec.cutting.min_area_fraction,
-        corner_fraction: spec.cutting.corner_fraction,
-        corner_size: spec.cutting.corner_size,
-    };
+    let cut_spec = spec.cutting;
     // A stream of its own, so that switching breakage on does not move the grains.
     let mut rng = Rng::new(spec.seed ^ 0x5eed_c0ff_ee00_0001);
     let mut particles = Vec::with_capacity(polygons.len());
@@ -534,12 +542,7 @@ impl BondRule {
             modulus: bonds.modulus,
             friction: spec.contact.friction,
             thickness: spec.thickness,
-            strength: BondStrength {
-                tensile: bonds.tensile_strength,
-                compressive: bonds.compressive_strength,
-                cohesion: bonds.cohesion,
-                friction: bonds.friction,
-            },
+            strength: bonds.strength(),
             criterion: bonds.criterion,
         }
     }
@@ -805,9 +808,9 @@ fn check_generator(
     })
 }
 
-/// The four walls of a biaxial box [0, width] × [0, height] (bottom, top, left, right: each
-/// loaded over the gap between the two walls across it), and the test's parameters.
-fn make_box(world: &mut World, spec: &BiaxialSceneSpec) -> (BiaxialSpec, BoxWalls) {
+/// Adds the four walls of a biaxial box [0, width] × [0, height] (bottom, top, left, right:
+/// each loaded over the gap between the two walls across it) and returns their indices.
+fn make_box(world: &mut World, spec: &BiaxialSpec) -> BoxWalls {
     let first = world.walls().len();
     let walls = BoxWalls {
         bottom: first,
@@ -815,48 +818,18 @@ fn make_box(world: &mut World, spec: &BiaxialSceneSpec) -> (BiaxialSpec, BoxWall
         left: first + 2,
         right: first + 3,
     };
-    let across = |a, b| WallSpan::BetweenWalls(a, b);
     let (w, h) = (spec.width, spec.height);
-    world.add_wall(Wall::new(
-        "bottom",
-        DVec2::ZERO,
-        DVec2::Y,
-        WallControl::Fixed,
-        across(walls.left, walls.right),
-    ));
-    world.add_wall(Wall::new(
-        "top",
-        DVec2::new(0.0, h),
-        -DVec2::Y,
-        WallControl::Fixed,
-        across(walls.left, walls.right),
-    ));
-    world.add_wall(Wall::new(
-        "left",
-        DVec2::ZERO,
-        DVec2::X,
-        WallControl::Fixed,
-        across(walls.bottom, walls.top),
-    ));
-    world.add_wall(Wall::new(
-        "right",
-        DVec2::new(w, 0.0),
-        -DVec2::X,
-        WallControl::Fixed,
-        across(walls.bottom, walls.top),
-    ));
-    let test = BiaxialSpec {
-        confining_stress: spec.confining_stress,
-        axial_strain_rate: spec.axial_strain_rate,
-        max_axial_strain: spec.max_axial_strain,
-        stress_tolerance: spec.stress_tolerance,
-        unbalanced_force_limit: spec.unbalanced_force_limit,
-        compaction_friction: spec.compaction_friction,
-        servo_factor: spec.servo_factor,
-        servo_max_speed: spec.servo_max_speed,
-        min_stage_steps: spec.min_stage_steps,
-    };
-    (test, walls)
+    let platens = WallSpan::BetweenWalls(walls.left, walls.right);
+    let lateral = WallSpan::BetweenWalls(walls.bottom, walls.top);
+    for (name, point, normal, span) in [
+        ("bottom", DVec2::ZERO, DVec2::Y, platens),
+        ("top", DVec2::new(0.0, h), -DVec2::Y, platens),
+        ("left", DVec2::ZERO, DVec2::X, lateral),
+        ("right", DVec2::new(w, 0.0), -DVec2::X, lateral),
+    ] {
+        world.add_wall(Wall::new(name, point, normal, WallControl::Fixed, span));
+    }
+    walls
 }
 
 fn check_biaxial(check: &mut Checker<'_, '_>, spec: &SceneSpec) {
