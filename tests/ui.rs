@@ -8,6 +8,7 @@
 #![cfg(feature = "gui")]
 
 use crumble::app::CrumbleApp;
+use crumble::app::command::Command;
 use crumble::app::run_control::RunMode;
 use egui::accesskit::Role;
 use egui_kittest::Harness;
@@ -216,8 +217,8 @@ fn snapshot_roses_and_plots_in_shear() {
     let mut harness = viewer();
     {
         let app = harness.state_mut();
-        app.panels.plots = true;
-        app.panels.inspector = false;
+        app.run_command(Command::TogglePanel("Plots"));
+        app.run_command(Command::TogglePanel("Inspector"));
         let simulation = &mut app.session.simulation;
         while simulation.stage() != Some(crumble::protocol::Stage::Shear) {
             simulation.advance().expect("the scene is stable");
@@ -239,8 +240,8 @@ fn snapshot_broken_particle_selected() {
     {
         let app = harness.state_mut();
         let session = crumble::app::session::Session::from_preset("crush-single").unwrap();
-        app.replace_session(session);
-        app.panels.roses = false;
+        app.run_command(Command::Open(Box::new(Ok(session))));
+        app.run_command(Command::TogglePanel("Roses"));
         let simulation = &mut app.session.simulation;
         while simulation.world.breaks().len() < 2 {
             assert!(

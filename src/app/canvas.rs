@@ -8,6 +8,7 @@
 use egui::{Align2, Color32, FontId, Mesh, Pos2, Rect, Sense, Shape, Stroke, StrokeKind, Vec2};
 use glam::DVec2;
 
+use super::command::Command;
 use super::session::Session;
 use crate::draw::{self, DrawList, Extent, Layers, MarkerShape, Rgba};
 
@@ -222,8 +223,8 @@ impl CanvasView {
 
     /// Draws the world (layer toggles above it, a legend over its corner) and handles pan,
     /// zoom and clicks.
-    pub fn show(&mut self, ui: &mut egui::Ui, session: &Session) {
-        self.layer_toggles(ui);
+    pub fn show(&mut self, ui: &mut egui::Ui, session: &Session, commands: &mut Vec<Command>) {
+        self.layer_toggles(ui, commands);
         let world = &session.simulation.world;
         if self.selection.is_some_and(|k| k >= world.bodies().len()) {
             self.selection = None;
@@ -287,7 +288,7 @@ impl CanvasView {
     }
 
     /// The row of layer toggles.
-    fn layer_toggles(&mut self, ui: &mut egui::Ui) {
+    fn layer_toggles(&mut self, ui: &mut egui::Ui, commands: &mut Vec<Command>) {
         let layers = &mut self.layers;
         ui.horizontal_wrapped(|ui| {
             ui.checkbox(&mut layers.bond_utilisation, "Bonds")
@@ -297,8 +298,9 @@ impl CanvasView {
             ui.checkbox(&mut layers.contact_normals, "Contact normals");
             ui.checkbox(&mut layers.particle_ids, "Ids")
                 .on_hover_text("body index at each centroid");
-            if ui.button("Fit").on_hover_text("F").clicked() {
-                self.fit_requested = true;
+            let fit = Command::FitView;
+            if ui.button("Fit").on_hover_text(fit.keys()).clicked() {
+                commands.push(fit);
             }
         });
     }

@@ -1,13 +1,31 @@
 //! The inspector: the selected body, its base particle, cluster (fragment), bonds (intact, or
 //! broken and how) and contacts, as grids of name–value labels.
 
-use super::session::Session;
+use super::command::Command;
+use super::panel::{Dock, Panel, View};
 use crate::sim::{Contact, World};
 
+/// The inspector panel (it keeps no state: it shows the selection of the canvas).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Inspector;
+
+impl Panel for Inspector {
+    fn title(&self) -> &'static str {
+        "Inspector"
+    }
+
+    fn dock(&self) -> Dock {
+        Dock::Right
+    }
+
+    fn show(&mut self, ui: &mut egui::Ui, view: &View<'_>, _commands: &mut Vec<Command>) {
+        show(ui, &view.simulation.world, view.selection);
+    }
+}
+
 /// Shows what is known about body `selection`.
-pub fn show(ui: &mut egui::Ui, session: &Session, selection: Option<usize>) {
+fn show(ui: &mut egui::Ui, world: &World, selection: Option<usize>) {
     ui.heading("Inspector");
-    let world = &session.simulation.world;
     let Some(k) = selection.filter(|&k| k < world.bodies().len()) else {
         ui.label("click a body to inspect it");
         return;

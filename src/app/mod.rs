@@ -8,9 +8,11 @@
 //! [`Simulation`]: crate::simulation::Simulation
 
 pub mod canvas;
+pub mod command;
 pub mod inspector;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod native;
+pub mod panel;
 pub mod plots;
 pub mod roses;
 pub mod run_control;
@@ -20,34 +22,10 @@ mod status;
 #[cfg(target_arch = "wasm32")]
 pub mod web;
 
-use run_control::RunControl;
+use command::Command;
+use run_control::{RunControl, Speed};
 use session::{Banner, Session};
 use web_time::Instant;
-
-/// Which side panels are open.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Panels {
-    /// The live rose diagrams.
-    pub roses: bool,
-    /// The live plots against axial strain.
-    pub plots: bool,
-    /// The inspector of the selected body.
-    pub inspector: bool,
-    /// The scene chooser and parameter editor.
-    pub scene: bool,
-}
-
-impl Default for Panels {
-    /// Roses and inspector open; plots and the scene panel closed.
-    fn default() -> Self {
-        Self {
-            roses: true,
-            plots: false,
-            inspector: true,
-            scene: false,
-        }
-    }
-}
 
 /// How fast the viewer runs, measured over windows of about half a second of wall-clock time.
 #[derive(Clone, Copy, Debug, Default)]
@@ -91,16 +69,10 @@ pub struct CrumbleApp {
     pub session: Session,
     /// Paused, running or stepping.
     pub control: RunControl,
-    /// Which panels are open.
-    pub panels: Panels,
+    /// The panels beside the canvas, in the order of their toggle buttons.
+    pub panels: Vec<panel::PanelSlot>,
     /// The canvas: view, layers and the selected body.
     pub canvas: canvas::CanvasView,
-    /// The rose panel's settings.
-    pub roses: roses::RosePanel,
-    /// The plot panel's settings.
-    pub plots: plots::PlotPanel,
-    /// The scene panel: preset choice and parameter edits.
-    pub scene_panel: scene_panel::ScenePanel,
     /// Frame rate, simulation speed and frame time.
     pub stats: FrameStats,
 }
@@ -108,15 +80,12 @@ pub struct CrumbleApp {
 impl CrumbleApp {
     /// The viewer on `session`, paused at its current step.
     pub fn new(session: Session) -> Self {
-        let scene_panel = scene_panel::ScenePanel::new(&session);
+        let panels = panel::all(&session);
         Self {
             session,
             control: RunControl::default(),
-            panels: Panels::default(),
+            panels,
             canvas: canvas::CanvasView::default(),
-            roses: roses::RosePanel::default(),
-            plots: plots::PlotPanel::default(),
-            scene_panel,
             stats: FrameStats::default(),
         }
     }
@@ -126,124 +95,132 @@ impl CrumbleApp {
         Self::new(Session::default_scene())
     }
 
+    /// Whether the panel titled `title` is open.
+    pub fn panel_open(&self, title: &str) -> bool {
+        self.panels
+            .iter()
+            .any(|slot| slot.open && slot.panel.title() == title)
+    }
+
+    /// Carries out `command`: the one place where the viewer's actions happen.
+    pub fn run_command(&mut self, command: Command) {
+        match command {
+            Command::TogglePlay => self.control.toggle_play(),
+            Command::StepOnce => self.control.step_once(),
+            Command::StepMany => self.control.step_many(),
+            Command::Reset => {
+                self.session.reset();
+                self.control.pause();
+            }
+            Command::NewSeed => {
+                let seed = self.session.scene.seed.wrapping_add(1);
+                self.run_command(Command::Open(Box::new(self.session.reseeded(seed))));
+            }
+            Command::SetSpeed(speed) => self.control.set_speed(speed),
+            Command::Open(opened) => match *opened {
+                Ok(session) => self.replace_session(session),
+                Err(error) => self.session.banner = Some(Banner::InvalidScene(error.to_string())),
+            },
+            Command::FitView => self.canvas.request_fit(),
+            Command::TogglePanel(title) => {
+                for slot in &mut self.panels {
+                    if slot.panel.title() == title {
+                        slot.open = !slot.open;
+                    }
+                }
+            }
+            Command::DismissBanner => self.session.banner = None,
+        }
+    }
+
     /// Replaces the scene (a preset, a file, or edits applied): paused, nothing selected.
-    pub fn replace_session(&mut self, session: Session) {
+    fn replace_session(&mut self, session: Session) {
         self.session = session;
         self.control.pause();
         self.canvas.scene_changed();
-        self.scene_panel = scene_panel::ScenePanel::new(&self.session);
-    }
-
-    /// Keyboard shortcuts, unless a text field has the keyboard: Space play/pause, → or S
-    /// step once, N step N, R reset, F fit the view.
-    fn handle_keys(&mut self, ctx: &egui::Context) {
-        if ctx.egui_wants_keyboard_input() {
-            return;
-        }
-        use egui::Key;
-        let pressed = |key| ctx.input(|i| i.key_pressed(key));
-        if pressed(Key::Space) {
-            self.control.toggle_play();
-        }
-        if pressed(Key::ArrowRight) || pressed(Key::S) {
-            self.control.step_once();
-        }
-        if pressed(Key::N) {
-            self.control.step_many();
-        }
-        if pressed(Key::R) {
-            self.session.reset();
-            self.control.pause();
-        }
-        if pressed(Key::F) {
-            self.canvas.request_fit();
+        for slot in &mut self.panels {
+            slot.panel.scene_changed(&self.session);
         }
     }
 
     /// The menu bar: run controls and panel toggles.
-    fn top_bar(&mut self, ui: &mut egui::Ui) {
+    fn top_bar(&mut self, ui: &mut egui::Ui, commands: &mut Vec<Command>) {
         ui.horizontal_wrapped(|ui| {
-            let label = if self.control.mode() == run_control::RunMode::Running {
-                "Pause"
-            } else {
-                "Run"
-            };
-            if ui.button(label).on_hover_text("Space").clicked() {
-                self.control.toggle_play();
-            }
-            if ui.button("Step").on_hover_text("→ or S").clicked() {
-                self.control.step_once();
-            }
-            if ui.button("Step N").on_hover_text("N").clicked() {
-                self.control.step_many();
-            }
+            let running = self.control.mode() == run_control::RunMode::Running;
+            let play = if running { "Pause" } else { "Run" };
+            button(ui, play, Command::TogglePlay, commands);
+            button(ui, "Step", Command::StepOnce, commands);
+            button(ui, "Step N", Command::StepMany, commands);
             ui.add(
                 egui::DragValue::new(&mut self.control.step_n)
                     .range(1..=1_000_000)
                     .prefix("N = "),
             );
-            if ui.button("Reset").on_hover_text("R: same seed").clicked() {
-                self.session.reset();
-                self.control.pause();
+            button(ui, "Reset", Command::Reset, commands);
+            button(ui, "New seed", Command::NewSeed, commands);
+            ui.separator();
+            if let Some(speed) = speed_control(ui, &self.control) {
+                commands.push(Command::SetSpeed(speed));
             }
-            if ui.button("New seed").clicked() {
-                let seed = self.session.scene.seed.wrapping_add(1);
-                match self.session.reseeded(seed) {
-                    Ok(session) => self.replace_session(session),
-                    Err(error) => {
-                        self.session.banner = Some(Banner::InvalidScene(error.to_string()))
-                    }
+            ui.separator();
+            for slot in &self.panels {
+                let title = slot.panel.title();
+                if ui.selectable_label(slot.open, title).clicked() {
+                    commands.push(Command::TogglePanel(title));
                 }
             }
-            ui.separator();
-            speed_control(ui, &mut self.control);
-            ui.separator();
-            ui.toggle_value(&mut self.panels.scene, "Scene");
-            ui.toggle_value(&mut self.panels.roses, "Roses");
-            ui.toggle_value(&mut self.panels.plots, "Plots");
-            ui.toggle_value(&mut self.panels.inspector, "Inspector");
         });
-    }
-
-    /// The banner above the canvas, with a button to dismiss it.
-    fn banner(&mut self, ui: &mut egui::Ui) {
-        let Some(banner) = &self.session.banner else {
-            return;
-        };
-        let (fill, text) = if banner.is_error() {
-            (egui::Color32::from_rgb(120, 30, 30), "Error: ")
-        } else {
-            (egui::Color32::from_rgb(30, 80, 50), "")
-        };
-        let mut dismissed = false;
-        egui::Frame::new()
-            .fill(fill)
-            .inner_margin(6.0)
-            .show(ui, |ui| {
-                ui.horizontal_wrapped(|ui| {
-                    ui.colored_label(egui::Color32::WHITE, format!("{text}{}", banner.message()));
-                    dismissed = ui.small_button("Dismiss").clicked();
-                });
-            });
-        if dismissed {
-            self.session.banner = None;
-        }
     }
 }
 
-/// Speed: a fixed number of steps per frame, or as many as a frame budget allows.
-fn speed_control(ui: &mut egui::Ui, control: &mut RunControl) {
-    use run_control::Speed;
+/// A button labelled `label` that gives `command` (its keys on hover).
+fn button(ui: &mut egui::Ui, label: &str, command: Command, commands: &mut Vec<Command>) {
+    let keys = command.keys();
+    let mut response = ui.button(label);
+    if !keys.is_empty() {
+        response = response.on_hover_text(keys);
+    }
+    if response.clicked() {
+        commands.push(command);
+    }
+}
+
+/// The banner above the canvas, with a button to dismiss it.
+fn banner(ui: &mut egui::Ui, banner: Option<&Banner>, commands: &mut Vec<Command>) {
+    let Some(banner) = banner else {
+        return;
+    };
+    let (fill, text) = if banner.is_error() {
+        (egui::Color32::from_rgb(120, 30, 30), "Error: ")
+    } else {
+        (egui::Color32::from_rgb(30, 80, 50), "")
+    };
+    egui::Frame::new()
+        .fill(fill)
+        .inner_margin(6.0)
+        .show(ui, |ui| {
+            ui.horizontal_wrapped(|ui| {
+                ui.colored_label(egui::Color32::WHITE, format!("{text}{}", banner.message()));
+                if ui.small_button("Dismiss").clicked() {
+                    commands.push(Command::DismissBanner);
+                }
+            });
+        });
+}
+
+/// Speed: a fixed number of steps per frame, or as many as a frame budget allows. Returns the
+/// speed the user chose, if it changed.
+fn speed_control(ui: &mut egui::Ui, control: &RunControl) -> Option<Speed> {
     let mut budgeted = matches!(control.speed, Speed::FrameBudget(_));
     ui.checkbox(&mut budgeted, "max speed")
         .on_hover_text("as many steps as fit in the frame budget");
-    control.speed = match (budgeted, control.speed) {
+    let mut speed = match (budgeted, control.speed) {
         (true, Speed::FrameBudget(b)) => Speed::FrameBudget(b),
         (true, Speed::StepsPerFrame(_)) => Speed::FrameBudget(control.frame_budget_s),
         (false, Speed::StepsPerFrame(n)) => Speed::StepsPerFrame(n),
         (false, Speed::FrameBudget(_)) => Speed::StepsPerFrame(10),
     };
-    match &mut control.speed {
+    match &mut speed {
         Speed::FrameBudget(budget) => {
             let mut ms = *budget * 1e3;
             ui.add(
@@ -252,7 +229,6 @@ fn speed_control(ui: &mut egui::Ui, control: &mut RunControl) {
                     .suffix(" ms/frame"),
             );
             *budget = ms * 1e-3;
-            control.frame_budget_s = *budget;
         }
         Speed::StepsPerFrame(n) => {
             ui.add(
@@ -262,11 +238,16 @@ fn speed_control(ui: &mut egui::Ui, control: &mut RunControl) {
             );
         }
     }
+    (speed != control.speed).then_some(speed)
 }
 
 impl eframe::App for CrumbleApp {
     fn logic(&mut self, ctx: &egui::Context, frame: &mut eframe::Frame) {
-        self.handle_keys(ctx);
+        if !ctx.egui_wants_keyboard_input() {
+            for command in ctx.input(command::pressed) {
+                self.run_command(command);
+            }
+        }
         let steps = self.session.advance(&mut self.control);
         self.stats.frame(steps, frame.info().cpu_usage);
         if self.control.is_active() {
@@ -275,48 +256,23 @@ impl eframe::App for CrumbleApp {
     }
 
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
-        egui::Panel::top("run").show(ui, |ui| self.top_bar(ui));
+        let mut commands = Vec::new();
+        egui::Panel::top("run").show(ui, |ui| self.top_bar(ui, &mut commands));
         egui::Panel::bottom("status").show(ui, |ui| {
             status::show(ui, &self.session, &self.control, &self.stats);
         });
-        if self.panels.scene {
-            egui::Panel::left("scene")
-                .default_size(300.0)
-                .show(ui, |ui| {
-                    if let Some(result) = self.scene_panel.show(ui, &self.session) {
-                        match result {
-                            Ok(session) => self.replace_session(session),
-                            Err(error) => {
-                                self.session.banner = Some(Banner::InvalidScene(error.to_string()));
-                            }
-                        }
-                    }
-                });
-        }
-        if self.panels.roses || self.panels.inspector {
-            egui::Panel::right("side")
-                .default_size(320.0)
-                .show(ui, |ui| {
-                    egui::ScrollArea::vertical().show(ui, |ui| {
-                        if self.panels.roses {
-                            self.roses.show(ui, &self.session);
-                        }
-                        if self.panels.inspector {
-                            ui.separator();
-                            inspector::show(ui, &self.session, self.canvas.selection);
-                        }
-                    });
-                });
-        }
-        if self.panels.plots {
-            egui::Panel::bottom("plots")
-                .default_size(260.0)
-                .resizable(true)
-                .show(ui, |ui| self.plots.show(ui, &self.session));
-        }
+        let view = panel::View {
+            session: &self.session,
+            simulation: &self.session.simulation,
+            selection: self.canvas.selection,
+        };
+        panel::show_docked(ui, &mut self.panels, &view, &mut commands);
         egui::CentralPanel::default().show(ui, |ui| {
-            self.banner(ui);
-            self.canvas.show(ui, &self.session);
+            banner(ui, self.session.banner.as_ref(), &mut commands);
+            self.canvas.show(ui, &self.session, &mut commands);
         });
+        for command in commands {
+            self.run_command(command);
+        }
     }
 }

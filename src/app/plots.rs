@@ -11,8 +11,9 @@
 
 use egui_plot::{Legend, Line, Plot, PlotPoint, PlotTransform, Span};
 
+use super::command::Command;
+use super::panel::{Dock, Panel, View};
 use super::roses::scene_fingerprint;
-use super::session::Session;
 use crate::analysis::History;
 use crate::protocol::Stage;
 
@@ -306,10 +307,18 @@ fn label_stages(ui: &egui::Ui, transform: &PlotTransform, stages: &[StageBand]) 
     }
 }
 
-impl PlotPanel {
+impl Panel for PlotPanel {
+    fn title(&self) -> &'static str {
+        "Plots"
+    }
+
+    fn dock(&self) -> Dock {
+        Dock::Bottom
+    }
+
     /// Draws the plot choice and the plots shown, side by side with their x axes linked.
-    pub fn show(&mut self, ui: &mut egui::Ui, session: &Session) {
-        let history = &session.simulation.history;
+    fn show(&mut self, ui: &mut egui::Ui, view: &View<'_>, _commands: &mut Vec<Command>) {
+        let history = &view.simulation.history;
         let offered: Vec<bool> = PLOT_KINDS
             .iter()
             .map(|kind| !kind.columns.find(history).is_empty())
@@ -352,7 +361,7 @@ impl PlotPanel {
             return;
         }
         let x = (x, abscissa.column().1);
-        let cache = self.series(session, abscissa, x, &visible);
+        let cache = self.series(view, abscissa, x, &visible);
         let link = ui.make_persistent_id("plots x");
         ui.columns(visible.len(), |columns| {
             for (ui, &k) in columns.iter_mut().zip(&visible) {
@@ -382,20 +391,22 @@ impl PlotPanel {
             }
         });
     }
+}
 
+impl PlotPanel {
     /// The kept series brought up to date for the `visible` plots: rebuilt after a new
     /// scene or horizontal axis, extended by the new rows otherwise, untouched when there
     /// are none.
     fn series(
         &mut self,
-        session: &Session,
+        view: &View<'_>,
         abscissa: Abscissa,
         x: (usize, f64),
         visible: &[usize],
     ) -> &SeriesCache {
-        let history = &session.simulation.history;
+        let history = &view.simulation.history;
         let key = SeriesKey {
-            scene: scene_fingerprint(session),
+            scene: scene_fingerprint(view.session),
             abscissa,
         };
         let rows = history.rows().len();
@@ -428,10 +439,12 @@ impl PlotPanel {
 mod tests {
     use super::*;
     use crate::analysis::biaxial::BIAXIAL_COLUMNS;
+    use crate::app::panel::testing;
+    use crate::app::session::Session;
 
     /// Draws the panel once on `session`, as a frame of the viewer would.
     fn draw(panel: &mut PlotPanel, session: &Session) {
-        super::super::roses::tests::frame(|ui| panel.show(ui, session));
+        testing::draw(panel, &testing::view(session));
     }
 
     /// The kept points of plot `title`'s line `label`.

@@ -13,6 +13,8 @@ use std::ops::RangeInclusive;
 
 use egui::{Color32, Pos2, Shape, Stroke, Vec2};
 
+use super::command::Command;
+use super::panel::{Dock, Panel, View};
 use super::session::Session;
 use crate::analysis::fabric::{Rose, rose};
 use crate::analysis::stress::contact_records;
@@ -88,14 +90,22 @@ pub(super) fn scene_fingerprint(session: &Session) -> u64 {
     hasher.finish()
 }
 
-impl RosePanel {
+impl Panel for RosePanel {
+    fn title(&self) -> &'static str {
+        "Roses"
+    }
+
+    fn dock(&self) -> Dock {
+        Dock::Right
+    }
+
     /// Draws the bin slider, the three roses of the current contacts and their anisotropies.
-    pub fn show(&mut self, ui: &mut egui::Ui, session: &Session) {
+    fn show(&mut self, ui: &mut egui::Ui, view: &View<'_>, _commands: &mut Vec<Command>) {
         ui.horizontal(|ui| {
             ui.strong("Roses");
             ui.add(egui::Slider::new(&mut self.bins, BIN_RANGE).text("bins"));
         });
-        let rose = self.rose(session);
+        let rose = self.rose(view);
         let fabric = &rose.fabric;
         if fabric.contacts == 0 {
             ui.label("no contacts yet");
@@ -156,7 +166,9 @@ impl RosePanel {
                  shows the bins' |mean f_t| coloured by sign, and the magnitude of the fit.",
         );
     }
+}
 
+impl RosePanel {
     /// The step the cached rose was computed at, if one is cached.
     pub fn computed_at(&self) -> Option<u64> {
         self.cache.as_ref().map(|cached| cached.key.step)
@@ -164,10 +176,10 @@ impl RosePanel {
 
     /// The rose of the session's current contacts, computed again only when the world has
     /// stepped, the scene has changed or the bin count has changed.
-    fn rose(&mut self, session: &Session) -> &Rose {
-        let world = &session.simulation.world;
+    fn rose(&mut self, view: &View<'_>) -> &Rose {
+        let world = &view.simulation.world;
         let key = RoseKey {
-            scene: scene_fingerprint(session),
+            scene: scene_fingerprint(view.session),
             step: world.step_count(),
             bins: self.bins.clamp(*BIN_RANGE.start(), *BIN_RANGE.end()),
         };
@@ -321,9 +333,10 @@ fn show_rose(ui: &mut egui::Ui, diagram: &RoseDiagram<'_>, figures: impl FnOnce(
 }
 
 #[cfg(test)]
-pub(super) mod tests {
+mod tests {
     use super::*;
     use crate::analysis::stress::ContactRecord;
+    use crate::app::panel::testing;
     use glam::DVec2;
 
     /// An interparticle contact with this normal and these forces.
@@ -342,17 +355,9 @@ pub(super) mod tests {
         }
     }
 
-    /// Runs one frame of a fresh egui context with `show` as its ui, as the viewer would.
-    pub(in crate::app) fn frame(show: impl FnMut(&mut egui::Ui)) {
-        let ctx = egui::Context::default();
-        let mut output = ctx.run_ui(egui::RawInput::default(), show);
-        // Nothing renders the font atlas here.
-        output.textures_delta.clear();
-    }
-
     /// Draws the panel once on `session`.
     fn draw(panel: &mut RosePanel, session: &Session) {
-        frame(|ui| panel.show(ui, session));
+        testing::draw(panel, &testing::view(session));
     }
 
     #[test]
@@ -431,7 +436,7 @@ pub(super) mod tests {
         let mut panel = RosePanel::default();
         draw(&mut panel, &session);
         assert_eq!(panel.computed_at(), Some(400));
-        let cached = panel.rose(&session).clone();
+        let cached = panel.rose(&testing::view(&session)).clone();
 
         // Another assembly at the same step, passed off as the same scene: its own rose
         // differs, but the cache (keyed on scene and step) must not recompute it.
@@ -443,30 +448,36 @@ pub(super) mod tests {
             "the test needs a different state at the same step"
         );
         draw(&mut panel, &other);
-        assert_eq!(panel.rose(&other), &cached);
+        assert_eq!(panel.rose(&testing::view(&other)), &cached);
 
         // Under its own scene text it is recomputed at the same step.
         other.text = session.reseeded(12).unwrap().text;
-        assert_eq!(panel.rose(&other), &own);
+        assert_eq!(panel.rose(&testing::view(&other)), &own);
 
         // One step later it is recomputed.
         let other = stepped(other, 1);
         draw(&mut panel, &other);
         assert_eq!(panel.computed_at(), Some(401));
         let fresh = rose(&contact_records(&other.simulation.world), DEFAULT_BINS);
-        assert_eq!(panel.rose(&other), &fresh);
+        assert_eq!(panel.rose(&testing::view(&other)), &fresh);
     }
 
     #[test]
     fn the_rose_is_recomputed_for_a_new_bin_count() {
         let session = Session::from_preset("paper-b-small").unwrap();
         let mut panel = RosePanel::default();
-        assert_eq!(panel.rose(&session).counts.len(), DEFAULT_BINS);
+        assert_eq!(
+            panel.rose(&testing::view(&session)).counts.len(),
+            DEFAULT_BINS
+        );
         panel.bins = 36;
-        assert_eq!(panel.rose(&session).counts.len(), 36);
+        assert_eq!(panel.rose(&testing::view(&session)).counts.len(), 36);
         // Out of the slider's range: clamped, never zero bins.
         panel.bins = 0;
-        assert_eq!(panel.rose(&session).counts.len(), *BIN_RANGE.start());
+        assert_eq!(
+            panel.rose(&testing::view(&session)).counts.len(),
+            *BIN_RANGE.start()
+        );
     }
 
     #[test]
@@ -474,6 +485,6 @@ pub(super) mod tests {
         let session = Session::from_preset("collision").unwrap();
         let mut panel = RosePanel::default();
         draw(&mut panel, &session);
-        assert_eq!(panel.rose(&session).fabric.contacts, 0);
+        assert_eq!(panel.rose(&testing::view(&session)).fabric.contacts, 0);
     }
 }

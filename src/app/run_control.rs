@@ -81,6 +81,14 @@ impl RunControl {
         };
     }
 
+    /// Runs at `speed` from now on; a frame budget also becomes the budget of stepping.
+    pub fn set_speed(&mut self, speed: Speed) {
+        self.speed = speed;
+        if let Speed::FrameBudget(budget) = speed {
+            self.frame_budget_s = budget;
+        }
+    }
+
     /// Pauses, whatever the mode.
     pub fn pause(&mut self) {
         self.mode = RunMode::Paused;

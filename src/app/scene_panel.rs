@@ -5,6 +5,8 @@
 //! session, so the whole path from typed text to a rebuilt [`Session`] is tested without a
 //! window.
 
+use super::command::Command;
+use super::panel::{Dock, Panel, View};
 use super::session::Session;
 use crate::scene::source::line_column;
 use crate::scene::{self, FieldPath, Problem, SceneError, overrides, presets};
@@ -249,6 +251,27 @@ pub struct ScenePanel {
     unplaced: Vec<String>,
 }
 
+impl Panel for ScenePanel {
+    fn title(&self) -> &'static str {
+        "Scene"
+    }
+
+    fn dock(&self) -> Dock {
+        Dock::Left
+    }
+
+    fn show(&mut self, ui: &mut egui::Ui, view: &View<'_>, commands: &mut Vec<Command>) {
+        if let Some(opened) = self.show_parts(ui, view.session) {
+            commands.push(Command::Open(Box::new(opened)));
+        }
+    }
+
+    /// The fields show the new scene's values; the preset chooser its preset.
+    fn scene_changed(&mut self, session: &Session) {
+        *self = Self::new(session);
+    }
+}
+
 impl ScenePanel {
     /// The panel for `session`'s scene: its preset chosen (if it is one), its parameters in
     /// the fields.
@@ -352,26 +375,22 @@ impl ScenePanel {
     /// Draws the panel; returns a new session when the user loads a preset or a file, or
     /// applies edits that build; the error of a preset or file that does not build. Edits
     /// that do not build return `None` and show their problems on their fields.
-    pub fn show(
+    fn show_parts(
         &mut self,
         ui: &mut egui::Ui,
         session: &Session,
     ) -> Option<Result<Session, SceneError>> {
-        let mut outcome = None;
-        egui::ScrollArea::vertical().show(ui, |ui| {
-            ui.heading("Scene");
-            ui.label(&session.origin);
-            if !session.scene.description.is_empty() {
-                ui.weak(&session.scene.description);
-            }
-            ui.separator();
-            // Every part is drawn every frame; if two act in one frame, the first wins.
-            let chosen = self.preset_chooser(ui);
-            let opened = self.file_opener(ui);
-            let applied = self.parameter_editor(ui, session);
-            outcome = chosen.or(opened).or(applied);
-        });
-        outcome
+        ui.heading("Scene");
+        ui.label(&session.origin);
+        if !session.scene.description.is_empty() {
+            ui.weak(&session.scene.description);
+        }
+        ui.separator();
+        // Every part is drawn every frame; if two act in one frame, the first wins.
+        let chosen = self.preset_chooser(ui);
+        let opened = self.file_opener(ui);
+        let applied = self.parameter_editor(ui, session);
+        chosen.or(opened).or(applied)
     }
 
     /// The preset combo box and its Load button.
