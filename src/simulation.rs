@@ -1,6 +1,7 @@
 //! [`Simulation`]: a World, the [`Protocol`] driving it and the History of its measurements —
 //! what the command line runs and the viewer shows.
 
+use crate::analysis::gradation::Gradation;
 use crate::analysis::stress::ContactRecord;
 use crate::analysis::{History, record};
 use crate::protocol::{Protocol, Stage};
@@ -16,6 +17,9 @@ pub struct Simulation {
     pub protocol: Protocol,
     /// One row per output step, with the columns of the protocol's table.
     pub history: History,
+    /// The particles' gradation at the end of each stage the run went through (since it
+    /// started or resumed): the stage, the step it ended at and the gradation then.
+    pub stage_gradations: Vec<(Stage, u64, Gradation)>,
     output_every: u64,
     until_all_bonds_broken: bool,
 }
@@ -36,6 +40,7 @@ impl Simulation {
             world,
             protocol,
             history,
+            stage_gradations: Vec::new(),
             output_every: scene.output_every,
             until_all_bonds_broken: scene.until_all_bonds_broken,
         };
@@ -60,7 +65,13 @@ impl Simulation {
     /// added at every output interval. Returns whether a row was added. When the test has just
     /// finished, the final row is added and no step is taken.
     pub fn advance(&mut self) -> Result<bool, StepError> {
+        let stage = self.stage();
         self.protocol.update(&mut self.world);
+        if let Some(ended) = stage.filter(|&s| Some(s) != self.stage()) {
+            let gradation = Gradation::of(&self.world.clusters(), self.world.bodies());
+            self.stage_gradations
+                .push((ended, self.world.step_count(), gradation));
+        }
         if self.finished() {
             self.record();
             return Ok(true);

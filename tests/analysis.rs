@@ -269,7 +269,7 @@ fn love_stress_of_rb_contacts_obeys_the_stress_force_fabric_relation() {
         let sigma = love_stress(&records, 1.0);
         let measured = sigma.sin_phi();
         let expected = sin_phi_sff(p.a, p.a_n, p.a_t);
-        let fitted = Fabric::of(&records).sin_phi_sff();
+        let fitted = Fabric::of(&records).sin_phi_sff(sigma.major_direction());
         let transcribed = sin_phi_eq7_as_printed(p.a, p.a_n, p.a_t);
         let additive = sin_phi_first_order(p.a, p.a_n, p.a_t);
         println!(
@@ -287,6 +287,62 @@ fn love_stress_of_rb_contacts_obeys_the_stress_force_fabric_relation() {
             assert!((additive - measured).abs() < 0.01);
         }
     }
+}
+
+/// `count` isotropic contacts with the force spread of a granular packing: directions uniform,
+/// f_n exponential with mean `f0` (coefficient of variation 1, as in force chains) and f_t
+/// uniform in ±μ·f_n with μ = 0.5; unit branch vectors l = n.
+fn isotropic_packing_contacts(seed: u64, count: usize, f0: f64) -> Vec<ContactRecord> {
+    let mut rng = Rng::new(seed);
+    (0..count as i64)
+        .map(|k| {
+            let normal = DVec2::from_angle(rng.range(0.0, TAU));
+            let f_n = -f0 * rng.range(1e-12, 1.0).ln();
+            ContactRecord {
+                body_i: 2 * k,
+                body_j: 2 * k + 1,
+                particle_i: 2 * k,
+                particle_j: 2 * k + 1,
+                wall: -1,
+                point: DVec2::ZERO,
+                normal,
+                f_n,
+                f_t: 0.5 * f_n * rng.range(-1.0, 1.0),
+                branch: normal,
+            }
+        })
+        .collect()
+}
+
+/// On a small isotropic sample (400 contacts with a packing's force spread, a = a_n = a_t = 0)
+/// the fits read noise: the amplitudes are positive whatever their directions, so sin φ_SFF of
+/// the amplitudes sits above the measured (Love) sin φ, while the anisotropies projected on the
+/// principal stress direction (a·cos 2(θ_a − θ_σ), likewise a_n and a_t, signed) track it.
+/// Over 20 samples the projected estimate stays within 0.03 of the measured sin φ in every one,
+/// and the amplitudes' estimate is more than 0.03 above it on average (the noise floor the
+/// projection removes).
+#[test]
+fn projected_stress_force_fabric_has_no_noise_floor() {
+    let (mut worst_projected, mut mean_floor) = (0.0f64, 0.0);
+    let samples = 20;
+    for seed in 0..samples {
+        let records = isotropic_packing_contacts(100 + seed, 400, 1000.0);
+        let sigma = love_stress(&records, 1.0);
+        let fabric = Fabric::of(&records);
+        let measured = sigma.sin_phi();
+        let projected = fabric.sin_phi_sff(sigma.major_direction());
+        let amplitudes = fabric.sin_phi_sff_amplitudes();
+        println!(
+            "seed {seed}: love {measured:.4}, projected {projected:.4}, amplitudes {amplitudes:.4}"
+        );
+        worst_projected = worst_projected.max((projected - measured).abs());
+        mean_floor += (amplitudes - measured) / samples as f64;
+    }
+    println!(
+        "worst |projected − love| {worst_projected:.4}, mean amplitudes − love {mean_floor:.4}"
+    );
+    assert!(worst_projected < 0.03, "projected: {worst_projected}");
+    assert!(mean_floor > 0.03, "amplitudes' floor: {mean_floor}");
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -548,7 +604,11 @@ fn coordination_of_a_hand_made_configuration() {
     assert_eq!(walls, [6, 7]);
     assert_eq!(world.clusters().count(), 10);
 
-    let c = Coordination::of(&contact_records(&world), world.clusters().count());
+    let c = Coordination::of(
+        &contact_records(&world),
+        world.clusters().count(),
+        world.bodies().len(),
+    );
     println!("{c:?}");
     assert_eq!(
         c,
@@ -560,6 +620,8 @@ fn coordination_of_a_hand_made_configuration() {
             particles_without_rattlers: 7,
             contacts_without_rattlers: 6,
             z_without_rattlers: 12.0 / 7.0,
+            subparticles: 12,
+            z_subparticle: 16.0 / 12.0,
         }
     );
 }

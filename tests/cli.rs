@@ -41,6 +41,7 @@ fn presets_lists_one_preset_a_line_name_first() {
             "brazilian",
             "paper-a",
             "paper-b",
+            "paper-b-bond-only",
             "paper-a-small",
             "paper-b-small"
         ]
@@ -84,7 +85,7 @@ fn check_of_an_unknown_name_lists_the_presets() {
     let out = crumble(&["check", "no-such-scene"]);
     assert!(!out.status.success());
     assert!(text(&out.stderr).contains(
-        "presets: pile, collision, servo-box, crush-single, brazilian, paper-a, paper-b, paper-a-small, paper-b-small"
+        "presets: pile, collision, servo-box, crush-single, brazilian, paper-a, paper-b, paper-b-bond-only, paper-a-small, paper-b-small"
     ));
 }
 

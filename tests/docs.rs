@@ -121,6 +121,11 @@ fn readme_describes_the_world_columns_of_the_table() {
         text.contains(&format!("`wall_<name>{}`", quantities.join(", "))),
         "{quantities:?}"
     );
-    let breakage = names[6 + walls..].join(", ");
+    // With bonds, the bond and breakage columns; then, for every scene, the energy balance.
+    let (last, bonded) = names[6 + walls..]
+        .split_last()
+        .expect("columns after the walls");
+    let breakage = bonded.join(", ");
     assert!(text.contains(&format!("`{breakage}`")), "{breakage}");
+    assert!(text.contains(&format!("and last `{last}`")), "{last}");
 }

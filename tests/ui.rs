@@ -210,6 +210,27 @@ fn snapshot_window_after_steps() {
     snapshot(&mut harness, "window_after_3000_steps");
 }
 
+/// The default scene once breakage has started (`paper-b-small`, the parallel bond): run until
+/// 40 bonds have broken, then drawn — break marks by mode, the fragments of broken grains
+/// coloured apart from their parents. The scene must break within its compaction (the
+/// calibrated bond breaks about half its bonds before shear), or the test fails.
+#[test]
+fn snapshot_default_scene_breaking() {
+    let mut harness = viewer();
+    {
+        let simulation = &mut harness.state_mut().session.simulation;
+        while simulation.world.breaks().len() < 40 {
+            assert!(
+                simulation.stage() == Some(crumble::protocol::Stage::Compaction),
+                "no 40 breaks during compaction"
+            );
+            simulation.advance().expect("the scene is stable");
+        }
+    }
+    harness.run_steps(3);
+    snapshot(&mut harness, "default_scene_breaking");
+}
+
 /// The rose panel (normals, mean normal and tangential force, with their fits and figures) of
 /// the default scene in shear, with the plots panel open below the canvas.
 #[test]
@@ -257,15 +278,16 @@ fn snapshot_broken_particle_selected() {
     snapshot(&mut harness, "broken_particle_selected");
 }
 
-/// An unstable run (the time step forced to 3 × dt_crit) stops with the error banner; the
-/// world keeps its last good state and the run is paused.
+/// An unstable run (the time step forced to 10 × dt_crit) stops with the error banner; the
+/// world keeps its last good state and the run is paused. (dt_crit is a conservative bound:
+/// the default scene runs on at 3 × dt_crit, and at 10 × it fails within a few steps.)
 #[test]
 fn snapshot_error_banner() {
     let mut harness = viewer();
     {
         let app = harness.state_mut();
         let world = &mut app.session.simulation.world;
-        let dt = world.critical_time_step() * 3.0;
+        let dt = world.critical_time_step() * 10.0;
         world.set_dt_unchecked(dt);
         app.control.step_n = 1_000_000;
         app.control.frame_budget_s = 60.0;

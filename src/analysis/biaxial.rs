@@ -50,8 +50,12 @@ pub const THETA_N: &str = "theta_n";
 pub const A_T: &str = "a_t";
 /// Name of the column of the direction of a_t.
 pub const THETA_T: &str = "theta_t";
-/// Name of the stress–force–fabric sin φ column.
+/// Name of the column of the coordination number over sub-particles.
+pub const COORDINATION_SUBPARTICLE: &str = "coordination_subparticle";
+/// Name of the stress–force–fabric sin φ column (anisotropies projected on the stress).
 pub const SIN_PHI_SFF: &str = "sin_phi_sff";
+/// Name of the column of the stress–force–fabric sin φ of the anisotropies' amplitudes.
+pub const SIN_PHI_SFF_AMPLITUDES: &str = "sin_phi_sff_amplitudes";
 /// Name of the column of the largest bond utilisation.
 pub const BOND_UTILISATION_MAX: &str = "bond_utilisation_max";
 /// Name of the unbalanced-force ratio column.
@@ -94,17 +98,18 @@ impl BiaxialSample {
     /// from.
     pub fn measure(world: &World, test: &Biaxial) -> (Self, Vec<ContactRecord>) {
         let records = contact_records(world);
+        let world_sample = WorldSample::of(world);
         let sample = Self {
-            world: WorldSample::of(world),
             stage: test.stage(),
             axial_strain: test.axial_strain(world),
             volumetric_strain: test.volumetric_strain(world),
             stress: love_stress(&records, test.volume(world)),
             wall_stresses: test.wall_stresses(world),
-            coordination: Coordination::of(&records, world.clusters().count()),
+            coordination: Coordination::of(&records, world_sample.particles, world.bodies().len()),
             fabric: Fabric::of(&records),
             bond_utilisation_max: largest_bond_utilisation(world),
             unbalanced_force: world.unbalanced_force_ratio(),
+            world: world_sample,
         };
         (sample, records)
     }
@@ -206,6 +211,12 @@ pub fn columns() -> Vec<Column<BiaxialSample>> {
             "coordination number without rattlers",
             |s| s.coordination.z_without_rattlers,
         ),
+        Column::new(
+            COORDINATION_SUBPARTICLE,
+            "",
+            "coordination number over sub-particles, 2·N_c/N_b (the same contacts)",
+            |s| s.coordination.z_subparticle,
+        ),
         Column::new(A, "", "contact-normal (fabric) anisotropy a", |s| {
             s.fabric.a
         }),
@@ -223,14 +234,22 @@ pub fn columns() -> Vec<Column<BiaxialSample>> {
         Column::new(
             SIN_PHI_SFF,
             "",
-            "stress–force–fabric sin φ = (a + a_n + a_t)/(2 + a·a_n)",
-            |s| s.fabric.sin_phi_sff(),
+            "stress–force–fabric sin φ = (a + a_n + a_t)/(2 + a·a_n), each anisotropy projected \
+             on the major principal stress direction, a·cos 2(θ_a − θ_σ)",
+            |s| s.fabric.sin_phi_sff(s.stress.major_direction()),
+        ),
+        Column::new(
+            SIN_PHI_SFF_AMPLITUDES,
+            "",
+            "stress–force–fabric sin φ of the amplitudes a, a_n, a_t (directions ignored)",
+            |s| s.fabric.sin_phi_sff_amplitudes(),
         ),
         record::particles(),
         record::bonds_total(),
     ];
     columns.extend(record::broken());
-    let last: [Column<BiaxialSample>; 4] = [
+    columns.extend(record::breakage());
+    let last: [Column<BiaxialSample>; 5] = [
         Column::new(
             BOND_UTILISATION_MAX,
             "",
@@ -245,6 +264,7 @@ pub fn columns() -> Vec<Column<BiaxialSample>> {
             |s| s.unbalanced_force,
         ),
         record::dt(),
+        record::energy_balance_error(),
     ];
     columns.extend(last);
     columns

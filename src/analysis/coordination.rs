@@ -11,6 +11,8 @@
 //!   rattler. Rattlers are removed with their contacts, which may make neighbours rattlers;
 //!   this repeats until none is left. Z without rattlers is 2·N_c′/N_p′ over what remains
 //!   (again interparticle contacts only).
+//! - Z over sub-particles divides the same N_c by the number of sub-particles instead: the
+//!   count the paper's figures fit (its B is about ¾ of its A), see `crumble compare-paper`.
 
 use super::stress::ContactRecord;
 
@@ -31,6 +33,12 @@ pub struct Coordination {
     pub contacts_without_rattlers: usize,
     /// Z without rattlers, 2·N_c′/N_p′.
     pub z_without_rattlers: f64,
+    /// Number of sub-particles (bodies) N_b.
+    pub subparticles: usize,
+    /// Z over sub-particles, 2·N_c/N_b: the same interparticle contacts (between sub-particles
+    /// of different particles) per sub-particle. Equal to Z when no particle is made of
+    /// several sub-particles; smaller in a breakable sample.
+    pub z_subparticle: f64,
 }
 
 /// The coordination number Z = 2·N_c/N_p (0 without particles).
@@ -77,10 +85,10 @@ pub fn rattlers(particles: usize, records: &[ContactRecord]) -> Vec<bool> {
 }
 
 impl Coordination {
-    /// The coordination numbers of `particles` particles with contacts `records` (as from
-    /// [`super::stress::contact_records`]: interparticle contacts between different particles,
-    /// and wall contacts).
-    pub fn of(records: &[ContactRecord], particles: usize) -> Self {
+    /// The coordination numbers of `particles` particles made of `subparticles` bodies with
+    /// contacts `records` (as from [`super::stress::contact_records`]: interparticle contacts
+    /// between different particles, and wall contacts).
+    pub fn of(records: &[ContactRecord], particles: usize, subparticles: usize) -> Self {
         let between = || records.iter().filter(|r| !r.is_wall());
         let rattler = rattlers(particles, records);
         let rattlers = rattler.iter().filter(|&&r| r).count();
@@ -100,6 +108,8 @@ impl Coordination {
                 contacts_without_rattlers,
                 particles_without_rattlers,
             ),
+            subparticles,
+            z_subparticle: coordination_number(contacts, subparticles),
         }
     }
 }

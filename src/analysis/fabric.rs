@@ -12,7 +12,7 @@ use std::f64::consts::PI;
 
 use glam::DVec2;
 
-use super::stress::{ContactRecord, Tensor2, axis_angle};
+use super::stress::{ContactRecord, Tensor2, axis_angle, love_stress};
 
 /// The direction of a contact normal as an axis angle θ = atan2(n_y, n_x) folded onto [0, π).
 pub fn normal_angle(normal: DVec2) -> f64 {
@@ -227,9 +227,31 @@ impl Fabric {
         mean_tangential_force(self.f0, self.a_t, self.theta_t, theta)
     }
 
-    /// [`sin_phi_sff`] of these anisotropies (coaxial form).
-    pub fn sin_phi_sff(&self) -> f64 {
+    /// [`sin_phi_sff`] of the amplitudes a, a_n, a_t, whatever their directions (coaxial
+    /// form). Never below 0, so on a nearly isotropic sample it reads the noise of the fits.
+    pub fn sin_phi_sff_amplitudes(&self) -> f64 {
         sin_phi_sff(self.a, self.a_n, self.a_t)
+    }
+
+    /// The anisotropies projected onto the major principal stress direction θ_σ:
+    /// a·cos 2(θ_a − θ_σ), a_n·cos 2(θ_n − θ_σ), a_t·cos 2(θ_t − θ_σ) (signed). A direction
+    /// the fit picks from noise, at right angles to the load, counts against the anisotropy
+    /// rather than for it.
+    pub fn projected(&self, theta_sigma: f64) -> (f64, f64, f64) {
+        let on = |amplitude: f64, theta: f64| amplitude * (2.0 * (theta - theta_sigma)).cos();
+        (
+            on(self.a, self.theta_a),
+            on(self.a_n, self.theta_n),
+            on(self.a_t, self.theta_t),
+        )
+    }
+
+    /// [`sin_phi_sff`] of the anisotropies projected onto the major principal stress
+    /// direction θ_σ ([`Fabric::projected`]): the stress–force–fabric estimate of the
+    /// mobilised friction, signed like (σ_θσ − σ_⊥)/(σ_θσ + σ_⊥).
+    pub fn sin_phi_sff(&self, theta_sigma: f64) -> f64 {
+        let (a, a_n, a_t) = self.projected(theta_sigma);
+        sin_phi_sff(a, a_n, a_t)
     }
 }
 
@@ -249,6 +271,9 @@ pub struct Rose {
     pub mean_ft: Vec<f64>,
     /// The fitted anisotropies.
     pub fabric: Fabric,
+    /// The major principal direction θ_σ of the contacts' stress (Love's, walls included),
+    /// rad in [0, π): what [`Fabric::sin_phi_sff`] projects on.
+    pub stress_direction: f64,
 }
 
 impl Rose {
@@ -308,5 +333,6 @@ pub fn rose(records: &[ContactRecord], bins: usize) -> Rose {
         mean_ft: per_bin(&sum_ft),
         counts,
         fabric: Fabric::of(records),
+        stress_direction: love_stress(records, 1.0).major_direction(),
     }
 }

@@ -33,6 +33,22 @@ impl Gradation {
         Self::from_areas(&clusters.areas(bodies))
     }
 
+    /// The gradation of the base particles of `bodies`, each whole as it was built (the
+    /// reference of [`BreakageIndices`]): the areas of the sub-particles summed by base particle.
+    pub fn of_base_particles(bodies: &[SubParticle]) -> Self {
+        let count = bodies
+            .iter()
+            .map(|b| b.base as usize + 1)
+            .max()
+            .unwrap_or(0);
+        let mut areas = vec![0.0; count];
+        for body in bodies {
+            areas[body.base as usize] += body.area;
+        }
+        areas.retain(|&a| a > 0.0);
+        Self::from_areas(&areas)
+    }
+
     /// The gradation of particles with these areas, m².
     pub fn from_areas(areas: &[f64]) -> Self {
         let total: f64 = areas.iter().sum();
@@ -61,7 +77,8 @@ impl Gradation {
             .iter()
             .take_while(|p| p.0 <= size)
             .map(|p| p.1)
-            .sum()
+            .sum::<f64>()
+            + 0.0 // an empty sum of f64 is −0.0
     }
 
     /// The size below which a share `fraction` of the mass lies (D_10, D_50, …), m: the

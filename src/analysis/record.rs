@@ -7,6 +7,7 @@ use glam::DVec2;
 
 use super::biaxial::{self, BiaxialSample};
 use super::column::{Column, ColumnInfo, infos, row_of};
+use super::gradation::{BreakageIndices, Gradation};
 use super::stress::{ContactRecord, contact_records};
 use crate::protocol::Protocol;
 use crate::sim::{BreakMode, World};
@@ -29,6 +30,12 @@ pub const BONDS_TOTAL: &str = "bonds_total";
 pub const BONDS_INTACT: &str = "bonds_intact";
 /// Name of the particle (cluster) count column.
 pub const PARTICLES: &str = "particles";
+/// Name of the column of Marsal's breakage factor B_g.
+pub const BREAKAGE_MARSAL: &str = "breakage_marsal";
+/// Name of the column of Hardin's relative breakage B_r.
+pub const BREAKAGE_HARDIN: &str = "breakage_hardin";
+/// Name of the energy-balance column.
+pub const ENERGY_BALANCE_ERROR: &str = "energy_balance_error";
 /// The quantity of each wall's normal-stress column, `wall_<name>_stress`.
 pub const WALL_STRESS: &str = "stress";
 
@@ -103,12 +110,18 @@ pub struct WorldSample {
     pub broken: [usize; 3],
     /// Particles: clusters of bodies still joined by intact bonds.
     pub particles: usize,
+    /// Marsal's and Hardin's breakage of the particles' gradation against the base
+    /// particles'.
+    pub breakage: BreakageIndices,
+    /// How far the energy balance is from closing ([`World::energy_balance_error`]).
+    pub energy_balance_error: f64,
 }
 
 impl WorldSample {
     /// The quantities of `world` now.
     pub fn of(world: &World) -> Self {
         let bonds = world.bonds();
+        let clusters = world.clusters();
         Self {
             step: world.step_count(),
             time: world.time(),
@@ -130,7 +143,12 @@ impl WorldSample {
             bonds_intact: bonds.iter().filter(|b| b.is_intact()).count(),
             broken: BreakMode::ALL
                 .map(|mode| bonds.iter().filter(|b| b.broken == Some(mode)).count()),
-            particles: world.clusters().count(),
+            particles: clusters.count(),
+            breakage: BreakageIndices::between(
+                &Gradation::of_base_particles(world.bodies()),
+                &Gradation::of(&clusters, world.bodies()),
+            ),
+            energy_balance_error: world.energy_balance_error(),
         }
     }
 
@@ -192,6 +210,34 @@ pub fn particles<S: WithWorld>() -> Column<S> {
         "",
         "particles: clusters of sub-particles still joined by intact bonds",
         |s| s.world().particles as f64,
+    )
+}
+
+/// The columns of the breakage of the gradation: Marsal's B_g and Hardin's B_r.
+pub fn breakage<S: WithWorld>() -> [Column<S>; 2] {
+    [
+        Column::new(
+            BREAKAGE_MARSAL,
+            "%",
+            "Marsal's breakage factor B_g: the sum of the drops in % retained on the sieves",
+            |s| s.world().breakage.marsal,
+        ),
+        Column::new(
+            BREAKAGE_HARDIN,
+            "",
+            "Hardin's relative breakage B_r, against the base particles' gradation",
+            |s| s.world().breakage.hardin,
+        ),
+    ]
+}
+
+/// The energy-balance column.
+pub fn energy_balance_error<S: WithWorld>() -> Column<S> {
+    Column::new(
+        ENERGY_BALANCE_ERROR,
+        "",
+        "energy balance: |input − stored − dissipated| over the energy involved",
+        |s| s.world().energy_balance_error,
     )
 }
 
@@ -264,6 +310,8 @@ pub fn world_columns(world: &World) -> Vec<Column<WorldSample>> {
         }));
         columns.extend(broken());
         columns.push(particles());
+        columns.extend(breakage());
     }
+    columns.push(energy_balance_error());
     columns
 }

@@ -114,7 +114,7 @@ impl Panel for RosePanel {
         ui.label(format!(
             "{} contacts, sin φ_SFF = {:.3}",
             fabric.contacts,
-            fabric.sin_phi_sff()
+            fabric.sin_phi_sff(rose.stress_direction)
         ));
         let half_width = 0.5 * rose.bin_width();
 

@@ -705,7 +705,7 @@ mod tests {
             1.5e6
         );
         // The other fields were not touched.
-        assert_eq!(applied.scene.spec.time.dt, Some(1.52e-4));
+        assert_eq!(applied.scene.spec.time.dt_fraction, Some(0.8));
         assert_eq!(applied.scene.spec.generate[0].count, 100);
     }
 

@@ -125,7 +125,16 @@ pub fn run_all(scenes: &[Scene]) -> Result<Vec<Test>, String> {
 }
 
 /// Runs a scene until its protocol's test is over.
-fn run_to_end(scene: &Scene) -> Result<Test, String> {
+pub fn run_to_end(scene: &Scene) -> Result<Test, String> {
+    run_to_end_with(scene, |_| {})
+}
+
+/// Runs a scene until its protocol's test is over, handing `at_shear_start` the simulation at
+/// the history's first row in shear.
+pub fn run_to_end_with(
+    scene: &Scene,
+    mut at_shear_start: impl FnMut(&Simulation),
+) -> Result<Test, String> {
     let mut simulation = Simulation::new(scene);
     if !simulation.protocol.ends_by_itself() {
         return Err(format!(
@@ -141,6 +150,7 @@ fn run_to_end(scene: &Scene) -> Result<Test, String> {
         // At the step of the history's first row in shear, so that the two counts agree.
         if recorded && pairs_at_shear_start.is_none() && simulation.stage() == Some(Stage::Shear) {
             pairs_at_shear_start = Some(Pairs::of(&simulation.world));
+            at_shear_start(&simulation);
         }
     }
     Ok(Test {

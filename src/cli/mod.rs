@@ -3,12 +3,15 @@
 //! - `check SCENE`, `run SCENE --out DIR …`, `presets` ([`run`]): check, run and list scenes;
 //! - `compare-paper` ([`compare`]): the paper's tests A and B against its statements;
 //! - `strength-study` ([`study`]): breakage with the bond strengths divided by factors;
+//! - `calibrate` ([`calibrate`]): the parallel bond's patch fraction λ bisected on the paper's
+//!   broken share at the start of shear, and the model's other breakage figures as predictions;
 //! - `bench` and `bench-draw` ([`bench`]): the speed of the engine and of drawing a frame.
 //!
 //! With no subcommand the program opens the viewer (see `src/main.rs`).
 
 pub mod batch;
 pub mod bench;
+pub mod calibrate;
 pub mod compare;
 pub mod run;
 pub mod study;
@@ -16,6 +19,8 @@ pub mod study;
 use std::path::PathBuf;
 
 use clap::{Parser, Subcommand};
+
+use crate::sim::GlueStiffness;
 
 /// Crumble: 2D DEM of breakable angular grains.
 #[derive(Parser, Debug)]
@@ -92,6 +97,30 @@ pub enum Command {
         factors: Vec<f64>,
         /// The report.
         #[arg(long, default_value = "docs/strength-study.md")]
+        report: PathBuf,
+    },
+    /// Bisect the parallel bond's patch fraction λ on the share of bonds broken at the start of
+    /// shear (the paper's Fig. 5: 48 %) for each glue stiffness, run the whole test at the
+    /// chosen λ and report its other breakage figures beside the paper's.
+    Calibrate {
+        /// The breakable biaxial scene (file or preset).
+        #[arg(long, default_value = "paper-b")]
+        scene: String,
+        /// The broken share at the start of shear to match.
+        #[arg(long, default_value_t = calibrate::PAPER_SHARE_AT_SHEAR_START)]
+        target: f64,
+        /// The starting bracket of λ, low,high (widened by factors of 2 if it does not
+        /// straddle the target).
+        #[arg(long, value_delimiter = ',', default_values_t = [0.005, 0.02])]
+        bracket: Vec<f64>,
+        /// Bisection steps once the bracket straddles the target.
+        #[arg(long, default_value_t = 4)]
+        iterations: usize,
+        /// The glue stiffnesses to calibrate (contact, modulus), comma-separated.
+        #[arg(long, value_delimiter = ',', default_value = "contact,modulus")]
+        glue: Vec<String>,
+        /// The report.
+        #[arg(long, default_value = "docs/calibration.md")]
         report: PathBuf,
     },
     /// Measure the speed of the engine.
@@ -171,6 +200,40 @@ pub fn execute(command: Command) -> Result<(), String> {
             factors,
             report,
         } => study::run(&scene, &factors, &report),
+        Command::Calibrate {
+            scene,
+            target,
+            bracket,
+            iterations,
+            glue,
+            report,
+        } => {
+            let glues = glue
+                .iter()
+                .map(|name| {
+                    GlueStiffness::ALL
+                        .into_iter()
+                        .find(|g| g.name() == name.trim())
+                        .ok_or_else(|| {
+                            format!("--glue: `{name}` is not a glue stiffness (contact, modulus)")
+                        })
+                })
+                .collect::<Result<Vec<_>, String>>()?;
+            let [low, high] = bracket[..] else {
+                return Err(format!(
+                    "--bracket takes two patch fractions, low,high (e.g. 0.005,0.02), got {} values",
+                    bracket.len()
+                ));
+            };
+            calibrate::run(&calibrate::Options {
+                scene,
+                target,
+                bracket: (low, high),
+                iterations,
+                glues,
+                report,
+            })
+        }
         Command::Bench {
             which,
             bodies,

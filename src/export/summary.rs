@@ -2,6 +2,7 @@
 
 use crate::analysis::History;
 use crate::analysis::biaxial::{AXIAL_STRAIN, SIN_PHI};
+use crate::analysis::gradation::{BreakageIndices, Gradation, sieve_series};
 use crate::analysis::history::STAGE;
 use crate::protocol::Stage;
 use crate::scene::Scene;
@@ -58,8 +59,41 @@ pub fn of_run(
         if let Some(peak) = peak_sin_phi(&simulation.history) {
             map.extend(peak);
         }
+        if !world.bonds().is_empty() {
+            map.insert("gradation".to_owned(), gradations(simulation));
+        }
     }
     summary
+}
+
+/// The gradation of the base particles (step 0), at the end of each stage the run went
+/// through, and now: the sieves, the percentage passing each, D₁₀, D₅₀, D₆₀ and the breakage
+/// indices against the base particles.
+fn gradations(simulation: &Simulation) -> Value {
+    let world = &simulation.world;
+    let initial = Gradation::of_base_particles(world.bodies());
+    let now = Gradation::of(&world.clusters(), world.bodies());
+    let sieves = sieve_series(initial.largest(), now.size_at(0.0));
+    let entry = |when: &str, step: u64, gradation: &Gradation| {
+        let breakage = BreakageIndices::between(&initial, gradation);
+        json!({
+            "at": when,
+            "step": step,
+            "particles": gradation.count(),
+            "passing_percent": sieves.iter().map(|&d| 100.0 * gradation.passing(d)).collect::<Vec<_>>(),
+            "d10": gradation.size_at(0.1),
+            "d50": gradation.size_at(0.5),
+            "d60": gradation.size_at(0.6),
+            "breakage_marsal": breakage.marsal,
+            "breakage_hardin": breakage.hardin,
+        })
+    };
+    let mut entries = vec![entry("base particles", 0, &initial)];
+    for (stage, step, gradation) in &simulation.stage_gradations {
+        entries.push(entry(&format!("end of {}", stage.name()), *step, gradation));
+    }
+    entries.push(entry("end of run", world.step_count(), &now));
+    json!({ "sieves": sieves, "states": entries })
 }
 
 /// For a protocol with stages: the final value of every history column (the stage by name),

@@ -64,12 +64,29 @@ pub fn parse_assignment(text: &str) -> Result<(FieldPath, toml::Value), String> 
     Ok((parse_path(key)?, parsed))
 }
 
-/// `text` (a scene's TOML) with every assignment applied, as TOML text again.
+/// Keys of which a scene gives one: setting one removes the others, so that
+/// `--set time.dt_fraction=0.5` on a scene that gives `time.dt` replaces it.
+const EXCLUSIVE: [(&str, &[&str]); 1] = [("time", &["dt", "dt_fraction"])];
+
+/// `text` (a scene's TOML) with every assignment applied, as TOML text again. An assignment
+/// to one of a set of exclusive keys ([`EXCLUSIVE`]) removes the others of its set.
 pub fn apply(text: &str, assignments: &[(FieldPath, toml::Value)]) -> Result<String, String> {
     let mut table: toml::Table = text
         .parse()
         .map_err(|e: toml::de::Error| format!("the scene is not TOML: {e}"))?;
     for (path, value) in assignments {
+        for (section, keys) in EXCLUSIVE {
+            if keys
+                .iter()
+                .any(|k| *path == FieldPath::key(section).field(k))
+            {
+                for other in keys.iter().map(|k| FieldPath::key(section).field(k)) {
+                    if other != *path {
+                        remove(&mut table, &other);
+                    }
+                }
+            }
+        }
         set(&mut table, path, value.clone())?;
     }
     Ok(table.to_string())

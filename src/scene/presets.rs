@@ -28,6 +28,7 @@ pub const PRESETS: &[Preset] = &[
     preset!("brazilian"),
     preset!("paper-a"),
     preset!("paper-b"),
+    preset!("paper-b-bond-only"),
     preset!("paper-a-small"),
     preset!("paper-b-small"),
 ];

@@ -209,6 +209,17 @@ pub enum GlueStiffness {
 }
 
 impl GlueStiffness {
+    /// Every glue stiffness, in the order of the scene key's documentation.
+    pub const ALL: [Self; 2] = [Self::Contact, Self::Modulus];
+
+    /// The choice's name in scene files: `contact` or `modulus`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Contact => "contact",
+            Self::Modulus => "modulus",
+        }
+    }
+
     /// The glue's normal spring, N/m: `bond_normal` (K_n·L_b of a bond-only bond) for
     /// [`Self::Contact`]; E/(d_i + d_j)·w·t for [`Self::Modulus`], with the patch width `width`,
     /// thickness t and the two centroid-to-edge distances.

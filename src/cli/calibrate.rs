@@ -1,0 +1,597 @@
+//! `crumble calibrate`: the one free parameter of the parallel bond, its patch fraction λ,
+//! bisected on one number of the paper — the broken bonds at the start of shear as a share of
+//! all bonds (Fig. 5 as its text reads: about 35 % in shear and 13 % in tension, so about 48 %)
+//! — for each glue stiffness; then one whole test at the chosen λ, whose every other breakage
+//! figure is reported as a prediction beside the paper's (docs/calibration.md).
+//!
+//! The share falls as λ grows (a wider glue patch has lower stresses at the same forces), so a
+//! bisection on log λ between a bracket that straddles the target converges; the bracket is
+//! widened by factors of 2 until it does.
+
+use std::fmt::Write as _;
+
+use super::batch::{Test, run_to_end_with};
+use crate::analysis::biaxial::{AXIAL_STRAIN, SIN_PHI, VOLUMETRIC_STRAIN};
+use crate::analysis::record::{BONDS_TOTAL, broken_name};
+use crate::protocol::Stage;
+use crate::scene::{self, FieldPath, Scene, overrides};
+use crate::sim::bond::BondStresses;
+use crate::sim::{BreakMode, GlueStiffness, World};
+use crate::simulation::Simulation;
+
+/// The paper's broken share at the start of shear (Fig. 5: 35 % shear + 13 % tension).
+pub const PAPER_SHARE_AT_SHEAR_START: f64 = 0.48;
+/// The paper's tension share at the start of shear (Fig. 5).
+const PAPER_TENSION_AT_SHEAR_START: f64 = 0.13;
+/// The paper's shear share at the end of confinement (Fig. 5).
+const PAPER_SHEAR_AT_SHEAR_START: f64 = 0.35;
+/// The paper's tension share at the end of shear ("just below 40 %").
+const PAPER_TENSION_AT_END: f64 = 0.40;
+/// Widenings of the bracket allowed before giving up.
+const MAX_WIDENINGS: usize = 4;
+/// Steps a trial may take to reach shear. A sample whose glue mostly fails in compaction may
+/// not come to rest (its loose pieces keep moving, so compaction never ends): such a trial
+/// stops here and counts with the bonds broken by then, which exceed any target below them.
+const MAX_STEPS_TO_SHEAR: u64 = 150_000;
+
+/// What `calibrate` is asked to do.
+#[derive(Clone, Debug)]
+pub struct Options {
+    /// The breakable biaxial scene (a file or a preset).
+    pub scene: String,
+    /// The share of bonds broken at the start of shear to match, in (0, 1).
+    pub target: f64,
+    /// The starting bracket of λ, (low, high).
+    pub bracket: (f64, f64),
+    /// Bisection steps after the bracket straddles the target.
+    pub iterations: usize,
+    /// The glue stiffnesses to calibrate, each on its own thread.
+    pub glues: Vec<GlueStiffness>,
+    /// The Markdown report.
+    pub report: std::path::PathBuf,
+}
+
+/// One run up to the start of shear at one λ.
+#[derive(Clone, Debug)]
+struct Trial {
+    /// The patch fraction.
+    lambda: f64,
+    /// Bonds of the sample.
+    bonds: usize,
+    /// Broken bonds by mode at the start of shear ([`BreakMode::ALL`] order).
+    broken: [usize; 3],
+    /// The time step the scene used, s.
+    dt: f64,
+    /// Steps to the start of shear.
+    steps: u64,
+}
+
+impl Trial {
+    /// The broken share at the start of shear.
+    fn share(&self) -> f64 {
+        self.broken.iter().sum::<usize>() as f64 / self.bonds.max(1) as f64
+    }
+
+    /// The share, in %, of bonds broken in `mode` at the start of shear.
+    fn mode_share(&self, mode: BreakMode) -> f64 {
+        let k = BreakMode::ALL.iter().position(|&m| m == mode).unwrap_or(0);
+        100.0 * self.broken[k] as f64 / self.bonds.max(1) as f64
+    }
+}
+
+/// The calibration of one glue stiffness: every trial, the chosen λ, the whole test at it and
+/// its bond-stress ratios at the end of confinement.
+struct Calibration {
+    glue: GlueStiffness,
+    trials: Vec<Trial>,
+    chosen: Trial,
+    test: Test,
+    ratios: StressRatios,
+}
+
+/// Runs the calibration and writes the report.
+pub fn run(options: &Options) -> Result<(), String> {
+    let (low, high) = options.bracket;
+    if !(low > 0.0 && low < high && high <= 1.0) {
+        return Err(format!(
+            "--bracket must be 0 < low < high ≤ 1 (patch fractions), got {low},{high}"
+        ));
+    }
+    if !(options.target > 0.0 && options.target < 1.0) {
+        return Err(format!(
+            "--target must lie strictly between 0 and 1 (a share of all bonds), got {}",
+            options.target
+        ));
+    }
+    if options.glues.is_empty() {
+        return Err("--glue needs at least one of contact, modulus".to_owned());
+    }
+    let (origin, text) = scene::read(&options.scene).map_err(|e| e.to_string())?;
+    let base = scene::from_toml(&origin, &text).map_err(|e| e.to_string())?;
+    if base.world.bonds().is_empty() || base.biaxial.is_none() {
+        return Err(format!(
+            "{}: calibrate needs a breakable biaxial scene (bonds and a [biaxial] test)",
+            options.scene
+        ));
+    }
+    let (origin, text) = (origin.as_str(), text.as_str());
+    let (calibrations, bond_only) = std::thread::scope(|scope| {
+        let handles: Vec<_> = options
+            .glues
+            .iter()
+            .map(|&glue| scope.spawn(move || calibrate(origin, text, glue, options)))
+            .collect();
+        let bond_only = scope.spawn(move || bond_only_ratios(origin, text));
+        let calibrations = handles
+            .into_iter()
+            .map(|h| {
+                h.join()
+                    .unwrap_or_else(|_| Err("a calibration panicked".to_owned()))
+            })
+            .collect::<Result<Vec<_>, String>>();
+        let bond_only = bond_only
+            .join()
+            .unwrap_or_else(|_| Err("the bond-only run panicked".to_owned()));
+        (calibrations, bond_only)
+    });
+    let (calibrations, bond_only) = (calibrations?, bond_only?);
+    let report = write_report(options, &calibrations, &bond_only);
+    std::fs::write(&options.report, report)
+        .map_err(|e| format!("{}: {e}", options.report.display()))?;
+    for c in &calibrations {
+        println!(
+            "{}: λ = {:.5} gives {:.1} % broken at the start of shear (target {:.1} %)",
+            c.glue.name(),
+            c.chosen.lambda,
+            100.0 * c.chosen.share(),
+            100.0 * options.target
+        );
+    }
+    println!("wrote {}", options.report.display());
+    Ok(())
+}
+
+/// The scene with the parallel bond of patch fraction `lambda` and glue `glue`, its time step
+/// a fraction of the critical one (the element's springs lower it).
+fn parallel_scene(
+    origin: &str,
+    text: &str,
+    glue: GlueStiffness,
+    lambda: f64,
+) -> Result<Scene, String> {
+    let bonds = FieldPath::key("bonds");
+    let assignments = [
+        (bonds.field("model"), toml::Value::from("parallel")),
+        (bonds.field("patch_fraction"), toml::Value::from(lambda)),
+        (
+            bonds.field("glue_stiffness"),
+            toml::Value::from(glue.name()),
+        ),
+    ];
+    let text = overrides::apply(text, &assignments)?;
+    scene::from_toml(&format!("{origin} λ={lambda:.5} {}", glue.name()), &text)
+        .map_err(|e| e.to_string())
+}
+
+/// Bisects λ for one glue stiffness, then runs the whole test at the chosen λ.
+fn calibrate(
+    origin: &str,
+    text: &str,
+    glue: GlueStiffness,
+    options: &Options,
+) -> Result<Calibration, String> {
+    let trial = |lambda: f64| -> Result<Trial, String> {
+        let scene = parallel_scene(origin, text, glue, lambda)?;
+        let (trial, _) = run_to_shear(&scene, lambda)?;
+        eprintln!(
+            "calibrate {}: λ = {lambda:.5}: {:.1} % broken at the start of shear",
+            glue.name(),
+            100.0 * trial.share()
+        );
+        Ok(trial)
+    };
+    let target = options.target;
+    let (mut low, mut high) = (trial(options.bracket.0)?, trial(options.bracket.1)?);
+    let mut trials = vec![low.clone(), high.clone()];
+    // A smaller λ breaks more: the bracket straddles the target when low breaks more than it.
+    for _ in 0..MAX_WIDENINGS {
+        if low.share() < target {
+            low = trial(low.lambda / 2.0)?;
+            trials.push(low.clone());
+        } else if high.share() > target {
+            high = trial((high.lambda * 2.0).min(1.0))?;
+            trials.push(high.clone());
+        } else {
+            break;
+        }
+    }
+    if low.share() < target || high.share() > target {
+        return Err(format!(
+            "{}: no λ in [{}, {}] brackets a broken share of {:.1} % (they give {:.1} % and {:.1} %)",
+            glue.name(),
+            low.lambda,
+            high.lambda,
+            100.0 * target,
+            100.0 * low.share(),
+            100.0 * high.share()
+        ));
+    }
+    for _ in 0..options.iterations {
+        let middle = trial((low.lambda * high.lambda).sqrt())?;
+        trials.push(middle.clone());
+        if middle.share() >= target {
+            low = middle;
+        } else {
+            high = middle;
+        }
+    }
+    let chosen = trials
+        .iter()
+        .min_by(|a, b| {
+            (a.share() - target)
+                .abs()
+                .total_cmp(&(b.share() - target).abs())
+        })
+        .cloned()
+        .expect("at least two trials");
+    trials.sort_by(|a, b| a.lambda.total_cmp(&b.lambda));
+    let scene = parallel_scene(origin, text, glue, chosen.lambda)?;
+    let mut ratios = StressRatios::default();
+    let test = run_to_end_with(&scene, |simulation| {
+        ratios = shear_start(simulation, chosen.lambda).1;
+    })?;
+    Ok(Calibration {
+        glue,
+        trials,
+        chosen,
+        test,
+        ratios,
+    })
+}
+
+/// Runs `scene` to its first step in shear: the trial, and the stress ratios of its intact
+/// bonds there (the end of confinement).
+fn run_to_shear(scene: &Scene, lambda: f64) -> Result<(Trial, StressRatios), String> {
+    let mut simulation = Simulation::new(scene);
+    loop {
+        if simulation.finished() {
+            return Err(format!("{}: the test ended before shear", scene.name));
+        }
+        if simulation.world.step_count() >= MAX_STEPS_TO_SHEAR {
+            eprintln!(
+                "{}: no shear after {MAX_STEPS_TO_SHEAR} steps (still in {}); counting the bonds broken by then",
+                scene.name,
+                simulation.stage().map_or("none", |s| s.name())
+            );
+            break;
+        }
+        let recorded = simulation
+            .advance()
+            .map_err(|e| format!("{}: {e}", scene.name))?;
+        // The history's first row in shear, where `compare-paper` also reads the start of shear.
+        if recorded && simulation.stage() == Some(Stage::Shear) {
+            break;
+        }
+    }
+    Ok(shear_start(&simulation, lambda))
+}
+
+/// The trial's figures and the bond-stress ratios of `simulation` now.
+fn shear_start(simulation: &Simulation, lambda: f64) -> (Trial, StressRatios) {
+    let world = &simulation.world;
+    let mut broken = [0usize; 3];
+    for bond in world.bonds() {
+        if let Some(mode) = bond.broken {
+            broken[BreakMode::ALL.iter().position(|&m| m == mode).unwrap_or(0)] += 1;
+        }
+    }
+    let trial = Trial {
+        lambda,
+        bonds: world.bonds().len(),
+        broken,
+        dt: world.params().dt,
+        steps: world.step_count(),
+    };
+    (trial, StressRatios::of(world))
+}
+
+/// The bond-only model's stress ratios at the end of confinement of the scene as it is.
+fn bond_only_ratios(origin: &str, text: &str) -> Result<StressRatios, String> {
+    let assignments = [(
+        FieldPath::key("bonds").field("model"),
+        toml::Value::from("bond-only"),
+    )];
+    let text = overrides::apply(text, &assignments)?;
+    let scene =
+        scene::from_toml(&format!("{origin} bond-only"), &text).map_err(|e| e.to_string())?;
+    Ok(run_to_shear(&scene, 1.0)?.1)
+}
+
+/// Histograms over the intact bonds of log₁₀(τ/σ) and log₁₀(σ_b/τ): which criterion a bond
+/// nears. Bonds with σ ≤ 0 (compressed or unloaded glue) have no finite τ/σ and are counted
+/// apart, as are bonds with τ = 0.
+#[derive(Clone, Debug, Default)]
+struct StressRatios {
+    /// Intact bonds.
+    bonds: usize,
+    /// Counts of log₁₀(τ/σ) per bin of [`RATIO_BINS`], with σ > 0.
+    tau_over_sigma: Vec<usize>,
+    /// Bonds with σ ≤ 0 (no tension on the glue).
+    sigma_not_positive: usize,
+    /// Counts of log₁₀(σ_b/τ) per bin, with τ > 0.
+    bending_over_tau: Vec<usize>,
+    /// Bonds with τ = 0.
+    tau_zero: usize,
+}
+
+/// The bins of the ratio histograms: edges of log₁₀(ratio), with open ends.
+const RATIO_EDGES: [f64; 7] = [-2.0, -1.0, -0.5, 0.0, 0.5, 1.0, 2.0];
+
+/// The bin of `value` among [`RATIO_EDGES`] (0: below the first edge; 7: above the last).
+fn ratio_bin(value: f64) -> usize {
+    RATIO_EDGES
+        .iter()
+        .take_while(|&&edge| value >= edge)
+        .count()
+}
+
+impl StressRatios {
+    fn of(world: &World) -> Self {
+        let bins = RATIO_EDGES.len() + 1;
+        let mut ratios = Self {
+            tau_over_sigma: vec![0; bins],
+            bending_over_tau: vec![0; bins],
+            ..Self::default()
+        };
+        for k in 0..world.bonds().len() {
+            if !world.bonds()[k].is_intact() {
+                continue;
+            }
+            ratios.bonds += 1;
+            let BondStresses {
+                sigma,
+                sigma_bending,
+                tau,
+            } = world.bond_stresses(k);
+            if sigma > 0.0 {
+                ratios.tau_over_sigma[ratio_bin((tau / sigma).log10())] += 1;
+            } else {
+                ratios.sigma_not_positive += 1;
+            }
+            if tau > 0.0 {
+                ratios.bending_over_tau[ratio_bin((sigma_bending / tau).log10())] += 1;
+            } else {
+                ratios.tau_zero += 1;
+            }
+        }
+        ratios
+    }
+}
+
+/// The label of histogram bin `k` of [`RATIO_EDGES`].
+fn bin_label(k: usize) -> String {
+    let edge = |e: f64| format!("{}", 10f64.powf(e));
+    match k {
+        0 => format!("< {}", edge(RATIO_EDGES[0])),
+        k if k == RATIO_EDGES.len() => format!("≥ {}", edge(RATIO_EDGES[k - 1])),
+        k => format!("{} – {}", edge(RATIO_EDGES[k - 1]), edge(RATIO_EDGES[k])),
+    }
+}
+
+/// A share as a percentage with one decimal.
+fn percent(part: f64, whole: f64) -> String {
+    format!("{:.1} %", 100.0 * part / whole.max(1.0))
+}
+
+/// Breakage of a whole test read from its history.
+struct Breakage<'a> {
+    test: &'a Test,
+    bonds: f64,
+}
+
+impl<'a> Breakage<'a> {
+    fn of(test: &'a Test) -> Self {
+        let bonds = test
+            .history
+            .column(BONDS_TOTAL)
+            .and_then(|c| c.first().copied())
+            .unwrap_or(0.0);
+        Self { test, bonds }
+    }
+
+    /// The share of bonds broken in `mode` at the end of `stage`.
+    fn share(&self, stage: Stage, mode: BreakMode) -> f64 {
+        let k = BreakMode::ALL.iter().position(|&m| m == mode).unwrap_or(0);
+        self.test.broken_at_end_of(stage)[k] / self.bonds.max(1.0)
+    }
+
+    /// Broken bonds (all modes) per unit axial strain over thirds of the shear stage, as shares
+    /// of all bonds: how the breakage rate evolves.
+    fn rate_by_third(&self) -> [f64; 3] {
+        let strain = self.test.shear_series(AXIAL_STRAIN);
+        let broken: Vec<f64> = {
+            let columns: Vec<Vec<(f64, f64)>> = BreakMode::ALL
+                .iter()
+                .map(|&m| self.test.shear_series(&broken_name(m)))
+                .collect();
+            (0..strain.len())
+                .map(|k| columns.iter().map(|c| c[k].1).sum())
+                .collect()
+        };
+        let Some(&(_, end)) = strain.last() else {
+            return [0.0; 3];
+        };
+        let at = |target: f64| -> f64 {
+            let k = strain
+                .iter()
+                .position(|&(e, _)| e >= target)
+                .unwrap_or(strain.len() - 1);
+            broken[k]
+        };
+        let third = end / 3.0;
+        let before_shear = self
+            .test
+            .broken_at_end_of(Stage::Confinement)
+            .iter()
+            .sum::<f64>();
+        let marks = [before_shear, at(third), at(2.0 * third), at(end)];
+        [0, 1, 2].map(|k| (marks[k + 1] - marks[k]) / self.bonds.max(1.0) / third.max(1e-12))
+    }
+}
+
+/// The Markdown report.
+fn write_report(
+    options: &Options,
+    calibrations: &[Calibration],
+    bond_only: &StressRatios,
+) -> String {
+    let glues: Vec<&str> = calibrations.iter().map(|c| c.glue.name()).collect();
+    let mut text = String::new();
+    let _ = writeln!(
+        text,
+        "# Calibration of the parallel bond's patch fraction λ on `{scene}`\n\n\
+         Written by `cargo run --release -- calibrate --scene {scene} --target {target} \
+         --bracket {low},{high} --iterations {iterations} --glue {glues} --report {report}`.\n\n\
+         The parallel bond (docs/ARCHITECTURE.md, \"Bonds\") has one free parameter, the \
+         fraction λ of the common edge that is glued. It is bisected on one number of the \
+         paper, the bonds broken at the start of shear as a share of all bonds: {paper:.0} % \
+         (Fig. 5 as its text reads: about {paper_shear:.0} % in shear and {paper_tension:.0} % \
+         in tension, none in compression). Every other figure below is a prediction of the \
+         model at the chosen λ, beside the paper's.\n",
+        scene = options.scene,
+        target = options.target,
+        low = options.bracket.0,
+        high = options.bracket.1,
+        iterations = options.iterations,
+        glues = glues.join(","),
+        report = options.report.display(),
+        paper = 100.0 * PAPER_SHARE_AT_SHEAR_START,
+        paper_shear = 100.0 * PAPER_SHEAR_AT_SHEAR_START,
+        paper_tension = 100.0 * PAPER_TENSION_AT_SHEAR_START,
+    );
+    for c in calibrations {
+        write_calibration(&mut text, options, c);
+    }
+    let _ = writeln!(
+        text,
+        "## Bond stresses at the end of confinement\n\n\
+         Over the intact bonds at the first step of shear: how many have each ratio of shear \
+         to tensile stress τ/σ (bonds whose glue carries no tension, σ ≤ 0, apart) and of \
+         bending to shear stress σ_b/τ. The bond-only model (the scene's `[bonds]` with \
+         `model = \"bond-only\"`) beside each calibrated parallel model.\n"
+    );
+    let mut models: Vec<(String, &StressRatios)> = vec![("bond-only".to_owned(), bond_only)];
+    for c in calibrations {
+        models.push((
+            format!(
+                "parallel, {} glue, λ = {:.5}",
+                c.glue.name(),
+                c.chosen.lambda
+            ),
+            &c.ratios,
+        ));
+    }
+    let header: Vec<&str> = models.iter().map(|(name, _)| name.as_str()).collect();
+    for (title, pick, apart) in [("τ/σ", 0, "σ ≤ 0"), ("σ_b/τ", 1, "τ = 0")] {
+        let _ = writeln!(text, "| {title} | {} |", header.join(" | "));
+        let _ = writeln!(text, "| --- |{}", " --- |".repeat(models.len()));
+        for k in 0..=RATIO_EDGES.len() {
+            let cells: Vec<String> = models
+                .iter()
+                .map(|(_, r)| {
+                    let counts = if pick == 0 {
+                        &r.tau_over_sigma
+                    } else {
+                        &r.bending_over_tau
+                    };
+                    percent(counts[k] as f64, r.bonds as f64)
+                })
+                .collect();
+            let _ = writeln!(text, "| {} | {} |", bin_label(k), cells.join(" | "));
+        }
+        let cells: Vec<String> = models
+            .iter()
+            .map(|(_, r)| {
+                let n = if pick == 0 {
+                    r.sigma_not_positive
+                } else {
+                    r.tau_zero
+                };
+                percent(n as f64, r.bonds as f64)
+            })
+            .collect();
+        let _ = writeln!(text, "| {apart} | {} |", cells.join(" | "));
+        let cells: Vec<String> = models.iter().map(|(_, r)| r.bonds.to_string()).collect();
+        let _ = writeln!(text, "| intact bonds | {} |\n", cells.join(" | "));
+    }
+    text
+}
+
+/// The section of one glue stiffness: its trials, the chosen λ and the predictions.
+fn write_calibration(text: &mut String, options: &Options, c: &Calibration) {
+    let _ = writeln!(
+        text,
+        "## Glue stiffness `{}`\n\n| λ | dt, s | steps to shear | broken at the start of shear | tension / compression / shear |\n| --- | --- | --- | --- | --- |",
+        c.glue.name()
+    );
+    for t in &c.trials {
+        let modes: Vec<String> = t
+            .broken
+            .iter()
+            .map(|&n| percent(n as f64, t.bonds as f64))
+            .collect();
+        let _ = writeln!(
+            text,
+            "| {:.5} | {:.3e} | {} | {} | {} |",
+            t.lambda,
+            t.dt,
+            t.steps,
+            percent(t.share() * t.bonds as f64, t.bonds as f64),
+            modes.join(" / ")
+        );
+    }
+    let b = Breakage::of(&c.test);
+    let at = |stage, mode| 100.0 * b.share(stage, mode);
+    let rate = b.rate_by_third();
+    let peak = c
+        .test
+        .shear_series(SIN_PHI)
+        .iter()
+        .map(|&(_, s)| s)
+        .fold(f64::NAN, f64::max);
+    let volumetric = c
+        .test
+        .at_end_of(Stage::Shear, VOLUMETRIC_STRAIN)
+        .unwrap_or(f64::NAN);
+    let _ = writeln!(
+        text,
+        "\nChosen: λ = {lambda:.5}, the trial closest to {target:.1} % ({got:.1} %). The whole \
+         test at this λ:\n\n\
+         | figure | this model | the paper (Fig. 5) |\n| --- | --- | --- |\n\
+         | broken at the start of shear (calibrated) | {start:.1} % | about {paper:.0} % |\n\
+         | tension at the start of shear | {t0:.1} % | about {paper_t0:.0} % |\n\
+         | shear at the start of shear | {s0:.1} % | about {paper_s0:.0} % |\n\
+         | compression, end of shear | {c1:.1} % | none |\n\
+         | tension at the end of shear | {t1:.1} % | just below {paper_t1:.0} % |\n\
+         | shear at the end of shear (constant through shear in the paper) | {s1:.1} % | about {paper_s0:.0} % |\n\
+         | breakage rate over the thirds of shear, % of bonds per unit ε_a | {r0:.0} / {r1:.0} / {r2:.0} | highest early |\n\
+         | peak sin φ | {peak:.3} | |\n\
+         | ε_v at the end of shear | {volumetric:.4} | |\n",
+        lambda = c.chosen.lambda,
+        target = 100.0 * options.target,
+        got = 100.0 * c.chosen.share(),
+        start = 100.0 * c.chosen.share(),
+        paper = 100.0 * PAPER_SHARE_AT_SHEAR_START,
+        t0 = c.chosen.mode_share(BreakMode::Tension),
+        paper_t0 = 100.0 * PAPER_TENSION_AT_SHEAR_START,
+        s0 = c.chosen.mode_share(BreakMode::Shear),
+        paper_s0 = 100.0 * PAPER_SHEAR_AT_SHEAR_START,
+        c1 = at(Stage::Shear, BreakMode::Compression),
+        t1 = at(Stage::Shear, BreakMode::Tension),
+        paper_t1 = 100.0 * PAPER_TENSION_AT_END,
+        s1 = at(Stage::Shear, BreakMode::Shear),
+        r0 = 100.0 * rate[0],
+        r1 = 100.0 * rate[1],
+        r2 = 100.0 * rate[2],
+    );
+}
