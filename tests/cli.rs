@@ -237,6 +237,8 @@ fn compare_paper_verdicts_follow_the_histories() {
         "sin-phi",
         "volumetric-strain",
         "coordination",
+        "coordination-subparticle",
+        "gradation",
         "anisotropy-a",
         "anisotropy-an",
         "anisotropy-at",
@@ -284,11 +286,18 @@ fn compare_paper_verdicts_follow_the_histories() {
     let (_, v, _) = row("A dilates more than B");
     let (ev_a, ev_b) = (end(&a, "volumetric_strain"), end(&b, "volumetric_strain"));
     assert_eq!(v, verdict(ev_a < ev_b), "ε_v A {ev_a}, B {ev_b}");
-    let (_, v, _) = row("Coordination number lower in B");
-    let (z_a, z_b) = (start(&a, "coordination"), start(&b, "coordination"));
-    assert_eq!(v, verdict(z_b < z_a), "Z A {z_a}, B {z_b}");
+    // The definition of Z is the one whose B/A at the start of shear is closer to the paper's ¾.
+    let ratio = |name: &str| start(&b, name) / start(&a, name);
+    let z = ["coordination", "coordination_subparticle"]
+        .into_iter()
+        .min_by(|x, y| (ratio(x) - 0.75).abs().total_cmp(&(ratio(y) - 0.75).abs()))
+        .expect("two definitions");
+    let (_, v, reason) = row("Coordination number lower in B");
+    assert!(reason.contains(&format!("Z as `{z}`")), "{reason}");
+    let (z_a, z_b) = (start(&a, z), start(&b, z));
+    assert_eq!(v, verdict(z_b < z_a), "Z ({z}) A {z_a}, B {z_b}");
     let (_, v, _) = row("A's coordination number falls");
-    assert_eq!(v, verdict(end(&a, "coordination") < z_a));
+    assert_eq!(v, verdict(end(&a, z) < z_a));
 
     let broken: f64 = ["broken_tension", "broken_compression", "broken_shear"]
         .iter()

@@ -320,3 +320,96 @@ fn biaxial_checkpoint_resumes_bit_for_bit() {
     assert_eq!(summary("full")["state_hash"], summary("b")["state_hash"]);
     assert_eq!(summary("full")["stages"], summary("b")["stages"]);
 }
+
+/// Test B breaks as the paper says it does before shear (`paper-b-small`, the calibrated
+/// parallel bond): run with `crumble run` for 8,000 steps, past the start of shear (about
+/// step 6,000). At the history's first row in shear at least 20 % of the bonds have broken (the
+/// calibration aims at 48 %; the bond-only model breaks none), shear failures outnumber tension
+/// failures, and compression failures are at most 5 % of the breaks. Every history value is
+/// finite, and `summary.json` holds the gradation at the base, at the end of compaction and
+/// confinement and at the end of the run, with finite breakage indices that grow from 0.
+#[test]
+fn paper_b_small_breaks_in_shear_mode_before_shear_with_next_to_no_compression() {
+    let out = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("paper-b-small");
+    let _ = std::fs::remove_dir_all(&out);
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_crumble"))
+        .args(["run", "paper-b-small", "--steps", "8000", "--out"])
+        .arg(&out)
+        .status()
+        .expect("runs");
+    assert!(status.success());
+    let history = std::fs::read_to_string(out.join("history.csv")).expect("history.csv");
+    let mut lines = history.lines();
+    let header: Vec<&str> = lines.next().expect("header").split(',').collect();
+    let column = |name: &str| header.iter().position(|h| *h == name).expect(name);
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    for row in &rows {
+        for (name, cell) in header.iter().zip(row) {
+            if *name != "stage" {
+                let value: f64 = cell.parse().unwrap_or_else(|_| panic!("{name} = {cell}"));
+                assert!(value.is_finite(), "{name} = {cell}");
+            }
+        }
+    }
+    let start = rows
+        .iter()
+        .find(|r| r[column("stage")] == "shear")
+        .expect("shear reached within 8,000 steps");
+    let value = |name: &str| -> f64 { start[column(name)].parse().expect("number") };
+    let (tension, compression, shear) = (
+        value("broken_tension"),
+        value("broken_compression"),
+        value("broken_shear"),
+    );
+    let broken = tension + compression + shear;
+    let bonds = value("bonds_total");
+    println!("at the start of shear: {tension} / {compression} / {shear} of {bonds} bonds");
+    assert!(broken >= 0.2 * bonds, "{broken} of {bonds} broken");
+    assert!(shear > tension, "shear {shear}, tension {tension}");
+    assert!(
+        compression <= 0.05 * broken,
+        "compression {compression} of {broken}"
+    );
+    assert!(value("breakage_marsal") > 0.0 && value("breakage_hardin") > 0.0);
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary"))
+            .expect("json");
+    let states = summary["gradation"]["states"]
+        .as_array()
+        .expect("gradation");
+    let at: Vec<&str> = states
+        .iter()
+        .map(|s| s["at"].as_str().expect("at"))
+        .collect();
+    assert_eq!(
+        at,
+        [
+            "base particles",
+            "end of compaction",
+            "end of confinement",
+            "end of run"
+        ]
+    );
+    let hardin: Vec<f64> = states
+        .iter()
+        .map(|s| s["breakage_hardin"].as_f64().expect("finite"))
+        .collect();
+    assert_eq!(hardin[0], 0.0);
+    assert!(hardin.windows(2).all(|w| w[1] >= w[0]), "{hardin:?}");
+}
+
+/// Test A's grains are rigid: `paper-a-small` allocates no bond, and none breaks in 3,000 steps.
+#[test]
+fn paper_a_small_has_no_bonds_and_does_not_break() {
+    let scene = scene::load("paper-a-small").expect("preset");
+    assert!(scene.world.bonds().is_empty());
+    let mut simulation = crumble::simulation::Simulation::new(&scene);
+    for _ in 0..3_000 {
+        simulation.advance().expect("stable");
+    }
+    assert!(simulation.world.breaks().is_empty());
+    assert_eq!(
+        simulation.world.clusters().count(),
+        scene.world.bodies().len()
+    );
+}

@@ -3,6 +3,7 @@
 
 use crate::analysis::History;
 use crate::analysis::biaxial::AXIAL_STRAIN;
+use crate::analysis::gradation::Gradation;
 use crate::analysis::record::{BONDS_TOTAL, broken_name};
 use crate::analysis::stress::contact_records;
 use crate::protocol::Stage;
@@ -61,6 +62,9 @@ pub struct Test {
     pub history: History,
     /// The contacts between particles at the history's first row in shear, if it was reached.
     pub pairs_at_shear_start: Option<Pairs>,
+    /// The particles' gradation of the base particles, at the end of each stage and at the
+    /// end of the run, each with what it is of (`base particles`, `end of confinement`, …).
+    pub gradations: Vec<(String, Gradation)>,
 }
 
 impl Test {
@@ -153,10 +157,19 @@ pub fn run_to_end_with(
             at_shear_start(&simulation);
         }
     }
+    let world = &simulation.world;
+    let mut gradations = vec![(
+        "base particles".to_owned(),
+        Gradation::of_base_particles(world.bodies()),
+    )];
+    for (stage, _, gradation) in &simulation.stage_gradations {
+        gradations.push((format!("end of {}", stage.name()), gradation.clone()));
+    }
     Ok(Test {
         name: scene.name.clone(),
         strength: scene.spec.bonds.strength(),
         history: simulation.history,
         pairs_at_shear_start,
+        gradations,
     })
 }

@@ -12,8 +12,10 @@ use std::path::{Path, PathBuf};
 
 use super::batch::{Test, run_all};
 use crate::analysis::biaxial::{
-    A, A_N, A_T, BOND_UTILISATION_MAX, COORDINATION, SIN_PHI, SIN_PHI_SFF, VOLUMETRIC_STRAIN,
+    A, A_N, A_T, BOND_UTILISATION_MAX, COORDINATION, COORDINATION_SUBPARTICLE, SIN_PHI,
+    SIN_PHI_SFF, VOLUMETRIC_STRAIN,
 };
+use crate::analysis::gradation::sieve_series;
 use crate::analysis::record::{BONDS_TOTAL, broken_name};
 use crate::export::csv::write_history;
 use crate::export::svg::{Series, line_plot};
@@ -39,6 +41,9 @@ const SFF_TOLERANCE: f64 = 0.05;
 const SFF_FROM_STRAIN: f64 = 0.01;
 /// The largest share of the broken bonds that are compression failures, for "next to none".
 const COMPRESSION_SHARE: f64 = 0.05;
+/// The paper's ratio of B's coordination number to A's ("about ¾"), which picks the
+/// definition of Z that its numbers fit.
+const PAPER_Z_RATIO: f64 = 0.75;
 
 /// What `compare-paper` was asked for.
 #[derive(Clone, Debug)]
@@ -80,14 +85,23 @@ pub fn run(options: &Options) -> Result<(), String> {
 /// Writes the plots of the shear stage of both tests into `out`.
 fn plots(a: &Test, b: &Test, out: &Path) -> Result<(), String> {
     std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
-    let plots: [(&str, &str, &str); 7] = [
+    let plots: [(&str, &str, &str); 8] = [
         ("sin-phi", SIN_PHI, "sin φ mobilised"),
         (
             "volumetric-strain",
             VOLUMETRIC_STRAIN,
             "volumetric strain (contraction +)",
         ),
-        ("coordination", COORDINATION, "coordination number"),
+        (
+            "coordination",
+            COORDINATION,
+            "coordination number (per particle)",
+        ),
+        (
+            "coordination-subparticle",
+            COORDINATION_SUBPARTICLE,
+            "coordination number (per sub-particle)",
+        ),
         ("anisotropy-a", A, "contact-normal anisotropy a"),
         ("anisotropy-an", A_N, "normal-force anisotropy aₙ"),
         ("anisotropy-at", A_T, "tangential-force anisotropy aₜ"),
@@ -126,6 +140,41 @@ fn plots(a: &Test, b: &Test, out: &Path) -> Result<(), String> {
         "broken bonds by mode, % of all bonds",
         AXIAL_STRAIN_LABEL,
         &breakage,
+    )?;
+    gradation_plot(b, &out.join("gradation.svg"))
+}
+
+/// B's gradation curves (% passing against the sieve opening, mm) of the base particles, at
+/// the end of each stage and at the end of the run.
+fn gradation_plot(b: &Test, path: &Path) -> Result<(), String> {
+    let largest = b
+        .gradations
+        .iter()
+        .map(|(_, g)| g.largest())
+        .fold(0.0, f64::max);
+    let smallest = b
+        .gradations
+        .iter()
+        .map(|(_, g)| g.size_at(0.0))
+        .fold(f64::INFINITY, f64::min);
+    let sieves = sieve_series(largest, smallest);
+    let series: Vec<Series> = b
+        .gradations
+        .iter()
+        .map(|(when, g)| {
+            let curve = sieves
+                .iter()
+                .rev()
+                .map(|&d| (1e3 * d, 100.0 * g.passing(d)))
+                .collect();
+            (format!("B: {when}"), curve)
+        })
+        .collect();
+    line_plot(
+        path,
+        "gradation of B's particles: % passing (by mass)",
+        "sieve opening, mm",
+        &series,
     )
 }
 
@@ -259,12 +308,25 @@ fn structure_checks(a: &Test, b: &Test) -> [Check; 4] {
         t.at_end_of(Stage::Shear, VOLUMETRIC_STRAIN)
             .unwrap_or(f64::NAN)
     };
-    let z_start = |t: &Test| {
-        t.shear_series(COORDINATION)
-            .first()
-            .map_or(f64::NAN, |p| p.1)
+    // The paper's numbers (B about ¾ of A) pick the definition: per particle or per
+    // sub-particle, whichever B/A at the start of shear lies closer to ¾.
+    let start_of =
+        |t: &Test, column: &str| t.shear_series(column).first().map_or(f64::NAN, |p| p.1);
+    let ratio_of = |column: &str| start_of(b, column) / start_of(a, column);
+    let (z_column, z_other) = if (ratio_of(COORDINATION_SUBPARTICLE) - PAPER_Z_RATIO).abs()
+        < (ratio_of(COORDINATION) - PAPER_Z_RATIO).abs()
+    {
+        (COORDINATION_SUBPARTICLE, COORDINATION)
+    } else {
+        (COORDINATION, COORDINATION_SUBPARTICLE)
     };
-    let z_end = |t: &Test| t.at_end_of(Stage::Shear, COORDINATION).unwrap_or(f64::NAN);
+    let definition = format!(
+        "Z as `{z_column}`: B/A at the start of shear is {:.2} counted that way and {:.2} as          `{z_other}`, and the paper's is about {PAPER_Z_RATIO}",
+        ratio_of(z_column),
+        ratio_of(z_other)
+    );
+    let z_start = |t: &Test| start_of(t, z_column);
+    let z_end = |t: &Test| t.at_end_of(Stage::Shear, z_column).unwrap_or(f64::NAN);
     let counted_by_pairs = match (a.pairs_at_shear_start, b.pairs_at_shear_start) {
         (Some(pa), Some(pb)) => format!(
             "a particle touches each neighbour at {:.2} contacts on average in A and {:.2} in \
@@ -278,6 +340,7 @@ fn structure_checks(a: &Test, b: &Test) -> [Check; 4] {
         ),
         _ => String::new(),
     };
+    let counted_by_pairs = format!("{definition}; {counted_by_pairs}");
     [
         Check::new(
             "A dilates more than B (ε_v at the end of shear lower for A, contraction positive)",
@@ -297,7 +360,7 @@ fn structure_checks(a: &Test, b: &Test) -> [Check; 4] {
         .because(counted_by_pairs),
         Check::new(
             "A's coordination number falls during shear",
-            format!("A: Z {:.2} → {:.2}", z_start(a), z_end(a)),
+            format!("A: Z {:.2} → {:.2} (`{z_column}`)", z_start(a), z_end(a)),
             Some(z_end(a) < z_start(a)),
         ),
         Check::new(
@@ -305,7 +368,7 @@ fn structure_checks(a: &Test, b: &Test) -> [Check; 4] {
                 "B's coordination number stays about constant or grows during shear (at least \
                  {KEPT_COORDINATION} of its start)"
             ),
-            format!("B: Z {:.2} → {:.2}", z_start(b), z_end(b)),
+            format!("B: Z {:.2} → {:.2} (`{z_column}`)", z_start(b), z_end(b)),
             Some(z_end(b) >= KEPT_COORDINATION * z_start(b)),
         ),
     ]
@@ -590,6 +653,7 @@ mod tests {
             strength: BondStrength::PAPER,
             history,
             pairs_at_shear_start: None,
+            gradations: Vec::new(),
         }
     }
 
