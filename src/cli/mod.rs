@@ -1,6 +1,8 @@
 //! The command line (feature `cli`): every subcommand of `crumble`, each in its own module.
 //!
 //! - `check SCENE`, `run SCENE --out DIR …`, `presets` ([`run`]): check, run and list scenes;
+//!   with frames, roses and VTK files every K steps and a video ([`pictures`], [`video`]);
+//! - `snapshot SCENE --at STEP --out FILE` ([`pictures`]): a frame as PNG or SVG;
 //! - `compare-paper` ([`compare`]): the paper's tests A and B against its statements;
 //! - `strength-study` ([`study`]): breakage with the bond strengths divided by factors;
 //! - `bench` and `bench-draw` ([`bench`]): the speed of the engine and of drawing a frame.
@@ -10,12 +12,14 @@
 pub mod batch;
 pub mod bench;
 pub mod compare;
+pub mod pictures;
 pub mod run;
 pub mod study;
+pub mod video;
 
 use std::path::PathBuf;
 
-use clap::{Parser, Subcommand};
+use clap::{Args, Parser, Subcommand};
 
 /// Crumble: 2D DEM of breakable angular grains.
 #[derive(Parser, Debug)]
@@ -24,6 +28,28 @@ pub struct Cli {
     /// What to do.
     #[command(subcommand)]
     pub command: Option<Command>,
+}
+
+/// How frames are drawn (`run --frames-every`, `snapshot`).
+#[derive(Args, Debug, Clone)]
+pub struct FrameArgs {
+    /// The frame's size in pixels, WIDTHxHEIGHT.
+    #[arg(long, value_name = "WxH", default_value = "1280x960")]
+    pub frame_size: String,
+    /// The optional layers to draw, comma-separated: bonds, force-chains, contact-normals,
+    /// particle-ids (default: bonds only, as in the viewer).
+    #[arg(long, value_delimiter = ',')]
+    pub layers: Vec<String>,
+}
+
+impl FrameArgs {
+    /// The size and layers, checked.
+    fn style(&self) -> Result<pictures::FrameStyle, String> {
+        Ok(pictures::FrameStyle {
+            size: pictures::parse_frame_size(&self.frame_size)?,
+            layers: pictures::parse_layers(&self.layers)?,
+        })
+    }
 }
 
 /// The subcommands.
@@ -62,6 +88,41 @@ pub enum Command {
         /// or `--set generate[0].count=50` (repeatable; checked like the scene itself).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
+        /// Also write DIR/frames/frame-<step>.png every K steps (from the first step on).
+        #[arg(long, value_name = "K")]
+        frames_every: Option<u64>,
+        /// Also write DIR/roses/roses-<step>.svg and .png every K steps.
+        #[arg(long, value_name = "K")]
+        roses_every: Option<u64>,
+        /// Also write ParaView files into DIR/vtk/ every K steps: particles-<step>.vtp,
+        /// links-<step>.vtp and the collection crumble.pvd.
+        #[arg(long, value_name = "K")]
+        vtk_every: Option<u64>,
+        /// At the end, encode the frames (needs --frames-every) into this video with ffmpeg
+        /// (or the program named by CRUMBLE_FFMPEG).
+        #[arg(long, value_name = "FILE.mp4")]
+        video: Option<PathBuf>,
+        /// How frames are drawn.
+        #[command(flatten)]
+        frame: FrameArgs,
+    },
+    /// Run a scene to a step and write a frame of it as PNG or SVG (by the file's extension),
+    /// with legend, scale bar and caption.
+    Snapshot {
+        /// Scene file or preset name.
+        scene: String,
+        /// The step to draw (0: the scene as built).
+        #[arg(long, default_value_t = 0)]
+        at: u64,
+        /// The picture: FILE.png or FILE.svg.
+        #[arg(long)]
+        out: PathBuf,
+        /// Change a value of the scene before it is built (repeatable, as for `run`).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// How the frame is drawn.
+        #[command(flatten)]
+        frame: FrameArgs,
     },
     /// List the embedded preset scenes: the name, then a short description.
     Presets,
@@ -139,6 +200,11 @@ pub fn execute(command: Command) -> Result<(), String> {
             threads,
             contacts_every,
             set,
+            frames_every,
+            roses_every,
+            vtk_every,
+            video,
+            frame,
         } => {
             run::configure_threads(threads)?;
             let scene = run::load_with_overrides(&scene, &set)?;
@@ -148,8 +214,26 @@ pub fn execute(command: Command) -> Result<(), String> {
                 resume,
                 save,
                 contacts_every,
+                periodic: pictures::PeriodicOptions {
+                    frames_every,
+                    roses_every,
+                    vtk_every,
+                    style: frame.style()?,
+                },
+                video,
             };
             run::run(&scene, &options)
+        }
+        Command::Snapshot {
+            scene,
+            at,
+            out,
+            set,
+            frame,
+        } => {
+            let style = frame.style()?;
+            let scene = run::load_with_overrides(&scene, &set)?;
+            pictures::snapshot(&scene, at, &out, &style)
         }
         Command::Presets => {
             run::presets();

@@ -5,6 +5,8 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use super::pictures::{PeriodicOptions, PeriodicOutputs};
+use super::video;
 use crate::analysis::stress::{ContactRecord, contact_records};
 use crate::export::csv::{write_breaks, write_contacts, write_history};
 use crate::export::{checkpoint, summary, to_file};
@@ -124,6 +126,10 @@ pub struct RunOptions {
     pub save: Option<PathBuf>,
     /// A contacts dump every this many steps.
     pub contacts_every: Option<u64>,
+    /// Frames, roses and VTK files every so many steps.
+    pub periodic: PeriodicOptions,
+    /// A video of the frames to encode with ffmpeg at the end.
+    pub video: Option<PathBuf>,
 }
 
 /// How a run went: the stability error that stopped it, if any, and its wall-clock time.
@@ -133,16 +139,27 @@ struct Outcome {
 }
 
 /// Runs a scene (or a checkpoint of one) and writes its outputs: `history.csv`,
-/// `summary.json`, `breaks.csv` (with breakage), a checkpoint (with `--save`), and contacts
-/// dumps every `contacts_every` steps (each with its history row).
+/// `summary.json`, `breaks.csv` (with breakage), a checkpoint (with `--save`), contacts
+/// dumps every `contacts_every` steps (each with its history row), the periodic frames, roses
+/// and VTK files, and at the end the video of the frames.
 pub fn run(scene: &Scene, options: &RunOptions) -> Result<(), String> {
+    if options.video.is_some() && options.periodic.frames_every.is_none() {
+        return Err("--video needs --frames-every K: the video is made of the frames".to_owned());
+    }
     let mut simulation = start(scene, options.resume.as_deref())?;
     let limit = step_limit(scene, options.steps, &simulation)?;
     let out = options.out.as_path();
     fs::create_dir_all(out)
         .map_err(|e| format!("{}: cannot create the folder: {e}", out.display()))?;
+    let mut periodic = PeriodicOutputs::new(out, &scene.name, options.periodic)?;
     let first_step = simulation.world.step_count();
-    let outcome = advance(&mut simulation, limit, out, options.contacts_every)?;
+    let outcome = advance(
+        &mut simulation,
+        limit,
+        out,
+        options.contacts_every,
+        &mut periodic,
+    )?;
     let steps_run = simulation.world.step_count() - first_step;
     let summary = summary::of_run(
         scene,
@@ -167,11 +184,14 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<(), String> {
             .map_or(String::new(), |s| format!(", stage {}", s.name())),
         out.display()
     );
-    match outcome.failure {
-        Some(message) => Err(format!(
-            "{message}\nthe run stopped; its last good state is in {}",
+    if let Some(failure) = outcome.failure {
+        return Err(format!(
+            "{failure}\nthe run stopped; its last good state is in {}",
             out.display()
-        )),
+        ));
+    }
+    match &options.video {
+        Some(path) => video::encode(periodic.frames(), path),
         None => Ok(()),
     }
 }
@@ -202,18 +222,21 @@ fn step_limit(scene: &Scene, steps: Option<u64>, simulation: &Simulation) -> Res
 }
 
 /// Advances up to `limit` steps (or to the run's own end), with a history row at the last
-/// step and a contacts dump into `out/contacts/` every `contacts_every` steps, showing a
-/// progress bar on a terminal.
+/// step, a contacts dump into `out/contacts/` every `contacts_every` steps and the
+/// `periodic` outputs when they are due (from the first step on), showing a progress bar on
+/// a terminal.
 fn advance(
     simulation: &mut Simulation,
     limit: u64,
     out: &Path,
     contacts_every: Option<u64>,
+    periodic: &mut PeriodicOutputs,
 ) -> Result<Outcome, String> {
     if contacts_every.is_some() {
         let records = contact_records(&simulation.world);
         dump_contacts(out, &records, simulation.world.step_count())?;
     }
+    periodic.at_step(simulation)?;
     let progress = progress_bar(if limit == u64::MAX { 0 } else { limit });
     let started = Instant::now();
     let mut failure = None;
@@ -235,6 +258,7 @@ fn advance(
                 } else if !recorded && k + 1 == limit {
                     simulation.record();
                 }
+                periodic.at_step(simulation)?;
             }
         }
         if simulation.finished() {

@@ -3,15 +3,26 @@
 //! - [`csv`]: the history, the bond failures and the contacts dumps;
 //! - [`summary`]: the JSON summary of a run (`summary.json`);
 //! - [`svg`]: SVG line plots (feature `cli`);
-//! - [`checkpoint`]: a simulation's whole state, to resume bit for bit (`--save`, `--resume`).
+//! - [`checkpoint`]: a simulation's whole state, to resume bit for bit (`--save`, `--resume`);
+//! - [`frame`]: a frame of the draw list as SVG, and as PNG (feature `export-image`, through
+//!   [`raster`]); [`svg_doc`] is the SVG writer both use;
+//! - [`roses`]: the rose plots of the contacts, SVG and PNG;
+//! - [`vtk`]: ParaView's PolyData of the particles and of the bonds and contacts, and the
+//!   `.pvd` collection over time.
 //!
 //! Each writer takes an `impl Write` (or returns the text); [`to_file`] puts one in a file.
 
 pub mod checkpoint;
 pub mod csv;
+pub mod frame;
+#[cfg(feature = "export-image")]
+pub mod raster;
+pub mod roses;
 pub mod summary;
 #[cfg(feature = "cli")]
 pub mod svg;
+pub mod svg_doc;
+pub mod vtk;
 
 use std::fs::File;
 use std::io::{self, BufWriter, Write};

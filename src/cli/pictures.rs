@@ -1,0 +1,272 @@
+//! The pictures and ParaView files of a run: a frame or the roses of the current state
+//! (`crumble snapshot`), and the ones `crumble run` writes every K steps (`--frames-every`,
+//! `--roses-every`, `--vtk-every`) with the frame's options (`--frame-size`, `--layers`).
+
+use std::fs;
+use std::path::{Path, PathBuf};
+
+use crate::analysis::fabric::rose;
+use crate::analysis::stress::contact_records;
+use crate::draw::{DrawList, Layers};
+use crate::export::frame::{self, FrameOptions};
+use crate::export::roses::{self, RoseCaption};
+use crate::export::vtk::VtkSeries;
+use crate::simulation::Simulation;
+
+/// The names `--layers` accepts, with the layer each turns on.
+pub const LAYER_NAMES: [&str; 4] = ["bonds", "force-chains", "contact-normals", "particle-ids"];
+
+/// The layers named in `names` (each one of [`LAYER_NAMES`]) on, the others off; no names
+/// at all is the viewer's default ([`Layers::default`]).
+pub fn parse_layers(names: &[String]) -> Result<Layers, String> {
+    if names.is_empty() {
+        return Ok(Layers::default());
+    }
+    let mut layers = Layers {
+        bond_utilisation: false,
+        force_chains: false,
+        contact_normals: false,
+        particle_ids: false,
+    };
+    for name in names {
+        let flag = match name.trim() {
+            "bonds" => &mut layers.bond_utilisation,
+            "force-chains" => &mut layers.force_chains,
+            "contact-normals" => &mut layers.contact_normals,
+            "particle-ids" => &mut layers.particle_ids,
+            other => {
+                return Err(format!(
+                    "--layers: unknown layer `{other}` (one of {})",
+                    LAYER_NAMES.join(", ")
+                ));
+            }
+        };
+        *flag = true;
+    }
+    Ok(layers)
+}
+
+/// The smallest and largest side of a frame, pixels.
+pub const FRAME_SIDES: std::ops::RangeInclusive<u32> = 16..=8192;
+
+/// The size `WxH` in pixels (e.g. `1280x960`), each side within [`FRAME_SIDES`].
+pub fn parse_frame_size(text: &str) -> Result<(u32, u32), String> {
+    let bad = || {
+        format!(
+            "--frame-size {text}: expected WIDTHxHEIGHT in pixels, each from {} to {}, e.g. 1280x960",
+            FRAME_SIDES.start(),
+            FRAME_SIDES.end()
+        )
+    };
+    let (w, h) = text.split_once(['x', 'X']).ok_or_else(bad)?;
+    let side = |s: &str| {
+        s.trim()
+            .parse::<u32>()
+            .ok()
+            .filter(|v| FRAME_SIDES.contains(v))
+    };
+    Ok((side(w).ok_or_else(bad)?, side(h).ok_or_else(bad)?))
+}
+
+/// How a frame is drawn: its size and layers (the rest as [`FrameOptions::default`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FrameStyle {
+    /// Width and height, pixels.
+    pub size: (u32, u32),
+    /// The layers drawn.
+    pub layers: Layers,
+}
+
+/// The caption of a frame: the scene, the step, the time and the stage.
+fn caption(scene: &str, simulation: &Simulation) -> String {
+    let world = &simulation.world;
+    let stage = simulation
+        .stage()
+        .map_or(String::new(), |s| format!(" · {}", s.name()));
+    format!(
+        "{scene} · step {} · t = {:.4e} s{stage}",
+        world.step_count(),
+        world.time()
+    )
+}
+
+/// Writes a frame of `simulation` to `path`: PNG or SVG by its extension.
+pub fn write_frame(
+    path: &Path,
+    scene: &str,
+    simulation: &Simulation,
+    style: &FrameStyle,
+) -> Result<(), String> {
+    let list = DrawList::of_world(&simulation.world, &style.layers, None);
+    let options = FrameOptions {
+        width: style.size.0,
+        height: style.size.1,
+        caption: Some(caption(scene, simulation)),
+        ..FrameOptions::default()
+    };
+    let bytes = match extension(path).as_deref() {
+        Some("png") => frame::to_png(&list, &style.layers, &options)?,
+        Some("svg") => frame::to_svg(&list, &style.layers, &options).into_bytes(),
+        _ => {
+            return Err(format!(
+                "{}: the file must end in .png or .svg",
+                path.display()
+            ));
+        }
+    };
+    fs::write(path, bytes).map_err(|e| format!("{}: cannot write: {e}", path.display()))
+}
+
+/// The lower-case extension of `path`, if any.
+fn extension(path: &Path) -> Option<String> {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
+}
+
+/// Writes `roses-<step>.svg` and `roses-<step>.png` of the interparticle contacts of
+/// `simulation` into `folder`.
+pub fn write_roses(folder: &Path, simulation: &Simulation) -> Result<(), String> {
+    let world = &simulation.world;
+    let rose = rose(&contact_records(world), roses::DEFAULT_BINS);
+    let caption = RoseCaption {
+        step: world.step_count(),
+        stage: simulation.stage().map(|s| s.name()),
+    };
+    let stem = folder.join(format!("roses-{}", world.step_count()));
+    let svg = stem.with_extension("svg");
+    fs::write(&svg, roses::to_svg(&rose, &caption))
+        .map_err(|e| format!("{}: cannot write: {e}", svg.display()))?;
+    let png = stem.with_extension("png");
+    fs::write(&png, roses::to_png(&rose, &caption)?)
+        .map_err(|e| format!("{}: cannot write: {e}", png.display()))
+}
+
+/// What `crumble run` writes every K steps.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PeriodicOptions {
+    /// A frame (`frames/frame-<step>.png`) every this many steps.
+    pub frames_every: Option<u64>,
+    /// Roses (`roses/roses-<step>.svg` and `.png`) every this many steps.
+    pub roses_every: Option<u64>,
+    /// VTK files (`vtk/`) every this many steps.
+    pub vtk_every: Option<u64>,
+    /// How frames are drawn.
+    pub style: FrameStyle,
+}
+
+/// The periodic outputs of a run in progress.
+#[derive(Debug)]
+pub struct PeriodicOutputs {
+    options: PeriodicOptions,
+    out: PathBuf,
+    scene: String,
+    vtk: Option<VtkSeries>,
+    frames: Vec<PathBuf>,
+}
+
+/// Creates `folder`, the error naming it.
+fn create_folder(folder: &Path) -> Result<(), String> {
+    fs::create_dir_all(folder)
+        .map_err(|e| format!("{}: cannot create the folder: {e}", folder.display()))
+}
+
+impl PeriodicOutputs {
+    /// The outputs of a run of `scene` into `out` (its sub-folders created as needed); an
+    /// interval of 0 is an error.
+    pub fn new(out: &Path, scene: &str, options: PeriodicOptions) -> Result<Self, String> {
+        for (flag, every) in [
+            ("--frames-every", options.frames_every),
+            ("--roses-every", options.roses_every),
+            ("--vtk-every", options.vtk_every),
+        ] {
+            if every == Some(0) {
+                return Err(format!("{flag} 0: the interval must be at least 1 step"));
+            }
+        }
+        if options.frames_every.is_some() {
+            create_folder(&out.join("frames"))?;
+        }
+        if options.roses_every.is_some() {
+            create_folder(&out.join("roses"))?;
+        }
+        let vtk = match options.vtk_every {
+            Some(_) => Some(VtkSeries::new(&out.join("vtk"))?),
+            None => None,
+        };
+        Ok(Self {
+            options,
+            out: out.to_owned(),
+            scene: scene.to_owned(),
+            vtk,
+            frames: Vec::new(),
+        })
+    }
+
+    /// Writes whatever is due at the simulation's current step (a multiple of its interval).
+    pub fn at_step(&mut self, simulation: &Simulation) -> Result<(), String> {
+        let step = simulation.world.step_count();
+        let due = |every: Option<u64>| every.is_some_and(|k| step.is_multiple_of(k));
+        if due(self.options.frames_every) {
+            let path = self.out.join("frames").join(format!("frame-{step}.png"));
+            write_frame(&path, &self.scene, simulation, &self.options.style)?;
+            self.frames.push(path);
+        }
+        if due(self.options.roses_every) {
+            write_roses(&self.out.join("roses"), simulation)?;
+        }
+        if due(self.options.vtk_every)
+            && let Some(series) = &mut self.vtk
+        {
+            series.write(&simulation.world)?;
+        }
+        Ok(())
+    }
+
+    /// The frames written so far, in order.
+    pub fn frames(&self) -> &[PathBuf] {
+        &self.frames
+    }
+}
+
+/// `crumble snapshot`: runs `scene` to step `at` and writes its frame to `path` (PNG or SVG by
+/// the extension). A run that stops early (an unstable step, or the protocol's end) is an
+/// error naming the step it reached.
+pub fn snapshot(
+    scene: &crate::scene::Scene,
+    at: u64,
+    path: &Path,
+    style: &FrameStyle,
+) -> Result<(), String> {
+    if extension(path).is_none_or(|e| e != "png" && e != "svg") {
+        return Err(format!(
+            "{}: the file must end in .png or .svg",
+            path.display()
+        ));
+    }
+    let mut simulation = Simulation::new(scene);
+    while simulation.world.step_count() < at {
+        if simulation.finished() {
+            return Err(format!(
+                "{}: the test ended at step {}, before step {at}",
+                scene.name,
+                simulation.world.step_count()
+            ));
+        }
+        simulation.advance().map_err(|e| {
+            format!(
+                "{}: the run stopped at step {}: {e}",
+                scene.name,
+                simulation.world.step_count()
+            )
+        })?;
+    }
+    write_frame(path, &scene.name, &simulation, style)?;
+    eprintln!(
+        "{}: step {} drawn into {}",
+        scene.name,
+        simulation.world.step_count(),
+        path.display()
+    );
+    Ok(())
+}

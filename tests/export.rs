@@ -1,0 +1,1 @@
+//! Exported frames, roses and ParaView files read back.
