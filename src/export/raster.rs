@@ -2,7 +2,8 @@
 //! rasteriser, paints it; no GPU. Every PNG Crumble writes is the picture of its SVG, so the
 //! two formats show the same thing.
 //!
-//! Text is set in one embedded font (egui's default, Ubuntu Light) as the SVG's `sans-serif`;
+//! Text is set in the embedded fonts (egui's defaults: Ubuntu Light as the SVG's `sans-serif`,
+//! Hack for the glyphs it lacks);
 //! no system font is read, so a picture is the same on every machine with the same build.
 
 use std::sync::{Arc, OnceLock};
@@ -16,6 +17,8 @@ fn fonts() -> Arc<usvg::fontdb::Database> {
         .get_or_init(|| {
             let mut database = usvg::fontdb::Database::new();
             database.load_font_data(epaint_default_fonts::UBUNTU_LIGHT.to_vec());
+            // The fallback for the glyphs Ubuntu Light lacks (∝, ½ …), as in egui.
+            database.load_font_data(epaint_default_fonts::HACK_REGULAR.to_vec());
             let family = database
                 .faces()
                 .next()

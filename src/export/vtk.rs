@@ -191,10 +191,8 @@ pub fn write_particles(w: &mut impl Write, world: &World) -> io::Result<()> {
     let bonds = body_bonds(world);
     let mut points = Vec::new();
     let mut offsets = Vec::with_capacity(world.bodies().len());
-    let mut vertices = Vec::new();
     for body in world.bodies() {
-        body.world_vertices_into(&mut vertices);
-        points.extend_from_slice(&vertices);
+        body.world_vertices_into(&mut points);
         offsets.push(points.len());
     }
     let bodies = world.bodies();
