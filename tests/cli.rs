@@ -359,3 +359,173 @@ fn strength_study_refuses_factors_below_one() {
         text(&out.stderr)
     );
 }
+
+/// The steps of the files `prefix-<step>.ext` in `folder`, sorted.
+fn steps_of(folder: &std::path::Path, prefix: &str, ext: &str) -> Vec<u64> {
+    let mut steps: Vec<u64> = std::fs::read_dir(folder)
+        .unwrap_or_else(|e| panic!("{}: {e}", folder.display()))
+        .filter_map(|entry| {
+            let name = entry.ok()?.file_name().into_string().ok()?;
+            name.strip_prefix(prefix)?.strip_suffix(ext)?.parse().ok()
+        })
+        .collect();
+    steps.sort_unstable();
+    steps
+}
+
+#[test]
+fn run_writes_frames_roses_and_vtk_at_the_asked_steps() {
+    let dir = scratch("run-pictures");
+    let out = crumble(&[
+        "run",
+        "paper-b-small",
+        "--steps",
+        "120",
+        "--out",
+        dir.to_str().unwrap(),
+        "--frames-every",
+        "40",
+        "--frame-size",
+        "160x120",
+        "--roses-every",
+        "60",
+        "--vtk-every",
+        "50",
+        "--layers",
+        "bonds,force-chains",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert_eq!(
+        steps_of(&dir.join("frames"), "frame-", ".png"),
+        [0, 40, 80, 120]
+    );
+    let frame = std::fs::read(dir.join("frames/frame-40.png")).unwrap();
+    // The PNG signature, then the IHDR chunk with the asked width and height.
+    assert_eq!(&frame[..8], b"\x89PNG\r\n\x1a\n");
+    assert_eq!(&frame[16..24], &[0, 0, 0, 160, 0, 0, 0, 120]);
+    assert_eq!(steps_of(&dir.join("roses"), "roses-", ".svg"), [0, 60, 120]);
+    assert_eq!(steps_of(&dir.join("roses"), "roses-", ".png"), [0, 60, 120]);
+    let vtk = dir.join("vtk");
+    assert_eq!(steps_of(&vtk, "particles-", ".vtp"), [0, 50, 100]);
+    assert_eq!(steps_of(&vtk, "links-", ".vtp"), [0, 50, 100]);
+    let pvd = std::fs::read_to_string(vtk.join("crumble.pvd")).unwrap();
+    let files: Vec<&str> = pvd
+        .split("file=\"")
+        .skip(1)
+        .filter_map(|s| s.split('"').next())
+        .collect();
+    assert_eq!(
+        files,
+        [
+            "particles-0.vtp",
+            "links-0.vtp",
+            "particles-50.vtp",
+            "links-50.vtp",
+            "particles-100.vtp",
+            "links-100.vtp"
+        ]
+    );
+}
+
+#[test]
+fn video_without_ffmpeg_says_how_to_install_it_and_keeps_the_frames() {
+    let dir = scratch("run-video-no-ffmpeg");
+    let out = Command::new(env!("CARGO_BIN_EXE_crumble"))
+        .args([
+            "run",
+            "collision",
+            "--steps",
+            "20",
+            "--out",
+            dir.to_str().unwrap(),
+            "--frames-every",
+            "10",
+            "--frame-size",
+            "64x48",
+            "--video",
+        ])
+        .arg(dir.join("run.mp4"))
+        .env("CRUMBLE_FFMPEG", dir.join("no-such-ffmpeg"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let stderr = text(&out.stderr);
+    assert!(stderr.contains("apt-get install ffmpeg"), "{stderr}");
+    assert!(stderr.contains("the 3 frames are kept"), "{stderr}");
+    assert_eq!(steps_of(&dir.join("frames"), "frame-", ".png"), [0, 10, 20]);
+    assert!(!dir.join("run.mp4").exists());
+    // The run's own outputs are written before the video is tried.
+    assert!(dir.join("history.csv").exists());
+}
+
+#[test]
+fn video_needs_frames_and_bad_frame_options_are_refused() {
+    let dir = scratch("run-video-bad");
+    let d = dir.to_str().unwrap();
+    let out = crumble(&[
+        "run",
+        "collision",
+        "--steps",
+        "5",
+        "--out",
+        d,
+        "--video",
+        "x.mp4",
+    ]);
+    assert!(!out.status.success());
+    assert!(text(&out.stderr).contains("--video needs --frames-every"));
+    for (flag, value, message) in [
+        (
+            "--frame-size",
+            "12x9000",
+            "--frame-size 12x9000: expected WIDTHxHEIGHT",
+        ),
+        ("--layers", "bonds,rainbows", "unknown layer `rainbows`"),
+        (
+            "--frames-every",
+            "0",
+            "--frames-every 0: the interval must be at least 1",
+        ),
+    ] {
+        let out = crumble(&["run", "collision", "--steps", "5", "--out", d, flag, value]);
+        assert_eq!(out.status.code(), Some(1), "{flag} {value}");
+        assert!(text(&out.stderr).contains(message), "{}", text(&out.stderr));
+    }
+}
+
+#[test]
+fn snapshot_writes_a_png_or_an_svg_of_the_asked_step() {
+    let dir = scratch("snapshot");
+    let png = dir.join("at-30.png");
+    let out = crumble(&[
+        "snapshot",
+        "collision",
+        "--at",
+        "30",
+        "--out",
+        png.to_str().unwrap(),
+        "--frame-size",
+        "200x100",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let bytes = std::fs::read(&png).unwrap();
+    assert_eq!(&bytes[16..24], &[0, 0, 0, 200, 0, 0, 0, 100]);
+    let svg = dir.join("at-30.svg");
+    let out = crumble(&[
+        "snapshot",
+        "collision",
+        "--at",
+        "30",
+        "--out",
+        svg.to_str().unwrap(),
+        "--layers",
+        "particle-ids",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let svg = std::fs::read_to_string(&svg).unwrap();
+    assert!(svg.contains("viewBox=\"0 0 1280 960\""));
+    assert!(svg.contains("<g id=\"particle-ids\">") && !svg.contains("<g id=\"bonds\">"));
+    assert!(svg.contains("step 30"), "the caption names the step");
+    let out = crumble(&["snapshot", "collision", "--out", "x.gif"]);
+    assert!(text(&out.stderr).contains("must end in .png or .svg"));
+}
