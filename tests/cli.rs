@@ -529,3 +529,36 @@ fn snapshot_writes_a_png_or_an_svg_of_the_asked_step() {
     let out = crumble(&["snapshot", "collision", "--out", "x.gif"]);
     assert!(text(&out.stderr).contains("must end in .png or .svg"));
 }
+
+#[test]
+fn run_plots_writes_one_svg_per_history_column() {
+    let dir = scratch("run-plots");
+    let out = crumble(&[
+        "run",
+        "paper-b-small",
+        "--steps",
+        "300",
+        "--out",
+        dir.to_str().unwrap(),
+        "--plots",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let history = std::fs::read_to_string(dir.join("history.csv")).unwrap();
+    let mut expected: Vec<String> = history
+        .lines()
+        .next()
+        .unwrap()
+        .split(',')
+        .filter(|c| !["step", "time", "stage"].contains(c))
+        .map(|c| format!("{c}.svg"))
+        .collect();
+    expected.sort();
+    let mut written: Vec<String> = std::fs::read_dir(dir.join("plots"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    written.sort();
+    assert_eq!(written, expected);
+    let plot = std::fs::read_to_string(dir.join("plots").join(&written[0])).unwrap();
+    assert!(plot.contains("<svg") && plot.contains("step"), "{plot}");
+}

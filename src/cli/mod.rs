@@ -105,6 +105,9 @@ pub enum Command {
         /// How frames are drawn.
         #[command(flatten)]
         frame: FrameArgs,
+        /// Also plot each history column against the step into DIR/plots/<column>.svg.
+        #[arg(long)]
+        plots: bool,
     },
     /// Run a scene to a step and write a frame of it as PNG or SVG (by the file's extension),
     /// with legend, scale bar and caption.
@@ -205,6 +208,7 @@ pub fn execute(command: Command) -> Result<(), String> {
             vtk_every,
             video,
             frame,
+            plots,
         } => {
             run::configure_threads(threads)?;
             let scene = run::load_with_overrides(&scene, &set)?;
@@ -221,6 +225,7 @@ pub fn execute(command: Command) -> Result<(), String> {
                     style: frame.style()?,
                 },
                 video,
+                plots,
             };
             run::run(&scene, &options)
         }

@@ -1,15 +1,19 @@
 //! The pictures and ParaView files of a run: a frame or the roses of the current state
-//! (`crumble snapshot`), and the ones `crumble run` writes every K steps (`--frames-every`,
-//! `--roses-every`, `--vtk-every`) with the frame's options (`--frame-size`, `--layers`).
+//! (`crumble snapshot`), the ones `crumble run` writes every K steps (`--frames-every`,
+//! `--roses-every`, `--vtk-every`) with the frame's options (`--frame-size`, `--layers`), and
+//! the history's plots (`--plots`).
 
 use std::fs;
 use std::path::{Path, PathBuf};
 
 use crate::analysis::fabric::rose;
+use crate::analysis::history::{History, STAGE};
+use crate::analysis::record;
 use crate::analysis::stress::contact_records;
 use crate::draw::{DrawList, Layers};
 use crate::export::frame::{self, FrameOptions};
 use crate::export::roses::{self, RoseCaption};
+use crate::export::svg::{Series, line_plot};
 use crate::export::vtk::VtkSeries;
 use crate::simulation::Simulation;
 
@@ -268,5 +272,33 @@ pub fn snapshot(
         simulation.world.step_count(),
         path.display()
     );
+    Ok(())
+}
+
+/// Writes the history's plots into `folder` (created if missing): `<column>.svg` for each
+/// column but the step, the time and the stage, against the step.
+pub fn write_history_plots(folder: &Path, history: &History) -> Result<(), String> {
+    create_folder(folder)?;
+    let Some(steps) = history.column(record::STEP) else {
+        return Err("the history has no step column to plot against".to_owned());
+    };
+    for column in history.columns() {
+        let name = column.name.as_ref();
+        if [record::STEP, record::TIME, STAGE].contains(&name) {
+            continue;
+        }
+        let values = history.column(name).unwrap_or_default();
+        let title = match column.unit {
+            "" => name.to_owned(),
+            unit => format!("{name} ({unit})"),
+        };
+        let series: Series = (name.to_owned(), steps.iter().copied().zip(values).collect());
+        line_plot(
+            &folder.join(format!("{name}.svg")),
+            &title,
+            record::STEP,
+            &[series],
+        )?;
+    }
     Ok(())
 }

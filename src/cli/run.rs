@@ -5,7 +5,7 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use super::pictures::{PeriodicOptions, PeriodicOutputs};
+use super::pictures::{self, PeriodicOptions, PeriodicOutputs};
 use super::video;
 use crate::analysis::stress::{ContactRecord, contact_records};
 use crate::export::csv::{write_breaks, write_contacts, write_history};
@@ -130,6 +130,8 @@ pub struct RunOptions {
     pub periodic: PeriodicOptions,
     /// A video of the frames to encode with ffmpeg at the end.
     pub video: Option<PathBuf>,
+    /// Whether to plot the history's columns into `plots/`.
+    pub plots: bool,
 }
 
 /// How a run went: the stability error that stopped it, if any, and its wall-clock time.
@@ -141,7 +143,7 @@ struct Outcome {
 /// Runs a scene (or a checkpoint of one) and writes its outputs: `history.csv`,
 /// `summary.json`, `breaks.csv` (with breakage), a checkpoint (with `--save`), contacts
 /// dumps every `contacts_every` steps (each with its history row), the periodic frames, roses
-/// and VTK files, and at the end the video of the frames.
+/// and VTK files, the history's plots (with `plots`), and at the end the video of the frames.
 pub fn run(scene: &Scene, options: &RunOptions) -> Result<(), String> {
     if options.video.is_some() && options.periodic.frames_every.is_none() {
         return Err("--video needs --frames-every K: the video is made of the frames".to_owned());
@@ -169,6 +171,9 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<(), String> {
         outcome.failure.as_deref(),
     );
     write_outputs(&simulation, out, &summary)?;
+    if options.plots {
+        pictures::write_history_plots(&out.join("plots"), &simulation.history)?;
+    }
     if let Some(path) = &options.save {
         fs::write(path, checkpoint::save(&simulation))
             .map_err(|e| format!("{}: cannot write the checkpoint: {e}", path.display()))?;
