@@ -119,14 +119,14 @@ fn a_frame_with_breakage_as_png_matches_its_golden_image() {
     let simulation = crushed();
     let list = DrawList::of_world(&simulation.world, &Layers::ALL, Some(0));
     let options = FrameOptions {
-        width: 480,
-        height: 360,
+        width: 800,
+        height: 480,
         caption: Some(format!("step {}", simulation.world.step_count())),
         ..FrameOptions::default()
     };
     let png = frame::to_png(&list, &Layers::ALL, &options).unwrap();
     let pixels = Pixels::decode(&png);
-    assert_eq!((pixels.width, pixels.height), (480, 360));
+    assert_eq!((pixels.width, pixels.height), (800, 480));
     assert_matches_golden(&png, "frame-crush-single.png");
 }
 
@@ -203,16 +203,18 @@ fn a_frame_of_a_region_shows_that_region_and_the_whole_scene_fits() {
     let simulation = crushed();
     let list = DrawList::of_world(&simulation.world, &Layers::default(), None);
     let extent = list.extent.unwrap();
+    let (width, height) = (800.0, 500.0);
     let fit = FrameOptions {
-        width: 500,
+        width: 800,
         height: 500,
         ..FrameOptions::default()
     };
-    let t = PixelTransform::of(&list, &fit);
+    let layers = Layers::default();
+    let t = PixelTransform::of(&list, &layers, &fit);
     for corner in [extent.min, extent.max] {
         let (x, y) = t.to_pixel(corner);
-        assert!((-1e-9..=500.0 + 1e-9).contains(&x), "{x}");
-        assert!((-1e-9..=500.0 + 1e-9).contains(&y), "{y}");
+        assert!((-1e-9..=width + 1e-9).contains(&x), "{x}");
+        assert!((-1e-9..=height + 1e-9).contains(&y), "{y}");
     }
     // A quarter of the scene around its centre: twice the scale of the fit.
     let half = 0.25 * extent.size();
@@ -223,9 +225,25 @@ fn a_frame_of_a_region_shows_that_region_and_the_whole_scene_fits() {
         }),
         ..fit.clone()
     };
-    let zoomed = PixelTransform::of(&list, &region);
+    let zoomed = PixelTransform::of(&list, &layers, &region);
     assert!((zoomed.scale / t.scale - 2.0).abs() < 1e-9);
-    assert_eq!(zoomed.to_pixel(extent.centre()), (250.0, 250.0));
+    let middle = zoomed.to_pixel(extent.centre());
+    assert_eq!(middle, t.to_pixel(extent.centre()));
+    // The legend's column on the left and the footer are kept clear, so the scene's centre
+    // is right of and above the frame's; without them it is the frame's.
+    assert!(
+        middle.0 > 0.5 * width + 100.0 && middle.1 < 0.5 * height,
+        "{middle:?}"
+    );
+    let bare = FrameOptions {
+        legend: false,
+        scale_bar: false,
+        ..region
+    };
+    assert_eq!(
+        PixelTransform::of(&list, &layers, &bare).to_pixel(extent.centre()),
+        (0.5 * width, 0.5 * height)
+    );
 }
 
 #[test]

@@ -101,12 +101,39 @@ pub fn layer_groups(layers: &Layers, options: &FrameOptions) -> Vec<&'static str
     groups
 }
 
-/// World to pixel coordinates: the view's box centred in the frame at the largest scale that
-/// shows all of it, y up in the world and down in the picture.
+/// Where the legend's box starts from the frame's corner, and the space around it, pixels.
+const LEGEND_MARGIN: f64 = 10.0;
+
+/// The height of a legend row, pixels.
+const LEGEND_ROW: f64 = 18.0;
+
+/// The strip kept clear at the bottom for the scale bar and the caption, pixels.
+const FOOTER: f64 = 36.0;
+
+/// The width and height of the legend's box for `entries`, pixels: a generous estimate of the
+/// text's width (the font's widest glyphs are about 0.6 em).
+fn legend_size(entries: &[draw::LegendEntry]) -> (f64, f64) {
+    let longest = entries
+        .iter()
+        .map(|e| e.text.chars().count())
+        .max()
+        .unwrap_or(0);
+    (
+        34.0 + 0.6 * TEXT_SIZE_PX * longest as f64,
+        8.0 + LEGEND_ROW * entries.len() as f64,
+    )
+}
+
+/// World to pixel coordinates: the view's box centred in the part of the frame the legend
+/// (a column on the left) and the footer (the scale bar and caption) leave free, when they
+/// leave at least half of it, at the largest scale that shows all of it; y up in the world
+/// and down in the picture.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PixelTransform {
-    /// The world point at the frame's centre, m.
+    /// The world point at the middle of the free area, m.
     pub centre: DVec2,
+    /// The pixel it is drawn at.
+    pub origin: DVec2,
     /// Pixels per metre.
     pub scale: f64,
     /// The frame's size, pixels.
@@ -114,9 +141,9 @@ pub struct PixelTransform {
 }
 
 impl PixelTransform {
-    /// The transform of a frame of `list` with `options`. A view with no extent (an empty
-    /// list) shows the unit box around the origin.
-    pub fn of(list: &DrawList, options: &FrameOptions) -> Self {
+    /// The transform of a frame of `list` (drawn with `layers`) with `options`. A view with
+    /// no extent (an empty list) shows the unit box around the origin.
+    pub fn of(list: &DrawList, layers: &Layers, options: &FrameOptions) -> Self {
         let region = match options.view {
             FrameView::Fit => list.extent,
             FrameView::Region(extent) => Some(extent),
@@ -126,10 +153,23 @@ impl PixelTransform {
             max: DVec2::splat(0.5),
         });
         let size = DVec2::new(f64::from(options.width), f64::from(options.height));
+        let (mut min, mut max) = (DVec2::ZERO, size);
+        if options.legend {
+            let (width, _) = legend_size(&draw::legend(layers));
+            let left = width + 2.0 * LEGEND_MARGIN;
+            if size.x - left >= 0.5 * size.x {
+                min.x = left;
+            }
+        }
+        if (options.scale_bar || options.caption.is_some()) && size.y - FOOTER >= 0.5 * size.y {
+            max.y -= FOOTER;
+        }
+        let area = max - min;
         let span = region.size().max(DVec2::splat(f64::MIN_POSITIVE));
-        let scale = (size.x / span.x).min(size.y / span.y);
+        let scale = (area.x / span.x).min(area.y / span.y);
         Self {
             centre: region.centre(),
+            origin: 0.5 * (min + max),
             scale: if scale.is_finite() && scale > 0.0 {
                 scale
             } else {
@@ -142,13 +182,13 @@ impl PixelTransform {
     /// The pixel of world point `p`.
     pub fn to_pixel(&self, p: DVec2) -> (f64, f64) {
         let d = (p - self.centre) * self.scale;
-        (0.5 * self.size.x + d.x, 0.5 * self.size.y - d.y)
+        (self.origin.x + d.x, self.origin.y - d.y)
     }
 }
 
 /// The SVG of a frame of `list` (drawn with `layers`) with `options`.
 pub fn to_svg(list: &DrawList, layers: &Layers, options: &FrameOptions) -> String {
-    let t = PixelTransform::of(list, options);
+    let t = PixelTransform::of(list, layers, options);
     let px = |p: DVec2| t.to_pixel(p);
     let mut doc = SvgDocument::new(options.width, options.height, options.background);
 
@@ -274,27 +314,22 @@ fn marker_glyph(doc: &mut SvgDocument, marker: &draw::Marker, at: (f64, f64)) {
 
 /// The legend at the top left: a swatch and a line of text per entry, on a dark box.
 fn legend(doc: &mut SvgDocument, entries: &[draw::LegendEntry]) {
-    const ROW: f64 = 18.0;
-    const MARGIN: f64 = 10.0;
-    // A generous estimate of the text's width (the font's widest glyphs are ~0.6 em).
-    let longest = entries
-        .iter()
-        .map(|e| e.text.chars().count())
-        .max()
-        .unwrap_or(0);
-    let width = 34.0 + 0.6 * TEXT_SIZE_PX * longest as f64;
-    let height = 8.0 + ROW * entries.len() as f64;
+    let (width, height) = legend_size(entries);
     doc.open_group("legend");
     doc.rect(
-        (MARGIN, MARGIN),
+        (LEGEND_MARGIN, LEGEND_MARGIN),
         (width, height),
         Paint::fill(Rgba::rgb(0, 0, 0).with_opacity(0.6)),
     );
     for (k, entry) in entries.iter().enumerate() {
-        let top = MARGIN + 6.0 + ROW * k as f64;
-        doc.rect((MARGIN + 8.0, top), (12.0, 12.0), Paint::fill(entry.colour));
+        let top = LEGEND_MARGIN + 6.0 + LEGEND_ROW * k as f64;
+        doc.rect(
+            (LEGEND_MARGIN + 8.0, top),
+            (12.0, 12.0),
+            Paint::fill(entry.colour),
+        );
         doc.text(
-            (MARGIN + 28.0, top + 11.0),
+            (LEGEND_MARGIN + 28.0, top + 11.0),
             TEXT_SIZE_PX,
             Anchor::Start,
             TEXT,
@@ -382,9 +417,11 @@ mod tests {
         let options = FrameOptions {
             width: 400,
             height: 400,
+            legend: false,
+            scale_bar: false,
             ..FrameOptions::default()
         };
-        let t = PixelTransform::of(&list, &options);
+        let t = PixelTransform::of(&list, &Layers::default(), &options);
         assert_eq!(t.scale, 200.0);
         assert_eq!(t.to_pixel(DVec2::new(0.0, 0.0)), (0.0, 300.0));
         assert_eq!(t.to_pixel(DVec2::new(2.0, 1.0)), (400.0, 100.0));

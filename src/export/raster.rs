@@ -2,9 +2,9 @@
 //! rasteriser, paints it; no GPU. Every PNG Crumble writes is the picture of its SVG, so the
 //! two formats show the same thing.
 //!
-//! Text is set in the embedded fonts (egui's defaults: Ubuntu Light as the SVG's `sans-serif`,
-//! Hack for the glyphs it lacks);
-//! no system font is read, so a picture is the same on every machine with the same build.
+//! Text is set in egui's embedded fonts (Ubuntu Light as the SVG's `sans-serif`, Hack for the
+//! text with glyphs it lacks); no system font is read, so a picture is the same on every
+//! machine with the same build.
 
 use std::sync::{Arc, OnceLock};
 
