@@ -72,10 +72,11 @@ fn rose_of(simulation: &Simulation) -> Rose {
 }
 
 /// Compares `png` with the golden image `name` (or writes it with CRUMBLE_UPDATE_GOLDEN=1).
-/// Tolerance: the same size, at most 0.2 % of the channel values off by more than 8 (of 255)
-/// and a mean absolute difference below 0.2, so that a changed shape, colour or text fails
-/// while a rasteriser's rounding on another platform passes. On the machine that wrote the
-/// image the bytes are equal.
+/// Tolerance: the same size, at most 0.01 % of the channel values off by more than 8 (of 255)
+/// and a mean absolute difference below 0.05, so that a changed shape, colour or text fails
+/// (one missing bond mark, 2 px × 100 px, is some 0.04 % of the frame's values) while a
+/// rasteriser's rounding on another platform passes. On the machine that wrote the image the
+/// bytes are equal.
 fn assert_matches_golden(png: &[u8], name: &str) {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("tests/golden")
@@ -107,7 +108,7 @@ fn assert_matches_golden(png: &[u8], name: &str) {
     let written = std::env::temp_dir().join(format!("crumble-new-{name}"));
     let _ = std::fs::write(&written, png);
     assert!(
-        large as f64 <= 0.002 * differences.len() as f64 && mean < 0.2,
+        large as f64 <= 1e-4 * differences.len() as f64 && mean < 0.05,
         "{name}: {large} channel values differ by more than 8, mean difference {mean:.3}; \
          the new image is {}",
         written.display()
@@ -158,8 +159,8 @@ fn top_groups(svg: &str) -> Vec<String> {
 fn a_frame_svg_has_its_size_as_viewbox_and_one_group_per_layer() {
     let simulation = crushed();
     let world = &simulation.world;
-    for layers in [Layers::default(), Layers::ALL] {
-        let list = DrawList::of_world(world, &layers, None);
+    for (layers, selection) in [(Layers::default(), None), (Layers::ALL, Some(0))] {
+        let list = DrawList::of_world(world, &layers, selection);
         let options = FrameOptions {
             width: 640,
             height: 400,
@@ -169,7 +170,10 @@ fn a_frame_svg_has_its_size_as_viewbox_and_one_group_per_layer() {
         let document = roxmltree::Document::parse(&svg).unwrap();
         let root = document.root_element();
         assert_eq!(root.attribute("viewBox"), Some("0 0 640 400"));
-        assert_eq!(top_groups(&svg), frame::layer_groups(&layers, &options));
+        assert_eq!(
+            top_groups(&svg),
+            frame::layer_groups(&list, &layers, &options)
+        );
         let group = |id: &str| {
             root.children()
                 .find(|n| n.attribute("id") == Some(id))
@@ -189,6 +193,8 @@ fn a_frame_svg_has_its_size_as_viewbox_and_one_group_per_layer() {
         if layers.particle_ids {
             assert_eq!(count("particle-ids", "text"), world.bodies().len());
             assert_eq!(count("contact-normals", "line"), 3 * list.arrows.len());
+            // The selected body and the rest of its particle are outlined on top.
+            assert_eq!(count("selection", "polygon"), list.highlights.len());
         }
         // The legend lists the entries of the layers that are on.
         assert_eq!(

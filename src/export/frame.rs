@@ -73,9 +73,9 @@ impl Default for FrameOptions {
     }
 }
 
-/// The ids of the groups a frame of a draw list with `layers` and `options` has, in drawing
-/// order (`selection` only when the list has highlights, so it is not listed here).
-pub fn layer_groups(layers: &Layers, options: &FrameOptions) -> Vec<&'static str> {
+/// The ids of the groups a frame of `list` (drawn with `layers`) with `options` has, in
+/// drawing order.
+pub fn layer_groups(list: &DrawList, layers: &Layers, options: &FrameOptions) -> Vec<&'static str> {
     let mut groups = vec!["particles", "walls"];
     if layers.force_chains {
         groups.push("force-chains");
@@ -85,6 +85,9 @@ pub fn layer_groups(layers: &Layers, options: &FrameOptions) -> Vec<&'static str
     }
     if layers.contact_normals {
         groups.push("contact-normals");
+    }
+    if !list.highlights.is_empty() {
+        groups.push("selection");
     }
     if layers.particle_ids {
         groups.push("particle-ids");

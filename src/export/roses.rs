@@ -127,7 +127,7 @@ fn diagrams<'a>(
             major: fabric.theta_a,
             figures: vec![
                 format!("a = {:.3}", fabric.a),
-                format!("θa = {:.1}°", fabric.theta_a.to_degrees()),
+                format!("θ_a = {:.1}°", fabric.theta_a.to_degrees()),
             ],
         },
         Diagram {
@@ -138,7 +138,7 @@ fn diagrams<'a>(
             major: fabric.theta_n,
             figures: vec![
                 format!("a_n = {:.3}", fabric.a_n),
-                format!("θn = {:.1}°", fabric.theta_n.to_degrees()),
+                format!("θ_n = {:.1}°", fabric.theta_n.to_degrees()),
                 format!("f0 = {:.4} kN", fabric.f0 * 1e-3),
             ],
         },
@@ -150,7 +150,7 @@ fn diagrams<'a>(
             major: fabric.theta_t,
             figures: vec![
                 format!("a_t = {:.3}", fabric.a_t),
-                format!("θt = {:.1}°", fabric.theta_t.to_degrees()),
+                format!("θ_t = {:.1}°", fabric.theta_t.to_degrees()),
             ],
         },
     ]

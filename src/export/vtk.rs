@@ -116,18 +116,27 @@ fn body_bonds(world: &World) -> BodyBonds {
     bonds
 }
 
-/// Writes a PolyData file: `points`, then the cells (`polys` or `lines`) as runs of point
-/// indices ending at each offset, then the cell data.
+/// The kind of cells of a PolyData file.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Cells {
+    /// Polygons.
+    Polys,
+    /// Lines.
+    Lines,
+}
+
+/// Writes a PolyData file: `points`, then the `cells` as runs of point indices ending at each
+/// offset, then the cell data.
 fn write_poly_data(
     w: &mut impl Write,
     points: &[DVec2],
-    cell_kind: &str,
+    cells: Cells,
     offsets: &[usize],
     arrays: &[CellArray],
 ) -> io::Result<()> {
-    let (count_attribute, element) = match cell_kind {
-        "lines" => ("NumberOfLines", "Lines"),
-        _ => ("NumberOfPolys", "Polys"),
+    let (count_attribute, element) = match cells {
+        Cells::Lines => ("NumberOfLines", "Lines"),
+        Cells::Polys => ("NumberOfPolys", "Polys"),
     };
     writeln!(w, r#"<?xml version="1.0"?>"#)?;
     writeln!(
@@ -219,7 +228,7 @@ pub fn write_particles(w: &mut impl Write, world: &World) -> io::Result<()> {
                 .collect(),
         },
     ];
-    write_poly_data(w, &points, "polys", &offsets, &arrays)
+    write_poly_data(w, &points, Cells::Polys, &offsets, &arrays)
 }
 
 /// Writes the intact bonds, contacts and wall contacts of `world` as line cells with their
@@ -268,7 +277,7 @@ pub fn write_links(w: &mut impl Write, world: &World) -> io::Result<()> {
         CellArray::scalars("tangential_force", "Float64", tangential),
         CellArray::scalars("utilisation", "Float64", utilisation),
     ];
-    write_poly_data(w, &points, "lines", &offsets, &arrays)
+    write_poly_data(w, &points, Cells::Lines, &offsets, &arrays)
 }
 
 /// One data set of a `.pvd` collection: its time, its part (0 particles, 1 links) and its
