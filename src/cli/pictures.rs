@@ -88,10 +88,19 @@ fn caption(scene: &str, simulation: &Simulation) -> String {
         .stage()
         .map_or(String::new(), |s| format!(" · {}", s.name()));
     format!(
-        "{scene} · step {} · t = {:.4e} s{stage}",
+        "{scene} · step {} · t = {}{stage}",
         world.step_count(),
-        world.time()
+        seconds(world.time())
     )
+}
+
+/// A time in seconds: four decimals from 1 ms up, four significant digits below.
+fn seconds(t: f64) -> String {
+    if t == 0.0 || t.abs() >= 1e-3 {
+        format!("{t:.4} s")
+    } else {
+        format!("{t:.3e} s")
+    }
 }
 
 /// Writes a frame of `simulation` to `path`: PNG or SVG by its extension.
@@ -301,4 +310,33 @@ pub fn write_history_plots(folder: &Path, history: &History) -> Result<(), Strin
         )?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn times_read_in_seconds() {
+        assert_eq!(seconds(0.0), "0.0000 s");
+        assert_eq!(seconds(0.304), "0.3040 s");
+        assert_eq!(seconds(2.5e-5), "2.500e-5 s");
+    }
+
+    #[test]
+    fn frame_sizes_and_layers_parse() {
+        assert_eq!(parse_frame_size("640x480"), Ok((640, 480)));
+        assert_eq!(parse_frame_size("16X8192"), Ok((16, 8192)));
+        assert!(parse_frame_size("640").is_err());
+        assert!(parse_frame_size("0x10").is_err());
+        let layers = parse_layers(&["force-chains".to_owned(), "particle-ids".to_owned()]);
+        let expected = Layers {
+            bond_utilisation: false,
+            force_chains: true,
+            contact_normals: false,
+            particle_ids: true,
+        };
+        assert_eq!(layers, Ok(expected));
+        assert_eq!(parse_layers(&[]), Ok(Layers::default()));
+    }
 }
