@@ -10,10 +10,11 @@
 //! "max speed" (12 ms of simulation a frame). The empty window is the ceiling any egui app
 //! reaches here: on a machine without a GPU it is set by the software rasteriser.
 
-use std::process::Command;
+use std::process;
 use std::time::Instant;
 
 use crumble::app::CrumbleApp;
+use crumble::app::command::Command;
 
 /// Counts frames after a warm-up and quits after the measuring time, printing `fps <value>`.
 struct FrameCounter {
@@ -66,13 +67,6 @@ impl eframe::App for Measured {
 /// Runs one window (`empty`, `paused`: the viewer drawing without stepping, or `viewer`) and
 /// prints its frame rate.
 fn measure(which: &str, seconds: f64) -> eframe::Result {
-    let viewer = (which != "empty").then(|| {
-        let mut app = CrumbleApp::with_default_scene();
-        if which == "viewer" {
-            app.control.toggle_play();
-        }
-        app
-    });
     let options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default().with_inner_size([1280.0, 800.0]),
         ..Default::default()
@@ -85,14 +79,23 @@ fn measure(which: &str, seconds: f64) -> eframe::Result {
     eframe::run_native(
         "viewer-fps",
         options,
-        Box::new(move |_| Ok(Box::new(Measured { counter, viewer }))),
+        Box::new(move |creation| {
+            let viewer = (which != "empty").then(|| {
+                let mut app = CrumbleApp::with_default_scene(&creation.egui_ctx);
+                if which == "viewer" {
+                    app.run_command(Command::TogglePlay);
+                }
+                app
+            });
+            Ok(Box::new(Measured { counter, viewer }))
+        }),
     )
 }
 
 /// Runs this program with `--measure WHICH` and reads the frame rate it prints.
 fn fps_of(which: &str, seconds: f64) -> Result<f64, String> {
     let exe = std::env::current_exe().map_err(|e| e.to_string())?;
-    let output = Command::new(exe)
+    let output = process::Command::new(exe)
         .args(["--measure", which, "--seconds", &seconds.to_string()])
         .output()
         .map_err(|e| e.to_string())?;

@@ -1,15 +1,23 @@
 //! The viewer, driven headless through egui_kittest: run control by keyboard and buttons, the
-//! scene panel's validation, selection by clicking, and snapshots of the window rendered
-//! off-screen with wgpu (software rendering: no GPU needed).
+//! worker thread's history against a headless run, the scene panel's validation, selection
+//! by clicking, and snapshots of the window rendered off-screen with wgpu (software
+//! rendering: no GPU needed).
 //!
-//! Every test starts the default scene paused and advances it with explicit steps, so what is
-//! on screen depends on the step count only — never on the speed of the machine.
+//! The simulation runs on the viewer's worker thread. Every test starts the default scene
+//! paused and advances it with explicit steps, waiting until the worker has published the
+//! step asked for, so what is on screen depends on the step count only — never on the speed
+//! of the machine.
 
 #![cfg(feature = "gui")]
+
+use std::time::{Duration, Instant};
 
 use crumble::app::CrumbleApp;
 use crumble::app::command::Command;
 use crumble::app::run_control::RunMode;
+use crumble::app::session::{Banner, Session};
+use crumble::sim::snapshot::state_hash;
+use crumble::simulation::Simulation;
 use egui::accesskit::Role;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
@@ -17,20 +25,65 @@ use egui_kittest::kittest::Queryable;
 /// The window size of every test, points.
 const WINDOW: [f32; 2] = [1280.0, 800.0];
 
+/// The longest a test waits for the worker, s: generous, for a loaded machine.
+const PATIENCE_S: u64 = 300;
+
 /// A harness around the viewer on the default scene, paused at step 0.
 fn viewer() -> Harness<'static, CrumbleApp> {
     Harness::builder()
         .with_size(WINDOW)
-        .build_eframe(|_creation| CrumbleApp::with_default_scene())
+        .build_eframe(|creation| CrumbleApp::with_default_scene(&creation.egui_ctx))
 }
 
-/// The step the world is at.
+/// The step on screen.
 fn step_of(harness: &Harness<'_, CrumbleApp>) -> u64 {
-    harness.state().session.simulation.world.step_count()
+    harness.state().simulation().world.step_count()
 }
 
-/// Space starts the run (steps are taken every frame) and Space again pauses it (no more
-/// steps, however many frames follow).
+/// The run mode on screen.
+fn mode_of(harness: &Harness<'_, CrumbleApp>) -> RunMode {
+    harness.state().status().mode
+}
+
+/// Runs frames until `done` holds of the viewer: the worker thread publishes in its own time.
+fn run_until(
+    harness: &mut Harness<'_, CrumbleApp>,
+    what: &str,
+    done: impl Fn(&CrumbleApp) -> bool,
+) {
+    let start = Instant::now();
+    loop {
+        harness.step();
+        if done(harness.state()) {
+            return;
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(PATIENCE_S),
+            "waited {PATIENCE_S} s for {what}; on screen: step {}, {:?}",
+            step_of(harness),
+            mode_of(harness)
+        );
+        std::thread::sleep(Duration::from_millis(2));
+    }
+}
+
+/// Runs frames until the viewer shows step `step`, paused.
+fn run_until_paused_at(harness: &mut Harness<'_, CrumbleApp>, step: u64) {
+    run_until(harness, &format!("step {step}, paused"), |app| {
+        app.simulation().world.step_count() == step && app.status().mode == RunMode::Paused
+    });
+}
+
+/// Takes `steps` steps with "Step N" and waits until they are on screen.
+fn step_many(harness: &mut Harness<'_, CrumbleApp>, steps: u64) {
+    let target = step_of(harness) + steps;
+    harness.state_mut().step_n = steps;
+    harness.key_press(egui::Key::N);
+    run_until_paused_at(harness, target);
+}
+
+/// Space starts the run (the worker steps on its own) and Space again pauses it (no more
+/// steps, however long the UI waits).
 #[test]
 fn space_runs_and_pauses() {
     let mut harness = viewer();
@@ -38,15 +91,16 @@ fn space_runs_and_pauses() {
     assert_eq!(step_of(&harness), 0, "the viewer starts paused");
 
     harness.key_press(egui::Key::Space);
-    harness.run_steps(3);
-    assert_eq!(harness.state().control.mode(), RunMode::Running);
-    let running = step_of(&harness);
-    assert!(running > 0, "running took no steps");
+    run_until(&mut harness, "the run to start", |app| {
+        app.status().mode == RunMode::Running && app.simulation().world.step_count() > 0
+    });
 
     harness.key_press(egui::Key::Space);
-    harness.step();
-    assert_eq!(harness.state().control.mode(), RunMode::Paused);
+    run_until(&mut harness, "the run to pause", |app| {
+        app.status().mode == RunMode::Paused
+    });
     let paused = step_of(&harness);
+    std::thread::sleep(Duration::from_millis(200));
     harness.run_steps(5);
     assert_eq!(step_of(&harness), paused, "steps were taken while paused");
 }
@@ -57,44 +111,83 @@ fn step_advances_exactly_one_step() {
     let mut harness = viewer();
     harness.step();
     harness.get_by_label("Step").click();
-    harness.run_steps(4);
-    assert_eq!(step_of(&harness), 1);
+    run_until_paused_at(&mut harness, 1);
     harness.key_press(egui::Key::S);
-    harness.run_steps(4);
-    assert_eq!(step_of(&harness), 2);
+    run_until_paused_at(&mut harness, 2);
     harness.key_press(egui::Key::ArrowRight);
-    harness.run_steps(4);
+    run_until_paused_at(&mut harness, 3);
+    std::thread::sleep(Duration::from_millis(100));
+    harness.run_steps(3);
     assert_eq!(step_of(&harness), 3);
-    assert_eq!(harness.state().control.mode(), RunMode::Paused);
 }
 
 /// "Step N" takes exactly N steps, then pauses.
 #[test]
 fn step_n_takes_n_steps() {
     let mut harness = viewer();
-    harness.state_mut().control.step_n = 25;
-    harness.key_press(egui::Key::N);
-    // 25 steps of a 300-body scene fit in a few frames of 12 ms each on any machine that runs
-    // the tests at all; 50 frames leave a wide margin.
-    harness.run_steps(50);
+    step_many(&mut harness, 25);
+    std::thread::sleep(Duration::from_millis(100));
+    harness.run_steps(3);
     assert_eq!(step_of(&harness), 25);
-    assert_eq!(harness.state().control.mode(), RunMode::Paused);
+    assert_eq!(mode_of(&harness), RunMode::Paused);
+}
+
+/// A run in the viewer — stepped, then run freely on the worker thread and paused — has the
+/// history and the final state of a headless run of the same scene for the same number of
+/// steps, bit for bit.
+#[test]
+fn a_viewer_run_has_the_headless_history_bit_for_bit() {
+    let mut harness = viewer();
+    step_many(&mut harness, 150);
+    harness.key_press(egui::Key::Space);
+    run_until(&mut harness, "1,500 steps", |app| {
+        app.simulation().world.step_count() >= 1_500
+    });
+    harness.key_press(egui::Key::Space);
+    run_until(&mut harness, "the run to pause", |app| {
+        app.status().mode == RunMode::Paused
+    });
+    let steps = step_of(&harness);
+
+    let mut headless = Simulation::new(&Session::default_scene().scene);
+    for _ in 0..steps {
+        headless.advance().expect("the default scene is stable");
+    }
+    let shown = harness.state().simulation();
+    assert_eq!(state_hash(&shown.world), state_hash(&headless.world));
+    let bits = |simulation: &Simulation| -> Vec<Vec<u64>> {
+        simulation
+            .history
+            .rows()
+            .iter()
+            .map(|row| row.iter().map(|v| v.to_bits()).collect())
+            .collect()
+    };
+    assert_eq!(shown.history.rows().len(), headless.history.rows().len());
+    assert_eq!(bits(shown), bits(&headless));
+    assert_eq!(shown.stage(), headless.stage());
 }
 
 /// R resets to step 0 with the same seed: the same world as a fresh start.
 #[test]
 fn reset_returns_to_the_same_start() {
     let mut harness = viewer();
-    let start = crumble::sim::snapshot::state_hash(&harness.state().session.simulation.world);
-    harness.state_mut().control.step_n = 10;
-    harness.key_press(egui::Key::N);
-    harness.run_steps(20);
-    assert_eq!(step_of(&harness), 10);
+    let start = state_hash(&harness.state().simulation().world);
+    step_many(&mut harness, 10);
     harness.key_press(egui::Key::R);
     harness.step();
     assert_eq!(step_of(&harness), 0);
-    let reset = crumble::sim::snapshot::state_hash(&harness.state().session.simulation.world);
-    assert_eq!(reset, start);
+    assert_eq!(state_hash(&harness.state().simulation().world), start);
+    // The reset run goes on as a fresh one would.
+    step_many(&mut harness, 10);
+    let mut fresh = Simulation::new(&Session::default_scene().scene);
+    for _ in 0..10 {
+        fresh.advance().unwrap();
+    }
+    assert_eq!(
+        state_hash(&harness.state().simulation().world),
+        state_hash(&fresh.world)
+    );
 }
 
 /// The σ₃ field of the scene panel, as a text input.
@@ -114,36 +207,38 @@ fn apply_confining_stress(harness: &mut Harness<'_, CrumbleApp>, text: &str) {
     harness.run_steps(2);
 }
 
+/// The confining stress of the biaxial test on screen, Pa.
+fn confining_stress(harness: &Harness<'_, CrumbleApp>) -> f64 {
+    let simulation = harness.state().simulation();
+    let protocol = simulation.protocol.as_ref().expect("a biaxial test");
+    protocol.spec().confining_stress
+}
+
 /// An invalid σ₃ (−3 MPa) in the scene panel shows the builder's message under the field and
 /// does not apply: the running scene keeps σ₃ = 2 MPa and its step count. A valid one
 /// (1.5 MPa) applies.
 #[test]
 fn an_invalid_confining_stress_shows_its_message_and_does_not_apply() {
     let mut harness = viewer();
-    harness.state_mut().control.step_n = 5;
-    harness.key_press(egui::Key::N);
-    harness.run_steps(10);
+    step_many(&mut harness, 5);
     harness.get_by_label("Scene").click();
     harness.run_steps(2);
 
     apply_confining_stress(&mut harness, "-3");
     harness.get_by_label_contains("the confining stress σ₃ must be a positive number");
-    let app = harness.state();
-    let spec = app.session.simulation.protocol.as_ref().unwrap().spec();
-    assert_eq!(spec.confining_stress, 2.0e6);
+    assert_eq!(confining_stress(&harness), 2.0e6);
+    harness.run_steps(2);
     assert_eq!(step_of(&harness), 5, "the running scene was replaced");
 
     apply_confining_stress(&mut harness, "1.5");
-    let spec = harness
-        .state()
-        .session
-        .simulation
-        .protocol
-        .as_ref()
-        .unwrap()
-        .spec();
-    assert_eq!(spec.confining_stress, 1.5e6);
+    assert_eq!(confining_stress(&harness), 1.5e6);
     assert_eq!(step_of(&harness), 0, "an applied edit restarts the scene");
+    step_many(&mut harness, 2);
+    assert_eq!(
+        confining_stress(&harness),
+        1.5e6,
+        "the worker runs the edit"
+    );
 }
 
 /// Clicking the middle of a body on the canvas selects it, and the inspector shows it.
@@ -152,7 +247,7 @@ fn clicking_a_body_selects_it() {
     let mut harness = viewer();
     harness.run_steps(2);
     let target = 17;
-    let centre = harness.state().session.simulation.world.bodies()[target].position;
+    let centre = harness.state().simulation().world.bodies()[target].position;
     let at = harness
         .state()
         .canvas
@@ -179,16 +274,6 @@ fn click_at(harness: &mut Harness<'_, CrumbleApp>, at: egui::Pos2) {
     harness.run_steps(2);
 }
 
-/// Takes `steps` steps of the harness's simulation directly (as "Step N" would, without
-/// depending on the frame budget), then draws two frames.
-fn advance(harness: &mut Harness<'_, CrumbleApp>, steps: u64) {
-    let simulation = &mut harness.state_mut().session.simulation;
-    for _ in 0..steps {
-        simulation.advance().expect("the scene is stable");
-    }
-    harness.run_steps(2);
-}
-
 /// Hides what depends on the machine (steps/s, fps, frame time) and compares the window with
 /// `tests/snapshots/NAME.png`. The tolerance is set once, in `kittest.toml`.
 fn snapshot(harness: &mut Harness<'_, CrumbleApp>, name: &str) {
@@ -201,12 +286,22 @@ fn snapshot(harness: &mut Harness<'_, CrumbleApp>, name: &str) {
     harness.snapshot(name);
 }
 
+/// The viewer on `simulation` (of the scene on screen, run headless to the state wanted),
+/// drawn until it shows it.
+fn show_simulation(harness: &mut Harness<'_, CrumbleApp>, simulation: Simulation) {
+    let step = simulation.world.step_count();
+    harness.state_mut().run_simulation(simulation);
+    run_until_paused_at(harness, step);
+    harness.run_steps(2);
+}
+
 /// The whole window after 3,000 steps of the default scene (`paper-b-small`, seed 11):
 /// compaction under way, bonds drawn by utilisation, the roses and the inspector panel.
 #[test]
 fn snapshot_window_after_steps() {
     let mut harness = viewer();
-    advance(&mut harness, 3_000);
+    step_many(&mut harness, 3_000);
+    harness.run_steps(2);
     snapshot(&mut harness, "window_after_3000_steps");
 }
 
@@ -215,19 +310,20 @@ fn snapshot_window_after_steps() {
 #[test]
 fn snapshot_roses_and_plots_in_shear() {
     let mut harness = viewer();
-    {
-        let app = harness.state_mut();
-        app.run_command(Command::TogglePanel("Plots"));
-        app.run_command(Command::TogglePanel("Inspector"));
-        let simulation = &mut app.session.simulation;
-        while simulation.stage() != Some(crumble::protocol::Stage::Shear) {
-            simulation.advance().expect("the scene is stable");
-        }
-        for _ in 0..4_000 {
-            simulation.advance().expect("the scene is stable");
-        }
+    harness
+        .state_mut()
+        .run_command(Command::TogglePanel("Plots"));
+    harness
+        .state_mut()
+        .run_command(Command::TogglePanel("Inspector"));
+    let mut simulation = Simulation::new(&Session::default_scene().scene);
+    while simulation.stage() != Some(crumble::protocol::Stage::Shear) {
+        simulation.advance().expect("the scene is stable");
     }
-    harness.run_steps(3);
+    for _ in 0..4_000 {
+        simulation.advance().expect("the scene is stable");
+    }
+    show_simulation(&mut harness, simulation);
     snapshot(&mut harness, "roses_and_plots_in_shear");
 }
 
@@ -237,22 +333,24 @@ fn snapshot_roses_and_plots_in_shear() {
 #[test]
 fn snapshot_broken_particle_selected() {
     let mut harness = viewer();
+    let session = Session::from_preset("crush-single").unwrap();
+    let mut simulation = Simulation::new(&session.scene);
+    while simulation.world.breaks().len() < 2 {
+        assert!(
+            simulation.world.step_count() < 200_000,
+            "crush-single did not break"
+        );
+        simulation.advance().expect("the scene is stable");
+    }
+    let broken = simulation.world.breaks()[0].bond;
+    let selected = simulation.world.bonds()[broken].i as usize;
     {
         let app = harness.state_mut();
-        let session = crumble::app::session::Session::from_preset("crush-single").unwrap();
         app.run_command(Command::Open(Box::new(Ok(session))));
         app.run_command(Command::TogglePanel("Roses"));
-        let simulation = &mut app.session.simulation;
-        while simulation.world.breaks().len() < 2 {
-            assert!(
-                simulation.world.step_count() < 200_000,
-                "crush-single did not break"
-            );
-            simulation.advance().expect("the scene is stable");
-        }
-        let broken = simulation.world.breaks()[0].bond;
-        app.canvas.selection = Some(app.session.simulation.world.bonds()[broken].i as usize);
     }
+    show_simulation(&mut harness, simulation);
+    harness.state_mut().canvas.selection = Some(selected);
     harness.run_steps(3);
     snapshot(&mut harness, "broken_particle_selected");
 }
@@ -262,33 +360,27 @@ fn snapshot_broken_particle_selected() {
 #[test]
 fn snapshot_error_banner() {
     let mut harness = viewer();
-    {
-        let app = harness.state_mut();
-        let world = &mut app.session.simulation.world;
-        let dt = world.critical_time_step() * 3.0;
-        world.set_dt_unchecked(dt);
-        app.control.step_n = 1_000_000;
-        app.control.frame_budget_s = 60.0;
-        app.control.step_many();
-    }
-    harness.run_steps(3);
+    let mut simulation = Simulation::new(&Session::default_scene().scene);
+    let dt = simulation.world.critical_time_step() * 3.0;
+    simulation.world.set_dt_unchecked(dt);
+    harness.state_mut().run_simulation(simulation);
+    harness.state_mut().step_n = 1_000_000;
+    harness.key_press(egui::Key::N);
+    run_until(&mut harness, "the instability banner", |app| {
+        matches!(app.session.banner, Some(Banner::Unstable(_)))
+    });
+    run_until(&mut harness, "the run to pause", |app| {
+        app.status().mode == RunMode::Paused
+    });
     let app = harness.state();
+    assert!(app.simulation().world.step_count() < 1_000_000);
     assert!(
-        matches!(
-            app.session.banner,
-            Some(crumble::app::session::Banner::Unstable(_))
-        ),
-        "no instability banner: {:?}",
-        app.session.banner
-    );
-    assert_eq!(app.control.mode(), RunMode::Paused);
-    assert!(
-        app.session
-            .simulation
+        app.simulation()
             .world
             .bodies()
             .iter()
             .all(|b| b.position.is_finite())
     );
+    harness.run_steps(2);
     snapshot(&mut harness, "error_banner");
 }

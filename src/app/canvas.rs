@@ -9,8 +9,8 @@ use egui::{Align2, Color32, FontId, Mesh, Pos2, Rect, Sense, Shape, Stroke, Stro
 use glam::DVec2;
 
 use super::command::Command;
-use super::session::Session;
 use crate::draw::{self, DrawList, Extent, Layers, MarkerShape, Rgba};
+use crate::sim::World;
 
 /// The map from world coordinates (m, y up) to screen points (y down):
 /// screen = screen_centre + (x − centre)·scale, with y flipped.
@@ -223,9 +223,8 @@ impl CanvasView {
 
     /// Draws the world (layer toggles above it, a legend over its corner) and handles pan,
     /// zoom and clicks.
-    pub fn show(&mut self, ui: &mut egui::Ui, session: &Session, commands: &mut Vec<Command>) {
+    pub fn show(&mut self, ui: &mut egui::Ui, world: &World, commands: &mut Vec<Command>) {
         self.layer_toggles(ui, commands);
-        let world = &session.simulation.world;
         if self.selection.is_some_and(|k| k >= world.bodies().len()) {
             self.selection = None;
         }

@@ -1,9 +1,12 @@
-//! The viewer (feature `gui`): an eframe app that steps a [`Simulation`] in process within a
-//! frame budget and shows it — canvas, status bar, roses, plots, inspector and scene panel.
+//! The viewer (feature `gui`): an eframe app that shows a running [`Simulation`] — canvas,
+//! status bar and the side panels ([`panel::all`]: scene, roses, plots, inspector).
 //!
-//! [`CrumbleApp::logic`](eframe::App::logic) reads the keyboard and advances the simulation;
-//! [`CrumbleApp::ui`](eframe::App::ui) only draws what the session holds. Panels read the
-//! session and hand back commands; what a hidden panel would show is not computed.
+//! The simulation advances apart from the drawing, in a [`runner`]: on its own thread on the
+//! desktop, within a frame budget on the web. Every action — a button, a key, a panel's
+//! request — is a [`Command`] carried out by [`CrumbleApp::run_command`]. Each frame,
+//! [`CrumbleApp::logic`](eframe::App::logic) reads the keyboard and takes the runner's latest
+//! state; [`CrumbleApp::ui`](eframe::App::ui) only draws it. What a hidden panel would show
+//! is not computed.
 //!
 //! [`Simulation`]: crate::simulation::Simulation
 
@@ -14,8 +17,10 @@ pub mod inspector;
 pub mod native;
 pub mod panel;
 pub mod plots;
+pub mod rate;
 pub mod roses;
 pub mod run_control;
+pub mod runner;
 pub mod scene_panel;
 pub mod session;
 mod status;
@@ -23,67 +28,63 @@ mod status;
 pub mod web;
 
 use command::Command;
-use run_control::{RunControl, Speed};
+use rate::RateMeter;
+use run_control::{Request, RunMode, Speed};
+use runner::{RunStatus, Runner};
 use session::{Banner, Session};
-use web_time::Instant;
 
-/// How fast the viewer runs, measured over windows of about half a second of wall-clock time.
+use crate::simulation::Simulation;
+
+/// How fast the viewer draws.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct FrameStats {
-    /// Frames per second.
-    pub fps: f64,
-    /// Simulation steps per second of wall-clock time.
-    pub steps_per_second: f64,
-    /// CPU time of the last frame (simulation, UI and tessellation), ms, when eframe reports it.
+    frames: RateMeter,
+    /// CPU time of the last frame (UI and tessellation), ms, when eframe reports it.
     pub cpu_ms: Option<f64>,
-    window_start: Option<Instant>,
-    window_frames: u32,
-    window_steps: u64,
 }
 
 impl FrameStats {
-    /// The length of a measuring window, s.
-    const WINDOW_S: f64 = 0.5;
+    /// Frames drawn per second, lately.
+    pub fn fps(&self) -> f64 {
+        self.frames.rate()
+    }
 
-    /// Counts one frame that took `steps` simulation steps.
-    fn frame(&mut self, steps: u64, cpu_s: Option<f32>) {
+    /// Counts one frame, whose CPU time eframe gives (if it does) in seconds.
+    fn frame(&mut self, cpu_s: Option<f32>) {
         self.cpu_ms = cpu_s.map(|s| f64::from(s) * 1e3);
-        let now = Instant::now();
-        let start = *self.window_start.get_or_insert(now);
-        self.window_frames += 1;
-        self.window_steps += steps;
-        let elapsed = now.duration_since(start).as_secs_f64();
-        if elapsed >= Self::WINDOW_S {
-            self.fps = f64::from(self.window_frames) / elapsed;
-            self.steps_per_second = self.window_steps as f64 / elapsed;
-            self.window_start = Some(now);
-            self.window_frames = 0;
-            self.window_steps = 0;
-        }
+        self.frames.count(1);
     }
 }
 
 /// The viewer.
 pub struct CrumbleApp {
-    /// The scene on screen and its simulation.
+    /// The scene on screen, and what the user must be told.
     pub session: Session,
-    /// Paused, running or stepping.
-    pub control: RunControl,
+    /// Who advances its simulation.
+    runner: Box<dyn Runner>,
+    /// How many steps "Step N" takes (≥ 1).
+    pub step_n: u64,
     /// The panels beside the canvas, in the order of their toggle buttons.
     pub panels: Vec<panel::PanelSlot>,
     /// The canvas: view, layers and the selected body.
     pub canvas: canvas::CanvasView,
-    /// Frame rate, simulation speed and frame time.
+    /// Frame rate and frame time.
     pub stats: FrameStats,
 }
 
+/// The default of "Step N".
+const DEFAULT_STEP_N: u64 = 100;
+
 impl CrumbleApp {
-    /// The viewer on `session`, paused at its current step.
-    pub fn new(session: Session) -> Self {
+    /// The viewer on `session`'s scene at step 0, paused; `ctx` is the egui context it is
+    /// drawn in (asked to repaint when the simulation has news).
+    pub fn new(ctx: &egui::Context, session: Session) -> Self {
+        let runner = runner::start(Simulation::new(&session.scene), ctx);
         let panels = panel::all(&session);
         Self {
             session,
-            control: RunControl::default(),
+            runner,
+            step_n: DEFAULT_STEP_N,
             panels,
             canvas: canvas::CanvasView::default(),
             stats: FrameStats::default(),
@@ -91,8 +92,23 @@ impl CrumbleApp {
     }
 
     /// The viewer on the default scene ([`session::DEFAULT_PRESET`]), paused at step 0.
-    pub fn with_default_scene() -> Self {
-        Self::new(Session::default_scene())
+    pub fn with_default_scene(ctx: &egui::Context) -> Self {
+        Self::new(ctx, Session::default_scene())
+    }
+
+    /// The simulation as it is on screen.
+    pub fn simulation(&self) -> &Simulation {
+        self.runner.simulation()
+    }
+
+    /// The run mode and the simulation's speed, as of the state on screen.
+    pub fn status(&self) -> RunStatus {
+        self.runner.status()
+    }
+
+    /// Runs `simulation` (of the scene on screen) from its current state, paused.
+    pub fn run_simulation(&mut self, simulation: Simulation) {
+        self.runner.restart(simulation);
     }
 
     /// Whether the panel titled `title` is open.
@@ -105,18 +121,18 @@ impl CrumbleApp {
     /// Carries out `command`: the one place where the viewer's actions happen.
     pub fn run_command(&mut self, command: Command) {
         match command {
-            Command::TogglePlay => self.control.toggle_play(),
-            Command::StepOnce => self.control.step_once(),
-            Command::StepMany => self.control.step_many(),
+            Command::TogglePlay => self.runner.request(Request::TogglePlay),
+            Command::StepOnce => self.runner.request(Request::Step(1)),
+            Command::StepMany => self.runner.request(Request::Step(self.step_n)),
             Command::Reset => {
-                self.session.reset();
-                self.control.pause();
+                self.session.banner = None;
+                self.run_simulation(Simulation::new(&self.session.scene));
             }
             Command::NewSeed => {
                 let seed = self.session.scene.seed.wrapping_add(1);
                 self.run_command(Command::Open(Box::new(self.session.reseeded(seed))));
             }
-            Command::SetSpeed(speed) => self.control.set_speed(speed),
+            Command::SetSpeed(speed) => self.runner.request(Request::SetSpeed(speed)),
             Command::Open(opened) => match *opened {
                 Ok(session) => self.replace_session(session),
                 Err(error) => self.session.banner = Some(Banner::InvalidScene(error.to_string())),
@@ -133,10 +149,11 @@ impl CrumbleApp {
         }
     }
 
-    /// Replaces the scene (a preset, a file, or edits applied): paused, nothing selected.
+    /// Replaces the scene (a preset, a file, or edits applied): at step 0, paused, nothing
+    /// selected.
     fn replace_session(&mut self, session: Session) {
         self.session = session;
-        self.control.pause();
+        self.run_simulation(Simulation::new(&self.session.scene));
         self.canvas.scene_changed();
         for slot in &mut self.panels {
             slot.panel.scene_changed(&self.session);
@@ -145,21 +162,22 @@ impl CrumbleApp {
 
     /// The menu bar: run controls and panel toggles.
     fn top_bar(&mut self, ui: &mut egui::Ui, commands: &mut Vec<Command>) {
+        let status = self.runner.status();
         ui.horizontal_wrapped(|ui| {
-            let running = self.control.mode() == run_control::RunMode::Running;
+            let running = status.mode == RunMode::Running;
             let play = if running { "Pause" } else { "Run" };
             button(ui, play, Command::TogglePlay, commands);
             button(ui, "Step", Command::StepOnce, commands);
             button(ui, "Step N", Command::StepMany, commands);
             ui.add(
-                egui::DragValue::new(&mut self.control.step_n)
-                    .range(1..=1_000_000)
+                egui::DragValue::new(&mut self.step_n)
+                    .range(1..=10_000_000)
                     .prefix("N = "),
             );
             button(ui, "Reset", Command::Reset, commands);
             button(ui, "New seed", Command::NewSeed, commands);
             ui.separator();
-            if let Some(speed) = speed_control(ui, &self.control) {
+            if let Some(speed) = speed_control(ui, status.speed) {
                 commands.push(Command::SetSpeed(speed));
             }
             ui.separator();
@@ -208,37 +226,28 @@ fn banner(ui: &mut egui::Ui, banner: Option<&Banner>, commands: &mut Vec<Command
         });
 }
 
-/// Speed: a fixed number of steps per frame, or as many as a frame budget allows. Returns the
-/// speed the user chose, if it changed.
-fn speed_control(ui: &mut egui::Ui, control: &RunControl) -> Option<Speed> {
-    let mut budgeted = matches!(control.speed, Speed::FrameBudget(_));
-    ui.checkbox(&mut budgeted, "max speed")
-        .on_hover_text("as many steps as fit in the frame budget");
-    let mut speed = match (budgeted, control.speed) {
-        (true, Speed::FrameBudget(b)) => Speed::FrameBudget(b),
-        (true, Speed::StepsPerFrame(_)) => Speed::FrameBudget(control.frame_budget_s),
-        (false, Speed::StepsPerFrame(n)) => Speed::StepsPerFrame(n),
-        (false, Speed::FrameBudget(_)) => Speed::StepsPerFrame(10),
+/// The pace a new "steps/s" field starts at.
+const DEFAULT_PACE: u32 = 1_000;
+
+/// Speed: as fast as possible, or a chosen number of steps per second. Returns the speed the
+/// user chose, if it changed.
+fn speed_control(ui: &mut egui::Ui, speed: Speed) -> Option<Speed> {
+    let mut max = speed == Speed::Max;
+    ui.checkbox(&mut max, "max speed")
+        .on_hover_text("as many steps per second as the machine can take");
+    let chosen = match (max, speed) {
+        (true, _) => Speed::Max,
+        (false, Speed::Max) => Speed::StepsPerSecond(DEFAULT_PACE),
+        (false, Speed::StepsPerSecond(mut rate)) => {
+            ui.add(
+                egui::DragValue::new(&mut rate)
+                    .range(1..=1_000_000)
+                    .suffix(" steps/s"),
+            );
+            Speed::StepsPerSecond(rate)
+        }
     };
-    match &mut speed {
-        Speed::FrameBudget(budget) => {
-            let mut ms = *budget * 1e3;
-            ui.add(
-                egui::DragValue::new(&mut ms)
-                    .range(1.0..=30.0)
-                    .suffix(" ms/frame"),
-            );
-            *budget = ms * 1e-3;
-        }
-        Speed::StepsPerFrame(n) => {
-            ui.add(
-                egui::DragValue::new(n)
-                    .range(1..=100_000)
-                    .suffix(" steps/frame"),
-            );
-        }
-    }
-    (speed != control.speed).then_some(speed)
+    (chosen != speed).then_some(chosen)
 }
 
 impl eframe::App for CrumbleApp {
@@ -248,28 +257,34 @@ impl eframe::App for CrumbleApp {
                 self.run_command(command);
             }
         }
-        let steps = self.session.advance(&mut self.control);
-        self.stats.frame(steps, frame.info().cpu_usage);
-        if self.control.is_active() {
-            ctx.request_repaint();
+        if let Some(news) = self.runner.update() {
+            self.session.banner = Some(news);
         }
+        self.stats.frame(frame.info().cpu_usage);
     }
 
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         let mut commands = Vec::new();
         egui::Panel::top("run").show(ui, |ui| self.top_bar(ui, &mut commands));
         egui::Panel::bottom("status").show(ui, |ui| {
-            status::show(ui, &self.session, &self.control, &self.stats);
+            status::show(
+                ui,
+                self.runner.simulation(),
+                &self.runner.status(),
+                &self.stats,
+            );
         });
         let view = panel::View {
             session: &self.session,
-            simulation: &self.session.simulation,
+            simulation: self.runner.simulation(),
+            run: self.runner.run_id(),
             selection: self.canvas.selection,
         };
         panel::show_docked(ui, &mut self.panels, &view, &mut commands);
         egui::CentralPanel::default().show(ui, |ui| {
             banner(ui, self.session.banner.as_ref(), &mut commands);
-            self.canvas.show(ui, &self.session, &mut commands);
+            self.canvas
+                .show(ui, &self.runner.simulation().world, &mut commands);
         });
         for command in commands {
             self.run_command(command);

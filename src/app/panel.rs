@@ -40,6 +40,10 @@ pub struct View<'a> {
     pub session: &'a Session,
     /// Its simulation, at the step on screen.
     pub simulation: &'a Simulation,
+    /// Which run the simulation is (a new number after each reset or new scene): with the
+    /// step count, it names the state on screen, so that what a panel computes from it can be
+    /// kept until either changes.
+    pub run: u64,
     /// The selected body, if any.
     pub selection: Option<usize>,
 }
@@ -132,11 +136,12 @@ pub fn show_docked(
 pub(super) mod testing {
     use super::*;
 
-    /// The view of `session`'s simulation, nothing selected.
-    pub fn view(session: &Session) -> View<'_> {
+    /// The view of `simulation` of `session`'s scene as run number `run`, nothing selected.
+    pub fn view<'a>(session: &'a Session, simulation: &'a Simulation, run: u64) -> View<'a> {
         View {
             session,
-            simulation: &session.simulation,
+            simulation,
+            run,
             selection: None,
         }
     }

@@ -13,7 +13,6 @@ use egui_plot::{Legend, Line, Plot, PlotPoint, PlotTransform, Span};
 
 use super::command::Command;
 use super::panel::{Dock, Panel, View};
-use super::roses::scene_fingerprint;
 use crate::analysis::History;
 use crate::protocol::Stage;
 
@@ -151,8 +150,8 @@ struct PlotSeries {
 /// Which history the kept series were built from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 struct SeriesKey {
-    /// [`scene_fingerprint`] of the session.
-    scene: u64,
+    /// The run ([`View::run`]).
+    run: u64,
     abscissa: Abscissa,
 }
 
@@ -406,7 +405,7 @@ impl PlotPanel {
     ) -> &SeriesCache {
         let history = &view.simulation.history;
         let key = SeriesKey {
-            scene: scene_fingerprint(view.session),
+            run: view.run,
             abscissa,
         };
         let rows = history.rows().len();
@@ -441,10 +440,18 @@ mod tests {
     use crate::analysis::biaxial::BIAXIAL_COLUMNS;
     use crate::app::panel::testing;
     use crate::app::session::Session;
+    use crate::simulation::Simulation;
 
-    /// Draws the panel once on `session`, as a frame of the viewer would.
-    fn draw(panel: &mut PlotPanel, session: &Session) {
-        testing::draw(panel, &testing::view(session));
+    /// Draws the panel once on `simulation` (run 0 of the default scene), as a frame of the
+    /// viewer would.
+    fn draw(panel: &mut PlotPanel, simulation: &Simulation) {
+        let session = Session::default_scene();
+        testing::draw(panel, &testing::view(&session, simulation, 0));
+    }
+
+    /// A simulation of `preset` at step 0.
+    fn simulation_of(preset: &str) -> Simulation {
+        Simulation::new(&Session::from_preset(preset).unwrap().scene)
     }
 
     /// The kept points of plot `title`'s line `label`.
@@ -481,35 +488,42 @@ mod tests {
 
     #[test]
     fn plot_series_are_kept_while_no_rows_are_added() {
-        let mut session = Session::from_preset("paper-b-small").unwrap();
-        session.simulation.history = biaxial_history(5, 0.25);
+        let mut simulation = simulation_of("paper-b-small");
+        simulation.history = biaxial_history(5, 0.25);
         let mut panel = PlotPanel::default();
-        draw(&mut panel, &session);
+        draw(&mut panel, &simulation);
         let first = points(&panel, "sin φ", "contacts").to_vec();
         assert_eq!(first.len(), 5);
         assert_eq!(first[4], PlotPoint::new(4.0, 0.25), "x is ε_a in %");
 
         // Other values, as many rows: the kept series are not rebuilt.
-        session.simulation.history = biaxial_history(5, 0.5);
-        draw(&mut panel, &session);
+        simulation.history = biaxial_history(5, 0.5);
+        draw(&mut panel, &simulation);
         assert_eq!(points(&panel, "sin φ", "contacts"), first.as_slice());
 
         // A new row is appended to them.
-        session
-            .simulation
+        simulation
             .history
             .push(biaxial_row(5, 0.75), Some(Stage::Shear));
-        draw(&mut panel, &session);
+        draw(&mut panel, &simulation);
         let extended = points(&panel, "sin φ", "contacts");
         assert_eq!(&extended[..5], first.as_slice());
         assert_eq!(extended[5], PlotPoint::new(5.0, 0.75));
+
+        // Another run (a reset, a new scene): rebuilt from its own history.
+        simulation.history = biaxial_history(5, 0.5);
+        let session = Session::default_scene();
+        testing::draw(&mut panel, &testing::view(&session, &simulation, 1));
+        let rebuilt = points(&panel, "sin φ", "contacts");
+        assert_eq!(rebuilt.len(), 5);
+        assert_eq!(rebuilt[4], PlotPoint::new(4.0, 0.5));
     }
 
     #[test]
     fn plot_series_are_built_only_for_plots_shown() {
-        let session = Session::from_preset("paper-b-small").unwrap();
+        let simulation = simulation_of("paper-b-small");
         let mut panel = PlotPanel::default();
-        draw(&mut panel, &session);
+        draw(&mut panel, &simulation);
         let cache = panel.cache.as_ref().unwrap();
         for (kind, series) in PLOT_KINDS.iter().zip(&cache.plots) {
             assert_eq!(series.is_some(), kind.shown_by_default, "{}", kind.title);
@@ -518,7 +532,7 @@ mod tests {
 
     #[test]
     fn plot_stages_are_bands_along_the_axis() {
-        let mut session = Session::from_preset("paper-b-small").unwrap();
+        let mut simulation = simulation_of("paper-b-small");
         let mut history = History::with_columns(&BIAXIAL_COLUMNS);
         for (index, stage) in [Stage::Compaction, Stage::Compaction, Stage::Confinement]
             .into_iter()
@@ -527,12 +541,12 @@ mod tests {
         {
             history.push(biaxial_row(index, 0.0), Some(stage));
         }
-        session.simulation.history = history;
+        simulation.history = history;
         let mut panel = PlotPanel {
             abscissa: Abscissa::Time,
             ..PlotPanel::default()
         };
-        draw(&mut panel, &session);
+        draw(&mut panel, &simulation);
         let band = |stage, start, end| StageBand { stage, start, end };
         assert_eq!(
             panel.cache.as_ref().unwrap().stages,
@@ -546,15 +560,15 @@ mod tests {
 
     #[test]
     fn plotting_a_history_without_biaxial_columns_plots_against_time() {
-        let mut session = Session::from_preset("collision").unwrap();
+        let mut simulation = simulation_of("collision");
         for _ in 0..3 {
-            session.simulation.history.record(&session.simulation.world);
+            simulation.history.record(&simulation.world);
         }
         let mut panel = PlotPanel::default();
-        draw(&mut panel, &session);
+        draw(&mut panel, &simulation);
         let energy = points(&panel, "kinetic energy (J)", "E_k");
         assert_eq!(energy.len(), 4);
-        let time = session.simulation.history.column("time").unwrap();
+        let time = simulation.history.column("time").unwrap();
         assert_eq!(energy[3].x, time[3]);
         // Plots of missing columns are neither offered nor built.
         let cache = panel.cache.as_ref().unwrap();
@@ -564,7 +578,7 @@ mod tests {
 
     #[test]
     fn plotting_odd_histories_does_not_panic() {
-        let mut session = Session::from_preset("collision").unwrap();
+        let mut simulation = simulation_of("collision");
         let mut panel = PlotPanel {
             shown: [true; PLOT_KINDS.len()],
             ..PlotPanel::default()
@@ -580,8 +594,8 @@ mod tests {
                 history
             },
         ] {
-            session.simulation.history = history;
-            draw(&mut panel, &session);
+            simulation.history = history;
+            draw(&mut panel, &simulation);
         }
         assert_eq!(points(&panel, "kinetic energy (J)", "E_k").len(), 1);
     }

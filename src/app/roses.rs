@@ -4,18 +4,16 @@
 //!
 //! Directions are axes: a bin at θ is drawn at θ and θ + π. The diagrams have y up (the
 //! axial direction of a biaxial test) and x to the right, like the canvas. The rose is
-//! computed only while the panel is shown, and again only when the world has stepped or the
-//! bin count has changed.
+//! computed only while the panel is shown, and again only when the state on screen (run and
+//! step) or the bin count has changed.
 
 use std::f64::consts::PI;
-use std::hash::{DefaultHasher, Hash, Hasher};
 use std::ops::RangeInclusive;
 
 use egui::{Color32, Pos2, Shape, Stroke, Vec2};
 
 use super::command::Command;
 use super::panel::{Dock, Panel, View};
-use super::session::Session;
 use crate::analysis::fabric::{Rose, rose};
 use crate::analysis::stress::contact_records;
 
@@ -48,8 +46,8 @@ const MAJOR_COLOUR: Color32 = Color32::from_rgb(230, 60, 60);
 /// Which state of the world a rose was computed from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 struct RoseKey {
-    /// [`scene_fingerprint`] of the session.
-    scene: u64,
+    /// The run ([`View::run`]).
+    run: u64,
     /// The world's step count.
     step: u64,
     /// Bins over [0, π).
@@ -79,15 +77,6 @@ impl Default for RosePanel {
             cache: None,
         }
     }
-}
-
-/// Identifies the scene a session runs (its TOML text, which holds the seed and every edit),
-/// so that a cache keyed on the step count is not fooled by a new scene at the same step.
-/// A reset scene at the same step is the same state (runs are deterministic).
-pub(super) fn scene_fingerprint(session: &Session) -> u64 {
-    let mut hasher = DefaultHasher::new();
-    session.text.hash(&mut hasher);
-    hasher.finish()
 }
 
 impl Panel for RosePanel {
@@ -174,12 +163,12 @@ impl RosePanel {
         self.cache.as_ref().map(|cached| cached.key.step)
     }
 
-    /// The rose of the session's current contacts, computed again only when the world has
-    /// stepped, the scene has changed or the bin count has changed.
+    /// The rose of the current contacts, computed again only when the world has stepped,
+    /// the run has changed or the bin count has changed.
     fn rose(&mut self, view: &View<'_>) -> &Rose {
         let world = &view.simulation.world;
         let key = RoseKey {
-            scene: scene_fingerprint(view.session),
+            run: view.run,
             step: world.step_count(),
             bins: self.bins.clamp(*BIN_RANGE.start(), *BIN_RANGE.end()),
         };
@@ -337,6 +326,8 @@ mod tests {
     use super::*;
     use crate::analysis::stress::ContactRecord;
     use crate::app::panel::testing;
+    use crate::app::session::Session;
+    use crate::simulation::Simulation;
     use glam::DVec2;
 
     /// An interparticle contact with this normal and these forces.
@@ -355,9 +346,16 @@ mod tests {
         }
     }
 
-    /// Draws the panel once on `session`.
-    fn draw(panel: &mut RosePanel, session: &Session) {
-        testing::draw(panel, &testing::view(session));
+    /// Draws the panel once on `simulation` (of the default scene) as run `run`.
+    fn draw(panel: &mut RosePanel, simulation: &Simulation, run: u64) {
+        let session = Session::default_scene();
+        testing::draw(panel, &testing::view(&session, simulation, run));
+    }
+
+    /// The rose the panel shows for `simulation` as run `run`.
+    fn rose_of<'p>(panel: &'p mut RosePanel, simulation: &Simulation, run: u64) -> &'p Rose {
+        let session = Session::default_scene();
+        panel.rose(&testing::view(&session, simulation, run))
     }
 
     #[test]
@@ -422,69 +420,69 @@ mod tests {
         assert!(first.y > 0.0 && last.y < 0.0, "{first:?} {last:?}");
     }
 
-    /// `session` after `steps` more steps.
-    fn stepped(mut session: Session, steps: u64) -> Session {
+    /// A simulation of `preset` after `steps` steps.
+    fn stepped(preset: &str, steps: u64) -> Simulation {
+        let mut simulation = Simulation::new(&Session::from_preset(preset).unwrap().scene);
         for _ in 0..steps {
-            session.simulation.advance().unwrap();
+            simulation.advance().unwrap();
         }
-        session
+        simulation
     }
 
     #[test]
-    fn the_rose_cache_skips_recomputation_until_the_world_steps() {
-        let session = stepped(Session::from_preset("paper-b-small").unwrap(), 400);
+    fn the_rose_cache_skips_recomputation_until_the_state_changes() {
+        let simulation = stepped("paper-b-small", 400);
         let mut panel = RosePanel::default();
-        draw(&mut panel, &session);
+        draw(&mut panel, &simulation, 0);
         assert_eq!(panel.computed_at(), Some(400));
-        let cached = panel.rose(&testing::view(&session)).clone();
+        let cached = rose_of(&mut panel, &simulation, 0).clone();
 
-        // Another assembly at the same step, passed off as the same scene: its own rose
-        // differs, but the cache (keyed on scene and step) must not recompute it.
-        let mut other = stepped(session.reseeded(12).unwrap(), 400);
-        other.text.clone_from(&session.text);
-        let own = rose(&contact_records(&other.simulation.world), DEFAULT_BINS);
+        // Another assembly at the same step, passed off as the same run: its own rose
+        // differs, but the cache (keyed on run and step) must not recompute it.
+        let other = stepped("paper-a-small", 400);
+        let own = rose(&contact_records(&other.world), DEFAULT_BINS);
         assert_ne!(
             own, cached,
             "the test needs a different state at the same step"
         );
-        draw(&mut panel, &other);
-        assert_eq!(panel.rose(&testing::view(&other)), &cached);
+        draw(&mut panel, &other, 0);
+        assert_eq!(rose_of(&mut panel, &other, 0), &cached);
 
-        // Under its own scene text it is recomputed at the same step.
-        other.text = session.reseeded(12).unwrap().text;
-        assert_eq!(panel.rose(&testing::view(&other)), &own);
+        // As another run it is recomputed at the same step.
+        assert_eq!(rose_of(&mut panel, &other, 1), &own);
 
         // One step later it is recomputed.
-        let other = stepped(other, 1);
-        draw(&mut panel, &other);
+        let mut later = other;
+        later.advance().unwrap();
+        draw(&mut panel, &later, 1);
         assert_eq!(panel.computed_at(), Some(401));
-        let fresh = rose(&contact_records(&other.simulation.world), DEFAULT_BINS);
-        assert_eq!(panel.rose(&testing::view(&other)), &fresh);
+        let fresh = rose(&contact_records(&later.world), DEFAULT_BINS);
+        assert_eq!(rose_of(&mut panel, &later, 1), &fresh);
     }
 
     #[test]
     fn the_rose_is_recomputed_for_a_new_bin_count() {
-        let session = Session::from_preset("paper-b-small").unwrap();
+        let simulation = stepped("paper-b-small", 0);
         let mut panel = RosePanel::default();
         assert_eq!(
-            panel.rose(&testing::view(&session)).counts.len(),
+            rose_of(&mut panel, &simulation, 0).counts.len(),
             DEFAULT_BINS
         );
         panel.bins = 36;
-        assert_eq!(panel.rose(&testing::view(&session)).counts.len(), 36);
+        assert_eq!(rose_of(&mut panel, &simulation, 0).counts.len(), 36);
         // Out of the slider's range: clamped, never zero bins.
         panel.bins = 0;
         assert_eq!(
-            panel.rose(&testing::view(&session)).counts.len(),
+            rose_of(&mut panel, &simulation, 0).counts.len(),
             *BIN_RANGE.start()
         );
     }
 
     #[test]
     fn the_rose_panel_says_so_without_contacts() {
-        let session = Session::from_preset("collision").unwrap();
+        let simulation = stepped("collision", 0);
         let mut panel = RosePanel::default();
-        draw(&mut panel, &session);
-        assert_eq!(panel.rose(&testing::view(&session)).fabric.contacts, 0);
+        draw(&mut panel, &simulation, 0);
+        assert_eq!(rose_of(&mut panel, &simulation, 0).fabric.contacts, 0);
     }
 }

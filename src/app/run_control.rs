@@ -1,66 +1,60 @@
-//! [`RunControl`]: the viewer's run mode as a pure state machine — paused, running, or a
-//! number of single steps still to take — and how many steps a frame may take.
+//! [`RunControl`]: the run mode as a pure state machine — paused, running, or a number of
+//! steps still to take — and the speed of a running simulation. Both runners (the worker
+//! thread and the web's frame-budgeted loop) keep one, and [`take_step`] is the one step
+//! they take.
 
-/// What the simulation is doing between frames.
+use super::session::Banner;
+use crate::simulation::Simulation;
+
+/// What the simulation is doing.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum RunMode {
     /// No steps are taken.
     Paused,
-    /// Steps are taken every frame, at the chosen [`Speed`].
+    /// Steps are taken at the chosen [`Speed`] until paused.
     Running,
-    /// This many steps remain to be taken (as fast as the frame budget allows), then pause.
+    /// This many steps remain to be taken (as fast as possible), then the run pauses.
     Stepping(u64),
 }
 
-/// How many steps a running simulation takes per frame.
+/// How fast a running simulation goes.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Speed {
-    /// Exactly this many steps each frame (≥ 1).
-    StepsPerFrame(u32),
-    /// As many steps as fit in this share of each frame, in seconds (e.g. 0.012).
-    FrameBudget(f64),
+    /// As fast as the machine allows (on the web: as many steps as fit in the frame budget).
+    Max,
+    /// At most this many steps per second of wall-clock time (≥ 1).
+    StepsPerSecond(u32),
 }
 
-/// How much work one frame may do: at most `max_steps`, and (if set) no more wall-clock time
-/// than `budget_s`.
+/// A change of the run mode or speed that the user asks for.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct FramePlan {
-    /// The largest number of steps to take this frame (0: none).
-    pub max_steps: u64,
-    /// Stop taking steps once this many seconds have passed this frame, if set.
-    pub budget_s: Option<f64>,
+pub enum Request {
+    /// Paused → running; running or stepping → paused.
+    TogglePlay,
+    /// Pause, whatever the mode.
+    Pause,
+    /// From any mode, take exactly this many steps (at least one), then pause.
+    Step(u64),
+    /// Run at this speed from now on.
+    SetSpeed(Speed),
 }
 
-/// The viewer's run mode, the speed of a running simulation and the size of "step N".
+/// The run mode and the speed.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RunControl {
     mode: RunMode,
-    /// Speed while running.
-    pub speed: Speed,
-    /// How many steps "step N" takes (≥ 1).
-    pub step_n: u64,
-    /// Wall-clock share of a frame for stepping when not running at a fixed steps per frame.
-    pub frame_budget_s: f64,
+    speed: Speed,
 }
 
 impl Default for RunControl {
-    /// Paused, budgeted at 12 ms a frame, step N = 100.
+    /// Paused, at max speed.
     fn default() -> Self {
         Self {
             mode: RunMode::Paused,
-            speed: Speed::FrameBudget(DEFAULT_FRAME_BUDGET_S),
-            step_n: 100,
-            frame_budget_s: DEFAULT_FRAME_BUDGET_S,
+            speed: Speed::Max,
         }
     }
 }
-
-/// The default share of a frame the simulation may take, s: 12 ms leaves room for the UI at
-/// 30+ fps.
-pub const DEFAULT_FRAME_BUDGET_S: f64 = 0.012;
-
-/// The most steps a budgeted frame may take, so that a trivially cheap scene still yields to the UI.
-const MAX_STEPS_PER_BUDGETED_FRAME: u64 = 100_000;
 
 impl RunControl {
     /// The current mode.
@@ -68,180 +62,198 @@ impl RunControl {
         self.mode
     }
 
+    /// The speed while running.
+    pub fn speed(&self) -> Speed {
+        self.speed
+    }
+
     /// Whether any steps are due (running or stepping).
     pub fn is_active(&self) -> bool {
         self.mode != RunMode::Paused
     }
 
-    /// Play/pause (Space): paused → running; running or stepping → paused.
-    pub fn toggle_play(&mut self) {
-        self.mode = match self.mode {
-            RunMode::Paused => RunMode::Running,
-            RunMode::Running | RunMode::Stepping(_) => RunMode::Paused,
-        };
-    }
-
-    /// Runs at `speed` from now on; a frame budget also becomes the budget of stepping.
-    pub fn set_speed(&mut self, speed: Speed) {
-        self.speed = speed;
-        if let Speed::FrameBudget(budget) = speed {
-            self.frame_budget_s = budget;
-        }
-    }
-
-    /// Pauses, whatever the mode.
-    pub fn pause(&mut self) {
-        self.mode = RunMode::Paused;
-    }
-
-    /// Step once (→ or S): from any mode, exactly one step is taken, then the run pauses.
-    pub fn step_once(&mut self) {
-        self.mode = RunMode::Stepping(1);
-    }
-
-    /// Step N: from any mode, [`RunControl::step_n`] steps are taken, then the run pauses.
-    pub fn step_many(&mut self) {
-        self.mode = RunMode::Stepping(self.step_n.max(1));
-    }
-
-    /// What this frame may do.
-    pub fn plan(&self) -> FramePlan {
+    /// The pace of the steps now: `None` while paused or at max speed (stepping always
+    /// goes at max speed); steps per second while running at a chosen speed.
+    pub fn pace(&self) -> Option<u32> {
         match (self.mode, self.speed) {
-            (RunMode::Paused, _) => FramePlan {
-                max_steps: 0,
-                budget_s: None,
-            },
-            (RunMode::Running, Speed::StepsPerFrame(n)) => FramePlan {
-                max_steps: u64::from(n.max(1)),
-                budget_s: None,
-            },
-            (RunMode::Running, Speed::FrameBudget(budget)) => FramePlan {
-                max_steps: MAX_STEPS_PER_BUDGETED_FRAME,
-                budget_s: Some(budget),
-            },
-            (RunMode::Stepping(n), _) => FramePlan {
-                max_steps: n,
-                budget_s: Some(self.frame_budget_s),
-            },
+            (RunMode::Running, Speed::StepsPerSecond(rate)) => Some(rate.max(1)),
+            _ => None,
         }
     }
 
-    /// Reports that `taken` steps were taken this frame: a stepping run counts them down and
-    /// pauses when none remain.
-    pub fn completed(&mut self, taken: u64) {
+    /// Carries out `request`.
+    pub fn apply(&mut self, request: Request) {
+        match request {
+            Request::TogglePlay => {
+                self.mode = match self.mode {
+                    RunMode::Paused => RunMode::Running,
+                    RunMode::Running | RunMode::Stepping(_) => RunMode::Paused,
+                }
+            }
+            Request::Pause => self.mode = RunMode::Paused,
+            Request::Step(n) => self.mode = RunMode::Stepping(n.max(1)),
+            Request::SetSpeed(speed) => self.speed = speed,
+        }
+    }
+
+    /// Counts one step taken: a stepping run counts it down and pauses when none remain.
+    fn completed_one(&mut self) {
         if let RunMode::Stepping(n) = self.mode {
-            let left = n.saturating_sub(taken);
-            self.mode = if left == 0 {
-                RunMode::Paused
-            } else {
-                RunMode::Stepping(left)
+            self.mode = match n.saturating_sub(1) {
+                0 => RunMode::Paused,
+                left => RunMode::Stepping(left),
             };
         }
     }
+}
 
-    /// The run cannot go on (the test is done, or a step failed): pause.
-    pub fn halted(&mut self) {
-        self.pause();
+/// What came of [`take_step`].
+#[derive(Clone, Debug, PartialEq)]
+pub enum Outcome {
+    /// A step was taken; the run goes on (or, stepping, has just taken its last step).
+    Stepped,
+    /// The run has paused because it cannot go on: a step failed (the world keeps its last
+    /// good state) or the test is done. The banner says so (`None` when the test was already
+    /// done before this step was asked for).
+    Halted(Option<Banner>),
+}
+
+/// Takes the next step of `simulation` for `control` (which is active): stops at the end of
+/// the test or at a failed step, pausing `control`.
+pub fn take_step(simulation: &mut Simulation, control: &mut RunControl) -> Outcome {
+    if simulation.finished() {
+        control.apply(Request::Pause);
+        return Outcome::Halted(None);
     }
+    if let Err(error) = simulation.advance() {
+        control.apply(Request::Pause);
+        return Outcome::Halted(Some(Banner::Unstable(format!(
+            "the run stopped at step {}: {error}. The last good state is shown; press R to \
+             reset or change the scene.",
+            simulation.world.step_count()
+        ))));
+    }
+    control.completed_one();
+    if simulation.finished() {
+        control.apply(Request::Pause);
+        return Outcome::Halted(Some(Banner::Finished(format!(
+            "the test is done at step {} (press R to run it again)",
+            simulation.world.step_count()
+        ))));
+    }
+    Outcome::Stepped
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::scene;
+
+    fn control_after(requests: &[Request]) -> RunControl {
+        let mut control = RunControl::default();
+        for &request in requests {
+            control.apply(request);
+        }
+        control
+    }
 
     #[test]
-    fn starts_paused_and_plans_no_steps() {
+    fn starts_paused_at_max_speed() {
         let control = RunControl::default();
         assert_eq!(control.mode(), RunMode::Paused);
-        assert_eq!(control.plan().max_steps, 0);
+        assert_eq!(control.speed(), Speed::Max);
         assert!(!control.is_active());
+        assert_eq!(control.pace(), None);
     }
 
     #[test]
-    fn space_toggles_between_paused_and_running() {
-        let mut control = RunControl::default();
-        control.toggle_play();
-        assert_eq!(control.mode(), RunMode::Running);
-        control.toggle_play();
-        assert_eq!(control.mode(), RunMode::Paused);
-    }
-
-    #[test]
-    fn space_while_stepping_pauses() {
-        let mut control = RunControl::default();
-        control.step_many();
-        control.toggle_play();
-        assert_eq!(control.mode(), RunMode::Paused);
-    }
-
-    #[test]
-    fn step_once_takes_exactly_one_step_then_pauses() {
-        let mut control = RunControl::default();
-        control.toggle_play();
-        control.step_once();
-        assert_eq!(control.plan().max_steps, 1);
-        control.completed(1);
-        assert_eq!(control.mode(), RunMode::Paused);
-        assert_eq!(control.plan().max_steps, 0);
-    }
-
-    #[test]
-    fn step_n_counts_down_across_frames() {
-        let mut control = RunControl {
-            step_n: 250,
-            ..RunControl::default()
-        };
-        control.step_many();
-        assert_eq!(control.plan().max_steps, 250);
-        assert_eq!(control.plan().budget_s, Some(DEFAULT_FRAME_BUDGET_S));
-        control.completed(100);
-        assert_eq!(control.mode(), RunMode::Stepping(150));
-        control.completed(150);
-        assert_eq!(control.mode(), RunMode::Paused);
-    }
-
-    #[test]
-    fn step_n_of_zero_still_steps_once() {
-        let mut control = RunControl {
-            step_n: 0,
-            ..RunControl::default()
-        };
-        control.step_many();
-        assert_eq!(control.mode(), RunMode::Stepping(1));
-    }
-
-    #[test]
-    fn running_plans_follow_the_speed() {
-        let mut control = RunControl {
-            speed: Speed::StepsPerFrame(7),
-            ..RunControl::default()
-        };
-        control.toggle_play();
+    fn toggle_play_runs_and_pauses_and_pauses_stepping() {
         assert_eq!(
-            control.plan(),
-            FramePlan {
-                max_steps: 7,
-                budget_s: None
-            }
+            control_after(&[Request::TogglePlay]).mode(),
+            RunMode::Running
         );
-        control.speed = Speed::FrameBudget(0.005);
-        assert_eq!(control.plan().budget_s, Some(0.005));
-        // Running is not counted down.
-        control.completed(1_000);
-        assert_eq!(control.mode(), RunMode::Running);
+        assert_eq!(
+            control_after(&[Request::TogglePlay, Request::TogglePlay]).mode(),
+            RunMode::Paused
+        );
+        assert_eq!(
+            control_after(&[Request::Step(5), Request::TogglePlay]).mode(),
+            RunMode::Paused
+        );
     }
 
     #[test]
-    fn halting_pauses_from_every_mode() {
-        for start in [
-            RunControl::toggle_play,
-            RunControl::step_many,
-            RunControl::pause,
-        ] {
-            let mut control = RunControl::default();
-            start(&mut control);
-            control.halted();
-            assert_eq!(control.mode(), RunMode::Paused);
-        }
+    fn step_counts_down_then_pauses() {
+        let mut control = control_after(&[Request::TogglePlay, Request::Step(3)]);
+        assert_eq!(control.mode(), RunMode::Stepping(3));
+        control.completed_one();
+        control.completed_one();
+        assert_eq!(control.mode(), RunMode::Stepping(1));
+        control.completed_one();
+        assert_eq!(control.mode(), RunMode::Paused);
+        // Running is not counted down.
+        let mut running = control_after(&[Request::TogglePlay]);
+        running.completed_one();
+        assert_eq!(running.mode(), RunMode::Running);
+    }
+
+    #[test]
+    fn a_step_of_zero_still_steps_once() {
+        assert_eq!(
+            control_after(&[Request::Step(0)]).mode(),
+            RunMode::Stepping(1)
+        );
+    }
+
+    #[test]
+    fn only_a_running_paced_run_has_a_pace() {
+        let paced = [Request::SetSpeed(Speed::StepsPerSecond(0))];
+        assert_eq!(control_after(&paced).pace(), None, "paused");
+        let running = [paced[0], Request::TogglePlay];
+        assert_eq!(control_after(&running).pace(), Some(1), "at least 1 step/s");
+        let stepping = [paced[0], Request::Step(10)];
+        assert_eq!(
+            control_after(&stepping).pace(),
+            None,
+            "steps go at max speed"
+        );
+    }
+
+    #[test]
+    fn take_step_takes_exactly_one_step() {
+        let mut simulation = Simulation::new(&scene::load("pile").unwrap());
+        let mut control = control_after(&[Request::Step(2)]);
+        assert_eq!(take_step(&mut simulation, &mut control), Outcome::Stepped);
+        assert_eq!(simulation.world.step_count(), 1);
+        assert_eq!(control.mode(), RunMode::Stepping(1));
+        assert_eq!(take_step(&mut simulation, &mut control), Outcome::Stepped);
+        assert_eq!(simulation.world.step_count(), 2);
+        assert_eq!(control.mode(), RunMode::Paused);
+    }
+
+    #[test]
+    fn a_failed_step_pauses_with_the_error_and_keeps_the_last_good_state() {
+        let mut simulation = Simulation::new(&scene::load("paper-b-small").unwrap());
+        let dt = simulation.world.critical_time_step() * 3.0;
+        simulation.world.set_dt_unchecked(dt);
+        let mut control = control_after(&[Request::TogglePlay]);
+        let outcome = loop {
+            match take_step(&mut simulation, &mut control) {
+                Outcome::Stepped => assert!(simulation.world.step_count() < 100_000),
+                halted => break halted,
+            }
+        };
+        assert!(
+            matches!(outcome, Outcome::Halted(Some(Banner::Unstable(_)))),
+            "{outcome:?}"
+        );
+        assert_eq!(control.mode(), RunMode::Paused);
+        assert!(
+            simulation
+                .world
+                .bodies()
+                .iter()
+                .all(|b| b.position.is_finite())
+        );
     }
 }

@@ -698,7 +698,8 @@ mod tests {
         let applied = typed(&session, &[(Parameter::ConfiningStress, " 1.5 ")])
             .apply(&session)
             .unwrap();
-        let protocol = applied.simulation.protocol.as_ref().unwrap();
+        let simulation = crate::simulation::Simulation::new(&applied.scene);
+        let protocol = simulation.protocol.as_ref().unwrap();
         assert_eq!(protocol.spec().confining_stress, 1.5e6);
         assert_eq!(
             applied.scene.biaxial.as_ref().unwrap().0.confining_stress,

@@ -1,10 +1,8 @@
-//! [`Session`]: the scene the viewer shows, its running [`Simulation`], and what went wrong
-//! last (an error banner). Panels read it; commands (reset, new seed, apply edits) rebuild it.
+//! [`Session`]: the scene the viewer shows (where it came from, its text, the built scene)
+//! and what the user must be told (a banner). Panels read it; commands (new seed, edits,
+//! another preset or file) replace it. Its simulation runs in the viewer's runner.
 
-use super::run_control::RunControl;
 use crate::scene::{self, Scene, SceneError};
-use crate::simulation::Simulation;
-use web_time::Instant;
 
 /// The scene shown when the viewer starts.
 pub const DEFAULT_PRESET: &str = "paper-b-small";
@@ -34,7 +32,7 @@ impl Banner {
     }
 }
 
-/// The scene on screen and its simulation.
+/// The scene on screen.
 pub struct Session {
     /// Where the scene came from ("preset paper-b-small" or a file name), for messages.
     pub origin: String,
@@ -42,8 +40,6 @@ pub struct Session {
     pub text: String,
     /// The built scene at step 0.
     pub scene: Scene,
-    /// The running simulation.
-    pub simulation: Simulation,
     /// What the user must be told, if anything.
     pub banner: Option<Banner>,
 }
@@ -51,13 +47,10 @@ pub struct Session {
 impl Session {
     /// A session on the TOML text of a scene; `origin` names it in messages.
     pub fn from_toml(origin: &str, text: &str) -> Result<Self, SceneError> {
-        let scene = scene::from_toml(origin, text)?;
-        let simulation = Simulation::new(&scene);
         Ok(Self {
             origin: origin.to_owned(),
             text: text.to_owned(),
-            scene,
-            simulation,
+            scene: scene::from_toml(origin, text)?,
             banner: None,
         })
     }
@@ -71,12 +64,6 @@ impl Session {
     /// The default scene ([`DEFAULT_PRESET`]).
     pub fn default_scene() -> Self {
         Self::from_preset(DEFAULT_PRESET).expect("the default preset is valid (tests check it)")
-    }
-
-    /// Starts the same scene again from step 0 (same seed: the same history).
-    pub fn reset(&mut self) {
-        self.simulation = Simulation::new(&self.scene);
-        self.banner = None;
     }
 
     /// This scene's text with `edit` applied to its TOML table, rebuilt. The session is
@@ -105,95 +92,11 @@ impl Session {
             table.insert("seed".to_owned(), toml::Value::Integer(seed));
         })
     }
-
-    /// Takes this frame's steps as `control` plans them, stopping early at the end of the test
-    /// or at the first failed step (which pauses the run and raises a banner; the world keeps
-    /// its last good state). Returns the number of steps taken.
-    pub fn advance(&mut self, control: &mut RunControl) -> u64 {
-        let plan = control.plan();
-        if plan.max_steps == 0 {
-            return 0;
-        }
-        if self.simulation.finished() {
-            control.halted();
-            return 0;
-        }
-        let start = Instant::now();
-        let mut taken = 0;
-        while taken < plan.max_steps {
-            if let Err(error) = self.simulation.advance() {
-                self.banner = Some(Banner::Unstable(format!(
-                    "the run stopped at step {}: {error}. The last good state is shown; \
-                     press R to reset or change the scene.",
-                    self.simulation.world.step_count()
-                )));
-                control.halted();
-                break;
-            }
-            taken += 1;
-            if self.simulation.finished() {
-                self.banner = Some(Banner::Finished(format!(
-                    "the test is done at step {} (press R to run it again)",
-                    self.simulation.world.step_count()
-                )));
-                control.halted();
-                break;
-            }
-            if plan
-                .budget_s
-                .is_some_and(|budget| start.elapsed().as_secs_f64() >= budget)
-            {
-                break;
-            }
-        }
-        control.completed(taken);
-        taken
-    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn the_default_scene_builds_paused_at_step_zero() {
-        let session = Session::default_scene();
-        assert_eq!(session.simulation.world.step_count(), 0);
-        assert!(session.banner.is_none());
-    }
-
-    #[test]
-    fn stepping_takes_exactly_the_planned_steps() {
-        let mut session = Session::from_preset("pile").unwrap();
-        let mut control = RunControl::default();
-        control.step_n = 3;
-        control.step_many();
-        // A budget of several seconds: all three steps fit in one frame.
-        control.frame_budget_s = 10.0;
-        assert_eq!(session.advance(&mut control), 3);
-        assert_eq!(session.simulation.world.step_count(), 3);
-        assert!(!control.is_active());
-        assert_eq!(session.advance(&mut control), 0);
-    }
-
-    #[test]
-    fn reset_gives_the_same_history() {
-        let mut session = Session::from_preset("pile").unwrap();
-        let mut control = RunControl::default();
-        control.frame_budget_s = 10.0;
-        control.step_n = 20;
-        control.step_many();
-        session.advance(&mut control);
-        let first = crate::sim::snapshot::state_hash(&session.simulation.world);
-        session.reset();
-        assert_eq!(session.simulation.world.step_count(), 0);
-        control.step_many();
-        session.advance(&mut control);
-        assert_eq!(
-            crate::sim::snapshot::state_hash(&session.simulation.world),
-            first
-        );
-    }
 
     #[test]
     fn an_invalid_edit_leaves_the_session_and_names_the_field() {

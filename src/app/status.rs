@@ -1,15 +1,16 @@
 //! The status bar: stage, step, time, strains, stresses, speed and the time-step margin.
 
 use super::FrameStats;
-use super::run_control::{RunControl, RunMode};
-use super::session::Session;
+use super::run_control::RunMode;
+use super::runner::RunStatus;
+use crate::simulation::Simulation;
 
-/// One line of figures about the run.
-pub fn show(ui: &mut egui::Ui, session: &Session, control: &RunControl, stats: &FrameStats) {
-    let simulation = &session.simulation;
+/// One line of figures about the run: the simulation's speed (steps/s) and the frame rate
+/// (fps) are measured apart, on the thread that steps and on the one that draws.
+pub fn show(ui: &mut egui::Ui, simulation: &Simulation, status: &RunStatus, stats: &FrameStats) {
     let world = &simulation.world;
     ui.horizontal_wrapped(|ui| {
-        let mode = match control.mode() {
+        let mode = match status.mode {
             RunMode::Paused => "paused".to_owned(),
             RunMode::Running => "running".to_owned(),
             RunMode::Stepping(n) => format!("{n} steps to go"),
@@ -43,13 +44,13 @@ pub fn show(ui: &mut egui::Ui, session: &Session, control: &RunControl, stats: &
             ui.label(format!("sin φ = {sin_phi:.3}"));
         }
         ui.separator();
-        ui.label(format!("{:.0} steps/s", stats.steps_per_second));
-        ui.label(format!("{:.0} fps", stats.fps));
+        ui.label(format!("{:.0} steps/s", status.steps_per_second));
+        ui.label(format!("{:.0} fps", stats.fps()));
         if let Some(cpu_ms) = stats.cpu_ms {
             ui.label(format!("frame CPU {cpu_ms:.1} ms"));
         }
         ui.label(format!("dt/dt_crit = {:.2}", world.dt_ratio()));
-        if world.step_count() == 0 && control.mode() == RunMode::Paused {
+        if world.step_count() == 0 && status.mode == RunMode::Paused {
             ui.separator();
             ui.strong("press Space to run");
         }

@@ -1,22 +1,30 @@
 //! The browser entry point (wasm32): `web/index.html` loads the module that `web/build.sh`
 //! writes and calls [`start`] with its canvas. The viewer opens on the default scene, paused;
-//! the address can ask it to start running at once: `?run` at the default speed (steps in a
-//! frame budget), `?run=N` at N steps per frame (a pace that does not depend on the clock, as
-//! the smoke test's virtual time needs).
+//! the address can ask it to start running at once:
+//! - `?run`: at max speed (as many steps as the adaptive frame budget allows);
+//! - `?run=N`: at N steps per second;
+//! - `?bench`: at max speed, and after [`BENCH_SECONDS`] the simulation's steps per second
+//!   and the frame rate over that time are logged to the browser's console, as
+//!   `bench: <steps/s> steps/s, <fps> fps, …` (`web/smoke-test.sh` reads it).
 //!
 //! Whatever stops the viewer — no WebGL or WebGPU, a missing canvas, a panic later on — is
 //! written into the page's `#message` element, so a visitor sees why the canvas stays empty.
 
 use wasm_bindgen::prelude::*;
+use web_time::Instant;
 
 use super::CrumbleApp;
+use super::command::Command;
 use super::run_control::Speed;
+
+/// How long `?bench` measures, s.
+pub const BENCH_SECONDS: f64 = 10.0;
 
 /// The id of the page element that shows why the viewer is not running.
 const MESSAGE_ID: &str = "message";
 
 /// Runs the viewer on the default scene in `canvas`: paused, or running if the page's query
-/// string asks for it (`run` or `run=N`, see the [module docs](self)).
+/// string asks for it (`run`, `run=N` or `bench`, see the [module docs](self)).
 ///
 /// The promise resolves once the viewer draws; it rejects with a readable message (also shown
 /// in the page) when it cannot start, e.g. because the browser offers neither WebGL 2 nor
@@ -35,13 +43,17 @@ pub async fn start(canvas: web_sys::HtmlCanvasElement) -> Result<(), JsValue> {
         .start(
             canvas,
             eframe::WebOptions::default(),
-            Box::new(|_creation| {
-                let mut app = CrumbleApp::with_default_scene();
-                if let Some(speed) = requested_run(app.control.speed) {
-                    app.control.speed = speed;
-                    app.control.toggle_play();
+            Box::new(|creation| {
+                let mut app = CrumbleApp::with_default_scene(&creation.egui_ctx);
+                let start = requested_start();
+                if let Some(speed) = start.speed() {
+                    app.run_command(Command::SetSpeed(speed));
+                    app.run_command(Command::TogglePlay);
                 }
-                Ok(Box::new(app))
+                Ok(match start {
+                    Start::Bench => Box::new(Bench::new(app)) as Box<dyn eframe::App>,
+                    _ => Box::new(app),
+                })
             }),
         )
         .await;
@@ -62,24 +74,96 @@ pub async fn start(canvas: web_sys::HtmlCanvasElement) -> Result<(), JsValue> {
     }
 }
 
-/// The speed the page's query string asks to start running at: `run` at `default`, `run=N`
-/// at N steps per frame (N ≥ 1; a malformed N runs at `default`); `None` to stay paused.
-fn requested_run(default: Speed) -> Option<Speed> {
-    let search = web_sys::window()?.location().search().ok()?;
+/// How the page's query string asks the viewer to start.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Start {
+    /// Paused (no query).
+    Paused,
+    /// Running at this speed (`run`, `run=N`).
+    Run(Speed),
+    /// Running at max speed, measured (`bench`).
+    Bench,
+}
+
+impl Start {
+    /// The speed to run at from the start, if any.
+    fn speed(self) -> Option<Speed> {
+        match self {
+            Self::Paused => None,
+            Self::Run(speed) => Some(speed),
+            Self::Bench => Some(Speed::Max),
+        }
+    }
+}
+
+/// What the page's query string asks for: `run` at max speed, `run=N` at N steps per second
+/// (N ≥ 1; a malformed N runs at max speed), `bench`; paused otherwise.
+fn requested_start() -> Start {
+    let Some(search) = web_sys::window().and_then(|w| w.location().search().ok()) else {
+        return Start::Paused;
+    };
     search
         .trim_start_matches('?')
         .split('&')
         .find_map(|parameter| match parameter.split_once('=') {
-            None if parameter == "run" => Some(default),
-            Some(("run", steps)) => Some(
+            None if parameter == "bench" => Some(Start::Bench),
+            None if parameter == "run" => Some(Start::Run(Speed::Max)),
+            Some(("run", steps)) => Some(Start::Run(
                 steps
                     .parse::<u32>()
                     .ok()
                     .filter(|&steps| steps > 0)
-                    .map_or(default, Speed::StepsPerFrame),
-            ),
+                    .map_or(Speed::Max, Speed::StepsPerSecond),
+            )),
             _ => None,
         })
+        .unwrap_or(Start::Paused)
+}
+
+/// The viewer under `?bench`: it counts frames and simulation steps from its first frame and,
+/// after [`BENCH_SECONDS`], logs their rates to the console once.
+struct Bench {
+    app: CrumbleApp,
+    /// When the first frame was drawn, and the step then.
+    start: Option<(Instant, u64)>,
+    frames: u64,
+    reported: bool,
+}
+
+impl Bench {
+    fn new(app: CrumbleApp) -> Self {
+        Self {
+            app,
+            start: None,
+            frames: 0,
+            reported: false,
+        }
+    }
+}
+
+impl eframe::App for Bench {
+    fn logic(&mut self, ctx: &egui::Context, frame: &mut eframe::Frame) {
+        self.app.logic(ctx, frame);
+        let step = self.app.simulation().world.step_count();
+        let (start, first_step) = *self.start.get_or_insert((Instant::now(), step));
+        self.frames += 1;
+        let elapsed = start.elapsed().as_secs_f64();
+        if !self.reported && elapsed >= BENCH_SECONDS {
+            self.reported = true;
+            let steps = step - first_step;
+            web_sys::console::log_1(&JsValue::from_str(&format!(
+                "bench: {:.0} steps/s, {:.1} fps, over {elapsed:.1} s ({steps} steps, {} frames, \
+                 the default scene from step {first_step})",
+                steps as f64 / elapsed,
+                self.frames as f64 / elapsed,
+                self.frames,
+            )));
+        }
+    }
+
+    fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
+        self.app.ui(ui, frame);
+    }
 }
 
 /// A JavaScript error (or any thrown value) as text.

@@ -1,0 +1,68 @@
+//! Who advances the simulation. On the desktop a [`worker`] thread steps it while the UI
+//! thread draws the state it last published; on the web (one thread) the [`inline`] runner
+//! steps it within a frame budget that adapts to the measured frame time. The viewer talks
+//! to either through [`Runner`]: requests (run, pause, step N, speed) and restarts (reset, a
+//! new scene, edits) go in, and once a frame the state to draw comes out.
+
+pub mod inline;
+#[cfg(not(target_arch = "wasm32"))]
+pub mod worker;
+
+use super::run_control::{Request, RunMode, Speed};
+use super::session::Banner;
+use crate::simulation::Simulation;
+
+/// What the run is doing, as the status bar shows it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RunStatus {
+    /// Paused, running or stepping.
+    pub mode: RunMode,
+    /// The speed while running.
+    pub speed: Speed,
+    /// Simulation steps per second of wall-clock time, lately (0 when paused).
+    pub steps_per_second: f64,
+}
+
+impl Default for RunStatus {
+    /// Paused at max speed, no steps taken.
+    fn default() -> Self {
+        Self {
+            mode: RunMode::Paused,
+            speed: Speed::Max,
+            steps_per_second: 0.0,
+        }
+    }
+}
+
+/// Advances a simulation for the viewer.
+pub trait Runner {
+    /// Carries out a change of the run mode or speed.
+    fn request(&mut self, request: Request);
+
+    /// Runs `simulation` from its current state, paused: a reset, a new scene or edits. What
+    /// was running before is dropped; the state on screen is `simulation` at once.
+    fn restart(&mut self, simulation: Simulation);
+
+    /// Once a frame, before drawing: brings the state on screen up to date. Returns what the
+    /// user must be told, if anything happened (the run halted).
+    fn update(&mut self) -> Option<Banner>;
+
+    /// The simulation as it is on screen.
+    fn simulation(&self) -> &Simulation;
+
+    /// The run mode and the measured speed, as of the state on screen.
+    fn status(&self) -> RunStatus;
+
+    /// Which run the state on screen belongs to: a new number after each restart, so that
+    /// what is computed from a state can be kept until the step or the run changes.
+    fn run_id(&self) -> u64;
+}
+
+/// The runner of this platform on `simulation`, paused; `ctx` is asked to repaint when there
+/// is something new to draw.
+pub fn start(simulation: Simulation, ctx: &egui::Context) -> Box<dyn Runner> {
+    #[cfg(not(target_arch = "wasm32"))]
+    return Box::new(worker::Worker::spawn(simulation, ctx));
+    #[cfg(target_arch = "wasm32")]
+    return Box::new(inline::Inline::new(simulation, ctx));
+}
