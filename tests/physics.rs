@@ -1,6 +1,7 @@
 //! Physics of the engine checked against closed-form results and conservation laws, through
-//! the public `crumble::sim` API only (DESIGN §3): collisions, damping, energy, friction,
-//! static equilibrium, the broad phase and the stability guard.
+//! the public `crumble::sim` API only (`docs/ARCHITECTURE.md`, "The physical model"):
+//! collisions, damping, energy, friction, static equilibrium, the broad phase and the
+//! stability guard.
 //!
 //! Units: SI with density 1 kg/m³ and thickness 1 m, so a body's mass equals its area.
 
@@ -12,8 +13,8 @@ use crumble::sim::broadphase::{Aabb, overlapping_pairs};
 use crumble::sim::geometry::{check_convex_polygon, convex_overlap};
 use crumble::sim::snapshot::state_hash;
 use crumble::sim::{
-    ContactLaw, ContactPoint, Damping, StepError, SubParticle, Wall, WallControl, WallSpan, World,
-    WorldParams,
+    ContactLaw, ContactPoint, Damping, NormalLaw, StepError, SubParticle, Wall, WallControl,
+    WallSpan, World, WorldParams,
 };
 use glam::DVec2;
 
@@ -70,6 +71,7 @@ fn random_polygon(rng: &mut Rng, center: DVec2, size: f64) -> Vec<DVec2> {
 /// A contact law with k_t = k_n.
 fn law(normal_stiffness: f64, friction: f64, point: ContactPoint) -> ContactLaw {
     ContactLaw {
+        law: NormalLaw::AreaOverChord,
         normal_stiffness,
         tangential_stiffness: normal_stiffness,
         friction,
@@ -947,7 +949,8 @@ fn guard_refuses_unstable_steps(ratio: f64, max_steps: usize, checked: bool) -> 
                     | StepError::RunawayMotion { step, .. }
                     | StepError::EnergyBlowUp { step, .. }
                     | StepError::ExcessiveOverlap { step, .. }
-                    | StepError::WallOverlap { step, .. } => step,
+                    | StepError::WallOverlap { step, .. }
+                    | StepError::BondOverstretched { step, .. } => step,
                 };
                 let message = error.to_string();
                 println!("guard at {ratio}·dt_crit: refused after {accepted} steps: {message}");

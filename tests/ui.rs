@@ -210,7 +210,7 @@ fn apply_confining_stress(harness: &mut Harness<'_, CrumbleApp>, text: &str) {
 /// The confining stress of the biaxial test on screen, Pa.
 fn confining_stress(harness: &Harness<'_, CrumbleApp>) -> f64 {
     let simulation = harness.state().simulation();
-    let protocol = simulation.protocol.as_ref().expect("a biaxial test");
+    let protocol = simulation.protocol.biaxial().expect("a biaxial test");
     protocol.spec().confining_stress
 }
 

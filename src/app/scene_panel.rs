@@ -699,7 +699,7 @@ mod tests {
             .apply(&session)
             .unwrap();
         let simulation = crate::simulation::Simulation::new(&applied.scene);
-        let protocol = simulation.protocol.as_ref().unwrap();
+        let protocol = simulation.protocol.biaxial().unwrap();
         assert_eq!(protocol.spec().confining_stress, 1.5e6);
         assert_eq!(
             applied.scene.biaxial.as_ref().unwrap().0.confining_stress,

@@ -3,19 +3,19 @@
 
 use glam::DVec2;
 
-use super::cutting::{CutSpec, Cutting, cut_along, cut_randomly, shared_edges};
+use super::cutting::{Cutting, cut_along, cut_randomly, shared_edges};
 use super::generate::{PolygonShape, lattice_capacity, place_polygons};
 use super::rng::Rng;
 use super::source::{FieldPath, Problem, SceneError, SceneSource};
-use super::spec::{BiaxialSceneSpec, DEFAULT_DT_FRACTION, GeneratorSpec, SceneSpec, WallSpec};
+use super::spec::{BondModelSpec, DEFAULT_DT_FRACTION, GeneratorSpec, SceneSpec, WallSpec};
 use super::{EndCondition, Scene};
 use crate::protocol::{BiaxialSpec, BoxWalls};
 use crate::sim::geometry::{
     MAX_POLYGON_VERTICES, area_properties, check_convex_polygon, convex_overlap,
 };
 use crate::sim::{
-    Bond, BondStiffness, BondStrength, ContactLaw, Damping, SubParticle, Wall, WallControl,
-    WallSpan, World, WorldParams,
+    Bond, BondModel, BondStiffness, BondStrength, FailureCriterion, GlueStiffness, ParallelBond,
+    SubParticle, Wall, WallControl, WallSpan, World, WorldParams,
 };
 
 /// Collects problems found while checking a spec.
@@ -49,6 +49,14 @@ impl Checker<'_, '_> {
         }
     }
 
+    /// Reports `message` at `path` when two keys that exclude each other are `both` given.
+    fn not_both(&mut self, path: FieldPath, both: bool, message: &str) {
+        if both {
+            self.report(path, message.to_owned());
+        }
+    }
+
+    /// Requires both components of `value` finite.
     fn finite_vector(&mut self, path: FieldPath, value: [f64; 2], what: &str) {
         if !value.iter().all(|c| c.is_finite()) {
             self.report(
@@ -76,77 +84,11 @@ pub fn build(
     if !check.problems.is_empty() {
         return Err(source.error(check.problems));
     }
-
-    let params = WorldParams {
-        thickness: spec.thickness,
-        gravity: DVec2::from(spec.gravity.vector()),
-        contact: ContactLaw {
-            normal_stiffness: spec.contact.normal_stiffness,
-            tangential_stiffness: spec.contact.tangential_stiffness,
-            friction: spec.contact.friction,
-            point: spec.contact.point,
-        },
-        damping: Damping {
-            translational: spec.damping.translational,
-            rotational: spec.damping.rotational,
-        },
-        dt: 0.0,
-    };
-    let mut world = World::new(params);
-    let bond_stiffness = |length: f64| {
-        BondStiffness::for_length(
-            spec.bonds
-                .normal_stiffness
-                .unwrap_or(spec.contact.normal_stiffness),
-            spec.bonds
-                .shear_ratio
-                .unwrap_or(spec.contact.tangential_stiffness / spec.contact.normal_stiffness),
-            spec.bonds.rotational,
-            length,
-        )
-    };
-    let strength = BondStrength {
-        tensile: spec.bonds.tensile_strength,
-        compressive: spec.bonds.compressive_strength,
-        cohesion: spec.bonds.cohesion,
-        friction: spec.bonds.friction,
-    };
-    for (base, particle) in particles.into_iter().enumerate() {
-        add_particle(
-            &mut world,
-            base as u32,
-            particle,
-            spec.material.density,
-            &bond_stiffness,
-            strength,
-        );
-    }
-    let biaxial = spec
-        .biaxial
-        .as_ref()
-        .map(|box_spec| make_box(&mut world, box_spec));
-    for wall in &spec.walls {
-        world.add_wall(make_wall(wall, &spec.walls));
-    }
-
-    let dt_crit = world.critical_time_step();
-    let dt = match (spec.time.dt, spec.time.dt_fraction) {
-        (Some(dt), _) => dt,
-        (None, fraction) => fraction.unwrap_or(DEFAULT_DT_FRACTION) * dt_crit,
-    };
-    if dt > dt_crit {
-        check.report(
-            FieldPath::key("time").field("dt"),
-            format!(
-                "dt = {dt:.4e} s is {:.2} × the critical step dt_crit = {dt_crit:.4e} s (stiffest spring, lightest body); \
-                 central differences are unstable above it: use dt below {dt_crit:.4e} s, or dt_fraction",
-                dt / dt_crit
-            ),
-        );
+    let (mut world, biaxial) = populate(&spec, particles);
+    if let Err(message) = set_time_step(&mut world, &spec) {
+        check.report(FieldPath::key("time").field("dt"), message);
         return Err(source.error(check.problems));
     }
-    world.set_dt(dt);
-
     let end = match (spec.time.steps, spec.time.duration) {
         (Some(steps), _) => Some(EndCondition::Steps(steps)),
         (None, Some(duration)) => Some(EndCondition::Duration(duration)),
@@ -166,6 +108,60 @@ pub fn build(
         world,
         spec,
     })
+}
+
+/// The world of a checked spec: its parameters, the bodies and bonds of its particles, the
+/// biaxial box (with the test's parameters and the box's walls) and the scene's walls. Its time
+/// step is not set yet.
+fn populate(
+    spec: &SceneSpec,
+    particles: Vec<BaseParticle>,
+) -> (World, Option<(BiaxialSpec, BoxWalls)>) {
+    let params = WorldParams {
+        thickness: spec.thickness,
+        gravity: DVec2::from(spec.gravity.vector()),
+        contact: spec.contact.contact_law(),
+        damping: spec.damping,
+        dt: 0.0,
+    };
+    let mut world = World::new(params);
+    let rule = BondRule::of(spec);
+    for (base, particle) in particles.into_iter().enumerate() {
+        add_particle(
+            &mut world,
+            base as u32,
+            particle,
+            spec.material.density,
+            &rule,
+        );
+    }
+    let biaxial = spec
+        .biaxial
+        .as_ref()
+        .map(|test| (test.clone(), make_box(&mut world, test)));
+    for wall in &spec.walls {
+        world.add_wall(make_wall(wall, &spec.walls));
+    }
+    (world, biaxial)
+}
+
+/// Sets the world's time step from `time.dt` or `time.dt_fraction` of the critical step;
+/// the error is the problem of a dt above the critical step.
+fn set_time_step(world: &mut World, spec: &SceneSpec) -> Result<(), String> {
+    let dt_crit = world.critical_time_step();
+    let dt = match (spec.time.dt, spec.time.dt_fraction) {
+        (Some(dt), _) => dt,
+        (None, fraction) => fraction.unwrap_or(DEFAULT_DT_FRACTION) * dt_crit,
+    };
+    if dt > dt_crit {
+        return Err(format!(
+            "dt = {dt:.4e} s is {:.2} × the critical step dt_crit = {dt_crit:.4e} s (stiffest spring, lightest body); \
+             central differences are unstable above it: use dt below {dt_crit:.4e} s, or dt_fraction",
+            dt / dt_crit
+        ));
+    }
+    world.set_dt(dt);
+    Ok(())
 }
 
 fn check_globals(check: &mut Checker<'_, '_>, spec: &SceneSpec) {
@@ -262,12 +258,23 @@ fn check_walls(check: &mut Checker<'_, '_>, walls: &[WallSpec]) {
         );
         if let Some(velocity) = wall.velocity {
             check.finite_vector(path.field("velocity"), velocity, "the velocity");
-            if wall.servo.is_some() {
-                check.report(
-                    path.field("servo"),
-                    "a wall has either a velocity or a servo, not both".to_owned(),
-                );
-            }
+        }
+        if let Some(length) = wall.length {
+            check.positive(path.field("length"), length, "the loaded length");
+        }
+        for (second, both, message) in [
+            (
+                "servo",
+                wall.velocity.is_some() && wall.servo.is_some(),
+                "a wall has either a velocity or a servo, not both",
+            ),
+            (
+                "span",
+                wall.length.is_some() && wall.span.is_some(),
+                "give length or span, not both",
+            ),
+        ] {
+            check.not_both(path.field(second), both, message);
         }
         if let Some(servo) = &wall.servo {
             let servo_path = path.field("servo");
@@ -286,15 +293,6 @@ fn check_walls(check: &mut Checker<'_, '_>, walls: &[WallSpec]) {
                 check.report(
                     servo_path,
                     "a servo wall needs its loaded length: `length = …` or `span = [\"wall a\", \"wall b\"]`".to_owned(),
-                );
-            }
-        }
-        if let Some(length) = wall.length {
-            check.positive(path.field("length"), length, "the loaded length");
-            if wall.span.is_some() {
-                check.report(
-                    path.field("span"),
-                    "give length or span, not both".to_owned(),
                 );
             }
         }
@@ -397,6 +395,7 @@ fn check_breakage(check: &mut Checker<'_, '_>, spec: &SceneSpec) {
             "the bond shear ratio K_s/K_n",
         );
     }
+    check_bond_model(check, bonds);
     let cutting = &spec.cutting;
     let path = FieldPath::key("cutting");
     if cutting.pieces == 0 {
@@ -429,6 +428,38 @@ fn check_breakage(check: &mut Checker<'_, '_>, spec: &SceneSpec) {
     }
 }
 
+/// Checks the bond model's keys: a parallel bond needs its patch fraction 0 < λ ≤ 1; the
+/// parallel-only keys are refused for bond-only bonds; the modulus is positive.
+fn check_bond_model(check: &mut Checker<'_, '_>, bonds: &super::spec::BondSpec) {
+    let path = FieldPath::key("bonds");
+    match (bonds.model, bonds.patch_fraction) {
+        (BondModelSpec::Parallel, None) => check.report(
+            path.field("model"),
+            "model = \"parallel\" needs patch_fraction = λ, the glue patch's share of the edge (0 < λ ≤ 1; see docs/calibration.md)".to_owned(),
+        ),
+        (BondModelSpec::Parallel, Some(fraction)) => {
+            if !(fraction > 0.0 && fraction <= 1.0) {
+                check.report(
+                    path.field("patch_fraction"),
+                    format!("patch_fraction must lie in (0, 1], got {fraction}"),
+                );
+            }
+        }
+        (BondModelSpec::BondOnly, Some(_)) => check.report(
+            path.field("patch_fraction"),
+            "patch_fraction applies to model = \"parallel\" (a bond-only bond spans its whole edge)".to_owned(),
+        ),
+        (BondModelSpec::BondOnly, None) => {}
+    }
+    if bonds.model == BondModelSpec::BondOnly && bonds.glue_stiffness != GlueStiffness::default() {
+        check.report(
+            path.field("glue_stiffness"),
+            "glue_stiffness applies to model = \"parallel\"".to_owned(),
+        );
+    }
+    check.positive(path.field("modulus"), bonds.modulus, "the modulus E");
+}
+
 /// Cuts every base polygon into its sub-particles (with breakage on), reporting breakage
 /// lines that cannot be used.
 fn cut_particles(
@@ -436,12 +467,7 @@ fn cut_particles(
     spec: &SceneSpec,
     polygons: Vec<BasePolygon>,
 ) -> Vec<BaseParticle> {
-    let cut_spec = CutSpec {
-        pieces: spec.cutting.pieces,
-        min_area_fraction: spec.cutting.min_area_fraction,
-        corner_fraction: spec.cutting.corner_fraction,
-        corner_size: spec.cutting.corner_size,
-    };
+    let cut_spec = spec.cutting;
     // A stream of its own, so that switching breakage on does not move the grains.
     let mut rng = Rng::new(spec.seed ^ 0x5eed_c0ff_ee00_0001);
     let mut particles = Vec::with_capacity(polygons.len());
@@ -475,6 +501,83 @@ fn cut_particles(
     particles
 }
 
+/// How the scene makes the bond on an edge two pieces share: its springs, its model and its
+/// failure criterion, from `[bonds]` (and the contact's k_n and k_t where it gives none).
+struct BondRule {
+    /// K_n·L_b of a bond-only bond, N/m.
+    normal: f64,
+    /// K_s/K_n.
+    shear_ratio: f64,
+    /// Whether bonds have a rotational spring.
+    rotational: bool,
+    /// bond-only, or parallel with its patch fraction λ.
+    model: BondModelSpec,
+    patch_fraction: f64,
+    /// Where a parallel bond's glue gets its normal spring, and the modulus it may use, Pa.
+    glue: GlueStiffness,
+    modulus: f64,
+    /// The grains' friction μ, for a parallel bond's contact part.
+    friction: f64,
+    /// Out-of-plane thickness, m.
+    thickness: f64,
+    strength: BondStrength,
+    criterion: FailureCriterion,
+}
+
+impl BondRule {
+    /// The rule of a (checked) scene.
+    fn of(spec: &SceneSpec) -> Self {
+        let bonds = &spec.bonds;
+        Self {
+            normal: bonds
+                .normal_stiffness
+                .unwrap_or(spec.contact.normal_stiffness),
+            shear_ratio: bonds
+                .shear_ratio
+                .unwrap_or(spec.contact.tangential_stiffness / spec.contact.normal_stiffness),
+            rotational: bonds.rotational,
+            model: bonds.model,
+            patch_fraction: bonds.patch_fraction.unwrap_or(1.0),
+            glue: bonds.glue_stiffness,
+            modulus: bonds.modulus,
+            friction: spec.contact.friction,
+            thickness: spec.thickness,
+            strength: bonds.strength(),
+            criterion: bonds.criterion,
+        }
+    }
+
+    /// The bond on a shared edge of length `length` whose line lies `distances` from the two
+    /// pieces' centroids: its springs (for a parallel bond, the glue's, over the patch λ·L) and
+    /// its model.
+    fn springs(&self, length: f64, distances: (f64, f64)) -> (BondStiffness, BondModel) {
+        match self.model {
+            BondModelSpec::BondOnly => (
+                BondStiffness::for_length(self.normal, self.shear_ratio, self.rotational, length),
+                BondModel::BondOnly,
+            ),
+            BondModelSpec::Parallel => {
+                let width = self.patch_fraction * length;
+                let normal = self.glue.normal_spring(
+                    self.normal,
+                    self.modulus,
+                    width,
+                    self.thickness,
+                    distances,
+                );
+                (
+                    BondStiffness::for_length(normal, self.shear_ratio, self.rotational, width),
+                    BondModel::Parallel(ParallelBond {
+                        patch_fraction: self.patch_fraction,
+                        friction: self.friction,
+                        slip: 0.0,
+                    }),
+                )
+            }
+        }
+    }
+}
+
 /// Adds the bodies of one base particle (moving rigidly with its velocity and spin) and the
 /// bonds on the edges its pieces share.
 fn add_particle(
@@ -482,8 +585,7 @@ fn add_particle(
     base: u32,
     particle: BaseParticle,
     density: f64,
-    stiffness: &impl Fn(f64) -> BondStiffness,
-    strength: BondStrength,
+    rule: &BondRule,
 ) {
     let thickness = world.params().thickness;
     let first = world.bodies().len();
@@ -509,14 +611,16 @@ fn add_particle(
         } else {
             (b, a, -edge.normal_from_a())
         };
+        let (body_i, body_j) = (&world.bodies()[i as usize], &world.bodies()[j as usize]);
+        let to_edge = |body: &SubParticle| (edge.midpoint() - body.position).dot(normal).abs();
         let bond = Bond::new(
-            (i, &world.bodies()[i as usize]),
-            (j, &world.bodies()[j as usize]),
+            (i, body_i),
+            (j, body_j),
             edge.midpoint(),
             normal,
             edge.length(),
-            stiffness(edge.length()),
-            strength,
+            rule.springs(edge.length(), (to_edge(body_i), to_edge(body_j))),
+            (rule.strength, rule.criterion),
         );
         world.add_bond(bond);
     }
@@ -704,9 +808,9 @@ fn check_generator(
     })
 }
 
-/// The four walls of a biaxial box [0, width] × [0, height] (bottom, top, left, right: each
-/// loaded over the gap between the two walls across it), and the test's parameters.
-fn make_box(world: &mut World, spec: &BiaxialSceneSpec) -> (BiaxialSpec, BoxWalls) {
+/// Adds the four walls of a biaxial box [0, width] × [0, height] (bottom, top, left, right:
+/// each loaded over the gap between the two walls across it) and returns their indices.
+fn make_box(world: &mut World, spec: &BiaxialSpec) -> BoxWalls {
     let first = world.walls().len();
     let walls = BoxWalls {
         bottom: first,
@@ -714,48 +818,18 @@ fn make_box(world: &mut World, spec: &BiaxialSceneSpec) -> (BiaxialSpec, BoxWall
         left: first + 2,
         right: first + 3,
     };
-    let across = |a, b| WallSpan::BetweenWalls(a, b);
     let (w, h) = (spec.width, spec.height);
-    world.add_wall(Wall::new(
-        "bottom",
-        DVec2::ZERO,
-        DVec2::Y,
-        WallControl::Fixed,
-        across(walls.left, walls.right),
-    ));
-    world.add_wall(Wall::new(
-        "top",
-        DVec2::new(0.0, h),
-        -DVec2::Y,
-        WallControl::Fixed,
-        across(walls.left, walls.right),
-    ));
-    world.add_wall(Wall::new(
-        "left",
-        DVec2::ZERO,
-        DVec2::X,
-        WallControl::Fixed,
-        across(walls.bottom, walls.top),
-    ));
-    world.add_wall(Wall::new(
-        "right",
-        DVec2::new(w, 0.0),
-        -DVec2::X,
-        WallControl::Fixed,
-        across(walls.bottom, walls.top),
-    ));
-    let test = BiaxialSpec {
-        confining_stress: spec.confining_stress,
-        axial_strain_rate: spec.axial_strain_rate,
-        max_axial_strain: spec.max_axial_strain,
-        stress_tolerance: spec.stress_tolerance,
-        unbalanced_force_limit: spec.unbalanced_force_limit,
-        compaction_friction: spec.compaction_friction,
-        servo_factor: spec.servo_factor,
-        servo_max_speed: spec.servo_max_speed,
-        min_stage_steps: spec.min_stage_steps,
-    };
-    (test, walls)
+    let platens = WallSpan::BetweenWalls(walls.left, walls.right);
+    let lateral = WallSpan::BetweenWalls(walls.bottom, walls.top);
+    for (name, point, normal, span) in [
+        ("bottom", DVec2::ZERO, DVec2::Y, platens),
+        ("top", DVec2::new(0.0, h), -DVec2::Y, platens),
+        ("left", DVec2::ZERO, DVec2::X, lateral),
+        ("right", DVec2::new(w, 0.0), -DVec2::X, lateral),
+    ] {
+        world.add_wall(Wall::new(name, point, normal, WallControl::Fixed, span));
+    }
+    walls
 }
 
 fn check_biaxial(check: &mut Checker<'_, '_>, spec: &SceneSpec) {

@@ -1,21 +1,11 @@
-//! Checkpoints: the whole [`World`] as JSON (f64 values round-trip exactly), and a hash of
-//! its state for determinism checks.
+//! A hash of a [`World`]'s dynamic state, for determinism checks (`summary.json`'s
+//! `state_hash`). Checkpoints are written by `export::checkpoint`.
 
 use super::world::World;
 
-/// Serialises the world. Loading it and stepping on gives the same history, bit for bit, as
-/// never having stopped.
-pub fn save(world: &World) -> String {
-    serde_json::to_string(world).expect("a World always serialises")
-}
-
-/// Loads a world saved by [`save`].
-pub fn load(text: &str) -> Result<World, serde_json::Error> {
-    serde_json::from_str(text)
-}
-
 /// FNV-1a hash of the exact bits of the dynamic state: step, time, every body's position,
-/// angle and velocities, every wall's position and velocity, every bond's state, every
+/// angle and velocities, every wall's position and velocity, every bond's state (and a parallel
+/// bond's slip), every
 /// contact's forces.
 pub fn state_hash(world: &World) -> u64 {
     let mut hash = Fnv::default();
@@ -37,6 +27,9 @@ pub fn state_hash(world: &World) -> u64 {
     }
     for b in world.bonds() {
         hash.u64(b.broken.map_or(0, |mode| mode as u64 + 1));
+        if let crate::sim::BondModel::Parallel(parallel) = b.model {
+            hash.f64(parallel.slip);
+        }
     }
     for c in world.contacts().iter().chain(world.wall_contacts()) {
         hash.u64(c.key());

@@ -24,7 +24,7 @@ use crate::analysis::History;
 use crate::app::rate::{Pacer, RateMeter};
 use crate::app::run_control::{Outcome, Request, RunControl, take_step};
 use crate::app::session::Banner;
-use crate::protocol::{Biaxial, Stage};
+use crate::protocol::{Protocol, Stage};
 use crate::sim::World;
 use crate::simulation::Simulation;
 
@@ -47,7 +47,7 @@ struct Snapshot {
     /// The run it belongs to.
     run: u64,
     world: World,
-    protocol: Option<Biaxial>,
+    protocol: Protocol,
     /// The history rows added since the last snapshot the UI took.
     rows: Vec<Row>,
     status: RunStatus,
@@ -479,7 +479,7 @@ mod tests {
         let snapshot = |run, rows: &[f64], news| Snapshot {
             run,
             world: simulation.world.clone(),
-            protocol: None,
+            protocol: simulation.protocol.clone(),
             rows: rows.iter().map(|&v| (vec![v], None)).collect(),
             status: RunStatus::default(),
             news,
