@@ -1,11 +1,11 @@
 //! The draw list: colour by bond state, bond and break marks, force chains, walls, picking.
 
 use crumble::draw::{
-    BREAK_FADE_STEPS, DrawList, Layers, SegmentKind, colour, convex_polygon_contains,
+    BREAK_FADE_STEPS, DrawList, Extent, Layers, SegmentKind, colour, convex_polygon_contains,
     force_chain_width, legend,
 };
 use crumble::scene;
-use crumble::sim::{World, WorldParams};
+use crumble::sim::{WallSpan, World, WorldParams};
 use crumble::simulation::Simulation;
 use glam::DVec2;
 
@@ -177,8 +177,12 @@ fn draw_force_chains_wider_for_larger_normal_forces() {
     assert_eq!(list.labels.len(), world.bodies().len());
 }
 
+/// The walls of a biaxial box are drawn over their loaded spans: each lateral wall between the
+/// platens and each platen between the lateral walls, so that the four lines meet at the box's
+/// corners (1e-9 m) instead of running across the whole picture; the fit box holds them and
+/// every body.
 #[test]
-fn draw_walls_across_the_box_and_fit_it() {
+fn draw_walls_over_their_spans_and_fit_them() {
     let scene = scene::load("paper-b-small").unwrap();
     let list = DrawList::of_world(&scene.world, &Layers::default(), None);
     let extent = list.extent.unwrap();
@@ -187,17 +191,84 @@ fn draw_walls_across_the_box_and_fit_it() {
         .iter()
         .filter(|s| s.kind == SegmentKind::Wall)
         .collect();
-    assert_eq!(walls.len(), scene.world.walls().len());
-    for (segment, wall) in walls.iter().zip(scene.world.walls()) {
-        // On the wall's face, and reaching the extent at both ends.
-        assert!((segment.a - wall.point).dot(wall.normal).abs() < 1e-9);
-        assert!((segment.b - wall.point).dot(wall.normal).abs() < 1e-9);
-        assert!(segment.a.distance(segment.b) >= extent.size().min_element() * 0.999);
+    let world_walls = scene.world.walls();
+    assert_eq!(walls.len(), world_walls.len());
+    let on_face =
+        |p: DVec2, wall: &crumble::sim::Wall| (p - wall.point).dot(wall.normal).abs() < 1e-9;
+    for (segment, wall) in walls.iter().zip(world_walls) {
+        assert!(
+            on_face(segment.a, wall) && on_face(segment.b, wall),
+            "{}",
+            wall.name
+        );
+        let WallSpan::BetweenWalls(a, b) = wall.span else {
+            panic!("{} of a biaxial box spans two walls", wall.name);
+        };
+        assert!(
+            on_face(segment.a, &world_walls[a]),
+            "{} starts at {}",
+            wall.name,
+            world_walls[a].name
+        );
+        assert!(
+            on_face(segment.b, &world_walls[b]),
+            "{} ends at {}",
+            wall.name,
+            world_walls[b].name
+        );
+        for end in [segment.a, segment.b] {
+            assert!(end.cmpge(extent.min).all() && end.cmple(extent.max).all());
+            let corners = walls
+                .iter()
+                .filter(|other| other.a.distance(end) < 1e-9 || other.b.distance(end) < 1e-9)
+                .count();
+            assert_eq!(
+                corners, 2,
+                "{}: a corner is where two walls meet",
+                wall.name
+            );
+        }
     }
     for polygon in &list.polygons {
         for v in &polygon.vertices {
             assert!(v.cmpge(extent.min).all() && v.cmple(extent.max).all());
         }
+    }
+}
+
+/// A wall with a fixed loaded length (the pile's floor, 0.8 m) is drawn that long, across from
+/// the middle of the box around the bodies and the walls' points; one without a span (the
+/// pile's sides) is drawn across that box, not to the edge of the picture.
+#[test]
+fn draw_a_fixed_span_wall_at_its_length_across_from_the_bodies() {
+    let scene = scene::load("pile").unwrap();
+    let world = &scene.world;
+    let list = DrawList::of_world(world, &Layers::default(), None);
+    let vertices = list
+        .polygons
+        .iter()
+        .flat_map(|p| p.vertices.iter().copied());
+    let around = Extent::around(vertices.chain(world.walls().iter().map(|w| w.point))).unwrap();
+    let drawn: Vec<_> = list
+        .segments
+        .iter()
+        .filter(|s| s.kind == SegmentKind::Wall)
+        .collect();
+    assert_eq!(drawn.len(), 3);
+    let floor = &world.walls()[0];
+    assert_eq!(floor.span, WallSpan::Fixed(0.8));
+    assert!((drawn[0].a.distance(drawn[0].b) - 0.8).abs() < 1e-12);
+    let middle = 0.5 * (drawn[0].a + drawn[0].b);
+    assert!(
+        (middle.x - around.centre().x).abs() < 1e-12,
+        "across from the middle"
+    );
+    assert!(
+        (middle - floor.point).dot(floor.normal).abs() < 1e-12,
+        "on the face"
+    );
+    for side in &drawn[1..] {
+        assert!((side.a.distance(side.b) - around.size().y).abs() < 1e-9);
     }
 }
 

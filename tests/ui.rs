@@ -16,6 +16,7 @@ use crumble::app::CrumbleApp;
 use crumble::app::command::Command;
 use crumble::app::run_control::RunMode;
 use crumble::app::session::{Banner, Session};
+use crumble::draw::{DrawList, Extent};
 use crumble::sim::snapshot::state_hash;
 use crumble::simulation::Simulation;
 use egui::accesskit::Role;
@@ -238,6 +239,74 @@ fn an_invalid_confining_stress_shows_its_message_and_does_not_apply() {
         confining_stress(&harness),
         1.5e6,
         "the worker runs the edit"
+    );
+}
+
+/// The world's fit box (what "Follow" keeps in view) as drawn in the last frame.
+fn specimen_on_screen(harness: &Harness<'_, CrumbleApp>) -> (Extent, egui::Rect) {
+    let app = harness.state();
+    let list = DrawList::of_world(&app.simulation().world, &app.canvas.layers, None);
+    let extent = list.extent.expect("the default scene has bodies");
+    let corner = |p| app.canvas.to_screen(p).expect("a frame was drawn");
+    (
+        extent,
+        egui::Rect::from_two_pos(corner(extent.min), corner(extent.max)),
+    )
+}
+
+/// "Follow" is on at start: as the specimen compacts, the view is fitted to it every frame
+/// (its box stays centred on the canvas and fills it along the same side, to half a point,
+/// where the first frame's view would be off by points). A zoom turns it off (the view stays
+/// put while the specimen moves); F turns it back on.
+#[test]
+fn the_camera_follows_the_specimen_until_a_zoom_and_again_after_f() {
+    let mut harness = viewer();
+    harness.run_steps(2);
+    assert!(harness.state().canvas.follow, "Follow is on at start");
+    let (extent_0, screen_0) = specimen_on_screen(&harness);
+    // Where the first frame's view would put world point p.
+    let stale = |p: glam::DVec2| {
+        let scale = f64::from(screen_0.width()) / extent_0.size().x;
+        let d = (p - extent_0.min) * scale;
+        egui::pos2(screen_0.min.x + d.x as f32, screen_0.max.y - d.y as f32)
+    };
+    let fitted = |screen: egui::Rect| {
+        (screen.center() - screen_0.center()).length() < 0.5
+            && ((screen.width() - screen_0.width()).abs() < 0.5
+                || (screen.height() - screen_0.height()).abs() < 0.5)
+    };
+
+    step_many(&mut harness, 3_000);
+    harness.run_steps(2);
+    let (extent, screen) = specimen_on_screen(&harness);
+    let off = stale(extent.min).distance(screen.left_bottom())
+        + stale(extent.max).distance(screen.right_top());
+    assert!(off > 2.0, "the specimen hardly moved: {off} points");
+    assert!(
+        fitted(screen),
+        "not followed: {screen:?} against {screen_0:?}"
+    );
+
+    harness.hover_at(screen.center());
+    harness.event(egui::Event::Zoom(1.5));
+    harness.run_steps(2);
+    assert!(!harness.state().canvas.follow, "a zoom turns Follow off");
+    let anchor = harness.state().canvas.to_screen(extent.centre()).unwrap();
+    step_many(&mut harness, 500);
+    harness.run_steps(2);
+    assert_eq!(
+        harness.state().canvas.to_screen(extent.centre()).unwrap(),
+        anchor,
+        "the view moved without Follow"
+    );
+
+    harness.key_press(egui::Key::F);
+    harness.run_steps(2);
+    assert!(harness.state().canvas.follow, "F turns Follow on");
+    let (_, screen) = specimen_on_screen(&harness);
+    assert!(
+        fitted(screen),
+        "F did not fit: {screen:?} against {screen_0:?}"
     );
 }
 

@@ -1,6 +1,7 @@
 //! The canvas: the world drawn to scale from its [`DrawList`], with pan (drag), zoom (wheel or
-//! pinch, about the pointer), fit (F, and on a new scene), click-to-select, layer toggles and a
-//! legend.
+//! pinch, about the pointer), "Follow" (the view fitted to the specimen every frame as it
+//! compacts and shears: on by default, off after a pan or zoom, on again with F),
+//! click-to-select, layer toggles and a legend.
 //!
 //! All polygon fills go into one [`egui::Mesh`] ([`mesh_of`]); outlines, bonds, force chains
 //! and marks are separate shapes ([`shapes_of`]).
@@ -191,23 +192,37 @@ struct View {
 }
 
 /// The canvas's view, layers and selection.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct CanvasView {
     /// The selected body, if any.
     pub selection: Option<usize>,
     /// Which optional layers are drawn.
     pub layers: Layers,
+    /// Whether the view is fitted to the world every frame (off once the user pans or zooms).
+    pub follow: bool,
     /// `None` until the first frame fits the world.
     view: Option<View>,
     /// The transform of the last frame drawn.
     last_transform: Option<ScreenTransform>,
-    fit_requested: bool,
+}
+
+impl Default for CanvasView {
+    /// Nothing selected, the default layers, following the world.
+    fn default() -> Self {
+        Self {
+            selection: None,
+            layers: Layers::default(),
+            follow: true,
+            view: None,
+            last_transform: None,
+        }
+    }
 }
 
 impl CanvasView {
-    /// Fit the world to the canvas on the next frame.
-    pub fn request_fit(&mut self) {
-        self.fit_requested = true;
+    /// Fit the world to the canvas from the next frame on, following it.
+    pub fn follow(&mut self) {
+        self.follow = true;
     }
 
     /// Where world point `p` was drawn in the last frame, if one was drawn.
@@ -215,10 +230,10 @@ impl CanvasView {
         self.last_transform.map(|t| t.to_screen(p))
     }
 
-    /// A new scene is on screen: clear the selection and fit the view.
+    /// A new scene is on screen: clear the selection and follow it.
     pub fn scene_changed(&mut self) {
         self.selection = None;
-        self.fit_requested = true;
+        self.follow = true;
     }
 
     /// Draws the world (layer toggles above it, a legend over its corner) and handles pan,
@@ -241,7 +256,10 @@ impl CanvasView {
             );
             return;
         };
-        transform = navigate(ui, &response, transform);
+        if let Some(moved) = navigate(ui, &response, transform) {
+            transform = moved;
+            self.follow = false;
+        }
         if response.clicked()
             && let Some(pointer) = response.interact_pointer_pos()
         {
@@ -266,12 +284,11 @@ impl CanvasView {
         self.legend(ui, rect);
     }
 
-    /// This frame's transform: the stored view on `rect`, or a fit of the world when asked
-    /// for (or on the first frame). `None` when there is nothing to draw.
+    /// This frame's transform: a fit of the world while following it (or on the first frame),
+    /// else the stored view on `rect`. `None` when there is nothing to draw.
     fn transform(&mut self, list: &DrawList, rect: Rect) -> Option<ScreenTransform> {
         let extent = list.extent?;
-        if self.fit_requested || self.view.is_none() {
-            self.fit_requested = false;
+        if self.follow || self.view.is_none() {
             let fit = ScreenTransform::fit(extent, rect);
             self.view = Some(View {
                 centre: fit.centre,
@@ -297,9 +314,21 @@ impl CanvasView {
             ui.checkbox(&mut layers.contact_normals, "Contact normals");
             ui.checkbox(&mut layers.particle_ids, "Ids")
                 .on_hover_text("body index at each centroid");
-            let fit = Command::FitView;
-            if ui.button("Fit").on_hover_text(fit.keys()).clicked() {
-                commands.push(fit);
+            let mut follow = self.follow;
+            let hint = format!(
+                "keep the whole specimen in view as it moves ({}); a pan or zoom turns it off",
+                Command::FitView.keys()
+            );
+            if ui
+                .checkbox(&mut follow, "Follow")
+                .on_hover_text(hint)
+                .changed()
+            {
+                if follow {
+                    commands.push(Command::FitView);
+                } else {
+                    self.follow = false;
+                }
             }
         });
     }
@@ -331,14 +360,16 @@ impl CanvasView {
     }
 }
 
-/// Pan by dragging; zoom about the pointer by the wheel, or by pinch or ctrl + wheel.
+/// Pan by dragging; zoom about the pointer by the wheel, or by pinch or ctrl + wheel. Returns
+/// the moved view, if the user moved it.
 fn navigate(
     ui: &egui::Ui,
     response: &egui::Response,
     transform: ScreenTransform,
-) -> ScreenTransform {
+) -> Option<ScreenTransform> {
+    let before = transform;
     let mut transform = transform;
-    if response.dragged() {
+    if response.dragged() && response.drag_delta() != Vec2::ZERO {
         transform = transform.panned(response.drag_delta());
     }
     if response.hovered()
@@ -350,7 +381,7 @@ fn navigate(
             transform = transform.zoomed_about(pointer, factor);
         }
     }
-    transform
+    (transform != before).then_some(transform)
 }
 
 #[cfg(test)]

@@ -26,7 +26,7 @@ pub enum Command {
     /// Show this scene (a preset, a file, or edits applied), paused at step 0; or say why it
     /// could not be built (the scene on screen stays).
     Open(Box<Result<Session, SceneError>>),
-    /// Fit the canvas to the scene.
+    /// Fit the canvas to the scene and follow it as it moves.
     FitView,
     /// Open or close the panel of this title.
     TogglePanel(&'static str),

@@ -137,7 +137,7 @@ impl CrumbleApp {
                 Ok(session) => self.replace_session(session),
                 Err(error) => self.session.banner = Some(Banner::InvalidScene(error.to_string())),
             },
-            Command::FitView => self.canvas.request_fit(),
+            Command::FitView => self.canvas.follow(),
             Command::TogglePanel(title) => {
                 for slot in &mut self.panels {
                     if slot.panel.title() == title {

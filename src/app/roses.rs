@@ -14,7 +14,7 @@ use egui::{Color32, Pos2, Shape, Stroke, Vec2};
 
 use super::command::Command;
 use super::panel::{Dock, Panel, View};
-use crate::analysis::fabric::{Rose, rose};
+use crate::analysis::fabric::{Fabric, Rose, rose};
 use crate::analysis::stress::contact_records;
 
 /// The bin counts the slider offers (bins over [0, π)).
@@ -106,45 +106,23 @@ impl Panel for RosePanel {
             fabric.sin_phi_sff()
         ));
         let half_width = 0.5 * rose.bin_width();
-
-        ui.label("contact normals");
-        let normals = RoseDiagram {
-            petals: petals(rose, &rose.normal_fraction, |_| NORMAL_FILL),
-            half_width,
-            fit: &|theta| rose.fitted_normal_fraction(theta).max(0.0),
-            major: fabric.theta_a,
-        };
-        show_rose(ui, &normals, |ui| {
-            ui.label(format!("a = {:.3}", fabric.a));
-            ui.label(format!("θ_a = {:.1}°", fabric.theta_a.to_degrees()));
-        });
-
-        ui.label("mean normal force");
-        let normal_force = RoseDiagram {
-            petals: petals(rose, &rose.mean_fn, |_| NORMAL_FORCE_FILL),
-            half_width,
-            fit: &|theta| rose.fitted_mean_fn(theta).max(0.0),
-            major: fabric.theta_n,
-        };
-        show_rose(ui, &normal_force, |ui| {
-            ui.label(format!("f₀ = {:.3} kN", fabric.f0 * 1e-3));
-            ui.label(format!("a_n = {:.3}", fabric.a_n));
-            ui.label(format!("θ_n = {:.1}°", fabric.theta_n.to_degrees()));
-        });
-
-        ui.label("mean tangential force |f_t|");
-        let shear = RoseDiagram {
-            petals: petals(rose, &rose.mean_ft, shear_fill),
-            half_width,
-            fit: &|theta| rose.fitted_mean_ft(theta).abs(),
-            major: fabric.theta_t,
-        };
-        show_rose(ui, &shear, |ui| {
-            ui.label(format!("a_t = {:.3}", fabric.a_t));
-            ui.label(format!("θ_t = {:.1}°", fabric.theta_t.to_degrees()));
-            ui.colored_label(POSITIVE_SHEAR_FILL, "f_t > 0");
-            ui.colored_label(NEGATIVE_SHEAR_FILL, "f_t < 0");
-        });
+        for kind in &ROSES {
+            ui.label(kind.title);
+            let diagram = RoseDiagram {
+                petals: petals(rose, (kind.values)(rose), kind.fill),
+                half_width,
+                fit: &|theta| (kind.fit)(rose, theta),
+                major: (kind.major)(fabric),
+            };
+            show_rose(ui, &diagram, |ui| {
+                for (figure, colour) in (kind.figures)(fabric) {
+                    match colour {
+                        Some(colour) => ui.colored_label(colour, figure),
+                        None => ui.label(figure),
+                    };
+                }
+            });
+        }
         ui.weak(format!(
             "at step {}",
             self.computed_at().unwrap_or_default()
@@ -191,6 +169,68 @@ fn shear_fill(mean_ft: f64) -> Color32 {
     }
 }
 
+/// One of the panel's rose diagrams: what its petals and fit are, and the figures beside it.
+struct RoseKind {
+    /// The label above it.
+    title: &'static str,
+    /// The petal values, one per bin.
+    values: fn(&Rose) -> &[f64],
+    /// The colour of a petal of a value.
+    fill: fn(f64) -> Color32,
+    /// The fitted curve's radius at θ (≥ 0).
+    fit: fn(&Rose, f64) -> f64,
+    /// The fit's major direction, rad.
+    major: fn(&Fabric) -> f64,
+    /// The lines beside the diagram, each in its colour if it has one.
+    figures: fn(&Fabric) -> Vec<(String, Option<Color32>)>,
+}
+
+/// The panel's roses, top to bottom: contact normals, mean f_n and mean |f_t|.
+const ROSES: [RoseKind; 3] = [
+    RoseKind {
+        title: "contact normals",
+        values: |rose| &rose.normal_fraction,
+        fill: |_| NORMAL_FILL,
+        fit: |rose, theta| rose.fitted_normal_fraction(theta).max(0.0),
+        major: |fabric| fabric.theta_a,
+        figures: |fabric| {
+            vec![
+                (format!("a = {:.3}", fabric.a), None),
+                (format!("θ_a = {:.1}°", fabric.theta_a.to_degrees()), None),
+            ]
+        },
+    },
+    RoseKind {
+        title: "mean normal force",
+        values: |rose| &rose.mean_fn,
+        fill: |_| NORMAL_FORCE_FILL,
+        fit: |rose, theta| rose.fitted_mean_fn(theta).max(0.0),
+        major: |fabric| fabric.theta_n,
+        figures: |fabric| {
+            vec![
+                (format!("f₀ = {:.3} kN", fabric.f0 * 1e-3), None),
+                (format!("a_n = {:.3}", fabric.a_n), None),
+                (format!("θ_n = {:.1}°", fabric.theta_n.to_degrees()), None),
+            ]
+        },
+    },
+    RoseKind {
+        title: "mean tangential force |f_t|",
+        values: |rose| &rose.mean_ft,
+        fill: shear_fill,
+        fit: |rose, theta| rose.fitted_mean_ft(theta).abs(),
+        major: |fabric| fabric.theta_t,
+        figures: |fabric| {
+            vec![
+                (format!("a_t = {:.3}", fabric.a_t), None),
+                (format!("θ_t = {:.1}°", fabric.theta_t.to_degrees()), None),
+                ("f_t > 0".to_owned(), Some(POSITIVE_SHEAR_FILL)),
+                ("f_t < 0".to_owned(), Some(NEGATIVE_SHEAR_FILL)),
+            ]
+        },
+    },
+];
+
 /// One bin of a rose diagram, drawn at θ and θ + π.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Petal {
@@ -204,7 +244,7 @@ struct Petal {
 
 /// The petals of `values` (one per bin of `rose`): lengths |value|, coloured by `fill` of
 /// the value.
-fn petals(rose: &Rose, values: &[f64], fill: impl Fn(f64) -> Color32) -> Vec<Petal> {
+fn petals(rose: &Rose, values: &[f64], fill: fn(f64) -> Color32) -> Vec<Petal> {
     rose.bin_centres
         .iter()
         .zip(values)

@@ -11,13 +11,14 @@
 //! - a bond that broke less than [`BREAK_FADE_STEPS`] steps ago as a segment and a marker in
 //!   its mode's colour ([`colour::break_colour`]), fading out;
 //! - optional layers ([`Layers`]): force chains, contact normals and particle ids;
-//! - walls as thick lines across the scene's extent, and the selected body's cluster outlined.
+//! - walls as thick lines over their loaded span (a biaxial box's walls meet at its corners),
+//!   and the selected body's cluster outlined.
 
 pub mod colour;
 
 use glam::DVec2;
 
-use crate::sim::{BreakMode, Clusters, World};
+use crate::sim::{BreakMode, Clusters, Wall, WallSpan, World};
 pub use colour::Rgba;
 
 /// Steps over which the mark of a broken bond fades out.
@@ -249,8 +250,7 @@ pub struct DrawList {
     pub highlights: Vec<DrawPolygon>,
     /// Particle ids.
     pub labels: Vec<Label>,
-    /// The box around the bodies and the walls' reference points: what "fit" shows, and how
-    /// far the walls are drawn.
+    /// The box around the bodies and the walls as drawn: what "fit" shows.
     pub extent: Option<Extent>,
 }
 
@@ -263,10 +263,9 @@ impl DrawList {
             polygons: body_polygons(world, &clusters),
             ..Self::default()
         };
-        list.extent = scene_extent(world, &list.polygons);
-        if let Some(extent) = list.extent {
-            list.segments.extend(wall_lines(world, extent));
-        }
+        let walls = wall_lines(world, &list.polygons);
+        list.extent = scene_extent(&list.polygons, &walls);
+        list.segments.extend(walls);
         if layers.force_chains {
             list.segments.extend(force_chains(world));
         }
@@ -442,32 +441,78 @@ fn body_polygons(world: &World, clusters: &Clusters) -> Vec<DrawPolygon> {
         .collect()
 }
 
-/// The box around the body polygons and the walls' reference points, grown by 2 % of its
-/// larger side (or by 0.5 m if it is a single point).
-fn scene_extent(world: &World, polygons: &[DrawPolygon]) -> Option<Extent> {
+/// The box around the body polygons and the walls as drawn, grown by 2 % of its larger side
+/// (or by 0.5 m if it is a single point).
+fn scene_extent(polygons: &[DrawPolygon], walls: &[Segment]) -> Option<Extent> {
     let points = polygons
         .iter()
         .flat_map(|p| p.vertices.iter().copied())
-        .chain(world.walls().iter().map(|w| w.point));
+        .chain(walls.iter().flat_map(|s| [s.a, s.b]));
     let extent = Extent::around(points)?;
     let side = extent.size().max_element();
     Some(extent.grown(if side > 0.0 { 0.02 * side } else { 0.5 }))
 }
 
-/// Each wall's face as a thick line across `extent`.
-fn wall_lines(world: &World, extent: Extent) -> impl Iterator<Item = Segment> + '_ {
-    world.walls().iter().filter_map(move |wall| {
-        let (a, b) = extent.clip_line(wall.point, wall.normal.perp())?;
-        Some(Segment {
-            a,
-            b,
-            stroke: Stroke {
-                width_px: 3.0,
-                colour: colour::WALL,
-            },
-            kind: SegmentKind::Wall,
+/// Each wall's face as a thick line over its loaded span ([`wall_span`]).
+fn wall_lines(world: &World, polygons: &[DrawPolygon]) -> Vec<Segment> {
+    let vertices = polygons.iter().flat_map(|p| p.vertices.iter().copied());
+    let points = vertices.chain(world.walls().iter().map(|w| w.point));
+    let Some(around) = Extent::around(points).map(|e| {
+        e.grown(if e.size().max_element() > 0.0 {
+            0.0
+        } else {
+            0.5
         })
-    })
+    }) else {
+        return Vec::new();
+    };
+    world
+        .walls()
+        .iter()
+        .filter_map(|wall| {
+            let (a, b) = wall_span(world.walls(), wall, around)?;
+            Some(Segment {
+                a,
+                b,
+                stroke: Stroke {
+                    width_px: 3.0,
+                    colour: colour::WALL,
+                },
+                kind: SegmentKind::Wall,
+            })
+        })
+        .collect()
+}
+
+/// The ends of the loaded part of `wall`'s face (one of `walls`): between the faces of the two
+/// walls it spans (a lateral wall of a biaxial box between the platens), or its fixed length
+/// centred across from the middle of `around` (the box around the bodies and the walls'
+/// points); a wall without a span (or whose span walls are parallel to it) across `around`.
+fn wall_span(walls: &[Wall], wall: &Wall, around: Extent) -> Option<(DVec2, DVec2)> {
+    let along = wall.normal.perp();
+    let spanned = match wall.span {
+        WallSpan::BetweenWalls(a, b) => walls
+            .get(a)
+            .zip(walls.get(b))
+            .and_then(|(a, b)| Some((face_meets(wall, a)?, face_meets(wall, b)?))),
+        WallSpan::Fixed(length) if length > 0.0 && length.is_finite() => {
+            let middle = wall.point + along * (around.centre() - wall.point).dot(along);
+            Some((middle - along * 0.5 * length, middle + along * 0.5 * length))
+        }
+        WallSpan::Fixed(_) => None,
+    };
+    spanned.or_else(|| around.clip_line(wall.point, along))
+}
+
+/// Where the face of `wall` meets the line of `other`'s face (`None` if they are parallel).
+fn face_meets(wall: &Wall, other: &Wall) -> Option<DVec2> {
+    let along = wall.normal.perp();
+    let across = along.dot(other.normal);
+    if across.abs() < 1e-9 {
+        return None;
+    }
+    let t = (other.point - wall.point).dot(other.normal) / across;
+    Some(wall.point + along * t).filter(|p| p.is_finite())
 }
 
 /// Each intact bond as a short segment along its common edge (80 % of L_b, centred at the bond
