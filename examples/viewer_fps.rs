@@ -1,14 +1,22 @@
-//! Frames per second of the viewer against those of an empty eframe window, on this display,
-//! measured in one run so that the ratio means something on a noisy machine.
+//! The viewer's speed goals, measured in one run so that each ratio means something on a noisy
+//! machine: frames per second of the viewer (paused and running) against those of an empty
+//! eframe window on this display, and the steps per second its simulation thread takes
+//! against a headless run of the same scene.
 //!
 //! ```sh
-//! xvfb-run -s "-screen 0 1280x800x24" cargo run --release --example viewer_fps -- --report docs/viewer-fps.md
+//! web/build.sh && web/bench.sh /tmp/web-bench.txt
+//! xvfb-run -s "-screen 0 1280x800x24" cargo run --release --example viewer_fps -- \
+//!     --web-bench /tmp/web-bench.txt --report docs/viewer-fps.md
 //! ```
 //!
+//! `--web-bench FILE` adds the line `web/bench.sh` wrote (the web viewer in headless
+//! Chromium) to the report, with its goals.
+//!
 //! Each window (1280 × 800) runs for `--seconds` (default 10) in its own process (winit allows
-//! one event loop per process) and repaints continuously; the viewer runs its default scene at
-//! "max speed" (12 ms of simulation a frame). The empty window is the ceiling any egui app
-//! reaches here: on a machine without a GPU it is set by the software rasteriser.
+//! one event loop per process) and repaints continuously; the running viewer runs its default
+//! scene at "max speed" on its simulation thread. The empty window is the ceiling any egui app
+//! reaches here: on a machine without a GPU it is set by the software rasteriser. The headless
+//! run steps the same scene for the same time in a process of its own, with no window.
 
 use std::process;
 use std::time::Instant;
@@ -16,21 +24,24 @@ use std::time::Instant;
 use crumble::app::CrumbleApp;
 use crumble::app::command::Command;
 
-/// Counts frames after a warm-up and quits after the measuring time, printing `fps <value>`.
+/// Counts frames (and the simulation's steps) from the first frame and quits after the
+/// measuring time, printing `fps <value>` and `steps <value>` (per second).
 struct FrameCounter {
-    start: Option<Instant>,
+    /// When the first frame was drawn, and the step on screen then.
+    start: Option<(Instant, u64)>,
     frames: u32,
     seconds: f64,
 }
 
 impl FrameCounter {
-    /// Counts one frame; true when the time is up (the count is printed).
-    fn frame(&mut self) -> bool {
-        let start = *self.start.get_or_insert_with(Instant::now);
+    /// Counts one frame showing step `step`; true when the time is up (the rates are printed).
+    fn frame(&mut self, step: u64) -> bool {
+        let (start, first_step) = *self.start.get_or_insert_with(|| (Instant::now(), step));
         self.frames += 1;
         let elapsed = start.elapsed().as_secs_f64();
         if elapsed >= self.seconds {
             println!("fps {:.2}", f64::from(self.frames) / elapsed);
+            println!("steps {:.1}", (step - first_step) as f64 / elapsed);
             return true;
         }
         false
@@ -57,7 +68,11 @@ impl eframe::App for Measured {
                 egui::CentralPanel::default().show(ui, |ui| ui.label("empty window"));
             }
         }
-        if self.counter.frame() {
+        let step = self
+            .viewer
+            .as_ref()
+            .map_or(0, |viewer| viewer.simulation().world.step_count());
+        if self.counter.frame(step) {
             ui.ctx().send_viewport_cmd(egui::ViewportCommand::Close);
         }
         ui.ctx().request_repaint();
@@ -92,23 +107,78 @@ fn measure(which: &str, seconds: f64) -> eframe::Result {
     )
 }
 
-/// Runs this program with `--measure WHICH` and reads the frame rate it prints.
-fn fps_of(which: &str, seconds: f64) -> Result<f64, String> {
+/// Steps the default scene headless for `seconds` and prints `steps <per second>`.
+fn headless(seconds: f64) {
+    let scene = crumble::app::session::Session::default_scene().scene;
+    let mut simulation = crumble::simulation::Simulation::new(&scene);
+    let start = Instant::now();
+    let mut steps = 0u64;
+    while start.elapsed().as_secs_f64() < seconds {
+        simulation.advance().expect("the default scene is stable");
+        steps += 1;
+    }
+    println!("steps {:.1}", steps as f64 / start.elapsed().as_secs_f64());
+}
+
+/// What one measuring process printed: frames and simulation steps per second.
+struct Rates {
+    fps: f64,
+    steps: f64,
+}
+
+/// Runs this program with `--measure WHICH` and reads the rates it prints.
+fn rates_of(which: &str, seconds: f64) -> Result<Rates, String> {
     let exe = std::env::current_exe().map_err(|e| e.to_string())?;
     let output = process::Command::new(exe)
         .args(["--measure", which, "--seconds", &seconds.to_string()])
         .output()
         .map_err(|e| e.to_string())?;
     let stdout = String::from_utf8_lossy(&output.stdout);
-    stdout
-        .lines()
-        .find_map(|l| l.strip_prefix("fps ").and_then(|v| v.parse().ok()))
-        .ok_or_else(|| {
-            format!(
-                "the {which} window did not report a frame rate (a display is needed):\n{}",
-                String::from_utf8_lossy(&output.stderr)
-            )
-        })
+    let rate = |key: &str| {
+        stdout
+            .lines()
+            .find_map(|l| l.strip_prefix(key).and_then(|v| v.trim().parse().ok()))
+    };
+    match (rate("fps "), rate("steps ")) {
+        (fps, Some(steps)) if fps.is_some() || which == "headless" => Ok(Rates {
+            fps: fps.unwrap_or(0.0),
+            steps,
+        }),
+        _ => Err(format!(
+            "the {which} run did not report its rates (a display is needed):\n{}",
+            String::from_utf8_lossy(&output.stderr)
+        )),
+    }
+}
+
+/// The report's section on the web viewer, from the line `web/bench.sh` wrote
+/// (`bench: <steps/s> steps/s, <fps> fps, …`).
+fn web_section(line: &str) -> Result<String, String> {
+    let line = line.trim();
+    let words: Vec<&str> = line.split_whitespace().collect();
+    let number = |k: usize| {
+        words
+            .get(k)
+            .and_then(|w| w.trim_end_matches(',').parse::<f64>().ok())
+    };
+    let (Some(steps), Some(fps)) = (number(1), number(3)) else {
+        return Err(format!("not a line of web/bench.sh: {line:?}"));
+    };
+    Ok(format!(
+        "\n## The web viewer\n\n\
+         `web/bench.sh` (headless Chromium, WebGL 2 from SwiftShader, the default scene at max \
+         speed for 10 s) logged: `{line}`.\n\n\
+         | goal | measured | |\n| --- | ---: | --- |\n\
+         | ≥ 2,000 steps/s | {steps:.0} | {} |\n\
+         | ≥ 20 fps | {fps:.1} | {} |\n",
+        verdict(steps, 2_000.0),
+        verdict(fps, 20.0),
+    ))
+}
+
+/// "met" or "NOT met", of a measured ratio against its goal.
+fn verdict(ratio: f64, goal: f64) -> &'static str {
+    if ratio >= goal { "met" } else { "NOT met" }
 }
 
 fn main() -> Result<(), String> {
@@ -122,21 +192,49 @@ fn main() -> Result<(), String> {
         .map_or(Ok(10.0), |s| s.parse())
         .map_err(|e| format!("--seconds: {e}"))?;
     if let Some(which) = value("--measure") {
+        if which == "headless" {
+            headless(seconds);
+            return Ok(());
+        }
         return measure(which, seconds).map_err(|e| e.to_string());
     }
-    let empty = fps_of("empty", seconds)?;
-    let paused = fps_of("paused", seconds)?;
-    let viewer = fps_of("viewer", seconds)?;
+    let headless = rates_of("headless", seconds)?;
+    let empty = rates_of("empty", seconds)?;
+    let paused = rates_of("paused", seconds)?;
+    let running = rates_of("viewer", seconds)?;
+    let (steps_ratio, paused_ratio, running_ratio) = (
+        running.steps / headless.steps,
+        paused.fps / empty.fps,
+        running.fps / empty.fps,
+    );
+    let web = match value("--web-bench") {
+        Some(path) => {
+            web_section(&std::fs::read_to_string(path).map_err(|e| format!("{path}: {e}"))?)?
+        }
+        None => String::new(),
+    };
     let report = format!(
-        "# Viewer frame rate\n\n\
-         Written by `xvfb-run -s \"-screen 0 1280x800x24\" cargo run --release --example viewer_fps -- --report …`: \
-         each window 1280 × 800, repainting continuously for {seconds} s.\n\n\
-         | window | frames per second |\n| --- | ---: |\n\
-         | empty eframe window (the ceiling on this display) | {empty:.1} |\n\
-         | the viewer, default scene paused at step 0 (drawing only), roses and inspector open | {paused:.1} |\n\
-         | the viewer, default scene running at max speed (12 ms of simulation a frame), roses and inspector open | {viewer:.1} |\n\n\
-         Ratio viewer / empty: {:.2}.\n",
-        viewer / empty
+        "# Viewer speed\n\n\
+         Written by `xvfb-run -s \"-screen 0 1280x800x24\" cargo run --release --example viewer_fps -- --report docs/viewer-fps.md` \
+         on a machine of {cores} cores: each window 1280 × 800, repainting continuously for {seconds} s, each run in a process of its own, one after the other.\n\n\
+         | run | frames per second | simulation steps per second |\n| --- | ---: | ---: |\n\
+         | headless: the default scene stepped with no window | | {:.0} |\n\
+         | empty eframe window (the ceiling on this display) | {:.1} | |\n\
+         | the viewer, default scene paused at step 0 (drawing only), roses and inspector open | {:.1} | |\n\
+         | the viewer, default scene running at max speed on its simulation thread, roses and inspector open | {:.1} | {:.0} |\n\n\
+         | goal | measured | |\n| --- | ---: | --- |\n\
+         | running viewer's steps/s ≥ 0.8 × headless | {steps_ratio:.2} | {} |\n\
+         | paused viewer's fps ≥ 0.8 × empty window | {paused_ratio:.2} | {} |\n\
+         | running viewer's fps ≥ 0.6 × empty window | {running_ratio:.2} | {} |\n{web}",
+        headless.steps,
+        empty.fps,
+        paused.fps,
+        running.fps,
+        running.steps,
+        verdict(steps_ratio, 0.8),
+        verdict(paused_ratio, 0.8),
+        verdict(running_ratio, 0.6),
+        cores = std::thread::available_parallelism().map_or(1, |n| n.get()),
     );
     print!("{report}");
     if let Some(path) = value("--report") {

@@ -453,3 +453,66 @@ fn snapshot_error_banner() {
     harness.run_steps(2);
     snapshot(&mut harness, "error_banner");
 }
+
+/// A fresh folder under the system's temporary folder for test `name`.
+fn scratch_folder(name: &str) -> std::path::PathBuf {
+    let folder = std::env::temp_dir().join(format!("crumble-ui-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&folder);
+    folder
+}
+
+/// The Export menu's "Frame as PNG" writes `frame-<step>.png` of the state on screen into the
+/// chosen folder, at the chosen size, and it decodes as a PNG of that size.
+#[test]
+fn the_export_menu_writes_a_png_that_decodes() {
+    let folder = scratch_folder("export");
+    let mut harness = viewer();
+    harness.state_mut().exports.folder = folder.display().to_string();
+    harness.state_mut().exports.size = (320, 240);
+    step_many(&mut harness, 20);
+    harness.get_by_label("Export").click();
+    harness.run_steps(2);
+    harness.get_by_label("Frame as PNG").click();
+    harness.run_steps(2);
+    let path = folder.join("frame-20.png");
+    let png = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let pixmap = resvg::tiny_skia::Pixmap::decode_png(&png).expect("a PNG");
+    assert_eq!((pixmap.width(), pixmap.height()), (320, 240));
+    let last = harness.state().last_export.clone().unwrap_or_default();
+    assert!(last.contains("frame-20.png"), "{last}");
+    std::fs::remove_dir_all(&folder).unwrap();
+}
+
+/// Record writes a frame at every K-th step of a run, and only there (K = 40, 130 steps:
+/// steps 40, 80 and 120), and the status counts them; stopping it writes no more.
+#[test]
+fn record_writes_a_frame_every_k_steps() {
+    let folder = scratch_folder("record");
+    let mut harness = viewer();
+    {
+        let app = harness.state_mut();
+        app.exports.folder = folder.display().to_string();
+        app.exports.size = (160, 120);
+        app.exports.record_every = 40;
+        app.run_command(Command::ToggleRecord);
+    }
+    step_many(&mut harness, 130);
+    run_until(&mut harness, "three frames counted", |app| {
+        app.status().recorded == Some(3)
+    });
+    harness.state_mut().run_command(Command::ToggleRecord);
+    step_many(&mut harness, 50);
+    let mut written: Vec<String> = std::fs::read_dir(&folder)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    written.sort();
+    assert_eq!(written, ["frame-120.png", "frame-40.png", "frame-80.png"]);
+    for name in &written {
+        let png = std::fs::read(folder.join(name)).unwrap();
+        let pixmap = resvg::tiny_skia::Pixmap::decode_png(&png).expect("a PNG");
+        assert_eq!((pixmap.width(), pixmap.height()), (160, 120));
+    }
+    assert_eq!(harness.state().status().recorded, None);
+    std::fs::remove_dir_all(&folder).unwrap();
+}

@@ -4,8 +4,15 @@
 //! click-to-select, layer toggles and a legend.
 //!
 //! All polygon fills go into one [`egui::Mesh`] ([`mesh_of`]); outlines, bonds, force chains
-//! and marks are separate shapes ([`shapes_of`]).
+//! and marks are separate shapes ([`shapes_of`]). The draw list is built again only when the
+//! state on screen (run, step), the layers or the selection change, and its shapes are
+//! tessellated into one mesh only when that list or the view change ([`CanvasCache`]): a
+//! paused viewer hands egui the same mesh every frame instead of thousands of thin lines to
+//! tessellate again.
 
+use std::sync::Arc;
+
+use egui::epaint::{TessellationOptions, Tessellator};
 use egui::{Align2, Color32, FontId, Mesh, Pos2, Rect, Sense, Shape, Stroke, StrokeKind, Vec2};
 use glam::DVec2;
 
@@ -184,6 +191,41 @@ fn marker_shapes(shapes: &mut Vec<Shape>, marker: &draw::Marker, at: Pos2) {
     }
 }
 
+/// What the draw list was built from: the state on screen, the layers and the selection.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct ListKey {
+    run: u64,
+    step: u64,
+    layers: Layers,
+    selection: Option<usize>,
+}
+
+/// The last draw list and its tessellated shapes, kept while what they were made from holds.
+#[derive(Clone, Debug)]
+struct CanvasCache {
+    key: ListKey,
+    list: DrawList,
+    /// The shapes of `list` tessellated for a transform at a pixel density, if done.
+    mesh: Option<(ScreenTransform, f32, Arc<Mesh>)>,
+}
+
+/// The shapes of `list` under `transform` as one mesh, tessellated as egui would at
+/// `pixels_per_point` with `options` (feathered edges included).
+fn tessellated(
+    list: &DrawList,
+    transform: &ScreenTransform,
+    pixels_per_point: f32,
+    options: TessellationOptions,
+) -> Mesh {
+    // No text and no prepared discs: the font texture's size is never used.
+    let mut tessellator = Tessellator::new(pixels_per_point, options, [1, 1], Vec::new());
+    let mut mesh = Mesh::default();
+    for shape in shapes_of(list, transform) {
+        tessellator.tessellate_shape(shape, &mut mesh);
+    }
+    mesh
+}
+
 /// Where the canvas looks: the world point at its middle and the zoom.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct View {
@@ -204,6 +246,7 @@ pub struct CanvasView {
     view: Option<View>,
     /// The transform of the last frame drawn.
     last_transform: Option<ScreenTransform>,
+    cache: Option<CanvasCache>,
 }
 
 impl Default for CanvasView {
@@ -215,6 +258,7 @@ impl Default for CanvasView {
             follow: true,
             view: None,
             last_transform: None,
+            cache: None,
         }
     }
 }
@@ -236,17 +280,37 @@ impl CanvasView {
         self.follow = true;
     }
 
-    /// Draws the world (layer toggles above it, a legend over its corner) and handles pan,
-    /// zoom and clicks.
-    pub fn show(&mut self, ui: &mut egui::Ui, world: &World, commands: &mut Vec<Command>) {
+    /// Draws `world`, the state on screen of run `run` (layer toggles above it, a legend
+    /// over its corner) and handles pan, zoom and clicks.
+    pub fn show(
+        &mut self,
+        ui: &mut egui::Ui,
+        world: &World,
+        run: u64,
+        commands: &mut Vec<Command>,
+    ) {
         self.layer_toggles(ui, commands);
         if self.selection.is_some_and(|k| k >= world.bodies().len()) {
             self.selection = None;
         }
         let (response, painter) = ui.allocate_painter(ui.available_size(), Sense::click_and_drag());
         let rect = response.rect;
-        let list = DrawList::of_world(world, &self.layers, self.selection);
-        let Some(mut transform) = self.transform(&list, rect) else {
+        let key = ListKey {
+            run,
+            step: world.step_count(),
+            layers: self.layers,
+            selection: self.selection,
+        };
+        let mut cache = match self.cache.take() {
+            Some(cache) if cache.key == key => cache,
+            _ => CanvasCache {
+                key,
+                list: DrawList::of_world(world, &self.layers, self.selection),
+                mesh: None,
+            },
+        };
+        let list = &cache.list;
+        let Some(mut transform) = self.transform(list, rect) else {
             painter.text(
                 rect.center(),
                 Align2::CENTER_CENTER,
@@ -271,7 +335,15 @@ impl CanvasView {
             scale: transform.scale,
         });
         self.last_transform = Some(transform);
-        painter.extend(shapes_of(&list, &transform));
+        let pixels_per_point = ui.ctx().pixels_per_point();
+        let mesh = match cache.mesh.take() {
+            Some((t, ppp, mesh)) if t == transform && ppp == pixels_per_point => mesh,
+            _ => {
+                let options = ui.ctx().tessellation_options(|o| *o);
+                Arc::new(tessellated(list, &transform, pixels_per_point, options))
+            }
+        };
+        painter.add(Shape::Mesh(Arc::clone(&mesh)));
         for label in &list.labels {
             painter.text(
                 transform.to_screen(label.at),
@@ -282,6 +354,8 @@ impl CanvasView {
             );
         }
         self.legend(ui, rect);
+        cache.mesh = Some((transform, pixels_per_point, mesh));
+        self.cache = Some(cache);
     }
 
     /// This frame's transform: a fit of the world while following it (or on the first frame),

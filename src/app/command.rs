@@ -5,6 +5,7 @@ use std::mem::discriminant;
 
 use egui::Key;
 
+use super::export::Export;
 use super::run_control::Speed;
 use super::session::Session;
 use crate::scene::SceneError;
@@ -32,6 +33,10 @@ pub enum Command {
     TogglePanel(&'static str),
     /// Hide the banner.
     DismissBanner,
+    /// Write this of the state on screen into the export folder.
+    Export(Export),
+    /// Start recording a frame every K steps into the export folder, or stop.
+    ToggleRecord,
 }
 
 /// The keyboard shortcuts: a key and the command it gives.

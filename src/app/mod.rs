@@ -12,6 +12,7 @@
 
 pub mod canvas;
 pub mod command;
+pub mod export;
 pub mod inspector;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod native;
@@ -70,6 +71,10 @@ pub struct CrumbleApp {
     pub canvas: canvas::CanvasView,
     /// Frame rate and frame time.
     pub stats: FrameStats,
+    /// Where the Export menu and Record write, and how frames look.
+    pub exports: export::ExportSettings,
+    /// What the last export wrote (or why it could not).
+    pub last_export: Option<String>,
 }
 
 /// The default of "Step N".
@@ -88,6 +93,8 @@ impl CrumbleApp {
             panels,
             canvas: canvas::CanvasView::default(),
             stats: FrameStats::default(),
+            exports: export::ExportSettings::default(),
+            last_export: None,
         }
     }
 
@@ -146,6 +153,40 @@ impl CrumbleApp {
                 }
             }
             Command::DismissBanner => self.session.banner = None,
+            Command::Export(export) => {
+                let written = export.write(
+                    &self.exports,
+                    &self.session.origin,
+                    self.runner.simulation(),
+                    &self.canvas.layers,
+                );
+                self.last_export = Some(match written {
+                    Ok(files) => {
+                        let names: Vec<String> =
+                            files.iter().map(|f| f.display().to_string()).collect();
+                        format!("wrote {}", names.join(", "))
+                    }
+                    Err(error) => {
+                        self.session.banner = Some(Banner::ExportFailed(error.clone()));
+                        error
+                    }
+                });
+            }
+            Command::ToggleRecord => {
+                if self.runner.status().recorded.is_some() {
+                    self.runner.record(None);
+                    return;
+                }
+                let started = export::Recording::start(
+                    &self.exports,
+                    &self.session.origin,
+                    self.canvas.layers,
+                );
+                match started {
+                    Ok(recording) => self.runner.record(Some(recording)),
+                    Err(error) => self.session.banner = Some(Banner::ExportFailed(error)),
+                }
+            }
         }
     }
 
@@ -176,6 +217,14 @@ impl CrumbleApp {
             );
             button(ui, "Reset", Command::Reset, commands);
             button(ui, "New seed", Command::NewSeed, commands);
+            ui.separator();
+            export::menu(
+                ui,
+                &mut self.exports,
+                status.recorded.is_some(),
+                self.last_export.as_deref(),
+                commands,
+            );
             ui.separator();
             if let Some(speed) = speed_control(ui, status.speed) {
                 commands.push(Command::SetSpeed(speed));
@@ -283,8 +332,12 @@ impl eframe::App for CrumbleApp {
         panel::show_docked(ui, &mut self.panels, &view, &mut commands);
         egui::CentralPanel::default().show(ui, |ui| {
             banner(ui, self.session.banner.as_ref(), &mut commands);
-            self.canvas
-                .show(ui, &self.runner.simulation().world, &mut commands);
+            self.canvas.show(
+                ui,
+                &self.runner.simulation().world,
+                self.runner.run_id(),
+                &mut commands,
+            );
         });
         for command in commands {
             self.run_command(command);

@@ -3,6 +3,7 @@
 //! thread and the web's frame-budgeted loop) keep one, and [`take_step`] is the one step
 //! they take.
 
+use super::export::Recording;
 use super::session::Banner;
 use crate::simulation::Simulation;
 
@@ -118,9 +119,14 @@ pub enum Outcome {
     Halted(Option<Banner>),
 }
 
-/// Takes the next step of `simulation` for `control` (which is active): stops at the end of
-/// the test or at a failed step, pausing `control`.
-pub fn take_step(simulation: &mut Simulation, control: &mut RunControl) -> Outcome {
+/// Takes the next step of `simulation` for `control` (which is active), then lets
+/// `recording` (if any) write its frame: stops at the end of the test, at a failed step or
+/// at a frame that cannot be written (which ends the recording), pausing `control`.
+pub fn take_step(
+    simulation: &mut Simulation,
+    control: &mut RunControl,
+    recording: &mut Option<Recording>,
+) -> Outcome {
     if simulation.finished() {
         control.apply(Request::Pause);
         return Outcome::Halted(None);
@@ -134,6 +140,17 @@ pub fn take_step(simulation: &mut Simulation, control: &mut RunControl) -> Outco
         ))));
     }
     control.completed_one();
+    if let Some(error) = recording
+        .as_mut()
+        .and_then(|r| r.after_step(simulation).err())
+    {
+        *recording = None;
+        control.apply(Request::Pause);
+        return Outcome::Halted(Some(Banner::ExportFailed(format!(
+            "recording stopped at step {}: {error}",
+            simulation.world.step_count()
+        ))));
+    }
     if simulation.finished() {
         control.apply(Request::Pause);
         return Outcome::Halted(Some(Banner::Finished(format!(
@@ -223,10 +240,16 @@ mod tests {
     fn take_step_takes_exactly_one_step() {
         let mut simulation = Simulation::new(&scene::load("pile").unwrap());
         let mut control = control_after(&[Request::Step(2)]);
-        assert_eq!(take_step(&mut simulation, &mut control), Outcome::Stepped);
+        assert_eq!(
+            take_step(&mut simulation, &mut control, &mut None),
+            Outcome::Stepped
+        );
         assert_eq!(simulation.world.step_count(), 1);
         assert_eq!(control.mode(), RunMode::Stepping(1));
-        assert_eq!(take_step(&mut simulation, &mut control), Outcome::Stepped);
+        assert_eq!(
+            take_step(&mut simulation, &mut control, &mut None),
+            Outcome::Stepped
+        );
         assert_eq!(simulation.world.step_count(), 2);
         assert_eq!(control.mode(), RunMode::Paused);
     }
@@ -238,7 +261,7 @@ mod tests {
         simulation.world.set_dt_unchecked(dt);
         let mut control = control_after(&[Request::TogglePlay]);
         let outcome = loop {
-            match take_step(&mut simulation, &mut control) {
+            match take_step(&mut simulation, &mut control, &mut None) {
                 Outcome::Stepped => assert!(simulation.world.step_count() < 100_000),
                 halted => break halted,
             }

@@ -16,13 +16,18 @@ pub enum Banner {
     Unstable(String),
     /// The scene's run has reached its end (the biaxial test is done).
     Finished(String),
+    /// An export or the recording could not write its file (the recording has stopped).
+    ExportFailed(String),
 }
 
 impl Banner {
     /// The text of the banner.
     pub fn message(&self) -> &str {
         match self {
-            Self::InvalidScene(m) | Self::Unstable(m) | Self::Finished(m) => m,
+            Self::InvalidScene(m)
+            | Self::Unstable(m)
+            | Self::Finished(m)
+            | Self::ExportFailed(m) => m,
         }
     }
 

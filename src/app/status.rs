@@ -50,6 +50,13 @@ pub fn show(ui: &mut egui::Ui, simulation: &Simulation, status: &RunStatus, stat
             ui.label(format!("frame CPU {cpu_ms:.1} ms"));
         }
         ui.label(format!("dt/dt_crit = {:.2}", world.dt_ratio()));
+        if let Some(frames) = status.recorded {
+            ui.separator();
+            ui.colored_label(
+                egui::Color32::from_rgb(230, 60, 60),
+                format!("REC {frames} frames"),
+            );
+        }
         if world.step_count() == 0 && status.mode == RunMode::Paused {
             ui.separator();
             ui.strong("press Space to run");

@@ -7,6 +7,7 @@
 use web_time::{Duration, Instant};
 
 use super::{RunStatus, Runner};
+use crate::app::export::Recording;
 use crate::app::rate::{Pacer, RateMeter};
 use crate::app::run_control::{Outcome, Request, RunControl, take_step};
 use crate::app::session::Banner;
@@ -65,6 +66,7 @@ pub struct Inline {
     simulation: Simulation,
     run: u64,
     control: RunControl,
+    recording: Option<Recording>,
     budget: FrameBudget,
     pacer: Pacer,
     meter: RateMeter,
@@ -80,6 +82,7 @@ impl Inline {
             simulation,
             run: 0,
             control: RunControl::default(),
+            recording: None,
             budget: FrameBudget::new(),
             pacer: Pacer::default(),
             meter: RateMeter::default(),
@@ -99,7 +102,7 @@ impl Inline {
         let mut taken = 0;
         let mut news = None;
         while taken < most && self.control.is_active() {
-            match take_step(&mut self.simulation, &mut self.control) {
+            match take_step(&mut self.simulation, &mut self.control, &mut self.recording) {
                 Outcome::Stepped => taken += 1,
                 Outcome::Halted(halted) => {
                     news = halted;
@@ -126,7 +129,12 @@ impl Runner for Inline {
     fn restart(&mut self, simulation: Simulation) {
         self.simulation = simulation;
         self.run += 1;
+        self.recording = None;
         self.control.apply(Request::Pause);
+    }
+
+    fn record(&mut self, recording: Option<Recording>) {
+        self.recording = recording;
     }
 
     fn update(&mut self) -> Option<Banner> {
@@ -160,6 +168,7 @@ impl Runner for Inline {
             mode: self.control.mode(),
             speed: self.control.speed(),
             steps_per_second: self.meter.rate(),
+            recorded: self.recording.as_ref().map(|r| r.written),
         }
     }
 

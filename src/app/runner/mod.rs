@@ -8,6 +8,7 @@ pub mod inline;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod worker;
 
+use super::export::Recording;
 use super::run_control::{Request, RunMode, Speed};
 use super::session::Banner;
 use crate::simulation::Simulation;
@@ -21,6 +22,8 @@ pub struct RunStatus {
     pub speed: Speed,
     /// Simulation steps per second of wall-clock time, lately (0 when paused).
     pub steps_per_second: f64,
+    /// The frames written by the recording, while one is on.
+    pub recorded: Option<u64>,
 }
 
 impl Default for RunStatus {
@@ -30,6 +33,7 @@ impl Default for RunStatus {
             mode: RunMode::Paused,
             speed: Speed::Max,
             steps_per_second: 0.0,
+            recorded: None,
         }
     }
 }
@@ -40,8 +44,13 @@ pub trait Runner {
     fn request(&mut self, request: Request);
 
     /// Runs `simulation` from its current state, paused: a reset, a new scene or edits. What
-    /// was running before is dropped; the state on screen is `simulation` at once.
+    /// was running before is dropped, and its recording ends; the state on screen is
+    /// `simulation` at once.
     fn restart(&mut self, simulation: Simulation);
+
+    /// Records the run from now on (`None`: stops recording): after every step, the
+    /// recording writes its frame if the step is one of its own.
+    fn record(&mut self, recording: Option<Recording>);
 
     /// Once a frame, before drawing: brings the state on screen up to date. Returns what the
     /// user must be told, if anything happened (the run halted).

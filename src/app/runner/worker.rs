@@ -21,6 +21,7 @@ use std::time::{Duration, Instant};
 
 use super::{RunStatus, Runner};
 use crate::analysis::History;
+use crate::app::export::Recording;
 use crate::app::rate::{Pacer, RateMeter};
 use crate::app::run_control::{Outcome, Request, RunControl, take_step};
 use crate::app::session::Banner;
@@ -37,6 +38,8 @@ enum Message {
         run: u64,
         simulation: Box<Simulation>,
     },
+    /// Record from now on, or stop recording.
+    Record(Option<Box<Recording>>),
 }
 
 /// One history row and the stage it was measured in.
@@ -127,6 +130,7 @@ struct Stepper {
     simulation: Simulation,
     run: u64,
     control: RunControl,
+    recording: Option<Recording>,
     /// History rows already published.
     published_rows: usize,
     meter: RateMeter,
@@ -173,8 +177,10 @@ impl Stepper {
                 self.simulation = *simulation;
                 self.run = run;
                 self.published_rows = self.simulation.history.rows().len();
+                self.recording = None;
                 self.control.apply(Request::Pause);
             }
+            Message::Record(recording) => self.recording = recording.map(|r| *r),
         }
         self.pacer.restart();
         if !self.control.is_active() {
@@ -185,7 +191,7 @@ impl Stepper {
     /// Takes one step; publishes if the UI wants a new state, the stepping is over or the
     /// run halted.
     fn step(&mut self) {
-        match take_step(&mut self.simulation, &mut self.control) {
+        match take_step(&mut self.simulation, &mut self.control, &mut self.recording) {
             Outcome::Stepped => {
                 self.meter.count(1);
                 self.pacer.stepped(1);
@@ -217,6 +223,7 @@ impl Stepper {
                 mode: self.control.mode(),
                 speed: self.control.speed(),
                 steps_per_second: self.meter.rate(),
+                recorded: self.recording.as_ref().map(|r| r.written),
             },
             news,
         });
@@ -299,6 +306,7 @@ fn start_thread(
         simulation,
         run,
         control: RunControl::default(),
+        recording: None,
         published_rows,
         meter: RateMeter::default(),
         pacer: Pacer::default(),
@@ -322,6 +330,7 @@ impl Runner for Worker {
         self.run += 1;
         self.status.mode = crate::app::run_control::RunMode::Paused;
         self.status.steps_per_second = 0.0;
+        self.status.recorded = None;
         if self.thread.is_none() {
             // The thread has stopped: a new one, at the speed the UI last asked for.
             let (messages, mailbox, thread) = start_thread(simulation.clone(), self.run, &self.ctx);
@@ -336,6 +345,11 @@ impl Runner for Worker {
             });
         }
         self.shown = simulation;
+    }
+
+    fn record(&mut self, recording: Option<Recording>) {
+        self.status.recorded = recording.as_ref().map(|r| r.written);
+        let _ = self.messages.send(Message::Record(recording.map(Box::new)));
     }
 
     fn update(&mut self) -> Option<Banner> {

@@ -1,0 +1,309 @@
+//! The Export menu and Record: the state on screen written as files into a chosen folder, all
+//! from the one draw list (the canvas's layers apply), by the writers of [`crate::export`].
+//!
+//! [`Export`] is one item of the menu (a frame as PNG or SVG, the roses, the history, the
+//! VTK files); [`Recording`] writes a frame every K steps of a running simulation, on the
+//! thread that steps it, so that no K-th step is missed however fast the run goes.
+
+use std::path::{Path, PathBuf};
+
+use super::command::Command;
+use crate::analysis::fabric::rose;
+use crate::analysis::stress::contact_records;
+use crate::draw::{DrawList, Layers};
+use crate::export::frame::{self, FrameOptions};
+use crate::export::roses::{self, RoseCaption};
+use crate::export::{csv, to_file, vtk};
+use crate::simulation::Simulation;
+
+/// Where exports go and how frames look.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ExportSettings {
+    /// The folder the files are written into (created if missing).
+    pub folder: String,
+    /// A frame's width and height, pixels.
+    pub size: (u32, u32),
+    /// Whether frames carry the legend and the scale bar.
+    pub legend: bool,
+    /// Record: a frame every this many steps (≥ 1).
+    pub record_every: u64,
+}
+
+impl Default for ExportSettings {
+    /// `crumble-export` in the working folder, 1280 × 960 with a legend, a frame every 100
+    /// steps.
+    fn default() -> Self {
+        let frame = FrameOptions::default();
+        Self {
+            folder: "crumble-export".to_owned(),
+            size: (frame.width, frame.height),
+            legend: frame.legend,
+            record_every: 100,
+        }
+    }
+}
+
+impl ExportSettings {
+    /// The frame options of `simulation` (of scene `origin`) at these settings: the whole
+    /// scene, captioned with the scene, step and stage.
+    fn frame_options(&self, origin: &str, simulation: &Simulation) -> FrameOptions {
+        let stage = simulation
+            .stage()
+            .map_or(String::new(), |s| format!(" · {}", s.name()));
+        FrameOptions {
+            width: self.size.0.max(1),
+            height: self.size.1.max(1),
+            legend: self.legend,
+            scale_bar: self.legend,
+            caption: Some(format!(
+                "{origin} · step {}{stage}",
+                simulation.world.step_count()
+            )),
+            ..FrameOptions::default()
+        }
+    }
+}
+
+/// One item of the Export menu: a file (or files) of the state on screen.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Export {
+    /// `frame-<step>.png`.
+    #[cfg(feature = "export-image")]
+    FramePng,
+    /// `frame-<step>.svg`: vector paths, one group per layer.
+    FrameSvg,
+    /// `roses-<step>.svg` (and `.png`): contact normals, mean f_n and mean f_t.
+    Roses,
+    /// `history-<step>.csv`: the history so far.
+    HistoryCsv,
+    /// `particles-<step>.vtp` and `links-<step>.vtp` for ParaView.
+    Vtk,
+}
+
+impl Export {
+    /// The menu's items, in order.
+    pub const ALL: &'static [Export] = &[
+        #[cfg(feature = "export-image")]
+        Self::FramePng,
+        Self::FrameSvg,
+        Self::Roses,
+        Self::HistoryCsv,
+        Self::Vtk,
+    ];
+
+    /// Its label in the menu.
+    pub fn label(self) -> &'static str {
+        match self {
+            #[cfg(feature = "export-image")]
+            Self::FramePng => "Frame as PNG",
+            Self::FrameSvg => "Frame as SVG",
+            Self::Roses => "Roses (SVG and PNG)",
+            Self::HistoryCsv => "History as CSV",
+            Self::Vtk => "VTK of this state (ParaView)",
+        }
+    }
+
+    /// Writes it of `simulation` (scene `origin`, drawn with `layers`) into the settings'
+    /// folder. Returns the files written, or what went wrong, naming the file.
+    pub fn write(
+        self,
+        settings: &ExportSettings,
+        origin: &str,
+        simulation: &Simulation,
+        layers: &Layers,
+    ) -> Result<Vec<PathBuf>, String> {
+        let folder = create_folder(&settings.folder)?;
+        let world = &simulation.world;
+        let step = world.step_count();
+        let file = |name: String| folder.join(name);
+        match self {
+            #[cfg(feature = "export-image")]
+            Self::FramePng => {
+                let path = file(format!("frame-{step}.png"));
+                write_frame(&path, settings, origin, simulation, layers)?;
+                Ok(vec![path])
+            }
+            Self::FrameSvg => {
+                let path = file(format!("frame-{step}.svg"));
+                write_frame(&path, settings, origin, simulation, layers)?;
+                Ok(vec![path])
+            }
+            Self::Roses => {
+                let rose = rose(&contact_records(world), roses::DEFAULT_BINS);
+                let caption = RoseCaption {
+                    step,
+                    stage: simulation.stage().map(|s| s.name()),
+                };
+                let svg = file(format!("roses-{step}.svg"));
+                write_bytes(&svg, roses::to_svg(&rose, &caption).as_bytes())?;
+                #[allow(unused_mut, reason = "a PNG is added where it can be drawn")]
+                let mut files = vec![svg];
+                #[cfg(feature = "export-image")]
+                {
+                    let png = file(format!("roses-{step}.png"));
+                    write_bytes(&png, &roses::to_png(&rose, &caption)?)?;
+                    files.push(png);
+                }
+                Ok(files)
+            }
+            Self::HistoryCsv => {
+                let path = file(format!("history-{step}.csv"));
+                to_file(&path, |w| csv::write_history(w, &simulation.history))?;
+                Ok(vec![path])
+            }
+            Self::Vtk => {
+                let particles = file(format!("particles-{step}.vtp"));
+                let links = file(format!("links-{step}.vtp"));
+                to_file(&particles, |w| vtk::write_particles(w, world))?;
+                to_file(&links, |w| vtk::write_links(w, world))?;
+                Ok(vec![particles, links])
+            }
+        }
+    }
+}
+
+/// The format Record writes frames in: PNG where the CPU rasteriser is built in (feature
+/// `export-image`), else SVG.
+const RECORD_EXTENSION: &str = if cfg!(feature = "export-image") {
+    "png"
+} else {
+    "svg"
+};
+
+/// Writes a frame of `simulation` to `path`: PNG if it ends in `.png` (with the feature
+/// `export-image`), else SVG.
+fn write_frame(
+    path: &Path,
+    settings: &ExportSettings,
+    origin: &str,
+    simulation: &Simulation,
+    layers: &Layers,
+) -> Result<(), String> {
+    let list = DrawList::of_world(&simulation.world, layers, None);
+    let options = settings.frame_options(origin, simulation);
+    #[cfg(feature = "export-image")]
+    if path.extension().is_some_and(|e| e == "png") {
+        return write_bytes(path, &frame::to_png(&list, layers, &options)?);
+    }
+    write_bytes(path, frame::to_svg(&list, layers, &options).as_bytes())
+}
+
+/// Creates `folder` if it is missing, the error naming it.
+fn create_folder(folder: &str) -> Result<PathBuf, String> {
+    let path = PathBuf::from(folder.trim());
+    if path.as_os_str().is_empty() {
+        return Err("choose a folder to export into".to_owned());
+    }
+    std::fs::create_dir_all(&path)
+        .map_err(|e| format!("{}: cannot create the folder: {e}", path.display()))?;
+    Ok(path)
+}
+
+/// Writes `bytes` to `path`, the error naming it.
+fn write_bytes(path: &Path, bytes: &[u8]) -> Result<(), String> {
+    std::fs::write(path, bytes).map_err(|e| format!("{}: cannot write: {e}", path.display()))
+}
+
+/// A run being recorded: a frame (`frame-<step>.png`, or `.svg` without PNG support) every
+/// K steps into a folder, written by whoever steps the simulation, right after the step.
+#[derive(Clone, Debug)]
+pub struct Recording {
+    settings: ExportSettings,
+    folder: PathBuf,
+    origin: String,
+    layers: Layers,
+    /// Frames written so far.
+    pub written: u64,
+}
+
+impl Recording {
+    /// A recording at `settings` (its folder created now) of scene `origin` drawn with
+    /// `layers`.
+    pub fn start(settings: &ExportSettings, origin: &str, layers: Layers) -> Result<Self, String> {
+        Ok(Self {
+            folder: create_folder(&settings.folder)?,
+            settings: ExportSettings {
+                record_every: settings.record_every.max(1),
+                ..settings.clone()
+            },
+            origin: origin.to_owned(),
+            layers,
+            written: 0,
+        })
+    }
+
+    /// After a step of `simulation`: writes its frame if the step is a multiple of K.
+    pub fn after_step(&mut self, simulation: &Simulation) -> Result<(), String> {
+        let step = simulation.world.step_count();
+        if step == 0 || !step.is_multiple_of(self.settings.record_every) {
+            return Ok(());
+        }
+        write_frame(
+            &self.folder.join(format!("frame-{step}.{RECORD_EXTENSION}")),
+            &self.settings,
+            &self.origin,
+            simulation,
+            &self.layers,
+        )?;
+        self.written += 1;
+        Ok(())
+    }
+}
+
+/// The Export menu: the folder and the frame size, one button per [`Export`], and Record
+/// (its K and the toggle); `recording` says whether Record is on, `last` what the last export
+/// wrote. Pushes the commands asked for.
+pub fn menu(
+    ui: &mut egui::Ui,
+    settings: &mut ExportSettings,
+    recording: bool,
+    last: Option<&str>,
+    commands: &mut Vec<Command>,
+) {
+    ui.menu_button("Export", |ui| {
+        ui.horizontal(|ui| {
+            ui.label("folder");
+            ui.text_edit_singleline(&mut settings.folder);
+        });
+        ui.horizontal(|ui| {
+            ui.label("frame");
+            ui.add(
+                egui::DragValue::new(&mut settings.size.0)
+                    .range(16..=8192)
+                    .suffix(" px"),
+            );
+            ui.label("×");
+            ui.add(
+                egui::DragValue::new(&mut settings.size.1)
+                    .range(16..=8192)
+                    .suffix(" px"),
+            );
+            ui.checkbox(&mut settings.legend, "legend and scale bar");
+        });
+        ui.separator();
+        for &export in Export::ALL {
+            if ui.button(export.label()).clicked() {
+                commands.push(Command::Export(export));
+                ui.close();
+            }
+        }
+        ui.separator();
+        ui.horizontal(|ui| {
+            let mut on = recording;
+            if ui.checkbox(&mut on, "Record").changed() {
+                commands.push(Command::ToggleRecord);
+            }
+            ui.label("a frame every");
+            ui.add_enabled(
+                !recording,
+                egui::DragValue::new(&mut settings.record_every)
+                    .range(1..=10_000_000)
+                    .suffix(" steps"),
+            );
+        });
+        if let Some(last) = last {
+            ui.separator();
+            ui.weak(last);
+        }
+    });
+}

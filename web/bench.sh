@@ -1,0 +1,59 @@
+#!/usr/bin/env bash
+# The web viewer's benchmark: serves web/ on 127.0.0.1 (web/build.sh must have written
+# web/pkg/), loads `?bench` in headless Chromium in real time (the viewer runs the default
+# scene at max speed and after 10 s logs `bench: <steps/s> steps/s, <fps> fps, …` to the
+# console), prints that line and writes it to BENCH.txt when given (examples/viewer_fps
+# --web-bench reads it). Fails if no line comes within 40 s, or below FLOOR steps/s (default
+# 500, a floor for CI's noise; the goal, 2,000, is reported in docs/viewer-fps.md).
+# Needs python3 and chromium.
+# Usage: web/bench.sh [BENCH.txt]   (FLOOR=N in the environment changes the floor)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+floor=${FLOOR:-500}
+[ -f web/pkg/crumble_bg.wasm ] || { echo "error: web/pkg is missing: run web/build.sh first" >&2; exit 1; }
+for tool in python3 chromium; do
+  command -v "$tool" >/dev/null || { echo "error: $tool is missing (Debian: apt-get install $tool)" >&2; exit 1; }
+done
+
+work=$(mktemp -d)
+server=""
+browser=""
+cleanup() {
+  for pid in $browser $server; do kill "$pid" 2>/dev/null || true; done
+  rm -rf "$work"
+}
+trap cleanup EXIT
+
+port=$(python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+python3 -m http.server -d web "$port" --bind 127.0.0.1 >"$work/server.log" 2>&1 &
+server=$!
+url="http://127.0.0.1:$port/"
+for _ in $(seq 50); do
+  python3 -c "import urllib.request; urllib.request.urlopen('$url', timeout=1)" 2>/dev/null && break
+  sleep 0.2
+done
+
+# A remote-debugging port keeps headless Chromium running (no virtual time: the page's clock
+# is the wall clock); it logs the page's console to stderr.
+chromium --headless --no-sandbox --disable-gpu --enable-unsafe-swiftshader \
+  --user-data-dir="$work/profile" --window-size=1280,800 --enable-logging=stderr --v=0 \
+  --remote-debugging-port=0 "${url}?bench" >/dev/null 2>"$work/browser.log" &
+browser=$!
+line=""
+for _ in $(seq 40); do
+  line=$(grep -o 'bench: [0-9.]* steps/s, [0-9.]* fps[^"]*' "$work/browser.log" | head -n 1 || true)
+  [ -n "$line" ] && break
+  sleep 1
+done
+if [ -z "$line" ]; then
+  echo "error: ?bench logged no result within 40 s; chromium said:" >&2
+  tail -n 20 "$work/browser.log" >&2
+  exit 1
+fi
+echo "$line"
+if [ -n "${1:-}" ]; then echo "$line" >"$1"; fi
+steps=$(echo "$line" | awk '{ print int($2) }')
+if [ "$steps" -lt "$floor" ]; then
+  echo "error: the web viewer ran $steps steps/s, below the floor of $floor" >&2
+  exit 1
+fi
