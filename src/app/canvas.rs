@@ -209,8 +209,13 @@ struct CanvasCache {
     mesh: Option<(ScreenTransform, f32, Arc<Mesh>)>,
 }
 
+/// Whether the canvas's lines get egui's feathered (anti-aliased) edges. Off: feathering
+/// adds a strip of thin triangles along every outline and bond, which doubles the triangles
+/// a software rasteriser (llvmpipe, SwiftShader) must set up for the canvas.
+const CANVAS_FEATHERING: bool = false;
+
 /// The shapes of `list` under `transform` as one mesh, tessellated as egui would at
-/// `pixels_per_point` with `options` (feathered edges included).
+/// `pixels_per_point` with `options`.
 fn tessellated(
     list: &DrawList,
     transform: &ScreenTransform,
@@ -339,7 +344,10 @@ impl CanvasView {
         let mesh = match cache.mesh.take() {
             Some((t, ppp, mesh)) if t == transform && ppp == pixels_per_point => mesh,
             _ => {
-                let options = ui.ctx().tessellation_options(|o| *o);
+                let options = TessellationOptions {
+                    feathering: CANVAS_FEATHERING,
+                    ..ui.ctx().tessellation_options(|o| *o)
+                };
                 Arc::new(tessellated(list, &transform, pixels_per_point, options))
             }
         };

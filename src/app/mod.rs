@@ -218,6 +218,8 @@ impl CrumbleApp {
             button(ui, "Reset", Command::Reset, commands);
             button(ui, "New seed", Command::NewSeed, commands);
             ui.separator();
+            // The browser has no folders to write into (downloads are to come).
+            #[cfg(not(target_arch = "wasm32"))]
             export::menu(
                 ui,
                 &mut self.exports,
