@@ -12,10 +12,16 @@ use std::ops::RangeInclusive;
 
 use egui::{Color32, Pos2, Shape, Stroke, Vec2};
 
+use super::canvas::colour32;
 use super::command::Command;
 use super::panel::{Dock, Panel, View};
 use crate::analysis::fabric::{Fabric, Rose, rose};
 use crate::analysis::stress::contact_records;
+use crate::draw::Rgba;
+use crate::export::roses::{
+    NEGATIVE_SHEAR_FILL, NORMAL_FILL, NORMAL_FORCE_FILL, POSITIVE_SHEAR_FILL, Petal, petals,
+    shear_fill,
+};
 
 /// The bin counts the slider offers (bins over [0, π)).
 pub const BIN_RANGE: RangeInclusive<usize> = 8..=72;
@@ -29,15 +35,6 @@ const DIAGRAM_SIZE: f32 = 150.0;
 /// Arc segments per radian of a petal's or the fit's outline.
 const SEGMENTS_PER_RADIAN: f64 = 12.0;
 
-/// Normal petals.
-const NORMAL_FILL: Color32 = Color32::from_rgb(70, 130, 200);
-/// Normal force petals.
-const NORMAL_FORCE_FILL: Color32 = Color32::from_rgb(210, 120, 50);
-/// Tangential force petals where the mean f_t is positive (along t = (−n_y, n_x), that is
-/// counter-clockwise on particle j).
-const POSITIVE_SHEAR_FILL: Color32 = Color32::from_rgb(60, 170, 90);
-/// Tangential force petals where the mean f_t is negative (clockwise on particle j).
-const NEGATIVE_SHEAR_FILL: Color32 = Color32::from_rgb(170, 80, 170);
 /// The fitted curves.
 const FIT_COLOUR: Color32 = Color32::from_rgb(240, 220, 80);
 /// The major direction.
@@ -117,7 +114,7 @@ impl Panel for RosePanel {
             show_rose(ui, &diagram, |ui| {
                 for (figure, colour) in (kind.figures)(fabric) {
                     match colour {
-                        Some(colour) => ui.colored_label(colour, figure),
+                        Some(colour) => ui.colored_label(colour32(colour), figure),
                         None => ui.label(figure),
                     };
                 }
@@ -160,15 +157,6 @@ impl RosePanel {
     }
 }
 
-/// The colour of a tangential force petal: by the sign of the bin's mean f_t.
-fn shear_fill(mean_ft: f64) -> Color32 {
-    if mean_ft >= 0.0 {
-        POSITIVE_SHEAR_FILL
-    } else {
-        NEGATIVE_SHEAR_FILL
-    }
-}
-
 /// One of the panel's rose diagrams: what its petals and fit are, and the figures beside it.
 struct RoseKind {
     /// The label above it.
@@ -176,13 +164,13 @@ struct RoseKind {
     /// The petal values, one per bin.
     values: fn(&Rose) -> &[f64],
     /// The colour of a petal of a value.
-    fill: fn(f64) -> Color32,
+    fill: fn(f64) -> Rgba,
     /// The fitted curve's radius at θ (≥ 0).
     fit: fn(&Rose, f64) -> f64,
     /// The fit's major direction, rad.
     major: fn(&Fabric) -> f64,
     /// The lines beside the diagram, each in its colour if it has one.
-    figures: fn(&Fabric) -> Vec<(String, Option<Color32>)>,
+    figures: fn(&Fabric) -> Vec<(String, Option<Rgba>)>,
 }
 
 /// The panel's roses, top to bottom: contact normals, mean f_n and mean |f_t|.
@@ -230,31 +218,6 @@ const ROSES: [RoseKind; 3] = [
         },
     },
 ];
-
-/// One bin of a rose diagram, drawn at θ and θ + π.
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct Petal {
-    /// Bin centre, rad in [0, π).
-    theta: f64,
-    /// Length in the diagram's units (≥ 0).
-    length: f64,
-    /// Fill colour.
-    fill: Color32,
-}
-
-/// The petals of `values` (one per bin of `rose`): lengths |value|, coloured by `fill` of
-/// the value.
-fn petals(rose: &Rose, values: &[f64], fill: fn(f64) -> Color32) -> Vec<Petal> {
-    rose.bin_centres
-        .iter()
-        .zip(values)
-        .map(|(&theta, &value)| Petal {
-            theta,
-            length: value.abs(),
-            fill: fill(value),
-        })
-        .collect()
-}
 
 /// A polar diagram: petals, a fitted curve and its major direction.
 struct RoseDiagram<'a> {
@@ -307,10 +270,11 @@ impl RoseDiagram<'_> {
             }
             for theta in [petal.theta, petal.theta + PI] {
                 let outline = petal_outline(centre, theta, self.half_width, length);
+                let fill = colour32(petal.fill);
                 shapes.push(Shape::convex_polygon(
                     outline,
-                    petal.fill.gamma_multiply(0.75),
-                    Stroke::new(0.5, petal.fill),
+                    fill.gamma_multiply(0.75),
+                    Stroke::new(0.5, fill),
                 ));
             }
         }
