@@ -157,6 +157,9 @@ impl RosePanel {
     }
 }
 
+/// A line of figures beside a diagram, in its colour if it has one.
+type Figure = (String, Option<Rgba>);
+
 /// One of the panel's rose diagrams: what its petals and fit are, and the figures beside it.
 struct RoseKind {
     /// The label above it.
@@ -170,7 +173,7 @@ struct RoseKind {
     /// The fit's major direction, rad.
     major: fn(&Fabric) -> f64,
     /// The lines beside the diagram, each in its colour if it has one.
-    figures: fn(&Fabric) -> Vec<(String, Option<Rgba>)>,
+    figures: fn(&Fabric) -> Vec<Figure>,
 }
 
 /// The panel's roses, top to bottom: contact normals, mean f_n and mean |f_t|.
