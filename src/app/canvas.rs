@@ -1,16 +1,24 @@
 //! The canvas: the world drawn to scale from its [`DrawList`], with pan (drag), zoom (wheel or
-//! pinch, about the pointer), fit (F, and on a new scene), click-to-select, layer toggles and a
-//! legend.
+//! pinch, about the pointer), "Follow" (the view fitted to the specimen every frame as it
+//! compacts and shears: on by default, off after a pan or zoom, on again with F),
+//! click-to-select, layer toggles and a legend.
 //!
 //! All polygon fills go into one [`egui::Mesh`] ([`mesh_of`]); outlines, bonds, force chains
-//! and marks are separate shapes ([`shapes_of`]).
+//! and marks are separate shapes ([`shapes_of`]). The draw list is built again only when the
+//! state on screen (run, step), the layers or the selection change, and its shapes are
+//! tessellated into one mesh only when that list or the view change ([`CanvasCache`]): a
+//! paused viewer hands egui the same mesh every frame instead of thousands of thin lines to
+//! tessellate again.
 
+use std::sync::Arc;
+
+use egui::epaint::{TessellationOptions, Tessellator};
 use egui::{Align2, Color32, FontId, Mesh, Pos2, Rect, Sense, Shape, Stroke, StrokeKind, Vec2};
 use glam::DVec2;
 
 use super::command::Command;
-use super::session::Session;
 use crate::draw::{self, DrawList, Extent, Layers, MarkerShape, Rgba};
+use crate::sim::World;
 
 /// The map from world coordinates (m, y up) to screen points (y down):
 /// screen = screen_centre + (x − centre)·scale, with y flipped.
@@ -183,6 +191,46 @@ fn marker_shapes(shapes: &mut Vec<Shape>, marker: &draw::Marker, at: Pos2) {
     }
 }
 
+/// What the draw list was built from: the state on screen, the layers and the selection.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct ListKey {
+    run: u64,
+    step: u64,
+    layers: Layers,
+    selection: Option<usize>,
+}
+
+/// The last draw list and its tessellated shapes, kept while what they were made from holds.
+#[derive(Clone, Debug)]
+struct CanvasCache {
+    key: ListKey,
+    list: DrawList,
+    /// The shapes of `list` tessellated for a transform at a pixel density, if done.
+    mesh: Option<(ScreenTransform, f32, Arc<Mesh>)>,
+}
+
+/// Whether the canvas's lines get egui's feathered (anti-aliased) edges. Off: feathering
+/// adds a strip of thin triangles along every outline and bond, which doubles the triangles
+/// a software rasteriser (llvmpipe, SwiftShader) must set up for the canvas.
+const CANVAS_FEATHERING: bool = false;
+
+/// The shapes of `list` under `transform` as one mesh, tessellated as egui would at
+/// `pixels_per_point` with `options`.
+fn tessellated(
+    list: &DrawList,
+    transform: &ScreenTransform,
+    pixels_per_point: f32,
+    options: TessellationOptions,
+) -> Mesh {
+    // No text and no prepared discs: the font texture's size is never used.
+    let mut tessellator = Tessellator::new(pixels_per_point, options, [1, 1], Vec::new());
+    let mut mesh = Mesh::default();
+    for shape in shapes_of(list, transform) {
+        tessellator.tessellate_shape(shape, &mut mesh);
+    }
+    mesh
+}
+
 /// Where the canvas looks: the world point at its middle and the zoom.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct View {
@@ -191,23 +239,39 @@ struct View {
 }
 
 /// The canvas's view, layers and selection.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct CanvasView {
     /// The selected body, if any.
     pub selection: Option<usize>,
     /// Which optional layers are drawn.
     pub layers: Layers,
+    /// Whether the view is fitted to the world every frame (off once the user pans or zooms).
+    pub follow: bool,
     /// `None` until the first frame fits the world.
     view: Option<View>,
     /// The transform of the last frame drawn.
     last_transform: Option<ScreenTransform>,
-    fit_requested: bool,
+    cache: Option<CanvasCache>,
+}
+
+impl Default for CanvasView {
+    /// Nothing selected, the default layers, following the world.
+    fn default() -> Self {
+        Self {
+            selection: None,
+            layers: Layers::default(),
+            follow: true,
+            view: None,
+            last_transform: None,
+            cache: None,
+        }
+    }
 }
 
 impl CanvasView {
-    /// Fit the world to the canvas on the next frame.
-    pub fn request_fit(&mut self) {
-        self.fit_requested = true;
+    /// Fit the world to the canvas from the next frame on, following it.
+    pub fn follow(&mut self) {
+        self.follow = true;
     }
 
     /// Where world point `p` was drawn in the last frame, if one was drawn.
@@ -215,24 +279,43 @@ impl CanvasView {
         self.last_transform.map(|t| t.to_screen(p))
     }
 
-    /// A new scene is on screen: clear the selection and fit the view.
+    /// A new scene is on screen: clear the selection and follow it.
     pub fn scene_changed(&mut self) {
         self.selection = None;
-        self.fit_requested = true;
+        self.follow = true;
     }
 
-    /// Draws the world (layer toggles above it, a legend over its corner) and handles pan,
-    /// zoom and clicks.
-    pub fn show(&mut self, ui: &mut egui::Ui, session: &Session, commands: &mut Vec<Command>) {
+    /// Draws `world`, the state on screen of run `run` (layer toggles above it, a legend
+    /// over its corner) and handles pan, zoom and clicks.
+    pub fn show(
+        &mut self,
+        ui: &mut egui::Ui,
+        world: &World,
+        run: u64,
+        commands: &mut Vec<Command>,
+    ) {
         self.layer_toggles(ui, commands);
-        let world = &session.simulation.world;
         if self.selection.is_some_and(|k| k >= world.bodies().len()) {
             self.selection = None;
         }
         let (response, painter) = ui.allocate_painter(ui.available_size(), Sense::click_and_drag());
         let rect = response.rect;
-        let list = DrawList::of_world(world, &self.layers, self.selection);
-        let Some(mut transform) = self.transform(&list, rect) else {
+        let key = ListKey {
+            run,
+            step: world.step_count(),
+            layers: self.layers,
+            selection: self.selection,
+        };
+        let mut cache = match self.cache.take() {
+            Some(cache) if cache.key == key => cache,
+            _ => CanvasCache {
+                key,
+                list: DrawList::of_world(world, &self.layers, self.selection),
+                mesh: None,
+            },
+        };
+        let list = &cache.list;
+        let Some(mut transform) = self.transform(list, rect) else {
             painter.text(
                 rect.center(),
                 Align2::CENTER_CENTER,
@@ -242,7 +325,10 @@ impl CanvasView {
             );
             return;
         };
-        transform = navigate(ui, &response, transform);
+        if let Some(moved) = navigate(ui, &response, transform) {
+            transform = moved;
+            self.follow = false;
+        }
         if response.clicked()
             && let Some(pointer) = response.interact_pointer_pos()
         {
@@ -254,7 +340,18 @@ impl CanvasView {
             scale: transform.scale,
         });
         self.last_transform = Some(transform);
-        painter.extend(shapes_of(&list, &transform));
+        let pixels_per_point = ui.ctx().pixels_per_point();
+        let mesh = match cache.mesh.take() {
+            Some((t, ppp, mesh)) if t == transform && ppp == pixels_per_point => mesh,
+            _ => {
+                let options = TessellationOptions {
+                    feathering: CANVAS_FEATHERING,
+                    ..ui.ctx().tessellation_options(|o| *o)
+                };
+                Arc::new(tessellated(list, &transform, pixels_per_point, options))
+            }
+        };
+        painter.add(Shape::Mesh(Arc::clone(&mesh)));
         for label in &list.labels {
             painter.text(
                 transform.to_screen(label.at),
@@ -265,14 +362,15 @@ impl CanvasView {
             );
         }
         self.legend(ui, rect);
+        cache.mesh = Some((transform, pixels_per_point, mesh));
+        self.cache = Some(cache);
     }
 
-    /// This frame's transform: the stored view on `rect`, or a fit of the world when asked
-    /// for (or on the first frame). `None` when there is nothing to draw.
+    /// This frame's transform: a fit of the world while following it (or on the first frame),
+    /// else the stored view on `rect`. `None` when there is nothing to draw.
     fn transform(&mut self, list: &DrawList, rect: Rect) -> Option<ScreenTransform> {
         let extent = list.extent?;
-        if self.fit_requested || self.view.is_none() {
-            self.fit_requested = false;
+        if self.follow || self.view.is_none() {
             let fit = ScreenTransform::fit(extent, rect);
             self.view = Some(View {
                 centre: fit.centre,
@@ -298,9 +396,21 @@ impl CanvasView {
             ui.checkbox(&mut layers.contact_normals, "Contact normals");
             ui.checkbox(&mut layers.particle_ids, "Ids")
                 .on_hover_text("body index at each centroid");
-            let fit = Command::FitView;
-            if ui.button("Fit").on_hover_text(fit.keys()).clicked() {
-                commands.push(fit);
+            let mut follow = self.follow;
+            let hint = format!(
+                "keep the whole specimen in view as it moves ({}); a pan or zoom turns it off",
+                Command::FitView.keys()
+            );
+            if ui
+                .checkbox(&mut follow, "Follow")
+                .on_hover_text(hint)
+                .changed()
+            {
+                if follow {
+                    commands.push(Command::FitView);
+                } else {
+                    self.follow = false;
+                }
             }
         });
     }
@@ -332,14 +442,16 @@ impl CanvasView {
     }
 }
 
-/// Pan by dragging; zoom about the pointer by the wheel, or by pinch or ctrl + wheel.
+/// Pan by dragging; zoom about the pointer by the wheel, or by pinch or ctrl + wheel. Returns
+/// the moved view, if the user moved it.
 fn navigate(
     ui: &egui::Ui,
     response: &egui::Response,
     transform: ScreenTransform,
-) -> ScreenTransform {
+) -> Option<ScreenTransform> {
+    let before = transform;
     let mut transform = transform;
-    if response.dragged() {
+    if response.dragged() && response.drag_delta() != Vec2::ZERO {
         transform = transform.panned(response.drag_delta());
     }
     if response.hovered()
@@ -351,7 +463,7 @@ fn navigate(
             transform = transform.zoomed_about(pointer, factor);
         }
     }
-    transform
+    (transform != before).then_some(transform)
 }
 
 #[cfg(test)]

@@ -5,6 +5,7 @@ use std::mem::discriminant;
 
 use egui::Key;
 
+use super::export::Export;
 use super::run_control::Speed;
 use super::session::Session;
 use crate::scene::SceneError;
@@ -26,12 +27,16 @@ pub enum Command {
     /// Show this scene (a preset, a file, or edits applied), paused at step 0; or say why it
     /// could not be built (the scene on screen stays).
     Open(Box<Result<Session, SceneError>>),
-    /// Fit the canvas to the scene.
+    /// Fit the canvas to the scene and follow it as it moves.
     FitView,
     /// Open or close the panel of this title.
     TogglePanel(&'static str),
     /// Hide the banner.
     DismissBanner,
+    /// Write this of the state on screen into the export folder.
+    Export(Export),
+    /// Start recording a frame every K steps into the export folder, or stop.
+    ToggleRecord,
 }
 
 /// The keyboard shortcuts: a key and the command it gives.

@@ -4,20 +4,24 @@
 //!
 //! Directions are axes: a bin at θ is drawn at θ and θ + π. The diagrams have y up (the
 //! axial direction of a biaxial test) and x to the right, like the canvas. The rose is
-//! computed only while the panel is shown, and again only when the world has stepped or the
-//! bin count has changed.
+//! computed only while the panel is shown, and again only when the state on screen (run and
+//! step) or the bin count has changed.
 
 use std::f64::consts::PI;
-use std::hash::{DefaultHasher, Hash, Hasher};
 use std::ops::RangeInclusive;
 
 use egui::{Color32, Pos2, Shape, Stroke, Vec2};
 
+use super::canvas::colour32;
 use super::command::Command;
 use super::panel::{Dock, Panel, View};
-use super::session::Session;
-use crate::analysis::fabric::{Rose, rose};
+use crate::analysis::fabric::{Fabric, Rose, rose};
 use crate::analysis::stress::contact_records;
+use crate::draw::Rgba;
+use crate::export::roses::{
+    NEGATIVE_SHEAR_FILL, NORMAL_FILL, NORMAL_FORCE_FILL, POSITIVE_SHEAR_FILL, Petal, petals,
+    shear_fill,
+};
 
 /// The bin counts the slider offers (bins over [0, π)).
 pub const BIN_RANGE: RangeInclusive<usize> = 8..=72;
@@ -31,15 +35,6 @@ const DIAGRAM_SIZE: f32 = 150.0;
 /// Arc segments per radian of a petal's or the fit's outline.
 const SEGMENTS_PER_RADIAN: f64 = 12.0;
 
-/// Normal petals.
-const NORMAL_FILL: Color32 = Color32::from_rgb(70, 130, 200);
-/// Normal force petals.
-const NORMAL_FORCE_FILL: Color32 = Color32::from_rgb(210, 120, 50);
-/// Tangential force petals where the mean f_t is positive (along t = (−n_y, n_x), that is
-/// counter-clockwise on particle j).
-const POSITIVE_SHEAR_FILL: Color32 = Color32::from_rgb(60, 170, 90);
-/// Tangential force petals where the mean f_t is negative (clockwise on particle j).
-const NEGATIVE_SHEAR_FILL: Color32 = Color32::from_rgb(170, 80, 170);
 /// The fitted curves.
 const FIT_COLOUR: Color32 = Color32::from_rgb(240, 220, 80);
 /// The major direction.
@@ -48,8 +43,8 @@ const MAJOR_COLOUR: Color32 = Color32::from_rgb(230, 60, 60);
 /// Which state of the world a rose was computed from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 struct RoseKey {
-    /// [`scene_fingerprint`] of the session.
-    scene: u64,
+    /// The run ([`View::run`]).
+    run: u64,
     /// The world's step count.
     step: u64,
     /// Bins over [0, π).
@@ -81,15 +76,6 @@ impl Default for RosePanel {
     }
 }
 
-/// Identifies the scene a session runs (its TOML text, which holds the seed and every edit),
-/// so that a cache keyed on the step count is not fooled by a new scene at the same step.
-/// A reset scene at the same step is the same state (runs are deterministic).
-pub(super) fn scene_fingerprint(session: &Session) -> u64 {
-    let mut hasher = DefaultHasher::new();
-    session.text.hash(&mut hasher);
-    hasher.finish()
-}
-
 impl Panel for RosePanel {
     fn title(&self) -> &'static str {
         "Roses"
@@ -117,45 +103,23 @@ impl Panel for RosePanel {
             fabric.sin_phi_sff(rose.stress_direction)
         ));
         let half_width = 0.5 * rose.bin_width();
-
-        ui.label("contact normals");
-        let normals = RoseDiagram {
-            petals: petals(rose, &rose.normal_fraction, |_| NORMAL_FILL),
-            half_width,
-            fit: &|theta| rose.fitted_normal_fraction(theta).max(0.0),
-            major: fabric.theta_a,
-        };
-        show_rose(ui, &normals, |ui| {
-            ui.label(format!("a = {:.3}", fabric.a));
-            ui.label(format!("θ_a = {:.1}°", fabric.theta_a.to_degrees()));
-        });
-
-        ui.label("mean normal force");
-        let normal_force = RoseDiagram {
-            petals: petals(rose, &rose.mean_fn, |_| NORMAL_FORCE_FILL),
-            half_width,
-            fit: &|theta| rose.fitted_mean_fn(theta).max(0.0),
-            major: fabric.theta_n,
-        };
-        show_rose(ui, &normal_force, |ui| {
-            ui.label(format!("f₀ = {:.3} kN", fabric.f0 * 1e-3));
-            ui.label(format!("a_n = {:.3}", fabric.a_n));
-            ui.label(format!("θ_n = {:.1}°", fabric.theta_n.to_degrees()));
-        });
-
-        ui.label("mean tangential force |f_t|");
-        let shear = RoseDiagram {
-            petals: petals(rose, &rose.mean_ft, shear_fill),
-            half_width,
-            fit: &|theta| rose.fitted_mean_ft(theta).abs(),
-            major: fabric.theta_t,
-        };
-        show_rose(ui, &shear, |ui| {
-            ui.label(format!("a_t = {:.3}", fabric.a_t));
-            ui.label(format!("θ_t = {:.1}°", fabric.theta_t.to_degrees()));
-            ui.colored_label(POSITIVE_SHEAR_FILL, "f_t > 0");
-            ui.colored_label(NEGATIVE_SHEAR_FILL, "f_t < 0");
-        });
+        for kind in &ROSES {
+            ui.label(kind.title);
+            let diagram = RoseDiagram {
+                petals: petals(rose, (kind.values)(rose), kind.fill),
+                half_width,
+                fit: &|theta| (kind.fit)(rose, theta),
+                major: (kind.major)(fabric),
+            };
+            show_rose(ui, &diagram, |ui| {
+                for (figure, colour) in (kind.figures)(fabric) {
+                    match colour {
+                        Some(colour) => ui.colored_label(colour32(colour), figure),
+                        None => ui.label(figure),
+                    };
+                }
+            });
+        }
         ui.weak(format!(
             "at step {}",
             self.computed_at().unwrap_or_default()
@@ -174,12 +138,12 @@ impl RosePanel {
         self.cache.as_ref().map(|cached| cached.key.step)
     }
 
-    /// The rose of the session's current contacts, computed again only when the world has
-    /// stepped, the scene has changed or the bin count has changed.
+    /// The rose of the current contacts, computed again only when the world has stepped,
+    /// the run has changed or the bin count has changed.
     fn rose(&mut self, view: &View<'_>) -> &Rose {
         let world = &view.simulation.world;
         let key = RoseKey {
-            scene: scene_fingerprint(view.session),
+            run: view.run,
             step: world.step_count(),
             bins: self.bins.clamp(*BIN_RANGE.start(), *BIN_RANGE.end()),
         };
@@ -193,39 +157,70 @@ impl RosePanel {
     }
 }
 
-/// The colour of a tangential force petal: by the sign of the bin's mean f_t.
-fn shear_fill(mean_ft: f64) -> Color32 {
-    if mean_ft >= 0.0 {
-        POSITIVE_SHEAR_FILL
-    } else {
-        NEGATIVE_SHEAR_FILL
-    }
+/// A line of figures beside a diagram, in its colour if it has one.
+type Figure = (String, Option<Rgba>);
+
+/// One of the panel's rose diagrams: what its petals and fit are, and the figures beside it.
+struct RoseKind {
+    /// The label above it.
+    title: &'static str,
+    /// The petal values, one per bin.
+    values: fn(&Rose) -> &[f64],
+    /// The colour of a petal of a value.
+    fill: fn(f64) -> Rgba,
+    /// The fitted curve's radius at θ (≥ 0).
+    fit: fn(&Rose, f64) -> f64,
+    /// The fit's major direction, rad.
+    major: fn(&Fabric) -> f64,
+    /// The lines beside the diagram, each in its colour if it has one.
+    figures: fn(&Fabric) -> Vec<Figure>,
 }
 
-/// One bin of a rose diagram, drawn at θ and θ + π.
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct Petal {
-    /// Bin centre, rad in [0, π).
-    theta: f64,
-    /// Length in the diagram's units (≥ 0).
-    length: f64,
-    /// Fill colour.
-    fill: Color32,
-}
-
-/// The petals of `values` (one per bin of `rose`): lengths |value|, coloured by `fill` of
-/// the value.
-fn petals(rose: &Rose, values: &[f64], fill: impl Fn(f64) -> Color32) -> Vec<Petal> {
-    rose.bin_centres
-        .iter()
-        .zip(values)
-        .map(|(&theta, &value)| Petal {
-            theta,
-            length: value.abs(),
-            fill: fill(value),
-        })
-        .collect()
-}
+/// The panel's roses, top to bottom: contact normals, mean f_n and mean |f_t|.
+const ROSES: [RoseKind; 3] = [
+    RoseKind {
+        title: "contact normals",
+        values: |rose| &rose.normal_fraction,
+        fill: |_| NORMAL_FILL,
+        fit: |rose, theta| rose.fitted_normal_fraction(theta).max(0.0),
+        major: |fabric| fabric.theta_a,
+        figures: |fabric| {
+            vec![
+                (format!("a = {:.3}", fabric.a), None),
+                (format!("θ_a = {:.1}°", fabric.theta_a.to_degrees()), None),
+            ]
+        },
+    },
+    RoseKind {
+        title: "mean normal force",
+        values: |rose| &rose.mean_fn,
+        fill: |_| NORMAL_FORCE_FILL,
+        fit: |rose, theta| rose.fitted_mean_fn(theta).max(0.0),
+        major: |fabric| fabric.theta_n,
+        figures: |fabric| {
+            vec![
+                (format!("f₀ = {:.3} kN", fabric.f0 * 1e-3), None),
+                (format!("a_n = {:.3}", fabric.a_n), None),
+                (format!("θ_n = {:.1}°", fabric.theta_n.to_degrees()), None),
+            ]
+        },
+    },
+    RoseKind {
+        title: "mean tangential force |f_t|",
+        values: |rose| &rose.mean_ft,
+        fill: shear_fill,
+        fit: |rose, theta| rose.fitted_mean_ft(theta).abs(),
+        major: |fabric| fabric.theta_t,
+        figures: |fabric| {
+            vec![
+                (format!("a_t = {:.3}", fabric.a_t), None),
+                (format!("θ_t = {:.1}°", fabric.theta_t.to_degrees()), None),
+                ("f_t > 0".to_owned(), Some(POSITIVE_SHEAR_FILL)),
+                ("f_t < 0".to_owned(), Some(NEGATIVE_SHEAR_FILL)),
+            ]
+        },
+    },
+];
 
 /// A polar diagram: petals, a fitted curve and its major direction.
 struct RoseDiagram<'a> {
@@ -278,10 +273,11 @@ impl RoseDiagram<'_> {
             }
             for theta in [petal.theta, petal.theta + PI] {
                 let outline = petal_outline(centre, theta, self.half_width, length);
+                let fill = colour32(petal.fill);
                 shapes.push(Shape::convex_polygon(
                     outline,
-                    petal.fill.gamma_multiply(0.75),
-                    Stroke::new(0.5, petal.fill),
+                    fill.gamma_multiply(0.75),
+                    Stroke::new(0.5, fill),
                 ));
             }
         }
@@ -337,6 +333,8 @@ mod tests {
     use super::*;
     use crate::analysis::stress::ContactRecord;
     use crate::app::panel::testing;
+    use crate::app::session::Session;
+    use crate::simulation::Simulation;
     use glam::DVec2;
 
     /// An interparticle contact with this normal and these forces.
@@ -355,9 +353,16 @@ mod tests {
         }
     }
 
-    /// Draws the panel once on `session`.
-    fn draw(panel: &mut RosePanel, session: &Session) {
-        testing::draw(panel, &testing::view(session));
+    /// Draws the panel once on `simulation` (of the default scene) as run `run`.
+    fn draw(panel: &mut RosePanel, simulation: &Simulation, run: u64) {
+        let session = Session::default_scene();
+        testing::draw(panel, &testing::view(&session, simulation, run));
+    }
+
+    /// The rose the panel shows for `simulation` as run `run`.
+    fn rose_of<'p>(panel: &'p mut RosePanel, simulation: &Simulation, run: u64) -> &'p Rose {
+        let session = Session::default_scene();
+        panel.rose(&testing::view(&session, simulation, run))
     }
 
     #[test]
@@ -422,69 +427,69 @@ mod tests {
         assert!(first.y > 0.0 && last.y < 0.0, "{first:?} {last:?}");
     }
 
-    /// `session` after `steps` more steps.
-    fn stepped(mut session: Session, steps: u64) -> Session {
+    /// A simulation of `preset` after `steps` steps.
+    fn stepped(preset: &str, steps: u64) -> Simulation {
+        let mut simulation = Simulation::new(&Session::from_preset(preset).unwrap().scene);
         for _ in 0..steps {
-            session.simulation.advance().unwrap();
+            simulation.advance().unwrap();
         }
-        session
+        simulation
     }
 
     #[test]
-    fn the_rose_cache_skips_recomputation_until_the_world_steps() {
-        let session = stepped(Session::from_preset("paper-b-small").unwrap(), 400);
+    fn the_rose_cache_skips_recomputation_until_the_state_changes() {
+        let simulation = stepped("paper-b-small", 400);
         let mut panel = RosePanel::default();
-        draw(&mut panel, &session);
+        draw(&mut panel, &simulation, 0);
         assert_eq!(panel.computed_at(), Some(400));
-        let cached = panel.rose(&testing::view(&session)).clone();
+        let cached = rose_of(&mut panel, &simulation, 0).clone();
 
-        // Another assembly at the same step, passed off as the same scene: its own rose
-        // differs, but the cache (keyed on scene and step) must not recompute it.
-        let mut other = stepped(session.reseeded(12).unwrap(), 400);
-        other.text.clone_from(&session.text);
-        let own = rose(&contact_records(&other.simulation.world), DEFAULT_BINS);
+        // Another assembly at the same step, passed off as the same run: its own rose
+        // differs, but the cache (keyed on run and step) must not recompute it.
+        let other = stepped("paper-a-small", 400);
+        let own = rose(&contact_records(&other.world), DEFAULT_BINS);
         assert_ne!(
             own, cached,
             "the test needs a different state at the same step"
         );
-        draw(&mut panel, &other);
-        assert_eq!(panel.rose(&testing::view(&other)), &cached);
+        draw(&mut panel, &other, 0);
+        assert_eq!(rose_of(&mut panel, &other, 0), &cached);
 
-        // Under its own scene text it is recomputed at the same step.
-        other.text = session.reseeded(12).unwrap().text;
-        assert_eq!(panel.rose(&testing::view(&other)), &own);
+        // As another run it is recomputed at the same step.
+        assert_eq!(rose_of(&mut panel, &other, 1), &own);
 
         // One step later it is recomputed.
-        let other = stepped(other, 1);
-        draw(&mut panel, &other);
+        let mut later = other;
+        later.advance().unwrap();
+        draw(&mut panel, &later, 1);
         assert_eq!(panel.computed_at(), Some(401));
-        let fresh = rose(&contact_records(&other.simulation.world), DEFAULT_BINS);
-        assert_eq!(panel.rose(&testing::view(&other)), &fresh);
+        let fresh = rose(&contact_records(&later.world), DEFAULT_BINS);
+        assert_eq!(rose_of(&mut panel, &later, 1), &fresh);
     }
 
     #[test]
     fn the_rose_is_recomputed_for_a_new_bin_count() {
-        let session = Session::from_preset("paper-b-small").unwrap();
+        let simulation = stepped("paper-b-small", 0);
         let mut panel = RosePanel::default();
         assert_eq!(
-            panel.rose(&testing::view(&session)).counts.len(),
+            rose_of(&mut panel, &simulation, 0).counts.len(),
             DEFAULT_BINS
         );
         panel.bins = 36;
-        assert_eq!(panel.rose(&testing::view(&session)).counts.len(), 36);
+        assert_eq!(rose_of(&mut panel, &simulation, 0).counts.len(), 36);
         // Out of the slider's range: clamped, never zero bins.
         panel.bins = 0;
         assert_eq!(
-            panel.rose(&testing::view(&session)).counts.len(),
+            rose_of(&mut panel, &simulation, 0).counts.len(),
             *BIN_RANGE.start()
         );
     }
 
     #[test]
     fn the_rose_panel_says_so_without_contacts() {
-        let session = Session::from_preset("collision").unwrap();
+        let simulation = stepped("collision", 0);
         let mut panel = RosePanel::default();
-        draw(&mut panel, &session);
-        assert_eq!(panel.rose(&testing::view(&session)).fabric.contacts, 0);
+        draw(&mut panel, &simulation, 0);
+        assert_eq!(rose_of(&mut panel, &simulation, 0).fabric.contacts, 0);
     }
 }

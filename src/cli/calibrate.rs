@@ -297,11 +297,16 @@ fn shear_start(simulation: &Simulation, lambda: f64) -> (Trial, StressRatios) {
 
 /// The bond-only model's stress ratios at the end of confinement of the scene as it is.
 fn bond_only_ratios(origin: &str, text: &str) -> Result<StressRatios, String> {
-    let assignments = [(
-        FieldPath::key("bonds").field("model"),
-        toml::Value::from("bond-only"),
-    )];
-    let text = overrides::apply(text, &assignments)?;
+    let bonds = FieldPath::key("bonds");
+    let mut table: toml::Table = text
+        .parse()
+        .map_err(|e: toml::de::Error| format!("{origin}: {e}"))?;
+    // The parallel bond's own keys do not apply to a bond-only bond.
+    for key in ["patch_fraction", "glue_stiffness"] {
+        overrides::remove(&mut table, &bonds.field(key));
+    }
+    let assignments = [(bonds.field("model"), toml::Value::from("bond-only"))];
+    let text = overrides::apply(&table.to_string(), &assignments)?;
     let scene =
         scene::from_toml(&format!("{origin} bond-only"), &text).map_err(|e| e.to_string())?;
     Ok(run_to_shear(&scene, 1.0)?.1)

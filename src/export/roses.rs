@@ -168,7 +168,7 @@ pub fn to_svg(rose: &Rose, caption: &RoseCaption<'_>) -> String {
         "step {}{stage} · {} contacts · sin φ_SFF = {:.3}",
         caption.step,
         fabric.contacts,
-        fabric.sin_phi_sff()
+        fabric.sin_phi_sff(rose.stress_direction)
     );
     doc.open_group("heading");
     doc.text(
