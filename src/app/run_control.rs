@@ -257,7 +257,7 @@ mod tests {
     #[test]
     fn a_failed_step_pauses_with_the_error_and_keeps_the_last_good_state() {
         let mut simulation = Simulation::new(&scene::load("paper-b-small").unwrap());
-        let dt = simulation.world.critical_time_step() * 3.0;
+        let dt = simulation.world.critical_time_step() * 10.0;
         simulation.world.set_dt_unchecked(dt);
         let mut control = control_after(&[Request::TogglePlay]);
         let outcome = loop {
