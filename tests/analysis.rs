@@ -73,20 +73,28 @@ fn synthetic_contacts(seed: u64, count: usize, p: &Anisotropy) -> Vec<ContactRec
         let mean_ft = -p.f0 * p.a_t * (2.0 * (theta - p.theta_t)).sin();
         let normal = DVec2::from_angle(theta);
         let k = records.len() as i64;
-        records.push(ContactRecord {
-            body_i: 2 * k,
-            body_j: 2 * k + 1,
-            particle_i: 2 * k,
-            particle_j: 2 * k + 1,
-            wall: -1,
-            point: DVec2::ZERO,
-            normal,
-            f_n: mean_fn * rng.range(0.5, 1.5),
-            f_t: mean_ft + p.f0 * rng.range(-0.2, 0.2),
-            branch: normal,
-        });
+        let f_n = mean_fn * rng.range(0.5, 1.5);
+        let f_t = mean_ft + p.f0 * rng.range(-0.2, 0.2);
+        records.push(contact_between_pair(k, normal, f_n, f_t));
     }
     records
+}
+
+/// The k-th synthetic contact, between bodies (and particles) 2k and 2k + 1, with normal n,
+/// forces f_n, f_t and unit branch vector l = n.
+fn contact_between_pair(k: i64, normal: DVec2, f_n: f64, f_t: f64) -> ContactRecord {
+    ContactRecord {
+        body_i: 2 * k,
+        body_j: 2 * k + 1,
+        particle_i: 2 * k,
+        particle_j: 2 * k + 1,
+        wall: -1,
+        point: DVec2::ZERO,
+        normal,
+        f_n,
+        f_t,
+        branch: normal,
+    }
 }
 
 /// The difference of two axis angles, folded onto [0, π/2], in degrees.
@@ -298,18 +306,7 @@ fn isotropic_packing_contacts(seed: u64, count: usize, f0: f64) -> Vec<ContactRe
         .map(|k| {
             let normal = DVec2::from_angle(rng.range(0.0, TAU));
             let f_n = -f0 * rng.range(1e-12, 1.0).ln();
-            ContactRecord {
-                body_i: 2 * k,
-                body_j: 2 * k + 1,
-                particle_i: 2 * k,
-                particle_j: 2 * k + 1,
-                wall: -1,
-                point: DVec2::ZERO,
-                normal,
-                f_n,
-                f_t: 0.5 * f_n * rng.range(-1.0, 1.0),
-                branch: normal,
-            }
+            contact_between_pair(k, normal, f_n, 0.5 * f_n * rng.range(-1.0, 1.0))
         })
         .collect()
 }
