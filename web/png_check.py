@@ -15,7 +15,8 @@ import zlib
 
 MIN_COLOURS = 200  # the whole screenshot: panels, text, grains
 MAX_DOMINANT_SHARE = 0.99  # the commonest colour (the background) may not cover more
-MIN_CENTRE_COLOURS = 50  # the middle fifth, where the canvas draws the grains (thousands when drawn)
+MIN_CENTRE_COLOURS = 8  # the middle fifth, where the canvas draws the grains (one when empty)
+MAX_CENTRE_DOMINANT_SHARE = 0.8  # the background's share of the middle fifth (about half when drawn)
 
 
 def decode(path):
@@ -79,10 +80,13 @@ def main(path):
     for pixel in pixels(rows, channels, 0, width, 0, height):
         counts[pixel] = counts.get(pixel, 0) + 1
     dominant = max(counts.values()) / (width * height)
-    centre = set(pixels(rows, channels, 2 * width // 5, 3 * width // 5, 2 * height // 5, 3 * height // 5))
+    centre = {}
+    for pixel in pixels(rows, channels, 2 * width // 5, 3 * width // 5, 2 * height // 5, 3 * height // 5):
+        centre[pixel] = centre.get(pixel, 0) + 1
+    centre_dominant = max(centre.values()) / sum(centre.values())
     print(
         f"{path}: {width}×{height}, {len(counts)} colours, the commonest covers "
-        f"{dominant:.0%}, {len(centre)} colours in the middle"
+        f"{dominant:.0%}, {len(centre)} colours in the middle, the commonest covering {centre_dominant:.0%} of it"
     )
     problems = []
     if len(counts) < MIN_COLOURS:
@@ -91,6 +95,8 @@ def main(path):
         problems.append(f"one colour covers more than {MAX_DOMINANT_SHARE:.0%}")
     if len(centre) < MIN_CENTRE_COLOURS:
         problems.append(f"fewer than {MIN_CENTRE_COLOURS} colours where the grains are drawn")
+    if centre_dominant > MAX_CENTRE_DOMINANT_SHARE:
+        problems.append(f"one colour covers more than {MAX_CENTRE_DOMINANT_SHARE:.0%} of the middle")
     if problems:
         print("blank or nearly blank: " + "; ".join(problems), file=sys.stderr)
         return 1

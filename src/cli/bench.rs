@@ -124,9 +124,9 @@ fn write_report(
     lines: &str,
 ) -> Result<(), String> {
     let features = if cfg!(feature = "parallel") {
-        " --features parallel"
-    } else {
         ""
+    } else {
+        " --no-default-features --features cli"
     };
     let text = format!(
         "# Benchmarks\n\n\

@@ -43,7 +43,7 @@ pub fn configure_threads(threads: Option<usize>) -> Result<(), String> {
             Ok(())
         } else {
             Err(format!(
-                "--threads {threads}: this build is single-threaded (build with --features parallel)"
+                "--threads {threads}: this build is single-threaded (it was built without the `parallel` feature)"
             ))
         }
     }

@@ -163,8 +163,9 @@ pub fn overlapping_pairs(boxes: &[Aabb]) -> Vec<(u32, u32)> {
         return Vec::new();
     }
     let grid = Grid::build(boxes);
+    // One thread takes the serial path below, so the tests on one thread cover it.
     #[cfg(feature = "parallel")]
-    {
+    if rayon::current_num_threads() > 1 {
         use rayon::prelude::*;
         const CHUNK: usize = 256;
         let chunks: Vec<Vec<(u32, u32)>> = (0..boxes.len().div_ceil(CHUNK))
@@ -177,16 +178,13 @@ pub fn overlapping_pairs(boxes: &[Aabb]) -> Vec<(u32, u32)> {
                 out
             })
             .collect();
-        chunks.concat()
+        return chunks.concat();
     }
-    #[cfg(not(feature = "parallel"))]
-    {
-        let mut out = Vec::new();
-        for i in 0..boxes.len() {
-            grid.pairs_of(i, boxes, &mut out);
-        }
-        out
+    let mut out = Vec::new();
+    for i in 0..boxes.len() {
+        grid.pairs_of(i, boxes, &mut out);
     }
+    out
 }
 
 /// Candidate pairs for the narrow phase, kept from step to step (a Verlet list).
