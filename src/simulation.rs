@@ -8,6 +8,18 @@ use crate::protocol::{Protocol, Stage};
 use crate::scene::Scene;
 use crate::sim::{StepError, World};
 
+/// The particles' gradation at one moment of a run.
+#[derive(Clone, Debug)]
+pub struct GradationState {
+    /// What the moment is: "base particles", "end of compaction", …, or the caller's label
+    /// for now.
+    pub label: String,
+    /// The step.
+    pub step: u64,
+    /// The gradation then.
+    pub gradation: Gradation,
+}
+
 /// A running scene.
 #[derive(Clone, Debug)]
 pub struct Simulation {
@@ -54,6 +66,33 @@ impl Simulation {
         let all_broken =
             self.until_all_bonds_broken && self.world.bonds().iter().all(|b| !b.is_intact());
         self.protocol.finished() || all_broken
+    }
+
+    /// The gradations of the run: of the base particles (step 0, the reference of the breakage
+    /// indices), at the end of each stage it went through, and now, labelled `now` (left out
+    /// when a stage ended at this step).
+    pub fn gradation_states(&self, now: &str) -> Vec<GradationState> {
+        let world = &self.world;
+        let mut states = vec![GradationState {
+            label: "base particles".to_owned(),
+            step: 0,
+            gradation: Gradation::of_base_particles(world.bodies()),
+        }];
+        for (stage, step, gradation) in &self.stage_gradations {
+            states.push(GradationState {
+                label: format!("end of {}", stage.name()),
+                step: *step,
+                gradation: gradation.clone(),
+            });
+        }
+        if self.stage_gradations.last().map(|s| s.1) != Some(world.step_count()) {
+            states.push(GradationState {
+                label: now.to_owned(),
+                step: world.step_count(),
+                gradation: Gradation::of(&world.clusters(), world.bodies()),
+            });
+        }
+        states
     }
 
     /// The protocol's current stage, for a protocol with stages.

@@ -370,6 +370,19 @@ fn strength_study_refuses_factors_below_one() {
     );
 }
 
+/// `mode-study` on a scene of rigid grains (no bonds, nothing to fail) says so and names the
+/// scene, before running anything.
+#[test]
+fn mode_study_refuses_a_scene_without_bonds() {
+    let out = crumble(&["mode-study", "--scene", "paper-a-small"]);
+    assert!(!out.status.success());
+    let stderr = text(&out.stderr);
+    assert!(
+        stderr.contains("paper-a-small") && stderr.contains("bonds"),
+        "{stderr}"
+    );
+}
+
 /// The steps of the files `prefix-<step>.ext` in `folder`, sorted.
 fn steps_of(folder: &std::path::Path, prefix: &str, ext: &str) -> Vec<u64> {
     let mut steps: Vec<u64> = std::fs::read_dir(folder)

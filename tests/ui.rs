@@ -394,7 +394,8 @@ fn snapshot_default_scene_breaking() {
 }
 
 /// The rose panel (normals, mean normal and tangential force, with their fits and figures) of
-/// the default scene in shear, with the plots panel open below the canvas.
+/// the default scene in shear, with the plots panel open below the canvas and its gradation
+/// plot shown (the base particles, the end of compaction and of confinement, now; B_g, B_r).
 #[test]
 fn snapshot_roses_and_plots_in_shear() {
     let mut harness = viewer();
@@ -412,7 +413,20 @@ fn snapshot_roses_and_plots_in_shear() {
         simulation.advance().expect("the scene is stable");
     }
     show_simulation(&mut harness, simulation);
+    harness.get_by_label("gradation (% passing)").click();
+    harness.run_steps(2);
     snapshot(&mut harness, "roses_and_plots_in_shear");
+}
+
+/// The Export menu open over the default scene at step 0: the folder, the frame size and the
+/// legend switch, one button per export, and Record with its K.
+#[test]
+fn snapshot_export_menu_open() {
+    let mut harness = viewer();
+    harness.run_steps(2);
+    harness.get_by_label("Export").click();
+    harness.run_steps(2);
+    snapshot(&mut harness, "export_menu_open");
 }
 
 /// `crush-single` after its first bond failures: the broken particle's fragments in fragment

@@ -2,21 +2,8 @@
 # Builds the browser viewer into web/pkg/ (the wasm module and its JavaScript glue).
 # Needs the wasm32-unknown-unknown target and wasm-bindgen-cli of exactly the wasm-bindgen
 # version in Cargo.lock. Serve it with: python3 -m http.server -d web 8080 --bind 127.0.0.1
-# Usage: web/build.sh [--compile-only]   (--compile-only: the wasm module only, no wasm-bindgen;
-# CI compiles it so while the native tests run)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-
-compile() {
-  # The viewer without the command line (feature `cli`: clap, indicatif, plotters) nor threads;
-  # no debug line tables (the native release profile keeps them for perf): a smaller module.
-  CARGO_PROFILE_RELEASE_DEBUG=false \
-    cargo build --lib --release --no-default-features --features gui --target wasm32-unknown-unknown
-}
-if [ "${1:-}" = "--compile-only" ]; then
-  compile
-  exit 0
-fi
 
 # The wasm-bindgen version the crate links against; the CLI must be the same version.
 wanted=$(awk '$0 == "name = \"wasm-bindgen\"" { getline; gsub(/version = |"/, ""); print; exit }' Cargo.lock)
@@ -37,7 +24,10 @@ fi
 
 # CARGO_TARGET_DIR or a config file may move the target directory; cargo knows where it is.
 target_dir=$(cargo metadata --format-version 1 --no-deps | sed -n 's/.*"target_directory":"\([^"]*\)".*/\1/p')
-compile
+# The viewer without the command line (feature `cli`: clap, indicatif, plotters) nor threads;
+# no debug line tables (the native release profile keeps them for perf): a smaller module.
+CARGO_PROFILE_RELEASE_DEBUG=false \
+  cargo build --lib --release --no-default-features --features gui --target wasm32-unknown-unknown
 rm -rf web/pkg
 wasm-bindgen --target web --no-typescript --out-dir web/pkg \
   "$target_dir/wasm32-unknown-unknown/release/crumble.wasm"

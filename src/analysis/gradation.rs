@@ -70,6 +70,22 @@ impl Gradation {
         self.particles.last().map_or(0.0, |p| p.0)
     }
 
+    /// The smallest equivalent diameter, m (infinite without particles).
+    pub fn smallest(&self) -> f64 {
+        self.particles.first().map_or(f64::INFINITY, |p| p.0)
+    }
+
+    /// The gradation curve on `sieves`: (opening, m; % passing by mass) for each sieve,
+    /// smallest opening first.
+    pub fn curve(&self, sieves: &[f64]) -> Vec<(f64, f64)> {
+        let mut curve: Vec<(f64, f64)> = sieves
+            .iter()
+            .map(|&d| (d, 100.0 * self.passing(d)))
+            .collect();
+        curve.sort_by(|a, b| a.0.total_cmp(&b.0));
+        curve
+    }
+
     /// The mass share of particles no larger than `size` (the fraction passing a sieve of
     /// that size), in [0, 1].
     pub fn passing(&self, size: f64) -> f64 {
@@ -139,6 +155,21 @@ pub fn sieve_series(largest: f64, smallest: f64) -> Vec<f64> {
         .collect()
 }
 
+/// The sieves on which to compare `gradations`: the series from the largest particle of any
+/// of them down to the smallest of any (see [`sieve_series`]); none without particles.
+pub fn sieves_for<'a>(gradations: impl IntoIterator<Item = &'a Gradation>) -> Vec<f64> {
+    let (mut largest, mut smallest) = (0.0_f64, f64::INFINITY);
+    for gradation in gradations {
+        largest = largest.max(gradation.largest());
+        smallest = smallest.min(gradation.smallest());
+    }
+    if largest > 0.0 {
+        sieve_series(largest, smallest)
+    } else {
+        Vec::new()
+    }
+}
+
 /// The breakage of a gradation relative to the initial one.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct BreakageIndices {
@@ -152,14 +183,7 @@ impl BreakageIndices {
     /// Marsal's and Hardin's indices of `now` against `initial`, on the sieves from the largest
     /// initial particle down to the smallest particle of either.
     pub fn between(initial: &Gradation, now: &Gradation) -> Self {
-        let smallest = initial
-            .particles
-            .first()
-            .into_iter()
-            .chain(now.particles.first())
-            .map(|p| p.0)
-            .fold(f64::INFINITY, f64::min);
-        let sieves = sieve_series(initial.largest(), smallest);
+        let sieves = sieve_series(initial.largest(), initial.smallest().min(now.smallest()));
         let marsal = initial
             .retained(&sieves)
             .iter()

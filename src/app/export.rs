@@ -1,9 +1,11 @@
-//! The Export menu and Record: the state on screen written as files into a chosen folder, all
-//! from the one draw list (the canvas's layers apply), by the writers of [`crate::export`].
+//! The Export menu and Record: the state on screen as files, all from the one draw list (the
+//! canvas's layers apply), by the writers of [`crate::export`]. On the desktop they are
+//! written into a chosen folder; in the browser each is downloaded.
 //!
 //! [`Export`] is one item of the menu (a frame as PNG or SVG, the roses, the history, the
-//! VTK files); [`Recording`] writes a frame every K steps of a running simulation, on the
-//! thread that steps it, so that no K-th step is missed however fast the run goes.
+//! VTK files), made in memory as [`ExportFile`]s and handed to [`deliver`]; [`Recording`]
+//! (desktop only) writes a frame every K steps of a running simulation, on the thread that
+//! steps it, so that no K-th step is missed however fast the run goes.
 
 use std::path::{Path, PathBuf};
 
@@ -13,13 +15,13 @@ use crate::analysis::stress::contact_records;
 use crate::draw::{DrawList, Layers};
 use crate::export::frame::{self, FrameOptions};
 use crate::export::roses::{self, RoseCaption};
-use crate::export::{csv, to_file, vtk};
+use crate::export::{csv, vtk};
 use crate::simulation::Simulation;
 
 /// Where exports go and how frames look.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ExportSettings {
-    /// The folder the files are written into (created if missing).
+    /// The folder the files are written into (created if missing; the desktop's).
     pub folder: String,
     /// A frame's width and height, pixels.
     pub size: (u32, u32),
@@ -103,63 +105,103 @@ impl Export {
         }
     }
 
-    /// Writes it of `simulation` (scene `origin`, drawn with `layers`) into the settings'
-    /// folder. Returns the files written, or what went wrong, naming the file.
-    pub fn write(
+    /// Its files of `simulation` (scene `origin`, drawn with `layers`), made in memory, or
+    /// what went wrong, naming the file.
+    pub fn files(
         self,
         settings: &ExportSettings,
         origin: &str,
         simulation: &Simulation,
         layers: &Layers,
-    ) -> Result<Vec<PathBuf>, String> {
-        let folder = create_folder(&settings.folder)?;
+    ) -> Result<Vec<ExportFile>, String> {
         let world = &simulation.world;
         let step = world.step_count();
-        let file = |name: String| folder.join(name);
+        let frame = |extension: &str| -> Result<Vec<ExportFile>, String> {
+            let name = format!("frame-{step}.{extension}");
+            let bytes = frame_bytes(&name, settings, origin, simulation, layers)?;
+            Ok(vec![ExportFile { name, bytes }])
+        };
         match self {
             #[cfg(feature = "export-image")]
-            Self::FramePng => {
-                let path = file(format!("frame-{step}.png"));
-                write_frame(&path, settings, origin, simulation, layers)?;
-                Ok(vec![path])
-            }
-            Self::FrameSvg => {
-                let path = file(format!("frame-{step}.svg"));
-                write_frame(&path, settings, origin, simulation, layers)?;
-                Ok(vec![path])
-            }
+            Self::FramePng => frame("png"),
+            Self::FrameSvg => frame("svg"),
             Self::Roses => {
                 let rose = rose(&contact_records(world), roses::DEFAULT_BINS);
                 let caption = RoseCaption {
                     step,
                     stage: simulation.stage().map(|s| s.name()),
                 };
-                let svg = file(format!("roses-{step}.svg"));
-                write_bytes(&svg, roses::to_svg(&rose, &caption).as_bytes())?;
                 #[allow(unused_mut, reason = "a PNG is added where it can be drawn")]
-                let mut files = vec![svg];
+                let mut files = vec![ExportFile {
+                    name: format!("roses-{step}.svg"),
+                    bytes: roses::to_svg(&rose, &caption).into_bytes(),
+                }];
                 #[cfg(feature = "export-image")]
-                {
-                    let png = file(format!("roses-{step}.png"));
-                    write_bytes(&png, &roses::to_png(&rose, &caption)?)?;
-                    files.push(png);
-                }
+                files.push(ExportFile {
+                    name: format!("roses-{step}.png"),
+                    bytes: roses::to_png(&rose, &caption)?,
+                });
                 Ok(files)
             }
-            Self::HistoryCsv => {
-                let path = file(format!("history-{step}.csv"));
-                to_file(&path, |w| csv::write_history(w, &simulation.history))?;
-                Ok(vec![path])
-            }
-            Self::Vtk => {
-                let particles = file(format!("particles-{step}.vtp"));
-                let links = file(format!("links-{step}.vtp"));
-                to_file(&particles, |w| vtk::write_particles(w, world))?;
-                to_file(&links, |w| vtk::write_links(w, world))?;
-                Ok(vec![particles, links])
-            }
+            Self::HistoryCsv => Ok(vec![ExportFile::written(
+                format!("history-{step}.csv"),
+                |w| csv::write_history(w, &simulation.history),
+            )?]),
+            Self::Vtk => Ok(vec![
+                ExportFile::written(format!("particles-{step}.vtp"), |w| {
+                    vtk::write_particles(w, world)
+                })?,
+                ExportFile::written(format!("links-{step}.vtp"), |w| vtk::write_links(w, world))?,
+            ]),
         }
     }
+}
+
+/// A file an export made: its name and its contents.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ExportFile {
+    /// The file's name (no folder).
+    pub name: String,
+    /// Its contents.
+    pub bytes: Vec<u8>,
+}
+
+impl ExportFile {
+    /// The file `name` that `write` writes, or what went wrong, naming it.
+    fn written(
+        name: String,
+        write: impl FnOnce(&mut Vec<u8>) -> std::io::Result<()>,
+    ) -> Result<Self, String> {
+        let mut bytes = Vec::new();
+        write(&mut bytes).map_err(|e| format!("{name}: cannot write: {e}"))?;
+        Ok(Self { name, bytes })
+    }
+}
+
+/// Delivers `files` into the settings' folder (created if missing); says what it wrote, or
+/// what went wrong, naming the file.
+#[cfg(not(target_arch = "wasm32"))]
+pub fn deliver(files: &[ExportFile], settings: &ExportSettings) -> Result<String, String> {
+    let folder = create_folder(&settings.folder)?;
+    let mut written = Vec::with_capacity(files.len());
+    for file in files {
+        let path = folder.join(&file.name);
+        write_bytes(&path, &file.bytes)?;
+        written.push(path.display().to_string());
+    }
+    Ok(format!("wrote {}", written.join(", ")))
+}
+
+/// Delivers `files` as the browser's downloads (the page has no folder to write into); says
+/// what it offered, or what went wrong, naming the file.
+#[cfg(target_arch = "wasm32")]
+pub fn deliver(files: &[ExportFile], _settings: &ExportSettings) -> Result<String, String> {
+    for file in files {
+        super::web::download(&file.name, &file.bytes)
+            .map_err(|e| format!("{}: cannot download: {e}", file.name))?;
+    }
+    let names: Vec<&str> = files.iter().map(|f| f.name.as_str()).collect();
+    Ok(format!("downloaded {}", names.join(", ")))
 }
 
 /// The format Record writes frames in: PNG where the CPU rasteriser is built in (feature
@@ -170,22 +212,22 @@ const RECORD_EXTENSION: &str = if cfg!(feature = "export-image") {
     "svg"
 };
 
-/// Writes a frame of `simulation` to `path`: PNG if it ends in `.png` (with the feature
+/// A frame of `simulation` for the file `name`: PNG if it ends in `.png` (with the feature
 /// `export-image`), else SVG.
-fn write_frame(
-    path: &Path,
+fn frame_bytes(
+    name: &str,
     settings: &ExportSettings,
     origin: &str,
     simulation: &Simulation,
     layers: &Layers,
-) -> Result<(), String> {
+) -> Result<Vec<u8>, String> {
     let list = DrawList::of_world(&simulation.world, layers, None);
     let options = settings.frame_options(origin, simulation);
     #[cfg(feature = "export-image")]
-    if path.extension().is_some_and(|e| e == "png") {
-        return write_bytes(path, &frame::to_png(&list, layers, &options)?);
+    if name.ends_with(".png") {
+        return frame::to_png(&list, layers, &options).map_err(|e| format!("{name}: {e}"));
     }
-    write_bytes(path, frame::to_svg(&list, layers, &options).as_bytes())
+    Ok(frame::to_svg(&list, layers, &options).into_bytes())
 }
 
 /// Creates `folder` if it is missing, the error naming it.
@@ -238,33 +280,40 @@ impl Recording {
         if step == 0 || !step.is_multiple_of(self.settings.record_every) {
             return Ok(());
         }
-        write_frame(
-            &self.folder.join(format!("frame-{step}.{RECORD_EXTENSION}")),
+        let name = format!("frame-{step}.{RECORD_EXTENSION}");
+        let bytes = frame_bytes(
+            &name,
             &self.settings,
             &self.origin,
             simulation,
             &self.layers,
         )?;
+        write_bytes(&self.folder.join(name), &bytes)?;
         self.written += 1;
         Ok(())
     }
 }
 
-/// The Export menu: the folder and the frame size, one button per [`Export`], and Record
-/// (its K and the toggle); `recording` says whether Record is on, `last` what the last export
-/// wrote. Pushes the commands asked for.
+/// The Export menu: the folder (desktop) and the frame size, one button per [`Export`], and
+/// Record (its K and the toggle) where it is offered: `recording` says whether Record is on,
+/// `None` where there is no Record (the browser: no folder to record into). `last` is what the
+/// last export did. Pushes the commands asked for.
 pub fn menu(
     ui: &mut egui::Ui,
     settings: &mut ExportSettings,
-    recording: bool,
+    recording: Option<bool>,
     last: Option<&str>,
     commands: &mut Vec<Command>,
 ) {
     ui.menu_button("Export", |ui| {
+        #[cfg(not(target_arch = "wasm32"))]
         ui.horizontal(|ui| {
-            ui.label("folder");
-            ui.text_edit_singleline(&mut settings.folder);
+            let label = ui.label("folder");
+            ui.text_edit_singleline(&mut settings.folder)
+                .labelled_by(label.id);
         });
+        #[cfg(target_arch = "wasm32")]
+        ui.weak("each export downloads its files");
         ui.horizontal(|ui| {
             ui.label("frame");
             ui.add(
@@ -287,20 +336,22 @@ pub fn menu(
                 ui.close();
             }
         }
-        ui.separator();
-        ui.horizontal(|ui| {
-            let mut on = recording;
-            if ui.checkbox(&mut on, "Record").changed() {
-                commands.push(Command::ToggleRecord);
-            }
-            ui.label("a frame every");
-            ui.add_enabled(
-                !recording,
-                egui::DragValue::new(&mut settings.record_every)
-                    .range(1..=10_000_000)
-                    .suffix(" steps"),
-            );
-        });
+        if let Some(recording) = recording {
+            ui.separator();
+            ui.horizontal(|ui| {
+                let mut on = recording;
+                if ui.checkbox(&mut on, "Record").changed() {
+                    commands.push(Command::ToggleRecord);
+                }
+                ui.label("a frame every");
+                ui.add_enabled(
+                    !recording,
+                    egui::DragValue::new(&mut settings.record_every)
+                        .range(1..=10_000_000)
+                        .suffix(" steps"),
+                );
+            });
+        }
         if let Some(last) = last {
             ui.separator();
             ui.weak(last);

@@ -13,6 +13,7 @@
 pub mod canvas;
 pub mod command;
 pub mod export;
+pub mod gradation_plot;
 pub mod inspector;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod native;
@@ -154,18 +155,16 @@ impl CrumbleApp {
             }
             Command::DismissBanner => self.session.banner = None,
             Command::Export(export) => {
-                let written = export.write(
-                    &self.exports,
-                    &self.session.origin,
-                    self.runner.simulation(),
-                    &self.canvas.layers,
-                );
-                self.last_export = Some(match written {
-                    Ok(files) => {
-                        let names: Vec<String> =
-                            files.iter().map(|f| f.display().to_string()).collect();
-                        format!("wrote {}", names.join(", "))
-                    }
+                let delivered = export
+                    .files(
+                        &self.exports,
+                        &self.session.origin,
+                        self.runner.simulation(),
+                        &self.canvas.layers,
+                    )
+                    .and_then(|files| export::deliver(&files, &self.exports));
+                self.last_export = Some(match delivered {
+                    Ok(done) => done,
                     Err(error) => {
                         self.session.banner = Some(Banner::ExportFailed(error.clone()));
                         error
@@ -218,12 +217,12 @@ impl CrumbleApp {
             button(ui, "Reset", Command::Reset, commands);
             button(ui, "New seed", Command::NewSeed, commands);
             ui.separator();
-            // The browser has no folders to write into (downloads are to come).
-            #[cfg(not(target_arch = "wasm32"))]
+            // The browser has no folder to record into: no Record there.
+            let recording = (!cfg!(target_arch = "wasm32")).then_some(status.recorded.is_some());
             export::menu(
                 ui,
                 &mut self.exports,
-                status.recorded.is_some(),
+                recording,
                 self.last_export.as_deref(),
                 commands,
             );

@@ -2,7 +2,8 @@
 //! walls and the stress–force–fabric relation), ε_v, the coordination number, the
 //! anisotropies and the broken bonds by mode against the axial strain ε_a, with the test's
 //! stages shaded; for other scenes whatever the history holds (kinetic energy, contacts,
-//! wall stresses, broken bonds) against time.
+//! wall stresses, broken bonds) against time. For a scene with bonds, also the gradation
+//! curves ([`super::gradation_plot`]).
 //!
 //! A plot is offered only when the history has at least one of its columns, and a missing
 //! column is left out. Series are built only for the plots shown, and kept: a frame with no
@@ -12,6 +13,7 @@
 use egui_plot::{Legend, Line, Plot, PlotPoint, PlotTransform, Span};
 
 use super::command::Command;
+use super::gradation_plot::{self, GradationPlot};
 use super::panel::{Dock, Panel, View};
 use crate::analysis::History;
 use crate::analysis::biaxial::{
@@ -190,6 +192,9 @@ pub struct PlotPanel {
     /// The preferred horizontal axis (time when the history has no axial strain).
     pub abscissa: Abscissa,
     cache: Option<SeriesCache>,
+    /// Whether the gradation plot is shown (when offered), and the plot.
+    gradation_shown: bool,
+    gradation: GradationPlot,
 }
 
 impl Default for PlotPanel {
@@ -199,6 +204,8 @@ impl Default for PlotPanel {
             shown: PLOT_KINDS.map(|kind| kind.shown_by_default),
             abscissa: Abscissa::AxialStrain,
             cache: None,
+            gradation_shown: false,
+            gradation: GradationPlot::default(),
         }
     }
 }
@@ -338,12 +345,16 @@ impl Panel for PlotPanel {
             .map(|kind| !kind.columns.find(history).is_empty())
             .collect();
         let used = abscissa_of(history, self.abscissa);
+        let gradation_offered = GradationPlot::offered(view.simulation);
         ui.horizontal_wrapped(|ui| {
             ui.strong("Plots");
             for ((kind, shown), &offered) in PLOT_KINDS.iter().zip(&mut self.shown).zip(&offered) {
                 if offered {
                     ui.checkbox(shown, kind.title);
                 }
+            }
+            if gradation_offered {
+                ui.checkbox(&mut self.gradation_shown, gradation_plot::TITLE);
             }
             ui.separator();
             if column_index(history, Abscissa::AxialStrain.column().0).is_some() {
@@ -370,14 +381,21 @@ impl Panel for PlotPanel {
         let visible: Vec<usize> = (0..PLOT_KINDS.len())
             .filter(|&k| self.shown[k] && offered[k])
             .collect();
-        if visible.is_empty() {
+        let gradation_visible = gradation_offered && self.gradation_shown;
+        if visible.is_empty() && !gradation_visible {
             ui.label("choose a plot above");
             return;
         }
         let x = (x, abscissa.column().1);
-        let cache = self.series(view, abscissa, x, &visible);
         let link = ui.make_persistent_id("plots x");
-        ui.columns(visible.len(), |columns| {
+        let gradation = &mut self.gradation;
+        let cache = Self::series(&mut self.cache, view, abscissa, x, &visible);
+        let state = (view.run, view.simulation.world.step_count());
+        ui.columns(visible.len() + usize::from(gradation_visible), |columns| {
+            if gradation_visible {
+                let last = columns.last_mut().expect("a column for the gradation");
+                gradation.show(last, view.simulation, state);
+            }
             for (ui, &k) in columns.iter_mut().zip(&visible) {
                 let kind = &PLOT_KINDS[k];
                 ui.label(kind.title);
@@ -411,13 +429,13 @@ impl PlotPanel {
     /// The kept series brought up to date for the `visible` plots: rebuilt after a new
     /// scene or horizontal axis, extended by the new rows otherwise, untouched when there
     /// are none.
-    fn series(
-        &mut self,
+    fn series<'a>(
+        kept: &'a mut Option<SeriesCache>,
         view: &View<'_>,
         abscissa: Abscissa,
         x: (usize, f64),
         visible: &[usize],
-    ) -> &SeriesCache {
+    ) -> &'a SeriesCache {
         let history = &view.simulation.history;
         let key = SeriesKey {
             run: view.run,
@@ -425,14 +443,13 @@ impl PlotPanel {
         };
         let rows = history.rows().len();
         // A new scene or axis, or a history that has shrunk (a reset): start again.
-        if self
-            .cache
+        if kept
             .as_ref()
             .is_none_or(|cache| cache.key != key || cache.stage_rows > rows)
         {
-            self.cache = Some(SeriesCache::new(key));
+            *kept = Some(SeriesCache::new(key));
         }
-        let cache = self.cache.as_mut().expect("the cache was set above");
+        let cache = kept.as_mut().expect("the cache was set above");
         if cache.stage_rows != rows {
             extend_stages(cache, history, x);
         }

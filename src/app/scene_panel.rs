@@ -228,7 +228,7 @@ impl ParameterField {
     }
 }
 
-/// The bytes of a dropped file, read in the browser's own time.
+/// The bytes of a dropped or picked file, read in the browser's own time.
 #[cfg(target_arch = "wasm32")]
 struct PendingDrop {
     origin: String,
@@ -242,9 +242,12 @@ pub struct ScenePanel {
     /// The scene file path typed by the user.
     #[cfg(not(target_arch = "wasm32"))]
     path: String,
-    /// A dropped file being read (on the web, reading is asynchronous).
+    /// A dropped or picked file being read (on the web, reading is asynchronous).
     #[cfg(target_arch = "wasm32")]
     pending_drop: Option<PendingDrop>,
+    /// The browser's file dialog, open or closed without a choice (on the web).
+    #[cfg(target_arch = "wasm32")]
+    picking: Option<super::web::Picked>,
     /// The fields of the parameters `session`'s scene has.
     fields: Vec<ParameterField>,
     /// Problems of the last applied edit that name none of the fields.
@@ -298,6 +301,8 @@ impl ScenePanel {
             path: String::new(),
             #[cfg(target_arch = "wasm32")]
             pending_drop: None,
+            #[cfg(target_arch = "wasm32")]
+            picking: None,
             fields,
             unplaced: Vec::new(),
         }
@@ -413,7 +418,7 @@ impl ScenePanel {
         load.then(|| self.load_preset())
     }
 
-    /// The path field (native) and the drop target (native and web).
+    /// The path field (native) or the file dialog's button (web), and the drop target.
     fn file_opener(&mut self, ui: &mut egui::Ui) -> Option<Result<Session, SceneError>> {
         ui.add_space(6.0);
         ui.label("Scene file");
@@ -432,7 +437,15 @@ impl ScenePanel {
             (open && !self.path.trim().is_empty()).then(|| open_path(self.path.trim()))
         };
         #[cfg(target_arch = "wasm32")]
-        let opened = None;
+        let opened = {
+            if ui.button("Open a scene file…").clicked() {
+                match super::web::pick_file(".toml,text/plain", ui.ctx()) {
+                    Ok(picking) => self.picking = Some(picking),
+                    Err(message) => return Some(Err(unreadable("the file dialog", message))),
+                }
+            }
+            None
+        };
         let hovering = ui.input(|i| !i.raw.hovered_files.is_empty());
         let hint = "or drop a .toml file here (onto the window)";
         if hovering {
@@ -450,7 +463,8 @@ impl ScenePanel {
         Some(open_dropped(&file))
     }
 
-    /// The scene of a file dropped onto the window, once the browser has read it.
+    /// The scene of a file dropped onto the window or chosen in the file dialog, once the
+    /// browser has read it.
     #[cfg(target_arch = "wasm32")]
     fn dropped_file(&mut self, ui: &mut egui::Ui) -> Option<Result<Session, SceneError>> {
         use std::task::{Context, Poll, Waker};
@@ -459,6 +473,14 @@ impl ScenePanel {
             self.pending_drop = Some(PendingDrop {
                 origin,
                 bytes: Box::pin(async move { file.bytes_async().await }),
+            });
+        }
+        let chosen = self.picking.as_ref().and_then(|p| p.borrow_mut().take());
+        if let Some(file) = chosen {
+            self.picking = None;
+            self.pending_drop = Some(PendingDrop {
+                origin: file.name(),
+                bytes: Box::pin(super::web::read_file(file)),
             });
         }
         let pending = self.pending_drop.as_mut()?;

@@ -9,6 +9,12 @@
 //!
 //! Whatever stops the viewer — no WebGL or WebGPU, a missing canvas, a panic later on — is
 //! written into the page's `#message` element, so a visitor sees why the canvas stays empty.
+//!
+//! The page has no folders: exports are offered as downloads ([`download`]) and scene files
+//! are opened with the browser's file dialog ([`pick_file`], [`read_file`]) or by dropping.
+
+use std::cell::RefCell;
+use std::rc::Rc;
 
 use wasm_bindgen::prelude::*;
 use web_time::Instant;
@@ -164,6 +170,80 @@ impl eframe::App for Bench {
     fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
         self.app.ui(ui, frame);
     }
+}
+
+/// How long an exported file's object URL outlives the click that downloads it, ms.
+const DOWNLOAD_URL_LIFETIME_MS: i32 = 60_000;
+
+/// The page's document.
+fn document() -> Result<web_sys::Document, String> {
+    web_sys::window()
+        .and_then(|w| w.document())
+        .ok_or_else(|| "the page has no document".to_owned())
+}
+
+/// Offers `bytes` to the visitor as the download `name`: a blob behind an object URL, clicked
+/// through a link that is never added to the page. The URL is revoked a minute later.
+pub fn download(name: &str, bytes: &[u8]) -> Result<(), String> {
+    use web_sys::js_sys::{Array, Uint8Array};
+    let parts = Array::new();
+    parts.push(&Uint8Array::from(bytes));
+    let blob = web_sys::Blob::new_with_u8_array_sequence(&parts).map_err(|e| describe(&e))?;
+    let url = web_sys::Url::create_object_url_with_blob(&blob).map_err(|e| describe(&e))?;
+    let link: web_sys::HtmlAnchorElement = document()?
+        .create_element("a")
+        .map_err(|e| describe(&e))?
+        .dyn_into()
+        .map_err(|_| "the page made no link".to_owned())?;
+    link.set_href(&url);
+    link.set_download(name);
+    link.click();
+    let revoke = Closure::once_into_js(move || {
+        // Fails only on a malformed URL, which this is not.
+        let _ = web_sys::Url::revoke_object_url(&url);
+    });
+    web_sys::window()
+        .ok_or_else(|| "the page has no window".to_owned())?
+        .set_timeout_with_callback_and_timeout_and_arguments_0(
+            revoke.unchecked_ref(),
+            DOWNLOAD_URL_LIFETIME_MS,
+        )
+        .map_err(|e| describe(&e))?;
+    Ok(())
+}
+
+/// The file chosen in a file dialog: empty until the visitor chooses one (and for good if the
+/// dialog is closed without a choice).
+pub type Picked = Rc<RefCell<Option<web_sys::File>>>;
+
+/// Opens the browser's file dialog for files matching `accept` (an `<input type=file>`
+/// `accept` list, e.g. `.toml`). The chosen file arrives in the returned slot, and `ctx` is
+/// asked to repaint so that the viewer sees it.
+pub fn pick_file(accept: &str, ctx: &egui::Context) -> Result<Picked, String> {
+    let input: web_sys::HtmlInputElement = document()?
+        .create_element("input")
+        .map_err(|e| describe(&e))?
+        .dyn_into()
+        .map_err(|_| "the page made no file input".to_owned())?;
+    input.set_type("file");
+    input.set_accept(accept);
+    let picked = Picked::default();
+    let (slot, chooser, ctx) = (picked.clone(), input.clone(), ctx.clone());
+    let on_change = Closure::once_into_js(move || {
+        *slot.borrow_mut() = chooser.files().and_then(|files| files.get(0));
+        ctx.request_repaint();
+    });
+    input.set_onchange(Some(on_change.unchecked_ref()));
+    input.click();
+    Ok(picked)
+}
+
+/// The contents of `file`, read by the browser.
+pub async fn read_file(file: web_sys::File) -> Result<Vec<u8>, String> {
+    let buffer = wasm_bindgen_futures::JsFuture::from(file.array_buffer())
+        .await
+        .map_err(|e| describe(&e))?;
+    Ok(web_sys::js_sys::Uint8Array::new(&buffer).to_vec())
 }
 
 /// A JavaScript error (or any thrown value) as text.

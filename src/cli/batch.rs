@@ -8,7 +8,7 @@ use crate::analysis::record::{BONDS_TOTAL, broken_name};
 use crate::analysis::stress::contact_records;
 use crate::protocol::Stage;
 use crate::scene::Scene;
-use crate::sim::{BondStrength, BreakMode, World};
+use crate::sim::{BondStrength, BondStresses, BreakMode, Utilisation, World};
 use crate::simulation::Simulation;
 
 /// The contacts between particles counted two ways, at one step.
@@ -51,6 +51,19 @@ impl Pairs {
     }
 }
 
+/// A bond failure of a finished test.
+#[derive(Clone, Copy, Debug)]
+pub struct Failure {
+    /// The stage it happened in.
+    pub stage: Option<Stage>,
+    /// Its mode.
+    pub mode: BreakMode,
+    /// The bond's section stresses when it failed.
+    pub stresses: BondStresses,
+    /// Those stresses over the bond's strength, for every mode.
+    pub utilisation: Utilisation,
+}
+
 /// One finished test: its scene's name and bond strength, its history, and the contacts
 /// between particles when shear began.
 pub struct Test {
@@ -65,6 +78,8 @@ pub struct Test {
     /// The particles' gradation of the base particles, at the end of each stage and at the
     /// end of the run, each with what it is of (`base particles`, `end of confinement`, …).
     pub gradations: Vec<(String, Gradation)>,
+    /// Every bond failure, in order.
+    pub failures: Vec<Failure>,
 }
 
 impl Test {
@@ -147,29 +162,37 @@ pub fn run_to_end_with(
         ));
     }
     let mut pairs_at_shear_start = None;
+    let mut failures = Vec::new();
     while !simulation.finished() {
         let recorded = simulation
             .advance()
             .map_err(|e| format!("{}: {e}", scene.name))?;
+        let world = &simulation.world;
+        for event in &world.breaks()[failures.len()..] {
+            failures.push(Failure {
+                stage: simulation.stage(),
+                mode: event.mode,
+                stresses: event.stresses,
+                utilisation: world.bonds()[event.bond].utilisation(&event.stresses),
+            });
+        }
         // At the step of the history's first row in shear, so that the two counts agree.
         if recorded && pairs_at_shear_start.is_none() && simulation.stage() == Some(Stage::Shear) {
             pairs_at_shear_start = Some(Pairs::of(&simulation.world));
             at_shear_start(&simulation);
         }
     }
-    let world = &simulation.world;
-    let mut gradations = vec![(
-        "base particles".to_owned(),
-        Gradation::of_base_particles(world.bodies()),
-    )];
-    for (stage, _, gradation) in &simulation.stage_gradations {
-        gradations.push((format!("end of {}", stage.name()), gradation.clone()));
-    }
+    let gradations = simulation
+        .gradation_states("end of run")
+        .into_iter()
+        .map(|state| (state.label, state.gradation))
+        .collect();
     Ok(Test {
         name: scene.name.clone(),
         strength: scene.spec.bonds.strength(),
         history: simulation.history,
         pairs_at_shear_start,
         gradations,
+        failures,
     })
 }

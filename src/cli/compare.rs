@@ -15,7 +15,7 @@ use crate::analysis::biaxial::{
     A, A_N, A_T, BOND_UTILISATION_MAX, COORDINATION, COORDINATION_SUBPARTICLE, SIN_PHI,
     SIN_PHI_SFF, VOLUMETRIC_STRAIN,
 };
-use crate::analysis::gradation::sieve_series;
+use crate::analysis::gradation::sieves_for;
 use crate::analysis::record::{BONDS_TOTAL, broken_name};
 use crate::export::csv::write_history;
 use crate::export::svg::{Series, line_plot};
@@ -147,25 +147,15 @@ fn plots(a: &Test, b: &Test, out: &Path) -> Result<(), String> {
 /// B's gradation curves (% passing against the sieve opening, mm) of the base particles, at
 /// the end of each stage and at the end of the run.
 fn gradation_plot(b: &Test, path: &Path) -> Result<(), String> {
-    let largest = b
-        .gradations
-        .iter()
-        .map(|(_, g)| g.largest())
-        .fold(0.0, f64::max);
-    let smallest = b
-        .gradations
-        .iter()
-        .map(|(_, g)| g.size_at(0.0))
-        .fold(f64::INFINITY, f64::min);
-    let sieves = sieve_series(largest, smallest);
+    let sieves = sieves_for(b.gradations.iter().map(|(_, g)| g));
     let series: Vec<Series> = b
         .gradations
         .iter()
         .map(|(when, g)| {
-            let curve = sieves
+            let curve = g
+                .curve(&sieves)
                 .iter()
-                .rev()
-                .map(|&d| (1e3 * d, 100.0 * g.passing(d)))
+                .map(|&(d, p)| (1e3 * d, p))
                 .collect();
             (format!("B: {when}"), curve)
         })
@@ -654,6 +644,7 @@ mod tests {
             history,
             pairs_at_shear_start: None,
             gradations: Vec::new(),
+            failures: Vec::new(),
         }
     }
 

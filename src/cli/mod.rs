@@ -5,6 +5,7 @@
 //! - `snapshot SCENE --at STEP --out FILE` ([`pictures`]): a frame as PNG or SVG;
 //! - `compare-paper` ([`compare`]): the paper's tests A and B against its statements;
 //! - `strength-study` ([`study`]): breakage with the bond strengths divided by factors;
+//! - `mode-study` ([`modes`]): the mix of failure modes with one model choice changed at a time;
 //! - `calibrate` ([`calibrate`]): the parallel bond's patch fraction λ bisected on the paper's
 //!   broken share at the start of shear, and the model's other breakage figures as predictions;
 //! - `bench` and `bench-draw` ([`bench`]): the speed of the engine and of drawing a frame.
@@ -15,6 +16,7 @@ pub mod batch;
 pub mod bench;
 pub mod calibrate;
 pub mod compare;
+pub mod modes;
 pub mod pictures;
 pub mod run;
 pub mod study;
@@ -163,6 +165,17 @@ pub enum Command {
         #[arg(long, default_value = "docs/strength-study.md")]
         report: PathBuf,
     },
+    /// Run a breakable biaxial scene as it is and with one model choice changed at a time (cut
+    /// pattern, piece size, glue width and stiffness) and tabulate the failure modes by stage:
+    /// why tension failures do not grow through shear.
+    ModeStudy {
+        /// The scene (file or preset).
+        #[arg(long, default_value = "paper-b-small")]
+        scene: String,
+        /// The report.
+        #[arg(long, default_value = "docs/mode-study.md")]
+        report: PathBuf,
+    },
     /// Bisect the parallel bond's patch fraction λ on the share of bonds broken at the start of
     /// shear (the paper's Fig. 5: 48 %) for each glue stiffness, run the whole test at the
     /// chosen λ and report its other breakage figures beside the paper's.
@@ -289,6 +302,7 @@ pub fn execute(command: Command) -> Result<(), String> {
             factors,
             report,
         } => study::run(&scene, &factors, &report),
+        Command::ModeStudy { scene, report } => modes::run(&scene, &report),
         Command::Calibrate {
             scene,
             target,

@@ -2,7 +2,7 @@
 
 use crate::analysis::History;
 use crate::analysis::biaxial::{AXIAL_STRAIN, SIN_PHI};
-use crate::analysis::gradation::{BreakageIndices, Gradation, sieve_series};
+use crate::analysis::gradation::{BreakageIndices, sieves_for};
 use crate::analysis::history::STAGE;
 use crate::protocol::Stage;
 use crate::scene::Scene;
@@ -70,29 +70,27 @@ pub fn of_run(
 /// through, and now: the sieves, the percentage passing each, D₁₀, D₅₀, D₆₀ and the breakage
 /// indices against the base particles.
 fn gradations(simulation: &Simulation) -> Value {
-    let world = &simulation.world;
-    let initial = Gradation::of_base_particles(world.bodies());
-    let now = Gradation::of(&world.clusters(), world.bodies());
-    let sieves = sieve_series(initial.largest(), now.size_at(0.0));
-    let entry = |when: &str, step: u64, gradation: &Gradation| {
-        let breakage = BreakageIndices::between(&initial, gradation);
-        json!({
-            "at": when,
-            "step": step,
-            "particles": gradation.count(),
-            "passing_percent": sieves.iter().map(|&d| 100.0 * gradation.passing(d)).collect::<Vec<_>>(),
-            "d10": gradation.size_at(0.1),
-            "d50": gradation.size_at(0.5),
-            "d60": gradation.size_at(0.6),
-            "breakage_marsal": breakage.marsal,
-            "breakage_hardin": breakage.hardin,
+    let states = simulation.gradation_states("end of run");
+    let initial = &states[0].gradation;
+    let sieves = sieves_for(states.iter().map(|s| &s.gradation));
+    let entries: Vec<Value> = states
+        .iter()
+        .map(|state| {
+            let gradation = &state.gradation;
+            let breakage = BreakageIndices::between(initial, gradation);
+            json!({
+                "at": state.label,
+                "step": state.step,
+                "particles": gradation.count(),
+                "passing_percent": sieves.iter().map(|&d| 100.0 * gradation.passing(d)).collect::<Vec<_>>(),
+                "d10": gradation.size_at(0.1),
+                "d50": gradation.size_at(0.5),
+                "d60": gradation.size_at(0.6),
+                "breakage_marsal": breakage.marsal,
+                "breakage_hardin": breakage.hardin,
+            })
         })
-    };
-    let mut entries = vec![entry("base particles", 0, &initial)];
-    for (stage, step, gradation) in &simulation.stage_gradations {
-        entries.push(entry(&format!("end of {}", stage.name()), *step, gradation));
-    }
-    entries.push(entry("end of run", world.step_count(), &now));
+        .collect();
     json!({ "sieves": sieves, "states": entries })
 }
 

@@ -16,8 +16,8 @@ pub mod world;
 
 pub use body::SubParticle;
 pub use bond::{
-    Bond, BondModel, BondStiffness, BondStrength, BreakEvent, BreakMode, FailureCriterion,
-    GlueStiffness, ParallelBond,
+    Bond, BondModel, BondStiffness, BondStrength, BondStresses, BreakEvent, BreakMode,
+    FailureCriterion, GlueStiffness, ParallelBond, Utilisation,
 };
 pub use cluster::Clusters;
 pub use contact::{Contact, ContactLaw, ContactPoint, NormalLaw};
