@@ -145,13 +145,15 @@ pub fn run_all(scenes: &[Scene]) -> Result<Vec<Test>, String> {
 
 /// Runs a scene until its protocol's test is over.
 pub fn run_to_end(scene: &Scene) -> Result<Test, String> {
-    run_to_end_with(scene, |_| {})
+    run_to_end_with(scene, u64::MAX, |_| {})
 }
 
 /// Runs a scene until its protocol's test is over, handing `at_shear_start` the simulation at
-/// the history's first row in shear.
+/// the history's first row in shear; an error if the test is not over after `max_steps` steps
+/// (a sample whose compaction never ends), naming the stage it was in.
 pub fn run_to_end_with(
     scene: &Scene,
+    max_steps: u64,
     mut at_shear_start: impl FnMut(&Simulation),
 ) -> Result<Test, String> {
     let mut simulation = Simulation::new(scene);
@@ -164,6 +166,13 @@ pub fn run_to_end_with(
     let mut pairs_at_shear_start = None;
     let mut failures = Vec::new();
     while !simulation.finished() {
+        if simulation.world.step_count() >= max_steps {
+            return Err(format!(
+                "{}: the test was not over after {max_steps} steps (stage: {})",
+                scene.name,
+                simulation.stage().map_or("none", |s| s.name())
+            ));
+        }
         let recorded = simulation
             .advance()
             .map_err(|e| format!("{}: {e}", scene.name))?;

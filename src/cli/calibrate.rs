@@ -237,7 +237,7 @@ fn calibrate(
     trials.sort_by(|a, b| a.lambda.total_cmp(&b.lambda));
     let scene = parallel_scene(origin, text, glue, chosen.lambda)?;
     let mut ratios = StressRatios::default();
-    let test = run_to_end_with(&scene, |simulation| {
+    let test = run_to_end_with(&scene, u64::MAX, |simulation| {
         ratios = shear_start(simulation, chosen.lambda).1;
     })?;
     Ok(Calibration {

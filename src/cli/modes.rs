@@ -9,7 +9,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use super::batch::{Failure, Test, run_to_end};
+use super::batch::{Failure, Test, run_to_end_with};
 use crate::analysis::biaxial::SIN_PHI;
 use crate::protocol::Stage;
 use crate::scene::{self, FieldPath, Scene, overrides};
@@ -18,6 +18,10 @@ use crate::sim::BreakMode;
 /// A tension utilisation at or above this, at a shear failure, makes it a near tie between the
 /// two modes.
 const NEAR_TIE: f64 = 0.8;
+
+/// A run not over after this many steps is reported as such (a sample whose loose fragments
+/// keep compaction from ending): about four times the steps of `paper-b-small`'s whole test.
+const MAX_STEPS: u64 = 300_000;
 
 /// One change of the scene: its name, what it tests, and the fields it sets.
 struct Variant {
@@ -111,7 +115,12 @@ pub fn run(scene_name: &str, report: &Path) -> Result<(), String> {
         let handles: Vec<_> = scenes
             .iter()
             .map(|scene| {
-                scope.spawn(move || scene.as_ref().map_err(Clone::clone).and_then(run_to_end))
+                scope.spawn(move || {
+                    scene
+                        .as_ref()
+                        .map_err(Clone::clone)
+                        .and_then(|s| run_to_end_with(s, MAX_STEPS, |_| {}))
+                })
             })
             .collect();
         handles
