@@ -41,6 +41,9 @@ const SFF_TOLERANCE: f64 = 0.05;
 const SFF_FROM_STRAIN: f64 = 0.01;
 /// The largest share of the broken bonds that are compression failures, for "next to none".
 const COMPRESSION_SHARE: f64 = 0.05;
+/// "Tension failures grow through shear": by at least this share of all bonds (the paper's grow
+/// from about 13 % to just under 40 % of them).
+const TENSION_GROWTH: f64 = 0.05;
 /// The paper's ratio of B's coordination number to A's ("about ¾"), which picks the
 /// definition of Z that its numbers fit.
 const PAPER_Z_RATIO: f64 = 0.75;
@@ -434,7 +437,10 @@ fn breakage_checks(b: &Test) -> Vec<Check> {
             100.0 * COMPRESSION_SHARE
         ),
         "Shear failures dominate during confinement".to_owned(),
-        "Tension failures grow through shear".to_owned(),
+        format!(
+            "Tension failures grow through shear (by at least {:.0} % of the bonds)",
+            100.0 * TENSION_GROWTH
+        ),
         "The breakage rate is highest early".to_owned(),
     ];
     let all_broken = broken_by(b, Stage::Shear);
@@ -450,6 +456,7 @@ fn breakage_checks(b: &Test) -> Vec<Check> {
             .map(|s| Check::new(s, "0 broken bonds".to_owned(), None).because(reason.clone()))
             .collect();
     }
+    let bonds = b.bonds();
     let [_, compression, _] = b.broken_at_end_of(Stage::Shear);
     let [_, _, confinement_shear] = b.broken_at_end_of(Stage::Confinement);
     let confinement_all = broken_by(b, Stage::Confinement);
@@ -505,9 +512,11 @@ fn breakage_checks(b: &Test) -> Vec<Check> {
         Check::new(
             tension_statement,
             format!(
-                "tension {tension_start:.0} at the start of shear → {tension_end:.0} at the end"
+                "tension {tension_start:.0} at the start of shear → {tension_end:.0} at the end \
+                 (+{:.1} % of the {bonds:.0} bonds)",
+                100.0 * (tension_end - tension_start) / bonds.max(1.0)
             ),
-            Some(tension_end > tension_start),
+            Some(tension_end - tension_start >= TENSION_GROWTH * bonds),
         ),
         Check::new(
             rate_statement,
@@ -670,7 +679,7 @@ mod tests {
     }
 
     /// With breaks, each verdict follows the counts: 1 compression failure of 20 (5 %: next to
-    /// none), shear 3 of 4 broken by the end of confinement (dominant), tension 1 → 15
+    /// none), shear 3 of 4 broken by the end of confinement (dominant), tension 1 → 15 of 100 bonds
     /// (growing), and 12 of the 16 breaks in shear in its first third (highest early). With
     /// the counts the other way, each verdict turns.
     #[test]
