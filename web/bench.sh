@@ -11,34 +11,15 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 floor=${FLOOR:-500}
 [ -f web/pkg/crumble_bg.wasm ] || { echo "error: web/pkg is missing: run web/build.sh first" >&2; exit 1; }
-for tool in python3 chromium; do
-  command -v "$tool" >/dev/null || { echo "error: $tool is missing (Debian: apt-get install $tool)" >&2; exit 1; }
-done
-
-work=$(mktemp -d)
-server=""
-browser=""
-cleanup() {
-  for pid in $browser $server; do kill "$pid" 2>/dev/null || true; done
-  rm -rf "$work"
-}
-trap cleanup EXIT
-
-port=$(python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
-python3 -m http.server -d web "$port" --bind 127.0.0.1 >"$work/server.log" 2>&1 &
-server=$!
-url="http://127.0.0.1:$port/"
-for _ in $(seq 50); do
-  python3 -c "import urllib.request; urllib.request.urlopen('$url', timeout=1)" 2>/dev/null && break
-  sleep 0.2
-done
+# shellcheck source=web/serve.sh
+. web/serve.sh
 
 # A remote-debugging port keeps headless Chromium running (no virtual time: the page's clock
 # is the wall clock); it logs the page's console to stderr.
 chromium --headless --no-sandbox --disable-gpu --enable-unsafe-swiftshader \
   --user-data-dir="$work/profile" --window-size=1280,800 --enable-logging=stderr --v=0 \
   --remote-debugging-port=0 "${url}?bench" >/dev/null 2>"$work/browser.log" &
-browser=$!
+extra_pids=$!
 line=""
 for _ in $(seq 40); do
   line=$(grep -o 'bench: [0-9.]* steps/s, [0-9.]* fps[^"]*' "$work/browser.log" | head -n 1 || true)

@@ -10,28 +10,9 @@ shot=${1:-/tmp/web.png}
 
 web/build.sh
 
-for tool in python3 chromium; do
-  command -v "$tool" >/dev/null || { echo "error: $tool is missing (Debian: apt-get install $tool)" >&2; exit 1; }
-done
-
-work=$(mktemp -d)
-server=""
-cleanup() {
-  if [ -n "$server" ]; then kill "$server" 2>/dev/null || true; fi
-  rm -rf "$work"
-}
-trap cleanup EXIT
-
-# A free port, then the server on it; wait until it answers.
-port=$(python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
-python3 -m http.server -d web "$port" --bind 127.0.0.1 >"$work/server.log" 2>&1 &
-server=$!
-url="http://127.0.0.1:$port/"
+# shellcheck source=web/serve.sh
+. web/serve.sh
 page="${url}?run=20"
-for _ in $(seq 50); do
-  python3 -c "import urllib.request; urllib.request.urlopen('$url', timeout=1)" 2>/dev/null && break
-  sleep 0.2
-done
 
 # No GPU: WebGL 2 from SwiftShader, Chromium's CPU renderer (which it offers to pages only when
 # asked: --enable-unsafe-swiftshader). Virtual time lets the page load the module, start and
