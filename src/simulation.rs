@@ -6,7 +6,7 @@ use crate::analysis::stress::ContactRecord;
 use crate::analysis::{History, record};
 use crate::protocol::{Protocol, Stage};
 use crate::scene::Scene;
-use crate::sim::{StepError, World};
+use crate::sim::{Phase, PhaseObserver, StepError, World};
 
 /// The particles' gradation at one moment of a run.
 #[derive(Clone, Debug)]
@@ -104,6 +104,15 @@ impl Simulation {
     /// added at every output interval. Returns whether a row was added. When the test has just
     /// finished, the final row is added and no step is taken.
     pub fn advance(&mut self) -> Result<bool, StepError> {
+        self.advance_observed(&mut ())
+    }
+
+    /// [`Simulation::advance`], telling `observer` as each [`Phase`] ends: the protocol, the
+    /// phases of the world's step, and the analysis of a history row.
+    pub fn advance_observed(
+        &mut self,
+        observer: &mut impl PhaseObserver,
+    ) -> Result<bool, StepError> {
         let stage = self.stage();
         self.protocol.update(&mut self.world);
         if let Some(ended) = stage.filter(|&s| Some(s) != self.stage()) {
@@ -115,11 +124,13 @@ impl Simulation {
             self.record();
             return Ok(true);
         }
-        self.world.step()?;
+        observer.phase_done(Phase::Protocol);
+        self.world.step_observed(observer)?;
         let due = self.world.step_count().is_multiple_of(self.output_every) || self.finished();
         if due {
             self.record();
         }
+        observer.phase_done(Phase::Analysis);
         Ok(due)
     }
 

@@ -236,17 +236,9 @@ pub enum Command {
     },
     /// Measure the speed of the engine.
     Bench {
-        /// Which benchmark (only `pile`).
-        which: String,
-        /// Number of polygons in the pile.
-        #[arg(long, default_value_t = 1500)]
-        bodies: usize,
-        /// Steps to time on each thread count.
-        #[arg(long, default_value_t = 2000)]
-        steps: u64,
-        /// Also write the figures as Markdown to this file (e.g. docs/benchmarks.md).
-        #[arg(long)]
-        report: Option<PathBuf>,
+        /// Which benchmark.
+        #[command(subcommand)]
+        which: BenchCommand,
     },
     /// Measure the cost of drawing a frame: the draw list, its one fill mesh and the
     /// tessellation of all its shapes (median and 95th percentile over frames).
@@ -264,6 +256,93 @@ pub enum Command {
         #[arg(long)]
         report: Option<PathBuf>,
     },
+}
+
+/// The engine's benchmarks (`crumble bench …`).
+#[derive(Subcommand, Debug)]
+pub enum BenchCommand {
+    /// A settled pile: one and two threads, the cost of each phase of a step, and YADE's
+    /// discs in the same run (`--yade`, when `yade` is installed).
+    Pile {
+        /// Number of polygons in the pile.
+        #[arg(long, default_value_t = 1500)]
+        bodies: usize,
+        /// Steps to time on each thread count.
+        #[arg(long, default_value_t = 2000)]
+        steps: u64,
+        /// Also time YADE's discs (as many, the same steps) in this run.
+        #[arg(long)]
+        yade: bool,
+        /// Also write the figures as Markdown to this file (e.g. docs/benchmarks.md).
+        #[arg(long)]
+        report: Option<PathBuf>,
+    },
+    /// A biaxial scene run to the start of shear, then its shear steps timed on one and two
+    /// threads and phase by phase (protocol and analysis included).
+    Paper {
+        /// Scene file or preset name (with a biaxial test).
+        #[arg(long, default_value = "paper-b")]
+        scene: String,
+        /// Shear steps to time on each thread count.
+        #[arg(long, default_value_t = 2000)]
+        steps: u64,
+        /// Also run the whole test on to its end and report its wall time.
+        #[arg(long)]
+        whole: bool,
+        /// Also write the figures as Markdown to this file (e.g. docs/benchmark-paper-b.md).
+        #[arg(long)]
+        report: Option<PathBuf>,
+    },
+    /// Dense packings of several sizes, one and two threads: µs per body-step, and whether the
+    /// thread counts agree bit for bit.
+    Scale {
+        /// Sub-particle counts, comma-separated.
+        #[arg(long, value_delimiter = ',', default_value = "1500,5000,20000,100000")]
+        sizes: Vec<usize>,
+        /// Body-steps to time at each size (steps = this / bodies, at least 20).
+        #[arg(long, default_value_t = bench::scale::DEFAULT_BODY_STEPS)]
+        body_steps: u64,
+        /// Also write the figures as Markdown to this file (e.g. docs/scaling.md).
+        #[arg(long)]
+        report: Option<PathBuf>,
+    },
+}
+
+/// Runs one of the engine's benchmarks.
+fn bench_run(which: BenchCommand) -> Result<(), String> {
+    match which {
+        BenchCommand::Pile {
+            bodies,
+            steps,
+            yade,
+            report,
+        } => bench::pile::run(
+            &bench::pile::PileOptions {
+                bodies,
+                steps,
+                yade,
+            },
+            report.as_deref(),
+        ),
+        BenchCommand::Paper {
+            scene,
+            steps,
+            whole,
+            report,
+        } => bench::paper::run(
+            &bench::paper::PaperOptions {
+                scene,
+                steps,
+                whole,
+            },
+            report.as_deref(),
+        ),
+        BenchCommand::Scale {
+            sizes,
+            body_steps,
+            report,
+        } => bench::scale::run(&sizes, body_steps, report.as_deref()),
+    }
 }
 
 /// Runs a subcommand; the error is the message to print.
@@ -375,17 +454,12 @@ pub fn execute(command: Command) -> Result<(), String> {
         }
         Command::Stability { report } => stability::run(&report),
         Command::TradeStudy { scenes, out } => trade::run(&scenes, &out),
-        Command::Bench {
-            which,
-            bodies,
-            steps,
-            report,
-        } => bench::run(&which, bodies, steps, report.as_deref()),
+        Command::Bench { which } => bench_run(which),
         Command::BenchDraw {
             scene,
             steps,
             frames,
             report,
-        } => bench::draw(&scene, steps, frames, report.as_deref()),
+        } => bench::draw::draw(&scene, steps, frames, report.as_deref()),
     }
 }

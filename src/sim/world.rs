@@ -11,6 +11,7 @@ use super::contact::{Contact, ContactLaw, pair_key};
 use super::energy::EnergyLedger;
 use super::geometry::{OverlapScratch, half_plane_overlap};
 use super::integrate::{Damping, damped_velocity, damped_velocity_vec};
+use super::phase::{Phase, PhaseObserver};
 use super::stability::{StabilityWatch, StepError};
 use super::stiffness::{POWER_ITERATIONS, SpringSet, StabilityLimit};
 use super::wall::{Wall, WallSpan};
@@ -446,6 +447,12 @@ impl World {
     /// half a radius, or continue an exponential growth of the kinetic energy. On an error
     /// nothing is changed: the world keeps its last good state.
     pub fn step(&mut self) -> Result<(), StepError> {
+        self.step_observed(&mut ())
+    }
+
+    /// [`World::step`], telling `observer` as each [`Phase`] of it ends (for a benchmark's
+    /// breakdown of the step's cost).
+    pub fn step_observed(&mut self, observer: &mut impl PhaseObserver) -> Result<(), StepError> {
         let dt = self.params.dt;
         let dt_crit = self.critical_time_step();
         let limit = self.refresh_limit();
@@ -457,16 +464,27 @@ impl World {
                 body: limit.body,
             });
         }
+        observer.phase_done(Phase::StabilityLimit);
         self.refresh_geometry(dt_crit);
+        observer.phase_done(Phase::BroadPhase);
         let contacts = self.detect_body_contacts(dt);
+        observer.phase_done(Phase::NarrowPhase);
         let wall_contacts = self.detect_wall_contacts(dt);
+        observer.phase_done(Phase::Walls);
         self.check_overlaps(&contacts, &wall_contacts)?;
+        observer.phase_done(Phase::Checks);
         let bond_responses = self.bond_responses();
+        observer.phase_done(Phase::Bonds);
         self.check_bond_deformation(&bond_responses)?;
+        observer.phase_done(Phase::Checks);
         let wall_forces = self.accumulate_forces(&contacts, &wall_contacts, &bond_responses);
+        observer.phase_done(Phase::Forces);
         let kinetic_energy = self.integrate_velocities(dt);
+        observer.phase_done(Phase::Integration);
         let stability = self.check_motion(dt, kinetic_energy)?;
+        observer.phase_done(Phase::Checks);
         let energy = self.energy_after(&contacts, &wall_contacts, &bond_responses, dt);
+        observer.phase_done(Phase::Energy);
 
         // Commit.
         self.energy = energy;
@@ -474,6 +492,7 @@ impl World {
         self.stability = stability;
         self.contacts = contacts;
         self.wall_contacts = wall_contacts;
+        observer.phase_done(Phase::Bonds);
         for (body, &(velocity, angular_velocity)) in
             self.bodies.iter_mut().zip(&self.scratch.velocities)
         {
@@ -488,6 +507,7 @@ impl World {
         self.move_walls(dt);
         self.step += 1;
         self.time += dt;
+        observer.phase_done(Phase::Integration);
         Ok(())
     }
 

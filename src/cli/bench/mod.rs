@@ -1,0 +1,90 @@
+//! `crumble bench …` and `crumble bench-draw`: how fast the engine steps and a frame draws,
+//! each measured in one run so that its ratios are fair, and written as a report in `docs/`.
+//!
+//! - [`pile`]: a settled pile, one and two threads, the cost of each phase of a step, and
+//!   YADE's discs timed in the same run when `yade` is installed ([`yade`]);
+//! - [`paper`]: a biaxial scene confined, timed through its shear stage (and optionally the
+//!   whole test);
+//! - [`scale`]: dense packings of 1,500 to 100,000 sub-particles, one and two threads;
+//! - [`draw`]: the draw list, the fill mesh and egui's tessellation per frame.
+
+pub mod draw;
+pub mod paper;
+pub mod phases;
+pub mod pile;
+pub mod scale;
+pub mod yade;
+
+use std::path::Path;
+
+/// Runs `body` on a rayon pool of `threads` threads (with the `parallel` feature; without it,
+/// on this thread).
+pub fn on_threads<R: Send>(threads: usize, body: impl FnOnce() -> R + Send) -> Result<R, String> {
+    #[cfg(feature = "parallel")]
+    {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .map_err(|e| e.to_string())
+            .map(|pool| pool.install(body))
+    }
+    #[cfg(not(feature = "parallel"))]
+    {
+        let _ = threads;
+        Ok(body())
+    }
+}
+
+/// The thread counts a benchmark compares: 1, and 2 with the `parallel` feature.
+pub fn thread_counts() -> Vec<usize> {
+    if cfg!(feature = "parallel") {
+        vec![1, 2]
+    } else {
+        vec![1]
+    }
+}
+
+/// The cargo flags that select this build's features, for a report's command line.
+pub fn feature_flags() -> &'static str {
+    if cfg!(feature = "parallel") {
+        ""
+    } else {
+        " --no-default-features --features cli"
+    }
+}
+
+/// The last sentence of a report: the machine's core count and how loaded it was.
+pub fn machine_line() -> String {
+    format!(
+        "Machine: {} cores (`nproc`){}.\n",
+        std::thread::available_parallelism().map_or(0, |n| n.get()),
+        machine_load()
+    )
+}
+
+/// Writes a report, creating its folder.
+pub fn write_report(path: &Path, text: &str) -> Result<(), String> {
+    if let Some(parent) = path.parent() {
+        std::fs::create_dir_all(parent).map_err(|e| format!("{}: {e}", parent.display()))?;
+    }
+    std::fs::write(path, text).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// How loaded the machine was as the report was written: the load averages over 1, 5 and 15
+/// minutes from `/proc/loadavg` (Linux), as a clause of the report's last sentence; empty
+/// where the file cannot be read.
+fn machine_load() -> String {
+    std::fs::read_to_string("/proc/loadavg")
+        .ok()
+        .and_then(|text| {
+            let averages: Vec<&str> = text.split_whitespace().take(3).collect();
+            (averages.len() == 3).then(|| {
+                format!(
+                    ", load average {} (1 min), {} (5 min), {} (15 min) from `/proc/loadavg` as \
+                     the report was written: the timings are only as steady as the machine",
+                    averages[0], averages[1], averages[2]
+                )
+            })
+        })
+        .unwrap_or_default()
+}

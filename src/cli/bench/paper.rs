@@ -1,0 +1,150 @@
+//! `crumble bench paper`: a biaxial scene (the paper's test B by default) run to the start of
+//! its shear stage, then its shear steps timed on one and two threads, phase by phase with the
+//! protocol and the analysis; optionally the whole test, timed from step 0 to its end.
+
+use std::fmt::Write as _;
+use std::path::Path;
+use std::time::Instant;
+
+use super::phases::PhaseClock;
+use super::{feature_flags, machine_line, on_threads, thread_counts, write_report};
+use crate::protocol::Stage;
+use crate::simulation::Simulation;
+
+/// What `bench paper` measures.
+pub struct PaperOptions {
+    /// The scene (a file or a preset with a biaxial test).
+    pub scene: String,
+    /// Shear steps timed on each thread count.
+    pub steps: u64,
+    /// Whether to run the whole test on to its end and report its wall time.
+    pub whole: bool,
+}
+
+/// Runs the scene to the start of shear, times the shear steps, and reports.
+pub fn run(options: &PaperOptions, report: Option<&Path>) -> Result<(), String> {
+    let scene = crate::scene::load(&options.scene).map_err(|e| e.to_string())?;
+    if scene.biaxial.is_none() {
+        return Err(format!(
+            "{}: `bench paper` needs a scene with a biaxial test ([biaxial])",
+            options.scene
+        ));
+    }
+    let mut simulation = Simulation::new(&scene);
+    let started = Instant::now();
+    while simulation.stage() != Some(Stage::Shear) {
+        if simulation.finished() {
+            return Err(format!("{}: the test ended before shear", options.scene));
+        }
+        simulation.advance().map_err(|e| e.to_string())?;
+    }
+    let to_shear = (
+        simulation.world.step_count(),
+        started.elapsed().as_secs_f64(),
+    );
+    let world = &simulation.world;
+    let state = format!(
+        "{} sub-particles, {} intact bonds of {}, {} contacts ({} with walls), dt = {:.3e} s = \
+         {:.2} × the stability limit of its springs",
+        world.bodies().len(),
+        world.bonds().iter().filter(|b| b.is_intact()).count(),
+        world.bonds().len(),
+        world.contacts().len() + world.wall_contacts().len(),
+        world.wall_contacts().len(),
+        world.params().dt,
+        world.dt_ratio()
+    );
+    eprintln!(
+        "start of shear after {} steps ({:.1} s): {state}",
+        to_shear.0, to_shear.1
+    );
+    let mut lines = String::new();
+    for threads in thread_counts() {
+        let micros = time_advances(&mut simulation.clone(), options.steps, threads)?;
+        let line = format!(
+            "{threads} thread{}: {micros:.1} µs/step",
+            if threads == 1 { "" } else { "s" }
+        );
+        println!("{line}");
+        let _ = writeln!(lines, "- {line}");
+    }
+    let breakdown = phase_breakdown(&mut simulation.clone(), options.steps)?;
+    println!("{breakdown}");
+    let whole = if options.whole {
+        let line = whole_test(&mut simulation, to_shear)?;
+        println!("{line}");
+        format!("## The whole test\n\n{line}\n\n")
+    } else {
+        String::new()
+    };
+    if let Some(path) = report {
+        let text = format!(
+            "# Benchmark: {name}\n\n\
+             Written by `cargo run --release{} -- bench paper --scene {name} --steps {}{} \
+             --report {}`.\n\n\
+             ## Shear\n\n\
+             `{name}` run through compaction and confinement to the start of shear ({} steps, \
+             {:.1} s on the default thread count): {state}. Then {} shear steps timed from that \
+             state on each thread count, each step with the protocol's wall controls and a \
+             history row every {} steps, as `crumble run` takes them.\n\n{lines}\n\
+             ### Where a step's time goes (one thread, the same {} steps again)\n\n{breakdown}\n\
+             {whole}{}",
+            feature_flags(),
+            options.steps,
+            if options.whole { " --whole" } else { "" },
+            path.display(),
+            to_shear.0,
+            to_shear.1,
+            options.steps,
+            scene.output_every,
+            options.steps,
+            machine_line(),
+            name = options.scene,
+        );
+        write_report(path, &text)?;
+    }
+    Ok(())
+}
+
+/// Continues `simulation` to the end of its test and says how long the whole of it took,
+/// counting the `to_shear` (steps, seconds) it took to reach shear.
+fn whole_test(simulation: &mut Simulation, to_shear: (u64, f64)) -> Result<String, String> {
+    let started = Instant::now();
+    while !simulation.finished() {
+        simulation.advance().map_err(|e| e.to_string())?;
+    }
+    let seconds = to_shear.1 + started.elapsed().as_secs_f64();
+    let steps = simulation.world.step_count();
+    Ok(format!(
+        "The whole test, step 0 to its end on the default thread count: {steps} steps in \
+         {seconds:.1} s ({:.1} µs/step on average; {} steps and {:.1} s of them before shear).",
+        seconds * 1e6 / steps.max(1) as f64,
+        to_shear.0,
+        to_shear.1
+    ))
+}
+
+/// Times `steps` advances of `simulation` on `threads` threads; µs per step.
+fn time_advances(simulation: &mut Simulation, steps: u64, threads: usize) -> Result<f64, String> {
+    on_threads(threads, || -> Result<f64, String> {
+        let started = Instant::now();
+        for _ in 0..steps {
+            simulation.advance().map_err(|e| e.to_string())?;
+        }
+        Ok(started.elapsed().as_secs_f64() * 1e6 / steps.max(1) as f64)
+    })?
+}
+
+/// The table of what each phase of `steps` advances cost on one thread.
+fn phase_breakdown(simulation: &mut Simulation, steps: u64) -> Result<String, String> {
+    on_threads(1, || -> Result<String, String> {
+        let mut clock = PhaseClock::default();
+        for _ in 0..steps {
+            clock.start_step();
+            simulation
+                .advance_observed(&mut clock)
+                .map_err(|e| e.to_string())?;
+        }
+        Ok(clock.table(steps))
+    })?
+}

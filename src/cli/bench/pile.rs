@@ -1,0 +1,186 @@
+//! `crumble bench pile`: the engine on a settled dense pile — one and two threads, the cost of
+//! each phase of a step, and YADE's discs in the same run when `yade` is installed.
+
+use std::fmt::Write as _;
+use std::path::Path;
+use std::time::Instant;
+
+use super::phases::PhaseClock;
+use super::{feature_flags, machine_line, on_threads, thread_counts, write_report, yade};
+use crate::scene::{self, build, source::SceneSource};
+use crate::sim::World;
+
+/// What `bench pile` measures.
+pub struct PileOptions {
+    /// Polygons in the pile.
+    pub bodies: usize,
+    /// Steps timed on each thread count.
+    pub steps: u64,
+    /// Whether to time YADE's discs too (when `yade` is installed).
+    pub yade: bool,
+}
+
+/// One timed thread count.
+struct Timing {
+    threads: usize,
+    micros_per_step: f64,
+    contacts: f64,
+}
+
+/// Builds the pile preset scaled to `options.bodies` polygons, settles it, then times
+/// `options.steps` steps on each thread count and once more phase by phase.
+pub fn run(options: &PileOptions, report: Option<&Path>) -> Result<(), String> {
+    let (world, grains) = settled_pile(options.bodies)?;
+    eprintln!(
+        "settled: {} bodies, {} contacts, {} broad-phase candidate pairs, kinetic energy {:.3e} J after {} steps",
+        world.bodies().len(),
+        world.contacts().len(),
+        world.candidate_pair_count(),
+        world.kinetic_energy(),
+        world.step_count()
+    );
+    let mut lines = String::new();
+    let mut timings = Vec::new();
+    for threads in thread_counts() {
+        let t = time_steps(&mut world.clone(), options.steps, threads)?;
+        let line = format!(
+            "{} thread{}: {:.1} µs/step, {:.0} contacts, {:.4} µs per contact-step",
+            t.threads,
+            if t.threads == 1 { "" } else { "s" },
+            t.micros_per_step,
+            t.contacts,
+            t.micros_per_step / t.contacts.max(1.0)
+        );
+        println!("{line}");
+        let _ = writeln!(lines, "- {line}");
+        timings.push(t);
+    }
+    let breakdown = phase_breakdown(&mut world.clone(), options.steps)?;
+    println!("{breakdown}");
+    let yade_text = if options.yade {
+        yade_comparison(options, timings[0].micros_per_step)
+    } else {
+        "YADE was not timed (run with `--yade`).\n".to_owned()
+    };
+    println!("{yade_text}");
+    if let Some(path) = report {
+        let text = format!(
+            "# Benchmarks\n\n\
+             Written by `cargo run --release{} -- bench pile --bodies {} --steps {}{} --report {}`.\n\n\
+             ## Settled pile\n\n\
+             {} random convex polygons{grains} settled under gravity in a box (the `pile` \
+             preset, scaled), then {} more steps timed from the same state on each thread \
+             count; {} contacts (body–body) when timing began, dt = {:.3e} s = {:.2} × the \
+             stability limit of its springs.\n\n{lines}\n\
+             With two threads only the broad phase's pair search, the narrow phase and the \
+             integration run in parallel; the wall contacts, the force sums (kept serial so that \
+             the result does not depend on the thread count) and the pose update stay serial. \
+             The cost of the narrow phase per pair is measured in `docs/narrow-phase.md` \
+             (`cargo run --release --features parry-comparison --example overlap_vs_parry`).\n\n\
+             ### Where a step's time goes (one thread, the same {} steps again)\n\n{breakdown}\n\
+             ## Against YADE\n\n{yade_text}\n{}",
+            feature_flags(),
+            options.bodies,
+            options.steps,
+            if options.yade { " --yade" } else { "" },
+            path.display(),
+            options.bodies,
+            options.steps,
+            world.contacts().len(),
+            world.params().dt,
+            world.dt_ratio(),
+            options.steps,
+            machine_line(),
+        );
+        write_report(path, &text)?;
+    }
+    Ok(())
+}
+
+/// YADE's discs timed now, and the ratio to `crumble_micros` (Crumble's one-thread µs/step);
+/// or why it could not be timed.
+fn yade_comparison(options: &PileOptions, crumble_micros: f64) -> String {
+    match yade::time_discs(options.bodies, options.steps) {
+        Ok(y) => format!(
+            "YADE {} (`yade -j1`, the script `{}`): {} spheres held in a plane (2D discs), radius \
+             9.5 mm ± 15 %, linear Cundall–Strack contacts, settled under gravity in a box for \
+             {} steps, then {} steps timed: {:.1} µs/step with {} contacts, one thread.\n\n\
+             Crumble's {} polygons on one thread: {:.1} µs/step, {:.2}× YADE's time per step \
+             (below 1: Crumble is faster). Polygons cost more per contact than discs: each \
+             contact clips two polygons.\n",
+            y.version,
+            yade::SCRIPT_NAME,
+            y.bodies,
+            y.settle_steps,
+            y.steps,
+            y.micros_per_step,
+            y.contacts,
+            options.bodies,
+            crumble_micros,
+            crumble_micros / y.micros_per_step
+        ),
+        Err(why) => format!("YADE was not timed: {why}.\n"),
+    }
+}
+
+/// The `pile` preset with `bodies` polygons (box and generation region scaled by
+/// √(bodies / the preset's count), so the packing is the same), stepped to the end of its
+/// settling time; with its grains' shape as the scene gives it, for the report.
+fn settled_pile(bodies: usize) -> Result<(World, String), String> {
+    let (origin, text) = scene::read("pile").map_err(|e| e.to_string())?;
+    let source = SceneSource::parse(&origin, &text).map_err(|e| e.to_string())?;
+    let (mut spec, problems) = source.spec().map_err(|e| e.to_string())?;
+    let preset_count: usize = spec.generate.iter().map(|g| g.count).sum();
+    let scale = (bodies as f64 / preset_count.max(1) as f64).sqrt();
+    let grains = spec.generate.first().map_or(String::new(), |g| {
+        format!(
+            " ({}–{} vertices, {}–{} m across)",
+            g.vertices[0], g.vertices[1], g.size[0], g.size[1]
+        )
+    });
+    for generator in &mut spec.generate {
+        generator.count = bodies;
+        generator.max = [generator.max[0] * scale, generator.max[1] * scale];
+    }
+    for wall in &mut spec.walls {
+        wall.point = [wall.point[0] * scale, wall.point[1] * scale];
+        wall.length = wall.length.map(|l| l * scale);
+    }
+    let scene = build::build(&source, spec, problems).map_err(|e| e.to_string())?;
+    let mut world = scene.world;
+    let steps = scene.end.map_or(0, |end| end.steps(world.params().dt));
+    for _ in 0..steps {
+        world.step().map_err(|e| e.to_string())?;
+    }
+    Ok((world, grains))
+}
+
+/// Times `steps` steps of `world` on `threads` threads.
+fn time_steps(world: &mut World, steps: u64, threads: usize) -> Result<Timing, String> {
+    let (seconds, contacts) = on_threads(threads, || -> Result<(f64, usize), String> {
+        let mut contacts = 0;
+        let started = Instant::now();
+        for _ in 0..steps {
+            world.step().map_err(|e| e.to_string())?;
+            contacts += world.contacts().len() + world.wall_contacts().len();
+        }
+        Ok((started.elapsed().as_secs_f64(), contacts))
+    })??;
+    Ok(Timing {
+        threads,
+        micros_per_step: seconds * 1e6 / steps.max(1) as f64,
+        contacts: contacts as f64 / steps.max(1) as f64,
+    })
+}
+
+/// The table of what each phase of `steps` steps of `world` cost on one thread.
+fn phase_breakdown(world: &mut World, steps: u64) -> Result<String, String> {
+    on_threads(1, || -> Result<String, String> {
+        let mut clock = PhaseClock::default();
+        for _ in 0..steps {
+            clock.start_step();
+            world.step_observed(&mut clock).map_err(|e| e.to_string())?;
+        }
+        Ok(clock.table(steps))
+    })?
+}

@@ -1,0 +1,236 @@
+//! `crumble bench scale`: the cost of a step per body at 1,500 to 100,000 sub-particles, on one
+//! and two threads, on a dense packing built the same way at every size, and whether the
+//! thread counts give the same state bit for bit.
+//!
+//! The packing: a square lattice of squares (side 2 cm ± 1 %, each turned by up to ±0.05 rad,
+//! spaced at 99.5 % of the side, so that every grain presses on its neighbours) in a box of four
+//! fixed walls, with the `pile` preset's material, no gravity and dt = ½ the stability limit of its springs. The grains
+//! push apart and rearrange a little while they are timed, so the broad phase rebuilds its
+//! candidate list now and then, as in a real run.
+
+use std::fmt::Write as _;
+use std::path::Path;
+use std::time::Instant;
+
+use glam::DVec2;
+
+use super::{feature_flags, machine_line, on_threads, thread_counts, write_report};
+use crate::scene::rng::Rng;
+use crate::sim::snapshot::state_hash;
+use crate::sim::stiffness::POWER_ITERATIONS;
+use crate::sim::{
+    ContactLaw, Damping, NormalLaw, SubParticle, Wall, WallControl, WallSpan, World, WorldParams,
+};
+
+/// The grains' side, m.
+const SIDE: f64 = 0.02;
+/// Lattice spacing as a fraction of the side.
+const SPACING: f64 = 0.995;
+/// Body-steps timed at each size (the step count is this over the body count, at least
+/// [`MIN_STEPS`]).
+pub const DEFAULT_BODY_STEPS: u64 = 3_000_000;
+/// The fewest steps timed at a size.
+const MIN_STEPS: u64 = 20;
+
+/// One size on one thread count.
+struct Row {
+    bodies: usize,
+    threads: usize,
+    steps: u64,
+    contacts_per_body: f64,
+    micros_per_step: f64,
+    hash: u64,
+}
+
+impl Row {
+    fn micros_per_body_step(&self) -> f64 {
+        self.micros_per_step / self.bodies as f64
+    }
+}
+
+/// Times each size in `sizes` on each thread count, about `body_steps` body-steps each.
+pub fn run(sizes: &[usize], body_steps: u64, report: Option<&Path>) -> Result<(), String> {
+    if sizes.is_empty() || sizes.contains(&0) {
+        return Err("--sizes: give one or more body counts above 0, e.g. 1500,5000".to_owned());
+    }
+    let mut rows = Vec::new();
+    for &bodies in sizes {
+        let world = dense_packing(bodies)?;
+        let steps = (body_steps / bodies as u64).max(MIN_STEPS);
+        for threads in thread_counts() {
+            let row = time_size(world.clone(), steps, threads)?;
+            println!(
+                "{} bodies, {} thread{}: {} steps, {:.2} contacts per body, {:.1} µs/step, {:.4} µs per body-step",
+                row.bodies,
+                threads,
+                if threads == 1 { "" } else { "s" },
+                row.steps,
+                row.contacts_per_body,
+                row.micros_per_step,
+                row.micros_per_body_step()
+            );
+            rows.push(row);
+        }
+    }
+    let text = summary(&rows);
+    println!("{text}");
+    if let Some(path) = report {
+        let sizes_arg: Vec<String> = sizes.iter().map(usize::to_string).collect();
+        let report_text = format!(
+            "# Scaling\n\n\
+             Written by `cargo run --release{} -- bench scale --sizes {} --body-steps {body_steps} \
+             --report {}`.\n\n\
+             Each size is a square lattice of squares (side {SIDE} m ± 1 %, turned by up to \
+             ±0.05 rad, spaced at {SPACING} × the side so that every grain presses on its \
+             neighbours) in a box of four fixed walls, with the `pile` preset's material, no \
+             gravity and dt = ½ the stability limit of its springs, built the same way at every size. About {body_steps} \
+             body-steps are timed at each size and thread count, from the same state.\n\n{}\n{}\n{}",
+            feature_flags(),
+            sizes_arg.join(","),
+            path.display(),
+            table(&rows),
+            text,
+            machine_line()
+        );
+        write_report(path, &report_text)?;
+    }
+    Ok(())
+}
+
+/// The table of every row.
+fn table(rows: &[Row]) -> String {
+    let mut text = String::from(
+        "| sub-particles | threads | steps timed | contacts per body | µs/step | µs per body-step | state hash |\n\
+         |---:|---:|---:|---:|---:|---:|---|\n",
+    );
+    for r in rows {
+        let _ = writeln!(
+            text,
+            "| {} | {} | {} | {:.2} | {:.1} | {:.4} | `{:016x}` |",
+            r.bodies,
+            r.threads,
+            r.steps,
+            r.contacts_per_body,
+            r.micros_per_step,
+            r.micros_per_body_step(),
+            r.hash
+        );
+    }
+    text
+}
+
+/// The figures the issue's goals are about: the cost per body-step of the largest size against
+/// the smallest's, the speed-up of two threads at each size, and whether the thread counts
+/// agree bit for bit.
+fn summary(rows: &[Row]) -> String {
+    let mut text = String::new();
+    let one: Vec<&Row> = rows.iter().filter(|r| r.threads == 1).collect();
+    if let (Some(small), Some(large)) = (one.first(), one.last())
+        && large.bodies != small.bodies
+    {
+        let _ = writeln!(
+            text,
+            "- One thread: {:.4} µs per body-step at {} sub-particles against {:.4} at {}: {:.2}× \
+             (O(N) would be 1).",
+            large.micros_per_body_step(),
+            large.bodies,
+            small.micros_per_body_step(),
+            small.bodies,
+            large.micros_per_body_step() / small.micros_per_body_step()
+        );
+    }
+    for r in rows.iter().filter(|r| r.threads > 1) {
+        if let Some(single) = one.iter().find(|s| s.bodies == r.bodies) {
+            let _ = writeln!(
+                text,
+                "- {} sub-particles: {} threads are {:.2}× as fast as one; the state after the \
+                 timed steps is {} on both.",
+                r.bodies,
+                r.threads,
+                single.micros_per_step / r.micros_per_step,
+                if single.hash == r.hash {
+                    "bit-identical"
+                } else {
+                    "DIFFERENT"
+                }
+            );
+        }
+    }
+    text
+}
+
+/// Steps `world` `steps` times on `threads` threads.
+fn time_size(mut world: World, steps: u64, threads: usize) -> Result<Row, String> {
+    let bodies = world.bodies().len();
+    let (seconds, contacts) = on_threads(threads, || -> Result<(f64, usize), String> {
+        let mut contacts = 0;
+        let started = Instant::now();
+        for _ in 0..steps {
+            world.step().map_err(|e| e.to_string())?;
+            contacts += world.contacts().len();
+        }
+        Ok((started.elapsed().as_secs_f64(), contacts))
+    })??;
+    Ok(Row {
+        bodies,
+        threads,
+        steps,
+        contacts_per_body: contacts as f64 / (steps as f64 * bodies as f64),
+        micros_per_step: seconds * 1e6 / steps as f64,
+        hash: state_hash(&world),
+    })
+}
+
+/// The dense packing of about `bodies` squares (the nearest square lattice, columns × rows),
+/// seeded the same at every size.
+fn dense_packing(bodies: usize) -> Result<World, String> {
+    let columns = (bodies as f64).sqrt().round().max(1.0) as usize;
+    let rows = bodies.div_ceil(columns);
+    let pitch = SPACING * SIDE;
+    let mut world = World::new(WorldParams {
+        thickness: 1.0,
+        gravity: DVec2::ZERO,
+        contact: ContactLaw {
+            law: NormalLaw::default(),
+            normal_stiffness: 2.0e7,
+            tangential_stiffness: 2.0e7,
+            friction: 0.5,
+            point: Default::default(),
+        },
+        damping: Damping {
+            translational: 5.0,
+            rotational: 5.0,
+        },
+        dt: 1.0,
+    });
+    let mut rng = Rng::new(1);
+    for k in 0..bodies {
+        let centre = DVec2::new((k % columns) as f64 + 0.5, (k / columns) as f64 + 0.5) * pitch;
+        let half = 0.5 * SIDE * (1.0 + 0.01 * rng.range(-1.0, 1.0));
+        let turn = DVec2::from_angle(0.05 * rng.range(-1.0, 1.0));
+        let corners = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
+            .map(|(x, y)| centre + turn.rotate(DVec2::new(x, y) * half));
+        world.add_body(SubParticle::from_world_polygon(
+            &corners, 2500.0, 1.0, k as u32,
+        ));
+    }
+    let (width, height) = (columns as f64 * pitch, rows as f64 * pitch);
+    for (name, point, normal) in [
+        ("floor", DVec2::ZERO, DVec2::Y),
+        ("left", DVec2::ZERO, DVec2::X),
+        ("right", DVec2::new(width, 0.0), -DVec2::X),
+        ("top", DVec2::new(0.0, height), -DVec2::Y),
+    ] {
+        let span = WallSpan::Fixed(width.max(height));
+        world.add_wall(Wall::new(name, point, normal, WallControl::Fixed, span));
+    }
+    // The lattice's stability limit needs its contacts: one short step lists them.
+    world.set_dt(0.25 * world.critical_time_step());
+    world.step().map_err(|e| e.to_string())?;
+    let limit = world
+        .springs()
+        .largest_frequency(&mut Vec::new(), POWER_ITERATIONS);
+    let dt = 0.5 * limit.time_step;
+    world.set_dt(dt);
+    Ok(world)
+}
