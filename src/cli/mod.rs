@@ -23,6 +23,7 @@ pub mod pictures;
 pub mod run;
 pub mod stability;
 pub mod study;
+pub mod sweep;
 pub mod trade;
 pub mod video;
 
@@ -233,6 +234,25 @@ pub enum Command {
         /// The report's path without `.md`; the plot goes into the folder of that name.
         #[arg(long, default_value = "docs/speed-accuracy")]
         out: PathBuf,
+    },
+    /// Run a grid of `--set` overrides of one or more scenes (a sweep file) as parallel
+    /// processes, resumably, and collect every summary into OUT/sweep.csv with plots; or write
+    /// it as a Slurm job array (`--slurm`), or collect a folder a cluster filled (`--collect`).
+    Sweep {
+        /// The sweep file (TOML: scenes, set, jobs, steps, [values]); not with --collect.
+        file: Option<PathBuf>,
+        /// The sweep's folder (runs, plan, sweep.csv); with --collect, the folder to collect.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Write the Slurm job-array script and per-task scene files instead of running.
+        #[arg(long, conflicts_with = "collect")]
+        slurm: bool,
+        /// Collect the results in this sweep folder (after a cluster ran the job array).
+        #[arg(long, value_name = "DIR")]
+        collect: Option<PathBuf>,
+        /// Also write a Markdown report here (its plots go into the folder of its name).
+        #[arg(long)]
+        report: Option<PathBuf>,
     },
     /// Measure the speed of the engine.
     Bench {
@@ -454,6 +474,29 @@ pub fn execute(command: Command) -> Result<(), String> {
         }
         Command::Stability { report } => stability::run(&report),
         Command::TradeStudy { scenes, out } => trade::run(&scenes, &out),
+        Command::Sweep {
+            file,
+            out,
+            slurm,
+            collect,
+            report,
+        } => {
+            let out = match (&collect, out, &file) {
+                (Some(dir), _, _) => dir.clone(),
+                (None, Some(out), _) => out,
+                (None, None, Some(file)) => file.with_extension(""),
+                (None, None, None) => {
+                    return Err("give the sweep file (SWEEP.toml), or --collect DIR".to_owned());
+                }
+            };
+            sweep::run(&sweep::SweepOptions {
+                file,
+                out,
+                slurm,
+                collect: collect.is_some(),
+                report,
+            })
+        }
         Command::Bench { which } => bench_run(which),
         Command::BenchDraw {
             scene,

@@ -11,7 +11,7 @@ const SCRIPT: &str = include_str!("../../../assets/bench/yade_discs.py");
 
 /// What YADE measured.
 pub struct YadeTiming {
-    /// YADE's version line.
+    /// YADE's version (e.g. `2023.02a`).
     pub version: String,
     /// Discs in its box.
     pub bodies: usize,
@@ -37,7 +37,15 @@ pub fn time_discs(bodies: usize, steps: u64) -> Result<YadeTiming, String> {
         .lines()
         .chain(String::from_utf8_lossy(&version.stderr).lines())
         .find(|l| l.contains("version"))
-        .map_or_else(|| "(version unknown)".to_owned(), |l| l.trim().to_owned());
+        .map_or_else(
+            || "(version unknown)".to_owned(),
+            |l| {
+                l.trim()
+                    .trim_start_matches("Yade version:")
+                    .trim()
+                    .to_owned()
+            },
+        );
     let script = std::env::temp_dir().join(format!("crumble-yade-discs-{}.py", std::process::id()));
     std::fs::write(&script, SCRIPT).map_err(|e| format!("{}: {e}", script.display()))?;
     let output = Command::new("yade")

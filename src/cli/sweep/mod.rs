@@ -1,0 +1,144 @@
+//! `crumble sweep SWEEP.toml`: a grid of `--set` overrides of one or more scenes, run as
+//! parallel processes on this machine (resumable: a run whose `summary.json` exists is
+//! skipped), or written as a Slurm job array (`--slurm`) for a cluster to run; then every
+//! run's summary collected into `sweep.csv`, with plots of peak sin φ and breakage against
+//! each swept value (`--collect DIR` collects a folder a cluster filled).
+
+pub mod collect;
+pub mod plan;
+pub mod slurm;
+
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use plan::{Plan, PlannedRun};
+
+/// What `crumble sweep` was asked to do.
+pub struct SweepOptions {
+    /// The sweep file (not needed with `collect`).
+    pub file: Option<PathBuf>,
+    /// The sweep's folder.
+    pub out: PathBuf,
+    /// Write a Slurm job array instead of running.
+    pub slurm: bool,
+    /// Only collect the results already in `out`.
+    pub collect: bool,
+    /// Also write the Markdown report here (its plots go into the folder of the same name).
+    pub report: Option<PathBuf>,
+}
+
+/// Runs `crumble sweep`.
+pub fn run(options: &SweepOptions) -> Result<(), String> {
+    if options.collect {
+        let plan = Plan::load(&options.out)?;
+        return collect::collect(&plan, &options.out, options.report.as_deref());
+    }
+    let file = options
+        .file
+        .as_deref()
+        .ok_or("give the sweep file (SWEEP.toml), or --collect DIR")?;
+    let plan = Plan::from_file(file)?;
+    plan.save(&options.out)?;
+    if options.slurm {
+        return slurm::write(&plan, &options.out);
+    }
+    run_locally(&plan, &options.out)?;
+    collect::collect(&plan, &options.out, options.report.as_deref())
+}
+
+/// Whether a run has finished (its summary is written; a run that stopped on a stability
+/// error has one too, and would stop the same way again).
+pub fn finished(out: &Path, run: &PlannedRun) -> bool {
+    out.join(&run.dir).join("summary.json").is_file()
+}
+
+/// Runs every unfinished run of `plan`, `plan.jobs` processes at a time, each `crumble run`
+/// on one thread with its log in its folder.
+fn run_locally(plan: &Plan, out: &Path) -> Result<(), String> {
+    let exe = std::env::current_exe().map_err(|e| format!("cannot find this program: {e}"))?;
+    let mut pending: Vec<&PlannedRun> = Vec::new();
+    for run in &plan.runs {
+        if finished(out, run) {
+            eprintln!("skipped (finished before): {}", run.dir);
+        } else {
+            pending.push(run);
+        }
+    }
+    let total = pending.len();
+    let mut queue = pending.into_iter();
+    let mut active: Vec<(&PlannedRun, Child, Instant)> = Vec::new();
+    let mut failures = Vec::new();
+    let mut done = 0;
+    loop {
+        while active.len() < plan.jobs.max(1) {
+            let Some(run) = queue.next() else { break };
+            active.push((run, spawn(&exe, plan, out, run)?, Instant::now()));
+        }
+        if active.is_empty() {
+            break;
+        }
+        let mut k = 0;
+        while k < active.len() {
+            let status = active[k]
+                .1
+                .try_wait()
+                .map_err(|e| format!("{}: {e}", active[k].0.dir))?;
+            let Some(status) = status else {
+                k += 1;
+                continue;
+            };
+            let (run, _, started) = active.swap_remove(k);
+            done += 1;
+            let seconds = started.elapsed().as_secs_f64();
+            if finished(out, run) {
+                eprintln!("[{done}/{total}] {} ({seconds:.1} s)", run.dir);
+            } else {
+                eprintln!(
+                    "[{done}/{total}] FAILED {} ({status}); see its log.txt",
+                    run.dir
+                );
+                failures.push(run.dir.clone());
+            }
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    if failures.is_empty() {
+        Ok(())
+    } else {
+        Err(format!(
+            "{} run(s) wrote no summary: {}; rerun the sweep to retry them (finished runs are skipped)",
+            failures.len(),
+            failures.join(", ")
+        ))
+    }
+}
+
+/// Starts one run: `crumble run SCENE --set … --out DIR --threads 1`, its output into
+/// `DIR/log.txt`.
+fn spawn(exe: &Path, plan: &Plan, out: &Path, run: &PlannedRun) -> Result<Child, String> {
+    let dir = out.join(&run.dir);
+    std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let log = std::fs::File::create(dir.join("log.txt"))
+        .map_err(|e| format!("{}: {e}", dir.display()))?;
+    let log_err = log.try_clone().map_err(|e| e.to_string())?;
+    let mut command = Command::new(exe);
+    command
+        .arg("run")
+        .arg(&run.scene_source)
+        .arg("--out")
+        .arg(&dir)
+        .args(["--threads", "1"]);
+    for o in &run.overrides {
+        command.arg("--set").arg(o);
+    }
+    if let Some(steps) = plan.steps {
+        command.arg("--steps").arg(steps.to_string());
+    }
+    command
+        .stdin(Stdio::null())
+        .stdout(log)
+        .stderr(log_err)
+        .spawn()
+        .map_err(|e| format!("{}: cannot start `{}`: {e}", run.dir, exe.display()))
+}

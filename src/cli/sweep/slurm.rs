@@ -1,0 +1,87 @@
+//! `crumble sweep --slurm`: the sweep as a Slurm job array. Each run becomes a scene file with
+//! its overrides applied (`tasks/task-K.toml`), and `sweep.slurm` runs task
+//! `$SLURM_ARRAY_TASK_ID` into the run's folder, so that `crumble sweep --collect DIR` gathers
+//! the results as it does after a local sweep.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use super::plan::Plan;
+use crate::scene;
+
+/// The job script's name in the sweep's folder.
+pub const SCRIPT: &str = "sweep.slurm";
+
+/// Writes the task scene files and the job-array script into `out`.
+pub fn write(plan: &Plan, out: &Path) -> Result<(), String> {
+    let tasks = out.join("tasks");
+    std::fs::create_dir_all(&tasks).map_err(|e| format!("{}: {e}", tasks.display()))?;
+    std::fs::create_dir_all(out.join("logs")).map_err(|e| format!("{}: {e}", out.display()))?;
+    for (k, run) in plan.runs.iter().enumerate() {
+        let (_, text) = scene::read(&run.scene_source).map_err(|e| e.to_string())?;
+        let assignments = run
+            .overrides
+            .iter()
+            .map(|a| scene::overrides::parse_assignment(a))
+            .collect::<Result<Vec<_>, _>>()?;
+        let text = scene::overrides::apply(&text, &assignments)?;
+        let header = format!(
+            "# Task {k} of a Crumble sweep: {} with {}.\n",
+            run.scene,
+            if run.overrides.is_empty() {
+                "no overrides".to_owned()
+            } else {
+                run.overrides.join(", ")
+            }
+        );
+        let path = tasks.join(format!("task-{k}.toml"));
+        std::fs::write(&path, header + &text).map_err(|e| format!("{}: {e}", path.display()))?;
+    }
+    let script = out.join(SCRIPT);
+    std::fs::write(&script, script_text(plan, out)?)
+        .map_err(|e| format!("{}: {e}", script.display()))?;
+    eprintln!(
+        "wrote {} task scene(s) into {} and the job array {}; submit it with `sbatch {}`, \
+         then gather the results with `crumble sweep --collect {}`",
+        plan.runs.len(),
+        tasks.display(),
+        script.display(),
+        script.display(),
+        out.display()
+    );
+    Ok(())
+}
+
+/// The job-array script: one task per run, one CPU each, `plan.jobs` at a time.
+fn script_text(plan: &Plan, out: &Path) -> Result<String, String> {
+    let root = std::path::absolute(out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let mut text = format!(
+        "#!/bin/bash\n\
+         # A Crumble sweep as a Slurm job array, written by `crumble sweep --slurm`.\n\
+         # Submit with `sbatch {SCRIPT}`; `CRUMBLE` names the program (default: crumble on PATH).\n\
+         #SBATCH --job-name=crumble-sweep\n\
+         #SBATCH --array=0-{}%{}\n\
+         #SBATCH --cpus-per-task=1\n\
+         #SBATCH --output={}/logs/task-%a.log\n\
+         set -euo pipefail\n\
+         ROOT='{}'\n\
+         DIRS=(\n",
+        plan.runs.len().saturating_sub(1),
+        plan.jobs.max(1),
+        root.display(),
+        root.display()
+    );
+    for run in &plan.runs {
+        let _ = writeln!(text, "  '{}'", run.dir.replace('\'', "'\\''"));
+    }
+    let steps = plan
+        .steps
+        .map_or(String::new(), |s| format!(" --steps {s}"));
+    let _ = write!(
+        text,
+        ")\n\
+         K=\"${{SLURM_ARRAY_TASK_ID:?set by Slurm (or by hand to run one task)}}\"\n\
+         \"${{CRUMBLE:-crumble}}\" run \"$ROOT/tasks/task-$K.toml\" --out \"$ROOT/${{DIRS[$K]}}\" --threads 1{steps}\n"
+    );
+    Ok(text)
+}

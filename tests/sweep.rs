@@ -1,0 +1,184 @@
+//! `crumble sweep`: a grid of overrides run as parallel processes, resumed, collected, and the
+//! same grid as a Slurm job array whose tasks (run here by hand, as Slurm would) give the same
+//! states bit for bit.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn crumble(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_crumble"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+/// A fresh folder for one test's outputs.
+fn scratch(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("scratch folder");
+    dir
+}
+
+/// A two-run sweep of the small rigid test, 300 steps each, over the damping.
+fn sweep_file(dir: &Path) -> PathBuf {
+    let path = dir.join("sweep.toml");
+    std::fs::write(
+        &path,
+        "scenes = [\"paper-a-small\"]\nsteps = 300\njobs = 2\n\
+         [values]\n\"damping.translational\" = [50.0, 60.0]\n",
+    )
+    .expect("write the sweep file");
+    path
+}
+
+/// The rows of a sweep.csv as (header, rows of cells).
+fn csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
+    let text = std::fs::read_to_string(path).expect("sweep.csv");
+    let mut lines = text
+        .lines()
+        .map(|l| l.split(',').map(str::to_owned).collect());
+    (lines.next().expect("header"), lines.collect())
+}
+
+fn column(header: &[String], name: &str) -> usize {
+    header.iter().position(|h| h == name).expect(name)
+}
+
+#[test]
+fn a_local_sweep_runs_every_grid_point_skips_finished_runs_and_collects() {
+    let dir = scratch("sweep-local");
+    let file = sweep_file(&dir);
+    let out = dir.join("out");
+    let first = crumble(&[
+        "sweep",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(first.status.success(), "{}", text(&first.stderr));
+    let (header, rows) = csv(&out.join("sweep.csv"));
+    assert_eq!(rows.len(), 2, "one row per grid point");
+    let damping = column(&header, "damping.translational");
+    assert_eq!(rows[0][damping], "50.0");
+    assert_eq!(rows[1][damping], "60.0");
+    let steps = column(&header, "steps");
+    assert!(rows.iter().all(|r| r[steps] == "300"), "{rows:?}");
+    let hash = column(&header, "state_hash");
+    assert_ne!(
+        rows[0][hash], rows[1][hash],
+        "the damping changes the state"
+    );
+
+    // Rerun: both runs are skipped, their summaries untouched.
+    let summary = out
+        .join("runs/paper-a-small/damping.translational=50.0")
+        .join("summary.json");
+    let before = std::fs::metadata(&summary).unwrap().modified().unwrap();
+    let again = crumble(&[
+        "sweep",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(again.status.success(), "{}", text(&again.stderr));
+    assert_eq!(
+        text(&again.stderr)
+            .matches("skipped (finished before)")
+            .count(),
+        2
+    );
+    assert_eq!(
+        std::fs::metadata(&summary).unwrap().modified().unwrap(),
+        before
+    );
+}
+
+#[test]
+fn the_slurm_job_array_runs_the_same_grid_bit_for_bit() {
+    let dir = scratch("sweep-slurm");
+    let file = sweep_file(&dir);
+    let (local, cluster) = (dir.join("local"), dir.join("cluster"));
+    let out = crumble(&[
+        "sweep",
+        file.to_str().unwrap(),
+        "--out",
+        local.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let out = crumble(&[
+        "sweep",
+        file.to_str().unwrap(),
+        "--out",
+        cluster.to_str().unwrap(),
+        "--slurm",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(
+        !cluster.join("runs").exists(),
+        "--slurm runs nothing itself"
+    );
+    let script = std::fs::read_to_string(cluster.join("sweep.slurm")).unwrap();
+    assert!(script.contains("#SBATCH --array=0-1%2"), "{script}");
+    // Each task scene is a valid scene with its override applied.
+    let task = cluster.join("tasks/task-1.toml");
+    let check = crumble(&["check", task.to_str().unwrap()]);
+    assert!(check.status.success(), "{}", text(&check.stderr));
+    assert!(
+        std::fs::read_to_string(&task)
+            .unwrap()
+            .contains("60.0")
+    );
+    // Run the array's tasks as Slurm would.
+    for k in 0..2 {
+        let status = Command::new("bash")
+            .arg(cluster.join("sweep.slurm"))
+            .env("SLURM_ARRAY_TASK_ID", k.to_string())
+            .env("CRUMBLE", env!("CARGO_BIN_EXE_crumble"))
+            .output()
+            .expect("bash runs the job script");
+        assert!(
+            status.status.success(),
+            "task {k}: {}",
+            text(&status.stderr)
+        );
+    }
+    let collect = crumble(&["sweep", "--collect", cluster.to_str().unwrap()]);
+    assert!(collect.status.success(), "{}", text(&collect.stderr));
+    let (header, local_rows) = csv(&local.join("sweep.csv"));
+    let (_, cluster_rows) = csv(&cluster.join("sweep.csv"));
+    let hash = column(&header, "state_hash");
+    for (a, b) in local_rows.iter().zip(&cluster_rows) {
+        assert_eq!(
+            a[hash], b[hash],
+            "the same run gives the same state either way"
+        );
+    }
+    assert_eq!(local_rows.len(), cluster_rows.len());
+}
+
+#[test]
+fn a_misspelt_sweep_key_is_named_before_anything_runs() {
+    let dir = scratch("sweep-bad");
+    let file = dir.join("bad.toml");
+    std::fs::write(
+        &file,
+        "scenes = [\"paper-a-small\"]\n[values]\n\"contact.frictoin\" = [0.3]\n",
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let result = crumble(&[
+        "sweep",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!result.status.success());
+    let stderr = text(&result.stderr);
+    assert!(stderr.contains("frictoin"), "{stderr}");
+    assert!(!out.join("runs").exists(), "nothing ran");
+}
