@@ -60,6 +60,11 @@ impl Simulation {
         simulation
     }
 
+    /// Records a history row every `steps` steps from now on (at least 1).
+    pub fn set_output_every(&mut self, steps: u64) {
+        self.output_every = steps.max(1);
+    }
+
     /// Whether the run has reached its own end: the protocol's test is over, or (if the scene
     /// asks) every bond has broken.
     pub fn finished(&self) -> bool {

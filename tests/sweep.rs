@@ -128,11 +128,7 @@ fn the_slurm_job_array_runs_the_same_grid_bit_for_bit() {
     let task = cluster.join("tasks/task-1.toml");
     let check = crumble(&["check", task.to_str().unwrap()]);
     assert!(check.status.success(), "{}", text(&check.stderr));
-    assert!(
-        std::fs::read_to_string(&task)
-            .unwrap()
-            .contains("60.0")
-    );
+    assert!(std::fs::read_to_string(&task).unwrap().contains("60.0"));
     // Run the array's tasks as Slurm would.
     for k in 0..2 {
         let status = Command::new("bash")

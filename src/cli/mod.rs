@@ -309,6 +309,10 @@ pub enum BenchCommand {
         /// Also run the whole test on to its end and report its wall time.
         #[arg(long)]
         whole: bool,
+        /// Also time a settled pile of as many bodies in this run (the engine alone) and
+        /// compare the cost per contact-step.
+        #[arg(long)]
+        against_pile: bool,
         /// Also write the figures as Markdown to this file (e.g. docs/benchmark-paper-b.md).
         #[arg(long)]
         report: Option<PathBuf>,
@@ -348,12 +352,14 @@ fn bench_run(which: BenchCommand) -> Result<(), String> {
             scene,
             steps,
             whole,
+            against_pile,
             report,
         } => bench::paper::run(
             &bench::paper::PaperOptions {
                 scene,
                 steps,
                 whole,
+                against_pile,
             },
             report.as_deref(),
         ),

@@ -383,11 +383,16 @@ impl World {
         }
     }
 
-    /// Re-estimates the stability limit if it is missing or [`LIMIT_REFRESH_STEPS`] old.
+    /// Re-estimates the stability limit if it is missing, [`LIMIT_REFRESH_STEPS`] old, or was
+    /// taken before the bodies had any springs and now they have contacts.
     fn refresh_limit(&mut self) -> StabilityLimit {
         let step = self.step;
+        // A limit taken without springs (no contacts yet) is re-estimated at once when they
+        // appear, not only after the refresh interval.
         if let Some((at, limit)) = self.scratch.limit
             && step < at + LIMIT_REFRESH_STEPS
+            && (limit.time_step.is_finite()
+                || (self.contacts.is_empty() && self.wall_contacts.is_empty()))
         {
             return limit;
         }

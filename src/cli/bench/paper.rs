@@ -19,6 +19,9 @@ pub struct PaperOptions {
     pub steps: u64,
     /// Whether to run the whole test on to its end and report its wall time.
     pub whole: bool,
+    /// Whether to time, in the same run, a settled pile of as many bodies (the engine alone:
+    /// no protocol, no analysis, no bonds) against the scene's shear steps, per contact.
+    pub against_pile: bool,
 }
 
 /// Runs the scene to the start of shear, times the shear steps, and reports.
@@ -70,6 +73,18 @@ pub fn run(options: &PaperOptions, report: Option<&Path>) -> Result<(), String> 
     }
     let breakdown = phase_breakdown(&mut simulation.clone(), options.steps)?;
     println!("{breakdown}");
+    let every_step = {
+        let mut each = simulation.clone();
+        each.set_output_every(1);
+        phase_breakdown(&mut each, options.steps)?
+    };
+    let against_pile = if options.against_pile {
+        let text = pile_comparison(&simulation, options.steps)?;
+        println!("{text}");
+        format!("## Against the engine alone\n\n{text}\n")
+    } else {
+        String::new()
+    };
     let whole = if options.whole {
         let line = whole_test(&mut simulation, to_shear)?;
         println!("{line}");
@@ -80,7 +95,7 @@ pub fn run(options: &PaperOptions, report: Option<&Path>) -> Result<(), String> 
     if let Some(path) = report {
         let text = format!(
             "# Benchmark: {name}\n\n\
-             Written by `cargo run --release{} -- bench paper --scene {name} --steps {}{} \
+             Written by `cargo run --release{} -- bench paper --scene {name} --steps {}{}{} \
              --report {}`.\n\n\
              ## Shear\n\n\
              `{name}` run through compaction and confinement to the start of shear ({} steps, \
@@ -88,10 +103,17 @@ pub fn run(options: &PaperOptions, report: Option<&Path>) -> Result<(), String> 
              state on each thread count, each step with the protocol's wall controls and a \
              history row every {} steps, as `crumble run` takes them.\n\n{lines}\n\
              ### Where a step's time goes (one thread, the same {} steps again)\n\n{breakdown}\n\
-             {whole}{}",
+             The analysis runs only at a history row. The same steps with a row at every \
+             step (`output.every = 1`):\n\n{every_step}\n\
+             {against_pile}{whole}{}",
             feature_flags(),
             options.steps,
             if options.whole { " --whole" } else { "" },
+            if options.against_pile {
+                " --against-pile"
+            } else {
+                ""
+            },
             path.display(),
             to_shear.0,
             to_shear.1,
@@ -104,6 +126,32 @@ pub fn run(options: &PaperOptions, report: Option<&Path>) -> Result<(), String> 
         write_report(path, &text)?;
     }
     Ok(())
+}
+
+/// The scene's shear steps on one thread against a settled pile of as many bodies (the engine
+/// alone), per contact-step, timed now.
+fn pile_comparison(simulation: &Simulation, steps: u64) -> Result<String, String> {
+    let scene_contacts = {
+        let world = &simulation.world;
+        (world.contacts().len() + world.wall_contacts().len()) as f64
+    };
+    let micros = time_advances(&mut simulation.clone(), steps, 1)?;
+    let bodies = simulation.world.bodies().len();
+    let (mut pile, _) = super::pile::settled_pile(bodies)?;
+    let engine = super::pile::time_steps(&mut pile, steps, 1)?;
+    let (scene_cost, pile_cost) = (
+        micros / scene_contacts.max(1.0),
+        engine.micros_per_step / engine.contacts.max(1.0),
+    );
+    Ok(format!(
+        "On one thread: the scene's shear steps {micros:.1} µs/step with {scene_contacts:.0} \
+         contacts at the start, {scene_cost:.4} µs per contact-step; a settled `pile` of \
+         {bodies} polygons (no protocol, no analysis, no bonds) {:.1} µs/step with {:.0} \
+         contacts, {pile_cost:.4} µs per contact-step. Ratio {:.2} (scene over pile).",
+        engine.micros_per_step,
+        engine.contacts,
+        scene_cost / pile_cost
+    ))
 }
 
 /// Continues `simulation` to the end of its test and says how long the whole of it took,

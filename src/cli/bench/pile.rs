@@ -21,10 +21,13 @@ pub struct PileOptions {
 }
 
 /// One timed thread count.
-struct Timing {
-    threads: usize,
-    micros_per_step: f64,
-    contacts: f64,
+pub struct Timing {
+    /// Threads of the pool.
+    pub threads: usize,
+    /// Wall time per step, µs.
+    pub micros_per_step: f64,
+    /// Mean contacts (body–body and wall) per step.
+    pub contacts: f64,
 }
 
 /// Builds the pile preset scaled to `options.bodies` polygons, settles it, then times
@@ -126,7 +129,7 @@ fn yade_comparison(options: &PileOptions, crumble_micros: f64) -> String {
 /// The `pile` preset with `bodies` polygons (box and generation region scaled by
 /// √(bodies / the preset's count), so the packing is the same), stepped to the end of its
 /// settling time; with its grains' shape as the scene gives it, for the report.
-fn settled_pile(bodies: usize) -> Result<(World, String), String> {
+pub fn settled_pile(bodies: usize) -> Result<(World, String), String> {
     let (origin, text) = scene::read("pile").map_err(|e| e.to_string())?;
     let source = SceneSource::parse(&origin, &text).map_err(|e| e.to_string())?;
     let (mut spec, problems) = source.spec().map_err(|e| e.to_string())?;
@@ -156,7 +159,7 @@ fn settled_pile(bodies: usize) -> Result<(World, String), String> {
 }
 
 /// Times `steps` steps of `world` on `threads` threads.
-fn time_steps(world: &mut World, steps: u64, threads: usize) -> Result<Timing, String> {
+pub fn time_steps(world: &mut World, steps: u64, threads: usize) -> Result<Timing, String> {
     let (seconds, contacts) = on_threads(threads, || -> Result<(f64, usize), String> {
         let mut contacts = 0;
         let started = Instant::now();

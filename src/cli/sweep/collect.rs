@@ -136,45 +136,56 @@ fn csv(plan: &Plan, rows: &[Row]) -> String {
     text
 }
 
+/// The swept keys whose every value is a number (the axes a plot can have).
+fn numeric_axes(plan: &Plan, rows: &[Row]) -> Vec<usize> {
+    (0..plan.keys.len())
+        .filter(|&axis| {
+            rows.iter()
+                .all(|r| r.run.swept[axis].1.parse::<f64>().is_ok())
+        })
+        .collect()
+}
+
+/// `figure` against the value of swept key `axis`: one line per scene and combination of
+/// the other swept values, sorted by x; runs without the figure are left out.
+fn series_of(rows: &[Row], axis: usize, figure: &str) -> Vec<Series> {
+    let mut series: Vec<Series> = Vec::new();
+    for row in rows {
+        let Some(y) = row.figure(figure) else {
+            continue;
+        };
+        let x: f64 = row.run.swept[axis].1.parse().unwrap_or(0.0);
+        let others = row
+            .run
+            .swept
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| *k != axis)
+            .map(|(_, (k, v))| format!("{k}={v}"));
+        let name = std::iter::once(row.run.scene.clone())
+            .chain(others)
+            .collect::<Vec<_>>()
+            .join(", ");
+        match series.iter_mut().find(|(n, _)| *n == name) {
+            Some((_, points)) => points.push((x, y)),
+            None => series.push((name, vec![(x, y)])),
+        }
+    }
+    for (_, points) in &mut series {
+        points.sort_by(|a, b| a.0.total_cmp(&b.0));
+    }
+    series
+}
+
 /// One plot per numeric swept key and plotted figure; returns the files written.
 fn plot(plan: &Plan, rows: &[Row], dir: &Path) -> Result<Vec<PathBuf>, String> {
     let mut files = Vec::new();
-    for (axis, key) in plan.keys.iter().enumerate() {
-        let numeric = rows
-            .iter()
-            .all(|r| r.run.swept[axis].1.parse::<f64>().is_ok());
-        if !numeric {
-            continue;
-        }
+    for axis in numeric_axes(plan, rows) {
+        let key = &plan.keys[axis];
         for (figure, label) in PLOTTED {
-            let mut series: Vec<Series> = Vec::new();
-            for row in rows {
-                let Some(y) = row.figure(figure) else {
-                    continue;
-                };
-                let x: f64 = row.run.swept[axis].1.parse().unwrap_or(0.0);
-                let others: Vec<String> = row
-                    .run
-                    .swept
-                    .iter()
-                    .enumerate()
-                    .filter(|(k, _)| *k != axis)
-                    .map(|(_, (k, v))| format!("{k}={v}"))
-                    .collect();
-                let name = std::iter::once(row.run.scene.clone())
-                    .chain(others)
-                    .collect::<Vec<_>>()
-                    .join(", ");
-                match series.iter_mut().find(|(n, _)| *n == name) {
-                    Some((_, points)) => points.push((x, y)),
-                    None => series.push((name, vec![(x, y)])),
-                }
-            }
+            let series = series_of(rows, axis, figure);
             if series.is_empty() {
                 continue;
-            }
-            for (_, points) in &mut series {
-                points.sort_by(|a, b| a.0.total_cmp(&b.0));
             }
             std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
             let path = dir.join(format!("{figure}-vs-{key}.svg"));
@@ -185,13 +196,50 @@ fn plot(plan: &Plan, rows: &[Row], dir: &Path) -> Result<Vec<PathBuf>, String> {
     Ok(files)
 }
 
+/// One sentence per line of each plot: how the figure goes as the swept value grows (rises,
+/// falls or neither throughout), with its first and last values.
+fn trends(plan: &Plan, rows: &[Row]) -> String {
+    let mut text = String::new();
+    for axis in numeric_axes(plan, rows) {
+        for (figure, label) in PLOTTED {
+            for (name, points) in series_of(rows, axis, figure) {
+                let (Some(first), Some(last)) = (points.first(), points.last()) else {
+                    continue;
+                };
+                if points.len() < 2 {
+                    continue;
+                }
+                let steps: Vec<f64> = points.windows(2).map(|w| w[1].1 - w[0].1).collect();
+                let way = if steps.iter().all(|&d| d < 0.0) {
+                    "falls at every step"
+                } else if steps.iter().all(|&d| d > 0.0) {
+                    "rises at every step"
+                } else {
+                    "does not move one way throughout"
+                };
+                let _ = writeln!(
+                    text,
+                    "- {name}: {label} {way} as {} grows, from {:.3} at {} to {:.3} at {}.",
+                    plan.keys[axis], first.1, first.0, last.1, last.0
+                );
+            }
+        }
+    }
+    text
+}
+
 /// The Markdown report: how it was made, the table, the plots.
 fn write_report(plan: &Plan, rows: &[Row], path: &Path, plots: &[PathBuf]) -> Result<(), String> {
     let command: Vec<String> = std::env::args().skip(1).collect();
-    let mut text = format!(
-        "# Sweep\n\nWritten by `crumble {}` (folder of the runs, `sweep.csv` and \
-         `sweep-plan.json`: as given there). Each run is `crumble run` of its scene with the \
-         overrides below, on one thread, {} at a time.\n\n",
+    let mut text = String::from("# Sweep\n\n");
+    if !plan.about.is_empty() {
+        let _ = write!(text, "{}\n\n", plan.about.trim());
+    }
+    let _ = write!(
+        text,
+        "Planned and run by `crumble {}`, this report written by `crumble {}`. Each run is \
+         `crumble run` of its scene with the overrides below, on one thread, {} at a time.\n\n",
+        plan.command,
         command.join(" "),
         plan.jobs
     );
@@ -231,6 +279,10 @@ fn write_report(plan: &Plan, rows: &[Row], path: &Path, plots: &[PathBuf]) -> Re
             number(row.figure("final_coordination"), 2),
             number(row.figure("wall_clock_seconds"), 1),
         );
+    }
+    let trends = trends(plan, rows);
+    if !trends.is_empty() {
+        let _ = write!(text, "\n{trends}");
     }
     text.push('\n');
     let base = path.parent().unwrap_or(Path::new(""));

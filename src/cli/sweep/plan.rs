@@ -17,6 +17,7 @@ pub const PLAN_FILE: &str = "sweep-plan.json";
 /// scenes = ["paper-a-small", "paper-b-small"]
 /// set = ["output.every=200"]          # the same for every run (optional)
 /// jobs = 2                            # runs at a time on this machine (default: the cores)
+/// about = "What the sweep is for."     # the first paragraph of its report (optional)
 /// [values]
 /// "biaxial.confining_stress" = [0.5e6, 1.0e6, 2.0e6, 4.0e6]
 /// ```
@@ -32,6 +33,9 @@ pub struct SweepFile {
     pub jobs: Option<usize>,
     /// Steps per run (default: each scene's own end).
     pub steps: Option<u64>,
+    /// What the sweep is for, a paragraph for the top of its report.
+    #[serde(default)]
+    pub about: String,
     /// The swept keys (scene fields, as for `--set`) and their values; the grid is every
     /// combination, in the order of the keys (sorted).
     pub values: toml::Table,
@@ -55,6 +59,10 @@ pub struct PlannedRun {
 /// The whole plan.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct Plan {
+    /// The command line that made the plan.
+    pub command: String,
+    /// What the sweep is for (the sweep file's `about`).
+    pub about: String,
     /// The swept keys, in grid order.
     pub keys: Vec<String>,
     /// Steps per run, if the sweep file caps them.
@@ -144,6 +152,8 @@ impl Plan {
             }
         }
         Ok(Self {
+            command: std::env::args().skip(1).collect::<Vec<_>>().join(" "),
+            about: file.about.clone(),
             keys: axes.into_iter().map(|(k, _)| k).collect(),
             steps: file.steps,
             jobs: file.jobs.unwrap_or_else(|| {
