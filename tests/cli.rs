@@ -585,3 +585,64 @@ fn run_plots_writes_one_svg_per_history_column() {
     let plot = std::fs::read_to_string(dir.join("plots").join(&written[0])).unwrap();
     assert!(plot.contains("<svg") && plot.contains("step"), "{plot}");
 }
+
+#[test]
+fn bench_scale_reports_each_size_and_thread_count_with_identical_states() {
+    // Determinism across thread counts on a dense packing: the report's summary says
+    // "bit-identical" only when the two state hashes agree.
+    let dir = scratch("bench-scale");
+    let report = dir.join("scaling.md");
+    let out = crumble(&[
+        "bench",
+        "scale",
+        "--sizes",
+        "64,400",
+        "--body-steps",
+        "8000",
+        "--report",
+        report.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let text = std::fs::read_to_string(&report).expect("report");
+    assert!(
+        text.contains("| 64 | 1 |") && text.contains("| 400 | 1 |"),
+        "{text}"
+    );
+    if cfg!(feature = "parallel") {
+        assert_eq!(text.matches("bit-identical").count(), 2, "{text}");
+        assert!(!text.contains("DIFFERENT"), "{text}");
+    }
+}
+
+#[test]
+fn bench_paper_breaks_a_shear_step_into_its_phases() {
+    let dir = scratch("bench-paper");
+    let report = dir.join("paper.md");
+    let out = crumble(&[
+        "bench",
+        "paper",
+        "--scene",
+        "paper-a-small",
+        "--steps",
+        "50",
+        "--report",
+        report.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let text = std::fs::read_to_string(&report).expect("report");
+    // Two phase tables (the scene's output interval, and a row every step), each with the
+    // narrow phase and a total.
+    assert_eq!(
+        text.matches("| narrow phase (body–body contacts) |")
+            .count(),
+        2,
+        "{text}"
+    );
+    assert_eq!(text.matches("| **total** |").count(), 2, "{text}");
+    let pile = crumble(&["bench", "paper", "--scene", "pile", "--steps", "5"]);
+    assert!(
+        !pile.status.success(),
+        "a scene without a biaxial test is refused"
+    );
+    assert!(String::from_utf8_lossy(&pile.stderr).contains("biaxial"));
+}
