@@ -46,6 +46,10 @@ impl Row {
     fn micros_per_body_step(&self) -> f64 {
         self.micros_per_step / self.bodies as f64
     }
+
+    fn micros_per_contact_step(&self) -> f64 {
+        self.micros_per_body_step() / self.contacts_per_body.max(f64::MIN_POSITIVE)
+    }
 }
 
 /// Times each size in `sizes` on each thread count, about `body_steps` body-steps each.
@@ -100,19 +104,20 @@ pub fn run(sizes: &[usize], body_steps: u64, report: Option<&Path>) -> Result<()
 /// The table of every row.
 fn table(rows: &[Row]) -> String {
     let mut text = String::from(
-        "| sub-particles | threads | steps timed | contacts per body | µs/step | µs per body-step | state hash |\n\
-         |---:|---:|---:|---:|---:|---:|---|\n",
+        "| sub-particles | threads | steps timed | contacts per body | µs/step | µs per body-step | µs per contact-step | state hash |\n\
+         |---:|---:|---:|---:|---:|---:|---:|---|\n",
     );
     for r in rows {
         let _ = writeln!(
             text,
-            "| {} | {} | {} | {:.2} | {:.1} | {:.4} | `{:016x}` |",
+            "| {} | {} | {} | {:.2} | {:.1} | {:.4} | {:.4} | `{:016x}` |",
             r.bodies,
             r.threads,
             r.steps,
             r.contacts_per_body,
             r.micros_per_step,
             r.micros_per_body_step(),
+            r.micros_per_contact_step(),
             r.hash
         );
     }
@@ -138,6 +143,15 @@ fn summary(rows: &[Row]) -> String {
             small.bodies,
             large.micros_per_body_step() / small.micros_per_body_step()
         );
+        let _ = writeln!(
+            text,
+            "- Per contact (body–body and wall; the contacts per body differ between sizes): {:.4} µs per contact-step at {} against {:.4} at {}: {:.2}×.",
+            large.micros_per_contact_step(),
+            large.bodies,
+            small.micros_per_contact_step(),
+            small.bodies,
+            large.micros_per_contact_step() / small.micros_per_contact_step()
+        );
     }
     for r in rows.iter().filter(|r| r.threads > 1) {
         if let Some(single) = one.iter().find(|s| s.bodies == r.bodies) {
@@ -159,7 +173,8 @@ fn summary(rows: &[Row]) -> String {
     text
 }
 
-/// Steps `world` `steps` times on `threads` threads.
+/// Steps `world` `steps` times on `threads` threads, counting its contacts (body–body and
+/// wall) at every step.
 fn time_size(mut world: World, steps: u64, threads: usize) -> Result<Row, String> {
     let bodies = world.bodies().len();
     let (seconds, contacts) = on_threads(threads, || -> Result<(f64, usize), String> {
@@ -167,7 +182,7 @@ fn time_size(mut world: World, steps: u64, threads: usize) -> Result<Row, String
         let started = Instant::now();
         for _ in 0..steps {
             world.step().map_err(|e| e.to_string())?;
-            contacts += world.contacts().len();
+            contacts += world.contacts().len() + world.wall_contacts().len();
         }
         Ok((started.elapsed().as_secs_f64(), contacts))
     })??;
