@@ -1,26 +1,10 @@
 //! The command line: `presets`, `check`, `run` (outputs, end conditions, checkpoints, errors).
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
+mod common;
 
-fn crumble(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_crumble"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
+use std::process::Command;
 
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8_lossy(bytes).into_owned()
-}
-
-/// A fresh folder for one test's outputs.
-fn scratch(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("scratch folder");
-    dir
-}
+use common::{crumble, scratch, text};
 
 #[test]
 fn presets_lists_one_preset_a_line_name_first() {

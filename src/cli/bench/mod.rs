@@ -16,6 +16,9 @@ pub mod scale;
 pub mod yade;
 
 use std::path::Path;
+use std::time::Instant;
+
+use crate::sim::World;
 
 /// Runs `body` on a rayon pool of `threads` threads (with the `parallel` feature; without it,
 /// on this thread).
@@ -33,6 +36,35 @@ pub fn on_threads<R: Send>(threads: usize, body: impl FnOnce() -> R + Send) -> R
         let _ = threads;
         Ok(body())
     }
+}
+
+/// Times `steps` steps of `world` on `threads` threads, counting its contacts (body–body and
+/// wall) at every step.
+pub fn time_steps(world: &mut World, steps: u64, threads: usize) -> Result<Timing, String> {
+    let (seconds, contacts) = on_threads(threads, || -> Result<(f64, usize), String> {
+        let mut contacts = 0;
+        let started = Instant::now();
+        for _ in 0..steps {
+            world.step().map_err(|e| e.to_string())?;
+            contacts += world.contacts().len() + world.wall_contacts().len();
+        }
+        Ok((started.elapsed().as_secs_f64(), contacts))
+    })??;
+    Ok(Timing {
+        threads,
+        micros_per_step: seconds * 1e6 / steps.max(1) as f64,
+        contacts: contacts as f64 / steps.max(1) as f64,
+    })
+}
+
+/// One timed thread count.
+pub struct Timing {
+    /// Threads of the pool.
+    pub threads: usize,
+    /// Wall time per step, µs.
+    pub micros_per_step: f64,
+    /// Mean contacts (body–body and wall) per step.
+    pub contacts: f64,
 }
 
 /// The thread counts a benchmark compares: 1, and 2 with the `parallel` feature.

@@ -138,7 +138,7 @@ fn pile_comparison(simulation: &Simulation, steps: u64) -> Result<String, String
     let micros = time_advances(&mut simulation.clone(), steps, 1)?;
     let bodies = simulation.world.bodies().len();
     let (mut pile, _) = super::pile::settled_pile(bodies)?;
-    let engine = super::pile::time_steps(&mut pile, steps, 1)?;
+    let engine = super::time_steps(&mut pile, steps, 1)?;
     let (scene_cost, pile_cost) = (
         micros / scene_contacts.max(1.0),
         engine.micros_per_step / engine.contacts.max(1.0),

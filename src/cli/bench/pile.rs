@@ -3,10 +3,11 @@
 
 use std::fmt::Write as _;
 use std::path::Path;
-use std::time::Instant;
 
 use super::phases::PhaseClock;
-use super::{feature_flags, machine_line, on_threads, thread_counts, write_report, yade};
+use super::{
+    feature_flags, machine_line, on_threads, thread_counts, time_steps, write_report, yade,
+};
 use crate::scene::{self, build, source::SceneSource};
 use crate::sim::World;
 
@@ -18,16 +19,6 @@ pub struct PileOptions {
     pub steps: u64,
     /// Whether to time YADE's discs too (when `yade` is installed).
     pub yade: bool,
-}
-
-/// One timed thread count.
-pub struct Timing {
-    /// Threads of the pool.
-    pub threads: usize,
-    /// Wall time per step, µs.
-    pub micros_per_step: f64,
-    /// Mean contacts (body–body and wall) per step.
-    pub contacts: f64,
 }
 
 /// Builds the pile preset scaled to `options.bodies` polygons, settles it, then times
@@ -156,24 +147,6 @@ pub fn settled_pile(bodies: usize) -> Result<(World, String), String> {
         world.step().map_err(|e| e.to_string())?;
     }
     Ok((world, grains))
-}
-
-/// Times `steps` steps of `world` on `threads` threads.
-pub fn time_steps(world: &mut World, steps: u64, threads: usize) -> Result<Timing, String> {
-    let (seconds, contacts) = on_threads(threads, || -> Result<(f64, usize), String> {
-        let mut contacts = 0;
-        let started = Instant::now();
-        for _ in 0..steps {
-            world.step().map_err(|e| e.to_string())?;
-            contacts += world.contacts().len() + world.wall_contacts().len();
-        }
-        Ok((started.elapsed().as_secs_f64(), contacts))
-    })??;
-    Ok(Timing {
-        threads,
-        micros_per_step: seconds * 1e6 / steps.max(1) as f64,
-        contacts: contacts as f64 / steps.max(1) as f64,
-    })
 }
 
 /// The table of what each phase of `steps` steps of `world` cost on one thread.

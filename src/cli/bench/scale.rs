@@ -10,11 +10,10 @@
 
 use std::fmt::Write as _;
 use std::path::Path;
-use std::time::Instant;
 
 use glam::DVec2;
 
-use super::{feature_flags, machine_line, on_threads, thread_counts, write_report};
+use super::{feature_flags, machine_line, thread_counts, time_steps, write_report};
 use crate::scene::rng::Rng;
 use crate::sim::snapshot::state_hash;
 use crate::sim::stiffness::POWER_ITERATIONS;
@@ -173,25 +172,16 @@ fn summary(rows: &[Row]) -> String {
     text
 }
 
-/// Steps `world` `steps` times on `threads` threads, counting its contacts (body–body and
-/// wall) at every step.
+/// Steps `world` `steps` times on `threads` threads.
 fn time_size(mut world: World, steps: u64, threads: usize) -> Result<Row, String> {
+    let timing = time_steps(&mut world, steps, threads)?;
     let bodies = world.bodies().len();
-    let (seconds, contacts) = on_threads(threads, || -> Result<(f64, usize), String> {
-        let mut contacts = 0;
-        let started = Instant::now();
-        for _ in 0..steps {
-            world.step().map_err(|e| e.to_string())?;
-            contacts += world.contacts().len() + world.wall_contacts().len();
-        }
-        Ok((started.elapsed().as_secs_f64(), contacts))
-    })??;
     Ok(Row {
         bodies,
         threads,
         steps,
-        contacts_per_body: contacts as f64 / (steps as f64 * bodies as f64),
-        micros_per_step: seconds * 1e6 / steps as f64,
+        contacts_per_body: timing.contacts / bodies as f64,
+        micros_per_step: timing.micros_per_step,
         hash: state_hash(&world),
     })
 }
