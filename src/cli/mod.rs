@@ -27,7 +27,7 @@ pub mod sweep;
 pub mod trade;
 pub mod video;
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use clap::{Args, Parser, Subcommand};
 
@@ -241,7 +241,7 @@ pub enum Command {
     Sweep {
         /// The sweep file (TOML: scenes, set, jobs, steps, [values]); not with --collect.
         file: Option<PathBuf>,
-        /// The sweep's folder (runs, plan, sweep.csv); with --collect, the folder to collect.
+        /// The sweep's folder (runs, plan, sweep.csv; default `sweeps/<file stem>` here).
         #[arg(long)]
         out: Option<PathBuf>,
         /// Write the Slurm job-array script and per-task scene files instead of running.
@@ -490,7 +490,9 @@ pub fn execute(command: Command) -> Result<(), String> {
             let out = match (&collect, out, &file) {
                 (Some(dir), _, _) => dir.clone(),
                 (None, Some(out), _) => out,
-                (None, None, Some(file)) => file.with_extension(""),
+                (None, None, Some(file)) => {
+                    Path::new("sweeps").join(file.file_stem().unwrap_or_default())
+                }
                 (None, None, None) => {
                     return Err("give the sweep file (SWEEP.toml), or --collect DIR".to_owned());
                 }

@@ -62,8 +62,12 @@ pub fn run(options: &PaperOptions, report: Option<&Path>) -> Result<(), String> 
         to_shear.0, to_shear.1
     );
     let mut lines = String::new();
+    let mut one_thread = 0.0;
     for threads in thread_counts() {
         let micros = time_advances(&mut simulation.clone(), options.steps, threads)?;
+        if threads == 1 {
+            one_thread = micros;
+        }
         let line = format!(
             "{threads} thread{}: {micros:.1} µs/step",
             if threads == 1 { "" } else { "s" }
@@ -79,7 +83,7 @@ pub fn run(options: &PaperOptions, report: Option<&Path>) -> Result<(), String> 
         phase_breakdown(&mut each, options.steps)?
     };
     let against_pile = if options.against_pile {
-        let text = pile_comparison(&simulation, options.steps)?;
+        let text = pile_comparison(&simulation, one_thread, options.steps)?;
         println!("{text}");
         format!("## Against the engine alone\n\n{text}\n")
     } else {
@@ -128,14 +132,13 @@ pub fn run(options: &PaperOptions, report: Option<&Path>) -> Result<(), String> 
     Ok(())
 }
 
-/// The scene's shear steps on one thread against a settled pile of as many bodies (the engine
-/// alone), per contact-step, timed now.
-fn pile_comparison(simulation: &Simulation, steps: u64) -> Result<String, String> {
+/// The scene's shear steps on one thread (`micros` per step, timed from `simulation`) against
+/// a settled pile of as many bodies (the engine alone), per contact-step, timed now.
+fn pile_comparison(simulation: &Simulation, micros: f64, steps: u64) -> Result<String, String> {
     let scene_contacts = {
         let world = &simulation.world;
         (world.contacts().len() + world.wall_contacts().len()) as f64
     };
-    let micros = time_advances(&mut simulation.clone(), steps, 1)?;
     let bodies = simulation.world.bodies().len();
     let (mut pile, _) = super::pile::settled_pile(bodies)?;
     let engine = super::time_steps(&mut pile, steps, 1)?;
