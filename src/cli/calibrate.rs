@@ -33,6 +33,22 @@ const MAX_WIDENINGS: usize = 4;
 /// not come to rest (its loose pieces keep moving, so compaction never ends): such a trial
 /// stops here and counts with the bonds broken by then, which exceed any target below them.
 const MAX_STEPS_TO_SHEAR: u64 = 150_000;
+/// Steps the whole test at the chosen λ may take (`paper-b` at the contact glue's λ ends after
+/// about 210,000): a test that has not ended by then is reported as such, with the trials.
+const MAX_STEPS_WHOLE_TEST: u64 = 1_200_000;
+
+/// The starting bracket of λ for a glue stiffness when `--bracket` is not given.
+///
+/// - `contact`: the share falls steadily with λ; 0.005 breaks most bonds, 0.02 few.
+/// - `modulus`: the glue's spring grows with its patch area, so a wider patch also draws more
+///   load and the share is not monotone in λ at small λ (it dips near 0.02 and rises again to
+///   0.08). Above about 0.1 it falls steadily; the bracket lies on that branch.
+pub fn default_bracket(glue: GlueStiffness) -> (f64, f64) {
+    match glue {
+        GlueStiffness::Contact => (0.005, 0.02),
+        GlueStiffness::Modulus => (0.16, 0.32),
+    }
+}
 
 /// What `calibrate` is asked to do.
 #[derive(Clone, Debug)]
@@ -41,8 +57,9 @@ pub struct Options {
     pub scene: String,
     /// The share of bonds broken at the start of shear to match, in (0, 1).
     pub target: f64,
-    /// The starting bracket of λ, (low, high).
-    pub bracket: (f64, f64),
+    /// The starting bracket of λ, (low, high), for every glue; `None`: each glue's
+    /// [`default_bracket`].
+    pub bracket: Option<(f64, f64)>,
     /// Bisection steps after the bracket straddles the target.
     pub iterations: usize,
     /// The glue stiffnesses to calibrate, each on its own thread.
@@ -83,16 +100,20 @@ impl Trial {
 /// its bond-stress ratios at the end of confinement.
 struct Calibration {
     glue: GlueStiffness,
+    /// The starting bracket of λ.
+    bracket: (f64, f64),
     trials: Vec<Trial>,
     chosen: Trial,
-    test: Test,
+    /// The whole test at the chosen λ, or why it did not end.
+    test: Result<Test, String>,
     ratios: StressRatios,
 }
 
 /// Runs the calibration and writes the report.
 pub fn run(options: &Options) -> Result<(), String> {
-    let (low, high) = options.bracket;
-    if !(low > 0.0 && low < high && high <= 1.0) {
+    if let Some((low, high)) = options.bracket
+        && !(low > 0.0 && low < high && high <= 1.0)
+    {
         return Err(format!(
             "--bracket must be 0 < low < high ≤ 1 (patch fractions), got {low},{high}"
         ));
@@ -191,7 +212,8 @@ fn calibrate(
         Ok(trial)
     };
     let target = options.target;
-    let (mut low, mut high) = (trial(options.bracket.0)?, trial(options.bracket.1)?);
+    let bracket = options.bracket.unwrap_or(default_bracket(glue));
+    let (mut low, mut high) = (trial(bracket.0)?, trial(bracket.1)?);
     let mut trials = vec![low.clone(), high.clone()];
     // A smaller λ breaks more: the bracket straddles the target when low breaks more than it.
     for _ in 0..MAX_WIDENINGS {
@@ -237,11 +259,16 @@ fn calibrate(
     trials.sort_by(|a, b| a.lambda.total_cmp(&b.lambda));
     let scene = parallel_scene(origin, text, glue, chosen.lambda)?;
     let mut ratios = StressRatios::default();
-    let test = run_to_end_with(&scene, u64::MAX, |simulation| {
+    let test = run_to_end_with(&scene, MAX_STEPS_WHOLE_TEST, |simulation| {
         ratios = shear_start(simulation, chosen.lambda).1;
-    })?;
+    });
+    if ratios.bonds == 0 {
+        // The whole test stopped before shear: take the ratios where the trial stopped.
+        ratios = run_to_shear(&scene, chosen.lambda)?.1;
+    }
     Ok(Calibration {
         glue,
+        bracket,
         trials,
         chosen,
         test,
@@ -451,28 +478,33 @@ fn write_report(
     bond_only: &StressRatios,
 ) -> String {
     let glues: Vec<&str> = calibrations.iter().map(|c| c.glue.name()).collect();
+    let bracket = options
+        .bracket
+        .map(|(low, high)| format!(" --bracket {low},{high}"))
+        .unwrap_or_default();
     let mut text = String::new();
     let _ = writeln!(
         text,
         "# Calibration of the parallel bond's patch fraction λ on `{scene}`\n\n\
-         Written by `cargo run --release -- calibrate --scene {scene} --target {target} \
-         --bracket {low},{high} --iterations {iterations} --glue {glues} --report {report}`.\n\n\
+         Written by `cargo run --release -- calibrate --scene {scene} --target {target}\
+         {bracket} --iterations {iterations} --glue {glues} --report {report}`.\n\n\
          The parallel bond (docs/ARCHITECTURE.md, \"Bonds\") has one free parameter, the \
          fraction λ of the common edge that is glued. It is bisected on one number of the \
          paper, the bonds broken at the start of shear as a share of all bonds: {paper:.0} % \
          (Fig. 5 as its text reads: about {paper_shear:.0} % in shear and {paper_tension:.0} % \
          in tension, none in compression). Every other figure below is a prediction of the \
-         model at the chosen λ, beside the paper's.\n",
+         model at the chosen λ, beside the paper's. A trial that has not reached shear after \
+         {max_trial} steps (its compaction does not end: loose pieces keep moving) counts the \
+         bonds broken by then.\n",
         scene = options.scene,
         target = options.target,
-        low = options.bracket.0,
-        high = options.bracket.1,
         iterations = options.iterations,
         glues = glues.join(","),
         report = options.report.display(),
         paper = 100.0 * PAPER_SHARE_AT_SHEAR_START,
         paper_shear = 100.0 * PAPER_SHEAR_AT_SHEAR_START,
         paper_tension = 100.0 * PAPER_TENSION_AT_SHEAR_START,
+        max_trial = MAX_STEPS_TO_SHEAR,
     );
     for c in calibrations {
         write_calibration(&mut text, options, c);
@@ -536,8 +568,13 @@ fn write_report(
 fn write_calibration(text: &mut String, options: &Options, c: &Calibration) {
     let _ = writeln!(
         text,
-        "## Glue stiffness `{}`\n\n| λ | dt, s | steps to shear | broken at the start of shear | tension / compression / shear |\n| --- | --- | --- | --- | --- |",
-        c.glue.name()
+        "## Glue stiffness `{}`\n\nStarting bracket λ = {} … {}, then {} bisections on log λ.\n\n\
+         | λ | dt, s | steps to shear | broken at the start of shear | tension / compression / shear |\n\
+         | --- | --- | --- | --- | --- |",
+        c.glue.name(),
+        c.bracket.0,
+        c.bracket.1,
+        options.iterations
     );
     for t in &c.trials {
         let modes: Vec<String> = t
@@ -555,23 +592,40 @@ fn write_calibration(text: &mut String, options: &Options, c: &Calibration) {
             modes.join(" / ")
         );
     }
-    let b = Breakage::of(&c.test);
+    let _ = writeln!(
+        text,
+        "\nChosen: λ = {lambda:.5}, the trial closest to {target:.1} % ({got:.1} %).",
+        lambda = c.chosen.lambda,
+        target = 100.0 * options.target,
+        got = 100.0 * c.chosen.share(),
+    );
+    match &c.test {
+        Ok(test) => write_predictions(text, c, test),
+        Err(why) => {
+            let _ = writeln!(
+                text,
+                "\nThe whole test at this λ did not end, so its figures are not predicted: {why}.\n"
+            );
+        }
+    }
+}
+
+/// The whole test's breakage figures at the chosen λ, beside the paper's.
+fn write_predictions(text: &mut String, c: &Calibration, test: &Test) {
+    let b = Breakage::of(test);
     let at = |stage, mode| 100.0 * b.share(stage, mode);
     let rate = b.rate_by_third();
-    let peak = c
-        .test
+    let peak = test
         .shear_series(SIN_PHI)
         .iter()
         .map(|&(_, s)| s)
         .fold(f64::NAN, f64::max);
-    let volumetric = c
-        .test
+    let volumetric = test
         .at_end_of(Stage::Shear, VOLUMETRIC_STRAIN)
         .unwrap_or(f64::NAN);
     let _ = writeln!(
         text,
-        "\nChosen: λ = {lambda:.5}, the trial closest to {target:.1} % ({got:.1} %). The whole \
-         test at this λ:\n\n\
+        "\nThe whole test at this λ:\n\n\
          | figure | this model | the paper (Fig. 5) |\n| --- | --- | --- |\n\
          | broken at the start of shear (calibrated) | {start:.1} % | about {paper:.0} % |\n\
          | tension at the start of shear | {t0:.1} % | about {paper_t0:.0} % |\n\
@@ -582,9 +636,6 @@ fn write_calibration(text: &mut String, options: &Options, c: &Calibration) {
          | breakage rate over the thirds of shear, % of bonds per unit ε_a | {r0:.0} / {r1:.0} / {r2:.0} | highest early |\n\
          | peak sin φ | {peak:.3} | |\n\
          | ε_v at the end of shear | {volumetric:.4} | |\n",
-        lambda = c.chosen.lambda,
-        target = 100.0 * options.target,
-        got = 100.0 * c.chosen.share(),
         start = 100.0 * c.chosen.share(),
         paper = 100.0 * PAPER_SHARE_AT_SHEAR_START,
         t0 = c.chosen.mode_share(BreakMode::Tension),

@@ -199,10 +199,11 @@ pub enum Command {
         /// The broken share at the start of shear to match.
         #[arg(long, default_value_t = calibrate::PAPER_SHARE_AT_SHEAR_START)]
         target: f64,
-        /// The starting bracket of λ, low,high (widened by factors of 2 if it does not
-        /// straddle the target).
-        #[arg(long, value_delimiter = ',', default_values_t = [0.005, 0.02])]
-        bracket: Vec<f64>,
+        /// The starting bracket of λ, low,high, for every glue (widened by factors of 2 if it
+        /// does not straddle the target); without it, each glue's own
+        /// (`calibrate::default_bracket`).
+        #[arg(long, value_delimiter = ',')]
+        bracket: Option<Vec<f64>>,
         /// Bisection steps once the bracket straddles the target.
         #[arg(long, default_value_t = 4)]
         iterations: usize,
@@ -463,16 +464,20 @@ pub fn execute(command: Command) -> Result<(), String> {
                         })
                 })
                 .collect::<Result<Vec<_>, String>>()?;
-            let [low, high] = bracket[..] else {
-                return Err(format!(
-                    "--bracket takes two patch fractions, low,high (e.g. 0.005,0.02), got {} values",
-                    bracket.len()
-                ));
+            let bracket = match bracket.as_deref() {
+                None => None,
+                Some(&[low, high]) => Some((low, high)),
+                Some(values) => {
+                    return Err(format!(
+                        "--bracket takes two patch fractions, low,high (e.g. 0.005,0.02), got {} values",
+                        values.len()
+                    ));
+                }
             };
             calibrate::run(&calibrate::Options {
                 scene,
                 target,
-                bracket: (low, high),
+                bracket,
                 iterations,
                 glues,
                 report,
