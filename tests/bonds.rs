@@ -67,9 +67,22 @@ fn stiff_bonded_pair(strength: BondStrength) -> (World, f64) {
     )
 }
 
-/// The two squares of [`bonded_pair`] joined by a bond with these springs and this model, at
-/// dt = 0.1·dt_crit.
+/// The two squares of [`bonded_pair`] joined by a bond with these springs and this model,
+/// judged by `coulomb-capped`, at dt = 0.1·dt_crit.
 fn pair_joined_by(stiffness: BondStiffness, model: BondModel, strength: BondStrength) -> World {
+    pair_judged_by(
+        stiffness,
+        model,
+        (strength, FailureCriterion::CoulombCapped),
+    )
+}
+
+/// [`pair_joined_by`] with the bond judged by `criterion`.
+fn pair_judged_by(
+    stiffness: BondStiffness,
+    model: BondModel,
+    (strength, criterion): (BondStrength, FailureCriterion),
+) -> World {
     let mut world = World::new(params(1e-6));
     world.add_body(square(-SIDE, 0));
     world.add_body(square(0.0, 0));
@@ -80,7 +93,7 @@ fn pair_joined_by(stiffness: BondStiffness, model: BondModel, strength: BondStre
         DVec2::X,
         SIDE,
         (stiffness, model),
-        (strength, FailureCriterion::CoulombCapped),
+        (strength, criterion),
     );
     world.add_bond(bond);
     let dt = 0.1 * world.critical_time_step();
@@ -270,6 +283,7 @@ fn governing_mode_is_the_largest_ratio() {
         sigma: 2.0 * s.tensile,
         sigma_bending: 0.0,
         tau: 1.5 * s.cohesion,
+        ..BondStresses::default()
     };
     assert_eq!(
         criterion.failure(&s, &tension_and_shear),
@@ -285,6 +299,7 @@ fn governing_mode_is_the_largest_ratio() {
         sigma: 3.0 * s.tensile,
         sigma_bending: 0.0,
         tau: 0.1 * s.cohesion,
+        ..BondStresses::default()
     };
     assert_eq!(
         criterion.failure(&s, &mostly_tension),
@@ -294,6 +309,7 @@ fn governing_mode_is_the_largest_ratio() {
         sigma: 0.5 * s.tensile,
         sigma_bending: 0.4 * s.tensile,
         tau: 0.1 * s.cohesion,
+        ..BondStresses::default()
     };
     assert_eq!(criterion.failure(&s, &below), None);
 }
@@ -426,8 +442,17 @@ const LAMBDA: f64 = 0.1;
 /// bond-only springs (`glue_stiffness = "contact"`): normal K, shear K, K_θ = K·(λL)²/12; its
 /// contact part has friction μ = `friction`.
 fn parallel_pair(strength: BondStrength, friction: f64) -> World {
+    parallel_pair_judged_by(strength, friction, FailureCriterion::CoulombCapped)
+}
+
+/// [`parallel_pair`] with its glue judged by `criterion`.
+fn parallel_pair_judged_by(
+    strength: BondStrength,
+    friction: f64,
+    criterion: FailureCriterion,
+) -> World {
     let stiffness = BondStiffness::for_length(K, 1.0, true, LAMBDA * SIDE);
-    pair_joined_by(stiffness, parallel(friction), strength)
+    pair_judged_by(stiffness, parallel(friction), (strength, criterion))
 }
 
 /// A parallel bond model of patch fraction [`LAMBDA`] and contact-part friction `friction`.
@@ -530,6 +555,50 @@ fn parallel_shear_under_load_splits_between_contact_and_glue() {
         within(total, expected, 0.01),
         "T_f = {total}, c·λLt + μN = {expected}"
     );
+}
+
+/// Under `coulomb-joint` the glue's Coulomb term takes the joint's normal stress, the contact
+/// part's pressure on the edge p_c = N/(L·t) less the glue's own σ (0 here): sheared under the
+/// normal load N of the test above, the glue fails in shear at τ = c + μ_b·p_c, a glue force
+/// S_f = (c + μ_b·N/(L·t))·λ·L·t (within 1 %), 11 % above `coulomb-capped`'s c·λ·L·t on the same
+/// path, and the break event records p_c (within 1 %).
+#[test]
+fn coulomb_joint_takes_the_contact_pressure_into_the_shear_strength() {
+    let strength = BondStrength::PAPER;
+    let friction = 0.5;
+    let normal_load = 50.0e3;
+    let squeeze = normal_load / K;
+    let pressure = normal_load / (SIDE * THICKNESS);
+    let mut glue_force_at_failure = Vec::new();
+    for criterion in [
+        FailureCriterion::CoulombCapped,
+        FailureCriterion::CoulombJoint,
+    ] {
+        let mut world = parallel_pair_judged_by(strength, friction, criterion);
+        let step = strength.cohesion * patch_area() / K / 2000.0;
+        let (load, event) =
+            drive_until_break(&mut world, |k| (DVec2::new(-squeeze, step * k as f64), 0.0));
+        assert_eq!(event.mode, BreakMode::Shear, "{}", criterion.name());
+        assert!(
+            within(event.stresses.contact_pressure, pressure, 0.01),
+            "p_c = {} Pa, N/(L·t) = {pressure} Pa",
+            event.stresses.contact_pressure
+        );
+        glue_force_at_failure.push(load.shear_force.abs());
+    }
+    let capped = strength.cohesion * patch_area();
+    let joint = (strength.cohesion + strength.friction * pressure) * patch_area();
+    assert!(
+        within(glue_force_at_failure[0], capped, 0.01),
+        "coulomb-capped: S_f = {} N, c·λLt = {capped} N",
+        glue_force_at_failure[0]
+    );
+    assert!(
+        within(glue_force_at_failure[1], joint, 0.01),
+        "coulomb-joint: S_f = {} N, (c + μ_b·p_c)·λLt = {joint} N",
+        glue_force_at_failure[1]
+    );
+    assert!(joint > 1.1 * capped);
 }
 
 /// Bent about the bond point, a parallel bond's glue breaks in tension when its bending stress

@@ -252,3 +252,43 @@ fn fidelity_presets_set_the_time_step_and_strain_rate() {
     let error = problems(&format!("fidelity = \"fast\"\n{SQUARE}"));
     assert_problem(&error, "fidelity", 1, "unknown variant");
 }
+
+/// The parallel bond's keys are checked where they stand: a patch fraction outside (0, 1], and
+/// a failure criterion that is not one of the named ones (the message lists them).
+#[test]
+fn parallel_bond_keys_name_their_line() {
+    let error = problems(&format!(
+        "[material]\nbreakage = true\n[bonds]\nmodel = \"parallel\"\npatch_fraction = 1.5\n{SQUARE}"
+    ));
+    assert_problem(&error, "bonds.patch_fraction", 5, "(0, 1]");
+    let error = problems(&format!(
+        "[material]\nbreakage = true\n[bonds]\ncriterion = \"coulomb-jiont\"\n{SQUARE}"
+    ));
+    assert_problem(&error, "bonds.criterion", 4, "coulomb-joint");
+}
+
+/// `bonds.criterion = "coulomb-joint"` reaches every bond the cutting makes.
+#[test]
+fn coulomb_joint_criterion_reaches_the_bonds() {
+    use crumble::scene::{FieldPath, overrides};
+    use crumble::sim::FailureCriterion;
+    let (origin, text) = scene::read("crush-single").expect("a preset");
+    let criterion = FieldPath::key("bonds").field("criterion");
+    let text = overrides::apply(
+        &text,
+        &[(
+            criterion,
+            toml::Value::from(FailureCriterion::CoulombJoint.name()),
+        )],
+    )
+    .expect("a known key");
+    let built = scene::from_toml(&origin, &text).expect("a valid scene");
+    assert!(!built.world.bonds().is_empty());
+    assert!(
+        built
+            .world
+            .bonds()
+            .iter()
+            .all(|b| b.criterion == FailureCriterion::CoulombJoint)
+    );
+}

@@ -384,6 +384,7 @@ impl StressRatios {
                 sigma,
                 sigma_bending,
                 tau,
+                ..
             } = world.bond_stresses(k);
             if sigma > 0.0 {
                 ratios.tau_over_sigma[ratio_bin((tau / sigma).log10())] += 1;

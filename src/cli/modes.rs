@@ -13,7 +13,7 @@ use super::batch::{Failure, Test, run_to_end_with};
 use crate::analysis::biaxial::SIN_PHI;
 use crate::protocol::Stage;
 use crate::scene::{self, FieldPath, Scene, overrides};
-use crate::sim::BreakMode;
+use crate::sim::{BreakMode, FailureCriterion};
 
 /// A tension utilisation at or above this, at a shear failure, makes it a near tie between the
 /// two modes.
@@ -87,6 +87,15 @@ fn variants(base: &Scene) -> Vec<Variant> {
             set: vec![(
                 field("bonds", "glue_stiffness"),
                 toml::Value::String("modulus".to_owned()),
+            )],
+        });
+        list.push(Variant {
+            name: "the joint's normal stress in the Coulomb term (`bonds.criterion = \"coulomb-joint\"`)"
+                .to_owned(),
+            tests: "σ_nc of the shear criterion: the glue's own, or with the contact part's pressure on the edge",
+            set: vec![(
+                field("bonds", "criterion"),
+                toml::Value::String(FailureCriterion::CoulombJoint.name().to_owned()),
             )],
         });
     }

@@ -212,7 +212,8 @@ pub struct BondSpec {
     /// Whether bonds have the rotational spring K_θ = K_n·L_b³/12.
     #[serde(default = "default_true")]
     pub rotational: bool,
-    /// The failure criterion: `"coulomb-capped"` (default, the paper's).
+    /// The failure criterion: `"coulomb-capped"` (default, the paper's) or `"coulomb-joint"`
+    /// (the Coulomb term takes the contact part's pressure on the edge too).
     #[serde(default)]
     pub criterion: crate::sim::FailureCriterion,
     /// The load path: `"bond-only"` (default) or `"parallel"`.

@@ -71,6 +71,10 @@ pub struct BondStresses {
     pub sigma_bending: f64,
     /// Shear stress τ = |F_s|/(L_b·t), ≥ 0.
     pub tau: f64,
+    /// The pressure of a parallel bond's contact part over the whole edge, F_c/(L·t), Pa
+    /// (≥ 0; 0 for a bond-only bond, whose σ already carries the compression).
+    #[serde(default)]
+    pub contact_pressure: f64,
 }
 
 /// How close a bond is to each criterion: stress over strength (1 = failing).
@@ -125,35 +129,41 @@ pub enum FailureCriterion {
     /// τ/(c + μ_b·σ_nc) with the compressive normal stress σ_nc = −σ clamped to [−σ_t, σ_c].
     #[default]
     CoulombCapped,
+    /// `coulomb-joint`: as `coulomb-capped`, but the Coulomb term takes the joint's normal
+    /// stress, σ_nc = p_c − σ, with p_c the contact part's pressure on the edge (which presses
+    /// on the glue patch too, as confinement presses on a cemented rock joint), clamped alike.
+    /// For a bond-only bond p_c = 0 and it is `coulomb-capped`.
+    CoulombJoint,
 }
 
 impl FailureCriterion {
     /// Every criterion, in the order a scene's documentation lists them.
-    pub const ALL: [Self; 1] = [Self::CoulombCapped];
+    pub const ALL: [Self; 2] = [Self::CoulombCapped, Self::CoulombJoint];
 
     /// The criterion's name in scene files.
     pub fn name(self) -> &'static str {
         match self {
             Self::CoulombCapped => "coulomb-capped",
+            Self::CoulombJoint => "coulomb-joint",
         }
     }
 
     /// Stress over strength for each failure mode (1 = failing).
     pub fn utilisation(self, strength: &BondStrength, s: &BondStresses) -> Utilisation {
-        match self {
-            Self::CoulombCapped => {
-                let normal_compression = (-s.sigma).clamp(-strength.tensile, strength.compressive);
-                let shear_strength = strength.cohesion + strength.friction * normal_compression;
-                Utilisation {
-                    tension: (s.sigma + s.sigma_bending) / strength.tensile,
-                    compression: (-s.sigma + s.sigma_bending) / strength.compressive,
-                    shear: if shear_strength > 0.0 {
-                        s.tau / shear_strength
-                    } else {
-                        f64::INFINITY
-                    },
-                }
-            }
+        let normal_compression = match self {
+            Self::CoulombCapped => -s.sigma,
+            Self::CoulombJoint => s.contact_pressure - s.sigma,
+        }
+        .clamp(-strength.tensile, strength.compressive);
+        let shear_strength = strength.cohesion + strength.friction * normal_compression;
+        Utilisation {
+            tension: (s.sigma + s.sigma_bending) / strength.tensile,
+            compression: (-s.sigma + s.sigma_bending) / strength.compressive,
+            shear: if shear_strength > 0.0 {
+                s.tau / shear_strength
+            } else {
+                f64::INFINITY
+            },
         }
     }
 
@@ -618,6 +628,9 @@ impl Bond {
             sigma: load.normal_force / area,
             sigma_bending: 6.0 * load.moment.abs() / (width * width * thickness),
             tau: load.shear_force.abs() / area,
+            contact_pressure: load
+                .contact
+                .map_or(0.0, |c| c.normal_force / (self.length * thickness)),
         }
     }
 }
