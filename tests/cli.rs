@@ -367,6 +367,24 @@ fn mode_study_refuses_a_scene_without_bonds() {
     );
 }
 
+/// `calibrate` checks its arguments before running anything: a bracket that is not
+/// 0 < low < high ≤ 1, a bracket of three values, an unknown glue stiffness and a scene
+/// without bonds are each refused with the flag or the scene named.
+#[test]
+fn calibrate_refuses_bad_arguments_before_running() {
+    for (args, words) in [
+        (&["--bracket", "0.02,0.01"][..], "--bracket"),
+        (&["--bracket", "0.01,0.02,0.03"][..], "two patch fractions"),
+        (&["--glue", "epoxy"][..], "epoxy"),
+        (&["--scene", "paper-a-small"][..], "paper-a-small"),
+    ] {
+        let out = crumble(&[&["calibrate"][..], args].concat());
+        assert!(!out.status.success(), "{args:?} was accepted");
+        let stderr = text(&out.stderr);
+        assert!(stderr.contains(words), "{args:?}: {stderr}");
+    }
+}
+
 /// The steps of the files `prefix-<step>.ext` in `folder`, sorted.
 fn steps_of(folder: &std::path::Path, prefix: &str, ext: &str) -> Vec<u64> {
     let mut steps: Vec<u64> = std::fs::read_dir(folder)

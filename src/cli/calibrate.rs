@@ -29,20 +29,26 @@ const PAPER_SHEAR_AT_SHEAR_START: f64 = 0.35;
 const PAPER_TENSION_AT_END: f64 = 0.40;
 /// Widenings of the bracket allowed before giving up.
 const MAX_WIDENINGS: usize = 4;
-/// Steps a trial may take to reach shear. A sample whose glue mostly fails in compaction may
-/// not come to rest (its loose pieces keep moving, so compaction never ends): such a trial
-/// stops here and counts with the bonds broken by then, which exceed any target below them.
+/// How far above the target (a share of all bonds) a trial's broken share may climb before the
+/// trial stops: bonds never heal, so its share at the start of shear is above the target too,
+/// and the bisection needs no more. Such a sample is also the one whose loose pieces may keep
+/// compaction from ending.
+const STOP_ABOVE_TARGET: f64 = 0.15;
+/// Simulated time a trial may take to reach shear, in steps of the scene as given (its own
+/// bond model and time step): a trial whose stiffer glue lowers dt gets proportionally more
+/// steps, so that every trial is judged over the same simulated time. One that has not reached
+/// shear by then counts the bonds broken so far.
 const MAX_STEPS_TO_SHEAR: u64 = 150_000;
-/// Steps the whole test at the chosen λ may take (`paper-b` at the contact glue's λ ends after
-/// about 210,000): a test that has not ended by then is reported as such, with the trials.
-const MAX_STEPS_WHOLE_TEST: u64 = 1_200_000;
+/// Steps the whole test at the chosen λ may take. The test is not run when its estimate (the
+/// trial's steps to shear plus the shear stage's duration over dt) exceeds this.
+const MAX_STEPS_WHOLE_TEST: u64 = 1_500_000;
 
 /// The starting bracket of λ for a glue stiffness when `--bracket` is not given.
 ///
-/// - `contact`: the share falls steadily with λ; 0.005 breaks most bonds, 0.02 few.
-/// - `modulus`: the glue's spring grows with its patch area, so a wider patch also draws more
-///   load and the share is not monotone in λ at small λ (it dips near 0.02 and rises again to
-///   0.08). Above about 0.1 it falls steadily; the bracket lies on that branch.
+/// - `contact`: 0.005 breaks most bonds of `paper-b` before shear, 0.02 few.
+/// - `modulus`: the glue's spring grows with its patch (k̄·λ·L·t), so a given share needs a
+///   wider patch than with the contact glue; trials of an earlier calibration, cut off at a
+///   fixed number of steps, broke 91 % at 0.16 and 25 % at 0.32.
 pub fn default_bracket(glue: GlueStiffness) -> (f64, f64) {
     match glue {
         GlueStiffness::Contact => (0.005, 0.02),
@@ -79,8 +85,10 @@ struct Trial {
     broken: [usize; 3],
     /// The time step the scene used, s.
     dt: f64,
-    /// Steps to the start of shear.
+    /// Steps to the start of shear, or to where the trial stopped.
     steps: u64,
+    /// Where the trial stopped short of shear (the stage it was in and why), if it did.
+    stopped: Option<String>,
 }
 
 impl Trial {
@@ -201,9 +209,18 @@ fn calibrate(
     glue: GlueStiffness,
     options: &Options,
 ) -> Result<Calibration, String> {
+    let base_dt = scene::from_toml(origin, text)
+        .map_err(|e| e.to_string())?
+        .world
+        .params()
+        .dt;
+    let limits = |scene: &Scene| TrialLimits {
+        steps: (MAX_STEPS_TO_SHEAR as f64 * base_dt / scene.world.params().dt).ceil() as u64,
+        share: options.target + STOP_ABOVE_TARGET,
+    };
     let trial = |lambda: f64| -> Result<Trial, String> {
         let scene = parallel_scene(origin, text, glue, lambda)?;
-        let (trial, _) = run_to_shear(&scene, lambda)?;
+        let (trial, _) = run_to_shear(&scene, lambda, limits(&scene))?;
         eprintln!(
             "calibrate {}: λ = {lambda:.5}: {:.1} % broken at the start of shear",
             glue.name(),
@@ -259,12 +276,21 @@ fn calibrate(
     trials.sort_by(|a, b| a.lambda.total_cmp(&b.lambda));
     let scene = parallel_scene(origin, text, glue, chosen.lambda)?;
     let mut ratios = StressRatios::default();
-    let test = run_to_end_with(&scene, MAX_STEPS_WHOLE_TEST, |simulation| {
-        ratios = shear_start(simulation, chosen.lambda).1;
-    });
+    let estimate = whole_test_steps(&scene, &chosen);
+    let test = if estimate > MAX_STEPS_WHOLE_TEST {
+        Err(format!(
+            "at dt = {:.3e} s it would take about {estimate} steps, above the cap of \
+             {MAX_STEPS_WHOLE_TEST}",
+            chosen.dt
+        ))
+    } else {
+        run_to_end_with(&scene, MAX_STEPS_WHOLE_TEST, |simulation| {
+            ratios = shear_start(simulation, chosen.lambda).1;
+        })
+    };
     if ratios.bonds == 0 {
-        // The whole test stopped before shear: take the ratios where the trial stopped.
-        ratios = run_to_shear(&scene, chosen.lambda)?.1;
+        // The whole test did not reach shear: the ratios where the trial stopped.
+        ratios = run_to_shear(&scene, chosen.lambda, limits(&scene))?.1;
     }
     Ok(Calibration {
         glue,
@@ -276,20 +302,50 @@ fn calibrate(
     })
 }
 
+/// The steps the whole test of `scene` takes by estimate: the trial's steps to shear, then the
+/// shear stage's duration (its strain over its rate) over the time step.
+fn whole_test_steps(scene: &Scene, trial: &Trial) -> u64 {
+    let shear = scene.biaxial.as_ref().map_or(0.0, |(spec, _)| {
+        spec.max_axial_strain / spec.axial_strain_rate / trial.dt
+    });
+    trial.steps + shear.ceil() as u64
+}
+
+/// Where a trial stops short of shear.
+#[derive(Clone, Copy, Debug)]
+struct TrialLimits {
+    /// Steps.
+    steps: u64,
+    /// The broken share of all bonds.
+    share: f64,
+}
+
 /// Runs `scene` to its first step in shear: the trial, and the stress ratios of its intact
-/// bonds there (the end of confinement).
-fn run_to_shear(scene: &Scene, lambda: f64) -> Result<(Trial, StressRatios), String> {
+/// bonds there (the end of confinement). It stops short, with the bonds broken by then, at
+/// `limits`.
+fn run_to_shear(
+    scene: &Scene,
+    lambda: f64,
+    limits: TrialLimits,
+) -> Result<(Trial, StressRatios), String> {
     let mut simulation = Simulation::new(scene);
+    let bonds = simulation.world.bonds().len().max(1) as f64;
+    let mut stopped = None;
     loop {
         if simulation.finished() {
             return Err(format!("{}: the test ended before shear", scene.name));
         }
-        if simulation.world.step_count() >= MAX_STEPS_TO_SHEAR {
-            eprintln!(
-                "{}: no shear after {MAX_STEPS_TO_SHEAR} steps (still in {}); counting the bonds broken by then",
-                scene.name,
-                simulation.stage().map_or("none", |s| s.name())
-            );
+        let stage = simulation.stage().map_or("none", |s| s.name());
+        if simulation.world.step_count() >= limits.steps {
+            stopped = Some(format!("{stage}: no shear after {} steps", limits.steps));
+        } else if simulation.world.breaks().len() as f64 / bonds > limits.share {
+            stopped = Some(format!(
+                "{stage}: more than {:.0} % broken",
+                100.0 * limits.share
+            ));
+        }
+        if let Some(why) = &stopped {
+            eprintln!("{}: stopped in {why}", scene.name);
             break;
         }
         let recorded = simulation
@@ -300,7 +356,9 @@ fn run_to_shear(scene: &Scene, lambda: f64) -> Result<(Trial, StressRatios), Str
             break;
         }
     }
-    Ok(shear_start(&simulation, lambda))
+    let (mut trial, ratios) = shear_start(&simulation, lambda);
+    trial.stopped = stopped;
+    Ok((trial, ratios))
 }
 
 /// The trial's figures and the bond-stress ratios of `simulation` now.
@@ -318,6 +376,7 @@ fn shear_start(simulation: &Simulation, lambda: f64) -> (Trial, StressRatios) {
         broken,
         dt: world.params().dt,
         steps: world.step_count(),
+        stopped: None,
     };
     (trial, StressRatios::of(world))
 }
@@ -336,7 +395,11 @@ fn bond_only_ratios(origin: &str, text: &str) -> Result<StressRatios, String> {
     let text = overrides::apply(&table.to_string(), &assignments)?;
     let scene =
         scene::from_toml(&format!("{origin} bond-only"), &text).map_err(|e| e.to_string())?;
-    Ok(run_to_shear(&scene, 1.0)?.1)
+    let limits = TrialLimits {
+        steps: MAX_STEPS_TO_SHEAR,
+        share: f64::INFINITY,
+    };
+    Ok(run_to_shear(&scene, 1.0, limits)?.1)
 }
 
 /// Histograms over the intact bonds of log₁₀(τ/σ) and log₁₀(σ_b/τ): which criterion a bond
@@ -494,9 +557,14 @@ fn write_report(
          paper, the bonds broken at the start of shear as a share of all bonds: {paper:.0} % \
          (Fig. 5 as its text reads: about {paper_shear:.0} % in shear and {paper_tension:.0} % \
          in tension, none in compression). Every other figure below is a prediction of the \
-         model at the chosen λ, beside the paper's. A trial that has not reached shear after \
-         {max_trial} steps (its compaction does not end: loose pieces keep moving) counts the \
-         bonds broken by then.\n",
+         model at the chosen λ, beside the paper's.\n\n\
+         A trial stops short of shear, counting the bonds broken by then, once more than the \
+         target plus {margin:.0} points of its bonds have broken (bonds never heal, so its share \
+         at the start of shear would be above the target too; such a sample is also the one \
+         whose loose pieces can keep compaction from ending), or when it has run as long in \
+         simulated time as {max_trial} steps of the scene as given (a stiffer glue lowers dt and \
+         gets proportionally more steps). The whole test is run only if its estimate (steps to \
+         shear plus the shear stage's duration over dt) is at most {max_whole} steps.\n",
         scene = options.scene,
         target = options.target,
         iterations = options.iterations,
@@ -506,6 +574,8 @@ fn write_report(
         paper_shear = 100.0 * PAPER_SHEAR_AT_SHEAR_START,
         paper_tension = 100.0 * PAPER_TENSION_AT_SHEAR_START,
         max_trial = MAX_STEPS_TO_SHEAR,
+        margin = 100.0 * STOP_ABOVE_TARGET,
+        max_whole = MAX_STEPS_WHOLE_TEST,
     );
     for c in calibrations {
         write_calibration(&mut text, options, c);
@@ -570,8 +640,8 @@ fn write_calibration(text: &mut String, options: &Options, c: &Calibration) {
     let _ = writeln!(
         text,
         "## Glue stiffness `{}`\n\nStarting bracket λ = {} … {}, then {} bisections on log λ.\n\n\
-         | λ | dt, s | steps to shear | broken at the start of shear | tension / compression / shear |\n\
-         | --- | --- | --- | --- | --- |",
+         | λ | dt, s | steps | where it stopped | broken | tension / compression / shear |\n\
+         | --- | --- | --- | --- | --- | --- |",
         c.glue.name(),
         c.bracket.0,
         c.bracket.1,
@@ -585,10 +655,11 @@ fn write_calibration(text: &mut String, options: &Options, c: &Calibration) {
             .collect();
         let _ = writeln!(
             text,
-            "| {:.5} | {:.3e} | {} | {} | {} |",
+            "| {:.5} | {:.3e} | {} | {} | {} | {} |",
             t.lambda,
             t.dt,
             t.steps,
+            t.stopped.as_deref().unwrap_or("the start of shear"),
             percent(t.share() * t.bonds as f64, t.bonds as f64),
             modes.join(" / ")
         );
