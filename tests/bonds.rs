@@ -461,6 +461,7 @@ fn parallel(friction: f64) -> BondModel {
         patch_fraction: LAMBDA,
         friction,
         slip: 0.0,
+        end_stiffness: 0.5 * K,
     })
 }
 

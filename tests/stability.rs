@@ -106,7 +106,11 @@ fn step_guard_refuses_a_step_above_the_limit_and_names_the_body() {
 /// - dt above the a-priori dt_crit (1.1× and 2×) is refused by the scene, naming
 ///   `time.dt_fraction`; 0.5, 0.9 and 0.99× run;
 /// - the base sample, the one at σ₃ = 1 kPa and the one whose bonds cannot break close their
-///   energy balance within 1 % (no fracture to account for, or next to none);
+///   energy balance within 1 % (no fracture to account for, or next to none), and so do both
+///   runs of the energy-conserving overlap-potential law, whose bonds do break: the fracture
+///   ledger books what each failing bond's contact part hands to the ordinary contact;
+/// - at dt = 0.5 × dt_crit, the area-over-chord law's own error is at least 5× the potential
+///   law's on the same sample: what is left open there is the law, not the fracture ledger;
 /// - bonds of strength ≈ 0 all break, bonds of 1e12 Pa none;
 /// - the 20,000-body sample runs its steps.
 #[test]
@@ -147,7 +151,13 @@ fn stability_matrix_cases_end_or_stop_with_a_diagnosis() {
             outcome(runs)
         );
     }
-    for closes in ["base sample", "σ₃ = 1 kPa", "bond strength 1e12"] {
+    for closes in [
+        "base sample",
+        "σ₃ = 1 kPa",
+        "bond strength 1e12",
+        "overlap-potential contact law",
+        "overlap-potential contact law, dt = 0.5",
+    ] {
         match outcome(closes) {
             Outcome::Completed { energy_error, .. } => {
                 assert!(
@@ -158,6 +168,18 @@ fn stability_matrix_cases_end_or_stop_with_a_diagnosis() {
             other => panic!("{closes}: {other:?}"),
         }
     }
+    let energy_error = |name: &str| match outcome(name) {
+        Outcome::Completed { energy_error, .. } => *energy_error,
+        other => panic!("{name}: {other:?}"),
+    };
+    let (linear, potential) = (
+        energy_error("dt = 0.5"),
+        energy_error("overlap-potential contact law, dt = 0.5"),
+    );
+    assert!(
+        linear > 5.0 * potential,
+        "dt = 0.5: area-over-chord {linear}, overlap-potential {potential}"
+    );
     match outcome("bond strength ≈ 0") {
         Outcome::Completed { broken, .. } => assert_eq!(broken.0, broken.1),
         other => panic!("{other:?}"),

@@ -131,6 +131,10 @@ pub fn cases() -> Vec<Case> {
         "overlap-potential contact law",
         &["contact.law=\"overlap-potential\""],
     ));
+    cases.push(case(
+        "overlap-potential contact law, dt = 0.5 × dt_crit",
+        &["contact.law=\"overlap-potential\"", "time.dt_fraction=0.5"],
+    ));
     let mut large = case(
         "about 20,000 bodies (6,700 grains in a 40 m box)",
         &[

@@ -553,8 +553,13 @@ impl BondRule {
 
     /// The bond on a shared edge of length `length` whose line lies `distances` from the two
     /// pieces' centroids: its springs (for a parallel bond, the glue's, over the patch λ·L) and
-    /// its model.
-    fn springs(&self, length: f64, distances: (f64, f64)) -> (BondStiffness, BondModel) {
+    /// its model (a parallel bond's contact part with end springs `end_stiffness`, N/m).
+    fn springs(
+        &self,
+        length: f64,
+        distances: (f64, f64),
+        end_stiffness: f64,
+    ) -> (BondStiffness, BondModel) {
         match self.model {
             BondModelSpec::BondOnly => (
                 BondStiffness::for_length(self.normal, self.shear_ratio, self.rotational, length),
@@ -575,6 +580,7 @@ impl BondRule {
                         patch_fraction: self.patch_fraction,
                         friction: self.friction,
                         slip: 0.0,
+                        end_stiffness,
                     }),
                 )
             }
@@ -617,13 +623,27 @@ fn add_particle(
         };
         let (body_i, body_j) = (&world.bodies()[i as usize], &world.bodies()[j as usize]);
         let to_edge = |body: &SubParticle| (edge.midpoint() - body.position).dot(normal).abs();
+        let (vertices_i, vertices_j) = (
+            world.body_vertices(i as usize),
+            world.body_vertices(j as usize),
+        );
+        let end_stiffness = world.params().contact.face_end_spring(
+            (&vertices_i, body_i.position),
+            (&vertices_j, body_j.position),
+            normal,
+            edge.length(),
+        );
         let bond = Bond::new(
             (i, body_i),
             (j, body_j),
             edge.midpoint(),
             normal,
             edge.length(),
-            rule.springs(edge.length(), (to_edge(body_i), to_edge(body_j))),
+            rule.springs(
+                edge.length(),
+                (to_edge(body_i), to_edge(body_j)),
+                end_stiffness,
+            ),
             (rule.strength, rule.criterion),
         );
         world.add_bond(bond);

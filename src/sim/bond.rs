@@ -8,8 +8,9 @@
 //!   and the section stresses are over the whole edge (thickness t): σ = F_n/(L·t) (tension
 //!   positive), σ_b = 6|M|/(L²·t), τ = |F_s|/(L·t).
 //! - `parallel` (PFC's parallel bond): the pieces also touch through a *contact part* over the
-//!   whole edge — two compression-only normal springs k_n/2 at the edge's ends (so the pieces
-//!   rock and one end can lift off) and a tangential spring k_t with stored slip and Coulomb
+//!   whole edge — two compression-only normal springs k_e at the edge's ends (so the pieces
+//!   rock and one end can lift off), each half the face contact the contact law would make
+//!   over the edge (k_n/2 for area-over-chord) and a tangential spring k_t with stored slip and Coulomb
 //!   friction μ·F_c (μ the grains' material friction) — and the *glue* is a patch of width w = λ·L at the midpoint that
 //!   resists opening (tension only), sliding and rotation with its own springs, and whose stresses
 //!   are over the patch: σ = F_g/(w·t) ≥ 0, σ_b = 6|M_g|/(w²·t), τ = |S_g|/(w·t).
@@ -272,6 +273,10 @@ pub struct ParallelBond {
     /// Stored slip of the contact part's tangential spring, m: its elastic displacement is
     /// Δs − slip.
     pub slip: f64,
+    /// The normal spring at each end of the contact part, N/m: half the spring of the face
+    /// contact the contact law would make over the whole edge ([`ContactLaw::face_end_spring`]),
+    /// so that an edge closed by δ stores what the ordinary contact that takes over would.
+    pub end_stiffness: f64,
 }
 
 /// The contact part of a parallel bond under its current load.
@@ -476,7 +481,7 @@ impl Bond {
     }
 
     /// Parallel: the glue (tension-only normal spring on Δn, shear spring on Δs, rotational
-    /// spring on Δθ) beside the contact part (compression-only springs k_n/2 at the two edge
+    /// spring on Δθ) beside the contact part (compression-only springs k_e at the two edge
     /// ends, a tangential spring k_t on Δs − slip capped at μ·F_c).
     fn parallel_load(
         &self,
@@ -512,7 +517,7 @@ impl Bond {
 
     /// A parallel bond's contact part and its elastic energy: at each end e = ±L/2 along the
     /// edge, the closure −Δn_e of the two end points (which rock with Δθ) pushes j away with
-    /// (k_n/2)·max(−Δn_e, 0); the tangential spring −k_t·(Δs − slip) is capped at μ·F_c and the
+    /// k_e·max(−Δn_e, 0); the tangential spring −k_t·(Δs − slip) is capped at μ·F_c and the
     /// slip moves on by what exceeds the cap.
     fn contact_part(
         &self,
@@ -521,7 +526,7 @@ impl Bond {
         law: &ContactLaw,
         point: DVec2,
     ) -> (ContactPartLoad, f64) {
-        let end_spring = 0.5 * law.normal_stiffness;
+        let end_spring = parallel.end_stiffness;
         let half = 0.5 * self.length;
         let edge_i = DVec2::from_angle(k.angle_i).rotate(self.normal_i.perp());
         let edge_j = DVec2::from_angle(k.angle_i + k.rotation).rotate(self.normal_i.perp());
@@ -571,31 +576,37 @@ impl Bond {
 
     /// The stiffest translational spring (N/m) and the rotational stiffness (N·m/rad) of the
     /// bond, for the a-priori critical time step: bond-only, its own springs; parallel, the
-    /// glue and the contact part in parallel (normal k_n + K_n, shear k_t + K_s, rotation
-    /// k_n·L²/4 + K_θ from the two end springs at ±L/2).
+    /// glue and the contact part in parallel (normal 2k_e + K_n with k_e the end springs, shear
+    /// k_t + K_s, rotation 2k_e·(L/2)² + K_θ from the two end springs at ±L/2).
     pub fn springs(&self, law: &ContactLaw) -> (f64, f64) {
         let s = &self.stiffness;
         match self.model {
             BondModel::BondOnly => (s.normal.max(s.shear), s.rotational),
-            BondModel::Parallel(_) => (
-                (law.normal_stiffness + s.normal).max(law.tangential_stiffness + s.shear),
-                law.normal_stiffness * self.length * self.length / 4.0 + s.rotational,
+            BondModel::Parallel(p) => (
+                (2.0 * p.end_stiffness + s.normal).max(law.tangential_stiffness + s.shear),
+                self.end_rotation_spring(&p) + s.rotational,
             ),
         }
     }
 
+    /// The rotational stiffness of a parallel bond's two end springs at ±L/2, 2k_e·(L/2)²,
+    /// N·m/rad.
+    fn end_rotation_spring(&self, parallel: &ParallelBond) -> f64 {
+        0.5 * parallel.end_stiffness * self.length * self.length
+    }
+
     /// The springs that can act at once, for the stability limit: bond-only, its own;
-    /// parallel, in the normal direction the stiffer of the contact part (k_n, in compression)
-    /// and the glue (K_n, in tension) — never both —, in shear k_t + K_s, in rotation
-    /// k_n·L²/4 + K_θ.
+    /// parallel, in the normal direction the stiffer of the contact part (2k_e, in
+    /// compression) and the glue (K_n, in tension) — never both —, in shear k_t + K_s, in
+    /// rotation 2k_e·(L/2)² + K_θ.
     fn acting_springs(&self, law: &ContactLaw) -> BondStiffness {
         let s = self.stiffness;
         match self.model {
             BondModel::BondOnly => s,
-            BondModel::Parallel(_) => BondStiffness {
-                normal: law.normal_stiffness.max(s.normal),
+            BondModel::Parallel(p) => BondStiffness {
+                normal: (2.0 * p.end_stiffness).max(s.normal),
                 shear: law.tangential_stiffness + s.shear,
-                rotational: law.normal_stiffness * self.length * self.length / 4.0 + s.rotational,
+                rotational: self.end_rotation_spring(&p) + s.rotational,
             },
         }
     }

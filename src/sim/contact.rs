@@ -210,6 +210,29 @@ impl ContactLaw {
         (normal, tangential)
     }
 
+    /// Half the normal spring, N/m, of the face contact this law makes between body i and body
+    /// j (vertices and centroid each) over their common edge, whose outward normal from i is
+    /// `normal` and whose length is `length`: area-over-chord, k_n/2 (F = k_n·δ over any face);
+    /// overlap-potential, L·(κ_i + κ_j)/2 with κ the slopes of the two potentials on the fan
+    /// triangles of that edge (a face closed by δ stores ½·L·(κ_i + κ_j)·δ²).
+    pub fn face_end_spring(
+        &self,
+        body_i: (&[DVec2], DVec2),
+        body_j: (&[DVec2], DVec2),
+        normal: DVec2,
+        length: f64,
+    ) -> f64 {
+        match self.law {
+            NormalLaw::AreaOverChord => 0.5 * self.normal_stiffness,
+            NormalLaw::OverlapPotential => {
+                let slope = |(polygon, center): (&[DVec2], DVec2), outward: DVec2| {
+                    overlap_potential::edge_slope(polygon, center, self.normal_stiffness, outward)
+                };
+                0.5 * length * (slope(body_i, normal) + slope(body_j, -normal))
+            }
+        }
+    }
+
     /// The stiffest spring of the law, N/m: what the critical time step must resolve.
     pub fn stiffest_spring(&self) -> f64 {
         match self.law {

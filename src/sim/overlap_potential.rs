@@ -100,6 +100,20 @@ impl Field {
     }
 }
 
+/// The slope κ (N/m²) of the potential of a convex counter-clockwise polygon with centroid
+/// `center`, for the contact normal stiffness `normal_stiffness`, on the fan triangle of its
+/// edge whose outward normal is nearest `outward`.
+pub fn edge_slope(polygon: &[DVec2], center: DVec2, normal_stiffness: f64, outward: DVec2) -> f64 {
+    let field = Field::of(polygon, center, normal_stiffness);
+    (0..field.len)
+        .min_by(|&a, &b| {
+            field.inward[a]
+                .dot(outward)
+                .total_cmp(&field.inward[b].dot(outward))
+        })
+        .map_or(0.0, |k| field.slope[k])
+}
+
 /// Sums of the force density over the pieces of the overlap.
 #[derive(Default)]
 struct Resultant {

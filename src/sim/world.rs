@@ -9,7 +9,7 @@ use super::broadphase::{Aabb, CandidatePairs};
 use super::cluster::Clusters;
 use super::contact::{Contact, ContactLaw, pair_key};
 use super::energy::EnergyLedger;
-use super::geometry::{OverlapScratch, half_plane_overlap};
+use super::geometry::{OverlapScratch, convex_overlap, half_plane_overlap};
 use super::integrate::{Damping, damped_velocity, damped_velocity_vec};
 use super::phase::{Phase, PhaseObserver};
 use super::stability::{StabilityWatch, StepError};
@@ -889,7 +889,13 @@ impl World {
                 energy.friction += part.dissipated;
             }
             if response.failure.is_some() {
-                let handed_on = load.contact.map_or(0.0, |c| c.normal_energy);
+                // What stays elastic is what the ordinary contact that takes over stores now,
+                // up to what the contact part held; the rest of the bond's energy is fracture.
+                // Should the ordinary contact store more, the excess stays in the imbalance.
+                let handed_on = load.contact.map_or(0.0, |c| {
+                    c.normal_energy
+                        .min(self.ordinary_contact_energy(&self.bonds[response.bond]))
+                });
                 elastic += handed_on;
                 energy.fracture += load.energy - handed_on;
             } else {
@@ -902,6 +908,22 @@ impl World {
             energy.initial = kinetic + elastic;
         }
         energy
+    }
+
+    /// The normal energy of the ordinary contact the two pieces of `bond` would make at their
+    /// current poses, J (0 if they do not overlap).
+    fn ordinary_contact_energy(&self, bond: &Bond) -> f64 {
+        let (i, j) = (bond.i as usize, bond.j as usize);
+        let (vertices_i, vertices_j) = (self.vertices_of(i), self.vertices_of(j));
+        convex_overlap(vertices_i, vertices_j)
+            .and_then(|overlap| {
+                self.params.contact.frame_between_bodies(
+                    &overlap,
+                    (vertices_i, self.bodies[i].position),
+                    (vertices_j, self.bodies[j].position),
+                )
+            })
+            .map_or(0.0, |frame| frame.normal_energy)
     }
 
     /// Checks the new velocities: finite, no body moving more than a quarter of its radius in
