@@ -83,6 +83,54 @@ fn step_many(harness: &mut Harness<'_, CrumbleApp>, steps: u64) {
     run_until_paused_at(harness, target);
 }
 
+/// What each panel titled in `titles` has computed so far (`Panel::progress`).
+fn progress_of(harness: &Harness<'_, CrumbleApp>, titles: &[&str]) -> Vec<Option<u64>> {
+    titles
+        .iter()
+        .map(|title| {
+            harness
+                .state()
+                .panels
+                .iter()
+                .find(|slot| slot.panel.title() == *title)
+                .unwrap_or_else(|| panic!("no panel {title}"))
+                .panel
+                .progress()
+        })
+        .collect()
+}
+
+/// A closed panel computes nothing: with every panel closed, 300 steps of the default scene
+/// (history rows at 100, 200 and 300) leave the rose and the plot series as they were; opened,
+/// the rose is computed at step 300 and the plots take in every row, in the next frame.
+#[test]
+fn a_closed_panel_computes_nothing() {
+    let computing = ["Roses", "Plots"];
+    let mut harness = viewer();
+    for slot in &mut harness.state_mut().panels {
+        slot.open = false;
+    }
+    harness.run();
+    let before = progress_of(&harness, &computing);
+    step_many(&mut harness, 300);
+    harness.run();
+    assert_eq!(
+        progress_of(&harness, &computing),
+        before,
+        "closed panels computed"
+    );
+    for slot in &mut harness.state_mut().panels {
+        slot.open = true;
+    }
+    harness.run();
+    let rows = harness.state().simulation().history.rows().len() as u64;
+    assert_eq!(
+        progress_of(&harness, &computing),
+        vec![Some(300), Some(rows)],
+        "opened panels catch up"
+    );
+}
+
 /// Space starts the run (the worker steps on its own) and Space again pauses it (no more
 /// steps, however long the UI waits).
 #[test]

@@ -61,6 +61,14 @@ pub trait Panel {
 
     /// A new scene is on screen (a preset, a file, edits applied or a new seed).
     fn scene_changed(&mut self, _session: &Session) {}
+
+    /// How far the content it computes and keeps has been brought (the step of its last
+    /// rose, the history rows its plots hold), or `None` if it keeps none yet or computes
+    /// nothing of its own. Only [`Panel::show`] computes, and a closed panel is not shown, so
+    /// this does not move while the panel is closed.
+    fn progress(&self) -> Option<u64> {
+        None
+    }
 }
 
 /// A panel and whether it is open.

@@ -338,6 +338,10 @@ impl Panel for PlotPanel {
     }
 
     /// Draws the plot choice and the plots shown, side by side with their x axes linked.
+    fn progress(&self) -> Option<u64> {
+        self.cache.as_ref().map(|cache| cache.stage_rows as u64)
+    }
+
     fn show(&mut self, ui: &mut egui::Ui, view: &View<'_>, _commands: &mut Vec<Command>) {
         let history = &view.simulation.history;
         let offered: Vec<bool> = PLOT_KINDS

@@ -86,6 +86,10 @@ impl Panel for RosePanel {
     }
 
     /// Draws the bin slider, the three roses of the current contacts and their anisotropies.
+    fn progress(&self) -> Option<u64> {
+        self.computed_at()
+    }
+
     fn show(&mut self, ui: &mut egui::Ui, view: &View<'_>, _commands: &mut Vec<Command>) {
         ui.horizontal(|ui| {
             ui.strong("Roses");

@@ -425,7 +425,7 @@ impl ScenePanel {
 
     /// The preset combo box and its Load button.
     fn preset_chooser(&mut self, ui: &mut egui::Ui) -> Option<Result<Session, SceneError>> {
-        ui.label("Preset");
+        let label = ui.label("Preset");
         let mut load = false;
         ui.horizontal(|ui| {
             egui::ComboBox::from_id_salt("scene preset")
@@ -437,7 +437,9 @@ impl ScenePanel {
                                 ui.label(preset_description(preset));
                             });
                     }
-                });
+                })
+                .response
+                .labelled_by(label.id);
             load = ui.button("Load").clicked();
         });
         load.then(|| self.load_preset())
