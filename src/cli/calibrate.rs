@@ -222,9 +222,10 @@ fn calibrate(
         let scene = parallel_scene(origin, text, glue, lambda)?;
         let (trial, _) = run_to_shear(&scene, lambda, limits(&scene))?;
         eprintln!(
-            "calibrate {}: λ = {lambda:.5}: {:.1} % broken at the start of shear",
+            "calibrate {}: λ = {lambda:.5}: {:.1} % broken at {}",
             glue.name(),
-            100.0 * trial.share()
+            100.0 * trial.share(),
+            trial.stopped.as_deref().unwrap_or("the start of shear")
         );
         Ok(trial)
     };
