@@ -234,12 +234,15 @@ fn calibrate(
     let (mut low, mut high) = (trial(bracket.0)?, trial(bracket.1)?);
     let mut trials = vec![low.clone(), high.clone()];
     // A smaller λ breaks more: the bracket straddles the target when low breaks more than it.
+    // A widening moves the bracket on: the end that did not straddle becomes the other end.
     for _ in 0..MAX_WIDENINGS {
         if low.share() < target {
-            low = trial(low.lambda / 2.0)?;
+            high = low;
+            low = trial(high.lambda / 2.0)?;
             trials.push(low.clone());
         } else if high.share() > target {
-            high = trial((high.lambda * 2.0).min(1.0))?;
+            low = high;
+            high = trial((low.lambda * 2.0).min(1.0))?;
             trials.push(high.clone());
         } else {
             break;
