@@ -229,54 +229,9 @@ fn calibrate(
         );
         Ok(trial)
     };
-    let target = options.target;
     let bracket = options.bracket.unwrap_or(default_bracket(glue));
-    let (mut low, mut high) = (trial(bracket.0)?, trial(bracket.1)?);
-    let mut trials = vec![low.clone(), high.clone()];
-    // A smaller λ breaks more: the bracket straddles the target when low breaks more than it.
-    // A widening moves the bracket on: the end that did not straddle becomes the other end.
-    for _ in 0..MAX_WIDENINGS {
-        if low.share() < target {
-            high = low;
-            low = trial(high.lambda / 2.0)?;
-            trials.push(low.clone());
-        } else if high.share() > target {
-            low = high;
-            high = trial((low.lambda * 2.0).min(1.0))?;
-            trials.push(high.clone());
-        } else {
-            break;
-        }
-    }
-    if low.share() < target || high.share() > target {
-        return Err(format!(
-            "{}: no λ in [{}, {}] brackets a broken share of {:.1} % (they give {:.1} % and {:.1} %)",
-            glue.name(),
-            low.lambda,
-            high.lambda,
-            100.0 * target,
-            100.0 * low.share(),
-            100.0 * high.share()
-        ));
-    }
-    for _ in 0..options.iterations {
-        let middle = trial((low.lambda * high.lambda).sqrt())?;
-        trials.push(middle.clone());
-        if middle.share() >= target {
-            low = middle;
-        } else {
-            high = middle;
-        }
-    }
-    let chosen = trials
-        .iter()
-        .min_by(|a, b| {
-            (a.share() - target)
-                .abs()
-                .total_cmp(&(b.share() - target).abs())
-        })
-        .cloned()
-        .expect("at least two trials");
+    let (mut trials, chosen) = bisect(trial, bracket, options.target, options.iterations)
+        .map_err(|e| format!("{}: {e}", glue.name()))?;
     trials.sort_by(|a, b| a.lambda.total_cmp(&b.lambda));
     let scene = parallel_scene(origin, text, glue, chosen.lambda)?;
     let mut ratios = StressRatios::default();
@@ -304,6 +259,63 @@ fn calibrate(
         test,
         ratios,
     })
+}
+
+/// Bisects λ on log λ for the broken share `target`, from `bracket` (widened by factors of 2,
+/// the bracket moving on, until it straddles the target), with `iterations` bisections:
+/// every trial in the order run, and the one closest to the target. `trial` runs one λ.
+fn bisect(
+    mut trial: impl FnMut(f64) -> Result<Trial, String>,
+    bracket: (f64, f64),
+    target: f64,
+    iterations: usize,
+) -> Result<(Vec<Trial>, Trial), String> {
+    let (mut low, mut high) = (trial(bracket.0)?, trial(bracket.1)?);
+    let mut trials = vec![low.clone(), high.clone()];
+    // A smaller λ breaks more: the bracket straddles the target when low breaks more than it.
+    // A widening moves the bracket on: the end that did not straddle becomes the other end.
+    for _ in 0..MAX_WIDENINGS {
+        if low.share() < target {
+            high = low;
+            low = trial(high.lambda / 2.0)?;
+            trials.push(low.clone());
+        } else if high.share() > target {
+            low = high;
+            high = trial((low.lambda * 2.0).min(1.0))?;
+            trials.push(high.clone());
+        } else {
+            break;
+        }
+    }
+    if low.share() < target || high.share() > target {
+        return Err(format!(
+            "no λ in [{}, {}] brackets a broken share of {:.1} % (they give {:.1} % and {:.1} %)",
+            low.lambda,
+            high.lambda,
+            100.0 * target,
+            100.0 * low.share(),
+            100.0 * high.share()
+        ));
+    }
+    for _ in 0..iterations {
+        let middle = trial((low.lambda * high.lambda).sqrt())?;
+        trials.push(middle.clone());
+        if middle.share() >= target {
+            low = middle;
+        } else {
+            high = middle;
+        }
+    }
+    let chosen = trials
+        .iter()
+        .min_by(|a, b| {
+            (a.share() - target)
+                .abs()
+                .total_cmp(&(b.share() - target).abs())
+        })
+        .cloned()
+        .expect("at least two trials");
+    Ok((trials, chosen))
 }
 
 /// The steps the whole test of `scene` takes by estimate: the trial's steps to shear, then the
@@ -726,4 +738,66 @@ fn write_predictions(text: &mut String, c: &Calibration, test: &Test) {
         r1 = 100.0 * rate[1],
         r2 = 100.0 * rate[2],
     );
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A trial whose share falls with λ as 1000 bonds would under `share(λ)`.
+    fn synthetic(lambda: f64, share: impl Fn(f64) -> f64) -> Trial {
+        let bonds = 1000;
+        let broken = (share(lambda) * bonds as f64).round() as usize;
+        Trial {
+            lambda,
+            bonds,
+            broken: [0, 0, broken],
+            dt: 1e-4,
+            steps: 1,
+            stopped: None,
+        }
+    }
+
+    /// On a share that falls as 1/λ (48 % at λ = 0.05), from a bracket wholly above it
+    /// (0.005, 0.01): the bracket is widened upwards, moving on, until it straddles the
+    /// target, no λ is tried twice, and the chosen trial is within 2 points of 48 %.
+    #[test]
+    fn bisection_widens_without_repeating_a_trial_and_converges() {
+        let share = |lambda: f64| (0.024 / lambda).min(1.0);
+        let mut tried = Vec::new();
+        let (trials, chosen) = bisect(
+            |lambda| {
+                tried.push(lambda);
+                Ok(synthetic(lambda, share))
+            },
+            (0.005, 0.01),
+            0.48,
+            4,
+        )
+        .expect("the widened bracket straddles the target");
+        let mut distinct = tried.clone();
+        distinct.sort_by(f64::total_cmp);
+        distinct.dedup();
+        assert_eq!(
+            distinct.len(),
+            tried.len(),
+            "a λ was tried twice: {tried:?}"
+        );
+        assert_eq!(trials.len(), tried.len());
+        assert!(
+            (chosen.share() - 0.48).abs() < 0.02,
+            "chosen λ = {}: {}",
+            chosen.lambda,
+            chosen.share()
+        );
+    }
+
+    /// A share that never falls to the target within the widenings is an error naming the
+    /// bracket reached.
+    #[test]
+    fn bisection_without_a_straddling_bracket_fails() {
+        let error = bisect(|l| Ok(synthetic(l, |_| 0.9)), (0.01, 0.02), 0.48, 2)
+            .expect_err("no λ breaks less than 90 %");
+        assert!(error.contains("brackets"), "{error}");
+    }
 }
