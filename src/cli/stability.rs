@@ -81,6 +81,7 @@ pub fn cases() -> Vec<Case> {
     };
     let mut cases = vec![case("base sample (paper-b-small, 30 grains)", &[])];
     for fraction in ["0.5", "0.9", "0.99", "1.1", "2.0"] {
+        // "dt = 0.5 × dt_crit" is LAW_PAIR[0].
         cases.push(case(
             &format!("dt = {fraction} × dt_crit"),
             &[&format!("time.dt_fraction={fraction}")],
@@ -132,7 +133,7 @@ pub fn cases() -> Vec<Case> {
         &["contact.law=\"overlap-potential\""],
     ));
     cases.push(case(
-        "overlap-potential contact law, dt = 0.5 × dt_crit",
+        LAW_PAIR[1],
         &["contact.law=\"overlap-potential\"", "time.dt_fraction=0.5"],
     ));
     let mut large = case(
@@ -277,7 +278,50 @@ pub fn report(rows: &[Row]) -> String {
             row.seconds
         );
     }
+    text.push_str(&law_sentence(rows));
     text
+}
+
+/// The case names whose energy errors [`law_sentence`] sets side by side: the same time step
+/// under each normal law.
+const LAW_PAIR: [&str; 2] = [
+    "dt = 0.5 × dt_crit",
+    "overlap-potential contact law, dt = 0.5 × dt_crit",
+];
+
+/// A sentence on where the energy error of the area-over-chord law at dt = 0.5·dt_crit comes
+/// from, from the two runs that differ only in the law (empty if either did not complete).
+fn law_sentence(rows: &[Row]) -> String {
+    let completed = |name: &str| {
+        rows.iter()
+            .find_map(|r| match (&r.outcome, r.case.name == name) {
+                (
+                    Outcome::Completed {
+                        energy_error,
+                        broken,
+                        ..
+                    },
+                    true,
+                ) => Some((*energy_error, *broken)),
+                _ => None,
+            })
+    };
+    match (completed(LAW_PAIR[0]), completed(LAW_PAIR[1])) {
+        (Some((linear, broken_linear)), Some((potential, broken_potential))) => format!(
+            "\nAt dt = 0.5 × dt_crit the same sample's energy balance error is {:.2} % with the \
+             area-over-chord law ({} of {} bonds broken) and {:.3} % with the overlap-potential \
+             law ({} of {} broken): what is left open there is the area-over-chord law's own \
+             error (its force is not the gradient of an energy, so the work of every collision \
+             of the loose fragments leaves a little behind), not the fracture ledger's.\n",
+            100.0 * linear,
+            broken_linear.0,
+            broken_linear.1,
+            100.0 * potential,
+            broken_potential.0,
+            broken_potential.1
+        ),
+        _ => String::new(),
+    }
 }
 
 /// `crumble stability`: runs the matrix, prints each row and writes the report.
