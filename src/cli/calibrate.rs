@@ -482,7 +482,17 @@ impl StressRatios {
 
 /// The label of histogram bin `k` of [`RATIO_EDGES`].
 fn bin_label(k: usize) -> String {
-    let edge = |e: f64| format!("{}", 10f64.powf(e));
+    // Three significant digits: 0.316 and 3.16 for the half decades.
+    let edge = |e: f64| {
+        let value = 10f64.powf(e);
+        let decimals = (2.0 - value.log10().floor()).max(0.0) as usize;
+        let text = format!("{value:.decimals$}");
+        if text.contains('.') {
+            text.trim_end_matches('0').trim_end_matches('.').to_owned()
+        } else {
+            text
+        }
+    };
     match k {
         0 => format!("< {}", edge(RATIO_EDGES[0])),
         k if k == RATIO_EDGES.len() => format!("≥ {}", edge(RATIO_EDGES[k - 1])),
@@ -789,6 +799,26 @@ mod tests {
             "chosen λ = {}: {}",
             chosen.lambda,
             chosen.share()
+        );
+    }
+
+    /// The histogram's bins are labelled by their edges to three significant digits, with open
+    /// ends.
+    #[test]
+    fn ratio_bins_are_labelled_by_their_edges() {
+        let labels: Vec<String> = (0..=RATIO_EDGES.len()).map(bin_label).collect();
+        assert_eq!(
+            labels,
+            [
+                "< 0.01",
+                "0.01 – 0.1",
+                "0.1 – 0.316",
+                "0.316 – 1",
+                "1 – 3.16",
+                "3.16 – 10",
+                "10 – 100",
+                "≥ 100"
+            ]
         );
     }
 

@@ -392,16 +392,22 @@ fn fabric_checks(a: &Test, b: &Test) -> [Check; 2] {
             )
         })
         .collect();
+    let not_smaller: Vec<String> = anisotropies
+        .iter()
+        .filter(|&&(c, _)| mean_of(b, c) >= mean_of(a, c))
+        .map(|&(c, symbol)| format!("{symbol} (B/A = {:.2})", mean_of(b, c) / mean_of(a, c)))
+        .collect();
+    let anisotropy_check = Check::new(
+        "Anisotropies a, aₙ, aₜ smaller in B than in A",
+        format!("means over shear — {}", means.join("; ")),
+        Some(not_smaller.is_empty()),
+    );
     [
-        Check::new(
-            "Anisotropies a, aₙ, aₜ smaller in B than in A",
-            format!("means over shear — {}", means.join("; ")),
-            Some(
-                anisotropies
-                    .iter()
-                    .all(|&(c, _)| mean_of(b, c) < mean_of(a, c)),
-            ),
-        ),
+        if not_smaller.is_empty() {
+            anisotropy_check
+        } else {
+            anisotropy_check.because(format!("not smaller in B: {}", not_smaller.join(", ")))
+        },
         Check::new(
             format!(
                 "The stress–force–fabric estimate tracks the measured sin φ (mean \\|difference\\| \
@@ -655,6 +661,49 @@ mod tests {
             gradations: Vec::new(),
             failures: Vec::new(),
         }
+    }
+
+    /// A test whose shear stage has two history rows with these mean anisotropies a, aₙ, aₜ
+    /// (and sin φ equal to its estimate).
+    fn fabric_test([a, a_n, a_t]: [f64; 3]) -> Test {
+        let names = [STAGE, AXIAL_STRAIN, A, A_N, A_T, SIN_PHI, SIN_PHI_SFF];
+        let columns = names
+            .into_iter()
+            .map(|name| ColumnInfo {
+                name: name.into(),
+                unit: "",
+                doc: "".into(),
+            })
+            .collect();
+        let mut history = History::new(columns);
+        for strain in [0.0, 0.1] {
+            let row = vec![Stage::Shear as u8 as f64, strain, a, a_n, a_t, 0.5, 0.5];
+            history.push(row, Some(Stage::Shear));
+        }
+        Test {
+            name: "synthetic".to_owned(),
+            strength: BondStrength::PAPER,
+            history,
+            pairs_at_shear_start: None,
+            gradations: Vec::new(),
+            failures: Vec::new(),
+        }
+    }
+
+    /// The anisotropy statement agrees only when all three are smaller in B; when it does not,
+    /// the reason names each one that is not, with its ratio B/A.
+    #[test]
+    fn anisotropy_reason_names_what_is_not_smaller() {
+        let a = fabric_test([0.1, 0.5, 0.3]);
+        let smaller = fabric_checks(&a, &fabric_test([0.05, 0.4, 0.2]));
+        assert_eq!(smaller[0].verdict, Some(true));
+        assert!(smaller[0].reason.is_empty(), "{}", smaller[0].reason);
+        let mixed = fabric_checks(&a, &fabric_test([0.14, 0.4, 0.36]));
+        assert_eq!(mixed[0].verdict, Some(false));
+        assert_eq!(
+            mixed[0].reason,
+            "not smaller in B: a (B/A = 1.40), aₜ (B/A = 1.20)"
+        );
     }
 
     fn verdicts(checks: &[Check]) -> Vec<Option<bool>> {
