@@ -39,9 +39,10 @@ const STOP_ABOVE_TARGET: f64 = 0.15;
 /// steps, so that every trial is judged over the same simulated time. One that has not reached
 /// shear by then counts the bonds broken so far.
 const MAX_STEPS_TO_SHEAR: u64 = 150_000;
-/// Steps the whole test at the chosen λ may take. The test is not run when its estimate (the
-/// trial's steps to shear plus the shear stage's duration over dt) exceeds this.
-const MAX_STEPS_WHOLE_TEST: u64 = 1_500_000;
+/// Steps the whole test at the chosen λ may take unless `--whole-test-steps` says otherwise.
+/// The test is not run when its estimate (the trial's steps to shear plus the shear stage's
+/// duration over dt) exceeds the cap.
+pub const MAX_STEPS_WHOLE_TEST: u64 = 1_500_000;
 
 /// The starting bracket of λ for a glue stiffness when `--bracket` is not given.
 ///
@@ -68,6 +69,8 @@ pub struct Options {
     pub bracket: Option<(f64, f64)>,
     /// Bisection steps after the bracket straddles the target.
     pub iterations: usize,
+    /// The most steps the whole test at the chosen λ may take.
+    pub whole_test_steps: u64,
     /// The glue stiffnesses to calibrate, each on its own thread.
     pub glues: Vec<GlueStiffness>,
     /// The Markdown report.
@@ -235,15 +238,16 @@ fn calibrate(
     trials.sort_by(|a, b| a.lambda.total_cmp(&b.lambda));
     let scene = parallel_scene(origin, text, glue, chosen.lambda)?;
     let mut ratios = StressRatios::default();
-    let estimate = whole_test_steps(&scene, &chosen);
-    let test = if estimate > MAX_STEPS_WHOLE_TEST {
+    let estimate = estimated_whole_test_steps(&scene, &chosen);
+    let cap = options.whole_test_steps;
+    let test = if estimate > cap {
         Err(format!(
             "at dt = {:.3e} s it would take about {estimate} steps, above the cap of \
-             {MAX_STEPS_WHOLE_TEST}",
+             {cap}",
             chosen.dt
         ))
     } else {
-        run_to_end_with(&scene, MAX_STEPS_WHOLE_TEST, |simulation| {
+        run_to_end_with(&scene, cap, |simulation| {
             ratios = shear_start(simulation, chosen.lambda).1;
         })
     };
@@ -320,7 +324,7 @@ fn bisect(
 
 /// The steps the whole test of `scene` takes by estimate: the trial's steps to shear, then the
 /// shear stage's duration (its strain over its rate) over the time step.
-fn whole_test_steps(scene: &Scene, trial: &Trial) -> u64 {
+fn estimated_whole_test_steps(scene: &Scene, trial: &Trial) -> u64 {
     let shear = scene.biaxial.as_ref().map_or(0.0, |(spec, _)| {
         spec.max_axial_strain / spec.axial_strain_rate / trial.dt
     });
@@ -572,12 +576,17 @@ fn write_report(
         .bracket
         .map(|(low, high)| format!(" --bracket {low},{high}"))
         .unwrap_or_default();
+    let cap = if options.whole_test_steps == MAX_STEPS_WHOLE_TEST {
+        String::new()
+    } else {
+        format!(" --whole-test-steps {}", options.whole_test_steps)
+    };
     let mut text = String::new();
     let _ = writeln!(
         text,
         "# Calibration of the parallel bond's patch fraction λ on `{scene}`\n\n\
          Written by `cargo run --release -- calibrate --scene {scene} --target {target}\
-         {bracket} --iterations {iterations} --glue {glues} --report {report}`.\n\n\
+         {bracket} --iterations {iterations}{cap} --glue {glues} --report {report}`.\n\n\
          The parallel bond (docs/ARCHITECTURE.md, \"Bonds\") has one free parameter, the \
          fraction λ of the common edge that is glued. It is bisected on one number of the \
          paper, the bonds broken at the start of shear as a share of all bonds: {paper:.0} % \
@@ -601,7 +610,7 @@ fn write_report(
         paper_tension = 100.0 * PAPER_TENSION_AT_SHEAR_START,
         max_trial = MAX_STEPS_TO_SHEAR,
         margin = 100.0 * STOP_ABOVE_TARGET,
-        max_whole = MAX_STEPS_WHOLE_TEST,
+        max_whole = options.whole_test_steps,
     );
     for c in calibrations {
         write_calibration(&mut text, options, c);

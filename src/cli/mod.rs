@@ -207,6 +207,10 @@ pub enum Command {
         /// Bisection steps once the bracket straddles the target.
         #[arg(long, default_value_t = 4)]
         iterations: usize,
+        /// The most steps the whole test at the chosen λ may take (it is skipped, and the
+        /// report says so, when its estimate is above this).
+        #[arg(long, default_value_t = calibrate::MAX_STEPS_WHOLE_TEST)]
+        whole_test_steps: u64,
         /// The glue stiffnesses to calibrate (contact, modulus), comma-separated.
         #[arg(long, value_delimiter = ',', default_value = "contact,modulus")]
         glue: Vec<String>,
@@ -450,6 +454,7 @@ pub fn execute(command: Command) -> Result<(), String> {
             target,
             bracket,
             iterations,
+            whole_test_steps,
             glue,
             report,
         } => {
@@ -479,6 +484,7 @@ pub fn execute(command: Command) -> Result<(), String> {
                 target,
                 bracket,
                 iterations,
+                whole_test_steps,
                 glues,
                 report,
             })
