@@ -640,17 +640,28 @@ mod tests {
             broken_name(BreakMode::Shear),
             BOND_UTILISATION_MAX.to_owned(),
         ];
+        let rows = rows
+            .iter()
+            .map(|&(stage, strain, [t, c, s], utilisation)| {
+                let row = vec![stage as u8 as f64, strain, 100.0, t, c, s, utilisation];
+                (stage, row)
+            })
+            .collect();
+        test_with(&names, rows)
+    }
+
+    /// A test whose history has the columns `names` and the rows `rows` (stage, values).
+    fn test_with(names: &[impl AsRef<str>], rows: Vec<(Stage, Vec<f64>)>) -> Test {
         let columns = names
-            .into_iter()
+            .iter()
             .map(|name| ColumnInfo {
-                name: name.into(),
+                name: name.as_ref().to_owned().into(),
                 unit: "",
                 doc: "".into(),
             })
             .collect();
         let mut history = History::new(columns);
-        for &(stage, strain, [t, c, s], utilisation) in rows {
-            let row = vec![stage as u8 as f64, strain, 100.0, t, c, s, utilisation];
+        for (stage, row) in rows {
             history.push(row, Some(stage));
         }
         Test {
@@ -667,27 +678,13 @@ mod tests {
     /// (and sin φ equal to its estimate).
     fn fabric_test([a, a_n, a_t]: [f64; 3]) -> Test {
         let names = [STAGE, AXIAL_STRAIN, A, A_N, A_T, SIN_PHI, SIN_PHI_SFF];
-        let columns = names
-            .into_iter()
-            .map(|name| ColumnInfo {
-                name: name.into(),
-                unit: "",
-                doc: "".into(),
+        let rows = [0.0, 0.1]
+            .map(|strain| {
+                let row = vec![Stage::Shear as u8 as f64, strain, a, a_n, a_t, 0.5, 0.5];
+                (Stage::Shear, row)
             })
-            .collect();
-        let mut history = History::new(columns);
-        for strain in [0.0, 0.1] {
-            let row = vec![Stage::Shear as u8 as f64, strain, a, a_n, a_t, 0.5, 0.5];
-            history.push(row, Some(Stage::Shear));
-        }
-        Test {
-            name: "synthetic".to_owned(),
-            strength: BondStrength::PAPER,
-            history,
-            pairs_at_shear_start: None,
-            gradations: Vec::new(),
-            failures: Vec::new(),
-        }
+            .to_vec();
+        test_with(&names, rows)
     }
 
     /// The anisotropy statement agrees only when all three are smaller in B; when it does not,
