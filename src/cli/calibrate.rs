@@ -48,8 +48,8 @@ pub const MAX_STEPS_WHOLE_TEST: u64 = 1_500_000;
 ///
 /// - `contact`: 0.005 breaks most bonds of `paper-b` before shear, 0.02 few.
 /// - `modulus`: the glue's spring grows with its patch (k̄·λ·L·t), so a given share needs a
-///   wider patch than with the contact glue; trials of an earlier calibration, cut off at a
-///   fixed number of steps, broke 91 % at 0.16 and 25 % at 0.32.
+///   wider patch than with the contact glue: on `paper-b` the target lies between 0.16 and
+///   0.32 (docs/calibration.md).
 pub fn default_bracket(glue: GlueStiffness) -> (f64, f64) {
     match glue {
         GlueStiffness::Contact => (0.005, 0.02),
