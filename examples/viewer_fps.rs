@@ -61,11 +61,27 @@ impl eframe::App for Measured {
         }
     }
 
+    fn clear_color(&self, visuals: &egui::Visuals) -> [f32; 4] {
+        // The empty window's central panel covers the whole of it.
+        self.viewer
+            .as_ref()
+            .map_or([0.0; 4], |viewer| viewer.clear_color(visuals))
+    }
+
     fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
         match &mut self.viewer {
             Some(viewer) => viewer.ui(ui, frame),
             None => {
-                egui::CentralPanel::default().show(ui, |ui| ui.label("empty window"));
+                if std::env::var("VARIANT").as_deref() == Ok("side") {
+                    egui::Panel::right("r")
+                        .exact_size(320.0)
+                        .show(ui, |ui| ui.label("side"));
+                }
+                if std::env::var("VARIANT").as_deref() == Ok("none") {
+                    ui.label("nothing");
+                } else {
+                    egui::CentralPanel::default().show(ui, |ui| ui.label("empty window"));
+                }
             }
         }
         let step = self

@@ -19,6 +19,7 @@ use crumble::app::session::{Banner, Session};
 use crumble::draw::{DrawList, Extent};
 use crumble::sim::snapshot::state_hash;
 use crumble::simulation::Simulation;
+use eframe::App as _;
 use egui::accesskit::Role;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
@@ -393,6 +394,10 @@ fn click_at(harness: &mut Harness<'_, CrumbleApp>, at: egui::Pos2) {
 
 /// Hides what depends on the machine (steps/s, fps, frame time) and compares the window with
 /// `tests/snapshots/NAME.png`. The tolerance is set once, in `kittest.toml`.
+///
+/// kittest renders over a transparent target, where eframe clears the window to the viewer's
+/// clear colour (its background: the panels are unfilled), so the render is composited over
+/// that colour first, as the blending eframe's renderer does (premultiplied, gamma space).
 fn snapshot(harness: &mut Harness<'_, CrumbleApp>, name: &str) {
     for label in ["steps/s", "fps", "frame CPU"] {
         if let Some(node) = harness.query_by_label_contains(label) {
@@ -400,7 +405,19 @@ fn snapshot(harness: &mut Harness<'_, CrumbleApp>, name: &str) {
             harness.mask(rect);
         }
     }
-    harness.snapshot(name);
+    let clear = harness
+        .state()
+        .clear_color(&harness.ctx.global_style().visuals);
+    let mut image = harness.render().expect("the window renders off-screen");
+    for pixel in image.pixels_mut() {
+        let cover = 1.0 - f32::from(pixel[3]) / 255.0;
+        for (channel, background) in pixel.0.iter_mut().zip(clear) {
+            *channel = (f32::from(*channel) + 255.0 * background * cover).round() as u8;
+        }
+    }
+    if let Err(error) = egui_kittest::try_image_snapshot(&image, name) {
+        panic!("{error}");
+    }
 }
 
 /// The viewer on `simulation` (of the scene on screen, run headless to the state wanted),

@@ -300,7 +300,20 @@ fn speed_control(ui: &mut egui::Ui, speed: Speed) -> Option<Speed> {
     (chosen != speed).then_some(chosen)
 }
 
+/// A panel's frame without its fill. The window's background is the clear colour
+/// ([`CrumbleApp`]'s `clear_color`, the panels' own colour), which a renderer clears for
+/// nothing, while a filled panel costs a software rasteriser one shaded pixel for each pixel it
+/// covers: with Mesa on a machine without a GPU, a full-window fill halves the frame rate
+/// (`docs/viewer-fps.md`).
+pub(crate) fn unfilled(frame: egui::Frame) -> egui::Frame {
+    frame.fill(egui::Color32::TRANSPARENT)
+}
+
 impl eframe::App for CrumbleApp {
+    fn clear_color(&self, visuals: &egui::Visuals) -> [f32; 4] {
+        visuals.panel_fill.to_normalized_gamma_f32()
+    }
+
     fn logic(&mut self, ctx: &egui::Context, frame: &mut eframe::Frame) {
         if !ctx.egui_wants_keyboard_input() {
             for command in ctx.input(command::pressed) {
@@ -315,8 +328,11 @@ impl eframe::App for CrumbleApp {
 
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         let mut commands = Vec::new();
-        egui::Panel::top("run").show(ui, |ui| self.top_bar(ui, &mut commands));
-        egui::Panel::bottom("status").show(ui, |ui| {
+        let bar = unfilled(egui::Frame::side_top_panel(ui.style()));
+        egui::Panel::top("run")
+            .frame(bar)
+            .show(ui, |ui| self.top_bar(ui, &mut commands));
+        egui::Panel::bottom("status").frame(bar).show(ui, |ui| {
             status::show(
                 ui,
                 self.runner.simulation(),
@@ -331,7 +347,8 @@ impl eframe::App for CrumbleApp {
             selection: self.canvas.selection,
         };
         panel::show_docked(ui, &mut self.panels, &view, &mut commands);
-        egui::CentralPanel::default().show(ui, |ui| {
+        let centre = unfilled(egui::Frame::central_panel(ui.style()));
+        egui::CentralPanel::default().frame(centre).show(ui, |ui| {
             banner(ui, self.session.banner.as_ref(), &mut commands);
             self.canvas.show(
                 ui,

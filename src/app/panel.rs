@@ -119,23 +119,27 @@ pub fn show_docked(
             Dock::Right => egui::Panel::right("right panels"),
             Dock::Bottom => egui::Panel::bottom("bottom panels").resizable(true),
         };
-        panel.default_size(dock.default_size()).show(ui, |ui| {
-            let show = |ui: &mut egui::Ui| {
-                for (index, slot) in open.enumerate() {
-                    if index > 0 {
-                        ui.separator();
+        let frame = super::unfilled(egui::Frame::side_top_panel(ui.style()));
+        panel
+            .frame(frame)
+            .default_size(dock.default_size())
+            .show(ui, |ui| {
+                let show = |ui: &mut egui::Ui| {
+                    for (index, slot) in open.enumerate() {
+                        if index > 0 {
+                            ui.separator();
+                        }
+                        slot.panel.show(ui, view, commands);
                     }
-                    slot.panel.show(ui, view, commands);
+                };
+                // Plots fill the height they are given; the side panels scroll.
+                match dock {
+                    Dock::Bottom => show(ui),
+                    Dock::Left | Dock::Right => {
+                        egui::ScrollArea::vertical().show(ui, show);
+                    }
                 }
-            };
-            // Plots fill the height they are given; the side panels scroll.
-            match dock {
-                Dock::Bottom => show(ui),
-                Dock::Left | Dock::Right => {
-                    egui::ScrollArea::vertical().show(ui, show);
-                }
-            }
-        });
+            });
     }
 }
 
