@@ -2,7 +2,8 @@
 # Builds the web viewer, serves it on 127.0.0.1, loads it in headless Chromium running the
 # default scene (`?run=20`: 20 steps a frame), and checks that it started and kept running (the
 # page's message stays hidden: no start failure, no panic) and drew (the screenshot is far
-# from blank). Needs python3 and chromium.
+# from blank), then runs `?bench` (web/bench.sh: it fails below 500 steps/s). Needs python3
+# and chromium.
 # Usage: web/smoke-test.sh [SCREENSHOT.png]   (default /tmp/web.png)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -39,3 +40,7 @@ fi
 echo "the viewer started and ran without a panic (the page's message is hidden)"
 python3 web/png_check.py "$shot"
 echo "screenshot: $shot"
+
+# The web viewer's speed: `?bench` in real time, the default scene at max speed for 10 s
+# (web/bench.sh prints its line and fails below its floor, 500 steps/s).
+web/bench.sh

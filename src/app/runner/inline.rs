@@ -1,6 +1,7 @@
-//! The web's runner (one thread): the simulation advances inside each frame, for at most a
-//! [`FrameBudget`] of wall-clock time that adapts to the measured frame time, so that the
-//! frame rate holds near [`FrameBudget::TARGET_FRAME_S`] whatever the drawing costs.
+//! The web's runner (one thread): the simulation advances inside each frame, for a
+//! [`FrameBudget`] of wall-clock time that adapts to the measured frame time: the frame rate
+//! holds near [`FrameBudget::TARGET_FRAME_S`] while drawing is cheap, and stepping gets half of
+//! each frame when it is not (a software renderer).
 //!
 //! Every step is [`take_step`], the step a headless run takes.
 
@@ -15,7 +16,10 @@ use crate::simulation::Simulation;
 
 /// The time a frame may spend stepping: what is left of a target frame time once the rest of
 /// the frame (the UI, tessellation, the browser's drawing) is paid for, as measured over the
-/// last frames.
+/// last frames, and never less than that rest itself. Where drawing alone takes more than half
+/// the target (WebGL drawn by the CPU, as in a browser without a GPU), the target cannot be
+/// held, and the run gets half of each frame rather than crawling at a fixed least budget
+/// (`docs/viewer-fps.md` has the web viewer's measured rates).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FrameBudget {
     /// The smoothed time of a frame apart from its stepping, s.
@@ -25,15 +29,15 @@ pub struct FrameBudget {
 impl FrameBudget {
     /// The frame time aimed at, s (25 frames per second).
     pub const TARGET_FRAME_S: f64 = 0.040;
-    /// The least a frame steps for, s, however slow the drawing.
-    pub const MIN_S: f64 = 0.004;
+    /// The most a frame steps for, s, however slow the drawing: the UI answers within it.
+    pub const MAX_S: f64 = 0.250;
     /// Weight of the newest frame in the smoothed rest of the frame.
     const SMOOTHING: f64 = 0.2;
 
-    /// The budget until the first frames are measured: 12 ms.
+    /// The budget until the first frames are measured: half the target frame.
     pub fn new() -> Self {
         Self {
-            rest_s: Self::TARGET_FRAME_S - 0.012,
+            rest_s: 0.5 * Self::TARGET_FRAME_S,
         }
     }
 
@@ -47,7 +51,9 @@ impl FrameBudget {
 
     /// How long the next frame may step, s.
     pub fn seconds(&self) -> f64 {
-        (Self::TARGET_FRAME_S - self.rest_s).clamp(Self::MIN_S, Self::TARGET_FRAME_S)
+        (Self::TARGET_FRAME_S - self.rest_s)
+            .max(self.rest_s)
+            .min(Self::MAX_S)
     }
 }
 
@@ -184,29 +190,28 @@ mod tests {
     use crate::scene;
     use crate::sim::snapshot::state_hash;
 
-    #[test]
-    fn the_budget_is_what_the_rest_of_the_frame_leaves() {
+    /// The budget after many frames whose drawing (the rest of the frame) took `rest_s`.
+    fn settled(rest_s: f64) -> f64 {
         let mut budget = FrameBudget::new();
-        assert!((budget.seconds() - 0.012).abs() < 1e-12);
-        // Frames of 40 ms of which 10 ms stepping: the rest (30 ms) leaves 10 ms.
-        for _ in 0..100 {
-            budget.observe(0.040, 0.010);
+        for _ in 0..200 {
+            budget.observe(rest_s + 0.001, 0.001);
         }
-        assert!(
-            (budget.seconds() - 0.010).abs() < 1e-6,
-            "{}",
-            budget.seconds()
-        );
-        // Drawing slower than the target frame: the least budget.
-        for _ in 0..100 {
-            budget.observe(0.100, 0.004);
-        }
-        assert_eq!(budget.seconds(), FrameBudget::MIN_S);
-        // Drawing that costs nothing: the whole target frame.
-        for _ in 0..100 {
-            budget.observe(0.002, 0.002);
-        }
-        assert!((budget.seconds() - FrameBudget::TARGET_FRAME_S).abs() < 1e-6);
+        budget.seconds()
+    }
+
+    #[test]
+    fn the_budget_is_what_the_rest_of_the_frame_leaves_or_half_the_frame() {
+        let close = |a: f64, b: f64| (a - b).abs() < 1e-6;
+        assert!(close(FrameBudget::new().seconds(), 0.020));
+        // Cheap drawing: the target frame time holds (10 ms drawing leaves 30 ms).
+        assert!(close(settled(0.010), 0.030), "{}", settled(0.010));
+        assert!(close(settled(0.0), FrameBudget::TARGET_FRAME_S));
+        // Drawing of more than half the target: stepping takes as long as drawing, so half
+        // of each frame steps (the frame rate falls below the target).
+        assert!(close(settled(0.030), 0.030), "{}", settled(0.030));
+        assert!(close(settled(0.190), 0.190), "{}", settled(0.190));
+        // However slow the drawing, a frame steps no longer than the cap.
+        assert_eq!(settled(2.0), FrameBudget::MAX_S);
     }
 
     #[test]
