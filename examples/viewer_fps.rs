@@ -72,16 +72,7 @@ impl eframe::App for Measured {
         match &mut self.viewer {
             Some(viewer) => viewer.ui(ui, frame),
             None => {
-                if std::env::var("VARIANT").as_deref() == Ok("side") {
-                    egui::Panel::right("r")
-                        .exact_size(320.0)
-                        .show(ui, |ui| ui.label("side"));
-                }
-                if std::env::var("VARIANT").as_deref() == Ok("none") {
-                    ui.label("nothing");
-                } else {
-                    egui::CentralPanel::default().show(ui, |ui| ui.label("empty window"));
-                }
+                egui::CentralPanel::default().show(ui, |ui| ui.label("empty window"));
             }
         }
         let step = self
