@@ -220,9 +220,16 @@ fn main() -> Result<(), String> {
         }
         None => String::new(),
     };
+    let command = format!(
+        "{}`xvfb-run -s \"-screen 0 1280x800x24\" cargo run --release --example viewer_fps -- {}`",
+        value("--web-bench").map_or(String::new(), |path| format!(
+            "`web/build.sh && web/bench.sh {path}`, then "
+        )),
+        args.join(" ")
+    );
     let report = format!(
         "# Viewer speed\n\n\
-         Written by `xvfb-run -s \"-screen 0 1280x800x24\" cargo run --release --example viewer_fps -- --report docs/viewer-fps.md` \
+         Written by {command} \
          on a machine of {cores} cores: each window 1280 × 800, repainting continuously for {seconds} s, each run in a process of its own, one after the other.\n\n\
          | run | frames per second | simulation steps per second |\n| --- | ---: | ---: |\n\
          | headless: the default scene stepped with no window | | {:.0} |\n\
