@@ -651,50 +651,55 @@ impl World {
         )
     }
 
-    /// Contacts between bodies and walls, sorted by (body, wall).
+    /// Contacts between bodies and walls, sorted by (body, wall), each carrying its tangential
+    /// force over from the previous step (matched by pair). Bodies are taken on all threads,
+    /// in order.
     fn detect_wall_contacts(&self, dt: f64) -> Vec<Contact> {
         let law = self.params.contact;
-        let mut contacts = Vec::new();
-        let mut previous = self.wall_contacts.iter().peekable();
-        for (b, body) in self.bodies.iter().enumerate() {
-            for (w, wall) in self.walls.iter().enumerate() {
-                if wall.distance(body.position) > body.radius {
-                    continue;
+        let previous = &self.wall_contacts;
+        let indices: Vec<u32> = (0..self.bodies.len() as u32).collect();
+        let per_body = map_in_order(
+            &indices,
+            || (),
+            |_, &b| {
+                let body = &self.bodies[b as usize];
+                let vertices = self.vertices_of(b as usize);
+                let mut touching = Vec::new();
+                for (w, wall) in self.walls.iter().enumerate() {
+                    if wall.distance(body.position) > body.radius {
+                        continue;
+                    }
+                    let Some(overlap) = half_plane_overlap(vertices, wall.point, wall.normal)
+                    else {
+                        continue;
+                    };
+                    let Some(frame) = law.frame_with_wall(
+                        &overlap,
+                        (vertices, body.position),
+                        wall.point,
+                        wall.normal,
+                    ) else {
+                        continue;
+                    };
+                    let key = pair_key(b, w as u32);
+                    let previous_tangential = previous
+                        .binary_search_by_key(&key, Contact::key)
+                        .map_or(0.0, |k| previous[k].tangential_force);
+                    let relative = body.point_velocity(frame.point) - wall.velocity;
+                    touching.push(Contact::from_frame(
+                        (b, w as u32),
+                        &frame,
+                        relative,
+                        previous_tangential,
+                        &law,
+                        wall.friction,
+                        dt,
+                    ));
                 }
-                let key = pair_key(b as u32, w as u32);
-                while previous.peek().is_some_and(|c| c.key() < key) {
-                    previous.next();
-                }
-                let previous_tangential = previous
-                    .peek()
-                    .filter(|c| c.key() == key)
-                    .map_or(0.0, |c| c.tangential_force);
-                let Some(overlap) =
-                    half_plane_overlap(self.vertices_of(b), wall.point, wall.normal)
-                else {
-                    continue;
-                };
-                let Some(frame) = law.frame_with_wall(
-                    &overlap,
-                    (self.vertices_of(b), body.position),
-                    wall.point,
-                    wall.normal,
-                ) else {
-                    continue;
-                };
-                let relative = body.point_velocity(frame.point) - wall.velocity;
-                contacts.push(Contact::from_frame(
-                    (b as u32, w as u32),
-                    &frame,
-                    relative,
-                    previous_tangential,
-                    &law,
-                    wall.friction,
-                    dt,
-                ));
-            }
-        }
-        contacts
+                (!touching.is_empty()).then_some(touching)
+            },
+        );
+        per_body.into_iter().flatten().collect()
     }
 
     /// Stops a step whose contacts overlap by more than half the smaller body's radius (or a
@@ -705,35 +710,36 @@ impl World {
         contacts: &[Contact],
         wall_contacts: &[Contact],
     ) -> Result<(), StepError> {
-        for c in wall_contacts {
+        let into_wall = first_in_order(wall_contacts, |c| {
             let radius = self.bodies[c.i as usize].radius;
-            if c.depth > 0.5 * radius {
-                return Err(StepError::WallOverlap {
-                    step: self.step,
-                    body: c.i as usize,
-                    wall: self.walls[c.j as usize].name.clone(),
-                    depth: c.depth,
-                    radius,
-                    dt_ratio: self.dt_ratio(),
-                });
-            }
-        }
-        for c in contacts {
-            let smaller = self.bodies[c.i as usize]
-                .radius
-                .min(self.bodies[c.j as usize].radius);
-            if c.depth > 0.5 * smaller {
-                return Err(StepError::ExcessiveOverlap {
+            (c.depth > 0.5 * radius).then(|| StepError::WallOverlap {
+                step: self.step,
+                body: c.i as usize,
+                wall: self.walls[c.j as usize].name.clone(),
+                depth: c.depth,
+                radius,
+                dt_ratio: self.dt_ratio(),
+            })
+        });
+        let between_bodies = || {
+            first_in_order(contacts, |c| {
+                let smaller = self.bodies[c.i as usize]
+                    .radius
+                    .min(self.bodies[c.j as usize].radius);
+                (c.depth > 0.5 * smaller).then(|| StepError::ExcessiveOverlap {
                     step: self.step,
                     body_i: c.i as usize,
                     body_j: c.j as usize,
                     depth: c.depth,
                     radius: smaller,
                     dt_ratio: self.dt_ratio(),
-                });
-            }
+                })
+            })
+        };
+        match into_wall.or_else(between_bodies) {
+            Some(error) => Err(error),
+            None => Ok(()),
         }
-        Ok(())
     }
 
     /// Stops a step in which an intact bond's two points have moved apart (across or along the
@@ -1000,6 +1006,21 @@ fn carried_tangential_forces(
         carried.push(((i, j), force));
     }
     carried
+}
+
+/// The first `f(item)` that is `Some`, in the order of `items`, looked for on all threads of
+/// the current rayon pool with the `parallel` feature (and more than one thread): the same
+/// item whatever the thread count.
+fn first_in_order<T: Sync, R: Send>(
+    items: &[T],
+    f: impl Fn(&T) -> Option<R> + Sync + Send,
+) -> Option<R> {
+    #[cfg(feature = "parallel")]
+    if rayon::current_num_threads() > 1 {
+        use rayon::prelude::*;
+        return items.par_iter().with_min_len(1024).find_map_first(f);
+    }
+    items.iter().find_map(f)
 }
 
 /// `items.filter_map(f)` keeping the input order, on all threads of the current rayon pool
