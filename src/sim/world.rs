@@ -657,13 +657,12 @@ impl World {
     fn detect_wall_contacts(&self, dt: f64) -> Vec<Contact> {
         let law = self.params.contact;
         let previous = &self.wall_contacts;
-        let indices: Vec<u32> = (0..self.bodies.len() as u32).collect();
-        let per_body = map_in_order(
-            &indices,
+        let per_body = map_indices_in_order(
+            self.bodies.len(),
             || (),
-            |_, &b| {
-                let body = &self.bodies[b as usize];
-                let vertices = self.vertices_of(b as usize);
+            |_, b| {
+                let body = &self.bodies[b];
+                let vertices = self.vertices_of(b);
                 let mut touching = Vec::new();
                 for (w, wall) in self.walls.iter().enumerate() {
                     if wall.distance(body.position) > body.radius {
@@ -681,13 +680,13 @@ impl World {
                     ) else {
                         continue;
                     };
-                    let key = pair_key(b, w as u32);
+                    let key = pair_key(b as u32, w as u32);
                     let previous_tangential = previous
                         .binary_search_by_key(&key, Contact::key)
                         .map_or(0.0, |k| previous[k].tangential_force);
                     let relative = body.point_velocity(frame.point) - wall.velocity;
                     touching.push(Contact::from_frame(
-                        (b, w as u32),
+                        (b as u32, w as u32),
                         &frame,
                         relative,
                         previous_tangential,
@@ -828,13 +827,12 @@ impl World {
             rotational,
         } = self.params.damping;
         let gravity = self.params.gravity;
-        let indices: Vec<usize> = (0..self.bodies.len()).collect();
         let scratch = &self.scratch;
         let bodies = &self.bodies;
-        let velocities = map_in_order(
-            &indices,
+        let velocities = map_indices_in_order(
+            bodies.len(),
             || (),
-            |_, &k| {
+            |_, k| {
                 let body = &bodies[k];
                 let acceleration = scratch.forces[k] / body.mass + gravity;
                 let angular_acceleration = scratch.torques[k] / body.inertia;
@@ -1032,19 +1030,28 @@ fn map_in_order<T: Sync, S, R: Send>(
     init: impl Fn() -> S + Sync + Send,
     f: impl Fn(&mut S, &T) -> Option<R> + Sync + Send,
 ) -> Vec<R> {
+    map_indices_in_order(items.len(), init, |scratch, k| f(scratch, &items[k]))
+}
+
+/// `(0..count).filter_map(f)` keeping the order, as [`map_in_order`] does.
+fn map_indices_in_order<S, R: Send>(
+    count: usize,
+    init: impl Fn() -> S + Sync + Send,
+    f: impl Fn(&mut S, usize) -> Option<R> + Sync + Send,
+) -> Vec<R> {
     #[cfg(feature = "parallel")]
     if rayon::current_num_threads() > 1 {
         use rayon::prelude::*;
         // An indexed collect writes straight into place; the `None`s go afterwards.
-        let mapped: Vec<Option<R>> = items
-            .par_iter()
+        let mapped: Vec<Option<R>> = (0..count)
+            .into_par_iter()
             .with_min_len(256)
             .map_init(init, f)
             .collect();
         return mapped.into_iter().flatten().collect();
     }
     let mut scratch = init();
-    let mut out = Vec::with_capacity(items.len());
-    out.extend(items.iter().filter_map(|item| f(&mut scratch, item)));
+    let mut out = Vec::with_capacity(count);
+    out.extend((0..count).filter_map(|k| f(&mut scratch, k)));
     out
 }
