@@ -761,3 +761,32 @@ fn parallel_bond_critical_step_counts_glue_and_contact_part() {
     let bond_only = bonded_pair(BondStrength::PAPER, true);
     assert!(world.critical_time_step() < 0.5 * bond_only.critical_time_step());
 }
+
+/// A square turned by 45° (a diamond, half-diagonal 0.03 m) whose lowest corner is at
+/// `corner`.
+fn diamond(corner: DVec2, base: u32) -> SubParticle {
+    let h = 0.03;
+    let c = corner + DVec2::new(0.0, h);
+    let v = [
+        c + DVec2::new(0.0, -h),
+        c + DVec2::new(h, 0.0),
+        c + DVec2::new(0.0, h),
+        c + DVec2::new(-h, 0.0),
+    ];
+    SubParticle::from_world_polygon(&v, 2500.0, THICKNESS, base)
+}
+
+/// Wedging as `mode-study` measures it: a neighbour's corner pressed 1 mm into the top face of
+/// the bonded pair 5 mm from the cut's upper end (0, a) wedges the bond (within 0.15 × a =
+/// 15 mm of an end); the same corner at the middle of the face, 50 mm from the end, does not.
+#[test]
+fn a_corner_at_a_cut_end_wedges_the_bond_and_one_mid_face_does_not() {
+    use crumble::analysis::wedging::wedged;
+    for (x, expected) in [(0.005, true), (0.05, false)] {
+        let mut world = bonded_pair(BondStrength::PAPER, true);
+        world.add_body(diamond(DVec2::new(x, SIDE - 0.001), 2));
+        world.step().expect("stable");
+        assert_eq!(world.contacts().len(), 1, "the corner touches the pair");
+        assert_eq!(wedged(&world, 0), expected, "corner at x = {x} m");
+    }
+}

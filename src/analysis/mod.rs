@@ -1,7 +1,7 @@
 //! Measurements taken from a World at output steps, collected into a [`History`] whose
 //! columns are one table ([`column`]): the world's own ([`record`]) or a biaxial test's
 //! ([`biaxial`]), from the stress ([`stress`]), fabric ([`fabric`]) and coordination
-//! ([`coordination`]) of the contacts.
+//! ([`coordination`]) of the contacts; and [`wedging`], at a bond's cut ends.
 
 pub mod biaxial;
 pub mod column;
@@ -11,6 +11,7 @@ pub mod gradation;
 pub mod history;
 pub mod record;
 pub mod stress;
+pub mod wedging;
 
 pub use column::{Column, ColumnInfo};
 pub use coordination::Coordination;

@@ -6,6 +6,7 @@ use crate::analysis::biaxial::AXIAL_STRAIN;
 use crate::analysis::gradation::Gradation;
 use crate::analysis::record::{BONDS_TOTAL, broken_name};
 use crate::analysis::stress::contact_records;
+use crate::analysis::wedging::wedged;
 use crate::protocol::Stage;
 use crate::scene::Scene;
 use crate::sim::{BondStrength, BondStresses, BreakMode, Utilisation, World};
@@ -62,6 +63,9 @@ pub struct Failure {
     pub stresses: BondStresses,
     /// Those stresses over the bond's strength, for every mode.
     pub utilisation: Utilisation,
+    /// Whether a neighbour pressed on one of the bonded pieces at a cut end when it failed
+    /// ([`wedged`]).
+    pub wedged: bool,
 }
 
 /// One finished test: its scene's name and bond strength, its history, and the contacts
@@ -183,6 +187,7 @@ pub fn run_to_end_with(
                 mode: event.mode,
                 stresses: event.stresses,
                 utilisation: world.bonds()[event.bond].utilisation(&event.stresses),
+                wedged: wedged(world, event.bond),
             });
         }
         // At the step of the history's first row in shear, so that the two counts agree.

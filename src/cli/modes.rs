@@ -11,6 +11,7 @@ use std::path::Path;
 
 use super::batch::{Failure, Test, run_to_end_with};
 use crate::analysis::biaxial::SIN_PHI;
+use crate::analysis::wedging::WEDGE_REACH;
 use crate::protocol::Stage;
 use crate::scene::{self, FieldPath, Scene, overrides};
 use crate::sim::{BreakMode, FailureCriterion};
@@ -192,15 +193,23 @@ fn write_report(
          growing to just under 40 by the end. Of the shear-stage failures in the shear mode: \
          the share whose tension utilisation (σ + σ_b)/σ_t was at least {NEAR_TIE} when they \
          failed (a near tie that the attribution, the larger ratio, gave to shear), and the share \
-         whose glue was not pulled at all (σ ≤ 0: the pieces slid along the cut).\n",
+         whose glue was not pulled at all (σ ≤ 0: the pieces slid along the cut). Wedging: of all \
+         the shear-stage failures, the share with a neighbour's contact on one of the two pieces \
+         within {WEDGE_REACH} of the edge's length from a cut end (where a corner would pry the \
+         cut open), and how many of those wedged failures, and of the others, were in tension: \
+         were wedging what opens the cuts, the wedged ones would fail in tension more often.\n",
         report.display()
     );
     let _ = writeln!(
         text,
         "| change | tests | bonds | end of confinement | in shear | end of shear | \
-         shear failures in shear: tension ≥ {NEAR_TIE} / σ ≤ 0 | peak sin φ |"
+         shear failures in shear: tension ≥ {NEAR_TIE} / σ ≤ 0 | \
+         failures in shear: wedged; tension of the wedged / of the others | peak sin φ |"
     );
-    let _ = writeln!(text, "| --- | --- | --- | --- | --- | --- | --- | --- |");
+    let _ = writeln!(
+        text,
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"
+    );
     // The tension failures during shear of each run that finished, as a share of its bonds.
     let mut tension_in_shear: Vec<(&str, f64)> = Vec::new();
     for (variant, test) in variants.iter().zip(tests) {
@@ -209,7 +218,7 @@ fn write_report(
             Err(e) => {
                 let _ = writeln!(
                     text,
-                    "| {} | {} | the run failed: {} | | | | | |",
+                    "| {} | {} | the run failed: {} | | | | | | |",
                     variant.name,
                     variant.tests,
                     e.replace('|', "/").replace('\n', " ")
@@ -239,6 +248,20 @@ fn write_report(
             .iter()
             .filter(|f| f.stresses.sigma <= 0.0)
             .count();
+        let (wedged, free): (Vec<&Failure>, Vec<&Failure>) =
+            in_shear.iter().partition(|f| f.wedged);
+        let in_tension = |failures: &[&Failure]| {
+            failures
+                .iter()
+                .filter(|f| f.mode == BreakMode::Tension)
+                .count()
+        };
+        let wedging = format!(
+            "{}; {} / {}",
+            share_of(wedged.len(), in_shear.len()),
+            share_of(in_tension(&wedged), wedged.len()),
+            share_of(in_tension(&free), free.len())
+        );
         let in_shear_by_mode = by_mode(in_shear.iter().copied());
         tension_in_shear.push((&variant.name, in_shear_by_mode[0] as f64 / bonds.max(1.0)));
         let peak = test
@@ -248,7 +271,7 @@ fn write_report(
             .fold(f64::NAN, f64::max);
         let _ = writeln!(
             text,
-            "| {} | {} | {bonds:.0} | {} | {} | {} | {} / {} | {peak:.3} |",
+            "| {} | {} | {bonds:.0} | {} | {} | {} | {} / {} | {wedging} | {peak:.3} |",
             variant.name,
             variant.tests,
             shares(by_mode(before_shear), bonds),

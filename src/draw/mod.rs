@@ -525,7 +525,7 @@ fn intact_bonds(world: &World) -> impl Iterator<Item = Segment> + '_ {
         .filter(|(_, bond)| bond.is_intact())
         .map(|(k, bond)| {
             let (_, utilisation) = bond.utilisation(&world.bond_stresses(k)).governing();
-            let (a, b) = bond_edge(world, k);
+            let (a, b) = world.bond_edge(k, DRAWN_EDGE_FRACTION);
             Segment {
                 a,
                 b,
@@ -538,16 +538,8 @@ fn intact_bonds(world: &World) -> impl Iterator<Item = Segment> + '_ {
         })
 }
 
-/// The drawn part of bond `index`'s common edge: 80 % of its length, centred at the bond point,
-/// along the edge as body i now holds it.
-fn bond_edge(world: &World, index: usize) -> (DVec2, DVec2) {
-    let bond = &world.bonds()[index];
-    let body_i = &world.bodies()[bond.i as usize];
-    let centre = world.bond_load(index).point;
-    let along = DVec2::from_angle(body_i.angle).rotate(bond.normal_i).perp();
-    let half = along * (0.4 * bond.length);
-    (centre - half, centre + half)
-}
+/// The share of a bond's common edge drawn for it (centred at the bond point).
+const DRAWN_EDGE_FRACTION: f64 = 0.8;
 
 /// The bonds that broke in the last [`BREAK_FADE_STEPS`] steps: a segment along the edge and a
 /// marker at its centre, in the mode's colour, fading with age.
@@ -566,7 +558,7 @@ fn recent_breaks(world: &World) -> (Vec<Segment>, Vec<Marker>) {
         }
         let age = now.saturating_sub(event.step) as f64 / BREAK_FADE_STEPS as f64;
         let colour = colour::break_colour(event.mode).with_opacity(1.0 - age);
-        let (a, b) = bond_edge(world, event.bond);
+        let (a, b) = world.bond_edge(event.bond, DRAWN_EDGE_FRACTION);
         segments.push(Segment {
             a,
             b,

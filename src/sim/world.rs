@@ -145,6 +145,17 @@ impl World {
         )
     }
 
+    /// The middle `fraction` of bond `index`'s common edge (1: the whole edge, from one cut end
+    /// to the other), centred at the bond point, along the edge as body i now holds it.
+    pub fn bond_edge(&self, index: usize, fraction: f64) -> (DVec2, DVec2) {
+        let bond = &self.bonds[index];
+        let body_i = &self.bodies[bond.i as usize];
+        let centre = self.bond_load(index).point;
+        let along = DVec2::from_angle(body_i.angle).rotate(bond.normal_i).perp();
+        let half = along * (0.5 * fraction * bond.length);
+        (centre - half, centre + half)
+    }
+
     /// The section stresses of bond `index` at the current poses, Pa.
     pub fn bond_stresses(&self, index: usize) -> BondStresses {
         self.bonds[index].stresses(&self.bond_load(index), self.params.thickness)
