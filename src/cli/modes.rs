@@ -174,6 +174,28 @@ fn share_of(part: usize, whole: usize) -> String {
     }
 }
 
+/// What the shear-stage failures of all runs, pooled (`[wedged, of which in tension, others, of
+/// which in tension]`), say of wedging as the cause of tension failures.
+fn wedging_verdict([wedged, wedged_tension, free, free_tension]: [usize; 4]) -> String {
+    let rate = |part: usize, whole: usize| part as f64 / whole.max(1) as f64;
+    let (with, without) = (rate(wedged_tension, wedged), rate(free_tension, free));
+    let verdict = if wedged == 0 || free == 0 {
+        "too few of one kind to compare"
+    } else if with > without {
+        "wedged bonds fail in tension more often: wedging opens cuts"
+    } else {
+        "wedged bonds fail in tension no more often than the others: wedging is not what \
+         keeps tension failures from growing, or what would make them grow"
+    };
+    format!(
+        "Wedging, all runs pooled: {wedged} of {} shear-stage failures were wedged; {:.1} % of \
+         them failed in tension, against {:.1} % of the {free} others: {verdict}.",
+        wedged + free,
+        100.0 * with,
+        100.0 * without,
+    )
+}
+
 /// The Markdown report.
 fn write_report(
     scene_name: &str,
@@ -212,6 +234,9 @@ fn write_report(
     );
     // The tension failures during shear of each run that finished, as a share of its bonds.
     let mut tension_in_shear: Vec<(&str, f64)> = Vec::new();
+    // Shear-stage failures of all runs: [wedged, of which in tension, others, of which in
+    // tension].
+    let mut pooled = [0usize; 4];
     for (variant, test) in variants.iter().zip(tests) {
         let test = match test {
             Ok(test) => test,
@@ -262,6 +287,17 @@ fn write_report(
             share_of(in_tension(&wedged), wedged.len()),
             share_of(in_tension(&free), free.len())
         );
+        for (k, n) in [
+            wedged.len(),
+            in_tension(&wedged),
+            free.len(),
+            in_tension(&free),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            pooled[k] += n;
+        }
         let in_shear_by_mode = by_mode(in_shear.iter().copied());
         tension_in_shear.push((&variant.name, in_shear_by_mode[0] as f64 / bonds.max(1.0)));
         let peak = test
@@ -294,5 +330,23 @@ fn write_report(
             ))
         );
     }
+    let _ = writeln!(text, "\n{}", wedging_verdict(pooled));
     text
+}
+
+#[cfg(test)]
+mod tests {
+    use super::wedging_verdict;
+
+    /// The verdict follows the two tension rates: 5 of 10 wedged against 1 of 10 others says
+    /// wedging opens cuts; 1 of 10 against 5 of 10 says it does not; no wedged failure at all
+    /// says nothing.
+    #[test]
+    fn the_wedging_verdict_compares_the_tension_rates() {
+        assert!(wedging_verdict([10, 5, 10, 1]).contains("wedging opens cuts"));
+        let not = wedging_verdict([10, 1, 10, 5]);
+        assert!(not.contains("no more often"), "{not}");
+        assert!(not.contains("10.0 % of them") && not.contains("50.0 % of the 10 others"));
+        assert!(wedging_verdict([0, 0, 10, 5]).contains("too few"));
+    }
 }
