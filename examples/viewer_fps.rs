@@ -16,12 +16,15 @@
 //! one event loop per process) and repaints continuously; the running viewer runs its default
 //! scene at "max speed" on its simulation thread. The empty window is the ceiling any egui app
 //! reaches here: on a machine without a GPU it is set by the software rasteriser. The headless
-//! run steps the same scene for the same time in a process of its own, with no window.
+//! run steps the same scene for the same time in a process of its own, with no window. When the
+//! viewer paints its canvas on the CPU (its choice on a CPU adapter), the running viewer is
+//! measured once more with the canvas tessellated (`--measure viewer-mesh`), for comparison.
 
 use std::process;
 use std::time::Instant;
 
 use crumble::app::CrumbleApp;
+use crumble::app::canvas::CanvasRenderer;
 use crumble::app::command::Command;
 
 /// Counts frames (and the simulation's steps) from the first frame and quits after the
@@ -103,10 +106,14 @@ fn measure(which: &str, seconds: f64) -> eframe::Result {
         options,
         Box::new(move |creation| {
             let viewer = (which != "empty").then(|| {
-                let mut app = CrumbleApp::with_default_scene(&creation.egui_ctx);
-                if which == "viewer" {
+                let mut app = CrumbleApp::with_default_scene(creation);
+                if which.starts_with("viewer") {
                     app.run_command(Command::TogglePlay);
                 }
+                if which.ends_with("-mesh") {
+                    app.canvas.renderer = CanvasRenderer::Mesh;
+                }
+                println!("renderer {:?}", app.canvas.renderer);
                 app
             });
             Ok(Box::new(Measured { counter, viewer }))
@@ -127,10 +134,12 @@ fn headless(seconds: f64) {
     println!("steps {:.1}", steps as f64 / start.elapsed().as_secs_f64());
 }
 
-/// What one measuring process printed: frames and simulation steps per second.
+/// What one measuring process printed: frames and simulation steps per second, and how the
+/// viewer drew its canvas (`Mesh` or `Raster`; none for the empty window and the headless run).
 struct Rates {
     fps: f64,
     steps: f64,
+    renderer: Option<String>,
 }
 
 /// Runs this program with `--measure WHICH` and reads the rates it prints.
@@ -150,6 +159,10 @@ fn rates_of(which: &str, seconds: f64) -> Result<Rates, String> {
         (fps, Some(steps)) if fps.is_some() || which == "headless" => Ok(Rates {
             fps: fps.unwrap_or(0.0),
             steps,
+            renderer: stdout
+                .lines()
+                .find_map(|l| l.strip_prefix("renderer "))
+                .map(str::to_owned),
         }),
         _ => Err(format!(
             "the {which} run did not report its rates (a display is needed):\n{}",
@@ -209,6 +222,21 @@ fn main() -> Result<(), String> {
     let empty = rates_of("empty", seconds)?;
     let paused = rates_of("paused", seconds)?;
     let running = rates_of("viewer", seconds)?;
+    // The chosen renderer beside the tessellated one, when the adapter chose the CPU's.
+    let tessellated = match running.renderer.as_deref() {
+        Some("Raster") => {
+            let mesh = rates_of("viewer-mesh", seconds)?;
+            format!(
+                "| the same, its canvas tessellated for the GPU instead (\"CPU drawing\" off) | {:.1} | {:.0} |\n",
+                mesh.fps, mesh.steps
+            )
+        }
+        _ => String::new(),
+    };
+    let renderer = match running.renderer.as_deref() {
+        Some("Raster") => "painted on the CPU (chosen on this CPU adapter)",
+        _ => "tessellated for the GPU",
+    };
     let (steps_ratio, paused_ratio, running_ratio) = (
         running.steps / headless.steps,
         paused.fps / empty.fps,
@@ -235,7 +263,8 @@ fn main() -> Result<(), String> {
          | headless: the default scene stepped with no window | | {:.0} |\n\
          | empty eframe window (the ceiling on this display) | {:.1} | |\n\
          | the viewer, default scene paused at step 0 (drawing only), roses and inspector open | {:.1} | |\n\
-         | the viewer, default scene running at max speed on its simulation thread, roses and inspector open | {:.1} | {:.0} |\n\n\
+         | the viewer, default scene running at max speed on its simulation thread, roses and inspector open, canvas {renderer} | {:.1} | {:.0} |\n\
+         {tessellated}\n\
          | goal | measured | |\n| --- | ---: | --- |\n\
          | running viewer's steps/s ≥ 0.8 × headless | {steps_ratio:.2} | {} |\n\
          | paused viewer's fps ≥ 0.8 × empty window | {paused_ratio:.2} | {} |\n\

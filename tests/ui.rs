@@ -34,7 +34,7 @@ const PATIENCE_S: u64 = 300;
 fn viewer() -> Harness<'static, CrumbleApp> {
     Harness::builder()
         .with_size(WINDOW)
-        .build_eframe(|creation| CrumbleApp::with_default_scene(&creation.egui_ctx))
+        .build_eframe(|creation| CrumbleApp::with_default_scene(creation))
 }
 
 /// The step on screen.
@@ -614,4 +614,55 @@ fn record_writes_a_frame_every_k_steps() {
     }
     assert_eq!(harness.state().status().recorded, None);
     std::fs::remove_dir_all(&folder).unwrap();
+}
+
+/// The canvas painted on the CPU (`canvas_raster`, the renderer chosen on a CPU adapter) shows
+/// what the tessellated canvas shows: over the specimen after 3,000 steps, fewer than 3 % of
+/// the pixels differ between the two by more than a fifth of the colour range (both are drawn
+/// without anti-aliasing; they differ at edges only, where a pixel goes to one polygon or its
+/// neighbour). A picture shifted by one pixel, flipped, scaled or missing a layer differs at
+/// far more: the test checks that too, comparing the tessellated canvas with itself shifted
+/// by a pixel.
+#[test]
+fn the_cpu_painted_canvas_shows_what_the_tessellated_canvas_shows() {
+    use crumble::app::canvas::CanvasRenderer;
+    let mut harness = viewer();
+    step_many(&mut harness, 3_000);
+    let mut render = |renderer| {
+        harness.state_mut().canvas.renderer = renderer;
+        harness.run_steps(2);
+        harness.render().expect("the window renders off-screen")
+    };
+    let (mesh, raster) = (render(CanvasRenderer::Mesh), render(CanvasRenderer::Raster));
+    let (_, specimen) = specimen_on_screen(&harness);
+    let ppp = harness.ctx.pixels_per_point();
+    let pixels = specimen.shrink(2.0) * ppp;
+    let width = mesh.width();
+    let differing = |a: &[u8], b: &[u8], shift: u32| {
+        let (mut count, mut of) = (0usize, 0usize);
+        for y in pixels.min.y as u32..pixels.max.y as u32 {
+            for x in pixels.min.x as u32..pixels.max.x as u32 {
+                let at = |x: u32| 4 * (y * width + x) as usize;
+                let (p, q) = (&a[at(x)..at(x) + 4], &b[at(x + shift)..at(x + shift) + 4]);
+                let apart = p.iter().zip(q).map(|(&u, &v)| u.abs_diff(v)).max();
+                count += usize::from(apart.unwrap_or(0) > 51);
+                of += 1;
+            }
+        }
+        count as f64 / of as f64
+    };
+    let between = differing(&mesh, &raster, 0);
+    let shifted = differing(&mesh, &mesh, 1);
+    assert!(
+        between < 0.03,
+        "{:.1} % of the specimen's pixels differ between the renderers",
+        100.0 * between
+    );
+    assert!(
+        shifted > 2.0 * between.max(0.01),
+        "a one-pixel shift differs at only {:.1} % (the renderers at {:.1} %): the test cannot \
+         tell a misplaced picture",
+        100.0 * shifted,
+        100.0 * between
+    );
 }

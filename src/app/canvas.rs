@@ -16,6 +16,7 @@ use egui::epaint::{TessellationOptions, Tessellator};
 use egui::{Align2, Color32, FontId, Mesh, Pos2, Rect, Sense, Shape, Stroke, StrokeKind, Vec2};
 use glam::DVec2;
 
+use super::canvas_raster;
 use super::command::Command;
 use crate::draw::{self, DrawList, Extent, Layers, MarkerShape, Rgba};
 use crate::sim::World;
@@ -118,9 +119,17 @@ pub fn mesh_of(list: &DrawList, transform: &ScreenTransform) -> Mesh {
     mesh
 }
 
-/// Everything of `list` but its labels as shapes, in drawing order: the fill mesh, outlines,
-/// segments, arrows, markers and the selection outlines on top.
+/// Everything of `list` but its labels as shapes, in drawing order: the fill mesh, then
+/// [`line_shapes_of`].
 pub fn shapes_of(list: &DrawList, transform: &ScreenTransform) -> Vec<Shape> {
+    let mut shapes = vec![Shape::mesh(mesh_of(list, transform))];
+    shapes.extend(line_shapes_of(list, transform));
+    shapes
+}
+
+/// The lines of `list` as shapes, in drawing order: outlines, segments, arrows, markers and the
+/// selection outlines on top.
+pub fn line_shapes_of(list: &DrawList, transform: &ScreenTransform) -> Vec<Shape> {
     let screen = |p| transform.to_screen(p);
     let outline = |polygon: &draw::DrawPolygon| {
         Shape::closed_line(
@@ -129,12 +138,11 @@ pub fn shapes_of(list: &DrawList, transform: &ScreenTransform) -> Vec<Shape> {
         )
     };
     let mut shapes = Vec::with_capacity(
-        1 + list.polygons.len()
+        list.polygons.len()
             + list.segments.len()
             + 3 * (list.arrows.len() + list.markers.len())
             + list.highlights.len(),
     );
-    shapes.push(Shape::mesh(mesh_of(list, transform)));
     shapes.extend(list.polygons.iter().map(outline));
     shapes.extend(
         list.segments
@@ -200,13 +208,66 @@ struct ListKey {
     selection: Option<usize>,
 }
 
-/// The last draw list and its tessellated shapes, kept while what they were made from holds.
+/// The last draw list and its picture, kept while what they were made from holds.
 #[derive(Clone, Debug)]
 struct CanvasCache {
     key: ListKey,
     list: DrawList,
-    /// The shapes of `list` tessellated for a transform at a pixel density, if done.
-    mesh: Option<(ScreenTransform, f32, Arc<Mesh>)>,
+    /// `list` drawn, if it has been for this view.
+    drawn: Option<Drawn>,
+}
+
+/// How the canvas is drawn.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum CanvasRenderer {
+    /// Every shape tessellated into one mesh of triangles for the GPU.
+    #[default]
+    Mesh,
+    /// Painted on the CPU into one picture ([`canvas_raster`](super::canvas_raster)), drawn as
+    /// one textured rectangle: the faster where the GPU is itself emulated on the CPU.
+    Raster,
+}
+
+impl CanvasRenderer {
+    /// The renderer for a viewer drawn by the adapter `info` describes: [`Self::Raster`] on a
+    /// CPU (llvmpipe, lavapipe, SwiftShader), else [`Self::Mesh`].
+    pub fn for_adapter(info: &eframe::wgpu::AdapterInfo) -> Self {
+        if info.device_type == eframe::wgpu::DeviceType::Cpu {
+            Self::Raster
+        } else {
+            Self::Mesh
+        }
+    }
+}
+
+/// The draw list drawn: for which view, and the picture.
+#[derive(Clone, Debug)]
+struct Drawn {
+    transform: ScreenTransform,
+    pixels_per_point: f32,
+    /// The canvas's rectangle, points.
+    clip: Rect,
+    picture: Picture,
+}
+
+/// A drawn draw list.
+#[derive(Clone, Debug)]
+enum Picture {
+    /// Tessellated ([`CanvasRenderer::Mesh`]).
+    Mesh(Arc<Mesh>),
+    /// Painted into the canvas's texture, which goes where this says (points); `None` when
+    /// nothing of the list is in the canvas ([`CanvasRenderer::Raster`]).
+    Raster(Option<Rect>),
+}
+
+impl Picture {
+    /// The renderer that made it.
+    fn renderer(&self) -> CanvasRenderer {
+        match self {
+            Self::Mesh(_) => CanvasRenderer::Mesh,
+            Self::Raster(_) => CanvasRenderer::Raster,
+        }
+    }
 }
 
 /// Whether the canvas's lines get egui's feathered (anti-aliased) edges. Off: feathering
@@ -239,7 +300,7 @@ struct View {
 }
 
 /// The canvas's view, layers and selection.
-#[derive(Clone, Debug)]
+#[derive(Clone)]
 pub struct CanvasView {
     /// The selected body, if any.
     pub selection: Option<usize>,
@@ -249,21 +310,27 @@ pub struct CanvasView {
     pub follow: bool,
     /// `None` until the first frame fits the world.
     view: Option<View>,
+    /// How it is drawn.
+    pub renderer: CanvasRenderer,
     /// The transform of the last frame drawn.
     last_transform: Option<ScreenTransform>,
     cache: Option<CanvasCache>,
+    /// The picture of [`CanvasRenderer::Raster`], once painted.
+    texture: Option<egui::TextureHandle>,
 }
 
 impl Default for CanvasView {
-    /// Nothing selected, the default layers, following the world.
+    /// Nothing selected, the default layers and renderer, following the world.
     fn default() -> Self {
         Self {
             selection: None,
             layers: Layers::default(),
             follow: true,
             view: None,
+            renderer: CanvasRenderer::default(),
             last_transform: None,
             cache: None,
+            texture: None,
         }
     }
 }
@@ -311,7 +378,7 @@ impl CanvasView {
             _ => CanvasCache {
                 key,
                 list: DrawList::of_world(world, &self.layers, self.selection),
-                mesh: None,
+                drawn: None,
             },
         };
         let list = &cache.list;
@@ -341,17 +408,34 @@ impl CanvasView {
         });
         self.last_transform = Some(transform);
         let pixels_per_point = ui.ctx().pixels_per_point();
-        let mesh = match cache.mesh.take() {
-            Some((t, ppp, mesh)) if t == transform && ppp == pixels_per_point => mesh,
-            _ => {
-                let options = TessellationOptions {
-                    feathering: CANVAS_FEATHERING,
-                    ..ui.ctx().tessellation_options(|o| *o)
-                };
-                Arc::new(tessellated(list, &transform, pixels_per_point, options))
+        let drawn = match cache.drawn.take() {
+            Some(drawn)
+                if drawn.transform == transform
+                    && drawn.pixels_per_point == pixels_per_point
+                    && drawn.clip == rect
+                    && drawn.picture.renderer() == self.renderer =>
+            {
+                drawn
             }
+            _ => Drawn {
+                transform,
+                pixels_per_point,
+                clip: rect,
+                picture: self.draw(ui.ctx(), list, &transform, rect),
+            },
         };
-        painter.add(Shape::Mesh(Arc::clone(&mesh)));
+        match &drawn.picture {
+            Picture::Mesh(mesh) => {
+                painter.add(Shape::Mesh(Arc::clone(mesh)));
+            }
+            Picture::Raster(Some(at)) => {
+                if let Some(texture) = &self.texture {
+                    let whole = Rect::from_min_max(Pos2::ZERO, Pos2::new(1.0, 1.0));
+                    painter.image(texture.id(), *at, whole, Color32::WHITE);
+                }
+            }
+            Picture::Raster(None) => {}
+        }
         for label in &list.labels {
             painter.text(
                 transform.to_screen(label.at),
@@ -362,8 +446,46 @@ impl CanvasView {
             );
         }
         self.legend(ui, rect);
-        cache.mesh = Some((transform, pixels_per_point, mesh));
+        cache.drawn = Some(drawn);
         self.cache = Some(cache);
+    }
+
+    /// `list` under `transform` drawn by this canvas's renderer into the canvas `rect`.
+    fn draw(
+        &mut self,
+        ctx: &egui::Context,
+        list: &DrawList,
+        transform: &ScreenTransform,
+        rect: Rect,
+    ) -> Picture {
+        let pixels_per_point = ctx.pixels_per_point();
+        match self.renderer {
+            CanvasRenderer::Mesh => {
+                let options = TessellationOptions {
+                    feathering: CANVAS_FEATHERING,
+                    ..ctx.tessellation_options(|o| *o)
+                };
+                Picture::Mesh(Arc::new(tessellated(
+                    list,
+                    transform,
+                    pixels_per_point,
+                    options,
+                )))
+            }
+            CanvasRenderer::Raster => {
+                let painted = canvas_raster::paint(list, transform, rect, pixels_per_point);
+                Picture::Raster(painted.map(|painted| {
+                    let options = egui::TextureOptions::NEAREST;
+                    match &mut self.texture {
+                        Some(texture) => texture.set(painted.image, options),
+                        None => {
+                            self.texture = Some(ctx.load_texture("canvas", painted.image, options));
+                        }
+                    }
+                    painted.rect
+                }))
+            }
+        }
     }
 
     /// This frame's transform: a fit of the world while following it (or on the first frame),
@@ -411,6 +533,21 @@ impl CanvasView {
                 } else {
                     self.follow = false;
                 }
+            }
+            let mut raster = self.renderer == CanvasRenderer::Raster;
+            if ui
+                .checkbox(&mut raster, "CPU drawing")
+                .on_hover_text(
+                    "paint the specimen on the CPU into one picture: faster where the graphics \
+                     card is itself emulated on the CPU, where it is on by default",
+                )
+                .changed()
+            {
+                self.renderer = if raster {
+                    CanvasRenderer::Raster
+                } else {
+                    CanvasRenderer::Mesh
+                };
             }
         });
     }

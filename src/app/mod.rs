@@ -11,6 +11,7 @@
 //! [`Simulation`]: crate::simulation::Simulation
 
 pub mod canvas;
+pub mod canvas_raster;
 pub mod command;
 pub mod export;
 pub mod gradation_plot;
@@ -82,17 +83,22 @@ pub struct CrumbleApp {
 const DEFAULT_STEP_N: u64 = 100;
 
 impl CrumbleApp {
-    /// The viewer on `session`'s scene at step 0, paused; `ctx` is the egui context it is
-    /// drawn in (asked to repaint when the simulation has news).
-    pub fn new(ctx: &egui::Context, session: Session) -> Self {
-        let runner = runner::start(Simulation::new(&session.scene), ctx);
+    /// The viewer on `session`'s scene at step 0, paused, in the window `creation` describes
+    /// (its egui context is asked to repaint when the simulation has news; its graphics
+    /// adapter chooses the canvas's renderer, [`canvas::CanvasRenderer::for_adapter`]).
+    pub fn new(creation: &eframe::CreationContext<'_>, session: Session) -> Self {
+        let runner = runner::start(Simulation::new(&session.scene), &creation.egui_ctx);
         let panels = panel::all(&session);
+        let mut canvas = canvas::CanvasView::default();
+        if let Some(render) = &creation.wgpu_render_state {
+            canvas.renderer = canvas::CanvasRenderer::for_adapter(&render.adapter.get_info());
+        }
         Self {
             session,
             runner,
             step_n: DEFAULT_STEP_N,
             panels,
-            canvas: canvas::CanvasView::default(),
+            canvas,
             stats: FrameStats::default(),
             exports: export::ExportSettings::default(),
             last_export: None,
@@ -100,8 +106,8 @@ impl CrumbleApp {
     }
 
     /// The viewer on the default scene ([`session::DEFAULT_PRESET`]), paused at step 0.
-    pub fn with_default_scene(ctx: &egui::Context) -> Self {
-        Self::new(ctx, Session::default_scene())
+    pub fn with_default_scene(creation: &eframe::CreationContext<'_>) -> Self {
+        Self::new(creation, Session::default_scene())
     }
 
     /// The simulation as it is on screen.

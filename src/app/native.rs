@@ -13,6 +13,6 @@ pub fn run() -> eframe::Result {
     eframe::run_native(
         "crumble",
         options,
-        Box::new(|creation| Ok(Box::new(CrumbleApp::with_default_scene(&creation.egui_ctx)))),
+        Box::new(|creation| Ok(Box::new(CrumbleApp::with_default_scene(creation)))),
     )
 }

@@ -50,7 +50,7 @@ pub async fn start(canvas: web_sys::HtmlCanvasElement) -> Result<(), JsValue> {
             canvas,
             eframe::WebOptions::default(),
             Box::new(|creation| {
-                let mut app = CrumbleApp::with_default_scene(&creation.egui_ctx);
+                let mut app = CrumbleApp::with_default_scene(creation);
                 let start = requested_start();
                 if let Some(speed) = start.speed() {
                     app.run_command(Command::SetSpeed(speed));
@@ -159,10 +159,11 @@ impl eframe::App for Bench {
             let steps = step - first_step;
             web_sys::console::log_1(&JsValue::from_str(&format!(
                 "bench: {:.0} steps/s, {:.1} fps, over {elapsed:.1} s ({steps} steps, {} frames, \
-                 the default scene from step {first_step})",
+                 the default scene from step {first_step}, canvas renderer {:?})",
                 steps as f64 / elapsed,
                 self.frames as f64 / elapsed,
                 self.frames,
+                self.app.canvas.renderer,
             )));
         }
     }

@@ -14,7 +14,7 @@ const CANVAS: [f32; 2] = [1280.0, 800.0];
 /// `crumble bench-draw`: the cost per frame of drawing `scene` after `steps` steps (at least
 /// one, so that its contacts are listed) on a canvas of [`CANVAS`] points, over `frames` frames:
 /// building the draw list, batching its fills into one mesh, and (with the viewer) all its
-/// shapes tessellated by egui. Median and 95th percentile of each.
+/// shapes tessellated by egui or painted on the CPU. Median and 95th percentile of each.
 pub fn draw(
     scene_name: &str,
     steps: u64,
@@ -102,7 +102,8 @@ fn time_frames(frames: usize, mut frame: impl FnMut()) -> FrameTiming {
     }
 }
 
-/// The viewer's part of a frame: the one fill mesh, and every shape tessellated by egui.
+/// The viewer's part of a frame: the one fill mesh, every shape tessellated by egui, and the
+/// canvas painted on the CPU instead.
 #[cfg(feature = "gui")]
 fn gui_timings(list: &crate::draw::DrawList, frames: usize) -> Vec<(&'static str, FrameTiming)> {
     use crate::app::canvas::{ScreenTransform, mesh_of, shapes_of};
@@ -133,6 +134,14 @@ fn gui_timings(list: &crate::draw::DrawList, frames: usize) -> Vec<(&'static str
                     })
                     .collect();
                 std::hint::black_box(ctx.tessellate(shapes, 1.0));
+            }),
+        ),
+        (
+            "painted on the CPU into one picture (`canvas_raster::paint`)",
+            time_frames(frames, || {
+                std::hint::black_box(crate::app::canvas_raster::paint(
+                    list, &transform, rect, 1.0,
+                ));
             }),
         ),
     ]
