@@ -16,9 +16,11 @@
 //! one event loop per process) and repaints continuously; the running viewer runs its default
 //! scene at "max speed" on its simulation thread. The empty window is the ceiling any egui app
 //! reaches here: on a machine without a GPU it is set by the software rasteriser. The headless
-//! run steps the same scene for the same time in a process of its own, with no window. When the
-//! viewer paints its canvas on the CPU (its choice on a CPU adapter), the running viewer is
-//! measured once more with the canvas tessellated (`--measure viewer-mesh`), for comparison.
+//! run steps the same scene for the same time in a process of its own, with no window. The
+//! running viewer is measured once more with its canvas tessellated for the GPU
+//! (`--measure viewer-mesh`), beside the renderer it chose (painted on the CPU on a CPU
+//! adapter). Every run is made `--repeats` times (default 3), in rounds, and the medians are
+//! reported.
 
 use std::process;
 use std::time::Instant;
@@ -142,6 +144,30 @@ struct Rates {
     renderer: Option<String>,
 }
 
+/// Each of `kinds` measured `repeats` times ([`rates_of`]), in rounds of every kind in turn;
+/// the median frame and step rates of each kind.
+fn median_rates<const N: usize>(
+    kinds: [&str; N],
+    seconds: f64,
+    repeats: usize,
+) -> Result<[Rates; N], String> {
+    let mut runs: [Vec<Rates>; N] = std::array::from_fn(|_| Vec::new());
+    for _ in 0..repeats {
+        for (kind, runs) in kinds.iter().zip(&mut runs) {
+            runs.push(rates_of(kind, seconds)?);
+        }
+    }
+    let median = |mut values: Vec<f64>| {
+        values.sort_by(f64::total_cmp);
+        values[values.len() / 2]
+    };
+    Ok(runs.map(|runs| Rates {
+        fps: median(runs.iter().map(|r| r.fps).collect()),
+        steps: median(runs.iter().map(|r| r.steps).collect()),
+        renderer: runs[0].renderer.clone(),
+    }))
+}
+
 /// Runs this program with `--measure WHICH` and reads the rates it prints.
 fn rates_of(which: &str, seconds: f64) -> Result<Rates, String> {
     let exe = std::env::current_exe().map_err(|e| e.to_string())?;
@@ -218,24 +244,14 @@ fn main() -> Result<(), String> {
         }
         return measure(which, seconds).map_err(|e| e.to_string());
     }
-    let headless = rates_of("headless", seconds)?;
-    let empty = rates_of("empty", seconds)?;
-    let paused = rates_of("paused", seconds)?;
-    let running = rates_of("viewer", seconds)?;
-    // The chosen renderer beside the tessellated one, when the adapter chose the CPU's.
-    let tessellated = match running.renderer.as_deref() {
-        Some("Raster") => {
-            let mesh = rates_of("viewer-mesh", seconds)?;
-            format!(
-                "| the same, its canvas tessellated for the GPU instead (\"CPU drawing\" off) | {:.1} | {:.0} |\n",
-                mesh.fps, mesh.steps
-            )
-        }
-        _ => String::new(),
-    };
+    let repeats: usize = value("--repeats")
+        .map_or(Ok(3), |s| s.parse())
+        .map_err(|e| format!("--repeats: {e}"))?;
+    let kinds = ["headless", "empty", "paused", "viewer", "viewer-mesh"];
+    let [headless, empty, paused, running, mesh] = median_rates(kinds, seconds, repeats.max(1))?;
     let renderer = match running.renderer.as_deref() {
         Some("Raster") => "painted on the CPU (chosen on this CPU adapter)",
-        _ => "tessellated for the GPU",
+        _ => "tessellated for the GPU (chosen on this adapter)",
     };
     let (steps_ratio, paused_ratio, running_ratio) = (
         running.steps / headless.steps,
@@ -258,13 +274,13 @@ fn main() -> Result<(), String> {
     let report = format!(
         "# Viewer speed\n\n\
          Written by {command} \
-         on a machine of {cores} cores: each window 1280 × 800, repainting continuously for {seconds} s, each run in a process of its own, one after the other.\n\n\
+         on a machine of {cores} cores: each window 1280 × 800, repainting continuously for {seconds} s, each run in a process of its own, one after the other, in {repeats} rounds of every run in turn (so that a change in the machine's load falls on all alike); each figure is the median of its {repeats} runs.\n\n\
          | run | frames per second | simulation steps per second |\n| --- | ---: | ---: |\n\
          | headless: the default scene stepped with no window | | {:.0} |\n\
          | empty eframe window (the ceiling on this display) | {:.1} | |\n\
          | the viewer, default scene paused at step 0 (drawing only), roses and inspector open | {:.1} | |\n\
          | the viewer, default scene running at max speed on its simulation thread, roses and inspector open, canvas {renderer} | {:.1} | {:.0} |\n\
-         {tessellated}\n\
+         | the same, its canvas tessellated for the GPU (\"CPU drawing\" off) | {:.1} | {:.0} |\n\n\
          | goal | measured | |\n| --- | ---: | --- |\n\
          | running viewer's steps/s ≥ 0.8 × headless | {steps_ratio:.2} | {} |\n\
          | paused viewer's fps ≥ 0.8 × empty window | {paused_ratio:.2} | {} |\n\
@@ -274,6 +290,8 @@ fn main() -> Result<(), String> {
         paused.fps,
         running.fps,
         running.steps,
+        mesh.fps,
+        mesh.steps,
         verdict(steps_ratio, 0.8),
         verdict(paused_ratio, 0.8),
         verdict(running_ratio, 0.6),
