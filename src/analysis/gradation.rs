@@ -21,7 +21,7 @@ use crate::sim::{Clusters, SubParticle};
 pub const HARDIN_CUTOFF: f64 = 0.074e-3;
 
 /// The particles of an assembly by size: equivalent diameters and mass shares, sorted by size.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Gradation {
     /// (equivalent diameter D, m; mass share), smallest first; the shares sum to 1.
     particles: Vec<(f64, f64)>,

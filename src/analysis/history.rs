@@ -34,6 +34,36 @@ impl History {
         self.stages.push(stage);
     }
 
+    /// This history's columns with `rows` and their `stages` instead of its own (a saved
+    /// record of the same table, `export::checkpoint::load_run`); an error if a row has not
+    /// one value per column or the stages do not match the rows.
+    pub fn with_rows(
+        self,
+        rows: Vec<Vec<f64>>,
+        stages: Vec<Option<Stage>>,
+    ) -> Result<Self, String> {
+        if stages.len() != rows.len() {
+            return Err(format!("{} rows but {} stages", rows.len(), stages.len()));
+        }
+        if let Some(k) = rows.iter().position(|r| r.len() != self.columns.len()) {
+            return Err(format!(
+                "row {k} has {} values for {} columns",
+                rows[k].len(),
+                self.columns.len()
+            ));
+        }
+        Ok(Self {
+            columns: self.columns,
+            rows,
+            stages,
+        })
+    }
+
+    /// The stage of every row, for a protocol with stages.
+    pub fn stages(&self) -> &[Option<Stage>] {
+        &self.stages
+    }
+
     /// The stage of row `index`, for a protocol with stages.
     pub fn stage(&self, index: usize) -> Option<Stage> {
         self.stages.get(index).copied().flatten()

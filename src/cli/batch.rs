@@ -1,19 +1,24 @@
 //! Runs of whole tests for the reports (`compare-paper`, `strength-study`): each scene run to
 //! the end of its protocol on its own thread, kept as a [`Test`] to be read.
 
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
 use crate::analysis::History;
 use crate::analysis::biaxial::AXIAL_STRAIN;
 use crate::analysis::gradation::Gradation;
 use crate::analysis::record::{BONDS_TOTAL, broken_name};
 use crate::analysis::stress::contact_records;
 use crate::analysis::wedging::wedged;
+use crate::export::checkpoint;
 use crate::protocol::Stage;
 use crate::scene::Scene;
 use crate::sim::{BondStrength, BondStresses, BreakMode, Utilisation, World};
 use crate::simulation::Simulation;
 
 /// The contacts between particles counted two ways, at one step.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Pairs {
     /// Particles (clusters of bonded sub-particles).
     pub particles: usize,
@@ -53,7 +58,7 @@ impl Pairs {
 }
 
 /// A bond failure of a finished test.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
 pub struct Failure {
     /// The stage it happened in.
     pub stage: Option<Stage>,
@@ -149,27 +154,110 @@ pub fn run_all(scenes: &[Scene]) -> Result<Vec<Test>, String> {
 
 /// Runs a scene until its protocol's test is over.
 pub fn run_to_end(scene: &Scene) -> Result<Test, String> {
-    run_to_end_with(scene, u64::MAX, |_| {})
+    run_to_end_with(scene, u64::MAX, None)
 }
 
-/// Runs a scene until its protocol's test is over, handing `at_shear_start` the simulation at
-/// the history's first row in shear; an error if the test is not over after `max_steps` steps
-/// (a sample whose compaction never ends), naming the stage it was in.
+/// Where a long test keeps its state, so that a run stopped with its process resumes where it
+/// was: the file, and how often (in steps) it is written.
+#[derive(Clone, Copy, Debug)]
+pub struct Resume<'a> {
+    /// The state file: read at the start if it is there, written every `every` steps and at
+    /// the end (a finished test's file gives its result at once).
+    pub path: &'a Path,
+    /// Steps between two writes (≥ 1).
+    pub every: u64,
+}
+
+/// The state of a test under way, as a [`Resume`] file holds it.
+#[derive(Serialize, Deserialize)]
+struct TestState {
+    /// The scene's name, checked on resuming.
+    scene: String,
+    /// The run's checkpoint with its record ([`checkpoint::save_run`]).
+    run: String,
+    pairs_at_shear_start: Option<Pairs>,
+    failures: Vec<Failure>,
+}
+
+/// A test under way: the simulation, and what the [`Test`] collects as it goes.
+struct TestRun {
+    simulation: Simulation,
+    pairs_at_shear_start: Option<Pairs>,
+    failures: Vec<Failure>,
+}
+
+impl TestState {
+    /// Writes the state of `run`, the test of `scene`, to `path`, through a temporary file
+    /// renamed over it (a process stopped while writing leaves the last whole state).
+    fn save(path: &Path, scene: &Scene, run: &TestRun) -> Result<(), String> {
+        let state = Self {
+            scene: scene.name.clone(),
+            run: checkpoint::save_run(&run.simulation),
+            pairs_at_shear_start: run.pairs_at_shear_start,
+            failures: run.failures.clone(),
+        };
+        let text = serde_json::to_string(&state).expect("a test state always serialises");
+        let temporary = path.with_extension("partial");
+        std::fs::write(&temporary, text)
+            .and_then(|()| std::fs::rename(&temporary, path))
+            .map_err(|e| format!("{}: {e}", path.display()))
+    }
+
+    /// The test of `scene` as the file at `path` left it, if there is one.
+    fn load(path: &Path, scene: &Scene) -> Result<Option<TestRun>, String> {
+        let text = match std::fs::read_to_string(path) {
+            Ok(text) => text,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+            Err(e) => return Err(format!("{}: {e}", path.display())),
+        };
+        let bad = |e: String| {
+            format!(
+                "{}: not a test state of {}: {e}",
+                path.display(),
+                scene.name
+            )
+        };
+        let state: Self = serde_json::from_str(&text).map_err(|e| bad(e.to_string()))?;
+        if state.scene != scene.name {
+            return Err(bad(format!("it is the state of {}", state.scene)));
+        }
+        Ok(Some(TestRun {
+            simulation: checkpoint::load_run(scene, &state.run).map_err(bad)?,
+            pairs_at_shear_start: state.pairs_at_shear_start,
+            failures: state.failures,
+        }))
+    }
+}
+
+/// Runs a scene until its protocol's test is over; an error if the test is not over after
+/// `max_steps` steps (a sample whose compaction never ends), naming the stage it was in. With
+/// `resume`, the run starts from the state its file holds, if any, and keeps it there.
 pub fn run_to_end_with(
     scene: &Scene,
     max_steps: u64,
-    mut at_shear_start: impl FnMut(&Simulation),
+    resume: Option<Resume<'_>>,
 ) -> Result<Test, String> {
-    let mut simulation = Simulation::new(scene);
-    if !simulation.protocol.ends_by_itself() {
+    let saved = match resume {
+        Some(resume) => TestState::load(resume.path, scene)?,
+        None => None,
+    };
+    let mut run = saved.unwrap_or_else(|| TestRun {
+        simulation: Simulation::new(scene),
+        pairs_at_shear_start: None,
+        failures: Vec::new(),
+    });
+    if !run.simulation.protocol.ends_by_itself() {
         return Err(format!(
             "{}: the scene has no test that ends by itself (a [biaxial] table)",
             scene.name
         ));
     }
-    let mut pairs_at_shear_start = None;
-    let mut failures = Vec::new();
-    while !simulation.finished() {
+    let save = |run: &TestRun| match resume {
+        Some(resume) => TestState::save(resume.path, scene, run),
+        None => Ok(()),
+    };
+    while !run.simulation.finished() {
+        let simulation = &mut run.simulation;
         if simulation.world.step_count() >= max_steps {
             return Err(format!(
                 "{}: the test was not over after {max_steps} steps (stage: {})",
@@ -181,8 +269,8 @@ pub fn run_to_end_with(
             .advance()
             .map_err(|e| format!("{}: {e}", scene.name))?;
         let world = &simulation.world;
-        for event in &world.breaks()[failures.len()..] {
-            failures.push(Failure {
+        for event in &world.breaks()[run.failures.len()..] {
+            run.failures.push(Failure {
                 stage: simulation.stage(),
                 mode: event.mode,
                 stresses: event.stresses,
@@ -191,11 +279,22 @@ pub fn run_to_end_with(
             });
         }
         // At the step of the history's first row in shear, so that the two counts agree.
-        if recorded && pairs_at_shear_start.is_none() && simulation.stage() == Some(Stage::Shear) {
-            pairs_at_shear_start = Some(Pairs::of(&simulation.world));
-            at_shear_start(&simulation);
+        if recorded
+            && run.pairs_at_shear_start.is_none()
+            && simulation.stage() == Some(Stage::Shear)
+        {
+            run.pairs_at_shear_start = Some(Pairs::of(world));
+        }
+        if resume.is_some_and(|r| world.step_count().is_multiple_of(r.every.max(1))) {
+            save(&run)?;
         }
     }
+    save(&run)?;
+    let TestRun {
+        simulation,
+        pairs_at_shear_start,
+        failures,
+    } = run;
     let gradations = simulation
         .gradation_states("end of run")
         .into_iter()
@@ -209,4 +308,65 @@ pub fn run_to_end_with(
         gradations,
         failures,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A test stopped part-way (at a step cap) with a state file and run again from that file
+    /// ends as the test run in one go: the same history bit for bit, the same failures, the
+    /// same contacts at the start of shear (counted after the resumption) and gradations. The
+    /// sample: `paper-b-small` with 30 grains and shear cut to ε_a = 0.2 %; it is stopped
+    /// before shear.
+    #[test]
+    fn a_test_resumed_from_its_state_file_ends_as_the_test_run_in_one_go() {
+        let set = [
+            "generate[0].count=30".to_owned(),
+            "biaxial.max_axial_strain=0.002".to_owned(),
+        ];
+        let scene = super::super::run::load_with_overrides("paper-b-small", &set).unwrap();
+        let whole = run_to_end_with(&scene, u64::MAX, None).unwrap();
+        let dir = std::env::temp_dir().join(format!("crumble-resume-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("state.json");
+        let _ = std::fs::remove_file(&path);
+        let resume = Resume {
+            path: &path,
+            every: 1_000,
+        };
+        // Half-way to the first row in shear, on a multiple of the writing interval.
+        let steps = whole.history.column(crate::analysis::record::STEP).unwrap();
+        let first_shear = (0..steps.len())
+            .find(|&k| whole.history.stage(k) == Some(Stage::Shear))
+            .map(|k| steps[k] as u64)
+            .expect("the test reached shear");
+        let cut = first_shear / 2 / 1_000 * 1_000;
+        let stopped = run_to_end_with(&scene, cut, Some(resume));
+        assert!(stopped.is_err(), "the test ended before step {cut}");
+        let at_cut = TestState::load(&path, &scene).unwrap().unwrap();
+        assert_eq!(at_cut.simulation.world.step_count(), cut);
+        assert!(at_cut.pairs_at_shear_start.is_none(), "stopped in shear");
+        let resumed = run_to_end_with(&scene, u64::MAX, Some(resume)).unwrap();
+        assert!(whole.pairs_at_shear_start.is_some());
+        assert_eq!(resumed.pairs_at_shear_start, whole.pairs_at_shear_start);
+        assert_eq!(resumed.history, whole.history);
+        assert_eq!(resumed.gradations, whole.gradations);
+        assert_eq!(
+            format!("{:?}", resumed.failures),
+            format!("{:?}", whole.failures)
+        );
+        // The state of a finished test gives its result at once.
+        let again = run_to_end_with(&scene, 0, Some(resume)).unwrap();
+        assert_eq!(again.history, whole.history);
+        // Another scene's state is refused, naming it.
+        let other = super::super::run::load_with_overrides("paper-b-small", &set[..1]).unwrap();
+        let mut renamed = other;
+        renamed.name = "another".to_owned();
+        let Err(refused) = run_to_end_with(&renamed, u64::MAX, Some(resume)) else {
+            panic!("another scene's state was taken");
+        };
+        assert!(refused.contains("another"), "{refused}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }

@@ -10,7 +10,11 @@
 
 use std::fmt::Write as _;
 
-use super::batch::{Test, run_to_end_with};
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use super::batch::{Resume, Test, run_to_end_with};
 use crate::analysis::biaxial::{AXIAL_STRAIN, SIN_PHI, VOLUMETRIC_STRAIN};
 use crate::analysis::record::{BONDS_TOTAL, broken_name};
 use crate::protocol::Stage;
@@ -44,6 +48,10 @@ const MAX_STEPS_TO_SHEAR: u64 = 150_000;
 /// duration over dt) exceeds the cap.
 pub const MAX_STEPS_WHOLE_TEST: u64 = 1_500_000;
 
+/// Steps between two writes of the whole test's state with `--state` (a few minutes of
+/// `paper-b` on this machine; a write takes well under a second).
+const WHOLE_TEST_SAVE_EVERY: u64 = 100_000;
+
 /// The starting bracket of λ for a glue stiffness when `--bracket` is not given.
 ///
 /// - `contact`: 0.005 breaks most bonds of `paper-b` before shear, 0.02 few.
@@ -75,10 +83,12 @@ pub struct Options {
     pub glues: Vec<GlueStiffness>,
     /// The Markdown report.
     pub report: std::path::PathBuf,
+    /// Where the trials and the whole test's state are kept between runs, if anywhere.
+    pub state: Option<std::path::PathBuf>,
 }
 
 /// One run up to the start of shear at one λ.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 struct Trial {
     /// The patch fraction.
     lambda: f64,
@@ -92,6 +102,9 @@ struct Trial {
     steps: u64,
     /// Where the trial stopped short of shear (the stage it was in and why), if it did.
     stopped: Option<String>,
+    /// The bond-stress ratios of its intact bonds where it ended: the end of confinement,
+    /// the same step as the whole test's (the runs are deterministic).
+    ratios: StressRatios,
 }
 
 impl Trial {
@@ -221,9 +234,31 @@ fn calibrate(
         steps: (MAX_STEPS_TO_SHEAR as f64 * base_dt / scene.world.params().dt).ceil() as u64,
         share: options.target + STOP_ABOVE_TARGET,
     };
+    let cache = options
+        .state
+        .as_deref()
+        .map(|dir| TrialCache::open(dir, glue))
+        .transpose()?;
+    let cache = std::cell::RefCell::new(cache);
     let trial = |lambda: f64| -> Result<Trial, String> {
         let scene = parallel_scene(origin, text, glue, lambda)?;
-        let (trial, _) = run_to_shear(&scene, lambda, limits(&scene))?;
+        let limits = limits(&scene);
+        let key = TrialKey {
+            scene: scene.name.clone(),
+            lambda,
+            limits,
+        };
+        let cached = cache.borrow().as_ref().and_then(|c| c.get(&key));
+        let trial = match cached {
+            Some(trial) => trial,
+            None => {
+                let trial = run_to_shear(&scene, lambda, limits)?;
+                if let Some(cache) = cache.borrow_mut().as_mut() {
+                    cache.put(key, trial.clone())?;
+                }
+                trial
+            }
+        };
         eprintln!(
             "calibrate {}: λ = {lambda:.5}: {:.1} % broken at {}",
             glue.name(),
@@ -237,7 +272,6 @@ fn calibrate(
         .map_err(|e| format!("{}: {e}", glue.name()))?;
     trials.sort_by(|a, b| a.lambda.total_cmp(&b.lambda));
     let scene = parallel_scene(origin, text, glue, chosen.lambda)?;
-    let mut ratios = StressRatios::default();
     let estimate = estimated_whole_test_steps(&scene, &chosen);
     let cap = options.whole_test_steps;
     let test = if estimate > cap {
@@ -247,14 +281,17 @@ fn calibrate(
             chosen.dt
         ))
     } else {
-        run_to_end_with(&scene, cap, |simulation| {
-            ratios = shear_start(simulation, chosen.lambda).1;
-        })
+        let path = options
+            .state
+            .as_ref()
+            .map(|dir| dir.join(format!("whole-test-{}.json", glue.name())));
+        let resume = path.as_deref().map(|path| Resume {
+            path,
+            every: WHOLE_TEST_SAVE_EVERY,
+        });
+        run_to_end_with(&scene, cap, resume)
     };
-    if ratios.bonds == 0 {
-        // The whole test did not reach shear: the ratios where the trial stopped.
-        ratios = run_to_shear(&scene, chosen.lambda, limits(&scene))?.1;
-    }
+    let ratios = chosen.ratios.clone();
     Ok(Calibration {
         glue,
         bracket,
@@ -332,7 +369,7 @@ fn estimated_whole_test_steps(scene: &Scene, trial: &Trial) -> u64 {
 }
 
 /// Where a trial stops short of shear.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 struct TrialLimits {
     /// Steps.
     steps: u64,
@@ -340,14 +377,56 @@ struct TrialLimits {
     share: f64,
 }
 
-/// Runs `scene` to its first step in shear: the trial, and the stress ratios of its intact
-/// bonds there (the end of confinement). It stops short, with the bonds broken by then, at
-/// `limits`.
-fn run_to_shear(
-    scene: &Scene,
+/// What a trial is a trial of: the scene (its name says the glue and λ), the exact λ and the
+/// limits. The runs are deterministic, so a trial of the same key has the same result.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+struct TrialKey {
+    scene: String,
     lambda: f64,
     limits: TrialLimits,
-) -> Result<(Trial, StressRatios), String> {
+}
+
+/// The trials of one glue stiffness already run, kept in the `--state` folder (a JSON file
+/// rewritten after each new trial).
+struct TrialCache {
+    path: PathBuf,
+    trials: Vec<(TrialKey, Trial)>,
+}
+
+impl TrialCache {
+    /// The cache of `glue`'s trials in `dir` (created if missing; empty if it has no file).
+    fn open(dir: &Path, glue: GlueStiffness) -> Result<Self, String> {
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        let path = dir.join(format!("trials-{}.json", glue.name()));
+        let trials = match std::fs::read_to_string(&path) {
+            Ok(text) => serde_json::from_str(&text)
+                .map_err(|e| format!("{}: not a file of trials: {e}", path.display()))?,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => Vec::new(),
+            Err(e) => return Err(format!("{}: {e}", path.display())),
+        };
+        Ok(Self { path, trials })
+    }
+
+    /// The trial of `key`, if it was run.
+    fn get(&self, key: &TrialKey) -> Option<Trial> {
+        self.trials
+            .iter()
+            .find(|(k, _)| k == key)
+            .map(|(_, trial)| trial.clone())
+    }
+
+    /// Keeps `trial`, the result of `key`.
+    fn put(&mut self, key: TrialKey, trial: Trial) -> Result<(), String> {
+        self.trials.push((key, trial));
+        let text = serde_json::to_string(&self.trials).expect("trials always serialise");
+        std::fs::write(&self.path, text).map_err(|e| format!("{}: {e}", self.path.display()))
+    }
+}
+
+/// Runs `scene` to its first step in shear: the trial, with the stress ratios of its intact
+/// bonds there (the end of confinement). It stops short, with the bonds broken by then, at
+/// `limits`.
+fn run_to_shear(scene: &Scene, lambda: f64, limits: TrialLimits) -> Result<Trial, String> {
     let mut simulation = Simulation::new(scene);
     let bonds = simulation.world.bonds().len().max(1) as f64;
     let mut stopped = None;
@@ -376,13 +455,13 @@ fn run_to_shear(
             break;
         }
     }
-    let (mut trial, ratios) = shear_start(&simulation, lambda);
+    let mut trial = shear_start(&simulation, lambda);
     trial.stopped = stopped;
-    Ok((trial, ratios))
+    Ok(trial)
 }
 
-/// The trial's figures and the bond-stress ratios of `simulation` now.
-fn shear_start(simulation: &Simulation, lambda: f64) -> (Trial, StressRatios) {
+/// The trial's figures, with the bond-stress ratios, of `simulation` now.
+fn shear_start(simulation: &Simulation, lambda: f64) -> Trial {
     let world = &simulation.world;
     let mut broken = [0usize; 3];
     for bond in world.bonds() {
@@ -390,15 +469,15 @@ fn shear_start(simulation: &Simulation, lambda: f64) -> (Trial, StressRatios) {
             broken[BreakMode::ALL.iter().position(|&m| m == mode).unwrap_or(0)] += 1;
         }
     }
-    let trial = Trial {
+    Trial {
         lambda,
         bonds: world.bonds().len(),
         broken,
         dt: world.params().dt,
         steps: world.step_count(),
         stopped: None,
-    };
-    (trial, StressRatios::of(world))
+        ratios: StressRatios::of(world),
+    }
 }
 
 /// The bond-only model's stress ratios at the end of confinement of the scene as it is.
@@ -419,13 +498,13 @@ fn bond_only_ratios(origin: &str, text: &str) -> Result<StressRatios, String> {
         steps: MAX_STEPS_TO_SHEAR,
         share: f64::INFINITY,
     };
-    Ok(run_to_shear(&scene, 1.0, limits)?.1)
+    Ok(run_to_shear(&scene, 1.0, limits)?.ratios)
 }
 
 /// Histograms over the intact bonds of log₁₀(τ/σ) and log₁₀(σ_b/τ): which criterion a bond
 /// nears. Bonds with σ ≤ 0 (compressed or unloaded glue) have no finite τ/σ and are counted
 /// apart, as are bonds with τ = 0.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
 struct StressRatios {
     /// Intact bonds.
     bonds: usize,
@@ -581,12 +660,17 @@ fn write_report(
     } else {
         format!(" --whole-test-steps {}", options.whole_test_steps)
     };
+    let state = options
+        .state
+        .as_ref()
+        .map(|dir| format!(" --state {}", dir.display()))
+        .unwrap_or_default();
     let mut text = String::new();
     let _ = writeln!(
         text,
         "# Calibration of the parallel bond's patch fraction λ on `{scene}`\n\n\
          Written by `cargo run --release -- calibrate --scene {scene} --target {target}\
-         {bracket} --iterations {iterations}{cap} --glue {glues} --report {report}`.\n\n\
+         {bracket} --iterations {iterations}{cap} --glue {glues} --report {report}{state}`.\n\n\
          The parallel bond (docs/ARCHITECTURE.md, \"Bonds\") has one free parameter, the \
          fraction λ of the common edge that is glued. It is bisected on one number of the \
          paper, the bonds broken at the start of shear as a share of all bonds: {paper:.0} % \
@@ -774,6 +858,7 @@ mod tests {
             dt: 1e-4,
             steps: 1,
             stopped: None,
+            ratios: StressRatios::default(),
         }
     }
 

@@ -217,6 +217,10 @@ pub enum Command {
         /// The report.
         #[arg(long, default_value = "docs/calibration.md")]
         report: PathBuf,
+        /// A folder that keeps the trials and the whole test's state, so that a calibration
+        /// stopped with its process resumes where it was (created if missing).
+        #[arg(long)]
+        state: Option<PathBuf>,
     },
     /// Run the stability matrix (one knob at an extreme per case on a small bonded biaxial
     /// sample) and write its table of outcomes.
@@ -457,6 +461,7 @@ pub fn execute(command: Command) -> Result<(), String> {
             whole_test_steps,
             glue,
             report,
+            state,
         } => {
             let glues = glue
                 .iter()
@@ -487,6 +492,7 @@ pub fn execute(command: Command) -> Result<(), String> {
                 whole_test_steps,
                 glues,
                 report,
+                state,
             })
         }
         Command::Stability { report } => stability::run(&report),

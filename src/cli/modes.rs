@@ -129,7 +129,7 @@ pub fn run(scene_name: &str, report: &Path) -> Result<(), String> {
                     scene
                         .as_ref()
                         .map_err(Clone::clone)
-                        .and_then(|s| run_to_end_with(s, MAX_STEPS, |_| {}))
+                        .and_then(|s| run_to_end_with(s, MAX_STEPS, None))
                 })
             })
             .collect();

@@ -253,7 +253,7 @@ const STEP_CAP_FACTOR: f64 = 8.0;
 fn timed(scene_name: &str, set: &[String], max_steps: u64) -> Result<Timed, String> {
     let scene = load_with_overrides(scene_name, set)?;
     let started = Instant::now();
-    let test = run_to_end_with(&scene, max_steps, |_| {})?;
+    let test = run_to_end_with(&scene, max_steps, None)?;
     let seconds = started.elapsed().as_secs_f64();
     let steps = test
         .history

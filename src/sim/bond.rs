@@ -79,7 +79,7 @@ pub struct BondStresses {
 }
 
 /// How close a bond is to each criterion: stress over strength (1 = failing).
-#[derive(Clone, Copy, Debug, PartialEq, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, Default, Serialize, Deserialize)]
 pub struct Utilisation {
     /// (σ + σ_b)/σ_t.
     pub tension: f64,
