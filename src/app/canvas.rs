@@ -8,7 +8,8 @@
 //! state on screen (run, step), the layers or the selection change, and its shapes are
 //! tessellated into one mesh only when that list or the view change ([`CanvasCache`]): a
 //! paused viewer hands egui the same mesh every frame instead of thousands of thin lines to
-//! tessellate again.
+//! tessellate again. On a CPU adapter the list is instead painted on the CPU into one texture
+//! ([`CanvasRenderer::Raster`], [`canvas_raster`]), kept the same way.
 
 use std::sync::Arc;
 
