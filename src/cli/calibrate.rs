@@ -862,6 +862,45 @@ mod tests {
         }
     }
 
+    /// A trial kept in the `--state` folder is found again by a cache opened later on the
+    /// same folder, for the same scene, λ and limits, and only for them.
+    #[test]
+    fn a_kept_trial_is_found_again_for_its_key_only() {
+        let dir = std::env::temp_dir().join(format!("crumble-trials-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let key = TrialKey {
+            scene: "paper-b λ=0.32000 modulus".to_owned(),
+            lambda: 0.32,
+            limits: TrialLimits {
+                steps: 100,
+                share: 0.63,
+            },
+        };
+        let trial = synthetic(0.32, |_| 0.48);
+        let mut cache = TrialCache::open(&dir, GlueStiffness::Modulus).unwrap();
+        assert!(cache.get(&key).is_none());
+        cache.put(key.clone(), trial.clone()).unwrap();
+        let reopened = TrialCache::open(&dir, GlueStiffness::Modulus).unwrap();
+        let found = reopened.get(&key).expect("kept");
+        assert_eq!((found.lambda, found.broken), (trial.lambda, trial.broken));
+        let other_lambda = TrialKey {
+            lambda: 0.3200000001,
+            ..key.clone()
+        };
+        assert!(reopened.get(&other_lambda).is_none());
+        let other_limits = TrialKey {
+            limits: TrialLimits {
+                steps: 200,
+                ..key.limits
+            },
+            ..key
+        };
+        assert!(reopened.get(&other_limits).is_none());
+        let contact = TrialCache::open(&dir, GlueStiffness::Contact).unwrap();
+        assert!(contact.trials.is_empty(), "each glue has its own file");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
     /// On a share that falls as 1/λ (48 % at λ = 0.05), from a bracket wholly above it
     /// (0.005, 0.01): the bracket is widened upwards, moving on, until it straddles the
     /// target, no λ is tried twice, and the chosen trial is within 2 points of 48 %.
