@@ -158,7 +158,8 @@ pub fn run_to_end(scene: &Scene) -> Result<Test, String> {
 }
 
 /// Where a long test keeps its state, so that a run stopped with its process resumes where it
-/// was: the file, and how often (in steps) it is written.
+/// was: the file, and how often (in steps) it is written (each write is reported on stderr,
+/// the progress of a run that may take hours).
 #[derive(Clone, Copy, Debug)]
 pub struct Resume<'a> {
     /// The state file: read at the start if it is there, written every `every` steps and at
@@ -286,6 +287,12 @@ pub fn run_to_end_with(
             run.pairs_at_shear_start = Some(Pairs::of(world));
         }
         if resume.is_some_and(|r| world.step_count().is_multiple_of(r.every.max(1))) {
+            eprintln!(
+                "{}: step {}, {}; state written",
+                scene.name,
+                world.step_count(),
+                simulation.stage().map_or("no stage", |s| s.name())
+            );
             save(&run)?;
         }
     }
