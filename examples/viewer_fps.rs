@@ -19,8 +19,10 @@
 //! run steps the same scene for the same time in a process of its own, with no window. The
 //! running viewer is measured once more with its canvas tessellated for the GPU
 //! (`--measure viewer-mesh`), beside the renderer it chose (painted on the CPU on a CPU
-//! adapter). Every run is made `--repeats` times (default 3), in rounds, and the medians are
-//! reported.
+//! adapter), and the empty window and the running viewer once more with Mesa's software
+//! rasteriser on one thread (`LP_NUM_THREADS=1`), which leaves the simulation a core on a
+//! machine of two. Every run is made `--repeats` times (default 3), in rounds, and the medians
+//! are reported.
 
 use std::process;
 use std::time::Instant;
@@ -142,6 +144,27 @@ struct Rates {
     fps: f64,
     steps: f64,
     renderer: Option<String>,
+    /// The least and the most of the runs a median was taken of (equal for one run).
+    fps_range: (f64, f64),
+    steps_range: (f64, f64),
+}
+
+impl Rates {
+    /// The frame rate as a report's cell: the median, and the range of the runs.
+    fn fps_cell(&self) -> String {
+        format!(
+            "{:.1} ({:.1}–{:.1})",
+            self.fps, self.fps_range.0, self.fps_range.1
+        )
+    }
+
+    /// The step rate as a report's cell: the median, and the range of the runs.
+    fn steps_cell(&self) -> String {
+        format!(
+            "{:.0} ({:.0}–{:.0})",
+            self.steps, self.steps_range.0, self.steps_range.1
+        )
+    }
 }
 
 /// Each of `kinds` measured `repeats` times ([`rates_of`]), in rounds of every kind in turn;
@@ -157,21 +180,44 @@ fn median_rates<const N: usize>(
             runs.push(rates_of(kind, seconds)?);
         }
     }
-    let median = |mut values: Vec<f64>| {
+    // The median and the range.
+    let summary = |mut values: Vec<f64>| {
         values.sort_by(f64::total_cmp);
-        values[values.len() / 2]
+        (
+            values[values.len() / 2],
+            (values[0], values[values.len() - 1]),
+        )
     };
-    Ok(runs.map(|runs| Rates {
-        fps: median(runs.iter().map(|r| r.fps).collect()),
-        steps: median(runs.iter().map(|r| r.steps).collect()),
-        renderer: runs[0].renderer.clone(),
+    Ok(runs.map(|runs| {
+        let (fps, fps_range) = summary(runs.iter().map(|r| r.fps).collect());
+        let (steps, steps_range) = summary(runs.iter().map(|r| r.steps).collect());
+        Rates {
+            fps,
+            steps,
+            renderer: runs[0].renderer.clone(),
+            fps_range,
+            steps_range,
+        }
     }))
 }
 
-/// Runs this program with `--measure WHICH` and reads the rates it prints.
+/// The suffix of a run made with Mesa's software rasteriser (llvmpipe) on one thread
+/// (`LP_NUM_THREADS=1`; other drivers ignore it).
+const ONE_RASTER_THREAD: &str = "+lp1";
+
+/// Runs this program with `--measure WHICH` (WHICH without [`ONE_RASTER_THREAD`], which sets
+/// `LP_NUM_THREADS=1` for the run) and reads the rates it prints.
 fn rates_of(which: &str, seconds: f64) -> Result<Rates, String> {
     let exe = std::env::current_exe().map_err(|e| e.to_string())?;
-    let output = process::Command::new(exe)
+    let mut command = process::Command::new(exe);
+    let which = match which.strip_suffix(ONE_RASTER_THREAD) {
+        Some(base) => {
+            command.env("LP_NUM_THREADS", "1");
+            base
+        }
+        None => which,
+    };
+    let output = command
         .args(["--measure", which, "--seconds", &seconds.to_string()])
         .output()
         .map_err(|e| e.to_string())?;
@@ -189,6 +235,8 @@ fn rates_of(which: &str, seconds: f64) -> Result<Rates, String> {
                 .lines()
                 .find_map(|l| l.strip_prefix("renderer "))
                 .map(str::to_owned),
+            fps_range: (fps.unwrap_or(0.0), fps.unwrap_or(0.0)),
+            steps_range: (steps, steps),
         }),
         _ => Err(format!(
             "the {which} run did not report its rates (a display is needed):\n{}",
@@ -247,12 +295,33 @@ fn main() -> Result<(), String> {
     let repeats: usize = value("--repeats")
         .map_or(Ok(3), |s| s.parse())
         .map_err(|e| format!("--repeats: {e}"))?;
-    let kinds = ["headless", "empty", "paused", "viewer", "viewer-mesh"];
-    let [headless, empty, paused, running, mesh] = median_rates(kinds, seconds, repeats.max(1))?;
+    let kinds = [
+        "headless",
+        "empty",
+        "paused",
+        "viewer",
+        "viewer-mesh",
+        "empty+lp1",
+        "viewer+lp1",
+    ];
+    let [
+        headless,
+        empty,
+        paused,
+        running,
+        mesh,
+        empty_lp1,
+        running_lp1,
+    ] = median_rates(kinds, seconds, repeats.max(1))?;
     let renderer = match running.renderer.as_deref() {
         Some("Raster") => "painted on the CPU (chosen on this CPU adapter)",
         _ => "tessellated for the GPU (chosen on this adapter)",
     };
+    let (lp1_steps, lp1_fps, lp1_fps_default) = (
+        running_lp1.steps / headless.steps,
+        running_lp1.fps / empty_lp1.fps,
+        running_lp1.fps / empty.fps,
+    );
     let (steps_ratio, paused_ratio, running_ratio) = (
         running.steps / headless.steps,
         paused.fps / empty.fps,
@@ -274,27 +343,45 @@ fn main() -> Result<(), String> {
     let report = format!(
         "# Viewer speed\n\n\
          Written by {command} \
-         on a machine of {cores} cores: each window 1280 × 800, repainting continuously for {seconds} s, each run in a process of its own, one after the other, in {repeats} rounds of every run in turn (so that a change in the machine's load falls on all alike); each figure is the median of its {repeats} runs.\n\n\
+         on a machine of {cores} cores: each window 1280 × 800, repainting continuously for {seconds} s, each run in a process of its own, one after the other, in {repeats} rounds of every run in turn (so that a change in the machine's load falls on all alike); each figure is the median of its {repeats} runs, with their range in brackets. The goals are judged on the medians.\n\n\
          | run | frames per second | simulation steps per second |\n| --- | ---: | ---: |\n\
-         | headless: the default scene stepped with no window | | {:.0} |\n\
-         | empty eframe window (the ceiling on this display) | {:.1} | |\n\
-         | the viewer, default scene paused at step 0 (drawing only), roses and inspector open | {:.1} | |\n\
-         | the viewer, default scene running at max speed on its simulation thread, roses and inspector open, canvas {renderer} | {:.1} | {:.0} |\n\
-         | the same, its canvas tessellated for the GPU (\"CPU drawing\" off) | {:.1} | {:.0} |\n\n\
+         | headless: the default scene stepped with no window | | {} |\n\
+         | empty eframe window (the ceiling on this display) | {} | |\n\
+         | the viewer, default scene paused at step 0 (drawing only), roses and inspector open | {} | |\n\
+         | the viewer, default scene running at max speed on its simulation thread, roses and inspector open, canvas {renderer} | {} | {} |\n\
+         | the same, its canvas tessellated for the GPU (\"CPU drawing\" off) | {} | {} |\n\n\
          | goal | measured | |\n| --- | ---: | --- |\n\
          | running viewer's steps/s ≥ 0.8 × headless | {steps_ratio:.2} | {} |\n\
          | paused viewer's fps ≥ 0.8 × empty window | {paused_ratio:.2} | {} |\n\
-         | running viewer's fps ≥ 0.6 × empty window | {running_ratio:.2} | {} |\n{web}",
-        headless.steps,
-        empty.fps,
-        paused.fps,
-        running.fps,
-        running.steps,
-        mesh.fps,
-        mesh.steps,
+         | running viewer's fps ≥ 0.6 × empty window | {running_ratio:.2} | {} |\n\n\
+         ## With Mesa's rasteriser on one thread\n\n\
+         On a machine without a GPU, Mesa's llvmpipe rasterises on as many threads as there are \
+         cores, and shares them with the viewer's simulation thread. The same runs with \
+         `LP_NUM_THREADS=1` (a setting of Mesa's, read when the window opens; the viewer does not \
+         set it):\n\n\
+         | run | frames per second | simulation steps per second |\n| --- | ---: | ---: |\n\
+         | empty eframe window | {} | |\n\
+         | the viewer running, as above | {} | {} |\n\n\
+         Against the headless run, its simulation takes {lp1_steps:.2} of the steps per second \
+         (goal 0.8: {}); it draws {lp1_fps:.2} × the frame rate of the empty window on one raster \
+         thread and {lp1_fps_default:.2} × that of the empty window as Mesa sets it up (goal 0.6: \
+         {} and {}).\n{web}",
+        headless.steps_cell(),
+        empty.fps_cell(),
+        paused.fps_cell(),
+        running.fps_cell(),
+        running.steps_cell(),
+        mesh.fps_cell(),
+        mesh.steps_cell(),
         verdict(steps_ratio, 0.8),
         verdict(paused_ratio, 0.8),
         verdict(running_ratio, 0.6),
+        empty_lp1.fps_cell(),
+        running_lp1.fps_cell(),
+        running_lp1.steps_cell(),
+        verdict(lp1_steps, 0.8),
+        verdict(lp1_fps, 0.6),
+        verdict(lp1_fps_default, 0.6),
         cores = std::thread::available_parallelism().map_or(1, |n| n.get()),
     );
     print!("{report}");
