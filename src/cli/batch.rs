@@ -174,10 +174,27 @@ pub struct Resume<'a> {
 struct TestState {
     /// The scene's name, checked on resuming.
     scene: String,
+    /// The [`fingerprint`] of the scene, checked on resuming; none in a file of an older
+    /// Crumble, which is taken on its name alone.
+    #[serde(default)]
+    fingerprint: Option<String>,
     /// The run's checkpoint with its record ([`checkpoint::save_run`]).
     run: String,
     pairs_at_shear_start: Option<Pairs>,
     failures: Vec<Failure>,
+}
+
+/// What a test's state depends on, hashed: the scene's world at step 0 (bodies, walls, bonds
+/// and every parameter), its biaxial test and its output interval. A state of the same name
+/// made from a scene edited since is refused.
+fn fingerprint(scene: &Scene) -> String {
+    let made_from = (
+        &scene.world,
+        scene.biaxial.as_ref().map(|(spec, _)| spec),
+        scene.output_every,
+    );
+    let text = serde_json::to_string(&made_from).expect("a scene always serialises");
+    format!("{:016x}", crate::sim::snapshot::bytes_hash(text.as_bytes()))
 }
 
 /// A test under way: the simulation, and what the [`Test`] collects as it goes.
@@ -193,6 +210,7 @@ impl TestState {
     fn save(path: &Path, scene: &Scene, run: &TestRun) -> Result<(), String> {
         let state = Self {
             scene: scene.name.clone(),
+            fingerprint: Some(fingerprint(scene)),
             run: checkpoint::save_run(&run.simulation),
             pairs_at_shear_start: run.pairs_at_shear_start,
             failures: run.failures.clone(),
@@ -221,6 +239,15 @@ impl TestState {
         let state: Self = serde_json::from_str(&text).map_err(|e| bad(e.to_string()))?;
         if state.scene != scene.name {
             return Err(bad(format!("it is the state of {}", state.scene)));
+        }
+        if state
+            .fingerprint
+            .is_some_and(|saved| saved != fingerprint(scene))
+        {
+            return Err(bad(
+                "the scene was changed since it was written (its bodies, parameters or test)"
+                    .to_owned(),
+            ));
         }
         Ok(Some(TestRun {
             simulation: checkpoint::load_run(scene, &state.run).map_err(bad)?,
@@ -325,7 +352,7 @@ mod tests {
     /// ends as the test run in one go: the same history bit for bit, the same failures, the
     /// same contacts at the start of shear (counted after the resumption) and gradations. The
     /// sample: `paper-b-small` with 30 grains and shear cut to ε_a = 0.2 %; it is stopped
-    /// before shear.
+    /// before shear. A state is refused for the scene edited since, and for another scene.
     #[test]
     fn a_test_resumed_from_its_state_file_ends_as_the_test_run_in_one_go() {
         let set = [
@@ -366,6 +393,20 @@ mod tests {
         // The state of a finished test gives its result at once.
         let again = run_to_end_with(&scene, 0, Some(resume)).unwrap();
         assert_eq!(again.history, whole.history);
+        // The same scene edited since is refused.
+        let edited = super::super::run::load_with_overrides(
+            "paper-b-small",
+            &[
+                set[0].clone(),
+                set[1].clone(),
+                "bonds.cohesion=70e6".to_owned(),
+            ],
+        )
+        .unwrap();
+        let Err(refused) = run_to_end_with(&edited, u64::MAX, Some(resume)) else {
+            panic!("the state of the scene before an edit was taken");
+        };
+        assert!(refused.contains("changed"), "{refused}");
         // Another scene's state is refused, naming it.
         let other = super::super::run::load_with_overrides("paper-b-small", &set[..1]).unwrap();
         let mut renamed = other;

@@ -39,6 +39,14 @@ pub fn state_hash(world: &World) -> u64 {
     hash.0
 }
 
+/// FNV-1a hash of `bytes`: the same on every machine and build (e.g. a fingerprint of what a
+/// saved state was made from).
+pub fn bytes_hash(bytes: &[u8]) -> u64 {
+    let mut hash = Fnv::default();
+    hash.bytes(bytes);
+    hash.0
+}
+
 struct Fnv(u64);
 
 impl Default for Fnv {
@@ -48,11 +56,15 @@ impl Default for Fnv {
 }
 
 impl Fnv {
-    fn u64(&mut self, value: u64) {
-        for byte in value.to_le_bytes() {
+    fn bytes(&mut self, bytes: &[u8]) {
+        for &byte in bytes {
             self.0 ^= u64::from(byte);
             self.0 = self.0.wrapping_mul(0x0000_0100_0000_01b3);
         }
+    }
+
+    fn u64(&mut self, value: u64) {
+        self.bytes(&value.to_le_bytes());
     }
 
     fn f64(&mut self, value: f64) {
