@@ -184,10 +184,10 @@ struct TestState {
     failures: Vec<Failure>,
 }
 
-/// What a test's state depends on, hashed: the scene's world at step 0 (bodies, walls, bonds
-/// and every parameter), its biaxial test and its output interval. A state of the same name
-/// made from a scene edited since is refused.
-fn fingerprint(scene: &Scene) -> String {
+/// What a run of `scene` depends on, hashed: its world at step 0 (bodies, walls, bonds and
+/// every parameter), its biaxial test and its output interval. A saved state or result of the
+/// same name made from a scene edited since has another.
+pub fn fingerprint(scene: &Scene) -> String {
     let made_from = (
         &scene.world,
         scene.biaxial.as_ref().map(|(spec, _)| spec),

@@ -245,6 +245,7 @@ fn calibrate(
         let limits = limits(&scene);
         let key = TrialKey {
             scene: scene.name.clone(),
+            fingerprint: Some(super::batch::fingerprint(&scene)),
             lambda,
             limits,
         };
@@ -377,11 +378,15 @@ struct TrialLimits {
     share: f64,
 }
 
-/// What a trial is a trial of: the scene (its name says the glue and λ), the exact λ and the
-/// limits. The runs are deterministic, so a trial of the same key has the same result.
+/// What a trial is a trial of: the scene (its name says the glue and λ, its
+/// [`fingerprint`](super::batch::fingerprint) everything else), the exact λ and the limits.
+/// The runs are deterministic, so a trial of the same key has the same result.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 struct TrialKey {
     scene: String,
+    /// None in a file of an older Crumble, whose trials are taken on the name alone.
+    #[serde(default)]
+    fingerprint: Option<String>,
     lambda: f64,
     limits: TrialLimits,
 }
@@ -409,9 +414,13 @@ impl TrialCache {
 
     /// The trial of `key`, if it was run.
     fn get(&self, key: &TrialKey) -> Option<Trial> {
+        let same = |kept: &TrialKey| {
+            (kept.scene.as_str(), kept.lambda, kept.limits) == (&key.scene, key.lambda, key.limits)
+                && (kept.fingerprint.is_none() || kept.fingerprint == key.fingerprint)
+        };
         self.trials
             .iter()
-            .find(|(k, _)| k == key)
+            .find(|(kept, _)| same(kept))
             .map(|(_, trial)| trial.clone())
     }
 
@@ -863,13 +872,14 @@ mod tests {
     }
 
     /// A trial kept in the `--state` folder is found again by a cache opened later on the
-    /// same folder, for the same scene, λ and limits, and only for them.
+    /// same folder, for the same scene (name and fingerprint), λ and limits, and only for them.
     #[test]
     fn a_kept_trial_is_found_again_for_its_key_only() {
         let dir = std::env::temp_dir().join(format!("crumble-trials-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
         let key = TrialKey {
             scene: "paper-b λ=0.32000 modulus".to_owned(),
+            fingerprint: Some("0123456789abcdef".to_owned()),
             lambda: 0.32,
             limits: TrialLimits {
                 steps: 100,
@@ -893,9 +903,17 @@ mod tests {
                 steps: 200,
                 ..key.limits
             },
-            ..key
+            ..key.clone()
         };
         assert!(reopened.get(&other_limits).is_none());
+        let edited = TrialKey {
+            fingerprint: Some("fedcba9876543210".to_owned()),
+            ..key.clone()
+        };
+        assert!(
+            reopened.get(&edited).is_none(),
+            "the scene was edited since"
+        );
         let contact = TrialCache::open(&dir, GlueStiffness::Contact).unwrap();
         assert!(contact.trials.is_empty(), "each glue has its own file");
         let _ = std::fs::remove_dir_all(&dir);
