@@ -419,7 +419,9 @@ pub fn execute(command: Command) -> Result<(), String> {
                 video,
                 plots,
             };
-            run::run(&scene, &options)
+            // The whole run on a thread of the pool: a large world's steps then split their
+            // loops without waking the pool for each step (`sim::threads`).
+            crate::sim::threads::on_pool(|| run::run(&scene, &options))
         }
         Command::Snapshot {
             scene,

@@ -14,6 +14,7 @@ pub mod phase;
 pub mod snapshot;
 pub mod stability;
 pub mod stiffness;
+pub mod threads;
 pub mod wall;
 pub mod world;
 

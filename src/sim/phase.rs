@@ -69,7 +69,8 @@ impl Phase {
 }
 
 /// Told when each phase of a step ends; the time since the previous call is that phase's.
-pub trait PhaseObserver {
+/// `Send`, as the step may run on another thread of the pool.
+pub trait PhaseObserver: Send {
     /// `phase` has just ended.
     fn phase_done(&mut self, phase: Phase);
 }

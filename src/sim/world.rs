@@ -14,6 +14,9 @@ use super::integrate::{Damping, damped_velocity, damped_velocity_vec};
 use super::phase::{Phase, PhaseObserver};
 use super::stability::{StabilityWatch, StepError};
 use super::stiffness::{POWER_ITERATIONS, SpringSet, StabilityLimit};
+use super::threads::{
+    MAP_CHUNK, first_in_order, map_in_order, map_indices_in_order, on_pool, worth_splitting,
+};
 use super::wall::{Wall, WallSpan};
 
 /// Global parameters of a World.
@@ -467,8 +470,20 @@ impl World {
     }
 
     /// [`World::step`], telling `observer` as each [`Phase`] of it ends (for a benchmark's
-    /// breakdown of the step's cost).
+    /// breakdown of the step's cost). A world large enough for its loops to be split runs the
+    /// step on a thread of the rayon pool ([`on_pool`]), so that the loops share out their
+    /// chunks without waking the pool for each; a smaller one steps here, with no thread woken.
     pub fn step_observed(&mut self, observer: &mut impl PhaseObserver) -> Result<(), StepError> {
+        let items = self.bodies.len().max(self.candidate_pair_count());
+        if worth_splitting(items, MAP_CHUNK) {
+            on_pool(|| self.step_here(observer))
+        } else {
+            self.step_here(observer)
+        }
+    }
+
+    /// [`World::step_observed`] on this thread.
+    fn step_here(&mut self, observer: &mut impl PhaseObserver) -> Result<(), StepError> {
         let dt = self.params.dt;
         let dt_crit = self.critical_time_step();
         let limit = self.refresh_limit();
@@ -1015,54 +1030,4 @@ fn carried_tangential_forces(
         carried.push(((i, j), force));
     }
     carried
-}
-
-/// The first `f(item)` that is `Some`, in the order of `items`, looked for on all threads of
-/// the current rayon pool with the `parallel` feature (and more than one thread): the same
-/// item whatever the thread count.
-fn first_in_order<T: Sync, R: Send>(
-    items: &[T],
-    f: impl Fn(&T) -> Option<R> + Sync + Send,
-) -> Option<R> {
-    #[cfg(feature = "parallel")]
-    if rayon::current_num_threads() > 1 {
-        use rayon::prelude::*;
-        return items.par_iter().with_min_len(1024).find_map_first(f);
-    }
-    items.iter().find_map(f)
-}
-
-/// `items.filter_map(f)` keeping the input order, on all threads of the current rayon pool
-/// with the `parallel` feature (and more than one thread); each thread gets working memory from
-/// `init`. The order, and so every sum taken over the result, is the same whatever the thread
-/// count.
-fn map_in_order<T: Sync, S, R: Send>(
-    items: &[T],
-    init: impl Fn() -> S + Sync + Send,
-    f: impl Fn(&mut S, &T) -> Option<R> + Sync + Send,
-) -> Vec<R> {
-    map_indices_in_order(items.len(), init, |scratch, k| f(scratch, &items[k]))
-}
-
-/// `(0..count).filter_map(f)` keeping the order, as [`map_in_order`] does.
-fn map_indices_in_order<S, R: Send>(
-    count: usize,
-    init: impl Fn() -> S + Sync + Send,
-    f: impl Fn(&mut S, usize) -> Option<R> + Sync + Send,
-) -> Vec<R> {
-    #[cfg(feature = "parallel")]
-    if rayon::current_num_threads() > 1 {
-        use rayon::prelude::*;
-        // An indexed collect writes straight into place; the `None`s go afterwards.
-        let mapped: Vec<Option<R>> = (0..count)
-            .into_par_iter()
-            .with_min_len(256)
-            .map_init(init, f)
-            .collect();
-        return mapped.into_iter().flatten().collect();
-    }
-    let mut scratch = init();
-    let mut out = Vec::with_capacity(count);
-    out.extend((0..count).filter_map(|k| f(&mut scratch, k)));
-    out
 }

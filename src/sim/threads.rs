@@ -1,0 +1,111 @@
+//! How a step uses the threads of the current rayon pool (with the `parallel` feature): the
+//! step itself runs on a thread of the pool ([`on_pool`]), and its loops over bodies and pairs
+//! are split into chunks kept in order ([`map_in_order`], [`first_in_order`]), so that every
+//! result, and every sum taken over it, is the same whatever the thread count.
+//!
+//! Work is only handed to the pool when it makes at least two chunks: one chunk would run on
+//! one thread anyway, and waking the pool costs more than a small loop does.
+
+/// Items per chunk of an ordered map (a chunk's work must outweigh handing it to a thread).
+pub const MAP_CHUNK: usize = 1024;
+
+/// Items per chunk of an ordered search ([`first_in_order`]: one check per item, cheaper).
+const SEARCH_CHUNK: usize = 1024;
+
+/// Whether `count` items are worth splitting into chunks of `chunk` on the pool: more than
+/// one thread, and at least two chunks.
+pub fn worth_splitting(count: usize, chunk: usize) -> bool {
+    #[cfg(feature = "parallel")]
+    return count >= 2 * chunk && rayon::current_num_threads() > 1;
+    #[cfg(not(feature = "parallel"))]
+    {
+        let _ = (count, chunk);
+        false
+    }
+}
+
+/// Runs `f` on a thread of the current rayon pool when there is more than one and this thread
+/// is not one of them; otherwise here. The loops of a step called from outside the pool would
+/// each be handed to it and waited for (a sleeping thread woken for every loop); from inside,
+/// a loop's chunks go to the pool's own queue and the calling thread works on them too.
+pub fn on_pool<R: Send>(f: impl FnOnce() -> R + Send) -> R {
+    #[cfg(feature = "parallel")]
+    if rayon::current_num_threads() > 1 && rayon::current_thread_index().is_none() {
+        return rayon::scope(|_| f());
+    }
+    f()
+}
+
+/// The first `f(item)` that is `Some`, in the order of `items`, looked for on all threads of
+/// the current rayon pool when [`worth_splitting`]: the same item whatever the thread count.
+pub fn first_in_order<T: Sync, R: Send>(
+    items: &[T],
+    f: impl Fn(&T) -> Option<R> + Sync + Send,
+) -> Option<R> {
+    #[cfg(feature = "parallel")]
+    if worth_splitting(items.len(), SEARCH_CHUNK) {
+        use rayon::prelude::*;
+        return items
+            .par_iter()
+            .with_min_len(SEARCH_CHUNK)
+            .find_map_first(f);
+    }
+    items.iter().find_map(f)
+}
+
+/// `items.filter_map(f)` keeping the input order, on all threads of the current rayon pool
+/// when [`worth_splitting`]; each thread gets working memory from `init`. The order, and so
+/// every sum taken over the result, is the same whatever the thread count.
+pub fn map_in_order<T: Sync, S, R: Send>(
+    items: &[T],
+    init: impl Fn() -> S + Sync + Send,
+    f: impl Fn(&mut S, &T) -> Option<R> + Sync + Send,
+) -> Vec<R> {
+    map_indices_in_order(items.len(), init, |scratch, k| f(scratch, &items[k]))
+}
+
+/// `(0..count).filter_map(f)` keeping the order, as [`map_in_order`] does.
+pub fn map_indices_in_order<S, R: Send>(
+    count: usize,
+    init: impl Fn() -> S + Sync + Send,
+    f: impl Fn(&mut S, usize) -> Option<R> + Sync + Send,
+) -> Vec<R> {
+    #[cfg(feature = "parallel")]
+    if worth_splitting(count, MAP_CHUNK) {
+        use rayon::prelude::*;
+        // An indexed collect writes straight into place; the `None`s go afterwards.
+        let mapped: Vec<Option<R>> = (0..count)
+            .into_par_iter()
+            .with_min_len(MAP_CHUNK)
+            .map_init(init, f)
+            .collect();
+        return mapped.into_iter().flatten().collect();
+    }
+    let mut scratch = init();
+    let mut out = Vec::with_capacity(count);
+    out.extend((0..count).filter_map(|k| f(&mut scratch, k)));
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The ordered map gives the serial result on any pool, whether it splits or not.
+    #[test]
+    fn ordered_maps_give_the_serial_result_split_or_not() {
+        for count in [3, 2 * MAP_CHUNK - 1, 5 * MAP_CHUNK + 7] {
+            let serial: Vec<usize> = (0..count).filter(|k| k % 3 != 0).map(|k| k * k).collect();
+            let mapped = on_pool(|| {
+                map_indices_in_order(count, || (), |_, k| (k % 3 != 0).then_some(k * k))
+            });
+            assert_eq!(mapped, serial, "{count} items");
+            let items: Vec<usize> = (0..count).collect();
+            let first = first_in_order(&items, |&k| (k > count / 2 && k % 7 == 0).then_some(k));
+            assert_eq!(
+                first,
+                items.iter().copied().find(|&k| k > count / 2 && k % 7 == 0)
+            );
+        }
+    }
+}
