@@ -165,9 +165,9 @@ pub fn overlapping_pairs(boxes: &[Aabb]) -> Vec<(u32, u32)> {
     let grid = Grid::build(boxes);
     // One thread takes the serial path below, so the tests on one thread cover it.
     #[cfg(feature = "parallel")]
-    if super::threads::worth_splitting(boxes.len(), super::threads::MAP_CHUNK) {
+    if super::threads::worth_splitting(boxes.len(), super::threads::PAIR_CHUNK) {
         use rayon::prelude::*;
-        const CHUNK: usize = super::threads::MAP_CHUNK;
+        const CHUNK: usize = super::threads::PAIR_CHUNK;
         let chunks: Vec<Vec<(u32, u32)>> = (0..boxes.len().div_ceil(CHUNK))
             .into_par_iter()
             .map(|chunk| {

@@ -3,14 +3,21 @@
 //! are split into chunks kept in order ([`map_in_order`], [`first_in_order`]), so that every
 //! result, and every sum taken over it, is the same whatever the thread count.
 //!
-//! Work is only handed to the pool when it makes at least two chunks: one chunk would run on
-//! one thread anyway, and waking the pool costs more than a small loop does.
+//! Work is only handed to the pool when it makes at least two chunks, and a chunk is sized by
+//! what one item of its loop costs: waking the pool's other thread and handing it a chunk
+//! costs tens of µs on a machine like this one (`crumble bench pile` shows it phase by phase),
+//! more than a loop of a few thousand cheap items takes.
 
-/// Items per chunk of an ordered map (a chunk's work must outweigh handing it to a thread).
-pub const MAP_CHUNK: usize = 1024;
+/// Items per chunk of the narrow phase (one polygon clipping, ~0.1–0.2 µs, per candidate
+/// pair), and of the broad phase's pair search (a grid lookup per box).
+pub const PAIR_CHUNK: usize = 1024;
 
-/// Items per chunk of an ordered search ([`first_in_order`]: one check per item, cheaper).
-const SEARCH_CHUNK: usize = 1024;
+/// Items per chunk of a loop over bodies with a few ns of work each (wall contacts,
+/// velocities).
+pub const BODY_CHUNK: usize = 8192;
+
+/// Items per chunk of an ordered search ([`first_in_order`]: one comparison per item).
+pub const SEARCH_CHUNK: usize = 65536;
 
 /// Whether `count` items are worth splitting into chunks of `chunk` on the pool: more than
 /// one thread, and at least two chunks.
@@ -37,7 +44,8 @@ pub fn on_pool<R: Send>(f: impl FnOnce() -> R + Send) -> R {
 }
 
 /// The first `f(item)` that is `Some`, in the order of `items`, looked for on all threads of
-/// the current rayon pool when [`worth_splitting`]: the same item whatever the thread count.
+/// the current rayon pool in chunks of [`SEARCH_CHUNK`] when [`worth_splitting`]: the same item
+/// whatever the thread count.
 pub fn first_in_order<T: Sync, R: Send>(
     items: &[T],
     f: impl Fn(&T) -> Option<R> + Sync + Send,
@@ -53,30 +61,33 @@ pub fn first_in_order<T: Sync, R: Send>(
     items.iter().find_map(f)
 }
 
-/// `items.filter_map(f)` keeping the input order, on all threads of the current rayon pool
-/// when [`worth_splitting`]; each thread gets working memory from `init`. The order, and so
-/// every sum taken over the result, is the same whatever the thread count.
+/// `items.filter_map(f)` keeping the input order, on all threads of the current rayon pool in
+/// chunks of `chunk` items when [`worth_splitting`]; each thread gets working memory from
+/// `init`. The order, and so every sum taken over the result, is the same whatever the thread
+/// count.
 pub fn map_in_order<T: Sync, S, R: Send>(
     items: &[T],
+    chunk: usize,
     init: impl Fn() -> S + Sync + Send,
     f: impl Fn(&mut S, &T) -> Option<R> + Sync + Send,
 ) -> Vec<R> {
-    map_indices_in_order(items.len(), init, |scratch, k| f(scratch, &items[k]))
+    map_indices_in_order(items.len(), chunk, init, |scratch, k| f(scratch, &items[k]))
 }
 
 /// `(0..count).filter_map(f)` keeping the order, as [`map_in_order`] does.
 pub fn map_indices_in_order<S, R: Send>(
     count: usize,
+    chunk: usize,
     init: impl Fn() -> S + Sync + Send,
     f: impl Fn(&mut S, usize) -> Option<R> + Sync + Send,
 ) -> Vec<R> {
     #[cfg(feature = "parallel")]
-    if worth_splitting(count, MAP_CHUNK) {
+    if worth_splitting(count, chunk) {
         use rayon::prelude::*;
         // An indexed collect writes straight into place; the `None`s go afterwards.
         let mapped: Vec<Option<R>> = (0..count)
             .into_par_iter()
-            .with_min_len(MAP_CHUNK)
+            .with_min_len(chunk)
             .map_init(init, f)
             .collect();
         return mapped.into_iter().flatten().collect();
@@ -94,10 +105,15 @@ mod tests {
     /// The ordered map gives the serial result on any pool, whether it splits or not.
     #[test]
     fn ordered_maps_give_the_serial_result_split_or_not() {
-        for count in [3, 2 * MAP_CHUNK - 1, 5 * MAP_CHUNK + 7] {
+        for count in [3, 2 * PAIR_CHUNK - 1, 5 * PAIR_CHUNK + 7] {
             let serial: Vec<usize> = (0..count).filter(|k| k % 3 != 0).map(|k| k * k).collect();
             let mapped = on_pool(|| {
-                map_indices_in_order(count, || (), |_, k| (k % 3 != 0).then_some(k * k))
+                map_indices_in_order(
+                    count,
+                    PAIR_CHUNK,
+                    || (),
+                    |_, k| (k % 3 != 0).then_some(k * k),
+                )
             });
             assert_eq!(mapped, serial, "{count} items");
             let items: Vec<usize> = (0..count).collect();

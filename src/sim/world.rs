@@ -15,7 +15,8 @@ use super::phase::{Phase, PhaseObserver};
 use super::stability::{StabilityWatch, StepError};
 use super::stiffness::{POWER_ITERATIONS, SpringSet, StabilityLimit};
 use super::threads::{
-    MAP_CHUNK, first_in_order, map_in_order, map_indices_in_order, on_pool, worth_splitting,
+    BODY_CHUNK, PAIR_CHUNK, first_in_order, map_in_order, map_indices_in_order, on_pool,
+    worth_splitting,
 };
 use super::wall::{Wall, WallSpan};
 
@@ -474,8 +475,9 @@ impl World {
     /// step on a thread of the rayon pool ([`on_pool`]), so that the loops share out their
     /// chunks without waking the pool for each; a smaller one steps here, with no thread woken.
     pub fn step_observed(&mut self, observer: &mut impl PhaseObserver) -> Result<(), StepError> {
-        let items = self.bodies.len().max(self.candidate_pair_count());
-        if worth_splitting(items, MAP_CHUNK) {
+        if worth_splitting(self.candidate_pair_count(), PAIR_CHUNK)
+            || worth_splitting(self.bodies.len(), BODY_CHUNK)
+        {
             on_pool(|| self.step_here(observer))
         } else {
             self.step_here(observer)
@@ -649,6 +651,7 @@ impl World {
         let law = self.params.contact;
         map_in_order(
             &items,
+            PAIR_CHUNK,
             OverlapScratch::default,
             |clipper, &((i, j), previous_tangential)| {
                 let (i_index, j_index) = (i as usize, j as usize);
@@ -685,6 +688,7 @@ impl World {
         let previous = &self.wall_contacts;
         let per_body = map_indices_in_order(
             self.bodies.len(),
+            BODY_CHUNK,
             || (),
             |_, b| {
                 let body = &self.bodies[b];
@@ -857,6 +861,7 @@ impl World {
         let bodies = &self.bodies;
         let velocities = map_indices_in_order(
             bodies.len(),
+            BODY_CHUNK,
             || (),
             |_, k| {
                 let body = &bodies[k];

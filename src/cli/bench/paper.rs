@@ -6,7 +6,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 use std::time::Instant;
 
-use super::phases::PhaseClock;
+use super::phases;
 use super::{feature_flags, machine_line, on_threads, thread_counts, write_report};
 use crate::protocol::Stage;
 use crate::simulation::Simulation;
@@ -75,12 +75,12 @@ pub fn run(options: &PaperOptions, report: Option<&Path>) -> Result<(), String> 
         println!("{line}");
         let _ = writeln!(lines, "- {line}");
     }
-    let breakdown = phase_breakdown(&mut simulation.clone(), options.steps)?;
+    let breakdown = phase_breakdown(&simulation, options.steps)?;
     println!("{breakdown}");
     let every_step = {
         let mut each = simulation.clone();
         each.set_output_every(1);
-        phase_breakdown(&mut each, options.steps)?
+        phase_breakdown(&each, options.steps)?
     };
     let against_pile = if options.against_pile {
         let text = pile_comparison(&simulation, one_thread, options.steps)?;
@@ -106,7 +106,7 @@ pub fn run(options: &PaperOptions, report: Option<&Path>) -> Result<(), String> 
              {:.1} s on the default thread count): {state}. Then {} shear steps timed from that \
              state on each thread count, each step with the protocol's wall controls and a \
              history row every {} steps, as `crumble run` takes them.\n\n{lines}\n\
-             ### Where a step's time goes (one thread, the same {} steps again)\n\n{breakdown}\n\
+             ### Where a step's time goes (the same {} steps again on each thread count)\n\n{breakdown}\n\
              The analysis runs only at a history row. The same steps with a row at every \
              step (`output.every = 1`):\n\n{every_step}\n\
              {against_pile}{whole}{}",
@@ -186,16 +186,12 @@ fn time_advances(simulation: &mut Simulation, steps: u64, threads: usize) -> Res
     })?
 }
 
-/// The table of what each phase of `steps` advances cost on one thread.
-fn phase_breakdown(simulation: &mut Simulation, steps: u64) -> Result<String, String> {
-    on_threads(1, || -> Result<String, String> {
-        let mut clock = PhaseClock::default();
-        for _ in 0..steps {
-            clock.start_step();
-            simulation
-                .advance_observed(&mut clock)
-                .map_err(|e| e.to_string())?;
-        }
-        Ok(clock.table(steps))
-    })?
+/// What each phase of `steps` advances of `simulation` costs on each thread count.
+fn phase_breakdown(simulation: &Simulation, steps: u64) -> Result<String, String> {
+    phases::breakdown(simulation, steps, |simulation, clock| {
+        simulation
+            .advance_observed(clock)
+            .map(|_| ())
+            .map_err(|e| e.to_string())
+    })
 }

@@ -4,6 +4,7 @@
 use std::fmt::Write as _;
 use std::time::{Duration, Instant};
 
+use super::{on_threads, thread_counts};
 use crate::sim::{Phase, PhaseObserver};
 
 /// The time spent in each [`Phase`] over the steps observed.
@@ -35,30 +36,110 @@ impl PhaseClock {
         self.last = Instant::now();
     }
 
-    /// A Markdown table of the phases that took any time: µs per step and share of the total,
-    /// over `steps` steps.
-    pub fn table(&self, steps: u64) -> String {
-        let total: f64 = self.totals.iter().map(Duration::as_secs_f64).sum();
-        let per_step = |d: Duration| d.as_secs_f64() * 1e6 / steps.max(1) as f64;
-        let mut text = String::from("| phase | µs/step | share |\n|---|---:|---:|\n");
-        for phase in Phase::ALL {
-            let spent = self.totals[phase.index()];
-            if spent.is_zero() {
-                continue;
-            }
-            let _ = writeln!(
-                text,
-                "| {} | {:.1} | {:.1} % |",
-                phase.description(),
-                per_step(spent),
-                100.0 * spent.as_secs_f64() / total.max(f64::MIN_POSITIVE)
-            );
-        }
-        let _ = writeln!(
-            text,
-            "| **total** | **{:.1}** | 100 % |",
-            total * 1e6 / steps.max(1) as f64
-        );
-        text
+    /// µs per step spent in `phase` over `steps` steps.
+    fn micros_per_step(&self, phase: Phase, steps: u64) -> f64 {
+        self.totals[phase.index()].as_secs_f64() * 1e6 / steps.max(1) as f64
     }
+
+    /// µs per step over all phases.
+    fn total_micros_per_step(&self, steps: u64) -> f64 {
+        Phase::ALL
+            .iter()
+            .map(|&phase| self.micros_per_step(phase, steps))
+            .sum()
+    }
+}
+
+/// What each phase of `steps` steps of `state` costs on each thread count of
+/// [`thread_counts`] (each from a copy of the same state), as a Markdown table: µs per step on
+/// each, the share of the total on one thread and, with more than one, the speed-up of the
+/// last thread count over one thread, phase by phase (which phases the threads share, which
+/// stay serial). `step` takes one step, telling the clock as each phase ends.
+pub fn breakdown<S: Clone + Send>(
+    state: &S,
+    steps: u64,
+    step: impl Fn(&mut S, &mut PhaseClock) -> Result<(), String> + Sync,
+) -> Result<String, String> {
+    let mut clocks = Vec::new();
+    for threads in thread_counts() {
+        let mut each = state.clone();
+        let clock = on_threads(threads, || -> Result<PhaseClock, String> {
+            let mut clock = PhaseClock::default();
+            for _ in 0..steps {
+                clock.start_step();
+                step(&mut each, &mut clock)?;
+            }
+            Ok(clock)
+        })??;
+        clocks.push((threads, clock));
+    }
+    Ok(table(&clocks, steps))
+}
+
+/// The table of [`breakdown`] from its clocks, one per thread count (the first on one thread).
+fn table(clocks: &[(usize, PhaseClock)], steps: u64) -> String {
+    let plural = |threads: usize| if threads == 1 { "" } else { "s" };
+    let mut text = String::from("| phase |");
+    let mut rule = String::from("|---|");
+    for (k, &(threads, _)) in clocks.iter().enumerate() {
+        let _ = write!(text, " µs/step, {threads} thread{} |", plural(threads));
+        rule.push_str("---:|");
+        if k == 0 {
+            text.push_str(" share |");
+            rule.push_str("---:|");
+        }
+    }
+    let last = clocks.last().filter(|_| clocks.len() > 1);
+    if let Some(&(threads, _)) = last {
+        let _ = write!(text, " speed-up on {threads} threads |");
+        rule.push_str("---:|");
+    }
+    let _ = writeln!(text, "\n{rule}");
+    let Some((_, first)) = clocks.first() else {
+        return text;
+    };
+    let total = first.total_micros_per_step(steps);
+    let speed_up = |one: f64, many: f64| {
+        if many > 0.0 {
+            format!(" {:.2}× |", one / many)
+        } else {
+            " |".to_owned()
+        }
+    };
+    for phase in Phase::ALL {
+        let one = first.micros_per_step(phase, steps);
+        if clocks
+            .iter()
+            .all(|(_, c)| c.micros_per_step(phase, steps) == 0.0)
+        {
+            continue;
+        }
+        let _ = write!(text, "| {} |", phase.description());
+        for (k, (_, clock)) in clocks.iter().enumerate() {
+            let _ = write!(text, " {:.1} |", clock.micros_per_step(phase, steps));
+            if k == 0 {
+                let _ = write!(
+                    text,
+                    " {:.1} % |",
+                    100.0 * one / total.max(f64::MIN_POSITIVE)
+                );
+            }
+        }
+        if let Some((_, clock)) = last {
+            text.push_str(&speed_up(one, clock.micros_per_step(phase, steps)));
+        }
+        text.push('\n');
+    }
+    text.push_str("| **total** |");
+    for (k, (_, clock)) in clocks.iter().enumerate() {
+        let _ = write!(text, " **{:.1}** |", clock.total_micros_per_step(steps));
+        if k == 0 {
+            text.push_str(" 100 % |");
+        }
+    }
+    if let Some((_, clock)) = last {
+        text.push_str(&speed_up(total, clock.total_micros_per_step(steps)));
+    }
+    text.push('\n');
+    text
 }

@@ -4,10 +4,8 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use super::phases::PhaseClock;
-use super::{
-    feature_flags, machine_line, on_threads, thread_counts, time_steps, write_report, yade,
-};
+use super::phases;
+use super::{feature_flags, machine_line, thread_counts, time_steps, write_report, yade};
 use crate::scene::{self, build, source::SceneSource};
 use crate::sim::World;
 
@@ -49,7 +47,9 @@ pub fn run(options: &PileOptions, report: Option<&Path>) -> Result<(), String> {
         let _ = writeln!(lines, "- {line}");
         timings.push(t);
     }
-    let breakdown = phase_breakdown(&mut world.clone(), options.steps)?;
+    let breakdown = phases::breakdown(&world, options.steps, |world, clock| {
+        world.step_observed(clock).map_err(|e| e.to_string())
+    })?;
     println!("{breakdown}");
     let yade_text = if options.yade {
         yade_comparison(options, timings[0].micros_per_step)
@@ -71,7 +71,7 @@ pub fn run(options: &PileOptions, report: Option<&Path>) -> Result<(), String> {
              the result does not depend on the thread count) and the pose update stay serial. \
              The cost of the narrow phase per pair is measured in `docs/narrow-phase.md` \
              (`cargo run --release --features parry-comparison --example overlap_vs_parry`).\n\n\
-             ### Where a step's time goes (one thread, the same {} steps again)\n\n{breakdown}\n\
+             ### Where a step's time goes (the same {} steps again on each thread count)\n\n{breakdown}\n\
              ## Against YADE\n\n{yade_text}\n{}",
             feature_flags(),
             options.bodies,
@@ -147,16 +147,4 @@ pub fn settled_pile(bodies: usize) -> Result<(World, String), String> {
         world.step().map_err(|e| e.to_string())?;
     }
     Ok((world, grains))
-}
-
-/// The table of what each phase of `steps` steps of `world` cost on one thread.
-fn phase_breakdown(world: &mut World, steps: u64) -> Result<String, String> {
-    on_threads(1, || -> Result<String, String> {
-        let mut clock = PhaseClock::default();
-        for _ in 0..steps {
-            clock.start_step();
-            world.step_observed(&mut clock).map_err(|e| e.to_string())?;
-        }
-        Ok(clock.table(steps))
-    })?
 }

@@ -31,6 +31,13 @@ pub const DEFAULT_BODY_STEPS: u64 = 3_000_000;
 /// The fewest steps timed at a size.
 const MIN_STEPS: u64 = 20;
 
+/// Two copies of one size stepped at the same time, each on one thread: what the machine
+/// gives two threads that share nothing but its memory and caches.
+struct Ceiling {
+    bodies: usize,
+    micros_per_step_each: f64,
+}
+
 /// One size on one thread count.
 struct Row {
     bodies: usize,
@@ -57,9 +64,20 @@ pub fn run(sizes: &[usize], body_steps: u64, report: Option<&Path>) -> Result<()
         return Err("--sizes: give one or more body counts above 0, e.g. 1500,5000".to_owned());
     }
     let mut rows = Vec::new();
+    let mut ceilings = Vec::new();
     for &bodies in sizes {
         let world = dense_packing(bodies)?;
         let steps = (body_steps / bodies as u64).max(MIN_STEPS);
+        if thread_counts().len() > 1 {
+            let each = time_two_copies(&world, steps)?;
+            println!(
+                "{bodies} bodies, two copies at once on one thread each: {each:.1} µs/step each"
+            );
+            ceilings.push(Ceiling {
+                bodies: world.bodies().len(),
+                micros_per_step_each: each,
+            });
+        }
         for threads in thread_counts() {
             let row = time_size(world.clone(), steps, threads)?;
             println!(
@@ -75,7 +93,7 @@ pub fn run(sizes: &[usize], body_steps: u64, report: Option<&Path>) -> Result<()
             rows.push(row);
         }
     }
-    let text = summary(&rows);
+    let text = summary(&rows, &ceilings);
     println!("{text}");
     if let Some(path) = report {
         let sizes_arg: Vec<String> = sizes.iter().map(usize::to_string).collect();
@@ -87,7 +105,9 @@ pub fn run(sizes: &[usize], body_steps: u64, report: Option<&Path>) -> Result<()
              ±0.05 rad, spaced at {SPACING} × the side so that every grain presses on its \
              neighbours) in a box of four fixed walls, with the `pile` preset's material, no \
              gravity and dt = ½ the stability limit of its springs, built the same way at every size. About {body_steps} \
-             body-steps are timed at each size and thread count, from the same state.\n\n{}\n{}\n{}",
+             body-steps are timed at each size and thread count, from the same state; and, to \
+             tell the machine's share of a two-thread speed-up from the engine's, two copies of \
+             each size at once, one thread each.\n\n{}\n{}\n{}",
             feature_flags(),
             sizes_arg.join(","),
             path.display(),
@@ -124,9 +144,9 @@ fn table(rows: &[Row]) -> String {
 }
 
 /// The figures the issue's goals are about: the cost per body-step of the largest size against
-/// the smallest's, the speed-up of two threads at each size, and whether the thread counts
-/// agree bit for bit.
-fn summary(rows: &[Row]) -> String {
+/// the smallest's, the speed-up of two threads at each size beside the machine's ceiling for
+/// it, and whether the thread counts agree bit for bit.
+fn summary(rows: &[Row], ceilings: &[Ceiling]) -> String {
     let mut text = String::new();
     let one: Vec<&Row> = rows.iter().filter(|r| r.threads == 1).collect();
     if let (Some(small), Some(large)) = (one.first(), one.last())
@@ -167,9 +187,44 @@ fn summary(rows: &[Row]) -> String {
                     "DIFFERENT"
                 }
             );
+            if let Some(c) = ceilings.iter().find(|c| c.bodies == r.bodies) {
+                let ceiling = 2.0 * single.micros_per_step / c.micros_per_step_each;
+                let _ = writeln!(
+                    text,
+                    "  Two copies stepped at once on one thread each took {:.1} µs/step each \
+                     against {:.1} alone: two threads that share nothing but the machine's \
+                     memory and caches do {ceiling:.2}× the work of one (the ceiling of any \
+                     two-thread speed-up here; 2 on an ideal machine), and the two threads of \
+                     one world reach {:.0} % of it.",
+                    c.micros_per_step_each,
+                    single.micros_per_step,
+                    100.0 * single.micros_per_step / r.micros_per_step / ceiling
+                );
+            }
         }
     }
     text
+}
+
+/// Steps two copies of `world` at the same time, each on a thread of its own (a one-thread
+/// pool each): µs per step, the mean of the two.
+fn time_two_copies(world: &World, steps: u64) -> Result<f64, String> {
+    let timings = std::thread::scope(|scope| {
+        let copies: Vec<_> = (0..2)
+            .map(|_| {
+                let mut copy = world.clone();
+                scope.spawn(move || time_steps(&mut copy, steps, 1))
+            })
+            .collect();
+        copies
+            .into_iter()
+            .map(|copy| {
+                copy.join()
+                    .map_err(|_| "a timing thread panicked".to_owned())?
+            })
+            .collect::<Result<Vec<_>, String>>()
+    })?;
+    Ok(timings.iter().map(|t| t.micros_per_step).sum::<f64>() / timings.len() as f64)
 }
 
 /// Steps `world` `steps` times on `threads` threads.
