@@ -31,6 +31,15 @@ pub fn worth_splitting(count: usize, chunk: usize) -> bool {
     }
 }
 
+/// Wakes the pool's idle threads ahead of a loop of `count` items in chunks of `chunk` that
+/// is about to be split, so that they are looking for work when its chunks are handed out.
+pub fn wake_pool_for(count: usize, chunk: usize) {
+    #[cfg(feature = "parallel")]
+    if worth_splitting(count, chunk) {
+        rayon::spawn(|| {});
+    }
+}
+
 /// Runs `f` on a thread of the current rayon pool when there is more than one and this thread
 /// is not one of them; otherwise here. The loops of a step called from outside the pool would
 /// each be handed to it and waited for (a sleeping thread woken for every loop); from inside,

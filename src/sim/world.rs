@@ -16,7 +16,7 @@ use super::stability::{StabilityWatch, StepError};
 use super::stiffness::{POWER_ITERATIONS, SpringSet, StabilityLimit};
 use super::threads::{
     BODY_CHUNK, PAIR_CHUNK, first_in_order, map_in_order, map_indices_in_order, on_pool,
-    worth_splitting,
+    wake_pool_for, worth_splitting,
 };
 use super::wall::{Wall, WallSpan};
 
@@ -647,6 +647,8 @@ impl World {
             .as_ref()
             .map_or(&[][..], |c| c.pairs());
         let bonded = self.scratch.bonded_keys.as_deref().unwrap_or(&[]);
+        // Woken now, the pool's other thread is up by the time the chunks are handed out.
+        wake_pool_for(pairs.len(), PAIR_CHUNK);
         let items = carried_tangential_forces(pairs, &self.contacts, bonded);
         let law = self.params.contact;
         map_in_order(
