@@ -11,7 +11,9 @@ server=""
 extra_pids=""
 stop_serving() {
   for pid in $extra_pids $server; do kill "$pid" 2>/dev/null || true; done
-  rm -rf "$work"
+  # Chromium's helper processes may still write its profile for a moment after it is killed.
+  for pid in $extra_pids $server; do wait "$pid" 2>/dev/null || true; done
+  rm -rf "$work" 2>/dev/null || { sleep 1; rm -rf "$work" || true; }
 }
 trap stop_serving EXIT
 
