@@ -279,7 +279,8 @@ fn calibrate(
     let test = if estimate > cap {
         Err(format!(
             "at dt = {:.3e} s it would take about {estimate} steps, above the cap of \
-             {cap}",
+             {cap} (`--whole-test-steps {estimate}` runs it; with `--state DIR` it can be \
+             stopped and resumed, its state written every {WHOLE_TEST_SAVE_EVERY} steps)",
             chosen.dt
         ))
     } else {
