@@ -38,6 +38,8 @@ pub fn wake_pool_for(count: usize, chunk: usize) {
     if worth_splitting(count, chunk) {
         rayon::spawn(|| {});
     }
+    #[cfg(not(feature = "parallel"))]
+    let _ = (count, chunk);
 }
 
 /// Runs `f` on a thread of the current rayon pool when there is more than one and this thread
@@ -101,6 +103,8 @@ pub fn map_indices_in_order<S, R: Send>(
             .collect();
         return mapped.into_iter().flatten().collect();
     }
+    #[cfg(not(feature = "parallel"))]
+    let _ = chunk;
     let mut scratch = init();
     let mut out = Vec::with_capacity(count);
     out.extend((0..count).filter_map(|k| f(&mut scratch, k)));
