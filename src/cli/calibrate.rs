@@ -78,6 +78,9 @@ pub struct Options {
     pub bracket: Option<(f64, f64)>,
     /// Bisection steps after the bracket straddles the target.
     pub iterations: usize,
+    /// A trial whose share is within this of the target (a fraction: 0.01 is one point)
+    /// ends the search at once; 0 runs every bisection.
+    pub tolerance: f64,
     /// The most steps the whole test at the chosen λ may take.
     pub whole_test_steps: u64,
     /// The glue stiffnesses to calibrate, each on its own thread.
@@ -147,6 +150,12 @@ pub fn run(options: &Options) -> Result<(), String> {
         return Err(format!(
             "--target must lie strictly between 0 and 1 (a share of all bonds), got {}",
             options.target
+        ));
+    }
+    if !(options.tolerance >= 0.0 && options.tolerance < 1.0) {
+        return Err(format!(
+            "--tolerance must be at least 0 and below 1 (a share of all bonds), got {}",
+            options.tolerance
         ));
     }
     if options.glues.is_empty() {
@@ -270,8 +279,14 @@ fn calibrate(
         Ok(trial)
     };
     let bracket = options.bracket.unwrap_or(default_bracket(glue));
-    let (mut trials, chosen) = bisect(trial, bracket, options.target, options.iterations)
-        .map_err(|e| format!("{}: {e}", glue.name()))?;
+    let (mut trials, chosen) = bisect(
+        trial,
+        bracket,
+        options.target,
+        options.iterations,
+        options.tolerance,
+    )
+    .map_err(|e| format!("{}: {e}", glue.name()))?;
     trials.sort_by(|a, b| a.lambda.total_cmp(&b.lambda));
     let scene = parallel_scene(origin, text, glue, chosen.lambda)?;
     let estimate = estimated_whole_test_steps(&scene, &chosen);
@@ -306,16 +321,34 @@ fn calibrate(
 }
 
 /// Bisects λ on log λ for the broken share `target`, from `bracket` (widened by factors of 2,
-/// the bracket moving on, until it straddles the target), with `iterations` bisections:
-/// every trial in the order run, and the one closest to the target. `trial` runs one λ.
+/// the bracket moving on, until it straddles the target), with `iterations` bisections, or
+/// until a trial lies within `tolerance` of the target: every trial in the order run, and the
+/// one closest to the target. `trial` runs one λ.
 fn bisect(
     mut trial: impl FnMut(f64) -> Result<Trial, String>,
     bracket: (f64, f64),
     target: f64,
     iterations: usize,
+    tolerance: f64,
 ) -> Result<(Vec<Trial>, Trial), String> {
+    let close = |t: &Trial| (t.share() - target).abs() <= tolerance;
+    let closest = |trials: &[Trial]| {
+        trials
+            .iter()
+            .min_by(|a, b| {
+                (a.share() - target)
+                    .abs()
+                    .total_cmp(&(b.share() - target).abs())
+            })
+            .cloned()
+            .expect("at least two trials")
+    };
     let (mut low, mut high) = (trial(bracket.0)?, trial(bracket.1)?);
     let mut trials = vec![low.clone(), high.clone()];
+    if trials.iter().any(close) {
+        let chosen = closest(&trials);
+        return Ok((trials, chosen));
+    }
     // A smaller λ breaks more: the bracket straddles the target when low breaks more than it.
     // A widening moves the bracket on: the end that did not straddle becomes the other end.
     for _ in 0..MAX_WIDENINGS {
@@ -323,10 +356,16 @@ fn bisect(
             high = low;
             low = trial(high.lambda / 2.0)?;
             trials.push(low.clone());
+            if close(&low) {
+                return Ok((trials, low));
+            }
         } else if high.share() > target {
             low = high;
             high = trial((low.lambda * 2.0).min(1.0))?;
             trials.push(high.clone());
+            if close(&high) {
+                return Ok((trials, high));
+            }
         } else {
             break;
         }
@@ -344,21 +383,16 @@ fn bisect(
     for _ in 0..iterations {
         let middle = trial((low.lambda * high.lambda).sqrt())?;
         trials.push(middle.clone());
+        if close(&middle) {
+            return Ok((trials, middle));
+        }
         if middle.share() >= target {
             low = middle;
         } else {
             high = middle;
         }
     }
-    let chosen = trials
-        .iter()
-        .min_by(|a, b| {
-            (a.share() - target)
-                .abs()
-                .total_cmp(&(b.share() - target).abs())
-        })
-        .cloned()
-        .expect("at least two trials");
+    let chosen = closest(&trials);
     Ok((trials, chosen))
 }
 
@@ -676,12 +710,17 @@ fn write_report(
         .as_ref()
         .map(|dir| format!(" --state {}", dir.display()))
         .unwrap_or_default();
+    let tolerance = if options.tolerance > 0.0 {
+        format!(" --tolerance {}", options.tolerance)
+    } else {
+        String::new()
+    };
     let mut text = String::new();
     let _ = writeln!(
         text,
         "# Calibration of the parallel bond's patch fraction λ on `{scene}`\n\n\
          Written by `cargo run --release -- calibrate --scene {scene} --target {target}\
-         {bracket} --iterations {iterations}{cap} --glue {glues} --report {report}{state}`.\n\n\
+         {bracket} --iterations {iterations}{tolerance}{cap} --glue {glues} --report {report}{state}`.\n\n\
          The parallel bond (docs/ARCHITECTURE.md, \"Bonds\") has one free parameter, the \
          fraction λ of the common edge that is glued. It is bisected on one number of the \
          paper, the bonds broken at the start of shear as a share of all bonds: {paper:.0} % \
@@ -769,13 +808,21 @@ fn write_report(
 fn write_calibration(text: &mut String, options: &Options, c: &Calibration) {
     let _ = writeln!(
         text,
-        "## Glue stiffness `{}`\n\nStarting bracket λ = {} … {}, then {} bisections on log λ.\n\n\
+        "## Glue stiffness `{}`\n\nStarting bracket λ = {} … {}, then up to {} bisections on log λ{}.\n\n\
          | λ | dt, s | steps | where it stopped | broken | tension / compression / shear |\n\
          | --- | --- | --- | --- | --- | --- |",
         c.glue.name(),
         c.bracket.0,
         c.bracket.1,
-        options.iterations
+        options.iterations,
+        if options.tolerance > 0.0 {
+            format!(
+                ", ending at the first trial within {:.1} points of the target",
+                100.0 * options.tolerance
+            )
+        } else {
+            String::new()
+        }
     );
     for t in &c.trials {
         let modes: Vec<String> = t
@@ -936,6 +983,7 @@ mod tests {
             (0.005, 0.01),
             0.48,
             4,
+            0.0,
         )
         .expect("the widened bracket straddles the target");
         let mut distinct = tried.clone();
@@ -952,6 +1000,43 @@ mod tests {
             "chosen λ = {}: {}",
             chosen.lambda,
             chosen.share()
+        );
+    }
+
+    /// On the same 1/λ share, a tolerance of 1 point ends the search at the first trial within
+    /// it: fewer trials than the four bisections, and that trial chosen.
+    #[test]
+    fn bisection_ends_at_a_trial_within_the_tolerance() {
+        let share = |lambda: f64| (0.024 / lambda).min(1.0);
+        let run = |tolerance| {
+            bisect(
+                |lambda| Ok(synthetic(lambda, share)),
+                (0.02, 0.08),
+                0.48,
+                8,
+                tolerance,
+            )
+            .expect("the bracket straddles the target")
+        };
+        let (all, _) = run(0.0);
+        let (trials, chosen) = run(0.01);
+        assert!(
+            trials.len() < all.len(),
+            "{} of {}",
+            trials.len(),
+            all.len()
+        );
+        assert!((chosen.share() - 0.48).abs() <= 0.01, "{}", chosen.share());
+        let last = trials.last().expect("trials");
+        assert_eq!(
+            last.lambda, chosen.lambda,
+            "the search ends at its first close trial"
+        );
+        assert!(
+            trials[..trials.len() - 1]
+                .iter()
+                .all(|t| (t.share() - 0.48).abs() > 0.01),
+            "no earlier trial was within the tolerance"
         );
     }
 
@@ -979,7 +1064,7 @@ mod tests {
     /// bracket reached.
     #[test]
     fn bisection_without_a_straddling_bracket_fails() {
-        let error = bisect(|l| Ok(synthetic(l, |_| 0.9)), (0.01, 0.02), 0.48, 2)
+        let error = bisect(|l| Ok(synthetic(l, |_| 0.9)), (0.01, 0.02), 0.48, 2, 0.0)
             .expect_err("no λ breaks less than 90 %");
         assert!(error.contains("brackets"), "{error}");
     }

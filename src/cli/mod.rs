@@ -207,6 +207,10 @@ pub enum Command {
         /// Bisection steps once the bracket straddles the target.
         #[arg(long, default_value_t = 4)]
         iterations: usize,
+        /// End the search at the first trial whose share is within this of the target (a
+        /// fraction: 0.01 is one point); 0 runs every bisection.
+        #[arg(long, default_value_t = 0.0)]
+        tolerance: f64,
         /// The most steps the whole test at the chosen λ may take (it is skipped, and the
         /// report says so, when its estimate is above this).
         #[arg(long, default_value_t = calibrate::MAX_STEPS_WHOLE_TEST)]
@@ -460,6 +464,7 @@ pub fn execute(command: Command) -> Result<(), String> {
             target,
             bracket,
             iterations,
+            tolerance,
             whole_test_steps,
             glue,
             report,
@@ -491,6 +496,7 @@ pub fn execute(command: Command) -> Result<(), String> {
                 target,
                 bracket,
                 iterations,
+                tolerance,
                 whole_test_steps,
                 glues,
                 report,
