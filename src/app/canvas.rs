@@ -232,8 +232,26 @@ pub enum CanvasRenderer {
 impl CanvasRenderer {
     /// The renderer for a viewer drawn by the adapter `info` describes: [`Self::Raster`] on a
     /// CPU (llvmpipe, lavapipe, SwiftShader), else [`Self::Mesh`].
+    #[cfg(not(target_arch = "wasm32"))]
     pub fn for_adapter(info: &eframe::wgpu::AdapterInfo) -> Self {
         if info.device_type == eframe::wgpu::DeviceType::Cpu {
+            Self::Raster
+        } else {
+            Self::Mesh
+        }
+    }
+
+    /// The renderer for a viewer drawn through the (Web)GL renderer named `name` (the browser's
+    /// unmasked renderer string, e.g. "ANGLE (Google, Vulkan 1.3.0 (SwiftShader Device …)"):
+    /// [`Self::Raster`] when it names a rasteriser that runs on the CPU (SwiftShader,
+    /// llvmpipe, lavapipe, softpipe), else [`Self::Mesh`].
+    #[cfg(any(test, target_arch = "wasm32"))]
+    pub fn for_renderer_name(name: &str) -> Self {
+        let name = name.to_ascii_lowercase();
+        if ["swiftshader", "llvmpipe", "lavapipe", "softpipe"]
+            .iter()
+            .any(|cpu| name.contains(cpu))
+        {
             Self::Raster
         } else {
             Self::Mesh
@@ -660,5 +678,32 @@ mod tests {
         assert_eq!(mesh.indices.len(), 3 * (vertices - 2 * list.polygons.len()));
         assert!(mesh.is_valid());
         assert_eq!(mesh.vertices[0].color, colour32(list.polygons[0].fill));
+    }
+
+    /// The browser's renderer strings: SwiftShader (Chromium without a GPU) and Mesa's CPU
+    /// drivers are painted on the CPU, a hardware GPU tessellated.
+    #[test]
+    fn a_cpu_renderer_name_chooses_the_cpu_picture() {
+        for cpu in [
+            "ANGLE (Google, Vulkan 1.3.0 (SwiftShader Device (Subzero) (0x0000C0DE)), SwiftShader driver)",
+            "llvmpipe (LLVM 19.1.7, 256 bits)",
+            "Mesa lavapipe",
+        ] {
+            assert_eq!(
+                CanvasRenderer::for_renderer_name(cpu),
+                CanvasRenderer::Raster,
+                "{cpu}"
+            );
+        }
+        for gpu in [
+            "ANGLE (NVIDIA, NVIDIA GeForce RTX 3060 Direct3D11 vs_5_0 ps_5_0, D3D11)",
+            "Apple M2",
+        ] {
+            assert_eq!(
+                CanvasRenderer::for_renderer_name(gpu),
+                CanvasRenderer::Mesh,
+                "{gpu}"
+            );
+        }
     }
 }

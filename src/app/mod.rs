@@ -84,12 +84,16 @@ const DEFAULT_STEP_N: u64 = 100;
 
 impl CrumbleApp {
     /// The viewer on `session`'s scene at step 0, paused, in the window `creation` describes
-    /// (its egui context is asked to repaint when the simulation has news; its graphics
-    /// adapter chooses the canvas's renderer, [`canvas::CanvasRenderer::for_adapter`]).
+    /// (its egui context is asked to repaint when the simulation has news; on the desktop its
+    /// graphics adapter chooses the canvas's renderer, `CanvasRenderer::for_adapter`, and in
+    /// the browser the page's WebGL renderer does, `CanvasRenderer::for_renderer_name`).
     pub fn new(creation: &eframe::CreationContext<'_>, session: Session) -> Self {
         let runner = runner::start(Simulation::new(&session.scene), &creation.egui_ctx);
         let panels = panel::all(&session);
+        // In the browser, `web::start` sets the renderer once the page's WebGL is known.
+        #[cfg_attr(target_arch = "wasm32", allow(unused_mut))]
         let mut canvas = canvas::CanvasView::default();
+        #[cfg(not(target_arch = "wasm32"))]
         if let Some(render) = &creation.wgpu_render_state {
             canvas.renderer = canvas::CanvasRenderer::for_adapter(&render.adapter.get_info());
         }

@@ -7,7 +7,11 @@
 //!   and the frame rate over that time are logged to the browser's console, as
 //!   `bench: <steps/s> steps/s, <fps> fps, …` (`web/smoke-test.sh` reads it).
 //!
-//! Whatever stops the viewer — no WebGL or WebGPU, a missing canvas, a panic later on — is
+//! It draws through egui's glow renderer into the page's WebGL context, and paints the
+//! specimen on the CPU ([`CanvasRenderer::Raster`]) where the browser's WebGL renderer is
+//! itself CPU code (SwiftShader: Chromium without a GPU).
+//!
+//! Whatever stops the viewer — no WebGL, a missing canvas, a panic later on — is
 //! written into the page's `#message` element, so a visitor sees why the canvas stays empty.
 //!
 //! The page has no folders: exports are offered as downloads ([`download`]) and scene files
@@ -20,6 +24,7 @@ use wasm_bindgen::prelude::*;
 use web_time::Instant;
 
 use super::CrumbleApp;
+use super::canvas::CanvasRenderer;
 use super::command::Command;
 use super::run_control::Speed;
 
@@ -33,8 +38,7 @@ const MESSAGE_ID: &str = "message";
 /// string asks for it (`run`, `run=N` or `bench`, see the [module docs](self)).
 ///
 /// The promise resolves once the viewer draws; it rejects with a readable message (also shown
-/// in the page) when it cannot start, e.g. because the browser offers neither WebGL 2 nor
-/// WebGPU.
+/// in the page) when it cannot start, e.g. because the browser offers no WebGL.
 #[wasm_bindgen]
 pub async fn start(canvas: web_sys::HtmlCanvasElement) -> Result<(), JsValue> {
     // Installed first, the hook runs after eframe's (which logs the panic to the console).
@@ -45,12 +49,19 @@ pub async fn start(canvas: web_sys::HtmlCanvasElement) -> Result<(), JsValue> {
         ));
     }));
     let runner = eframe::WebRunner::new();
+    let probe = canvas.clone();
     let started = runner
         .start(
             canvas,
-            eframe::WebOptions::default(),
-            Box::new(|creation| {
+            eframe::WebOptions {
+                renderer: eframe::Renderer::Glow,
+                ..eframe::WebOptions::default()
+            },
+            Box::new(move |creation| {
                 let mut app = CrumbleApp::with_default_scene(creation);
+                if let Some(name) = webgl_renderer_name(&probe) {
+                    app.canvas.renderer = CanvasRenderer::for_renderer_name(&name);
+                }
                 let start = requested_start();
                 if let Some(speed) = start.speed() {
                     app.run_command(Command::SetSpeed(speed));
@@ -70,7 +81,7 @@ pub async fn start(canvas: web_sys::HtmlCanvasElement) -> Result<(), JsValue> {
         }
         Err(error) => {
             let message = format!(
-                "The viewer could not start: {}. It needs a browser with WebGL 2 or WebGPU \
+                "The viewer could not start: {}. It needs a browser with WebGL \
                  enabled (check hardware acceleration in the browser's settings).",
                 describe(&error)
             );
@@ -127,12 +138,19 @@ fn requested_start() -> Start {
 }
 
 /// The viewer under `?bench`: it counts frames and simulation steps from its first frame and,
-/// after [`BENCH_SECONDS`], logs their rates to the console once.
+/// after [`BENCH_SECONDS`], logs their rates to the console once, with where a frame's time
+/// went: the app's logic (the frame's stepping), its UI (the panels, the draw list and the
+/// canvas's picture), and the rest (egui's tessellation, WebGL, the browser, and any wait
+/// for the next frame).
 struct Bench {
     app: CrumbleApp,
     /// When the first frame was drawn, and the step then.
     start: Option<(Instant, u64)>,
     frames: u64,
+    /// Time spent in the app's logic since the first frame, s.
+    logic_s: f64,
+    /// Time spent in the app's UI since the first frame, s.
+    ui_s: f64,
     reported: bool,
 }
 
@@ -142,6 +160,8 @@ impl Bench {
             app,
             start: None,
             frames: 0,
+            logic_s: 0.0,
+            ui_s: 0.0,
             reported: false,
         }
     }
@@ -149,7 +169,11 @@ impl Bench {
 
 impl eframe::App for Bench {
     fn logic(&mut self, ctx: &egui::Context, frame: &mut eframe::Frame) {
+        let logic = Instant::now();
         self.app.logic(ctx, frame);
+        if self.start.is_some() {
+            self.logic_s += logic.elapsed().as_secs_f64();
+        }
         let step = self.app.simulation().world.step_count();
         let (start, first_step) = *self.start.get_or_insert((Instant::now(), step));
         self.frames += 1;
@@ -157,24 +181,64 @@ impl eframe::App for Bench {
         if !self.reported && elapsed >= BENCH_SECONDS {
             self.reported = true;
             let steps = step - first_step;
+            let per_frame_ms = |s: f64| 1e3 * s / self.frames as f64;
             web_sys::console::log_1(&JsValue::from_str(&format!(
                 "bench: {:.0} steps/s, {:.1} fps, over {elapsed:.1} s ({steps} steps, {} frames, \
-                 the default scene from step {first_step}, canvas renderer {:?})",
+                 the default scene from step {first_step}, canvas renderer {:?}; per frame \
+                 {:.1} ms logic, {:.1} ms UI, {:.1} ms the rest)",
                 steps as f64 / elapsed,
                 self.frames as f64 / elapsed,
                 self.frames,
                 self.app.canvas.renderer,
+                per_frame_ms(self.logic_s),
+                per_frame_ms(self.ui_s),
+                per_frame_ms(elapsed - self.logic_s - self.ui_s),
             )));
         }
     }
 
     fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
+        let start = Instant::now();
         self.app.ui(ui, frame);
+        self.ui_s += start.elapsed().as_secs_f64();
     }
 
     fn clear_color(&self, visuals: &egui::Visuals) -> [f32; 4] {
         self.app.clear_color(visuals)
     }
+}
+
+/// The renderer string of the WebGL context eframe made on `canvas`: the unmasked one
+/// (`WEBGL_debug_renderer_info`) where the browser offers it, else the plain `RENDERER`.
+fn webgl_renderer_name(canvas: &web_sys::HtmlCanvasElement) -> Option<String> {
+    use wasm_bindgen::JsCast;
+    /// `RENDERER` and `WEBGL_debug_renderer_info`'s `UNMASKED_RENDERER_WEBGL`.
+    const RENDERER: u32 = 0x1F01;
+    const UNMASKED_RENDERER: u32 = 0x9246;
+    // Asking again for the type of context the canvas has returns that context.
+    let context = ["webgl2", "webgl"]
+        .into_iter()
+        .find_map(|kind| canvas.get_context(kind).ok().flatten())?;
+    // WebGL 1 and 2 contexts both answer these, so they are called by name.
+    let call = |method: &str, argument: JsValue| -> Option<JsValue> {
+        let function: web_sys::js_sys::Function =
+            web_sys::js_sys::Reflect::get(&context, &JsValue::from_str(method))
+                .ok()?
+                .dyn_into()
+                .ok()?;
+        function.call1(&context, &argument).ok()
+    };
+    let unmasked = call(
+        "getExtension",
+        JsValue::from_str("WEBGL_debug_renderer_info"),
+    )
+    .is_some_and(|extension| !extension.is_null());
+    let parameter = if unmasked {
+        UNMASKED_RENDERER
+    } else {
+        RENDERER
+    };
+    call("getParameter", JsValue::from(parameter))?.as_string()
 }
 
 /// How long an exported file's object URL outlives the click that downloads it, ms.
