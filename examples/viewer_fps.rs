@@ -4,13 +4,14 @@
 //! against a headless run of the same scene.
 //!
 //! ```sh
-//! web/build.sh && web/bench.sh /tmp/web-bench.txt
+//! web/build.sh && RUNS=5 web/bench.sh /tmp/web-bench.txt
 //! xvfb-run -s "-screen 0 1280x800x24" cargo run --release --example viewer_fps -- \
 //!     --web-bench /tmp/web-bench.txt --report docs/viewer-fps.md
 //! ```
 //!
-//! `--web-bench FILE` adds the line `web/bench.sh` wrote (the web viewer in headless
-//! Chromium) to the report, with its goals.
+//! `--web-bench FILE` adds the lines `web/bench.sh` wrote (the web viewer in headless
+//! Chromium, one line per run: `RUNS=5 web/bench.sh FILE`) to the report, with the medians
+//! against their goals.
 //!
 //! Each window (1280 × 800) runs for `--seconds` (default 10) in its own process (winit allows
 //! one event loop per process) and repaints continuously; the running viewer runs its default
@@ -180,14 +181,7 @@ fn median_rates<const N: usize>(
             runs.push(rates_of(kind, seconds)?);
         }
     }
-    // The median and the range.
-    let summary = |mut values: Vec<f64>| {
-        values.sort_by(f64::total_cmp);
-        (
-            values[values.len() / 2],
-            (values[0], values[values.len() - 1]),
-        )
-    };
+    let summary = median_and_range;
     Ok(runs.map(|runs| {
         let (fps, fps_range) = summary(runs.iter().map(|r| r.fps).collect());
         let (steps, steps_range) = summary(runs.iter().map(|r| r.steps).collect());
@@ -199,6 +193,15 @@ fn median_rates<const N: usize>(
             steps_range,
         }
     }))
+}
+
+/// The median of `values` (not empty) and their range.
+fn median_and_range(mut values: Vec<f64>) -> (f64, (f64, f64)) {
+    values.sort_by(f64::total_cmp);
+    (
+        values[values.len() / 2],
+        (values[0], values[values.len() - 1]),
+    )
 }
 
 /// The suffix of a run made with Mesa's software rasteriser (llvmpipe) on one thread
@@ -245,27 +248,45 @@ fn rates_of(which: &str, seconds: f64) -> Result<Rates, String> {
     }
 }
 
-/// The report's section on the web viewer, from the line `web/bench.sh` wrote
-/// (`bench: <steps/s> steps/s, <fps> fps, …`).
-fn web_section(line: &str) -> Result<String, String> {
-    let line = line.trim();
-    let words: Vec<&str> = line.split_whitespace().collect();
-    let number = |k: usize| {
-        words
-            .get(k)
-            .and_then(|w| w.trim_end_matches(',').parse::<f64>().ok())
-    };
-    let (Some(steps), Some(fps)) = (number(1), number(3)) else {
-        return Err(format!("not a line of web/bench.sh: {line:?}"));
-    };
+/// The report's section on the web viewer, from the lines `web/bench.sh` wrote, one per run
+/// (`bench: <steps/s> steps/s, <fps> fps, …`): the median of each rate, with its range.
+fn web_section(text: &str) -> Result<String, String> {
+    let mut steps = Vec::new();
+    let mut fps = Vec::new();
+    let mut lines = Vec::new();
+    for line in text.lines().map(str::trim).filter(|l| !l.is_empty()) {
+        let words: Vec<&str> = line.split_whitespace().collect();
+        let number = |k: usize| {
+            words
+                .get(k)
+                .and_then(|w| w.trim_end_matches(',').parse::<f64>().ok())
+        };
+        let (Some(s), Some(f)) = (number(1), number(3)) else {
+            return Err(format!("not a line of web/bench.sh: {line:?}"));
+        };
+        steps.push(s);
+        fps.push(f);
+        lines.push(format!("- `{line}`"));
+    }
+    if lines.is_empty() {
+        return Err("web/bench.sh's file holds no line".to_owned());
+    }
+    let runs = lines.len();
+    let (steps, steps_range) = median_and_range(steps);
+    let (fps, fps_range) = median_and_range(fps);
     Ok(format!(
         "\n## The web viewer\n\n\
-         `web/bench.sh` (headless Chromium, WebGL 2 from SwiftShader, the default scene at max \
-         speed for 10 s) logged: `{line}`.\n\n\
-         | goal | measured | |\n| --- | ---: | --- |\n\
-         | ≥ 2,000 steps/s | {steps:.0} | {} |\n\
-         | ≥ 20 fps | {fps:.1} | {} |\n",
+         `web/bench.sh` (headless Chromium, WebGL 2 from SwiftShader drawn through egui's glow \
+         renderer, the default scene at max speed for 10 s) logged, over {runs} runs:\n\n{}\n\n\
+         | goal | measured (median of {runs}, range) | |\n| --- | ---: | --- |\n\
+         | ≥ 2,000 steps/s | {steps:.0} ({:.0}–{:.0}) | {} |\n\
+         | ≥ 20 fps | {fps:.1} ({:.1}–{:.1}) | {} |\n",
+        lines.join("\n"),
+        steps_range.0,
+        steps_range.1,
         verdict(steps, 2_000.0),
+        fps_range.0,
+        fps_range.1,
         verdict(fps, 20.0),
     ))
 }
@@ -327,16 +348,19 @@ fn main() -> Result<(), String> {
         paused.fps / empty.fps,
         running.fps / empty.fps,
     );
-    let web = match value("--web-bench") {
-        Some(path) => {
-            web_section(&std::fs::read_to_string(path).map_err(|e| format!("{path}: {e}"))?)?
-        }
-        None => String::new(),
+    let web_text = match value("--web-bench") {
+        Some(path) => Some(std::fs::read_to_string(path).map_err(|e| format!("{path}: {e}"))?),
+        None => None,
     };
+    let web = web_text.as_deref().map_or(Ok(String::new()), web_section)?;
+    let web_runs = web_text
+        .as_deref()
+        .map(|text| text.lines().filter(|l| !l.trim().is_empty()).count());
     let command = format!(
         "{}`xvfb-run -s \"-screen 0 1280x800x24\" cargo run --release --example viewer_fps -- {}`",
         value("--web-bench").map_or(String::new(), |path| format!(
-            "`web/build.sh && web/bench.sh {path}`, then "
+            "`web/build.sh && RUNS={} web/bench.sh {path}`, then ",
+            web_runs.unwrap_or(1)
         )),
         args.join(" ")
     );
