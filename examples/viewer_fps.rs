@@ -11,7 +11,8 @@
 //!
 //! `--web-bench FILE` adds the lines `web/bench.sh` wrote (the web viewer in headless
 //! Chromium, one line per run: `RUNS=5 web/bench.sh FILE`) to the report, with the medians
-//! against their goals.
+//! against their goals; `--web-empty FILE` those of an empty eframe window in the same browser
+//! (`EMPTY=1 RUNS=5 web/bench.sh FILE`), the ceiling the viewer's frame rate is set beside.
 //!
 //! Each window (1280 × 800) runs for `--seconds` (default 10) in its own process (winit allows
 //! one event loop per process) and repaints continuously; the running viewer runs its default
@@ -248,12 +249,10 @@ fn rates_of(which: &str, seconds: f64) -> Result<Rates, String> {
     }
 }
 
-/// The report's section on the web viewer, from the lines `web/bench.sh` wrote, one per run
-/// (`bench: <steps/s> steps/s, <fps> fps, …`): the median of each rate, with its range.
-fn web_section(text: &str) -> Result<String, String> {
-    let mut steps = Vec::new();
-    let mut fps = Vec::new();
-    let mut lines = Vec::new();
+/// The rates in the lines `web/bench.sh` wrote, one per run (`bench: <steps/s> steps/s, <fps>
+/// fps, …`): steps/s, fps, and the lines as a Markdown list.
+fn bench_lines(text: &str) -> Result<(Vec<f64>, Vec<f64>, String), String> {
+    let (mut steps, mut fps, mut list) = (Vec::new(), Vec::new(), Vec::new());
     for line in text.lines().map(str::trim).filter(|l| !l.is_empty()) {
         let words: Vec<&str> = line.split_whitespace().collect();
         let number = |k: usize| {
@@ -266,29 +265,52 @@ fn web_section(text: &str) -> Result<String, String> {
         };
         steps.push(s);
         fps.push(f);
-        lines.push(format!("- `{line}`"));
+        list.push(format!("- `{line}`"));
     }
-    if lines.is_empty() {
-        return Err("web/bench.sh's file holds no line".to_owned());
+    if list.is_empty() {
+        return Err("a file of web/bench.sh holds no line".to_owned());
     }
-    let runs = lines.len();
+    Ok((steps, fps, list.join("\n")))
+}
+
+/// The report's section on the web viewer, from the lines `web/bench.sh` wrote for the viewer
+/// and, if given, for the empty window (`EMPTY=1`): the median of each rate, with its range.
+fn web_section(viewer: &str, empty: Option<&str>) -> Result<String, String> {
+    let (steps, fps, lines) = bench_lines(viewer)?;
+    let runs = steps.len();
     let (steps, steps_range) = median_and_range(steps);
     let (fps, fps_range) = median_and_range(fps);
-    Ok(format!(
+    let mut text = format!(
         "\n## The web viewer\n\n\
          `web/bench.sh` (headless Chromium, WebGL 2 from SwiftShader drawn through egui's glow \
-         renderer, the default scene at max speed for 10 s) logged, over {runs} runs:\n\n{}\n\n\
+         renderer, the default scene at max speed for 10 s) logged, over {runs} runs:\n\n\
+         {lines}\n\n\
          | goal | measured (median of {runs}, range) | |\n| --- | ---: | --- |\n\
          | ≥ 2,000 steps/s | {steps:.0} ({:.0}–{:.0}) | {} |\n\
          | ≥ 20 fps | {fps:.1} ({:.1}–{:.1}) | {} |\n",
-        lines.join("\n"),
         steps_range.0,
         steps_range.1,
         verdict(steps, 2_000.0),
         fps_range.0,
         fps_range.1,
         verdict(fps, 20.0),
-    ))
+    );
+    if let Some(empty) = empty {
+        let (_, empty_fps, empty_lines) = bench_lines(empty)?;
+        let empty_runs = empty_fps.len();
+        let (empty_fps, empty_range) = median_and_range(empty_fps);
+        text.push_str(&format!(
+            "\nAn empty eframe window in the same browser (`?bench=empty`: a central panel with \
+             one label, the ceiling of any egui app there) logged, over {empty_runs} runs:\n\n\
+             {empty_lines}\n\n\
+             Its median is {empty_fps:.1} fps ({:.1}–{:.1}): the running web viewer draws \
+             {:.2} × the frame rate of the empty window.\n",
+            empty_range.0,
+            empty_range.1,
+            fps / empty_fps,
+        ));
+    }
+    Ok(text)
 }
 
 /// "met" or "NOT met", of a measured ratio against its goal.
@@ -348,19 +370,31 @@ fn main() -> Result<(), String> {
         paused.fps / empty.fps,
         running.fps / empty.fps,
     );
-    let web_text = match value("--web-bench") {
-        Some(path) => Some(std::fs::read_to_string(path).map_err(|e| format!("{path}: {e}"))?),
-        None => None,
+    let read = |flag: &str| -> Result<Option<String>, String> {
+        value(flag)
+            .map(|path| std::fs::read_to_string(path).map_err(|e| format!("{path}: {e}")))
+            .transpose()
     };
-    let web = web_text.as_deref().map_or(Ok(String::new()), web_section)?;
-    let web_runs = web_text
-        .as_deref()
-        .map(|text| text.lines().filter(|l| !l.trim().is_empty()).count());
+    let (web_text, empty_text) = (read("--web-bench")?, read("--web-empty")?);
+    let web = match &web_text {
+        Some(text) => web_section(text, empty_text.as_deref())?,
+        None => String::new(),
+    };
+    let lines_of = |text: &Option<String>| {
+        text.as_deref()
+            .map_or(0, |t| t.lines().filter(|l| !l.trim().is_empty()).count())
+    };
+    let empty_command = value("--web-empty").map_or(String::new(), |path| {
+        format!(
+            "`EMPTY=1 RUNS={} web/bench.sh {path}`, ",
+            lines_of(&empty_text)
+        )
+    });
     let command = format!(
         "{}`xvfb-run -s \"-screen 0 1280x800x24\" cargo run --release --example viewer_fps -- {}`",
         value("--web-bench").map_or(String::new(), |path| format!(
-            "`web/build.sh && RUNS={} web/bench.sh {path}`, then ",
-            web_runs.unwrap_or(1)
+            "`web/build.sh && RUNS={} web/bench.sh {path}`, {empty_command}then ",
+            lines_of(&web_text)
         )),
         args.join(" ")
     );

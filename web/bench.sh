@@ -7,7 +7,9 @@
 # Fails if a run logs no line within 40 s, or runs below FLOOR steps/s (default 500, a floor
 # for CI's noise; the goal, 2,000, is reported in docs/viewer-fps.md).
 # Needs python3 and chromium.
-# Usage: [RUNS=N] [FLOOR=N] web/bench.sh [BENCH.txt]
+# EMPTY=1 loads `?bench=empty` instead: an empty eframe window's frame rate, the ceiling of any
+# egui app in this browser (no floor then; examples/viewer_fps --web-empty reads its lines).
+# Usage: [RUNS=N] [FLOOR=N] [EMPTY=1] web/bench.sh [BENCH.txt]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 floor=${FLOOR:-500}
@@ -18,11 +20,13 @@ floor=${FLOOR:-500}
 # A remote-debugging port keeps headless Chromium running (no virtual time: the page's clock
 # is the wall clock); it logs the page's console to stderr. Each run is a browser of its own.
 runs=${RUNS:-1}
+query=bench
+if [ -n "${EMPTY:-}" ]; then query=bench=empty; floor=0; fi
 lines=""
 for run in $(seq "$runs"); do
   chromium --headless --no-sandbox --disable-gpu --enable-unsafe-swiftshader \
     --user-data-dir="$work/profile-$run" --window-size=1280,800 --enable-logging=stderr --v=0 \
-    --remote-debugging-port=0 "${url}?bench" >/dev/null 2>"$work/browser.log" &
+    --remote-debugging-port=0 "${url}?${query}" >/dev/null 2>"$work/browser.log" &
   browser=$!
   extra_pids="$extra_pids $browser"
   line=""
@@ -34,7 +38,7 @@ for run in $(seq "$runs"); do
   kill "$browser" 2>/dev/null || true
   wait "$browser" 2>/dev/null || true
   if [ -z "$line" ]; then
-    echo "error: ?bench logged no result within 40 s (run $run); chromium said:" >&2
+    echo "error: ?${query} logged no result within 40 s (run $run); chromium said:" >&2
     tail -n 20 "$work/browser.log" >&2
     exit 1
   fi

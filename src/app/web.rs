@@ -5,7 +5,9 @@
 //! - `?run=N`: at N steps per second;
 //! - `?bench`: at max speed, and after [`BENCH_SECONDS`] the simulation's steps per second
 //!   and the frame rate over that time are logged to the browser's console, as
-//!   `bench: <steps/s> steps/s, <fps> fps, …` (`web/smoke-test.sh` reads it).
+//!   `bench: <steps/s> steps/s, <fps> fps, …` (`web/smoke-test.sh` reads it);
+//! - `?bench=empty`: an empty eframe window instead of the viewer, its frame rate logged the
+//!   same way after the same time: the ceiling of any egui app in this browser.
 //!
 //! It draws through egui's glow renderer into the page's WebGL context, and paints the
 //! specimen on the CPU ([`CanvasRenderer::Raster`]) where the browser's WebGL renderer is
@@ -58,11 +60,14 @@ pub async fn start(canvas: web_sys::HtmlCanvasElement) -> Result<(), JsValue> {
                 ..eframe::WebOptions::default()
             },
             Box::new(move |creation| {
+                let start = requested_start();
+                if start == Start::BenchEmpty {
+                    return Ok(Box::new(EmptyBench::default()) as Box<dyn eframe::App>);
+                }
                 let mut app = CrumbleApp::with_default_scene(creation);
                 if let Some(name) = webgl_renderer_name(&probe) {
                     app.canvas.renderer = CanvasRenderer::for_renderer_name(&name);
                 }
-                let start = requested_start();
                 if let Some(speed) = start.speed() {
                     app.run_command(Command::SetSpeed(speed));
                     app.run_command(Command::TogglePlay);
@@ -100,13 +105,15 @@ enum Start {
     Run(Speed),
     /// Running at max speed, measured (`bench`).
     Bench,
+    /// An empty window instead of the viewer, measured (`bench=empty`).
+    BenchEmpty,
 }
 
 impl Start {
     /// The speed to run at from the start, if any.
     fn speed(self) -> Option<Speed> {
         match self {
-            Self::Paused => None,
+            Self::Paused | Self::BenchEmpty => None,
             Self::Run(speed) => Some(speed),
             Self::Bench => Some(Speed::Max),
         }
@@ -114,7 +121,7 @@ impl Start {
 }
 
 /// What the page's query string asks for: `run` at max speed, `run=N` at N steps per second
-/// (N ≥ 1; a malformed N runs at max speed), `bench`; paused otherwise.
+/// (N ≥ 1; a malformed N runs at max speed), `bench`, `bench=empty`; paused otherwise.
 fn requested_start() -> Start {
     let Some(search) = web_sys::window().and_then(|w| w.location().search().ok()) else {
         return Start::Paused;
@@ -124,6 +131,7 @@ fn requested_start() -> Start {
         .split('&')
         .find_map(|parameter| match parameter.split_once('=') {
             None if parameter == "bench" => Some(Start::Bench),
+            Some(("bench", "empty")) => Some(Start::BenchEmpty),
             None if parameter == "run" => Some(Start::Run(Speed::Max)),
             Some(("run", steps)) => Some(Start::Run(
                 steps
@@ -137,6 +145,29 @@ fn requested_start() -> Start {
         .unwrap_or(Start::Paused)
 }
 
+/// Frames counted from the first, and the moment [`BENCH_SECONDS`] after it, once.
+#[derive(Default)]
+struct BenchClock {
+    /// When the first frame was counted.
+    start: Option<Instant>,
+    frames: u64,
+    reported: bool,
+}
+
+impl BenchClock {
+    /// Counts a frame: the seconds since the first frame, once, when they reach
+    /// [`BENCH_SECONDS`].
+    fn frame(&mut self) -> Option<f64> {
+        let start = *self.start.get_or_insert_with(Instant::now);
+        self.frames += 1;
+        let elapsed = start.elapsed().as_secs_f64();
+        (!self.reported && elapsed >= BENCH_SECONDS).then(|| {
+            self.reported = true;
+            elapsed
+        })
+    }
+}
+
 /// The viewer under `?bench`: it counts frames and simulation steps from its first frame and,
 /// after [`BENCH_SECONDS`], logs their rates to the console once, with where a frame's time
 /// went: the app's logic (the frame's stepping), its UI (the panels, the draw list and the
@@ -144,25 +175,23 @@ fn requested_start() -> Start {
 /// for the next frame).
 struct Bench {
     app: CrumbleApp,
-    /// When the first frame was drawn, and the step then.
-    start: Option<(Instant, u64)>,
-    frames: u64,
+    clock: BenchClock,
+    /// The step at the first frame.
+    first_step: Option<u64>,
     /// Time spent in the app's logic since the first frame, s.
     logic_s: f64,
     /// Time spent in the app's UI since the first frame, s.
     ui_s: f64,
-    reported: bool,
 }
 
 impl Bench {
     fn new(app: CrumbleApp) -> Self {
         Self {
             app,
-            start: None,
-            frames: 0,
+            clock: BenchClock::default(),
+            first_step: None,
             logic_s: 0.0,
             ui_s: 0.0,
-            reported: false,
         }
     }
 }
@@ -171,24 +200,21 @@ impl eframe::App for Bench {
     fn logic(&mut self, ctx: &egui::Context, frame: &mut eframe::Frame) {
         let logic = Instant::now();
         self.app.logic(ctx, frame);
-        if self.start.is_some() {
+        if self.first_step.is_some() {
             self.logic_s += logic.elapsed().as_secs_f64();
         }
         let step = self.app.simulation().world.step_count();
-        let (start, first_step) = *self.start.get_or_insert((Instant::now(), step));
-        self.frames += 1;
-        let elapsed = start.elapsed().as_secs_f64();
-        if !self.reported && elapsed >= BENCH_SECONDS {
-            self.reported = true;
+        let first_step = *self.first_step.get_or_insert(step);
+        if let Some(elapsed) = self.clock.frame() {
             let steps = step - first_step;
-            let per_frame_ms = |s: f64| 1e3 * s / self.frames as f64;
+            let frames = self.clock.frames;
+            let per_frame_ms = |s: f64| 1e3 * s / frames as f64;
             web_sys::console::log_1(&JsValue::from_str(&format!(
-                "bench: {:.0} steps/s, {:.1} fps, over {elapsed:.1} s ({steps} steps, {} frames, \
-                 the default scene from step {first_step}, canvas renderer {:?}; per frame \
-                 {:.1} ms logic, {:.1} ms UI, {:.1} ms the rest)",
+                "bench: {:.0} steps/s, {:.1} fps, over {elapsed:.1} s ({steps} steps, {frames} \
+                 frames, the default scene from step {first_step}, canvas renderer {:?}; per \
+                 frame {:.1} ms logic, {:.1} ms UI, {:.1} ms the rest)",
                 steps as f64 / elapsed,
-                self.frames as f64 / elapsed,
-                self.frames,
+                frames as f64 / elapsed,
                 self.app.canvas.renderer,
                 per_frame_ms(self.logic_s),
                 per_frame_ms(self.ui_s),
@@ -239,6 +265,32 @@ fn webgl_renderer_name(canvas: &web_sys::HtmlCanvasElement) -> Option<String> {
         RENDERER
     };
     call("getParameter", JsValue::from(parameter))?.as_string()
+}
+
+/// `?bench=empty`: an empty eframe window (a central panel with one label, as
+/// `examples/viewer_fps`'s) repainting continuously, its frame rate logged like [`Bench`]'s:
+/// the most frames per second any egui app draws in this browser.
+#[derive(Default)]
+struct EmptyBench {
+    clock: BenchClock,
+}
+
+impl eframe::App for EmptyBench {
+    fn logic(&mut self, ctx: &egui::Context, _frame: &mut eframe::Frame) {
+        if let Some(elapsed) = self.clock.frame() {
+            let frames = self.clock.frames;
+            web_sys::console::log_1(&JsValue::from_str(&format!(
+                "bench: 0 steps/s, {:.1} fps, over {elapsed:.1} s ({frames} frames, an empty \
+                 eframe window)",
+                frames as f64 / elapsed,
+            )));
+        }
+        ctx.request_repaint();
+    }
+
+    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        egui::CentralPanel::default().show(ui, |ui| ui.label("empty window"));
+    }
 }
 
 /// How long an exported file's object URL outlives the click that downloads it, ms.

@@ -57,8 +57,8 @@ const WHOLE_TEST_SAVE_EVERY: u64 = 100_000;
 /// - `contact`: 0.005 breaks most bonds of `paper-b` before shear, 0.02 few.
 /// - `modulus`: the glue's spring grows with its patch (k̄·λ·L·t), so a given share needs a
 ///   wider patch than with the contact glue: on `paper-b-small` the target lies between
-///   0.16 and 0.32 (docs/calibration-small.md); on `paper-b` 0.32 breaks just over it, and
-///   the bracket is widened (docs/calibration.md).
+///   0.16 and 0.32 (docs/calibration-small.md); on `paper-b` 0.32 gives 48.2 %, just over
+///   it (docs/calibration.md, where `--tolerance 0.01` takes it).
 pub fn default_bracket(glue: GlueStiffness) -> (f64, f64) {
     match glue {
         GlueStiffness::Contact => (0.005, 0.02),
