@@ -182,10 +182,9 @@ fn median_rates<const N: usize>(
             runs.push(rates_of(kind, seconds)?);
         }
     }
-    let summary = median_and_range;
     Ok(runs.map(|runs| {
-        let (fps, fps_range) = summary(runs.iter().map(|r| r.fps).collect());
-        let (steps, steps_range) = summary(runs.iter().map(|r| r.steps).collect());
+        let (fps, fps_range) = median_and_range(runs.iter().map(|r| r.fps).collect());
+        let (steps, steps_range) = median_and_range(runs.iter().map(|r| r.steps).collect());
         Rates {
             fps,
             steps,
