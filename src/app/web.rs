@@ -238,7 +238,7 @@ impl eframe::App for Bench {
 /// (`WEBGL_debug_renderer_info`) where the browser offers it, else the plain `RENDERER`.
 fn webgl_renderer_name(canvas: &web_sys::HtmlCanvasElement) -> Option<String> {
     use wasm_bindgen::JsCast;
-    /// `RENDERER` and `WEBGL_debug_renderer_info`'s `UNMASKED_RENDERER_WEBGL`.
+    // `RENDERER`, and `WEBGL_debug_renderer_info`'s `UNMASKED_RENDERER_WEBGL`.
     const RENDERER: u32 = 0x1F01;
     const UNMASKED_RENDERER: u32 = 0x9246;
     // Asking again for the type of context the canvas has returns that context.
