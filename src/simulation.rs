@@ -7,6 +7,7 @@ use crate::analysis::{History, record};
 use crate::protocol::{Protocol, Stage};
 use crate::scene::Scene;
 use crate::sim::{Phase, PhaseObserver, StepError, World};
+use serde::{Deserialize, Serialize};
 
 /// The particles' gradation at one moment of a run.
 #[derive(Clone, Debug)]
@@ -20,8 +21,11 @@ pub struct GradationState {
     pub gradation: Gradation,
 }
 
-/// A running scene.
-#[derive(Clone, Debug)]
+/// A running scene. It serializes whole (a browser hands it to its simulation worker as
+/// bytes); the history's columns are not written but follow from the protocol and the world,
+/// as in [`Simulation::from_state`].
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(into = "SimulationData", from = "SimulationData")]
 pub struct Simulation {
     /// The world.
     pub world: World,
@@ -149,5 +153,52 @@ impl Simulation {
     /// The stage name of step `step`, for outputs (`none` without stages).
     pub fn stage_name_at(&self, step: u64) -> &'static str {
         self.protocol.stage_at(step).map_or("none", Stage::name)
+    }
+}
+
+/// A [`Simulation`] as serialized data: its history as rows and their stages.
+#[derive(Serialize, Deserialize)]
+struct SimulationData {
+    world: World,
+    protocol: Protocol,
+    rows: Vec<Vec<f64>>,
+    stages: Vec<Option<Stage>>,
+    stage_gradations: Vec<(Stage, u64, Gradation)>,
+    output_every: u64,
+    until_all_bonds_broken: bool,
+}
+
+impl From<Simulation> for SimulationData {
+    fn from(simulation: Simulation) -> Self {
+        let history = &simulation.history;
+        let stages = (0..history.rows().len())
+            .map(|i| history.stage(i))
+            .collect();
+        Self {
+            rows: history.rows().to_vec(),
+            stages,
+            world: simulation.world,
+            protocol: simulation.protocol,
+            stage_gradations: simulation.stage_gradations,
+            output_every: simulation.output_every,
+            until_all_bonds_broken: simulation.until_all_bonds_broken,
+        }
+    }
+}
+
+impl From<SimulationData> for Simulation {
+    fn from(data: SimulationData) -> Self {
+        let mut history = History::new(record::columns(&data.protocol, &data.world));
+        for (row, stage) in data.rows.into_iter().zip(data.stages) {
+            history.push(row, stage);
+        }
+        Self {
+            world: data.world,
+            protocol: data.protocol,
+            history,
+            stage_gradations: data.stage_gradations,
+            output_every: data.output_every,
+            until_all_bonds_broken: data.until_all_bonds_broken,
+        }
     }
 }

@@ -1,5 +1,7 @@
 //! The canvas painted on the CPU (tiny-skia) into one picture, for renderers that are
 //! themselves CPU code: Mesa's llvmpipe and lavapipe, SwiftShader in a browser without a GPU.
+//! The rose diagrams' petals are fans of thin triangles too, and [`paint_shapes`] paints them
+//! the same way.
 //!
 //! There every pixel a triangle touches runs egui's fragment shader on the CPU, in blocks of
 //! 4 × 4 pixels: the thousands of thin outlines and fan triangles of a specimen make it shade
@@ -8,8 +10,9 @@
 //!
 //! The picture is the one the tessellated canvas shows: the draw list's polygon fills, then
 //! every line shape of [`canvas::line_shapes_of`](super::canvas::line_shapes_of) in its order,
-//! not anti-aliased (as the tessellated canvas's lines are not feathered). Consecutive shapes of one colour and width are painted as one path, so that
-//! neighbouring fills of one colour show no seam.
+//! not anti-aliased (as the tessellated canvas's lines are not feathered). Consecutive shapes
+//! of one colour and width are painted as one path, so that neighbouring fills of one colour
+//! show no seam.
 
 use egui::{Color32, ColorImage, Pos2, Rect, Shape, Stroke};
 use resvg::tiny_skia::{self, FillRule, Paint, PathBuilder, PixmapMut, Transform};
@@ -19,7 +22,9 @@ use crate::draw::DrawList;
 
 /// Whether edges are anti-aliased. Off, as the tessellated canvas's lines are not feathered:
 /// anti-aliased, the thin outlines and bonds are painted a pixel or two at a time and the
-/// picture costs about four times as long (`crumble bench-draw`).
+/// picture costs about four times as long (`crumble bench-draw`); with its rose
+/// diagrams anti-aliased too, the viewer's UI took 16–19 ms a frame in headless Chromium,
+/// against 8–9 ms without.
 const ANTI_ALIAS: bool = false;
 
 /// The space kept around the specimen's extent for strokes and markers, points.
@@ -74,7 +79,7 @@ pub fn paint(
         canvas.add(Ink::Fill(colour32(polygon.fill)), &points, true);
     }
     for shape in line_shapes_of(list, transform) {
-        canvas.shape(&shape);
+        canvas.shape(&shape, Part::Strokes);
     }
     canvas.flush();
     Some(Painted {
@@ -84,6 +89,44 @@ pub fn paint(
             (max / pixels_per_point).to_pos2(),
         ),
     })
+}
+
+/// `shapes` (screen points) painted at `pixels_per_point` into a picture of
+/// `rect` (points), one picture pixel to one screen pixel at its top-left corner: the fills of
+/// closed paths, then in order the strokes of paths and line segments and the outlines of
+/// circles and rectangles (the picture of shapes that do not overlap but at their outlines,
+/// such as a rose diagram's).
+/// `None` when `rect` holds no whole pixel.
+pub fn paint_shapes(shapes: &[Shape], rect: Rect, pixels_per_point: f32) -> Option<ColorImage> {
+    let size = (rect.size() * pixels_per_point).round();
+    if !(size.x >= 1.0 && size.y >= 1.0) {
+        return None;
+    }
+    let mut image = ColorImage::filled([size.x as usize, size.y as usize], Color32::TRANSPARENT);
+    let mut canvas = Canvas {
+        pixmap: PixmapMut::from_bytes(image.as_raw_mut(), size.x as u32, size.y as u32)?,
+        origin: (rect.min.to_vec2() * pixels_per_point).to_pos2(),
+        pixels_per_point,
+        pending: None,
+    };
+    // The fills first, then the strokes: the fills of one colour become one path, and so do
+    // the strokes (a rose's petals are each filled and outlined in one colour).
+    for part in [Part::Fills, Part::Strokes] {
+        for shape in shapes {
+            canvas.shape(shape, part);
+        }
+    }
+    canvas.flush();
+    Some(image)
+}
+
+/// Which part of a shape is painted.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Part {
+    /// The fill of a closed path.
+    Fills,
+    /// The strokes and outlines.
+    Strokes,
 }
 
 /// How a path is painted.
@@ -140,8 +183,17 @@ impl Canvas<'_> {
         }
     }
 
-    /// Adds one of the shapes [`line_shapes_of`] makes.
-    fn shape(&mut self, shape: &Shape) {
+    /// Adds `part` of a shape: one of those [`line_shapes_of`] makes, or of a rose diagram.
+    fn shape(&mut self, shape: &Shape, part: Part) {
+        if part == Part::Fills {
+            if let Shape::Path(path) = shape
+                && path.closed
+                && path.fill.a() > 0
+            {
+                self.add(Ink::Fill(path.fill), &path.points, true);
+            }
+            return;
+        }
         match shape {
             Shape::Path(path) => {
                 if let egui::epaint::ColorMode::Solid(colour) = path.stroke.color
@@ -301,5 +353,43 @@ mod tests {
         let painted = paint(&list, &transform, half, 1.0).unwrap();
         assert_eq!(painted.rect.min.x, 200.0);
         assert_eq!(painted.image.size, [62, 124]);
+    }
+
+    /// A square filled red and outlined blue (2 points wide), and a green one listed after
+    /// it that overlaps its right edge, at 2 pixels per point: inside, the fills; on the
+    /// first square's left edge, its outline; where the second square's fill covers the first
+    /// one's right edge, the outline still (fills are painted before any outline); outside,
+    /// nothing.
+    #[test]
+    fn shapes_are_painted_fills_first_then_outlines() {
+        let square = |min: f32, fill: Color32, stroke: Color32| {
+            let (a, b) = (min, min + 20.0);
+            let points = vec![
+                Pos2::new(a, 10.0),
+                Pos2::new(b, 10.0),
+                Pos2::new(b, 30.0),
+                Pos2::new(a, 30.0),
+            ];
+            Shape::convex_polygon(points, fill, Stroke::new(2.0, stroke))
+        };
+        let shapes = [
+            square(10.0, Color32::RED, Color32::BLUE),
+            square(25.0, Color32::GREEN, Color32::TRANSPARENT),
+        ];
+        let rect = Rect::from_min_size(Pos2::new(5.0, 5.0), egui::vec2(50.0, 30.0));
+        let image = paint_shapes(&shapes, rect, 2.0).expect("the shapes are in the picture");
+        assert_eq!(image.size, [100, 60]);
+        // Screen point p is picture pixel 2·(p − rect.min).
+        let pixel = |x: f32, y: f32| {
+            let (col, row) = (2.0 * (x - rect.min.x), 2.0 * (y - rect.min.y));
+            image.pixels[row as usize * 100 + col as usize]
+        };
+        assert_eq!(pixel(18.0, 20.0), Color32::RED);
+        assert_eq!(pixel(10.0, 20.0), Color32::BLUE);
+        assert_eq!(pixel(30.0, 20.0), Color32::BLUE);
+        assert_eq!(pixel(40.0, 20.0), Color32::GREEN);
+        assert_eq!(pixel(7.0, 20.0), Color32::TRANSPARENT);
+        let empty = Rect::from_min_size(Pos2::ZERO, egui::vec2(0.2, 10.0));
+        assert!(paint_shapes(&shapes, empty, 2.0).is_none());
     }
 }

@@ -355,6 +355,7 @@ impl eframe::App for CrumbleApp {
             simulation: self.runner.simulation(),
             run: self.runner.run_id(),
             selection: self.canvas.selection,
+            renderer: self.canvas.renderer,
         };
         panel::show_docked(ui, &mut self.panels, &view, &mut commands);
         let centre = unfilled(egui::Frame::central_panel(ui.style()));

@@ -2,6 +2,7 @@
 //! them. A new panel is one file implementing [`Panel`] and one entry in [`all`]; its toggle
 //! button and its place beside the canvas follow.
 
+use super::canvas::CanvasRenderer;
 use super::command::Command;
 use super::session::Session;
 use crate::simulation::Simulation;
@@ -46,6 +47,9 @@ pub struct View<'a> {
     pub run: u64,
     /// The selected body, if any.
     pub selection: Option<usize>,
+    /// How the canvas is drawn: a panel of many small shapes paints them on the CPU too
+    /// where the canvas does ([`CanvasRenderer::Raster`]: the GL renderer is itself CPU code).
+    pub renderer: CanvasRenderer,
 }
 
 /// A panel beside the canvas.
@@ -155,6 +159,7 @@ pub(super) mod testing {
             simulation,
             run,
             selection: None,
+            renderer: CanvasRenderer::Mesh,
         }
     }
 

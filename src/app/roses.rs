@@ -10,9 +10,10 @@
 use std::f64::consts::PI;
 use std::ops::RangeInclusive;
 
-use egui::{Color32, Pos2, Shape, Stroke, Vec2};
+use egui::{Color32, Pos2, Rect, Shape, Stroke, Vec2};
 
-use super::canvas::colour32;
+use super::canvas::{CanvasRenderer, colour32};
+use super::canvas_raster;
 use super::command::Command;
 use super::panel::{Dock, Panel, View};
 use crate::analysis::fabric::{Fabric, Rose, rose};
@@ -58,12 +59,29 @@ struct CachedRose {
     rose: Rose,
 }
 
+/// What a diagram painted on the CPU shows: its rose, and how it was painted.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct PictureKey {
+    rose: RoseKey,
+    pixels_per_point: f32,
+    dark_mode: bool,
+}
+
+/// The diagrams painted on the CPU (where the canvas is, see [`View::renderer`]), one
+/// texture per kind of rose, and what they show.
+#[derive(Clone)]
+struct Pictures {
+    key: PictureKey,
+    textures: Vec<egui::TextureHandle>,
+}
+
 /// The rose panel: its bin count and the rose last computed.
-#[derive(Clone, Debug)]
+#[derive(Clone)]
 pub struct RosePanel {
     /// Number of angular bins over [0, π).
     pub bins: usize,
     cache: Option<CachedRose>,
+    pictures: Option<Pictures>,
 }
 
 impl Default for RosePanel {
@@ -72,6 +90,7 @@ impl Default for RosePanel {
         Self {
             bins: DEFAULT_BINS,
             cache: None,
+            pictures: None,
         }
     }
 }
@@ -95,6 +114,14 @@ impl Panel for RosePanel {
             ui.strong("Roses");
             ui.add(egui::Slider::new(&mut self.bins, BIN_RANGE).text("bins"));
         });
+        // Painted on the CPU where the canvas is, once for each state shown.
+        let picture_key = (view.renderer == CanvasRenderer::Raster).then(|| PictureKey {
+            rose: self.key(view),
+            pixels_per_point: ui.pixels_per_point(),
+            dark_mode: ui.visuals().dark_mode,
+        });
+        let mut pictures = self.pictures.take().filter(|p| Some(p.key) == picture_key);
+        let painting = pictures.is_none();
         let rose = self.rose(view);
         let fabric = &rose.fabric;
         if fabric.contacts == 0 {
@@ -107,7 +134,8 @@ impl Panel for RosePanel {
             fabric.sin_phi_sff(rose.stress_direction)
         ));
         let half_width = 0.5 * rose.bin_width();
-        for kind in &ROSES {
+        let mut painted = Vec::new();
+        for (index, kind) in ROSES.iter().enumerate() {
             ui.label(kind.title);
             let diagram = RoseDiagram {
                 petals: petals(rose, (kind.values)(rose), kind.fill),
@@ -115,7 +143,12 @@ impl Panel for RosePanel {
                 fit: &|theta| (kind.fit)(rose, theta),
                 major: (kind.major)(fabric),
             };
-            show_rose(ui, &diagram, |ui| {
+            let drawing = match (&pictures, picture_key) {
+                (Some(pictures), _) => Drawing::Painted(pictures.textures.get(index)),
+                (None, Some(_)) => Drawing::Paint(&mut painted),
+                (None, None) => Drawing::Shapes,
+            };
+            show_rose(ui, &diagram, drawing, |ui| {
                 for (figure, colour) in (kind.figures)(fabric) {
                     match colour {
                         Some(colour) => ui.colored_label(colour32(colour), figure),
@@ -124,6 +157,13 @@ impl Panel for RosePanel {
                 }
             });
         }
+        if let Some(key) = picture_key.filter(|_| painting) {
+            pictures = Some(Pictures {
+                key,
+                textures: painted,
+            });
+        }
+        self.pictures = pictures;
         ui.weak(format!(
             "at step {}",
             self.computed_at().unwrap_or_default()
@@ -137,6 +177,15 @@ impl Panel for RosePanel {
 }
 
 impl RosePanel {
+    /// The state on screen, and the bin count.
+    fn key(&self, view: &View<'_>) -> RoseKey {
+        RoseKey {
+            run: view.run,
+            step: view.simulation.world.step_count(),
+            bins: self.bins.clamp(*BIN_RANGE.start(), *BIN_RANGE.end()),
+        }
+    }
+
     /// The step the cached rose was computed at, if one is cached.
     pub fn computed_at(&self) -> Option<u64> {
         self.cache.as_ref().map(|cached| cached.key.step)
@@ -146,11 +195,7 @@ impl RosePanel {
     /// the run has changed or the bin count has changed.
     fn rose(&mut self, view: &View<'_>) -> &Rose {
         let world = &view.simulation.world;
-        let key = RoseKey {
-            run: view.run,
-            step: world.step_count(),
-            bins: self.bins.clamp(*BIN_RANGE.start(), *BIN_RANGE.end()),
-        };
+        let key = self.key(view);
         if self.cache.as_ref().is_none_or(|cached| cached.key != key) {
             self.cache = Some(CachedRose {
                 key,
@@ -321,13 +366,48 @@ fn petal_outline(centre: Pos2, theta: f64, half_width: f64, length: f32) -> Vec<
         .collect()
 }
 
-/// Draws `diagram` with its figures (`figures`) beside it.
-fn show_rose(ui: &mut egui::Ui, diagram: &RoseDiagram<'_>, figures: impl FnOnce(&mut egui::Ui)) {
+/// How a diagram is drawn.
+enum Drawing<'a> {
+    /// As shapes, for egui to tessellate.
+    Shapes,
+    /// Painted on the CPU into a texture, pushed here.
+    Paint(&'a mut Vec<egui::TextureHandle>),
+    /// The texture painted for the same state earlier.
+    Painted(Option<&'a egui::TextureHandle>),
+}
+
+/// Draws `diagram` as `drawing` says, with its figures (`figures`) beside it.
+fn show_rose(
+    ui: &mut egui::Ui,
+    diagram: &RoseDiagram<'_>,
+    drawing: Drawing<'_>,
+    figures: impl FnOnce(&mut egui::Ui),
+) {
     ui.horizontal(|ui| {
         let (response, painter) =
             ui.allocate_painter(Vec2::splat(DIAGRAM_SIZE), egui::Sense::hover());
         let rect = response.rect;
-        painter.extend(diagram.shapes(rect.center(), 0.47 * rect.width(), ui.visuals()));
+        let shapes = || diagram.shapes(rect.center(), 0.47 * rect.width(), ui.visuals());
+        let texture = match drawing {
+            Drawing::Shapes => {
+                painter.extend(shapes());
+                None
+            }
+            Drawing::Painted(texture) => texture.cloned(),
+            Drawing::Paint(textures) => {
+                let image = canvas_raster::paint_shapes(&shapes(), rect, ui.pixels_per_point());
+                let texture = image.map(|image| {
+                    ui.ctx()
+                        .load_texture("rose", image, egui::TextureOptions::LINEAR)
+                });
+                textures.extend(texture.clone());
+                texture
+            }
+        };
+        if let Some(texture) = texture {
+            let uv = Rect::from_min_max(Pos2::ZERO, Pos2::new(1.0, 1.0));
+            painter.image(texture.id(), rect, uv, Color32::WHITE);
+        }
         ui.vertical(figures);
     });
 }
@@ -495,5 +575,48 @@ mod tests {
         let mut panel = RosePanel::default();
         draw(&mut panel, &simulation, 0);
         assert_eq!(rose_of(&mut panel, &simulation, 0).fabric.contacts, 0);
+    }
+
+    /// Where the canvas is painted on the CPU, the three diagrams are painted once for each
+    /// state shown: drawn again on the same state, the panel keeps its pictures (the same
+    /// textures); a step later it paints new ones. With the mesh canvas it paints none.
+    #[test]
+    fn painted_roses_are_painted_once_for_each_state() {
+        let session = Session::default_scene();
+        let simulation = stepped("paper-b-small", 400);
+        let mut panel = RosePanel::default();
+        let view = View {
+            renderer: CanvasRenderer::Raster,
+            ..testing::view(&session, &simulation, 0)
+        };
+        let ctx = egui::Context::default();
+        let frame = |panel: &mut RosePanel, view: &View<'_>| {
+            let _ = ctx.run_ui(egui::RawInput::default(), |ui| {
+                panel.show(ui, view, &mut Vec::new());
+            });
+            panel.pictures.as_ref().map(|p| {
+                (
+                    p.key.rose.step,
+                    p.textures.iter().map(|t| t.id()).collect::<Vec<_>>(),
+                )
+            })
+        };
+        let (step, first) = frame(&mut panel, &view).expect("painted");
+        assert_eq!((step, first.len()), (400, ROSES.len()));
+        assert_eq!(frame(&mut panel, &view), Some((400, first.clone())));
+        let mut later = simulation.clone();
+        later.advance().unwrap();
+        let view = View {
+            simulation: &later,
+            ..view
+        };
+        let (step, second) = frame(&mut panel, &view).expect("painted");
+        assert_eq!(step, 401);
+        assert!(second.iter().all(|id| !first.contains(id)), "new pictures");
+        let mesh = View {
+            renderer: CanvasRenderer::Mesh,
+            ..view
+        };
+        assert_eq!(frame(&mut panel, &mesh), None);
     }
 }

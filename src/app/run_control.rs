@@ -3,12 +3,14 @@
 //! thread and the web's frame-budgeted loop) keep one, and [`take_step`] is the one step
 //! they take.
 
+use serde::{Deserialize, Serialize};
+
 use super::export::Recording;
 use super::session::Banner;
 use crate::simulation::Simulation;
 
 /// What the simulation is doing.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum RunMode {
     /// No steps are taken.
     Paused,
@@ -19,7 +21,7 @@ pub enum RunMode {
 }
 
 /// How fast a running simulation goes.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub enum Speed {
     /// As fast as the machine allows (on the web: as many steps as fit in the frame budget).
     Max,
@@ -28,7 +30,7 @@ pub enum Speed {
 }
 
 /// A change of the run mode or speed that the user asks for.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub enum Request {
     /// Paused → running; running or stepping → paused.
     TogglePlay,

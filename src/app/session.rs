@@ -8,7 +8,7 @@ use crate::scene::{self, Scene, SceneError};
 pub const DEFAULT_PRESET: &str = "paper-b-small";
 
 /// Something the user must be told, shown as a banner above the canvas until dismissed.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum Banner {
     /// A scene could not be built; the previous scene stays.
     InvalidScene(String),

@@ -44,11 +44,6 @@ pub fn show(ui: &mut egui::Ui, simulation: &Simulation, status: &RunStatus, stat
             ui.label(format!("sin φ = {sin_phi:.3}"));
         }
         ui.separator();
-        ui.label(format!("{:.0} steps/s", status.steps_per_second));
-        ui.label(format!("{:.0} fps", stats.fps()));
-        if let Some(cpu_ms) = stats.cpu_ms {
-            ui.label(format!("frame CPU {cpu_ms:.1} ms"));
-        }
         ui.label(format!("dt/dt_crit = {:.2}", world.dt_ratio()));
         if let Some(frames) = status.recorded {
             ui.separator();
@@ -60,6 +55,14 @@ pub fn show(ui: &mut egui::Ui, simulation: &Simulation, status: &RunStatus, stat
         if world.step_count() == 0 && status.mode == RunMode::Paused {
             ui.separator();
             ui.strong("press Space to run");
+        }
+        // The measured rates last: their width varies from frame to frame and machine to
+        // machine, and moves nothing after them.
+        ui.separator();
+        ui.label(format!("{:.0} steps/s", status.steps_per_second));
+        ui.label(format!("{:.0} fps", stats.fps()));
+        if let Some(cpu_ms) = stats.cpu_ms {
+            ui.label(format!("frame CPU {cpu_ms:.1} ms"));
         }
     });
 }

@@ -7,6 +7,7 @@
 
 use web_time::{Duration, Instant};
 
+use super::stepper::Shown;
 use super::{RunStatus, Runner};
 use crate::app::export::Recording;
 use crate::app::rate::{Pacer, RateMeter};
@@ -69,8 +70,8 @@ const MAX_STEPS_PER_FRAME: u64 = 100_000;
 
 /// The simulation, stepped in the frame.
 pub struct Inline {
-    simulation: Simulation,
-    run: u64,
+    /// The simulation and its run (its status is the control's, live).
+    shown: Shown,
     control: RunControl,
     recording: Option<Recording>,
     budget: FrameBudget,
@@ -85,8 +86,7 @@ impl Inline {
     /// The runner on `simulation`, paused; `ctx` is asked to repaint while it runs.
     pub fn new(simulation: Simulation, ctx: &egui::Context) -> Self {
         Self {
-            simulation,
-            run: 0,
+            shown: Shown::new(simulation),
             control: RunControl::default(),
             recording: None,
             budget: FrameBudget::new(),
@@ -108,7 +108,11 @@ impl Inline {
         let mut taken = 0;
         let mut news = None;
         while taken < most && self.control.is_active() {
-            match take_step(&mut self.simulation, &mut self.control, &mut self.recording) {
+            match take_step(
+                &mut self.shown.simulation,
+                &mut self.control,
+                &mut self.recording,
+            ) {
                 Outcome::Stepped => taken += 1,
                 Outcome::Halted(halted) => {
                     news = halted;
@@ -133,8 +137,7 @@ impl Runner for Inline {
     }
 
     fn restart(&mut self, simulation: Simulation) {
-        self.simulation = simulation;
-        self.run += 1;
+        self.shown.restart(simulation);
         self.recording = None;
         self.control.apply(Request::Pause);
     }
@@ -165,10 +168,12 @@ impl Runner for Inline {
         news
     }
 
-    fn simulation(&self) -> &Simulation {
-        &self.simulation
+    fn shown(&self) -> &Shown {
+        &self.shown
     }
 
+    /// Live: the steps are taken here, so the control and the meter are as of the state on
+    /// screen.
     fn status(&self) -> RunStatus {
         RunStatus {
             mode: self.control.mode(),
@@ -176,10 +181,6 @@ impl Runner for Inline {
             steps_per_second: self.meter.rate(),
             recorded: self.recording.as_ref().map(|r| r.written),
         }
-    }
-
-    fn run_id(&self) -> u64 {
-        self.run
     }
 }
 

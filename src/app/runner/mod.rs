@@ -1,10 +1,16 @@
 //! Who advances the simulation. On the desktop a [`worker`] thread steps it while the UI
-//! thread draws the state it last published; on the web (one thread) the [`inline`] runner
-//! steps it within a frame budget that adapts to the measured frame time. The viewer talks
-//! to either through [`Runner`]: requests (run, pause, step N, speed) and restarts (reset, a
-//! new scene, edits) go in, and once a frame the state to draw comes out.
+//! thread draws the state it last published; in the browser a Web Worker does the same
+//! ([`browser`]); both are the two ends of [`stepper`]. Where the browser cannot start a
+//! worker, the [`inline`] runner steps in the page's own thread within a frame budget that
+//! adapts to the measured frame time. The viewer talks to any of them through [`Runner`]:
+//! requests (run, pause, step N, speed) and restarts (reset, a new scene, edits) go in, and
+//! once a frame the state to draw comes out.
 
+#[cfg(target_arch = "wasm32")]
+pub mod browser;
 pub mod inline;
+pub mod stepper;
+pub mod transfer;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod worker;
 
@@ -12,9 +18,10 @@ use super::export::Recording;
 use super::run_control::{Request, RunMode, Speed};
 use super::session::Banner;
 use crate::simulation::Simulation;
+use stepper::Shown;
 
 /// What the run is doing, as the status bar shows it.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RunStatus {
     /// Paused, running or stepping.
     pub mode: RunMode,
@@ -56,15 +63,24 @@ pub trait Runner {
     /// user must be told, if anything happened (the run halted).
     fn update(&mut self) -> Option<Banner>;
 
+    /// The state on screen.
+    fn shown(&self) -> &Shown;
+
     /// The simulation as it is on screen.
-    fn simulation(&self) -> &Simulation;
+    fn simulation(&self) -> &Simulation {
+        &self.shown().simulation
+    }
 
     /// The run mode and the measured speed, as of the state on screen.
-    fn status(&self) -> RunStatus;
+    fn status(&self) -> RunStatus {
+        self.shown().status
+    }
 
     /// Which run the state on screen belongs to: a new number after each restart, so that
     /// what is computed from a state can be kept until the step or the run changes.
-    fn run_id(&self) -> u64;
+    fn run_id(&self) -> u64 {
+        self.shown().run
+    }
 }
 
 /// The runner of this platform on `simulation`, paused; `ctx` is asked to repaint when there
@@ -73,5 +89,8 @@ pub fn start(simulation: Simulation, ctx: &egui::Context) -> Box<dyn Runner> {
     #[cfg(not(target_arch = "wasm32"))]
     return Box::new(worker::Worker::spawn(simulation, ctx));
     #[cfg(target_arch = "wasm32")]
-    return Box::new(inline::Inline::new(simulation, ctx));
+    return match browser::BrowserWorker::spawn(simulation.clone(), ctx) {
+        Some(worker) => Box::new(worker),
+        None => Box::new(inline::Inline::new(simulation, ctx)),
+    };
 }
