@@ -119,6 +119,11 @@ impl CrumbleApp {
         self.runner.simulation()
     }
 
+    /// Where the simulation steps, in words.
+    pub fn stepped_in(&self) -> &'static str {
+        self.runner.place()
+    }
+
     /// The run mode and the simulation's speed, as of the state on screen.
     pub fn status(&self) -> RunStatus {
         self.runner.status()

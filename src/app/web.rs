@@ -9,9 +9,11 @@
 //! - `?bench=empty`: an empty eframe window instead of the viewer, its frame rate logged the
 //!   same way after the same time: the ceiling of any egui app in this browser.
 //!
-//! It draws through egui's glow renderer into the page's WebGL context, and paints the
-//! specimen on the CPU ([`CanvasRenderer::Raster`]) where the browser's WebGL renderer is
-//! itself CPU code (SwiftShader: Chromium without a GPU).
+//! The simulation steps in a Web Worker ([`super::runner::browser`], `web/worker.js`), on a
+//! core of its own, while the page draws. It draws through egui's glow renderer into the
+//! page's WebGL context, and paints the specimen and the roses on the CPU
+//! ([`CanvasRenderer::Raster`]) where the browser's WebGL renderer is itself CPU code
+//! (SwiftShader: Chromium without a GPU).
 //!
 //! Whatever stops the viewer — no WebGL, a missing canvas, a panic later on — is
 //! written into the page's `#message` element, so a visitor sees why the canvas stays empty.
@@ -50,6 +52,7 @@ pub async fn start(canvas: web_sys::HtmlCanvasElement) -> Result<(), JsValue> {
              console has the details."
         ));
     }));
+    single_sampled_context(&canvas);
     let runner = eframe::WebRunner::new();
     let probe = canvas.clone();
     let started = runner
@@ -169,8 +172,9 @@ impl BenchClock {
 }
 
 /// The viewer under `?bench`: it counts frames and simulation steps from its first frame and,
-/// after [`BENCH_SECONDS`], logs their rates to the console once, with where a frame's time
-/// went: the app's logic (the frame's stepping), its UI (the panels, the draw list and the
+/// after [`BENCH_SECONDS`], logs their rates to the console once, with where the simulation
+/// stepped and where a frame's time went: the app's logic (taking the latest state in; with
+/// the one-thread runner, the frame's stepping), its UI (the panels, the draw list and the
 /// canvas's picture), and the rest (egui's tessellation, WebGL, the browser, and any wait
 /// for the next frame).
 struct Bench {
@@ -211,10 +215,11 @@ impl eframe::App for Bench {
             let per_frame_ms = |s: f64| 1e3 * s / frames as f64;
             web_sys::console::log_1(&JsValue::from_str(&format!(
                 "bench: {:.0} steps/s, {:.1} fps, over {elapsed:.1} s ({steps} steps, {frames} \
-                 frames, the default scene from step {first_step}, canvas renderer {:?}; per \
-                 frame {:.1} ms logic, {:.1} ms UI, {:.1} ms the rest)",
+                 frames, the default scene from step {first_step}, stepped in {}, canvas \
+                 renderer {:?}; per frame {:.1} ms logic, {:.1} ms UI, {:.1} ms the rest)",
                 steps as f64 / elapsed,
                 frames as f64 / elapsed,
+                self.app.stepped_in(),
                 self.app.canvas.renderer,
                 per_frame_ms(self.logic_s),
                 per_frame_ms(self.ui_s),
@@ -232,6 +237,22 @@ impl eframe::App for Bench {
     fn clear_color(&self, visuals: &egui::Visuals) -> [f32; 4] {
         self.app.clear_color(visuals)
     }
+}
+
+/// Makes `canvas`'s WebGL 2 context before eframe asks for one (which then gets this one):
+/// without multisampling, nor depth and stencil buffers. egui smooths its edges itself (its
+/// meshes are feathered) and draws no depth, so these only cost — most where the browser's
+/// WebGL is CPU code, which shades each sample. A browser without WebGL 2 gets no context here,
+/// and eframe falls back as it would.
+fn single_sampled_context(canvas: &web_sys::HtmlCanvasElement) {
+    use web_sys::js_sys::{Object, Reflect};
+    let attributes = Object::new();
+    for name in ["antialias", "depth", "stencil"] {
+        // Setting a property of a new plain object does not fail.
+        let _ = Reflect::set(&attributes, &JsValue::from_str(name), &JsValue::FALSE);
+    }
+    // A failure leaves the canvas without a context, for eframe to make as it would.
+    let _ = canvas.get_context_with_context_options("webgl2", &attributes);
 }
 
 /// The renderer string of the WebGL context eframe made on `canvas`: the unmasked one

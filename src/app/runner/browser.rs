@@ -206,6 +206,10 @@ impl Runner for BrowserWorker {
     fn shown(&self) -> &Shown {
         &self.shown
     }
+
+    fn place(&self) -> &'static str {
+        "a Web Worker"
+    }
 }
 
 impl Drop for BrowserWorker {

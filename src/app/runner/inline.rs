@@ -172,6 +172,10 @@ impl Runner for Inline {
         &self.shown
     }
 
+    fn place(&self) -> &'static str {
+        "the page's thread, within the frame"
+    }
+
     /// Live: the steps are taken here, so the control and the meter are as of the state on
     /// screen.
     fn status(&self) -> RunStatus {

@@ -66,6 +66,9 @@ pub trait Runner {
     /// The state on screen.
     fn shown(&self) -> &Shown;
 
+    /// Where the simulation steps, in words ("a thread of its own", …).
+    fn place(&self) -> &'static str;
+
     /// The simulation as it is on screen.
     fn simulation(&self) -> &Simulation {
         &self.shown().simulation

@@ -211,6 +211,10 @@ impl Runner for Worker {
     fn shown(&self) -> &Shown {
         &self.shown
     }
+
+    fn place(&self) -> &'static str {
+        "a thread of its own"
+    }
 }
 
 impl Drop for Worker {
