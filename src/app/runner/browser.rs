@@ -89,20 +89,18 @@ struct Inbox {
     stopped: Option<String>,
 }
 
-/// The page's end of the simulation worker.
-pub struct BrowserWorker {
+/// A Web Worker running this module's [`simulation_worker`], and what came from it.
+struct Link {
     worker: web_sys::Worker,
     inbox: Rc<RefCell<Inbox>>,
-    shown: Shown,
     /// The worker's handlers, kept as long as the worker.
     _handlers: [Closure<dyn FnMut(JsValue)>; 2],
 }
 
-impl BrowserWorker {
-    /// Starts the worker on `simulation`, paused (it steps once its module is up; until then
-    /// the page shows `simulation`). `ctx` is asked to repaint when a snapshot arrives. `None`
-    /// if the browser cannot start a module worker.
-    pub fn spawn(simulation: Simulation, ctx: &egui::Context) -> Option<Self> {
+impl Link {
+    /// Starts a worker; `ctx` is asked to repaint when something comes from it. `None` if the
+    /// browser cannot start a module worker.
+    fn start(ctx: &egui::Context) -> Option<Self> {
         let options = web_sys::WorkerOptions::new();
         options.set_type(web_sys::WorkerType::Module);
         let worker = web_sys::Worker::new_with_options(WORKER_SCRIPT, &options).ok()?;
@@ -118,10 +116,14 @@ impl BrowserWorker {
         let on_error = {
             let (inbox, ctx) = (Rc::clone(&inbox), ctx.clone());
             Closure::<dyn FnMut(JsValue)>::new(move |event: JsValue| {
-                let event: web_sys::ErrorEvent = event.unchecked_into();
+                // An error in the worker has a message; a script that failed to load has none.
+                let message = web_sys::js_sys::Reflect::get(&event, &JsValue::from_str("message"))
+                    .ok()
+                    .and_then(|message| message.as_string())
+                    .unwrap_or_else(|| format!("{WORKER_SCRIPT} did not load"));
                 let mut inbox = inbox.borrow_mut();
                 if inbox.stopped.is_none() {
-                    inbox.stopped = Some(format!("its worker failed: {}", event.message()));
+                    inbox.stopped = Some(format!("its worker failed: {message}"));
                 }
                 ctx.request_repaint();
             })
@@ -130,21 +132,15 @@ impl BrowserWorker {
         worker.set_onerror(Some(on_error.as_ref().unchecked_ref()));
         // The module first, compiled already: the worker instantiates it without a download.
         worker.post_message(&wasm_bindgen::module()).ok()?;
-        let mut runner = Self {
+        Some(Self {
             worker,
             inbox,
-            shown: Shown::new(simulation.clone()),
             _handlers: [on_message, on_error],
-        };
-        runner.send(&ToWorker::Restart {
-            run: 0,
-            simulation: Box::new(simulation),
-        });
-        Some(runner)
+        })
     }
 
     /// Sends `message` to the worker, or keeps it until the worker listens.
-    fn send(&mut self, message: &ToWorker) {
+    fn send(&self, message: &ToWorker) {
         let bytes = transfer::encode(message);
         let mut inbox = self.inbox.borrow_mut();
         if inbox.ready {
@@ -152,6 +148,41 @@ impl BrowserWorker {
         } else {
             inbox.waiting.push(bytes);
         }
+    }
+}
+
+impl Drop for Link {
+    /// Ends the worker at once.
+    fn drop(&mut self) {
+        self.worker.terminate();
+    }
+}
+
+/// The page's end of the simulation worker.
+pub struct BrowserWorker {
+    link: Link,
+    /// Whether the worker has stopped (a new one starts at the next restart).
+    stopped: bool,
+    shown: Shown,
+    ctx: egui::Context,
+}
+
+impl BrowserWorker {
+    /// Starts the worker on `simulation`, paused (it steps once its module is up; until then
+    /// the page shows `simulation`). `ctx` is asked to repaint when a snapshot arrives. `None`
+    /// if the browser cannot start a module worker.
+    pub fn spawn(simulation: Simulation, ctx: &egui::Context) -> Option<Self> {
+        let link = Link::start(ctx)?;
+        link.send(&ToWorker::Restart {
+            run: 0,
+            simulation: Box::new(simulation.clone()),
+        });
+        Some(Self {
+            link,
+            stopped: false,
+            shown: Shown::new(simulation),
+            ctx: ctx.clone(),
+        })
     }
 }
 
@@ -174,12 +205,20 @@ fn receive(inbox: &mut Inbox, bytes: &[u8], worker: &web_sys::Worker) {
 
 impl Runner for BrowserWorker {
     fn request(&mut self, request: Request) {
-        self.send(&ToWorker::Request(request));
+        self.link.send(&ToWorker::Request(request));
     }
 
     fn restart(&mut self, simulation: Simulation) {
         let run = self.shown.restart(simulation.clone());
-        self.send(&ToWorker::Restart {
+        if self.stopped
+            && let Some(link) = Link::start(&self.ctx)
+        {
+            // The worker has stopped: a new one, at the speed the page last asked for.
+            self.link = link;
+            self.stopped = false;
+            self.request(Request::SetSpeed(self.shown.status.speed));
+        }
+        self.link.send(&ToWorker::Restart {
             run,
             simulation: Box::new(simulation),
         });
@@ -190,15 +229,18 @@ impl Runner for BrowserWorker {
 
     fn update(&mut self) -> Option<Banner> {
         let (snapshot, stopped) = {
-            let mut inbox = self.inbox.borrow_mut();
+            let mut inbox = self.link.inbox.borrow_mut();
             (inbox.latest.take(), inbox.stopped.take())
         };
         let news = snapshot.and_then(|snapshot| {
-            self.send(&ToWorker::Taken);
+            self.link.send(&ToWorker::Taken);
             self.shown.take(snapshot)
         });
         match stopped {
-            Some(reason) => Some(self.shown.stopped(&reason)),
+            Some(reason) => {
+                self.stopped = true;
+                Some(self.shown.stopped(&reason))
+            }
             None => news,
         }
     }
@@ -209,13 +251,6 @@ impl Runner for BrowserWorker {
 
     fn place(&self) -> &'static str {
         "a Web Worker"
-    }
-}
-
-impl Drop for BrowserWorker {
-    /// Ends the worker at once.
-    fn drop(&mut self) {
-        self.worker.terminate();
     }
 }
 
