@@ -102,8 +102,9 @@ pub fn variants(rate: f64, bonded: bool) -> Vec<Variant> {
             value: format!("{count}"),
             set: vec![
                 Change::Set(format!("generate[0].count={count}")),
-                // The box grows with the count, with room to place the grains.
-                Change::ScaleBox(1.1 * (count as f64 / 100.0).sqrt()),
+                // The box grows with the count (its area per grain a fifth larger than
+                // the scene's), with room to place the grains in a small box too.
+                Change::ScaleBox(1.2 * (count as f64 / 100.0).sqrt()),
             ],
         });
     }
@@ -289,15 +290,17 @@ fn write_report(out: &Path, text: &str, points: &[Point]) -> Result<(), String> 
 /// `crumble trade-study`: the study of each scene, the report and its Pareto plot in `out`.
 pub fn run(scenes: &[String], out: &Path) -> Result<(), String> {
     std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
-    let mut text = String::from(
+    let mut text = format!(
         "# Speed against accuracy\n\n\
-         Written by `cargo run --release -- trade-study --out docs/speed-accuracy`. For each \
+         Written by `cargo run --release -- trade-study --scenes {} --out {}`. For each \
          scene a fine reference runs the whole biaxial test at dt = 0.1 × dt_crit (a-priori) \
          with the scene's other knobs; each variant changes one knob from it. Errors are \
          against the reference: sin φ (from the contacts) along ε_a in shear (max and mean of \
          |Δ| on the reference's points), the peak, ε_v and the coordination number Z at the \
          end, and broken bonds by mode at the end; the energy balance error is the run's own. \
          Wall times are of one run each, one after the other, in this invocation.\n",
+        scenes.join(","),
+        out.display(),
     );
     let mut points: Vec<Point> = Vec::new();
     for scene_name in scenes {
