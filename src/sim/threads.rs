@@ -95,13 +95,13 @@ pub fn map_indices_in_order<S, R: Send>(
     #[cfg(feature = "parallel")]
     if worth_splitting(count, chunk) {
         use rayon::prelude::*;
-        // An indexed collect writes straight into place; the `None`s go afterwards.
-        let mapped: Vec<Option<R>> = (0..count)
+        // Each job keeps its results in a vector of its own, joined in order at the end.
+        return (0..count)
             .into_par_iter()
             .with_min_len(chunk)
             .map_init(init, f)
+            .flatten_iter()
             .collect();
-        return mapped.into_iter().flatten().collect();
     }
     #[cfg(not(feature = "parallel"))]
     let _ = chunk;

@@ -649,17 +649,22 @@ impl World {
         let bonded = self.scratch.bonded_keys.as_deref().unwrap_or(&[]);
         // Woken now, the pool's other thread is up by the time the chunks are handed out.
         wake_pool_for(pairs.len(), PAIR_CHUNK);
-        let items = carried_tangential_forces(pairs, &self.contacts, bonded);
         let law = self.params.contact;
         map_in_order(
-            &items,
+            pairs,
             PAIR_CHUNK,
-            OverlapScratch::default,
-            |clipper, &((i, j), previous_tangential)| {
+            || {
+                (
+                    OverlapScratch::default(),
+                    CarriedForces::new(&self.contacts, bonded),
+                )
+            },
+            |(clipper, carried), &(i, j)| {
                 let (i_index, j_index) = (i as usize, j as usize);
                 if !self.scratch.boxes[i_index].overlaps(&self.scratch.boxes[j_index]) {
                     return None;
                 }
+                let previous_tangential = carried.of(pair_key(i, j))?;
                 let overlap =
                     clipper.convex_overlap(self.vertices_of(i_index), self.vertices_of(j_index))?;
                 let (bi, bj) = (&self.bodies[i_index], &self.bodies[j_index]);
@@ -1009,32 +1014,97 @@ impl World {
     }
 }
 
-/// The candidate pairs (sorted) that are not bonded, each with the tangential force its
-/// contact had last step (or 0). All three lists are sorted by pair, so one merge pass does it.
-fn carried_tangential_forces(
-    pairs: &[(u32, u32)],
-    previous: &[Contact],
-    bonded: &[u64],
-) -> Vec<((u32, u32), f64)> {
-    let mut carried = Vec::with_capacity(pairs.len());
-    let (mut k, mut b) = (0, 0);
-    for &(i, j) in pairs {
-        let pair = pair_key(i, j);
-        while b < bonded.len() && bonded[b] < pair {
+/// Whether a candidate pair is bonded, and the tangential force its contact had last step,
+/// looked up pair by pair: the bonded keys and last step's contacts are sorted by pair, so
+/// a run of pairs in increasing order costs one merge pass, and any other pair a binary search.
+/// The answer is the same whichever pairs were asked before (and so whatever the chunks of a
+/// loop split among threads).
+struct CarriedForces<'a> {
+    previous: &'a [Contact],
+    bonded: &'a [u64],
+    /// Where the merge stands in each list, and the pair it stands at (`None`: not started).
+    cursor: Option<(u64, usize, usize)>,
+}
+
+impl<'a> CarriedForces<'a> {
+    fn new(previous: &'a [Contact], bonded: &'a [u64]) -> Self {
+        Self {
+            previous,
+            bonded,
+            cursor: None,
+        }
+    }
+
+    /// `None` for a bonded pair; otherwise the tangential force last step's contact of the
+    /// pair had (0 if there was none).
+    fn of(&mut self, pair: u64) -> Option<f64> {
+        let (mut k, mut b) = match self.cursor {
+            Some((at, k, b)) if at <= pair => (k, b),
+            _ => (
+                self.previous.partition_point(|c| c.key() < pair),
+                self.bonded.partition_point(|&key| key < pair),
+            ),
+        };
+        while b < self.bonded.len() && self.bonded[b] < pair {
             b += 1;
         }
-        if b < bonded.len() && bonded[b] == pair {
-            continue;
-        }
-        while k < previous.len() && previous[k].key() < pair {
+        while k < self.previous.len() && self.previous[k].key() < pair {
             k += 1;
         }
-        let force = if k < previous.len() && previous[k].key() == pair {
-            previous[k].tangential_force
-        } else {
-            0.0
-        };
-        carried.push(((i, j), force));
+        self.cursor = Some((pair, k, b));
+        if b < self.bonded.len() && self.bonded[b] == pair {
+            return None;
+        }
+        Some(
+            if k < self.previous.len() && self.previous[k].key() == pair {
+                self.previous[k].tangential_force
+            } else {
+                0.0
+            },
+        )
     }
-    carried
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn contact(i: u32, j: u32, tangential_force: f64) -> Contact {
+        Contact {
+            i,
+            j,
+            point: DVec2::ZERO,
+            normal: DVec2::X,
+            normal_force: 1.0,
+            tangential_force,
+            depth: 0.0,
+            dissipated: 0.0,
+            normal_energy: 0.0,
+        }
+    }
+
+    /// The lookup of a pair's carried force and bond does not depend on which pairs were asked
+    /// before, nor in what order: asked in increasing order (one merge pass), in reverse, or
+    /// from a fresh cursor per pair (a binary search), every answer is the same, and right.
+    #[test]
+    fn carried_forces_are_the_same_in_any_order_of_asking() {
+        let previous = [contact(0, 1, 0.5), contact(0, 3, -0.25), contact(2, 5, 2.0)];
+        let bonded = [pair_key(0, 2), pair_key(2, 5)];
+        let pairs: Vec<u64> = [(0, 1), (0, 2), (0, 3), (1, 2), (2, 5), (3, 4)]
+            .map(|(i, j)| pair_key(i, j))
+            .to_vec();
+        let expected = [Some(0.5), None, Some(-0.25), Some(0.0), None, Some(0.0)];
+        let mut forward = CarriedForces::new(&previous, &bonded);
+        let in_order: Vec<_> = pairs.iter().map(|&p| forward.of(p)).collect();
+        assert_eq!(in_order, expected);
+        let mut backward = CarriedForces::new(&previous, &bonded);
+        let mut reversed: Vec<_> = pairs.iter().rev().map(|&p| backward.of(p)).collect();
+        reversed.reverse();
+        assert_eq!(reversed, expected);
+        let fresh: Vec<_> = pairs
+            .iter()
+            .map(|&p| CarriedForces::new(&previous, &bonded).of(p))
+            .collect();
+        assert_eq!(fresh, expected);
+    }
 }

@@ -13,7 +13,7 @@ use std::path::Path;
 
 use glam::DVec2;
 
-use super::{feature_flags, machine_line, thread_counts, time_steps, write_report};
+use super::{feature_flags, machine_line, phases, thread_counts, time_steps, write_report};
 use crate::scene::rng::Rng;
 use crate::sim::snapshot::state_hash;
 use crate::sim::stiffness::POWER_ITERATIONS;
@@ -30,6 +30,11 @@ const SPACING: f64 = 0.995;
 pub const DEFAULT_BODY_STEPS: u64 = 3_000_000;
 /// The fewest steps timed at a size.
 const MIN_STEPS: u64 = 20;
+/// Rounds of timing at each size: the fastest counts.
+const ROUNDS: usize = 3;
+/// The size whose step is also timed phase by phase (the one nearest it of those asked for):
+/// that of the two-thread goal.
+const BREAKDOWN_BODIES: usize = 20_000;
 
 /// Two copies of one size stepped at the same time, each on one thread: what the machine
 /// gives two threads that share nothing but its memory and caches.
@@ -65,11 +70,29 @@ pub fn run(sizes: &[usize], body_steps: u64, report: Option<&Path>) -> Result<()
     }
     let mut rows = Vec::new();
     let mut ceilings = Vec::new();
+    let broken_down = sizes
+        .iter()
+        .copied()
+        .min_by_key(|&bodies| bodies.abs_diff(BREAKDOWN_BODIES));
+    let mut breakdown = String::new();
     for &bodies in sizes {
         let world = dense_packing(bodies)?;
         let steps = (body_steps / bodies as u64).max(MIN_STEPS);
+        if Some(bodies) == broken_down && breakdown.is_empty() {
+            let table = phases::breakdown(&world, steps, |world, clock| {
+                world.step_observed(clock).map_err(|e| e.to_string())
+            })?;
+            println!("{table}");
+            breakdown = format!(
+                "\n## Where a step's time goes at {} sub-particles (the same {steps} steps again on each thread count)\n\n{table}",
+                world.bodies().len()
+            );
+        }
         if thread_counts().len() > 1 {
-            let each = time_two_copies(&world, steps)?;
+            let mut each = f64::INFINITY;
+            for _ in 0..ROUNDS {
+                each = each.min(time_two_copies(&world, steps)?);
+            }
             println!(
                 "{bodies} bodies, two copies at once on one thread each: {each:.1} µs/step each"
             );
@@ -78,8 +101,22 @@ pub fn run(sizes: &[usize], body_steps: u64, report: Option<&Path>) -> Result<()
                 micros_per_step_each: each,
             });
         }
-        for threads in thread_counts() {
-            let row = time_size(world.clone(), steps, threads)?;
+        // The thread counts take turns, round after round, each from the same state; the
+        // fastest round of each counts (a slow spell of the machine falls on one round).
+        let mut fastest: Vec<Option<Row>> = thread_counts().iter().map(|_| None).collect();
+        for _ in 0..ROUNDS {
+            for (slot, threads) in fastest.iter_mut().zip(thread_counts()) {
+                let row = time_size(world.clone(), steps, threads)?;
+                if slot
+                    .as_ref()
+                    .is_none_or(|best| row.micros_per_step < best.micros_per_step)
+                {
+                    *slot = Some(row);
+                }
+            }
+        }
+        for row in fastest.into_iter().flatten() {
+            let threads = row.threads;
             println!(
                 "{} bodies, {} thread{}: {} steps, {:.2} contacts per body, {:.1} µs/step, {:.4} µs per body-step",
                 row.bodies,
@@ -105,9 +142,10 @@ pub fn run(sizes: &[usize], body_steps: u64, report: Option<&Path>) -> Result<()
              ±0.05 rad, spaced at {SPACING} × the side so that every grain presses on its \
              neighbours) in a box of four fixed walls, with the `pile` preset's material, no \
              gravity and dt = ½ the stability limit of its springs, built the same way at every size. About {body_steps} \
-             body-steps are timed at each size and thread count, from the same state; and, to \
-             tell the machine's share of a two-thread speed-up from the engine's, two copies of \
-             each size at once, one thread each.\n\n{}\n{}\n{}",
+             body-steps are timed at each size and thread count, from the same state, in {ROUNDS} \
+             rounds with the thread counts taking turns (the fastest round of each is shown); \
+             and, to tell the machine's share of a two-thread speed-up from the engine's, two \
+             copies of each size at once, one thread each (also the fastest of {ROUNDS}).\n\n{}\n{}{breakdown}\n{}",
             feature_flags(),
             sizes_arg.join(","),
             path.display(),
