@@ -9,7 +9,9 @@
 # Needs python3 and chromium.
 # EMPTY=1 loads `?bench=empty` instead: an empty eframe window's frame rate, the ceiling of any
 # egui app in this browser (no floor then; examples/viewer_fps --web-empty reads its lines).
-# Usage: [RUNS=N] [FLOOR=N] [EMPTY=1] web/bench.sh [BENCH.txt]
+# NO_WORKER=1 serves the site without worker.js (web/serve.sh): the viewer must then step in
+# the page's own thread, which the line must say.
+# Usage: [RUNS=N] [FLOOR=N] [EMPTY=1] [NO_WORKER=1] web/bench.sh [BENCH.txt]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 floor=${FLOOR:-500}
@@ -44,6 +46,10 @@ for run in $(seq "$runs"); do
   fi
   echo "$line"
   lines="$lines$line"$'\n'
+  if [ -n "${NO_WORKER:-}" ] && ! grep -q "stepped in the page's thread" <<<"$line"; then
+    echo "error: without worker.js the viewer did not step in the page's thread" >&2
+    exit 1
+  fi
   steps=$(echo "$line" | awk '{ print int($2) }')
   if [ "$steps" -lt "$floor" ]; then
     echo "error: the web viewer ran $steps steps/s, below the floor of $floor" >&2

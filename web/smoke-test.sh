@@ -2,8 +2,8 @@
 # Builds the web viewer, serves it on 127.0.0.1, loads it in headless Chromium running the
 # default scene (`?run=20`: 20 steps a frame), and checks that it started and kept running (the
 # page's message stays hidden: no start failure, no panic) and drew (the screenshot is far
-# from blank), then runs `?bench` (web/bench.sh: it fails below 500 steps/s). Needs python3
-# and chromium.
+# from blank), then runs `?bench` (web/bench.sh: it fails below 500 steps/s), and again on a
+# site without worker.js (the page's own runner must take over). Needs python3 and chromium.
 # Usage: web/smoke-test.sh [SCREENSHOT.png]   (default /tmp/web.png)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -44,3 +44,6 @@ echo "screenshot: $shot"
 # The web viewer's speed: `?bench` in real time, the default scene at max speed for 10 s
 # (web/bench.sh prints its line and fails below its floor, 500 steps/s).
 web/bench.sh
+# A site whose worker script does not load: the page steps the simulation itself (a floor of
+# 100 steps/s: it shares the page's thread with the drawing).
+NO_WORKER=1 FLOOR=100 web/bench.sh

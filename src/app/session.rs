@@ -18,6 +18,9 @@ pub enum Banner {
     Finished(String),
     /// An export or the recording could not write its file (the recording has stopped).
     ExportFailed(String),
+    /// The viewer carries on, more slowly than it could (in the browser: the simulation's
+    /// Web Worker did not start, and the page steps it itself).
+    Slower(String),
 }
 
 impl Banner {
@@ -27,13 +30,14 @@ impl Banner {
             Self::InvalidScene(m)
             | Self::Unstable(m)
             | Self::Finished(m)
-            | Self::ExportFailed(m) => m,
+            | Self::ExportFailed(m)
+            | Self::Slower(m) => m,
         }
     }
 
     /// Whether it reports an error (as opposed to news).
     pub fn is_error(&self) -> bool {
-        !matches!(self, Self::Finished(_))
+        !matches!(self, Self::Finished(_) | Self::Slower(_))
     }
 }
 

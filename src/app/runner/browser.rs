@@ -14,6 +14,10 @@
 //! snapshot only once the page has taken the last one, so the page is never sent more
 //! snapshots than it draws.
 //!
+//! A worker that never comes up (its script did not load, or the browser refused it) leaves
+//! the page stepping the simulation itself: the runner hands over to the [`Inline`] runner,
+//! with the requests made while the worker was awaited.
+//!
 //! The browser has no folders to record into, so this runner offers no recording (the Export
 //! menu shows no Record there).
 
@@ -26,6 +30,7 @@ use wasm_bindgen::prelude::*;
 use web_sys::js_sys::{Array, Uint8Array};
 use web_time::Instant;
 
+use super::inline::Inline;
 use super::stepper::{Outbox, Shown, Snapshot, Stepper};
 use super::{Runner, transfer};
 use crate::app::export::Recording;
@@ -163,6 +168,13 @@ pub struct BrowserWorker {
     link: Link,
     /// Whether the worker has stopped (a new one starts at the next restart).
     stopped: bool,
+    /// Whether any worker of this runner has said it is ready.
+    came_up: bool,
+    /// The requests made since the last restart while no worker had come up: what the
+    /// inline runner must carry out if none does.
+    awaited: Vec<Request>,
+    /// The page's own runner, once the worker failed to come up: every call goes to it.
+    fallback: Option<Inline>,
     shown: Shown,
     ctx: egui::Context,
 }
@@ -180,9 +192,26 @@ impl BrowserWorker {
         Some(Self {
             link,
             stopped: false,
+            came_up: false,
+            awaited: Vec::new(),
+            fallback: None,
             shown: Shown::new(simulation),
             ctx: ctx.clone(),
         })
+    }
+
+    /// Hands the run over to the page's own runner, from the state on screen, with the
+    /// requests made while the worker was awaited; the banner says why.
+    fn fall_back(&mut self, reason: &str) -> Banner {
+        let mut inline = Inline::new(self.shown.simulation.clone(), &self.ctx);
+        for request in self.awaited.drain(..) {
+            inline.request(request);
+        }
+        self.fallback = Some(inline);
+        Banner::Slower(format!(
+            "The simulation's Web Worker did not start ({reason}); it steps in the page \
+             instead, more slowly."
+        ))
     }
 }
 
@@ -205,10 +234,20 @@ fn receive(inbox: &mut Inbox, bytes: &[u8], worker: &web_sys::Worker) {
 
 impl Runner for BrowserWorker {
     fn request(&mut self, request: Request) {
+        if let Some(inline) = &mut self.fallback {
+            return inline.request(request);
+        }
+        if !self.came_up {
+            self.awaited.push(request);
+        }
         self.link.send(&ToWorker::Request(request));
     }
 
     fn restart(&mut self, simulation: Simulation) {
+        if let Some(inline) = &mut self.fallback {
+            return inline.restart(simulation);
+        }
+        self.awaited.clear();
         let run = self.shown.restart(simulation.clone());
         if self.stopped
             && let Some(link) = Link::start(&self.ctx)
@@ -228,10 +267,22 @@ impl Runner for BrowserWorker {
     fn record(&mut self, _recording: Option<Recording>) {}
 
     fn update(&mut self) -> Option<Banner> {
-        let (snapshot, stopped) = {
+        if let Some(inline) = &mut self.fallback {
+            return inline.update();
+        }
+        let (snapshot, stopped, ready) = {
             let mut inbox = self.link.inbox.borrow_mut();
-            (inbox.latest.take(), inbox.stopped.take())
+            (inbox.latest.take(), inbox.stopped.take(), inbox.ready)
         };
+        if ready && !self.came_up {
+            self.came_up = true;
+            self.awaited.clear();
+        }
+        if let Some(reason) = &stopped
+            && !self.came_up
+        {
+            return Some(self.fall_back(reason));
+        }
         let news = snapshot.and_then(|snapshot| {
             self.link.send(&ToWorker::Taken);
             self.shown.take(snapshot)
@@ -246,11 +297,17 @@ impl Runner for BrowserWorker {
     }
 
     fn shown(&self) -> &Shown {
-        &self.shown
+        match &self.fallback {
+            Some(inline) => inline.shown(),
+            None => &self.shown,
+        }
     }
 
     fn place(&self) -> &'static str {
-        "a Web Worker"
+        match &self.fallback {
+            Some(inline) => inline.place(),
+            None => "a Web Worker",
+        }
     }
 }
 
