@@ -75,13 +75,16 @@ impl SubParticle {
         self.velocity + self.angular_velocity * (point - self.position).perp()
     }
 
-    /// Writes the vertices in world coordinates into `out` (cleared first is the caller's job).
-    pub fn world_vertices_into(&self, out: &mut Vec<DVec2>) {
+    /// The vertices in world coordinates, in order.
+    pub fn world_vertices(&self) -> impl ExactSizeIterator<Item = DVec2> + '_ {
         let rotation = DVec2::from_angle(self.angle);
-        out.extend(
-            self.local_vertices
-                .iter()
-                .map(|v| self.position + rotation.rotate(*v)),
-        );
+        self.local_vertices
+            .iter()
+            .map(move |v| self.position + rotation.rotate(*v))
+    }
+
+    /// Appends the vertices in world coordinates to `out` (cleared first is the caller's job).
+    pub fn world_vertices_into(&self, out: &mut Vec<DVec2>) {
+        out.extend(self.world_vertices());
     }
 }

@@ -16,6 +16,10 @@ pub const PAIR_CHUNK: usize = 1024;
 /// velocities).
 pub const BODY_CHUNK: usize = 8192;
 
+/// Bodies per chunk of a loop with some tens of ns of work each (a body's world vertices
+/// and bounding box: a sine and cosine, a rotation per vertex).
+pub const GEOMETRY_CHUNK: usize = 2048;
+
 /// Items per chunk of an ordered search ([`first_in_order`]: one comparison per item).
 pub const SEARCH_CHUNK: usize = 65536;
 
@@ -70,6 +74,29 @@ pub fn first_in_order<T: Sync, R: Send>(
             .find_map_first(f);
     }
     items.iter().find_map(f)
+}
+
+/// `f(a_k, b_k)` for every k of two slices of equal length, on all threads of the current
+/// rayon pool in chunks of `chunk` when [`worth_splitting`]. Each call writes only its own
+/// items, so the result is the same whatever the thread count.
+pub fn for_each_zipped<A: Send, B: Send>(
+    a: &mut [A],
+    b: &mut [B],
+    chunk: usize,
+    f: impl Fn(&mut A, &mut B) + Sync + Send,
+) {
+    #[cfg(feature = "parallel")]
+    if worth_splitting(a.len(), chunk) {
+        use rayon::prelude::*;
+        a.par_iter_mut()
+            .zip(b.par_iter_mut())
+            .with_min_len(chunk)
+            .for_each(|(a, b)| f(a, b));
+        return;
+    }
+    #[cfg(not(feature = "parallel"))]
+    let _ = chunk;
+    a.iter_mut().zip(b.iter_mut()).for_each(|(a, b)| f(a, b));
 }
 
 /// `items.filter_map(f)` keeping the input order, on all threads of the current rayon pool in

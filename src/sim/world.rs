@@ -15,8 +15,8 @@ use super::phase::{Phase, PhaseObserver};
 use super::stability::{StabilityWatch, StepError};
 use super::stiffness::{POWER_ITERATIONS, SpringSet, StabilityLimit};
 use super::threads::{
-    BODY_CHUNK, PAIR_CHUNK, first_in_order, map_in_order, map_indices_in_order, on_pool,
-    wake_pool_for, worth_splitting,
+    BODY_CHUNK, GEOMETRY_CHUNK, PAIR_CHUNK, first_in_order, for_each_zipped, map_in_order,
+    map_indices_in_order, on_pool, wake_pool_for, worth_splitting,
 };
 use super::wall::{Wall, WallSpan};
 
@@ -526,14 +526,17 @@ impl World {
         self.contacts = contacts;
         self.wall_contacts = wall_contacts;
         observer.phase_done(Phase::Bonds);
-        for (body, &(velocity, angular_velocity)) in
-            self.bodies.iter_mut().zip(&self.scratch.velocities)
-        {
-            body.velocity = velocity;
-            body.angular_velocity = angular_velocity;
-            body.position += velocity * dt;
-            body.angle += angular_velocity * dt;
-        }
+        for_each_zipped(
+            &mut self.bodies,
+            &mut self.scratch.velocities,
+            BODY_CHUNK,
+            |body, &mut (velocity, angular_velocity)| {
+                body.velocity = velocity;
+                body.angular_velocity = angular_velocity;
+                body.position += velocity * dt;
+                body.angle += angular_velocity * dt;
+            },
+        );
         for (index, force) in wall_forces.into_iter().enumerate() {
             self.walls[index].force = force;
         }
@@ -547,18 +550,40 @@ impl World {
     /// Recomputes world vertices, bounding boxes and the candidate pair list.
     fn refresh_geometry(&mut self, dt_crit: f64) {
         let scratch = &mut self.scratch;
-        scratch.vertices.clear();
         scratch.vertex_start.clear();
-        scratch.boxes.clear();
         scratch.radii.clear();
+        let mut total = 0;
         for body in &self.bodies {
-            let start = scratch.vertices.len();
-            scratch.vertex_start.push(start);
-            body.world_vertices_into(&mut scratch.vertices);
-            scratch.boxes.push(Aabb::around(&scratch.vertices[start..]));
+            scratch.vertex_start.push(total);
+            total += body.local_vertices.len();
             scratch.radii.push(body.radius);
         }
-        scratch.vertex_start.push(scratch.vertices.len());
+        scratch.vertex_start.push(total);
+        scratch.vertices.resize(total, DVec2::ZERO);
+        let zero_box = Aabb {
+            min: DVec2::ZERO,
+            max: DVec2::ZERO,
+        };
+        scratch.boxes.resize(self.bodies.len(), zero_box);
+        // Each body's own slice of the vertices, and its box: filled on all threads.
+        let mut pieces: Vec<(&SubParticle, &mut [DVec2])> = Vec::with_capacity(self.bodies.len());
+        let mut rest = &mut scratch.vertices[..];
+        for body in &self.bodies {
+            let (piece, tail) = rest.split_at_mut(body.local_vertices.len());
+            pieces.push((body, piece));
+            rest = tail;
+        }
+        for_each_zipped(
+            &mut pieces,
+            &mut scratch.boxes,
+            GEOMETRY_CHUNK,
+            |(body, piece), bounds| {
+                for (slot, vertex) in piece.iter_mut().zip(body.world_vertices()) {
+                    *slot = vertex;
+                }
+                *bounds = Aabb::around(piece);
+            },
+        );
         let candidates = scratch.candidates.get_or_insert_with(|| {
             let mean_radius =
                 self.bodies.iter().map(|b| b.radius).sum::<f64>() / self.bodies.len().max(1) as f64;
