@@ -1,7 +1,8 @@
 //! How a step uses the threads of the current rayon pool (with the `parallel` feature): the
 //! step itself runs on a thread of the pool ([`on_pool`]), and its loops over bodies and pairs
-//! are split into chunks kept in order ([`map_in_order`], [`first_in_order`]), so that every
-//! result, and every sum taken over it, is the same whatever the thread count.
+//! are split into chunks kept in order ([`map_in_order`], [`first_in_order`]) or that write
+//! only their own items ([`for_each_zipped`]), so that every result, and every sum taken over
+//! it, is the same whatever the thread count.
 //!
 //! Work is only handed to the pool when it makes at least two chunks, and a chunk is sized by
 //! what one item of its loop costs: waking the pool's other thread and handing it a chunk
@@ -103,7 +104,7 @@ pub fn for_each_zipped<A: Send, B: Send>(
 /// chunks of `chunk` items when [`worth_splitting`]; each thread gets working memory from
 /// `init`. The order, and so every sum taken over the result, is the same whatever the thread
 /// count.
-pub fn map_in_order<T: Sync, S, R: Send>(
+pub fn map_in_order<T: Sync, S, R: Send + Sync + Clone>(
     items: &[T],
     chunk: usize,
     init: impl Fn() -> S + Sync + Send,
@@ -113,7 +114,7 @@ pub fn map_in_order<T: Sync, S, R: Send>(
 }
 
 /// `(0..count).filter_map(f)` keeping the order, as [`map_in_order`] does.
-pub fn map_indices_in_order<S, R: Send>(
+pub fn map_indices_in_order<S, R: Send + Sync + Clone>(
     count: usize,
     chunk: usize,
     init: impl Fn() -> S + Sync + Send,
@@ -122,12 +123,31 @@ pub fn map_indices_in_order<S, R: Send>(
     #[cfg(feature = "parallel")]
     if worth_splitting(count, chunk) {
         use rayon::prelude::*;
-        // Each job keeps its results in a vector of its own, joined in order at the end.
-        return (0..count)
+        // Each job keeps its results in a vector of its own; the vectors are then joined in
+        // order, on all threads too: result k comes from the piece whose offset is the last
+        // one not above k.
+        let pieces: Vec<Vec<R>> = (0..count)
             .into_par_iter()
             .with_min_len(chunk)
             .map_init(init, f)
-            .flatten_iter()
+            .fold(Vec::new, |mut piece, result| {
+                piece.extend(result);
+                piece
+            })
+            .collect();
+        let mut offsets = Vec::with_capacity(pieces.len());
+        let mut total = 0;
+        for piece in &pieces {
+            offsets.push(total);
+            total += piece.len();
+        }
+        return (0..total)
+            .into_par_iter()
+            .with_min_len(chunk)
+            .map(|k| {
+                let piece = offsets.partition_point(|&offset| offset <= k) - 1;
+                pieces[piece][k - offsets[piece]].clone()
+            })
             .collect();
     }
     #[cfg(not(feature = "parallel"))]
@@ -142,18 +162,15 @@ pub fn map_indices_in_order<S, R: Send>(
 mod tests {
     use super::*;
 
-    /// The ordered map gives the serial result on any pool, whether it splits or not.
+    /// The ordered map gives the serial result on any pool, whether it splits or not, also
+    /// when whole chunks give nothing (a long run of items is dropped).
     #[test]
     fn ordered_maps_give_the_serial_result_split_or_not() {
+        let kept = |k: usize| !k.is_multiple_of(3) && !(PAIR_CHUNK..4 * PAIR_CHUNK).contains(&k);
         for count in [3, 2 * PAIR_CHUNK - 1, 5 * PAIR_CHUNK + 7] {
-            let serial: Vec<usize> = (0..count).filter(|k| k % 3 != 0).map(|k| k * k).collect();
+            let serial: Vec<usize> = (0..count).filter(|&k| kept(k)).map(|k| k * k).collect();
             let mapped = on_pool(|| {
-                map_indices_in_order(
-                    count,
-                    PAIR_CHUNK,
-                    || (),
-                    |_, k| (k % 3 != 0).then_some(k * k),
-                )
+                map_indices_in_order(count, PAIR_CHUNK, || (), |_, k| kept(k).then_some(k * k))
             });
             assert_eq!(mapped, serial, "{count} items");
             let items: Vec<usize> = (0..count).collect();

@@ -68,9 +68,10 @@ pub fn run(options: &PileOptions, report: Option<&Path>) -> Result<(), String> {
              stability limit of its springs.\n\n{lines}\n\
              With two threads a loop runs in parallel only when it is long enough to pay for \
              waking the other thread (`sim::threads`): the narrow phase and the broad phase's \
-             pair search from {} pairs or boxes, the wall contacts and the velocities from {} \
-             bodies; the force sums (kept serial so that the result does not depend on the \
-             thread count), the energy ledger and the pose update stay serial. \
+             pair search from {} pairs or boxes, the bodies' world vertices and boxes from {} \
+             bodies, the wall contacts, the velocities and the pose update from {} bodies; the \
+             force sums (kept serial so that the result does not depend on the thread count) \
+             and the energy ledger stay serial. \
              The cost of the narrow phase per pair is measured in `docs/narrow-phase.md` \
              (`cargo run --release --features parry-comparison --example overlap_vs_parry`).\n\n\
              ### Where a step's time goes (the same {} steps again on each thread count)\n\n{breakdown}\n\
@@ -86,6 +87,7 @@ pub fn run(options: &PileOptions, report: Option<&Path>) -> Result<(), String> {
             world.params().dt,
             world.dt_ratio(),
             2 * crate::sim::threads::PAIR_CHUNK,
+            2 * crate::sim::threads::GEOMETRY_CHUNK,
             2 * crate::sim::threads::BODY_CHUNK,
             options.steps,
             machine_line(),
