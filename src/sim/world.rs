@@ -690,13 +690,14 @@ impl World {
                     return None;
                 }
                 let previous_tangential = carried.of(pair_key(i, j))?;
-                let overlap =
-                    clipper.convex_overlap(self.vertices_of(i_index), self.vertices_of(j_index))?;
+                let (vertices_i, vertices_j) =
+                    (self.vertices_of(i_index), self.vertices_of(j_index));
+                let overlap = clipper.convex_overlap(vertices_i, vertices_j)?;
                 let (bi, bj) = (&self.bodies[i_index], &self.bodies[j_index]);
                 let frame = law.frame_between_bodies(
                     &overlap,
-                    (self.vertices_of(i_index), bi.position),
-                    (self.vertices_of(j_index), bj.position),
+                    (vertices_i, bi.position),
+                    (vertices_j, bj.position),
                 )?;
                 let relative = bj.point_velocity(frame.point) - bi.point_velocity(frame.point);
                 Some(Contact::from_frame(
