@@ -104,7 +104,7 @@ pub fn for_each_zipped<A: Send, B: Send>(
 /// chunks of `chunk` items when [`worth_splitting`]; each thread gets working memory from
 /// `init`. The order, and so every sum taken over the result, is the same whatever the thread
 /// count.
-pub fn map_in_order<T: Sync, S, R: Send + Sync + Clone>(
+pub fn map_in_order<T: Sync, S, R: Send>(
     items: &[T],
     chunk: usize,
     init: impl Fn() -> S + Sync + Send,
@@ -114,7 +114,7 @@ pub fn map_in_order<T: Sync, S, R: Send + Sync + Clone>(
 }
 
 /// `(0..count).filter_map(f)` keeping the order, as [`map_in_order`] does.
-pub fn map_indices_in_order<S, R: Send + Sync + Clone>(
+pub fn map_indices_in_order<S, R: Send>(
     count: usize,
     chunk: usize,
     init: impl Fn() -> S + Sync + Send,
@@ -123,31 +123,12 @@ pub fn map_indices_in_order<S, R: Send + Sync + Clone>(
     #[cfg(feature = "parallel")]
     if worth_splitting(count, chunk) {
         use rayon::prelude::*;
-        // Each job keeps its results in a vector of its own; the vectors are then joined in
-        // order, on all threads too: result k comes from the piece whose offset is the last
-        // one not above k.
-        let pieces: Vec<Vec<R>> = (0..count)
+        // Each job keeps its results in a vector of its own, joined in order at the end.
+        return (0..count)
             .into_par_iter()
             .with_min_len(chunk)
             .map_init(init, f)
-            .fold(Vec::new, |mut piece, result| {
-                piece.extend(result);
-                piece
-            })
-            .collect();
-        let mut offsets = Vec::with_capacity(pieces.len());
-        let mut total = 0;
-        for piece in &pieces {
-            offsets.push(total);
-            total += piece.len();
-        }
-        return (0..total)
-            .into_par_iter()
-            .with_min_len(chunk)
-            .map(|k| {
-                let piece = offsets.partition_point(|&offset| offset <= k) - 1;
-                pieces[piece][k - offsets[piece]].clone()
-            })
+            .flatten_iter()
             .collect();
     }
     #[cfg(not(feature = "parallel"))]

@@ -168,10 +168,8 @@ pub struct BrowserWorker {
     link: Link,
     /// Whether the worker has stopped (a new one starts at the next restart).
     stopped: bool,
-    /// Whether any worker of this runner has said it is ready.
-    came_up: bool,
-    /// The requests made since the last restart while no worker had come up: what the
-    /// inline runner must carry out if none does.
+    /// The requests made since the last restart while the worker had not said it is ready:
+    /// what the inline runner must carry out if it never does.
     awaited: Vec<Request>,
     /// The page's own runner, once the worker failed to come up: every call goes to it.
     fallback: Option<Inline>,
@@ -192,7 +190,6 @@ impl BrowserWorker {
         Some(Self {
             link,
             stopped: false,
-            came_up: false,
             awaited: Vec::new(),
             fallback: None,
             shown: Shown::new(simulation),
@@ -237,7 +234,7 @@ impl Runner for BrowserWorker {
         if let Some(inline) = &mut self.fallback {
             return inline.request(request);
         }
-        if !self.came_up {
+        if !self.link.inbox.borrow().ready {
             self.awaited.push(request);
         }
         self.link.send(&ToWorker::Request(request));
@@ -274,13 +271,10 @@ impl Runner for BrowserWorker {
             let mut inbox = self.link.inbox.borrow_mut();
             (inbox.latest.take(), inbox.stopped.take(), inbox.ready)
         };
-        if ready && !self.came_up {
-            self.came_up = true;
+        if ready {
             self.awaited.clear();
-        }
-        if let Some(reason) = &stopped
-            && !self.came_up
-        {
+        } else if let Some(reason) = &stopped {
+            // The worker stopped before it ever listened: its script did not load.
             return Some(self.fall_back(reason));
         }
         let news = snapshot.and_then(|snapshot| {
