@@ -246,9 +246,11 @@ fn expanded(scene: &Scene, changes: &[Change]) -> Vec<String> {
     out
 }
 
-/// A variant may take this many times the reference's steps (a quarter of the strain rate
-/// takes four times); a run whose compaction never ends is then reported, not waited for.
-const STEP_CAP_FACTOR: f64 = 8.0;
+/// A variant may take this many times the reference's steps: the slowest variant, a quarter
+/// of the strain rate, takes four times the reference's shear and the same compaction and
+/// confinement, so under four times in all. A run whose compaction never ends is then
+/// reported, not waited for.
+const STEP_CAP_FACTOR: f64 = 5.0;
 
 /// Runs `scene_name` with `set` to the end of its test, or fails after `max_steps` steps.
 fn timed(scene_name: &str, set: &[String], max_steps: u64) -> Result<Timed, String> {
