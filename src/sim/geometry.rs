@@ -201,8 +201,8 @@ enum EdgeOwner {
     Clip,
 }
 
-/// Owners of the edges of an unclipped subject polygon.
-const SUBJECT_EDGES: [EdgeOwner; MAX_POLYGON_VERTICES] = [EdgeOwner::Subject; MAX_POLYGON_VERTICES];
+/// Owners of the edges of an unclipped subject polygon (as long as any polygon clipped).
+const SUBJECT_EDGES: [EdgeOwner; CAP] = [EdgeOwner::Subject; CAP];
 
 /// A polygon under construction whose vertices remember the owner of their outgoing edge.
 struct TaggedPolygon {
@@ -352,6 +352,16 @@ impl Default for OverlapScratch {
     }
 }
 
+/// Where a clipping pass left its polygon.
+enum Clipped {
+    /// Less than a triangle is left.
+    Empty,
+    /// No line cut the polygon: it is the input, whole.
+    Whole,
+    /// In this buffer.
+    Buffer(usize),
+}
+
 impl OverlapScratch {
     /// The overlap of two convex counter-clockwise polygons, or `None` if they do not overlap.
     ///
@@ -359,20 +369,75 @@ impl OverlapScratch {
     /// two clip edges that face the subject: for separated polygons they usually leave nothing
     /// at once, and for shallow overlaps a small sliver for the other edges to trim.
     pub fn convex_overlap(&mut self, subject: &[DVec2], clip: &[DVec2]) -> Option<Overlap> {
-        let subject_edges = &SUBJECT_EDGES[..subject.len()];
-        // Which buffer holds the polygon clipped so far (none: still the whole subject).
-        let mut current: Option<usize> = None;
+        match self.clip_by_edges_of(subject, clip) {
+            Clipped::Empty => None,
+            // Never clipped: the subject lies wholly inside the clip polygon.
+            Clipped::Whole => overlap_of(subject, &SUBJECT_EDGES[..subject.len()]),
+            Clipped::Buffer(c) => self.buffers[c].overlap(),
+        }
+    }
+
+    /// The vertices (counter-clockwise) of the overlap of two convex counter-clockwise
+    /// polygons, clipped as [`Self::convex_overlap`] clips them, or `None` if less than a
+    /// triangle is left.
+    pub fn convex_intersection<'a>(
+        &'a mut self,
+        subject: &'a [DVec2],
+        clip: &[DVec2],
+    ) -> Option<&'a [DVec2]> {
+        let clipped = self.clip_by_edges_of(subject, clip);
+        self.points_of(clipped, subject)
+    }
+
+    /// The part of a convex counter-clockwise polygon on the left of every directed line
+    /// `(origin, direction)` of `lines`, or `None` if less than a triangle is left.
+    pub fn clip_by_lines<'a>(
+        &'a mut self,
+        polygon: &'a [DVec2],
+        lines: &[(DVec2, DVec2)],
+    ) -> Option<&'a [DVec2]> {
+        let clipped = self.clip_by(polygon, lines.iter().copied());
+        self.points_of(clipped, polygon)
+    }
+
+    fn points_of<'a>(&'a self, clipped: Clipped, input: &'a [DVec2]) -> Option<&'a [DVec2]> {
+        match clipped {
+            Clipped::Empty => None,
+            Clipped::Whole => Some(input),
+            Clipped::Buffer(c) => Some(&self.buffers[c].points[..self.buffers[c].len]),
+        }
+    }
+
+    /// `subject` clipped by the edge lines of `clip`, from the first edge facing the subject.
+    #[inline(always)]
+    fn clip_by_edges_of(&mut self, subject: &[DVec2], clip: &[DVec2]) -> Clipped {
         let m = clip.len();
         let mut k = first_facing_edge(clip, mean(subject) - mean(clip));
-        for _ in 0..m {
+        let lines = (0..m).map(move |_| {
             let origin = clip[k];
             k = if k + 1 == m { 0 } else { k + 1 };
-            let direction = clip[k] - origin;
+            (origin, clip[k] - origin)
+        });
+        self.clip_by(subject, lines)
+    }
+
+    /// Sutherland–Hodgman: `polygon` clipped by each directed line in turn, ping-ponging
+    /// between the two buffers; stops as soon as less than a triangle is left.
+    #[inline(always)]
+    fn clip_by(
+        &mut self,
+        polygon: &[DVec2],
+        lines: impl Iterator<Item = (DVec2, DVec2)>,
+    ) -> Clipped {
+        let polygon_edges = &SUBJECT_EDGES[..polygon.len()];
+        // Which buffer holds the polygon clipped so far (none: still the whole input).
+        let mut current: Option<usize> = None;
+        for (origin, direction) in lines {
             let target = current.map_or(0, |c| 1 - c);
             let [a, b] = &mut self.buffers;
             let (source, destination) = if target == 0 { (&*b, a) } else { (&*a, b) };
             let clipped = match current {
-                None => clip_by_line(subject, subject_edges, origin, direction, destination),
+                None => clip_by_line(polygon, polygon_edges, origin, direction, destination),
                 Some(_) => clip_by_line(
                     &source.points[..source.len],
                     &source.owners[..source.len],
@@ -383,16 +448,12 @@ impl OverlapScratch {
             };
             if clipped {
                 if destination.len < 3 {
-                    return None;
+                    return Clipped::Empty;
                 }
                 current = Some(target);
             }
         }
-        match current {
-            // Never clipped: the subject lies wholly inside the clip polygon.
-            None => overlap_of(subject, subject_edges),
-            Some(c) => self.buffers[c].overlap(),
-        }
+        current.map_or(Clipped::Whole, Clipped::Buffer)
     }
 }
 

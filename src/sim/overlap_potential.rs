@@ -19,9 +19,11 @@
 //! a spring L·(κ_A + κ_B), so κ = k_n/(2ℓ) on average: φ_c = k_n·h̄/(2ℓ̄) with h̄ and ℓ̄ the
 //! body's mean h_k and edge length, and κ_w = k_n/(2ℓ̄).
 
+use std::cell::RefCell;
+
 use glam::DVec2;
 
-use super::geometry::{MAX_POLYGON_VERTICES, convex_overlap, half_plane_overlap};
+use super::geometry::{MAX_POLYGON_VERTICES, OverlapScratch, area_centroid, half_plane_overlap};
 
 /// The resultant of the potential contact force.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -62,17 +64,19 @@ impl Field {
             mean_edge: 0.0,
         };
         let mut heights = [0.0; MAX_POLYGON_VERTICES];
+        let mut perimeter = 0.0;
         for k in 0..len {
-            let (a, b) = (polygon[k], polygon[(k + 1) % len]);
-            let edge = b - a;
+            let a = polygon[k];
+            let edge = polygon[if k + 1 == len { 0 } else { k + 1 }] - a;
             let length = edge.length();
             // Counter-clockwise: the interior is on the left, along perp().
-            let inward = edge.perp() / length;
+            let inward = edge.perp() * length.recip();
             field.vertices[k] = a;
             field.inward[k] = inward;
             heights[k] = (center - a).dot(inward);
-            field.mean_edge += length / len as f64;
+            perimeter += length;
         }
+        field.mean_edge = perimeter / len as f64;
         let mean_height = heights[..len].iter().sum::<f64>() / len as f64;
         let centre_potential = normal_stiffness * mean_height / (2.0 * field.mean_edge);
         for (slope, height) in field.slope.iter_mut().zip(&heights[..len]) {
@@ -87,6 +91,14 @@ impl Field {
             self.vertices[k],
             self.vertices[(k + 1) % self.len],
         ]
+    }
+
+    /// The wedge of triangle k as the directed lines (origin, direction) it lies on the left
+    /// of: the rays from the centroid through vertex k and back from vertex k + 1 (the third
+    /// side is the polygon's own edge).
+    fn wedge(&self, k: usize) -> [(DVec2, DVec2); 2] {
+        let [center, from, to] = self.triangle(k);
+        [(center, from - center), (to, center - to)]
     }
 
     /// φ at `point` of triangle k.
@@ -157,27 +169,62 @@ impl Resultant {
 
 /// The potential contact between convex polygons `a` (centroid `center_a`) and `b`: the force
 /// on b, or `None` if they do not overlap.
+///
+/// The pieces (A's triangle k) ∩ (B's triangle l) are cut from the overlap O = A ∩ B: since O
+/// lies in both polygons, O ∩ (triangle k) is O between the two rays from A's centroid through
+/// vertices k and k + 1, and likewise in B. A shallow overlap meets one or two triangles of
+/// each body, and the other wedges leave nothing after a clip of its few vertices.
 pub fn between_bodies(
     (a, center_a): (&[DVec2], DVec2),
     (b, center_b): (&[DVec2], DVec2),
     normal_stiffness: f64,
 ) -> Option<PotentialForce> {
+    SCRATCH.with_borrow_mut(|[whole, in_a, in_b]| {
+        pieces_between(
+            whole,
+            in_a,
+            in_b,
+            (a, center_a),
+            (b, center_b),
+            normal_stiffness,
+        )
+    })
+}
+
+thread_local! {
+    /// Working memory of [`between_bodies`], one set per thread: the overlap, its part in one
+    /// triangle of A, and that part's piece in one triangle of B.
+    static SCRATCH: RefCell<[OverlapScratch; 3]> = RefCell::new(Default::default());
+}
+
+/// [`between_bodies`] with its working memory.
+fn pieces_between(
+    whole: &mut OverlapScratch,
+    in_a: &mut OverlapScratch,
+    in_b: &mut OverlapScratch,
+    (a, center_a): (&[DVec2], DVec2),
+    (b, center_b): (&[DVec2], DVec2),
+    normal_stiffness: f64,
+) -> Option<PotentialForce> {
+    let overlap = whole.convex_intersection(a, b)?;
     let field_a = Field::of(a, center_a, normal_stiffness);
     let field_b = Field::of(b, center_b, normal_stiffness);
     let mut sum = Resultant::default();
     for k in 0..field_a.len {
-        let triangle_a = field_a.triangle(k);
-        if convex_overlap(&triangle_a, b).is_none() {
+        let Some(piece_a) = in_a.clip_by_lines(overlap, &field_a.wedge(k)) else {
             continue;
-        }
+        };
         for l in 0..field_b.len {
-            let Some(piece) = convex_overlap(&triangle_a, &field_b.triangle(l)) else {
+            let Some(piece) = in_b.clip_by_lines(piece_a, &field_b.wedge(l)) else {
                 continue;
             };
+            let (area, centroid) = area_centroid(piece);
+            if area <= 0.0 {
+                continue;
+            }
             let density = field_a.gradient(k) - field_b.gradient(l);
-            let potential =
-                field_a.potential(k, piece.centroid) + field_b.potential(l, piece.centroid);
-            sum.add(piece.area, piece.centroid, density, potential);
+            let potential = field_a.potential(k, centroid) + field_b.potential(l, centroid);
+            sum.add(area, centroid, density, potential);
         }
     }
     // B gets the opposite force on the same line.
@@ -210,4 +257,96 @@ pub fn with_wall(
         sum.add(piece.area, piece.centroid, density, potential);
     }
     sum.on_a()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::geometry::convex_overlap;
+
+    /// The resultant summed triangle by triangle, (A's triangle k) ∩ (B's triangle l) clipped
+    /// from the triangles themselves: the definition the wedge decomposition must reproduce.
+    fn by_triangles(
+        (a, center_a): (&[DVec2], DVec2),
+        (b, center_b): (&[DVec2], DVec2),
+        normal_stiffness: f64,
+    ) -> Option<PotentialForce> {
+        let field_a = Field::of(a, center_a, normal_stiffness);
+        let field_b = Field::of(b, center_b, normal_stiffness);
+        let mut sum = Resultant::default();
+        for k in 0..field_a.len {
+            for l in 0..field_b.len {
+                let Some(piece) = convex_overlap(&field_a.triangle(k), &field_b.triangle(l)) else {
+                    continue;
+                };
+                let density = field_a.gradient(k) - field_b.gradient(l);
+                let potential =
+                    field_a.potential(k, piece.centroid) + field_b.potential(l, piece.centroid);
+                sum.add(piece.area, piece.centroid, density, potential);
+            }
+        }
+        sum.on_a().map(|f| PotentialForce {
+            force: -f.force,
+            ..f
+        })
+    }
+
+    /// A random convex polygon: `n` points in angular order on a circle of radius `size`
+    /// about `center`, stretched along x by 0.5–1.5 (an affine map keeps it convex).
+    fn polygon(seed: &mut u64, center: DVec2, size: f64, n: usize) -> Vec<DVec2> {
+        let mut next = || {
+            *seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (*seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (turn, stretch) = (next() * std::f64::consts::TAU, 0.5 + next());
+        (0..n)
+            .map(|k| {
+                let angle = turn + std::f64::consts::TAU * (k as f64 + 0.6 * next()) / n as f64;
+                let on_circle = DVec2::from_angle(angle) * size;
+                center + DVec2::new(on_circle.x * stretch, on_circle.y)
+            })
+            .collect()
+    }
+
+    /// Cutting the pieces from the overlap, wedge by wedge, gives the force, its line and the
+    /// energy of the triangle-by-triangle sum to 1e-9 of their scale, for 500 random pairs
+    /// of 3- to 8-gons from grazing to deep overlaps (one inside the other among them).
+    #[test]
+    fn wedges_of_the_overlap_give_the_triangle_by_triangle_resultant() {
+        let mut seed = 7;
+        let mut compared = 0;
+        for case in 0..500 {
+            let n = 3 + case % 6;
+            let m = 3 + (case / 6) % 6;
+            let a = polygon(&mut seed, DVec2::ZERO, 1.0, n);
+            let size_b = if case % 25 == 0 { 0.2 } else { 1.0 };
+            let offset = DVec2::from_angle(case as f64) * (0.3 + 1.6 * (case % 10) as f64 / 10.0);
+            let b = polygon(&mut seed, offset, size_b, m);
+            let (ca, cb) = (area_centroid(&a).1, area_centroid(&b).1);
+            let fast = between_bodies((&a, ca), (&b, cb), 1e6);
+            let slow = by_triangles((&a, ca), (&b, cb), 1e6);
+            match (fast, slow) {
+                (Some(f), Some(s)) => {
+                    let scale = s.force.length();
+                    assert!(
+                        (f.force - s.force).length() <= 1e-9 * scale,
+                        "case {case}: force"
+                    );
+                    assert!(
+                        (f.energy - s.energy).abs() <= 1e-9 * s.energy,
+                        "case {case}"
+                    );
+                    // The same line of action: the points differ only along the force.
+                    let across = (f.point - s.point).perp_dot(s.force / scale);
+                    assert!(across.abs() <= 1e-9, "case {case}: line of action");
+                    compared += 1;
+                }
+                (None, None) => {}
+                (f, s) => panic!("case {case}: {f:?} against {s:?}"),
+            }
+        }
+        assert!(compared > 200, "only {compared} overlapping pairs");
+    }
 }
