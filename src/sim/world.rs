@@ -450,13 +450,13 @@ impl World {
         self.scratch.limit = None;
     }
 
-    /// Number of pairs in the broad-phase candidate list (pairs whose boxes, grown by the skin
-    /// margin, overlapped when the list was last built).
-    pub fn candidate_pair_count(&self) -> usize {
+    /// The broad-phase candidate list: pairs (i < j) whose boxes, grown by the skin margin,
+    /// overlapped when the list was last built.
+    pub fn candidate_pairs(&self) -> &[(u32, u32)] {
         self.scratch
             .candidates
             .as_ref()
-            .map_or(0, |c| c.pairs().len())
+            .map_or(&[][..], |c| c.pairs())
     }
 
     /// Advances the world by one time step.
@@ -475,7 +475,7 @@ impl World {
     /// step on a thread of the rayon pool ([`on_pool`]), so that the loops share out their
     /// chunks without waking the pool for each; a smaller one steps here, with no thread woken.
     pub fn step_observed(&mut self, observer: &mut impl PhaseObserver) -> Result<(), StepError> {
-        if worth_splitting(self.candidate_pair_count(), PAIR_CHUNK)
+        if worth_splitting(self.candidate_pairs().len(), PAIR_CHUNK)
             || worth_splitting(self.bodies.len(), BODY_CHUNK)
         {
             on_pool(|| self.step_here(observer))
@@ -666,11 +666,7 @@ impl World {
     /// Narrow phase over the candidate pairs: the new body–body contacts, each carrying its
     /// tangential force over from the previous step (matched by pair).
     fn detect_body_contacts(&self, dt: f64) -> Vec<Contact> {
-        let pairs = self
-            .scratch
-            .candidates
-            .as_ref()
-            .map_or(&[][..], |c| c.pairs());
+        let pairs = self.candidate_pairs();
         let bonded = self.scratch.bonded_keys.as_deref().unwrap_or(&[]);
         // Woken now, the pool's other thread is up by the time the chunks are handed out.
         wake_pool_for(pairs.len(), PAIR_CHUNK);

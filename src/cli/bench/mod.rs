@@ -1,13 +1,15 @@
 //! `crumble bench …` and `crumble bench-draw`: how fast the engine steps and a frame draws,
 //! each measured in one run so that its ratios are fair, and written as a report in `docs/`.
 //!
-//! - [`pile`]: a settled pile, one and two threads, the cost of each phase of a step, and
-//!   YADE's discs timed in the same run when `yade` is installed ([`yade`]);
+//! - [`pile`]: a settled pile, one and two threads, the cost of each phase of a step, the
+//!   narrow phase's census of its pairs ([`census`]), and YADE's discs timed in the same run
+//!   when `yade` is installed ([`yade`]);
 //! - [`paper`]: a biaxial scene confined, timed through its shear stage (and optionally the
 //!   whole test);
 //! - [`scale`]: dense packings of 1,500 to 100,000 sub-particles, one and two threads;
 //! - [`draw`]: the draw list, the fill mesh and egui's tessellation per frame.
 
+pub mod census;
 pub mod draw;
 pub mod paper;
 pub mod phases;

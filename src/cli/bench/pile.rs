@@ -4,7 +4,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use super::phases;
+use super::{census, phases};
 use super::{feature_flags, machine_line, thread_counts, time_steps, write_report, yade};
 use crate::scene::{self, build, source::SceneSource};
 use crate::sim::World;
@@ -27,7 +27,7 @@ pub fn run(options: &PileOptions, report: Option<&Path>) -> Result<(), String> {
         "settled: {} bodies, {} contacts, {} broad-phase candidate pairs, kinetic energy {:.3e} J after {} steps",
         world.bodies().len(),
         world.contacts().len(),
-        world.candidate_pair_count(),
+        world.candidate_pairs().len(),
         world.kinetic_energy(),
         world.step_count()
     );
@@ -51,6 +51,8 @@ pub fn run(options: &PileOptions, report: Option<&Path>) -> Result<(), String> {
         world.step_observed(clock).map_err(|e| e.to_string())
     })?;
     println!("{breakdown}");
+    let census = census_text(&census::take(&world), timings[0].micros_per_step);
+    println!("{census}");
     let yade_text = if options.yade {
         yade_comparison(options, timings[0].micros_per_step)
     } else {
@@ -75,6 +77,7 @@ pub fn run(options: &PileOptions, report: Option<&Path>) -> Result<(), String> {
              The cost of the narrow phase per pair is measured in `docs/narrow-phase.md` \
              (`cargo run --release --features parry-comparison --example overlap_vs_parry`).\n\n\
              ### Where a step's time goes (the same {} steps again on each thread count)\n\n{breakdown}\n\
+             ### The narrow phase's pairs\n\n{census}\n\
              ## Against YADE\n\n{yade_text}\n{}",
             feature_flags(),
             options.bodies,
@@ -95,6 +98,34 @@ pub fn run(options: &PileOptions, report: Option<&Path>) -> Result<(), String> {
         write_report(path, &text)?;
     }
     Ok(())
+}
+
+/// The census of the settled pile's pairs, and the most a separating-axis early-out could
+/// save of a one-thread step of `step_micros` µs.
+fn census_text(census: &census::Census, step_micros: f64) -> String {
+    let percent = |part: f64, whole: f64| 100.0 * part / whole.max(f64::MIN_POSITIVE);
+    format!(
+        "At the start of the timed steps: {} candidate pairs in the broad phase's list, {} of \
+         them with overlapping boxes (clipped by the narrow phase), {} of those overlapping. \
+         The {} pairs whose boxes overlap but whose polygons do not are {:.1} % of the pairs \
+         clipped. Timed on one thread in this run (fastest of {} rounds, the two kinds taking \
+         turns): a separated pair clips in {:.0} ns, an overlapping one in {:.0} ns. Clipping \
+         the separated pairs takes {:.1} µs per step, {:.1} % of the clipping ({:.1} µs) and \
+         {:.1} % of the one-thread step above: the most that a separating-axis early-out, \
+         cached per pair, could save, since it skips only pairs that do not overlap.\n",
+        census.candidates,
+        census.boxes_overlap,
+        census.overlapping,
+        census.separated(),
+        percent(census.separated() as f64, census.boxes_overlap as f64),
+        census::ROUNDS,
+        census.separated_nanos,
+        census.overlapping_nanos,
+        census.separated_micros(),
+        percent(census.separated_micros(), census.clipping_micros()),
+        census.clipping_micros(),
+        percent(census.separated_micros(), step_micros),
+    )
 }
 
 /// YADE's discs timed now, and the ratio to `crumble_micros` (Crumble's one-thread µs/step);

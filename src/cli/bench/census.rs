@@ -1,0 +1,123 @@
+//! The narrow phase's census of a world: of the broad phase's candidate pairs, how many pass
+//! the box test and how many of those overlap, and what clipping each kind costs, timed in one
+//! run. A separating-axis early-out can only skip clipping the pairs that do not overlap, so
+//! their share bounds what it could save.
+
+use std::collections::HashSet;
+use std::hint::black_box;
+use std::time::Instant;
+
+use glam::DVec2;
+
+use crate::sim::World;
+use crate::sim::broadphase::Aabb;
+use crate::sim::geometry::OverlapScratch;
+
+/// Rounds of each kind, taking turns; the fastest round counts.
+pub const ROUNDS: usize = 5;
+/// Each round clips its pairs this many times over.
+const PASSES: usize = 20;
+
+/// What [`take`] counted and timed.
+pub struct Census {
+    /// Candidate pairs of the broad phase (Verlet list) not joined by an intact bond.
+    pub candidates: usize,
+    /// Of those, the pairs whose bounding boxes overlap (the narrow phase clips these).
+    pub boxes_overlap: usize,
+    /// Of those, the pairs whose polygons overlap.
+    pub overlapping: usize,
+    /// Clipping one pair whose boxes overlap but whose polygons do not, ns.
+    pub separated_nanos: f64,
+    /// Clipping one pair that overlaps, ns.
+    pub overlapping_nanos: f64,
+}
+
+impl Census {
+    /// The pairs whose boxes overlap but whose polygons do not.
+    pub fn separated(&self) -> usize {
+        self.boxes_overlap - self.overlapping
+    }
+
+    /// µs per step spent clipping the separated pairs.
+    pub fn separated_micros(&self) -> f64 {
+        self.separated() as f64 * self.separated_nanos * 1e-3
+    }
+
+    /// µs per step spent clipping every pair whose boxes overlap.
+    pub fn clipping_micros(&self) -> f64 {
+        self.separated_micros() + self.overlapping as f64 * self.overlapping_nanos * 1e-3
+    }
+}
+
+/// Counts the pairs of `world` as its narrow phase would see them now, and times clipping
+/// each kind on this thread.
+pub fn take(world: &World) -> Census {
+    let vertices: Vec<Vec<DVec2>> = (0..world.bodies().len())
+        .map(|b| world.body_vertices(b))
+        .collect();
+    let boxes: Vec<Aabb> = vertices.iter().map(|v| Aabb::around(v)).collect();
+    let bonded: HashSet<(u32, u32)> = world
+        .bonds()
+        .iter()
+        .filter(|b| b.is_intact())
+        .map(|b| (b.i, b.j))
+        .collect();
+    let mut clipper = OverlapScratch::default();
+    let (mut candidates, mut separated, mut overlapping) = (0, Vec::new(), Vec::new());
+    for &(i, j) in world.candidate_pairs() {
+        if bonded.contains(&(i, j)) {
+            continue;
+        }
+        candidates += 1;
+        let (i, j) = (i as usize, j as usize);
+        if !boxes[i].overlaps(&boxes[j]) {
+            continue;
+        }
+        if clipper.convex_overlap(&vertices[i], &vertices[j]).is_some() {
+            overlapping.push((i, j));
+        } else {
+            separated.push((i, j));
+        }
+    }
+    let mut round = |pairs: &[(usize, usize)]| {
+        let started = Instant::now();
+        for _ in 0..PASSES {
+            for &(i, j) in pairs {
+                black_box(clipper.convex_overlap(black_box(&vertices[i]), &vertices[j]));
+            }
+        }
+        started.elapsed().as_secs_f64() * 1e9 / (PASSES * pairs.len().max(1)) as f64
+    };
+    let (mut separated_nanos, mut overlapping_nanos) = (f64::INFINITY, f64::INFINITY);
+    for _ in 0..ROUNDS {
+        separated_nanos = separated_nanos.min(round(&separated));
+        overlapping_nanos = overlapping_nanos.min(round(&overlapping));
+    }
+    Census {
+        candidates,
+        boxes_overlap: separated.len() + overlapping.len(),
+        overlapping: overlapping.len(),
+        separated_nanos,
+        overlapping_nanos,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cli::bench::pile::settled_pile;
+
+    /// The census of a small settled pile counts as the narrow phase does: its overlapping
+    /// pairs are the world's body–body contacts (the same clipping decides both), none of its
+    /// counts exceeds the one before, and both kinds of pair take a positive time.
+    #[test]
+    fn census_counts_the_contacts_of_the_narrow_phase() {
+        let (world, _) = settled_pile(150).expect("the pile settles");
+        let census = take(&world);
+        assert_eq!(census.overlapping, world.contacts().len());
+        assert!(census.overlapping > 100, "{} contacts", census.overlapping);
+        assert!(census.separated() > 0);
+        assert!(census.boxes_overlap <= census.candidates);
+        assert!(census.separated_nanos > 0.0 && census.overlapping_nanos > 0.0);
+    }
+}
