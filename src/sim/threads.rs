@@ -1,7 +1,7 @@
 //! How a step uses the threads of the current rayon pool (with the `parallel` feature): the
 //! step itself runs on a thread of the pool ([`on_pool`]), and its loops over bodies and pairs
 //! are split into chunks kept in order ([`map_in_order`], [`first_in_order`]) or that write
-//! only their own items ([`for_each_zipped`]), so that every result, and every sum taken over
+//! only their own items ([`for_each_zipped`], [`for_each_indexed`]), so that every result, and every sum taken over
 //! it, is the same whatever the thread count.
 //!
 //! Work is only handed to the pool when it makes at least two chunks, and a chunk is sized by
@@ -98,6 +98,32 @@ pub fn for_each_zipped<A: Send, B: Send>(
     #[cfg(not(feature = "parallel"))]
     let _ = chunk;
     a.iter_mut().zip(b.iter_mut()).for_each(|(a, b)| f(a, b));
+}
+
+/// `f(k, item_k)` for every item, on all threads of the current rayon pool in chunks of
+/// `chunk` when [`worth_splitting`]. Each call writes only its own item, so the result is the
+/// same whatever the thread count.
+pub fn for_each_indexed<A: Send>(
+    items: &mut [A],
+    chunk: usize,
+    f: impl Fn(usize, &mut A) + Sync + Send,
+) {
+    #[cfg(feature = "parallel")]
+    if worth_splitting(items.len(), chunk) {
+        use rayon::prelude::*;
+        items
+            .par_iter_mut()
+            .enumerate()
+            .with_min_len(chunk)
+            .for_each(|(k, item)| f(k, item));
+        return;
+    }
+    #[cfg(not(feature = "parallel"))]
+    let _ = chunk;
+    items
+        .iter_mut()
+        .enumerate()
+        .for_each(|(k, item)| f(k, item));
 }
 
 /// `items.filter_map(f)` keeping the input order, on all threads of the current rayon pool in

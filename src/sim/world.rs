@@ -15,8 +15,8 @@ use super::phase::{Phase, PhaseObserver};
 use super::stability::{StabilityWatch, StepError};
 use super::stiffness::{POWER_ITERATIONS, SpringSet, StabilityLimit};
 use super::threads::{
-    BODY_CHUNK, GEOMETRY_CHUNK, PAIR_CHUNK, first_in_order, for_each_zipped, map_in_order,
-    map_indices_in_order, on_pool, wake_pool_for, worth_splitting,
+    BODY_CHUNK, GEOMETRY_CHUNK, PAIR_CHUNK, first_in_order, for_each_indexed, for_each_zipped,
+    map_in_order, map_indices_in_order, on_pool, wake_pool_for, worth_splitting,
 };
 use super::wall::{Wall, WallSpan};
 
@@ -886,29 +886,25 @@ impl World {
             rotational,
         } = self.params.damping;
         let gravity = self.params.gravity;
-        let scratch = &self.scratch;
         let bodies = &self.bodies;
-        let velocities = map_indices_in_order(
-            bodies.len(),
-            BODY_CHUNK,
-            || (),
-            |_, k| {
-                let body = &bodies[k];
-                let acceleration = scratch.forces[k] / body.mass + gravity;
-                let angular_acceleration = scratch.torques[k] / body.inertia;
-                Some((
-                    damped_velocity_vec(body.velocity, acceleration, translational, dt),
-                    damped_velocity(body.angular_velocity, angular_acceleration, rotational, dt),
-                ))
-            },
-        );
-        let kinetic_energy = bodies
+        let scratch = &mut self.scratch;
+        scratch.velocities.resize(bodies.len(), (DVec2::ZERO, 0.0));
+        let (forces, torques) = (&scratch.forces, &scratch.torques);
+        // Written in place (no vector collected per step), each body its own item.
+        for_each_indexed(&mut scratch.velocities, BODY_CHUNK, |k, velocity| {
+            let body = &bodies[k];
+            let acceleration = forces[k] / body.mass + gravity;
+            let angular_acceleration = torques[k] / body.inertia;
+            *velocity = (
+                damped_velocity_vec(body.velocity, acceleration, translational, dt),
+                damped_velocity(body.angular_velocity, angular_acceleration, rotational, dt),
+            );
+        });
+        bodies
             .iter()
-            .zip(&velocities)
+            .zip(&scratch.velocities)
             .map(|(b, (v, w))| 0.5 * b.mass * v.length_squared() + 0.5 * b.inertia * w * w)
-            .sum();
-        self.scratch.velocities = velocities;
-        kinetic_energy
+            .sum()
     }
 
     /// The energy ledger after this step: the kinetic energy ½m·v⁻·v⁺, damping and load work
