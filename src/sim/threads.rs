@@ -21,8 +21,9 @@ pub const BODY_CHUNK: usize = 8192;
 /// and bounding box: a sine and cosine, a rotation per vertex).
 pub const GEOMETRY_CHUNK: usize = 2048;
 
-/// Items per chunk of an ordered search ([`first_in_order`]: one comparison per item).
-pub const SEARCH_CHUNK: usize = 65536;
+/// Items per chunk of an ordered search ([`first_in_order`]: a check or two per item, each
+/// reading the bodies it names).
+pub const SEARCH_CHUNK: usize = 8192;
 
 /// Whether `count` items are worth splitting into chunks of `chunk` on the pool: more than
 /// one thread, and at least two chunks.
@@ -66,15 +67,23 @@ pub fn first_in_order<T: Sync, R: Send>(
     items: &[T],
     f: impl Fn(&T) -> Option<R> + Sync + Send,
 ) -> Option<R> {
+    first_index_in_order(items.len(), |k| f(&items[k]))
+}
+
+/// The first `f(k)` for k in `0..count` that is `Some`, as [`first_in_order`] looks for it.
+pub fn first_index_in_order<R: Send>(
+    count: usize,
+    f: impl Fn(usize) -> Option<R> + Sync + Send,
+) -> Option<R> {
     #[cfg(feature = "parallel")]
-    if worth_splitting(items.len(), SEARCH_CHUNK) {
+    if worth_splitting(count, SEARCH_CHUNK) {
         use rayon::prelude::*;
-        return items
-            .par_iter()
+        return (0..count)
+            .into_par_iter()
             .with_min_len(SEARCH_CHUNK)
             .find_map_first(f);
     }
-    items.iter().find_map(f)
+    (0..count).find_map(f)
 }
 
 /// `f(a_k, b_k)` for every k of two slices of equal length, on all threads of the current

@@ -15,8 +15,8 @@ use super::phase::{Phase, PhaseObserver};
 use super::stability::{StabilityWatch, StepError};
 use super::stiffness::{POWER_ITERATIONS, SpringSet, StabilityLimit};
 use super::threads::{
-    BODY_CHUNK, GEOMETRY_CHUNK, PAIR_CHUNK, first_in_order, for_each_indexed, for_each_zipped,
-    map_in_order, map_indices_in_order, on_pool, wake_pool_for, worth_splitting,
+    BODY_CHUNK, GEOMETRY_CHUNK, PAIR_CHUNK, first_in_order, first_index_in_order, for_each_indexed,
+    for_each_zipped, map_in_order, map_indices_in_order, on_pool, wake_pool_for, worth_splitting,
 };
 use super::wall::{Wall, WallSpan};
 
@@ -989,24 +989,27 @@ impl World {
     /// Checks the new velocities: finite, no body moving more than a quarter of its radius in
     /// one step, and no runaway growth of the kinetic energy.
     fn check_motion(&self, dt: f64, kinetic_energy: f64) -> Result<StabilityWatch, StepError> {
-        for (k, (body, &(v, w))) in self.bodies.iter().zip(&self.scratch.velocities).enumerate() {
+        let velocities = &self.scratch.velocities;
+        let first_failure = first_index_in_order(velocities.len(), |k| {
+            let (body, (v, w)) = (&self.bodies[k], velocities[k]);
             if !v.is_finite() || !w.is_finite() {
-                return Err(StepError::NonFinite {
+                return Some(StepError::NonFinite {
                     step: self.step,
                     body: k,
                     dt_ratio: self.dt_ratio(),
                 });
             }
             let travel = (v.length() + w.abs() * body.radius) * dt;
-            if travel > 0.25 * body.radius {
-                return Err(StepError::RunawayMotion {
-                    step: self.step,
-                    body: k,
-                    travel,
-                    radius: body.radius,
-                    dt_ratio: self.dt_ratio(),
-                });
-            }
+            (travel > 0.25 * body.radius).then(|| StepError::RunawayMotion {
+                step: self.step,
+                body: k,
+                travel,
+                radius: body.radius,
+                dt_ratio: self.dt_ratio(),
+            })
+        });
+        if let Some(error) = first_failure {
+            return Err(error);
         }
         self.stability
             .observe(kinetic_energy)

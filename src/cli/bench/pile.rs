@@ -71,8 +71,8 @@ pub fn run(options: &PileOptions, report: Option<&Path>) -> Result<(), String> {
              With two threads a loop runs in parallel only when it is long enough to pay for \
              waking the other thread (`sim::threads`): the narrow phase and the broad phase's \
              pair search from {} pairs or boxes, the bodies' world vertices and boxes from {} \
-             bodies, the wall contacts, the velocities and the pose update from {} bodies; the \
-             force sums (kept serial so that the result does not depend on the thread count) \
+             bodies, the wall contacts, the velocities and the pose update from {} bodies, the \
+             stability checks from {} contacts or bodies; the force sums (kept serial so that the result does not depend on the thread count) \
              and the energy ledger stay serial. \
              The cost of the narrow phase per pair is measured in `docs/narrow-phase.md` \
              (`cargo run --release --features parry-comparison --example overlap_vs_parry`).\n\n\
@@ -92,6 +92,7 @@ pub fn run(options: &PileOptions, report: Option<&Path>) -> Result<(), String> {
             2 * crate::sim::threads::PAIR_CHUNK,
             2 * crate::sim::threads::GEOMETRY_CHUNK,
             2 * crate::sim::threads::BODY_CHUNK,
+            2 * crate::sim::threads::SEARCH_CHUNK,
             options.steps,
             machine_line(),
         );
