@@ -989,27 +989,31 @@ impl World {
     /// Checks the new velocities: finite, no body moving more than a quarter of its radius in
     /// one step, and no runaway growth of the kinetic energy.
     fn check_motion(&self, dt: f64, kinetic_energy: f64) -> Result<StabilityWatch, StepError> {
-        let velocities = &self.scratch.velocities;
-        let first_failure = first_index_in_order(velocities.len(), |k| {
-            let (body, (v, w)) = (&self.bodies[k], velocities[k]);
-            if !v.is_finite() || !w.is_finite() {
-                return Some(StepError::NonFinite {
+        let (velocities, radii) = (&self.scratch.velocities, &self.scratch.radii);
+        let travel = |(v, w): (DVec2, f64), radius: f64| (v.length() + w.abs() * radius) * dt;
+        // The first body that fails, found on all threads; its error is made afterwards.
+        let failed = first_index_in_order(velocities.len(), |k| {
+            let (v, w) = velocities[k];
+            let finite = v.is_finite() && w.is_finite();
+            (!finite || travel((v, w), radii[k]) > 0.25 * radii[k]).then_some(k)
+        });
+        if let Some(k) = failed {
+            let (v, w) = velocities[k];
+            return Err(if v.is_finite() && w.is_finite() {
+                StepError::RunawayMotion {
+                    step: self.step,
+                    body: k,
+                    travel: travel((v, w), radii[k]),
+                    radius: radii[k],
+                    dt_ratio: self.dt_ratio(),
+                }
+            } else {
+                StepError::NonFinite {
                     step: self.step,
                     body: k,
                     dt_ratio: self.dt_ratio(),
-                });
-            }
-            let travel = (v.length() + w.abs() * body.radius) * dt;
-            (travel > 0.25 * body.radius).then(|| StepError::RunawayMotion {
-                step: self.step,
-                body: k,
-                travel,
-                radius: body.radius,
-                dt_ratio: self.dt_ratio(),
-            })
-        });
-        if let Some(error) = first_failure {
-            return Err(error);
+                }
+            });
         }
         self.stability
             .observe(kinetic_energy)
