@@ -438,7 +438,8 @@ impl Bond {
 
     /// The bond points, the edge frame and Δn, Δs, Δθ at the current poses.
     fn kinematics(&self, body_i: &SubParticle, body_j: &SubParticle) -> BondKinematics {
-        let p_i = body_i.position + DVec2::from_angle(body_i.angle).rotate(self.anchor_i);
+        let turn_i = DVec2::from_angle(body_i.angle);
+        let p_i = body_i.position + turn_i.rotate(self.anchor_i);
         let p_j = body_j.position + DVec2::from_angle(body_j.angle).rotate(self.anchor_j);
         let rotation = body_j.angle - body_i.angle - self.reference_angle;
         let normal = DVec2::from_angle(body_i.angle + 0.5 * rotation).rotate(self.normal_i);
@@ -448,6 +449,7 @@ impl Bond {
             p_i,
             p_j,
             angle_i: body_i.angle,
+            turn_i,
             rotation,
             normal,
             tangent,
@@ -528,7 +530,7 @@ impl Bond {
     ) -> (ContactPartLoad, f64) {
         let end_spring = parallel.end_stiffness;
         let half = 0.5 * self.length;
-        let edge_i = DVec2::from_angle(k.angle_i).rotate(self.normal_i.perp());
+        let edge_i = k.turn_i.rotate(self.normal_i.perp());
         let edge_j = DVec2::from_angle(k.angle_i + k.rotation).rotate(self.normal_i.perp());
         let mut force_on_j = DVec2::ZERO;
         let mut moment_on_j = 0.0;
@@ -652,6 +654,8 @@ struct BondKinematics {
     p_j: DVec2,
     /// Body i's angle, rad.
     angle_i: f64,
+    /// Body i's rotation (cos θ_i, sin θ_i).
+    turn_i: DVec2,
     /// Δθ = θ_j − θ_i − θ_ref, rad.
     rotation: f64,
     /// The edge normal n (from i to j), turned by half the relative rotation.
