@@ -648,3 +648,69 @@ fn bench_paper_breaks_a_shear_step_into_its_phases() {
     );
     assert!(String::from_utf8_lossy(&pile.stderr).contains("biaxial"));
 }
+
+/// One and two threads give the same state when every loop of a step is split between them:
+/// a lattice of 17,000 squares is above every chunk threshold of `sim::threads` (bodies
+/// 2 × 8192, pairs and ordered searches far above theirs), which the small scenes of the
+/// other determinism tests never reach.
+#[test]
+fn two_threads_split_every_loop_of_a_large_lattice_bit_identically() {
+    if !cfg!(feature = "parallel") {
+        return;
+    }
+    let dir = scratch("bench-scale-large");
+    let report = dir.join("scaling.md");
+    let out = crumble(&[
+        "bench",
+        "scale",
+        "--sizes",
+        "17000",
+        "--body-steps",
+        "170000",
+        "--report",
+        report.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let text = std::fs::read_to_string(&report).expect("report");
+    assert_eq!(text.matches("bit-identical").count(), 1, "{text}");
+    assert!(!text.contains("DIFFERENT"), "{text}");
+}
+
+/// A breakable sample with more intact bonds than the bond loop's chunk threshold
+/// (2 × 1024): 40 steps on one and on two threads save the same checkpoint, byte for byte.
+#[test]
+fn two_threads_split_the_bond_loop_bit_identically() {
+    if !cfg!(feature = "parallel") {
+        return;
+    }
+    let dir = scratch("threads-bonds");
+    let run = |threads: &str| {
+        let save = dir.join(format!("threads-{threads}.ckpt"));
+        let out = crumble(&[
+            "run",
+            "paper-b",
+            "--set",
+            "generate[0].count=1000",
+            "--set",
+            "biaxial.width=14.85",
+            "--set",
+            "biaxial.height=14.85",
+            "--set",
+            "generate[0].max=[14.85, 14.85]",
+            "--steps",
+            "40",
+            "--threads",
+            threads,
+            "--out",
+            dir.join(format!("out-{threads}")).to_str().unwrap(),
+            "--save",
+            save.to_str().unwrap(),
+        ]);
+        assert!(out.status.success(), "{}", text(&out.stderr));
+        std::fs::read_to_string(save).expect("checkpoint")
+    };
+    let one = run("1");
+    let intact = one.matches("\"broken\":null").count();
+    assert!(intact > 2 * 1024, "only {intact} intact bonds");
+    assert!(one == run("2"), "the checkpoints differ");
+}

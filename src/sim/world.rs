@@ -613,25 +613,30 @@ impl World {
     fn bond_responses(&self) -> Vec<BondResponse> {
         let thickness = self.params.thickness;
         let law = &self.params.contact;
-        self.bonds
-            .iter()
-            .enumerate()
-            .filter(|(_, bond)| bond.is_intact())
-            .map(|(index, bond)| {
+        // A bond's response costs about what a candidate pair's clipping does.
+        map_indices_in_order(
+            self.bonds.len(),
+            PAIR_CHUNK,
+            || (),
+            |_, index| {
+                let bond = &self.bonds[index];
+                if !bond.is_intact() {
+                    return None;
+                }
                 let load = bond.load(
                     &self.bodies[bond.i as usize],
                     &self.bodies[bond.j as usize],
                     law,
                 );
                 let stresses = bond.stresses(&load, thickness);
-                BondResponse {
+                Some(BondResponse {
                     bond: index,
                     load,
                     stresses,
                     failure: bond.failure(&stresses),
-                }
-            })
-            .collect()
+                })
+            },
+        )
     }
 
     /// Keeps the state of the bonds that held this step (a parallel bond's slip), marks the

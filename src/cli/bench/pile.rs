@@ -69,8 +69,8 @@ pub fn run(options: &PileOptions, report: Option<&Path>) -> Result<(), String> {
              count; {} contacts (body–body) when timing began, dt = {:.3e} s = {:.2} × the \
              stability limit of its springs.\n\n{lines}\n\
              With two threads a loop runs in parallel only when it is long enough to pay for \
-             waking the other thread (`sim::threads`): the narrow phase and the broad phase's \
-             pair search from {} pairs or boxes, the bodies' world vertices and boxes from {} \
+             waking the other thread (`sim::threads`): the narrow phase, the broad phase's \
+             pair search and the bonds from {} pairs, boxes or bonds, the bodies' world vertices and boxes from {} \
              bodies, the wall contacts, the velocities and the pose update from {} bodies, the \
              stability checks from {} contacts or bodies; the force sums (kept serial so that the result does not depend on the thread count) \
              and the energy ledger stay serial. \
