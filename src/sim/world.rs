@@ -726,10 +726,15 @@ impl World {
             || (),
             |_, b| {
                 let body = &self.bodies[b];
+                let near = |wall: &Wall| wall.distance(body.position) <= body.radius;
+                // Most bodies are far from every wall: nothing more to do for them.
+                if !self.walls.iter().any(near) {
+                    return None;
+                }
                 let vertices = self.vertices_of(b);
                 let mut touching = Vec::new();
                 for (w, wall) in self.walls.iter().enumerate() {
-                    if wall.distance(body.position) > body.radius {
+                    if !near(wall) {
                         continue;
                     }
                     let Some(overlap) = half_plane_overlap(vertices, wall.point, wall.normal)
