@@ -201,7 +201,7 @@ enum EdgeOwner {
     Clip,
 }
 
-/// Owners of the edges of an unclipped subject polygon (as long as any polygon clipped).
+/// Owners of the edges of an unclipped input polygon (as many as an overlap polygon can have).
 const SUBJECT_EDGES: [EdgeOwner; CAP] = [EdgeOwner::Subject; CAP];
 
 /// A polygon under construction whose vertices remember the owner of their outgoing edge.
@@ -400,6 +400,7 @@ impl OverlapScratch {
         self.points_of(clipped, polygon)
     }
 
+    /// The vertices a clipping pass of `input` left.
     fn points_of<'a>(&'a self, clipped: Clipped, input: &'a [DVec2]) -> Option<&'a [DVec2]> {
         match clipped {
             Clipped::Empty => None,
