@@ -358,6 +358,8 @@ pub fn run(scenes: &[String], out: &Path) -> Result<(), String> {
                     )
                 }
                 Err(message) => {
+                    // One table row: the message's lines joined, its bars escaped.
+                    let message = message.lines().map(str::trim).collect::<Vec<_>>().join(" ");
                     format!("failed: {} | | | | | | | | |", message.replace('|', "\\|"))
                 }
             };

@@ -68,13 +68,25 @@ pub fn parse_assignment(text: &str) -> Result<(FieldPath, toml::Value), String> 
 /// `--set time.dt_fraction=0.5` on a scene that gives `time.dt` replaces it.
 const EXCLUSIVE: [(&str, &[&str]); 1] = [("time", &["dt", "dt_fraction"])];
 
+/// Keys that only one bond model reads: setting `bonds.model` to another removes them, so
+/// that `--set bonds.model="bond-only"` on a parallel-bond scene switches the model instead
+/// of reporting the parallel bond's own keys as misplaced.
+const PARALLEL_ONLY: [&str; 2] = ["patch_fraction", "glue_stiffness"];
+
 /// `text` (a scene's TOML) with every assignment applied, as TOML text again. An assignment
-/// to one of a set of exclusive keys ([`EXCLUSIVE`]) removes the others of its set.
+/// to one of a set of exclusive keys ([`EXCLUSIVE`]) removes the others of its set, and one
+/// of `bonds.model` to `"bond-only"` removes the parallel bond's keys ([`PARALLEL_ONLY`]).
 pub fn apply(text: &str, assignments: &[(FieldPath, toml::Value)]) -> Result<String, String> {
     let mut table: toml::Table = text
         .parse()
         .map_err(|e: toml::de::Error| format!("the scene is not TOML: {e}"))?;
+    let bonds = FieldPath::key("bonds");
     for (path, value) in assignments {
+        if *path == bonds.field("model") && value.as_str() == Some("bond-only") {
+            for key in PARALLEL_ONLY {
+                remove(&mut table, &bonds.field(key));
+            }
+        }
         for (section, keys) in EXCLUSIVE {
             if keys
                 .iter()
@@ -166,6 +178,22 @@ mod tests {
         assert_eq!(table["seed"].as_integer(), Some(1));
         remove(&mut table, &FieldPath::key("contact").field("friction"));
         assert!(table["contact"].get("friction").is_none());
+    }
+
+    /// Switching a parallel-bond scene to bond-only bonds drops the parallel bond's keys (the
+    /// scene then builds), and keeps them for any other assignment.
+    #[test]
+    fn bond_only_drops_the_parallel_keys() {
+        let (origin, text) = crate::scene::read("paper-b-small").unwrap();
+        let switched = apply(&text, &[assignment("bonds.model=\"bond-only\"")]).unwrap();
+        let table: toml::Table = switched.parse().unwrap();
+        for key in PARALLEL_ONLY {
+            assert!(table["bonds"].get(key).is_none(), "{key} left in");
+        }
+        assert!(crate::scene::from_toml(&origin, &switched).is_ok());
+        let kept = apply(&text, &[assignment("bonds.friction=1.0")]).unwrap();
+        let table: toml::Table = kept.parse().unwrap();
+        assert!(table["bonds"].get("patch_fraction").is_some());
     }
 
     #[test]
