@@ -69,6 +69,31 @@ pub struct Timing {
     pub contacts: f64,
 }
 
+/// Rounds of timing on each thread count: the fastest counts.
+pub const ROUNDS: usize = 3;
+
+/// `measure(threads)` on every thread count of [`thread_counts`], [`ROUNDS`] times with the
+/// counts taking turns (each call from the same state); the fastest round of each, as told
+/// by `micros` (a slow spell of the machine falls on one round).
+pub fn fastest_rounds<T>(
+    mut measure: impl FnMut(usize) -> Result<T, String>,
+    micros: impl Fn(&T) -> f64,
+) -> Result<Vec<T>, String> {
+    let mut fastest: Vec<Option<T>> = thread_counts().iter().map(|_| None).collect();
+    for _ in 0..ROUNDS {
+        for (slot, threads) in fastest.iter_mut().zip(thread_counts()) {
+            let round = measure(threads)?;
+            if slot
+                .as_ref()
+                .is_none_or(|best| micros(&round) < micros(best))
+            {
+                *slot = Some(round);
+            }
+        }
+    }
+    Ok(fastest.into_iter().flatten().collect())
+}
+
 /// The thread counts a benchmark compares: 1, and 2 with the `parallel` feature.
 pub fn thread_counts() -> Vec<usize> {
     if cfg!(feature = "parallel") {

@@ -4,8 +4,8 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
+use super::{ROUNDS, fastest_rounds, feature_flags, machine_line, time_steps, write_report, yade};
 use super::{census, phases};
-use super::{feature_flags, machine_line, thread_counts, time_steps, write_report, yade};
 use crate::scene::{self, build, source::SceneSource};
 use crate::sim::World;
 
@@ -33,8 +33,11 @@ pub fn run(options: &PileOptions, report: Option<&Path>) -> Result<(), String> {
     );
     let mut lines = String::new();
     let mut timings = Vec::new();
-    for threads in thread_counts() {
-        let t = time_steps(&mut world.clone(), options.steps, threads)?;
+    let fastest = fastest_rounds(
+        |threads| time_steps(&mut world.clone(), options.steps, threads),
+        |t| t.micros_per_step,
+    )?;
+    for t in fastest {
         let line = format!(
             "{} thread{}: {:.1} µs/step, {:.0} contacts, {:.4} µs per contact-step",
             t.threads,
@@ -66,7 +69,8 @@ pub fn run(options: &PileOptions, report: Option<&Path>) -> Result<(), String> {
              ## Settled pile\n\n\
              {} random convex polygons{grains} settled under gravity in a box (the `pile` \
              preset, scaled), then {} more steps timed from the same state on each thread \
-             count; {} contacts (body–body) when timing began, dt = {:.3e} s = {:.2} × the \
+             count, in {ROUNDS} rounds with the thread counts taking turns (the fastest round of \
+             each is shown); {} contacts (body–body) when timing began, dt = {:.3e} s = {:.2} × the \
              stability limit of its springs.\n\n{lines}\n\
              With two threads a loop runs in parallel only when it is long enough to pay for \
              waking the other thread (`sim::threads`): the narrow phase, the broad phase's \

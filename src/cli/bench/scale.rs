@@ -13,7 +13,10 @@ use std::path::Path;
 
 use glam::DVec2;
 
-use super::{feature_flags, machine_line, phases, thread_counts, time_steps, write_report};
+use super::{
+    ROUNDS, fastest_rounds, feature_flags, machine_line, phases, thread_counts, time_steps,
+    write_report,
+};
 use crate::scene::rng::Rng;
 use crate::sim::snapshot::state_hash;
 use crate::sim::stiffness::POWER_ITERATIONS;
@@ -30,8 +33,6 @@ const SPACING: f64 = 0.995;
 pub const DEFAULT_BODY_STEPS: u64 = 3_000_000;
 /// The fewest steps timed at a size.
 const MIN_STEPS: u64 = 20;
-/// Rounds of timing at each size: the fastest counts.
-const ROUNDS: usize = 3;
 /// The size whose step is also timed phase by phase (the one nearest it of those asked for):
 /// that of the two-thread goal.
 const BREAKDOWN_BODIES: usize = 20_000;
@@ -101,21 +102,11 @@ pub fn run(sizes: &[usize], body_steps: u64, report: Option<&Path>) -> Result<()
                 micros_per_step_each: each,
             });
         }
-        // The thread counts take turns, round after round, each from the same state; the
-        // fastest round of each counts (a slow spell of the machine falls on one round).
-        let mut fastest: Vec<Option<Row>> = thread_counts().iter().map(|_| None).collect();
-        for _ in 0..ROUNDS {
-            for (slot, threads) in fastest.iter_mut().zip(thread_counts()) {
-                let row = time_size(world.clone(), steps, threads)?;
-                if slot
-                    .as_ref()
-                    .is_none_or(|best| row.micros_per_step < best.micros_per_step)
-                {
-                    *slot = Some(row);
-                }
-            }
-        }
-        for row in fastest.into_iter().flatten() {
+        let fastest = fastest_rounds(
+            |threads| time_size(world.clone(), steps, threads),
+            |row| row.micros_per_step,
+        )?;
+        for row in fastest {
             let threads = row.threads;
             println!(
                 "{} bodies, {} thread{}: {} steps, {:.2} contacts per body, {:.1} µs/step, {:.4} µs per body-step",
