@@ -1,5 +1,6 @@
 # YADE script of `crumble bench pile --yade` (src/cli/bench/yade.rs): N discs (spheres held in
-# the xy plane) settled under gravity in a box, then STEPS steps timed on one thread.
+# the xy plane) settled under gravity in a box, then STEPS steps timed on one thread, three
+# times over: the fastest counts, as Crumble's own rounds do.
 # Run as `yade -j1 -n -x yade_discs.py N STEPS`; prints one line starting CRUMBLE-YADE.
 import time, sys
 from yade import pack, utils
@@ -7,7 +8,7 @@ n = int(sys.argv[1]); steps = int(sys.argv[2])
 O.materials.append(FrictMat(young=1e8, poisson=0.3, frictionAngle=0.5, density=2650))
 width = (n ** 0.5) * 0.019 * 1.2
 sp = pack.SpherePack()
-sp.makeCloud((0, 0, 0), (width, 2.5 * width, 0), rMean=0.0095, rRelFuzz=0.15, num=n)
+sp.makeCloud((0, 0, 0), (width, 2.5 * width, 0), rMean=0.0095, rRelFuzz=0.15, num=n, seed=1)
 sp.toSimulation()
 for b in O.bodies:
     b.state.blockedDOFs = 'zXY'
@@ -29,7 +30,10 @@ for _ in range(400):
     if real_contacts() > n and unbalancedForce() < 0.02:
         break
 contacts = real_contacts()
-start = time.time()
-O.run(steps, True)
-elapsed = time.time() - start
-print("CRUMBLE-YADE bodies=%d steps=%d settle_steps=%d contacts=%d us_per_step=%.3f" % (len(O.bodies) - 3, steps, O.iter - steps, contacts, elapsed / steps * 1e6))
+settle_steps = O.iter
+elapsed = float("inf")
+for _ in range(3):
+    start = time.time()
+    O.run(steps, True)
+    elapsed = min(elapsed, time.time() - start)
+print("CRUMBLE-YADE bodies=%d steps=%d settle_steps=%d contacts=%d us_per_step=%.3f" % (len(O.bodies) - 3, steps, settle_steps, contacts, elapsed / steps * 1e6))

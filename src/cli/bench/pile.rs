@@ -140,7 +140,7 @@ fn yade_comparison(options: &PileOptions, crumble_micros: f64) -> String {
         Ok(y) => format!(
             "YADE {} (`yade -j1`, the script `{}`): {} spheres held in a plane (2D discs), radius \
              9.5 mm ± 15 %, linear Cundall–Strack contacts, settled under gravity in a box for \
-             {} steps, then {} steps timed: {:.1} µs/step with {} contacts, one thread.\n\n\
+             {} steps, then {} steps timed three times over (the fastest shown): {:.1} µs/step with {} contacts, one thread.\n\n\
              Crumble's {} polygons on one thread: {:.1} µs/step, {:.2}× YADE's time per step \
              (below 1: Crumble is faster). Polygons cost more per contact than discs: each \
              contact clips two polygons.\n",
