@@ -588,24 +588,29 @@ fn run_plots_writes_one_svg_per_history_column() {
     assert!(plot.contains("<svg") && plot.contains("step"), "{plot}");
 }
 
-#[test]
-fn bench_scale_reports_each_size_and_thread_count_with_identical_states() {
-    // Determinism across thread counts on a dense packing: the report's summary says
-    // "bit-identical" only when the two state hashes agree.
-    let dir = scratch("bench-scale");
-    let report = dir.join("scaling.md");
+/// The report of `crumble bench scale --sizes SIZES --body-steps BODY_STEPS`, written in a
+/// scratch folder of its own.
+fn bench_scale_report(folder: &str, sizes: &str, body_steps: &str) -> String {
+    let report = scratch(folder).join("scaling.md");
     let out = crumble(&[
         "bench",
         "scale",
         "--sizes",
-        "64,400",
+        sizes,
         "--body-steps",
-        "8000",
+        body_steps,
         "--report",
         report.to_str().unwrap(),
     ]);
     assert!(out.status.success(), "{}", text(&out.stderr));
-    let text = std::fs::read_to_string(&report).expect("report");
+    std::fs::read_to_string(&report).expect("report")
+}
+
+#[test]
+fn bench_scale_reports_each_size_and_thread_count_with_identical_states() {
+    // Determinism across thread counts on a dense packing: the report's summary says
+    // "bit-identical" only when the two state hashes agree.
+    let text = bench_scale_report("bench-scale", "64,400", "8000");
     assert!(
         text.contains("| 64 | 1 |") && text.contains("| 400 | 1 |"),
         "{text}"
@@ -658,20 +663,7 @@ fn two_threads_split_every_loop_of_a_large_lattice_bit_identically() {
     if !cfg!(feature = "parallel") {
         return;
     }
-    let dir = scratch("bench-scale-large");
-    let report = dir.join("scaling.md");
-    let out = crumble(&[
-        "bench",
-        "scale",
-        "--sizes",
-        "17000",
-        "--body-steps",
-        "170000",
-        "--report",
-        report.to_str().unwrap(),
-    ]);
-    assert!(out.status.success(), "{}", text(&out.stderr));
-    let text = std::fs::read_to_string(&report).expect("report");
+    let text = bench_scale_report("bench-scale-large", "17000", "170000");
     assert_eq!(text.matches("bit-identical").count(), 1, "{text}");
     assert!(!text.contains("DIFFERENT"), "{text}");
 }
