@@ -1,8 +1,8 @@
 //! How a step uses the threads of the current rayon pool (with the `parallel` feature): the
 //! step itself runs on a thread of the pool ([`on_pool`]), and its loops over bodies and pairs
 //! are split into chunks kept in order ([`map_in_order`], [`first_in_order`]) or that write
-//! only their own items ([`for_each_zipped`], [`for_each_indexed`]), so that every result, and every sum taken over
-//! it, is the same whatever the thread count.
+//! only their own items ([`for_each_zipped`], [`for_each_indexed`]), so that every result,
+//! and every sum taken over it, is the same whatever the thread count.
 //!
 //! Work is only handed to the pool when it makes at least two chunks, and a chunk is sized by
 //! what one item of its loop costs: waking the pool's other thread and handing it a chunk

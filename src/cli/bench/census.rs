@@ -9,12 +9,11 @@ use std::time::Instant;
 
 use glam::DVec2;
 
+use super::ROUNDS;
 use crate::sim::World;
 use crate::sim::broadphase::Aabb;
 use crate::sim::geometry::OverlapScratch;
 
-/// Rounds of each kind, taking turns; the fastest round counts.
-pub const ROUNDS: usize = 5;
 /// Each round clips its pairs this many times over.
 const PASSES: usize = 20;
 

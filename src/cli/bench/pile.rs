@@ -123,7 +123,7 @@ fn census_text(census: &census::Census, step_micros: f64) -> String {
         census.overlapping,
         census.separated(),
         percent(census.separated() as f64, census.boxes_overlap as f64),
-        census::ROUNDS,
+        ROUNDS,
         census.separated_nanos,
         census.overlapping_nanos,
         census.separated_micros(),
