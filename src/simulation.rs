@@ -4,10 +4,21 @@
 use crate::analysis::gradation::Gradation;
 use crate::analysis::stress::ContactRecord;
 use crate::analysis::{History, record};
-use crate::protocol::{Protocol, Stage};
+use crate::protocol::{Protocol, Stage, StageStall};
 use crate::scene::Scene;
 use crate::sim::{Phase, PhaseObserver, StepError, World};
 use serde::{Deserialize, Serialize};
+
+/// Why a run cannot go on; the simulation keeps the state it had before.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum RunError {
+    /// A step failed: the stability guard refused it.
+    #[error(transparent)]
+    Step(#[from] StepError),
+    /// A stage of the protocol's test has lasted its time limit without ending.
+    #[error(transparent)]
+    Stalled(#[from] Box<StageStall>),
+}
 
 /// The particles' gradation at one moment of a run.
 #[derive(Clone, Debug)]
@@ -112,7 +123,7 @@ impl Simulation {
     /// Advances one step: the protocol sets the walls, the world steps, and a history row is
     /// added at every output interval. Returns whether a row was added. When the test has just
     /// finished, the final row is added and no step is taken.
-    pub fn advance(&mut self) -> Result<bool, StepError> {
+    pub fn advance(&mut self) -> Result<bool, RunError> {
         self.advance_observed(&mut ())
     }
 
@@ -121,9 +132,9 @@ impl Simulation {
     pub fn advance_observed(
         &mut self,
         observer: &mut impl PhaseObserver,
-    ) -> Result<bool, StepError> {
+    ) -> Result<bool, RunError> {
         let stage = self.stage();
-        self.protocol.update(&mut self.world);
+        self.protocol.update(&mut self.world)?;
         if let Some(ended) = stage.filter(|&s| Some(s) != self.stage()) {
             let gradation = Gradation::of(&self.world.clusters(), self.world.bodies());
             self.stage_gradations

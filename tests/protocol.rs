@@ -36,7 +36,7 @@ fn run_paper_a_small() -> Run {
     let mut transitions = Vec::new();
     for _ in 0..200_000 {
         let before = test.stage();
-        test.update(world);
+        test.update(world).expect("the stage ends within its time limit");
         if test.stage() != before {
             // The world as the criteria saw it: update takes no step.
             transitions.push(Transition {
@@ -228,7 +228,7 @@ fn contacts_dump_recomputes_the_history_stress() {
     let world = &mut scene.world;
     let mut test = Biaxial::new(world, spec, walls);
     while !(test.stage() == Stage::Shear && test.axial_strain(world) > 0.02) {
-        test.update(world);
+        test.update(world).expect("the stage ends within its time limit");
         world.step().expect("stable");
     }
     let (sample, records) = BiaxialSample::measure(world, &test);
@@ -412,4 +412,40 @@ fn paper_a_small_has_no_bonds_and_does_not_break() {
         simulation.world.clusters().count(),
         scene.world.bodies().len()
     );
+}
+
+/// A stage that cannot end stops the run at its time limit, with the diagnosis, and keeps
+/// stopping there: on `paper-a-small` with an unbalanced-force limit no sample reaches
+/// (1e-12), compaction stops at the first step whose duration (steps × dt) reaches
+/// `max_stage_time` = 60·dt, naming the limit and the failing criterion, and a second
+/// `advance` takes no step.
+#[test]
+fn a_stage_that_cannot_end_stops_at_its_time_limit() {
+    use crumble::simulation::{RunError, Simulation};
+    let mut scene = scene::load("paper-a-small").expect("preset");
+    let dt = scene.world.params().dt;
+    let (spec, _) = scene.biaxial.as_mut().expect("a biaxial scene");
+    spec.unbalanced_force_limit = 1e-12;
+    spec.max_stage_time = 60.0 * dt;
+    let mut simulation = Simulation::new(&scene);
+    let error = loop {
+        if let Err(error) = simulation.advance() {
+            break error;
+        }
+        assert!(simulation.world.step_count() <= 61, "no stop at the limit");
+    };
+    let RunError::Stalled(stall) = &error else {
+        panic!("not a stall: {error}");
+    };
+    let steps = simulation.world.step_count();
+    assert!(steps as f64 * dt >= 60.0 * dt && (steps - 1) as f64 * dt < 60.0 * dt);
+    assert_eq!(stall.stage, Stage::Compaction);
+    assert_eq!(stall.steps, steps);
+    assert_eq!(stall.limit, Some(60.0 * dt));
+    assert!(stall.unbalanced_force > stall.unbalanced_force_limit);
+    let message = error.to_string();
+    assert!(message.contains("biaxial.max_stage_time"), "{message}");
+    assert!(message.contains("unbalanced-force ratio"), "{message}");
+    assert_eq!(simulation.advance(), Err(error));
+    assert_eq!(simulation.world.step_count(), steps);
 }

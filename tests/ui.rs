@@ -535,7 +535,7 @@ fn snapshot_error_banner() {
     harness.state_mut().step_n = 1_000_000;
     harness.key_press(egui::Key::N);
     run_until(&mut harness, "the instability banner", |app| {
-        matches!(app.session.banner, Some(Banner::Unstable(_)))
+        matches!(app.session.banner, Some(Banner::Stopped(_)))
     });
     run_until(&mut harness, "the run to pause", |app| {
         app.status().mode == RunMode::Paused

@@ -135,7 +135,7 @@ pub fn take_step(
     }
     if let Err(error) = simulation.advance() {
         control.apply(Request::Pause);
-        return Outcome::Halted(Some(Banner::Unstable(format!(
+        return Outcome::Halted(Some(Banner::Stopped(format!(
             "the run stopped at step {}: {error}. The last good state is shown; press R to \
              reset or change the scene.",
             simulation.world.step_count()
@@ -269,7 +269,7 @@ mod tests {
             }
         };
         assert!(
-            matches!(outcome, Outcome::Halted(Some(Banner::Unstable(_)))),
+            matches!(outcome, Outcome::Halted(Some(Banner::Stopped(_)))),
             "{outcome:?}"
         );
         assert_eq!(control.mode(), RunMode::Paused);

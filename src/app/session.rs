@@ -12,8 +12,9 @@ pub const DEFAULT_PRESET: &str = "paper-b-small";
 pub enum Banner {
     /// A scene could not be built; the previous scene stays.
     InvalidScene(String),
-    /// A step failed; the simulation keeps its last good state and is paused.
-    Unstable(String),
+    /// The run cannot go on (a step failed, or a stage of its test cannot end); the
+    /// simulation keeps its last good state and is paused.
+    Stopped(String),
     /// The scene's run has reached its end (the biaxial test is done).
     Finished(String),
     /// An export or the recording could not write its file (the recording has stopped).
@@ -28,7 +29,7 @@ impl Banner {
     pub fn message(&self) -> &str {
         match self {
             Self::InvalidScene(m)
-            | Self::Unstable(m)
+            | Self::Stopped(m)
             | Self::Finished(m)
             | Self::ExportFailed(m)
             | Self::Slower(m) => m,

@@ -258,7 +258,8 @@ impl TestState {
 }
 
 /// Runs a scene until its protocol's test is over; an error if the test is not over after
-/// `max_steps` steps (a sample whose compaction never ends), naming the stage it was in. With
+/// `max_steps` steps (a sample whose compaction never ends), naming the stage it was in and
+/// why that stage has not ended ([`crate::protocol::StageStall`]). With
 /// `resume`, the run starts from the state its file holds, if any, and keeps it there.
 pub fn run_to_end_with(
     scene: &Scene,
@@ -287,8 +288,12 @@ pub fn run_to_end_with(
     while !run.simulation.finished() {
         let simulation = &mut run.simulation;
         if simulation.world.step_count() >= max_steps {
+            let why = match simulation.protocol.stall(&simulation.world) {
+                Some(stall) => format!(": {stall}"),
+                None => String::new(),
+            };
             return Err(format!(
-                "{}: the test was not over after {max_steps} steps (stage: {})",
+                "{}: the test was not over after {max_steps} steps (stage: {}){why}",
                 scene.name,
                 simulation.stage().map_or("none", |s| s.name())
             ));

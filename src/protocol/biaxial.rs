@@ -16,6 +16,7 @@
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
 
+use super::stall::{HotBody, StageStall};
 use crate::sim::{WallControl, World};
 
 /// A stage of the biaxial test.
@@ -87,6 +88,10 @@ pub struct BiaxialSpec {
     /// A stage lasts at least this many steps before its end criteria are tested.
     #[serde(default = "default_min_stage_steps")]
     pub min_stage_steps: u64,
+    /// Compaction or confinement stops the run with a [`StageStall`] once it has lasted this
+    /// long without ending, s of simulated time (its steps times dt).
+    #[serde(default = "default_max_stage_time")]
+    pub max_stage_time: f64,
 }
 
 /// σ₃ = 2 MPa, the paper's confining stress.
@@ -127,6 +132,12 @@ fn default_servo_max_speed() -> f64 {
 /// 200 steps.
 fn default_min_stage_steps() -> u64 {
     200
+}
+
+/// 30 s: about twenty times what compaction and confinement together take in the paper's
+/// samples (`paper-a`, `paper-b`: 1.4 s in docs/benchmark-paper-*.md).
+fn default_max_stage_time() -> f64 {
+    30.0
 }
 
 /// Indices of the four walls of the box.
@@ -273,12 +284,57 @@ impl Biaxial {
     }
 
     /// Checks the current stage's end criteria, moves on if they hold, and sets the walls'
-    /// controls for the next step. Call before every step.
-    pub fn update(&mut self, world: &mut World) {
+    /// controls for the next step. Call before every step. An error if a stage that ends on
+    /// its criteria has lasted `max_stage_time` without them holding.
+    pub fn update(&mut self, world: &mut World) -> Result<(), Box<StageStall>> {
         if self.stage_complete(world) {
             self.advance(world);
+        } else if let Some(steps) = self.criteria_stage_steps(world)
+            && steps as f64 * world.params().dt >= self.spec.max_stage_time
+            && let Some(stall) = self.stall(world)
+        {
+            return Err(Box::new(StageStall {
+                limit: Some(self.spec.max_stage_time),
+                ..stall
+            }));
         }
         self.drive_walls(world);
+        Ok(())
+    }
+
+    /// Why the current stage has not ended, if it is one that ends on measured criteria
+    /// (compaction, confinement).
+    pub fn stall(&self, world: &World) -> Option<StageStall> {
+        let steps = self.criteria_stage_steps(world)?;
+        let target = self.spec.confining_stress;
+        let w = self.walls;
+        let stress_error = [w.bottom, w.top, w.left, w.right]
+            .iter()
+            .map(|&k| (world.wall_stress(k) - target).abs() / target)
+            .fold(0.0, f64::max);
+        let ledger = world.energy();
+        Some(StageStall {
+            stage: self.stage,
+            steps,
+            seconds: steps as f64 * world.params().dt,
+            limit: None,
+            stress_error,
+            stress_tolerance: self.spec.stress_tolerance,
+            unbalanced_force: world.unbalanced_force_ratio(),
+            unbalanced_force_limit: self.spec.unbalanced_force_limit,
+            hot_body: HotBody::of(world),
+            imbalance: ledger.imbalance(),
+            imbalance_share: ledger.relative_error(),
+        })
+    }
+
+    /// The steps the current stage has lasted, if it is one that ends on measured criteria.
+    fn criteria_stage_steps(&self, world: &World) -> Option<u64> {
+        if !matches!(self.stage, Stage::Compaction | Stage::Confinement) {
+            return None;
+        }
+        let started = self.spans.last().map_or(0, |s| s.start);
+        Some(world.step_count().saturating_sub(started))
     }
 
     fn stage_complete(&self, world: &World) -> bool {

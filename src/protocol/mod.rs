@@ -2,11 +2,14 @@
 //! [`Protocol`] enum dispatched here (`docs/ARCHITECTURE.md`, "Where to add a protocol").
 //!
 //! - [`Protocol::Free`]: no test; the walls keep the controls the scene gave them.
-//! - [`Protocol::Biaxial`]: the paper's biaxial test ([`biaxial`]).
+//! - [`Protocol::Biaxial`]: the paper's biaxial test ([`biaxial`]); [`stall`] says why one of
+//!   its stages has not ended.
 
 pub mod biaxial;
+pub mod stall;
 
 pub use biaxial::{Biaxial, BiaxialSpec, BoxWalls, Stage, StageSpan};
+pub use stall::{HotBody, StageStall};
 
 use serde::{Deserialize, Serialize};
 
@@ -32,12 +35,17 @@ impl Protocol {
     }
 
     /// Checks the protocol's criteria and sets the walls' controls for the coming step. Call
-    /// before every step.
-    pub fn update(&mut self, world: &mut World) {
+    /// before every step. An error if a stage cannot end ([`Biaxial::update`]).
+    pub fn update(&mut self, world: &mut World) -> Result<(), Box<StageStall>> {
         match self {
-            Self::Free => {}
+            Self::Free => Ok(()),
             Self::Biaxial(test) => test.update(world),
         }
+    }
+
+    /// Why the current stage has not ended, for a stage that ends on measured criteria.
+    pub fn stall(&self, world: &World) -> Option<StageStall> {
+        self.biaxial().and_then(|test| test.stall(world))
     }
 
     /// Whether the protocol ends the run by itself (a run without one needs an end condition).

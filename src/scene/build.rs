@@ -908,6 +908,11 @@ fn check_biaxial(check: &mut Checker<'_, '_>, spec: &SceneSpec) {
         b.servo_max_speed,
         "the servo's maximum speed",
     );
+    check.positive(
+        path.field("max_stage_time"),
+        b.max_stage_time,
+        "a stage's time limit",
+    );
     if !spec.walls.is_empty() {
         check.report(
             FieldPath::key("walls"),

@@ -251,7 +251,7 @@ impl Shown {
         self.status.mode = RunMode::Paused;
         self.status.steps_per_second = 0.0;
         self.status.recorded = None;
-        Banner::Unstable(format!(
+        Banner::Stopped(format!(
             "the simulation stopped ({reason}). The last state it published is shown; press \
              R to start again."
         ))
@@ -275,7 +275,7 @@ mod tests {
             status: RunStatus::default(),
             news,
         };
-        let unstable = Banner::Unstable("x".to_owned());
+        let unstable = Banner::Stopped("x".to_owned());
         let (merged, _) =
             snapshot(1, &[3.0], None).after(Some(snapshot(1, &[1.0, 2.0], Some(unstable.clone()))));
         let values: Vec<f64> = merged.rows.iter().map(|(row, _)| row[0]).collect();
