@@ -36,7 +36,8 @@ fn run_paper_a_small() -> Run {
     let mut transitions = Vec::new();
     for _ in 0..200_000 {
         let before = test.stage();
-        test.update(world).expect("the stage ends within its time limit");
+        test.update(world)
+            .expect("the stage ends within its time limit");
         if test.stage() != before {
             // The world as the criteria saw it: update takes no step.
             transitions.push(Transition {
@@ -228,7 +229,8 @@ fn contacts_dump_recomputes_the_history_stress() {
     let world = &mut scene.world;
     let mut test = Biaxial::new(world, spec, walls);
     while !(test.stage() == Stage::Shear && test.axial_strain(world) > 0.02) {
-        test.update(world).expect("the stage ends within its time limit");
+        test.update(world)
+            .expect("the stage ends within its time limit");
         world.step().expect("stable");
     }
     let (sample, records) = BiaxialSample::measure(world, &test);

@@ -77,7 +77,11 @@ impl HotBody {
             .iter()
             .filter(|c| c.i == index || c.j == index)
             .count()
-            + world.wall_contacts().iter().filter(|c| c.i == index).count();
+            + world
+                .wall_contacts()
+                .iter()
+                .filter(|c| c.i == index)
+                .count();
         Some(Self {
             body,
             base: bodies[body].base,
@@ -177,7 +181,11 @@ mod tests {
         assert_eq!(hot.body, 3);
         assert_eq!(hot.base, world.bodies()[3].base);
         let share = 0.5 * m3 / (0.5 * m3 + 0.5 * m5 * 0.25);
-        assert!((hot.share - share).abs() < 1e-12, "{} vs {share}", hot.share);
+        assert!(
+            (hot.share - share).abs() < 1e-12,
+            "{} vs {share}",
+            hot.share
+        );
         assert!((hot.speed - 1.0).abs() < 1e-12);
         for body in world.bodies_mut() {
             body.velocity = DVec2::ZERO;
@@ -211,7 +219,11 @@ mod tests {
         };
         let blames = |stall: &StageStall| stall.to_string().contains("not conservative");
         assert!(blames(&vibrating), "{vibrating}");
-        assert!(vibrating.to_string().contains("Body 7 (of base particle 2)"));
+        assert!(
+            vibrating
+                .to_string()
+                .contains("Body 7 (of base particle 2)")
+        );
         let balanced = StageStall {
             imbalance: -1.0e4,
             ..vibrating.clone()
@@ -227,7 +239,10 @@ mod tests {
         };
         for stall in [&balanced, &spread, &settled] {
             assert!(!blames(stall), "{stall}");
-            assert!(stall.to_string().contains("unbalanced_force_limit"), "{stall}");
+            assert!(
+                stall.to_string().contains("unbalanced_force_limit"),
+                "{stall}"
+            );
         }
         assert!(settled.to_string().contains("off by 5.00 %"), "{settled}");
     }
