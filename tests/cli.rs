@@ -46,6 +46,23 @@ fn check_prints_resolved_parameters_and_the_critical_step() {
     assert!(stdout.contains("0.050 × dt_crit"), "{stdout}");
 }
 
+/// `check` takes `--set` as `run` does: the resolved time step is the one the override asks
+/// for, and a bad override is refused with its field named.
+#[test]
+fn check_applies_set_overrides_and_names_a_bad_one() {
+    let out = crumble(&["check", "collision", "--set", "time.dt_fraction=0.2"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let stdout = text(&out.stdout);
+    assert!(stdout.contains("0.200 × dt_crit"), "{stdout}");
+    let out = crumble(&["check", "collision", "--set", "contact.friction=-1"]);
+    assert!(!out.status.success());
+    let stderr = text(&out.stderr);
+    assert!(
+        stderr.contains("contact.friction: the friction"),
+        "{stderr}"
+    );
+}
+
 #[test]
 fn check_of_a_bad_file_fails_and_lists_problems_with_lines() {
     let dir = scratch("check-bad");

@@ -76,6 +76,9 @@ pub enum Command {
         /// scales its strain rate.
         #[arg(long)]
         fidelity: Option<String>,
+        /// Change a value of the scene before it is checked (repeatable, as for `run`).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
     },
     /// Run a scene headless and write DIR/history.csv and DIR/summary.json.
     Run {
@@ -387,7 +390,14 @@ fn bench_run(which: BenchCommand) -> Result<(), String> {
 /// Runs a subcommand; the error is the message to print.
 pub fn execute(command: Command) -> Result<(), String> {
     match command {
-        Command::Check { scene, fidelity } => run::check(&scene, &run::fidelity_set(fidelity)),
+        Command::Check {
+            scene,
+            fidelity,
+            mut set,
+        } => {
+            set.extend(run::fidelity_set(fidelity));
+            run::check(&scene, &set)
+        }
         Command::Run {
             scene,
             steps,
