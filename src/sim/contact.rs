@@ -10,7 +10,7 @@ use glam::DVec2;
 use serde::{Deserialize, Serialize};
 
 use super::geometry::Overlap;
-use super::overlap_potential;
+use super::overlap_potential::{self, Field};
 
 /// Where the contact force acts.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -119,48 +119,62 @@ pub struct Contact {
     pub normal_energy: f64,
 }
 
+/// What the overlap-potential law reads of a touching pair besides its chord frame.
+#[derive(Clone, Copy, Debug)]
+pub struct PotentialPair<'a> {
+    /// The overlap's vertices, counter-clockwise.
+    pub overlap: &'a [DVec2],
+    /// Body i's field.
+    pub i: Field<'a>,
+    /// Body j's field.
+    pub j: Field<'a>,
+}
+
 impl ContactLaw {
-    /// The contact frame of an overlap between body i (vertices and centroid) and body j, by
-    /// this law.
+    /// The contact frame of an overlap between body i and body j (centroids `centers`), by
+    /// this law. The overlap-potential law also reads `potential`, the overlap's vertices and
+    /// the two bodies' fields (the world keeps them for that law; without them it makes no
+    /// force).
     pub fn frame_between_bodies(
         &self,
         overlap: &Overlap,
-        body_i: (&[DVec2], DVec2),
-        body_j: (&[DVec2], DVec2),
+        centers: (DVec2, DVec2),
+        potential: Option<PotentialPair<'_>>,
     ) -> Option<ContactFrame> {
-        let frame = chord_frame_between_bodies(overlap, body_i.1, body_j.1, self.point)?;
+        let frame = chord_frame_between_bodies(overlap, centers.0, centers.1, self.point)?;
         match self.law {
             NormalLaw::AreaOverChord => Some(self.linear(frame)),
             NormalLaw::OverlapPotential => {
-                let force =
-                    overlap_potential::between_bodies(body_i, body_j, self.normal_stiffness)?;
+                let pair = potential?;
+                let force = overlap_potential::between_bodies(pair.overlap, pair.i, pair.j)?;
                 Some(potential_frame(frame, &force))
             }
         }
     }
 
-    /// The contact frame of an overlap between a body (vertices and centroid) and the wall
-    /// through `wall_point` with unit normal `wall_normal`, by this law.
+    /// The contact frame of an overlap between a body (its vertices, and for the
+    /// overlap-potential law its field) and the wall through `wall_point` with unit normal
+    /// `wall_normal`, by this law.
     pub fn frame_with_wall(
         &self,
         overlap: &Overlap,
-        body: (&[DVec2], DVec2),
+        (vertices, field): (&[DVec2], Option<Field<'_>>),
         wall_point: DVec2,
         wall_normal: DVec2,
     ) -> Option<ContactFrame> {
-        let frame = chord_frame_with_wall(overlap, body.0, wall_normal, self.point)?;
+        let frame = chord_frame_with_wall(overlap, vertices, wall_normal, self.point)?;
         match self.law {
             NormalLaw::AreaOverChord => Some(self.linear(frame)),
             NormalLaw::OverlapPotential => {
-                let force = overlap_potential::with_wall(
-                    body,
-                    wall_point,
-                    wall_normal,
-                    self.normal_stiffness,
-                )?;
+                let force = overlap_potential::with_wall(field?, wall_point, wall_normal)?;
                 Some(potential_frame(frame, &force))
             }
         }
+    }
+
+    /// Whether this law reads the bodies' potential fields ([`overlap_potential::Fields`]).
+    pub fn needs_fields(&self) -> bool {
+        self.law == NormalLaw::OverlapPotential
     }
 
     /// The area-over-chord law's force on a chord frame: F_n = k_n·δ, energy ½F_n²/k_n.

@@ -369,24 +369,27 @@ impl OverlapScratch {
     /// two clip edges that face the subject: for separated polygons they usually leave nothing
     /// at once, and for shallow overlaps a small sliver for the other edges to trim.
     pub fn convex_overlap(&mut self, subject: &[DVec2], clip: &[DVec2]) -> Option<Overlap> {
-        match self.clip_by_edges_of(subject, clip) {
-            Clipped::Empty => None,
-            // Never clipped: the subject lies wholly inside the clip polygon.
-            Clipped::Whole => overlap_of(subject, &SUBJECT_EDGES[..subject.len()]),
-            Clipped::Buffer(c) => self.buffers[c].overlap(),
-        }
+        self.convex_overlap_and_points(subject, clip)
+            .map(|(overlap, _)| overlap)
     }
 
-    /// The vertices (counter-clockwise) of the overlap of two convex counter-clockwise
-    /// polygons, clipped as [`Self::convex_overlap`] clips them, or `None` if less than a
-    /// triangle is left.
-    pub fn convex_intersection<'a>(
+    /// [`Self::convex_overlap`] and the overlap's vertices (counter-clockwise).
+    pub fn convex_overlap_and_points<'a>(
         &'a mut self,
         subject: &'a [DVec2],
         clip: &[DVec2],
-    ) -> Option<&'a [DVec2]> {
-        let clipped = self.clip_by_edges_of(subject, clip);
-        self.points_of(clipped, subject)
+    ) -> Option<(Overlap, &'a [DVec2])> {
+        match self.clip_by_edges_of(subject, clip) {
+            Clipped::Empty => None,
+            // Never clipped: the subject lies wholly inside the clip polygon.
+            Clipped::Whole => {
+                overlap_of(subject, &SUBJECT_EDGES[..subject.len()]).map(|o| (o, subject))
+            }
+            Clipped::Buffer(c) => {
+                let buffer = &self.buffers[c];
+                buffer.overlap().map(|o| (o, &buffer.points[..buffer.len]))
+            }
+        }
     }
 
     /// The part of a convex counter-clockwise polygon on the left of every directed line

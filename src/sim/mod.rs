@@ -24,7 +24,7 @@ pub use bond::{
     FailureCriterion, GlueStiffness, ParallelBond, Utilisation,
 };
 pub use cluster::Clusters;
-pub use contact::{Contact, ContactLaw, ContactPoint, NormalLaw};
+pub use contact::{Contact, ContactLaw, ContactPoint, NormalLaw, PotentialPair};
 pub use energy::EnergyLedger;
 pub use integrate::Damping;
 pub use phase::{Phase, PhaseObserver};

@@ -23,7 +23,7 @@ use std::cell::RefCell;
 
 use glam::DVec2;
 
-use super::geometry::{MAX_POLYGON_VERTICES, OverlapScratch, area_centroid, half_plane_overlap};
+use super::geometry::{OverlapScratch, area_centroid, half_plane_overlap};
 
 /// The resultant of the potential contact force.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -36,34 +36,63 @@ pub struct PotentialForce {
     pub energy: f64,
 }
 
-/// A body's potential field: its fan triangles and the slope κ_k of φ on each.
-struct Field {
+/// A body's potential field, borrowed from [`Fields`]: its fan triangles and the slope κ_k
+/// of φ on each.
+#[derive(Clone, Copy, Debug)]
+pub struct Field<'a> {
     center: DVec2,
     /// Triangle k is (center, vertex k, vertex k + 1).
-    vertices: [DVec2; MAX_POLYGON_VERTICES],
-    len: usize,
+    vertices: &'a [DVec2],
     /// Unit inward normal of edge k.
-    inward: [DVec2; MAX_POLYGON_VERTICES],
+    inward: &'a [DVec2],
     /// κ_k = φ_c/h_k, N/m².
-    slope: [f64; MAX_POLYGON_VERTICES],
-    /// Mean edge length ℓ̄, m.
-    mean_edge: f64,
+    slope: &'a [f64],
+    /// κ_w = k_n/(2ℓ̄) of a wall against this body (ℓ̄ its mean edge length), N/m².
+    wall_slope: f64,
 }
 
-impl Field {
-    /// The field of a convex counter-clockwise polygon with centroid `center`, for the contact
-    /// normal stiffness `normal_stiffness` (N/m).
-    fn of(polygon: &[DVec2], center: DVec2, normal_stiffness: f64) -> Self {
-        let len = polygon.len().min(MAX_POLYGON_VERTICES);
-        let mut field = Self {
-            center,
-            vertices: [DVec2::ZERO; MAX_POLYGON_VERTICES],
-            len,
-            inward: [DVec2::ZERO; MAX_POLYGON_VERTICES],
-            slope: [0.0; MAX_POLYGON_VERTICES],
-            mean_edge: 0.0,
-        };
-        let mut heights = [0.0; MAX_POLYGON_VERTICES];
+/// The potential fields of a set of convex counter-clockwise polygons (a world's bodies in one
+/// step), stored flat: polygon p's edge k at `start[p] + k`.
+#[derive(Clone, Debug, Default)]
+pub struct Fields {
+    start: Vec<usize>,
+    inward: Vec<DVec2>,
+    slope: Vec<f64>,
+    wall_slope: Vec<f64>,
+}
+
+impl Fields {
+    /// The fields of `polygons` (each with its centroid), for the contact normal stiffness
+    /// `normal_stiffness` (N/m).
+    pub fn of<'a>(
+        polygons: impl IntoIterator<Item = (&'a [DVec2], DVec2)>,
+        normal_stiffness: f64,
+    ) -> Self {
+        let mut fields = Self::default();
+        fields.refill(polygons, normal_stiffness);
+        fields
+    }
+
+    /// Replaces the fields with those of `polygons`, keeping the memory.
+    pub fn refill<'a>(
+        &mut self,
+        polygons: impl IntoIterator<Item = (&'a [DVec2], DVec2)>,
+        normal_stiffness: f64,
+    ) {
+        self.start.clear();
+        self.inward.clear();
+        self.slope.clear();
+        self.wall_slope.clear();
+        self.start.push(0);
+        for (polygon, center) in polygons {
+            self.push(polygon, center, normal_stiffness);
+        }
+    }
+
+    /// Appends the field of one polygon: the slopes are first its edges' heights h_k.
+    fn push(&mut self, polygon: &[DVec2], center: DVec2, normal_stiffness: f64) {
+        let len = polygon.len();
+        let first = self.slope.len();
         let mut perimeter = 0.0;
         for k in 0..len {
             let a = polygon[k];
@@ -71,25 +100,45 @@ impl Field {
             let length = edge.length();
             // Counter-clockwise: the interior is on the left, along perp().
             let inward = edge.perp() * length.recip();
-            field.vertices[k] = a;
-            field.inward[k] = inward;
-            heights[k] = (center - a).dot(inward);
+            self.inward.push(inward);
+            self.slope.push((center - a).dot(inward));
             perimeter += length;
         }
-        field.mean_edge = perimeter / len as f64;
-        let mean_height = heights[..len].iter().sum::<f64>() / len as f64;
-        let centre_potential = normal_stiffness * mean_height / (2.0 * field.mean_edge);
-        for (slope, height) in field.slope.iter_mut().zip(&heights[..len]) {
-            *slope = centre_potential / height;
+        let mean_edge = perimeter / len as f64;
+        let heights = &mut self.slope[first..];
+        let mean_height = heights.iter().sum::<f64>() / len as f64;
+        let centre_potential = normal_stiffness * mean_height / (2.0 * mean_edge);
+        for slope in heights {
+            *slope = centre_potential / *slope;
         }
-        field
+        self.wall_slope.push(normal_stiffness / (2.0 * mean_edge));
+        self.start.push(self.slope.len());
+    }
+
+    /// The field of polygon `index`, whose vertices and centroid are `polygon` and `center`
+    /// (as they were given).
+    pub fn field<'a>(&'a self, index: usize, polygon: &'a [DVec2], center: DVec2) -> Field<'a> {
+        let edges = self.start[index]..self.start[index + 1];
+        Field {
+            center,
+            vertices: polygon,
+            inward: &self.inward[edges.clone()],
+            slope: &self.slope[edges],
+            wall_slope: self.wall_slope[index],
+        }
+    }
+}
+
+impl Field<'_> {
+    fn len(&self) -> usize {
+        self.vertices.len()
     }
 
     fn triangle(&self, k: usize) -> [DVec2; 3] {
         [
             self.center,
             self.vertices[k],
-            self.vertices[(k + 1) % self.len],
+            self.vertices[(k + 1) % self.len()],
         ]
     }
 
@@ -116,8 +165,9 @@ impl Field {
 /// `center`, for the contact normal stiffness `normal_stiffness`, on the fan triangle of its
 /// edge whose outward normal is nearest `outward`.
 pub fn edge_slope(polygon: &[DVec2], center: DVec2, normal_stiffness: f64, outward: DVec2) -> f64 {
-    let field = Field::of(polygon, center, normal_stiffness);
-    (0..field.len)
+    let fields = Fields::of([(polygon, center)], normal_stiffness);
+    let field = fields.field(0, polygon, center);
+    (0..field.len())
         .min_by(|&a, &b| {
             field.inward[a]
                 .dot(outward)
@@ -167,92 +217,61 @@ impl Resultant {
     }
 }
 
-/// The potential contact between convex polygons `a` (centroid `center_a`) and `b`: the force
-/// on b, or `None` if they do not overlap.
+/// The potential contact of the bodies of fields `a` and `b` whose overlap (the convex
+/// intersection of their polygons, counter-clockwise) is `overlap`: the force on b, or `None`
+/// if it is nothing.
 ///
 /// The pieces (A's triangle k) ∩ (B's triangle l) are cut from the overlap O = A ∩ B: since O
 /// lies in both polygons, O ∩ (triangle k) is O between the two rays from A's centroid through
 /// vertices k and k + 1, and likewise in B. A shallow overlap meets one or two triangles of
 /// each body, and the other wedges leave nothing after a clip of its few vertices.
-pub fn between_bodies(
-    (a, center_a): (&[DVec2], DVec2),
-    (b, center_b): (&[DVec2], DVec2),
-    normal_stiffness: f64,
-) -> Option<PotentialForce> {
-    SCRATCH.with_borrow_mut(|[whole, in_a, in_b]| {
-        pieces_between(
-            whole,
-            in_a,
-            in_b,
-            (a, center_a),
-            (b, center_b),
-            normal_stiffness,
-        )
+pub fn between_bodies(overlap: &[DVec2], a: Field<'_>, b: Field<'_>) -> Option<PotentialForce> {
+    SCRATCH.with_borrow_mut(|[in_a, in_b]| {
+        let mut sum = Resultant::default();
+        for k in 0..a.len() {
+            let Some(piece_a) = in_a.clip_by_lines(overlap, &a.wedge(k)) else {
+                continue;
+            };
+            for l in 0..b.len() {
+                let Some(piece) = in_b.clip_by_lines(piece_a, &b.wedge(l)) else {
+                    continue;
+                };
+                let (area, centroid) = area_centroid(piece);
+                if area <= 0.0 {
+                    continue;
+                }
+                let density = a.gradient(k) - b.gradient(l);
+                let potential = a.potential(k, centroid) + b.potential(l, centroid);
+                sum.add(area, centroid, density, potential);
+            }
+        }
+        // B gets the opposite force on the same line.
+        sum.on_a().map(|f| PotentialForce {
+            force: -f.force,
+            ..f
+        })
     })
 }
 
 thread_local! {
-    /// Working memory of [`between_bodies`], one set per thread: the overlap, its part in one
+    /// Working memory of [`between_bodies`], one set per thread: the overlap's part in one
     /// triangle of A, and that part's piece in one triangle of B.
-    static SCRATCH: RefCell<[OverlapScratch; 3]> = RefCell::new(Default::default());
+    static SCRATCH: RefCell<[OverlapScratch; 2]> = RefCell::new(Default::default());
 }
 
-/// [`between_bodies`] with its working memory.
-fn pieces_between(
-    whole: &mut OverlapScratch,
-    in_a: &mut OverlapScratch,
-    in_b: &mut OverlapScratch,
-    (a, center_a): (&[DVec2], DVec2),
-    (b, center_b): (&[DVec2], DVec2),
-    normal_stiffness: f64,
-) -> Option<PotentialForce> {
-    let overlap = whole.convex_intersection(a, b)?;
-    let field_a = Field::of(a, center_a, normal_stiffness);
-    let field_b = Field::of(b, center_b, normal_stiffness);
+/// The potential contact between the body of field `body` and the wall through `wall_point`
+/// with unit normal `wall_normal` (into the free side): the force on the body, or `None` if
+/// it is wholly in front of the wall.
+pub fn with_wall(body: Field<'_>, wall_point: DVec2, wall_normal: DVec2) -> Option<PotentialForce> {
+    let wall_slope = body.wall_slope;
     let mut sum = Resultant::default();
-    for k in 0..field_a.len {
-        let Some(piece_a) = in_a.clip_by_lines(overlap, &field_a.wedge(k)) else {
-            continue;
-        };
-        for l in 0..field_b.len {
-            let Some(piece) = in_b.clip_by_lines(piece_a, &field_b.wedge(l)) else {
-                continue;
-            };
-            let (area, centroid) = area_centroid(piece);
-            if area <= 0.0 {
-                continue;
-            }
-            let density = field_a.gradient(k) - field_b.gradient(l);
-            let potential = field_a.potential(k, centroid) + field_b.potential(l, centroid);
-            sum.add(area, centroid, density, potential);
-        }
-    }
-    // B gets the opposite force on the same line.
-    sum.on_a().map(|f| PotentialForce {
-        force: -f.force,
-        ..f
-    })
-}
-
-/// The potential contact between convex polygon `body` (centroid `center`) and the wall
-/// through `wall_point` with unit normal `wall_normal` (into the free side): the force on the
-/// body, or `None` if it is wholly in front of the wall.
-pub fn with_wall(
-    (body, center): (&[DVec2], DVec2),
-    wall_point: DVec2,
-    wall_normal: DVec2,
-    normal_stiffness: f64,
-) -> Option<PotentialForce> {
-    let field = Field::of(body, center, normal_stiffness);
-    let wall_slope = normal_stiffness / (2.0 * field.mean_edge);
-    let mut sum = Resultant::default();
-    for k in 0..field.len {
-        let Some(piece) = half_plane_overlap(&field.triangle(k), wall_point, wall_normal) else {
+    for k in 0..body.len() {
+        let Some(piece) = half_plane_overlap(&body.triangle(k), wall_point, wall_normal) else {
             continue;
         };
         // ∇φ_wall = −κ_w·n: the density on the body is ∇φ_body − ∇φ_wall.
-        let density = field.gradient(k) + wall_normal * wall_slope;
-        let potential = field.potential(k, piece.centroid)
+        let density = body.gradient(k) + wall_normal * wall_slope;
+        let potential = body.potential(k, piece.centroid)
             + wall_slope * (wall_point - piece.centroid).dot(wall_normal);
         sum.add(piece.area, piece.centroid, density, potential);
     }
@@ -271,11 +290,11 @@ mod tests {
         (b, center_b): (&[DVec2], DVec2),
         normal_stiffness: f64,
     ) -> Option<PotentialForce> {
-        let field_a = Field::of(a, center_a, normal_stiffness);
-        let field_b = Field::of(b, center_b, normal_stiffness);
+        let fields = Fields::of([(a, center_a), (b, center_b)], normal_stiffness);
+        let (field_a, field_b) = (fields.field(0, a, center_a), fields.field(1, b, center_b));
         let mut sum = Resultant::default();
-        for k in 0..field_a.len {
-            for l in 0..field_b.len {
+        for k in 0..field_a.len() {
+            for l in 0..field_b.len() {
                 let Some(piece) = convex_overlap(&field_a.triangle(k), &field_b.triangle(l)) else {
                     continue;
                 };
@@ -289,6 +308,22 @@ mod tests {
             force: -f.force,
             ..f
         })
+    }
+
+    /// The resultant by [`between_bodies`], from the overlap as the narrow phase clips it.
+    fn by_wedges(
+        (a, center_a): (&[DVec2], DVec2),
+        (b, center_b): (&[DVec2], DVec2),
+        normal_stiffness: f64,
+    ) -> Option<PotentialForce> {
+        let mut clipper = OverlapScratch::default();
+        let (_, overlap) = clipper.convex_overlap_and_points(a, b)?;
+        let fields = Fields::of([(a, center_a), (b, center_b)], normal_stiffness);
+        between_bodies(
+            overlap,
+            fields.field(0, a, center_a),
+            fields.field(1, b, center_b),
+        )
     }
 
     /// A random convex polygon: `n` points in angular order on a circle of radius `size`
@@ -325,7 +360,7 @@ mod tests {
             let offset = DVec2::from_angle(case as f64) * (0.3 + 1.6 * (case % 10) as f64 / 10.0);
             let b = polygon(&mut seed, offset, size_b, m);
             let (ca, cb) = (area_centroid(&a).1, area_centroid(&b).1);
-            let fast = between_bodies((&a, ca), (&b, cb), 1e6);
+            let fast = by_wedges((&a, ca), (&b, cb), 1e6);
             let slow = by_triangles((&a, ca), (&b, cb), 1e6);
             match (fast, slow) {
                 (Some(f), Some(s)) => {

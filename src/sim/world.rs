@@ -7,10 +7,11 @@ use super::body::SubParticle;
 use super::bond::{Bond, BondLoad, BondStresses, BreakEvent, BreakMode};
 use super::broadphase::{Aabb, CandidatePairs};
 use super::cluster::Clusters;
-use super::contact::{Contact, ContactLaw, pair_key};
+use super::contact::{Contact, ContactLaw, PotentialPair, pair_key};
 use super::energy::EnergyLedger;
-use super::geometry::{OverlapScratch, convex_overlap, half_plane_overlap};
+use super::geometry::{OverlapScratch, half_plane_overlap};
 use super::integrate::{Damping, damped_velocity, damped_velocity_vec};
+use super::overlap_potential::{Field, Fields};
 use super::phase::{Phase, PhaseObserver};
 use super::stability::{StabilityWatch, StepError};
 use super::stiffness::{POWER_ITERATIONS, SpringSet, StabilityLimit};
@@ -55,6 +56,9 @@ struct Scratch {
     limit: Option<(u64, StabilityLimit)>,
     /// The highest mode of the last estimate, the warm start of the next.
     top_mode: Vec<f64>,
+    /// The bodies' potential fields this step, kept only for a law that reads them
+    /// ([`ContactLaw::needs_fields`]).
+    fields: Fields,
 }
 
 /// Steps between two estimates of the stability limit (contacts change little in that time).
@@ -584,6 +588,12 @@ impl World {
                 *bounds = Aabb::around(piece);
             },
         );
+        if self.params.contact.needs_fields() {
+            let polygons = pieces.iter().map(|(body, piece)| (&**piece, body.position));
+            scratch
+                .fields
+                .refill(polygons, self.params.contact.normal_stiffness);
+        }
         let candidates = scratch.candidates.get_or_insert_with(|| {
             let mean_radius =
                 self.bodies.iter().map(|b| b.radius).sum::<f64>() / self.bodies.len().max(1) as f64;
@@ -668,6 +678,28 @@ impl World {
         &s.vertices[s.vertex_start[index]..s.vertex_start[index + 1]]
     }
 
+    /// Body `index`'s potential field this step, if the law reads fields.
+    fn field_of(&self, index: usize) -> Option<Field<'_>> {
+        self.params.contact.needs_fields().then(|| {
+            self.scratch
+                .fields
+                .field(index, self.vertices_of(index), self.bodies[index].position)
+        })
+    }
+
+    /// What the law reads of the pair (i, j) whose overlap has the vertices `overlap`.
+    fn potential_pair<'a>(
+        &'a self,
+        (i, j): (usize, usize),
+        overlap: &'a [DVec2],
+    ) -> Option<PotentialPair<'a>> {
+        Some(PotentialPair {
+            overlap,
+            i: self.field_of(i)?,
+            j: self.field_of(j)?,
+        })
+    }
+
     /// Narrow phase over the candidate pairs: the new body–body contacts, each carrying its
     /// tangential force over from the previous step (matched by pair).
     fn detect_body_contacts(&self, dt: f64) -> Vec<Contact> {
@@ -693,12 +725,13 @@ impl World {
                 let previous_tangential = carried.of(pair_key(i, j))?;
                 let (vertices_i, vertices_j) =
                     (self.vertices_of(i_index), self.vertices_of(j_index));
-                let overlap = clipper.convex_overlap(vertices_i, vertices_j)?;
+                let (overlap, polygon) =
+                    clipper.convex_overlap_and_points(vertices_i, vertices_j)?;
                 let (bi, bj) = (&self.bodies[i_index], &self.bodies[j_index]);
                 let frame = law.frame_between_bodies(
                     &overlap,
-                    (vertices_i, bi.position),
-                    (vertices_j, bj.position),
+                    (bi.position, bj.position),
+                    self.potential_pair((i_index, j_index), polygon),
                 )?;
                 let relative = bj.point_velocity(frame.point) - bi.point_velocity(frame.point);
                 Some(Contact::from_frame(
@@ -743,7 +776,7 @@ impl World {
                     };
                     let Some(frame) = law.frame_with_wall(
                         &overlap,
-                        (vertices, body.position),
+                        (vertices, self.field_of(b)),
                         wall.point,
                         wall.normal,
                     ) else {
@@ -984,13 +1017,14 @@ impl World {
     /// current poses, J (0 if they do not overlap).
     fn ordinary_contact_energy(&self, bond: &Bond) -> f64 {
         let (i, j) = (bond.i as usize, bond.j as usize);
-        let (vertices_i, vertices_j) = (self.vertices_of(i), self.vertices_of(j));
-        convex_overlap(vertices_i, vertices_j)
-            .and_then(|overlap| {
+        let mut clipper = OverlapScratch::default();
+        clipper
+            .convex_overlap_and_points(self.vertices_of(i), self.vertices_of(j))
+            .and_then(|(overlap, polygon)| {
                 self.params.contact.frame_between_bodies(
                     &overlap,
-                    (vertices_i, self.bodies[i].position),
-                    (vertices_j, self.bodies[j].position),
+                    (self.bodies[i].position, self.bodies[j].position),
+                    self.potential_pair((i, j), polygon),
                 )
             })
             .map_or(0.0, |frame| frame.normal_energy)
