@@ -221,6 +221,7 @@ impl TaggedPolygon {
     }
 
     /// Area, centroid and the boundary-crossing chord of the finished overlap polygon.
+    #[inline(always)]
     fn overlap(&self) -> Option<Overlap> {
         overlap_of(&self.points[..self.len], &self.owners[..self.len])
     }
@@ -374,6 +375,7 @@ impl OverlapScratch {
     }
 
     /// [`Self::convex_overlap`] and the overlap's vertices (counter-clockwise).
+    #[inline(always)]
     pub fn convex_overlap_and_points<'a>(
         &'a mut self,
         subject: &'a [DVec2],

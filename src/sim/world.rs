@@ -679,6 +679,7 @@ impl World {
     }
 
     /// Body `index`'s potential field this step, if the law reads fields.
+    #[inline]
     fn field_of(&self, index: usize) -> Option<Field<'_>> {
         self.params.contact.needs_fields().then(|| {
             self.scratch
@@ -688,6 +689,7 @@ impl World {
     }
 
     /// What the law reads of the pair (i, j) whose overlap has the vertices `overlap`.
+    #[inline]
     fn potential_pair<'a>(
         &'a self,
         (i, j): (usize, usize),
