@@ -553,6 +553,36 @@ fn snapshot_error_banner() {
     snapshot(&mut harness, "error_banner");
 }
 
+/// A biaxial stage that cannot end (an unbalanced-force limit no sample reaches, and a time
+/// limit of 0.032 s: 100 steps of `paper-a-small`'s dt) stops the viewer's run at that limit
+/// with the banner that says why, naming the limit; the run is paused there.
+#[test]
+fn a_stalled_stage_stops_the_viewer_with_its_reason() {
+    let mut harness = viewer();
+    let (_, text) = crumble::scene::read("paper-a-small").unwrap();
+    let text = text.replace(
+        "[biaxial]\n",
+        "[biaxial]\nunbalanced_force_limit = 1e-12\nmax_stage_time = 0.032\n",
+    );
+    let session = Session::from_toml("a stalling paper-a-small", &text).unwrap();
+    harness
+        .state_mut()
+        .run_command(Command::Open(Box::new(Ok(session))));
+    harness.state_mut().step_n = 1_000_000;
+    harness.key_press(egui::Key::N);
+    run_until(&mut harness, "the stall banner", |app| {
+        matches!(app.session.banner, Some(Banner::Stopped(_)))
+    });
+    run_until(&mut harness, "the run to pause", |app| {
+        app.status().mode == RunMode::Paused
+    });
+    let app = harness.state();
+    let message = app.session.banner.as_ref().unwrap().message();
+    assert!(message.contains("biaxial.max_stage_time"), "{message}");
+    assert!(message.contains("compaction has lasted"), "{message}");
+    assert_eq!(app.simulation().world.step_count(), 100);
+}
+
 /// A fresh folder under the system's temporary folder for test `name`.
 fn scratch_folder(name: &str) -> std::path::PathBuf {
     let folder = std::env::temp_dir().join(format!("crumble-ui-{name}-{}", std::process::id()));
