@@ -534,12 +534,7 @@ fn snapshot_error_banner() {
     harness.state_mut().run_simulation(simulation);
     harness.state_mut().step_n = 1_000_000;
     harness.key_press(egui::Key::N);
-    run_until(&mut harness, "the instability banner", |app| {
-        matches!(app.session.banner, Some(Banner::Stopped(_)))
-    });
-    run_until(&mut harness, "the run to pause", |app| {
-        app.status().mode == RunMode::Paused
-    });
+    run_until_stopped(&mut harness);
     let app = harness.state();
     assert!(app.simulation().world.step_count() < 1_000_000);
     assert!(
@@ -570,17 +565,22 @@ fn a_stalled_stage_stops_the_viewer_with_its_reason() {
         .run_command(Command::Open(Box::new(Ok(session))));
     harness.state_mut().step_n = 1_000_000;
     harness.key_press(egui::Key::N);
-    run_until(&mut harness, "the stall banner", |app| {
-        matches!(app.session.banner, Some(Banner::Stopped(_)))
-    });
-    run_until(&mut harness, "the run to pause", |app| {
-        app.status().mode == RunMode::Paused
-    });
+    run_until_stopped(&mut harness);
     let app = harness.state();
     let message = app.session.banner.as_ref().unwrap().message();
     assert!(message.contains("biaxial.max_stage_time"), "{message}");
     assert!(message.contains("compaction has lasted"), "{message}");
     assert_eq!(app.simulation().world.step_count(), 100);
+}
+
+/// Runs the viewer until its run has stopped with the banner that says why, and paused.
+fn run_until_stopped(harness: &mut Harness<'_, CrumbleApp>) {
+    run_until(harness, "the banner of a stopped run", |app| {
+        matches!(app.session.banner, Some(Banner::Stopped(_)))
+    });
+    run_until(harness, "the run to pause", |app| {
+        app.status().mode == RunMode::Paused
+    });
 }
 
 /// A fresh folder under the system's temporary folder for test `name`.
