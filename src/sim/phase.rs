@@ -50,6 +50,16 @@ impl Phase {
         self as usize
     }
 
+    /// Whether the phase runs on one thread whatever the pool: the protocol and the history
+    /// rows (outside the step), and the force sums and the energy ledger, whose order of
+    /// summation must not depend on the thread count.
+    pub fn is_serial(self) -> bool {
+        matches!(
+            self,
+            Phase::Protocol | Phase::Forces | Phase::Energy | Phase::Analysis
+        )
+    }
+
     /// What the phase does, for a report.
     pub fn description(self) -> &'static str {
         match self {

@@ -54,7 +54,8 @@ impl PhaseClock {
 /// [`thread_counts`] (each from a copy of the same state), as a Markdown table: µs per step on
 /// each, the share of the total on one thread and, with more than one, the speed-up of the
 /// last thread count over one thread, phase by phase (which phases the threads share, which
-/// stay serial). `step` takes one step, telling the clock as each phase ends.
+/// stay serial); then the bounds it sets ([`bounds`]). `step` takes one step, telling the
+/// clock as each phase ends.
 pub fn breakdown<S: Clone + Send>(
     state: &S,
     steps: u64,
@@ -73,7 +74,45 @@ pub fn breakdown<S: Clone + Send>(
         })??;
         clocks.push((threads, clock));
     }
-    Ok(table(&clocks, steps))
+    Ok(table(&clocks, steps) + &bounds(&clocks, steps))
+}
+
+/// What the one-thread column bounds: the most a faster broad phase could save (the whole
+/// phase), and the speed-up that the phases kept on one thread ([`Phase::is_serial`]) allow
+/// the last thread count by Amdahl's law, every other phase shared perfectly.
+fn bounds(clocks: &[(usize, PhaseClock)], steps: u64) -> String {
+    let Some((_, first)) = clocks.first() else {
+        return String::new();
+    };
+    let total = first.total_micros_per_step(steps);
+    if total <= 0.0 {
+        return String::new();
+    }
+    let share = |phase: Phase| first.micros_per_step(phase, steps) / total;
+    let mut text = format!(
+        "\nAt most, from the one-thread column: a faster broad phase would save its {:.1} % of \
+         the step",
+        100.0 * share(Phase::BroadPhase)
+    );
+    if let Some(&(threads, _)) = clocks.last().filter(|_| clocks.len() > 1) {
+        let serial: Vec<Phase> = Phase::ALL
+            .into_iter()
+            .filter(|&p| p.is_serial() && share(p) > 0.0)
+            .collect();
+        let serial_share: f64 = serial.iter().map(|&p| share(p)).sum();
+        let names: Vec<&str> = serial.iter().map(|p| p.description()).collect();
+        let cap = 1.0 / (serial_share + (1.0 - serial_share) / threads as f64);
+        let _ = write!(
+            text,
+            "; the phases kept on one thread whatever the pool ({}: {:.1} % of the step) \
+             allow {threads} threads at most {cap:.2}× one thread's speed (Amdahl's law, every \
+             other phase shared perfectly)",
+            names.join(", "),
+            100.0 * serial_share
+        );
+    }
+    text.push_str(".\n");
+    text
 }
 
 /// The table of [`breakdown`] from its clocks, one per thread count (the first on one thread).
@@ -142,4 +181,41 @@ fn table(clocks: &[(usize, PhaseClock)], steps: u64) -> String {
     }
     text.push('\n');
     text
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A clock that spent `micros` µs in each phase given, over one step.
+    fn clock(micros: &[(Phase, u64)]) -> PhaseClock {
+        let mut clock = PhaseClock::default();
+        for &(phase, us) in micros {
+            clock.totals[phase.index()] = Duration::from_micros(us);
+        }
+        clock
+    }
+
+    /// The bounds are read off the one-thread column: a broad phase of 10 µs in a 100 µs step
+    /// is 10 %, and serial phases of 20 µs (force sums 15, energy 5) cap two threads at
+    /// 1/(0.2 + 0.8/2) = 1.67×; with one thread count there is no cap to give.
+    #[test]
+    fn bounds_follow_amdahl_on_the_serial_share() {
+        let one = clock(&[
+            (Phase::BroadPhase, 10),
+            (Phase::NarrowPhase, 70),
+            (Phase::Forces, 15),
+            (Phase::Energy, 5),
+        ]);
+        let two = clock(&[(Phase::NarrowPhase, 40)]);
+        let text = bounds(&[(1, one), (2, two)], 1);
+        assert!(text.contains("its 10.0 % of the step"), "{text}");
+        assert!(
+            text.contains("(force and moment sums, energy ledger: 20.0 % of the step)"),
+            "{text}"
+        );
+        assert!(text.contains("at most 1.67×"), "{text}");
+        let alone = bounds(&[(1, clock(&[(Phase::BroadPhase, 10)]))], 1);
+        assert!(!alone.contains("Amdahl"), "{alone}");
+    }
 }
