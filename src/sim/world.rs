@@ -56,6 +56,8 @@ struct Scratch {
     limit: Option<(u64, StabilityLimit)>,
     /// The highest mode of the last estimate, the warm start of the next.
     top_mode: Vec<f64>,
+    /// Each contact's force on j and its moments about j's and i's centroids, this step.
+    contact_loads: Vec<(DVec2, f64, f64)>,
     /// The bodies' potential fields this step, kept only for a law that reads them
     /// ([`ContactLaw::needs_fields`]).
     fields: Fields,
@@ -888,13 +890,25 @@ impl World {
             scratch.forces.push(body.applied_force);
             scratch.torques.push(body.applied_torque);
         }
-        for c in contacts {
-            let (i, j) = (c.i as usize, c.j as usize);
+        // Each contact's force on j and its moments about the two centroids, on all threads;
+        // then summed here in the contacts' order, so that no sum depends on the thread count.
+        let bodies = &self.bodies;
+        scratch
+            .contact_loads
+            .resize(contacts.len(), (DVec2::ZERO, 0.0, 0.0));
+        for_each_indexed(&mut scratch.contact_loads, PAIR_CHUNK, |k, load| {
+            let c = &contacts[k];
             let force = c.force();
+            let on_j = (c.point - bodies[c.j as usize].position).perp_dot(force);
+            let on_i = (c.point - bodies[c.i as usize].position).perp_dot(force);
+            *load = (force, on_j, on_i);
+        });
+        for (c, &(force, on_j, on_i)) in contacts.iter().zip(&scratch.contact_loads) {
+            let (i, j) = (c.i as usize, c.j as usize);
             scratch.forces[j] += force;
             scratch.forces[i] -= force;
-            scratch.torques[j] += (c.point - self.bodies[j].position).perp_dot(force);
-            scratch.torques[i] -= (c.point - self.bodies[i].position).perp_dot(force);
+            scratch.torques[j] += on_j;
+            scratch.torques[i] -= on_i;
         }
         // A bond whose glue fails this step carries no glue force in it (a parallel bond's
         // contact part still acts; a bond-only bond carries nothing).
