@@ -139,7 +139,7 @@ impl fmt::Display for StageStall {
                 100.0 * self.imbalance_share
             )?;
         }
-        if !settled && hot.is_some() && made {
+        if !settled && made {
             write!(
                 f,
                 ": a contact law that is not conservative feeds a vibration the damping does \
@@ -193,11 +193,12 @@ mod tests {
         assert_eq!(HotBody::of(world), None);
     }
 
-    /// The message blames a non-conservative law only when all three signs are there: the
-    /// sample is not in equilibrium, one body holds a large share of the kinetic energy, and
-    /// the ledger holds more energy than went in; otherwise it names the criteria to relax.
+    /// The message blames a non-conservative law only when both signs are there: the sample is
+    /// not in equilibrium and the ledger holds more energy than went in; otherwise it names the
+    /// criteria to relax. A body holding a large share of the kinetic energy is named whether
+    /// or not the law is blamed.
     #[test]
-    fn the_message_blames_the_law_only_on_all_three_signs() {
+    fn the_message_blames_the_law_only_on_both_signs() {
         let vibrating = StageStall {
             stage: Stage::Compaction,
             steps: 1000,
@@ -237,13 +238,16 @@ mod tests {
             stress_error: 0.05,
             ..vibrating.clone()
         };
-        for stall in [&balanced, &spread, &settled] {
+        assert!(blames(&spread), "{spread}");
+        assert!(!spread.to_string().contains("Body 7"), "{spread}");
+        for stall in [&balanced, &settled] {
             assert!(!blames(stall), "{stall}");
             assert!(
                 stall.to_string().contains("unbalanced_force_limit"),
                 "{stall}"
             );
         }
+        assert!(balanced.to_string().contains("Body 7"), "{balanced}");
         assert!(settled.to_string().contains("off by 5.00 %"), "{settled}");
     }
 }
