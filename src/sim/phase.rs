@@ -50,9 +50,10 @@ impl Phase {
         self as usize
     }
 
-    /// Whether the phase runs on one thread whatever the pool: the protocol and the history
-    /// rows (outside the step), and the force sums and the energy ledger, whose order of
-    /// summation must not depend on the thread count.
+    /// Whether the phase runs on one thread whatever the pool, wholly or in its sums: the
+    /// protocol and the history rows (outside the step), the energy ledger, and the force sums
+    /// (each contact's force and moments are computed on all threads, their additions on one),
+    /// whose order of summation must not depend on the thread count.
     pub fn is_serial(self) -> bool {
         matches!(
             self,

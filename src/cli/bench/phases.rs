@@ -104,9 +104,9 @@ fn bounds(clocks: &[(usize, PhaseClock)], steps: u64) -> String {
         let cap = 1.0 / (serial_share + (1.0 - serial_share) / threads as f64);
         let _ = write!(
             text,
-            "; the phases kept on one thread whatever the pool ({}: {:.1} % of the step) \
-             allow {threads} threads at most {cap:.2}× one thread's speed (Amdahl's law, every \
-             other phase shared perfectly)",
+            "; the phases kept on one thread whatever the pool, wholly or in their sums ({}: \
+             {:.1} % of the step), allow {threads} threads at most {cap:.2}× one thread's speed \
+             (Amdahl's law, every other phase shared perfectly, those not at all)",
             names.join(", "),
             100.0 * serial_share
         );

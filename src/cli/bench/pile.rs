@@ -76,8 +76,10 @@ pub fn run(options: &PileOptions, report: Option<&Path>) -> Result<(), String> {
              waking the other thread (`sim::threads`): the narrow phase, the broad phase's \
              pair search and the bonds from {} pairs, boxes or bonds, the bodies' world vertices and boxes from {} \
              bodies, the wall contacts, the velocities and the pose update from {} bodies, the \
-             stability checks from {} contacts or bodies; the force sums (kept serial so that the result does not depend on the thread count) \
-             and the energy ledger stay serial. \
+             stability checks from {} contacts or bodies, and each contact's force and moments before \
+             they are summed from {} contacts; the sums themselves (kept in the contacts' order so \
+             that the result does not depend on the thread count) and the energy ledger stay \
+             serial. \
              The cost of the narrow phase per pair is measured in `docs/narrow-phase.md` \
              (`cargo run --release --features parry-comparison --example overlap_vs_parry`).\n\n\
              ### Where a step's time goes (the same {} steps again on each thread count)\n\n{breakdown}\n\
@@ -97,6 +99,7 @@ pub fn run(options: &PileOptions, report: Option<&Path>) -> Result<(), String> {
             2 * crate::sim::threads::GEOMETRY_CHUNK,
             2 * crate::sim::threads::BODY_CHUNK,
             2 * crate::sim::threads::SEARCH_CHUNK,
+            2 * crate::sim::threads::PAIR_CHUNK,
             options.steps,
             machine_line(),
         );
