@@ -307,10 +307,9 @@ impl Biaxial {
     pub fn stall(&self, world: &World) -> Option<StageStall> {
         let steps = self.criteria_stage_steps(world)?;
         let target = self.spec.confining_stress;
-        let w = self.walls;
-        let stress_error = [w.bottom, w.top, w.left, w.right]
-            .iter()
-            .map(|&k| (world.wall_stress(k) - target).abs() / target)
+        let stress_error = self
+            .stress_misses(world)
+            .map(|miss| miss / target)
             .fold(0.0, f64::max);
         let ledger = world.energy();
         Some(StageStall {
@@ -352,10 +351,17 @@ impl Biaxial {
     /// Every wall's stress within `stress_tolerance` of σ₃.
     pub fn stresses_on_target(&self, world: &World) -> bool {
         let target = self.spec.confining_stress;
+        self.stress_misses(world)
+            .all(|miss| miss <= self.spec.stress_tolerance * target)
+    }
+
+    /// |σ_wall − σ₃| of each of the four walls, Pa.
+    fn stress_misses<'a>(&self, world: &'a World) -> impl Iterator<Item = f64> + 'a {
+        let target = self.spec.confining_stress;
         let w = self.walls;
         [w.bottom, w.top, w.left, w.right]
-            .iter()
-            .all(|&k| (world.wall_stress(k) - target).abs() <= self.spec.stress_tolerance * target)
+            .into_iter()
+            .map(move |k| (world.wall_stress(k) - target).abs())
     }
 
     /// The unbalanced-force ratio below its limit.
