@@ -44,6 +44,8 @@ struct Scratch {
     vertex_start: Vec<usize>,
     boxes: Vec<Aabb>,
     radii: Vec<f64>,
+    /// The bodies' centroids this step, packed (the force sums' moment arms read them).
+    positions: Vec<DVec2>,
     candidates: Option<CandidatePairs>,
     forces: Vec<DVec2>,
     torques: Vec<f64>,
@@ -56,8 +58,8 @@ struct Scratch {
     limit: Option<(u64, StabilityLimit)>,
     /// The highest mode of the last estimate, the warm start of the next.
     top_mode: Vec<f64>,
-    /// Each contact's force on j and its moments about j's and i's centroids, this step.
-    contact_loads: Vec<(DVec2, f64, f64)>,
+    /// Each contact's load this step, in the contacts' order.
+    contact_loads: Vec<ContactLoad>,
     /// The bodies' potential fields this step, kept only for a law that reads them
     /// ([`ContactLaw::needs_fields`]).
     fields: Fields,
@@ -67,6 +69,18 @@ struct Scratch {
 pub const LIMIT_REFRESH_STEPS: u64 = 50;
 /// Power iterations of an estimate that starts from the last one's mode.
 const WARM_POWER_ITERATIONS: usize = 5;
+
+/// What one contact adds to its two bodies' sums: the force on j (−force on i) and the
+/// moments of that force about j's and i's centroids. It names its bodies, so that the sums
+/// read these and not the larger contacts.
+#[derive(Clone, Copy, Debug, Default)]
+struct ContactLoad {
+    i: u32,
+    j: u32,
+    force: DVec2,
+    moment_on_j: f64,
+    moment_on_i: f64,
+}
 
 /// A bond's load this step and whether it breaks under it.
 struct BondResponse {
@@ -558,11 +572,13 @@ impl World {
         let scratch = &mut self.scratch;
         scratch.vertex_start.clear();
         scratch.radii.clear();
+        scratch.positions.clear();
         let mut total = 0;
         for body in &self.bodies {
             scratch.vertex_start.push(total);
             total += body.local_vertices.len();
             scratch.radii.push(body.radius);
+            scratch.positions.push(body.position);
         }
         scratch.vertex_start.push(total);
         scratch.vertices.resize(total, DVec2::ZERO);
@@ -815,8 +831,9 @@ impl World {
         contacts: &[Contact],
         wall_contacts: &[Contact],
     ) -> Result<(), StepError> {
+        let radii = &self.scratch.radii;
         let into_wall = first_in_order(wall_contacts, |c| {
-            let radius = self.bodies[c.i as usize].radius;
+            let radius = radii[c.i as usize];
             (c.depth > 0.5 * radius).then(|| StepError::WallOverlap {
                 step: self.step,
                 body: c.i as usize,
@@ -828,9 +845,7 @@ impl World {
         });
         let between_bodies = || {
             first_in_order(contacts, |c| {
-                let smaller = self.bodies[c.i as usize]
-                    .radius
-                    .min(self.bodies[c.j as usize].radius);
+                let smaller = radii[c.i as usize].min(radii[c.j as usize]);
                 (c.depth > 0.5 * smaller).then(|| StepError::ExcessiveOverlap {
                     step: self.step,
                     body_i: c.i as usize,
@@ -892,23 +907,27 @@ impl World {
         }
         // Each contact's force on j and its moments about the two centroids, on all threads;
         // then summed here in the contacts' order, so that no sum depends on the thread count.
-        let bodies = &self.bodies;
+        let positions = &scratch.positions;
         scratch
             .contact_loads
-            .resize(contacts.len(), (DVec2::ZERO, 0.0, 0.0));
+            .resize(contacts.len(), ContactLoad::default());
         for_each_indexed(&mut scratch.contact_loads, PAIR_CHUNK, |k, load| {
             let c = &contacts[k];
             let force = c.force();
-            let on_j = (c.point - bodies[c.j as usize].position).perp_dot(force);
-            let on_i = (c.point - bodies[c.i as usize].position).perp_dot(force);
-            *load = (force, on_j, on_i);
+            *load = ContactLoad {
+                i: c.i,
+                j: c.j,
+                force,
+                moment_on_j: (c.point - positions[c.j as usize]).perp_dot(force),
+                moment_on_i: (c.point - positions[c.i as usize]).perp_dot(force),
+            };
         });
-        for (c, &(force, on_j, on_i)) in contacts.iter().zip(&scratch.contact_loads) {
-            let (i, j) = (c.i as usize, c.j as usize);
-            scratch.forces[j] += force;
-            scratch.forces[i] -= force;
-            scratch.torques[j] += on_j;
-            scratch.torques[i] -= on_i;
+        for load in &scratch.contact_loads {
+            let (i, j) = (load.i as usize, load.j as usize);
+            scratch.forces[j] += load.force;
+            scratch.forces[i] -= load.force;
+            scratch.torques[j] += load.moment_on_j;
+            scratch.torques[i] -= load.moment_on_i;
         }
         // A bond whose glue fails this step carries no glue force in it (a parallel bond's
         // contact part still acts; a bond-only bond carries nothing).

@@ -63,18 +63,103 @@ pub fn breakdown<S: Clone + Send>(
 ) -> Result<String, String> {
     let mut clocks = Vec::new();
     for threads in thread_counts() {
-        let mut each = state.clone();
-        let clock = on_threads(threads, || -> Result<PhaseClock, String> {
-            let mut clock = PhaseClock::default();
-            for _ in 0..steps {
-                clock.start_step();
-                step(&mut each, &mut clock)?;
-            }
-            Ok(clock)
-        })??;
-        clocks.push((threads, clock));
+        clocks.push((threads, clock_on(threads, state, steps, &step)?));
     }
     Ok(table(&clocks, steps) + &bounds(&clocks, steps))
+}
+
+/// The phases of `steps` steps of a copy of `state` on `threads` threads.
+pub fn clock_on<S: Clone + Send>(
+    threads: usize,
+    state: &S,
+    steps: u64,
+    step: &(impl Fn(&mut S, &mut PhaseClock) -> Result<(), String> + Sync),
+) -> Result<PhaseClock, String> {
+    let mut each = state.clone();
+    on_threads(threads, || -> Result<PhaseClock, String> {
+        let mut clock = PhaseClock::default();
+        for _ in 0..steps {
+            clock.start_step();
+            step(&mut each, &mut clock)?;
+        }
+        Ok(clock)
+    })?
+}
+
+/// One size's phases on one thread, for [`growth`]: its clock, the steps it timed and the
+/// bodies it has.
+pub struct SizedClock {
+    /// Sub-particles in the world timed.
+    pub bodies: usize,
+    /// Steps timed.
+    pub steps: u64,
+    /// The phases of those steps.
+    pub clock: PhaseClock,
+}
+
+impl SizedClock {
+    fn micros_per_body_step(&self, phase: Phase) -> f64 {
+        self.clock.micros_per_step(phase, self.steps) / self.bodies.max(1) as f64
+    }
+}
+
+/// How each phase's cost per body-step grows from a small world to a large one (both on one
+/// thread), as a Markdown table: µs per body-step at each size, their ratio, and the phase's
+/// share of the growth of the whole step's cost per body-step; then the phases that make
+/// most of that growth. O(N) is a ratio of 1 in every row.
+pub fn growth(small: &SizedClock, large: &SizedClock) -> String {
+    let per_body = |sized: &SizedClock| -> f64 {
+        Phase::ALL
+            .iter()
+            .map(|&phase| sized.micros_per_body_step(phase))
+            .sum()
+    };
+    let excess = per_body(large) - per_body(small);
+    let mut text = format!(
+        "| phase | µs per body-step at {} | at {} | ratio | share of the growth |\n\
+         |---|---:|---:|---:|---:|\n",
+        small.bodies, large.bodies
+    );
+    let mut shares = Vec::new();
+    for phase in Phase::ALL {
+        let (at_small, at_large) = (
+            small.micros_per_body_step(phase),
+            large.micros_per_body_step(phase),
+        );
+        if at_small == 0.0 && at_large == 0.0 {
+            continue;
+        }
+        let share = (at_large - at_small) / excess;
+        let ratio = if at_small > 0.0 {
+            format!("{:.2}×", at_large / at_small)
+        } else {
+            String::new()
+        };
+        let _ = writeln!(
+            text,
+            "| {} | {at_small:.4} | {at_large:.4} | {ratio} | {:.0} % |",
+            phase.description(),
+            100.0 * share
+        );
+        shares.push((share, phase));
+    }
+    let _ = writeln!(
+        text,
+        "| **total** | **{:.4}** | **{:.4}** | **{:.2}×** | 100 % |",
+        per_body(small),
+        per_body(large),
+        per_body(large) / per_body(small).max(f64::MIN_POSITIVE)
+    );
+    if excess > 0.0 {
+        shares.sort_by(|a, b| b.0.total_cmp(&a.0));
+        let named: Vec<String> = shares
+            .iter()
+            .take(3)
+            .map(|(share, phase)| format!("{} ({:.0} %)", phase.description(), 100.0 * share))
+            .collect();
+        let _ = writeln!(text, "\nThe phases that grow most: {}.", named.join(", "));
+    }
+    text
 }
 
 /// What the one-thread column bounds: the most a faster broad phase could save (the whole
@@ -217,5 +302,33 @@ mod tests {
         assert!(text.contains("at most 1.67×"), "{text}");
         let alone = bounds(&[(1, clock(&[(Phase::BroadPhase, 10)]))], 1);
         assert!(!alone.contains("Amdahl"), "{alone}");
+    }
+
+    /// Per body-step, a narrow phase of 100 µs over 100 bodies (1 µs) that takes 3000 µs over
+    /// 1000 bodies (3 µs) grows 3×, and with a broad phase going from 0.5 to 1 µs per
+    /// body-step it makes 2/2.5 = 80 % of the growth of the whole step (1.5 → 4 µs, 2.67×).
+    #[test]
+    fn growth_shares_the_excess_per_body_step() {
+        let small = SizedClock {
+            bodies: 100,
+            steps: 1,
+            clock: clock(&[(Phase::NarrowPhase, 100), (Phase::BroadPhase, 50)]),
+        };
+        let large = SizedClock {
+            bodies: 1000,
+            steps: 1,
+            clock: clock(&[(Phase::NarrowPhase, 3000), (Phase::BroadPhase, 1000)]),
+        };
+        let text = growth(&small, &large);
+        assert!(
+            text.contains("| narrow phase (body–body contacts) | 1.0000 | 3.0000 | 3.00× | 80 % |"),
+            "{text}"
+        );
+        assert!(text.contains("| 2.00× | 20 % |"), "{text}");
+        assert!(text.contains("**2.67×**"), "{text}");
+        assert!(
+            text.contains("grow most: narrow phase (body–body contacts) (80 %), vertices"),
+            "{text}"
+        );
     }
 }

@@ -13,6 +13,7 @@ use std::path::Path;
 
 use glam::DVec2;
 
+use super::phases::{PhaseClock, SizedClock};
 use super::{
     ROUNDS, fastest_rounds, feature_flags, machine_line, phases, thread_counts, time_steps,
     write_report,
@@ -64,6 +65,11 @@ impl Row {
     }
 }
 
+/// One observed step of a world, for the phase clocks.
+fn observed_step(world: &mut World, clock: &mut PhaseClock) -> Result<(), String> {
+    world.step_observed(clock).map_err(|e| e.to_string())
+}
+
 /// Times each size in `sizes` on each thread count, about `body_steps` body-steps each.
 pub fn run(sizes: &[usize], body_steps: u64, report: Option<&Path>) -> Result<(), String> {
     if sizes.is_empty() || sizes.contains(&0) {
@@ -76,13 +82,20 @@ pub fn run(sizes: &[usize], body_steps: u64, report: Option<&Path>) -> Result<()
         .copied()
         .min_by_key(|&bodies| bodies.abs_diff(BREAKDOWN_BODIES));
     let mut breakdown = String::new();
-    for &bodies in sizes {
+    // The phases on one thread at the first and the last size, for the table of their growth.
+    let mut ends: Vec<SizedClock> = Vec::new();
+    for (k, &bodies) in sizes.iter().enumerate() {
         let world = dense_packing(bodies)?;
         let steps = (body_steps / bodies as u64).max(MIN_STEPS);
+        if sizes.len() > 1 && (k == 0 || k + 1 == sizes.len()) {
+            ends.push(SizedClock {
+                bodies: world.bodies().len(),
+                steps,
+                clock: phases::clock_on(1, &world, steps, &observed_step)?,
+            });
+        }
         if Some(bodies) == broken_down && breakdown.is_empty() {
-            let table = phases::breakdown(&world, steps, |world, clock| {
-                world.step_observed(clock).map_err(|e| e.to_string())
-            })?;
+            let table = phases::breakdown(&world, steps, observed_step)?;
             println!("{table}");
             breakdown = format!(
                 "\n## Where a step's time goes at {} sub-particles (the same {steps} steps again on each thread count)\n\n{table}",
@@ -123,6 +136,17 @@ pub fn run(sizes: &[usize], body_steps: u64, report: Option<&Path>) -> Result<()
     }
     let text = summary(&rows, &ceilings);
     println!("{text}");
+    let growth = match ends.as_slice() {
+        [small, large] => {
+            let table = phases::growth(small, large);
+            println!("{table}");
+            format!(
+                "\n## How each phase's cost per body-step grows from {} to {} sub-particles (one thread, the same steps as above)\n\n{table}",
+                small.bodies, large.bodies
+            )
+        }
+        _ => String::new(),
+    };
     if let Some(path) = report {
         let sizes_arg: Vec<String> = sizes.iter().map(usize::to_string).collect();
         let report_text = format!(
@@ -136,7 +160,7 @@ pub fn run(sizes: &[usize], body_steps: u64, report: Option<&Path>) -> Result<()
              body-steps are timed at each size and thread count, from the same state, in {ROUNDS} \
              rounds with the thread counts taking turns (the fastest round of each is shown); \
              and, to tell the machine's share of a two-thread speed-up from the engine's, two \
-             copies of each size at once, one thread each (also the fastest of {ROUNDS}).\n\n{}\n{}{breakdown}\n{}",
+             copies of each size at once, one thread each (also the fastest of {ROUNDS}).\n\n{}\n{}{breakdown}{growth}\n{}",
             feature_flags(),
             sizes_arg.join(","),
             path.display(),
