@@ -632,6 +632,13 @@ fn bench_scale_reports_each_size_and_thread_count_with_identical_states() {
         text.contains("| 64 | 1 |") && text.contains("| 400 | 1 |"),
         "{text}"
     );
+    // The growth of each phase per body-step from the first size to the last, with the
+    // phases that make most of it named.
+    assert!(
+        text.contains("grows from 64 to 400 sub-particles")
+            && (text.contains("grow most: ") || text.contains("nothing grows to share")),
+        "{text}"
+    );
     if cfg!(feature = "parallel") {
         assert_eq!(text.matches("bit-identical").count(), 2, "{text}");
         assert!(!text.contains("DIFFERENT"), "{text}");
@@ -663,6 +670,35 @@ fn bench_paper_breaks_a_shear_step_into_its_phases() {
         "{text}"
     );
     assert_eq!(text.matches("| **total** |").count(), 2, "{text}");
+    // A fidelity preset replaces the scene's time step (paper-a-small's own is 0.365 × the
+    // a-priori dt_crit, draft's 0.6 ×), and the report says which preset it timed.
+    let draft_report = dir.join("paper-draft.md");
+    let out = crumble(&[
+        "bench",
+        "paper",
+        "--scene",
+        "paper-a-small",
+        "--steps",
+        "20",
+        "--fidelity",
+        "draft",
+        "--report",
+        draft_report.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let draft = std::fs::read_to_string(&draft_report).expect("report");
+    assert!(draft.contains("--fidelity draft --report"), "{draft}");
+    assert!(draft.contains("at fidelity `draft` (dt = 0.6 ×"), "{draft}");
+    let time_step = |report: &str| -> f64 {
+        let after = report.split(", dt = ").nth(1).expect("a time step");
+        after[..after.find(' ').unwrap()].parse().expect("a number")
+    };
+    let ratio = time_step(&draft) / time_step(&text);
+    assert!((ratio - 0.6 / 0.365).abs() < 0.01, "dt ratio {ratio}");
     let pile = crumble(&["bench", "paper", "--scene", "pile", "--steps", "5"]);
     assert!(
         !pile.status.success(),

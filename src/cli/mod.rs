@@ -329,6 +329,9 @@ pub enum BenchCommand {
         /// compare the cost per contact-step.
         #[arg(long)]
         against_pile: bool,
+        /// A fidelity preset (draft, balanced, accurate) for the scene, as `run --fidelity`.
+        #[arg(long)]
+        fidelity: Option<String>,
         /// Also write the figures as Markdown to this file (e.g. docs/benchmark-paper-b.md).
         #[arg(long)]
         report: Option<PathBuf>,
@@ -369,6 +372,7 @@ fn bench_run(which: BenchCommand) -> Result<(), String> {
             steps,
             whole,
             against_pile,
+            fidelity,
             report,
         } => bench::paper::run(
             &bench::paper::PaperOptions {
@@ -376,6 +380,7 @@ fn bench_run(which: BenchCommand) -> Result<(), String> {
                 steps,
                 whole,
                 against_pile,
+                fidelity,
             },
             report.as_deref(),
         ),

@@ -8,6 +8,7 @@ use std::time::Instant;
 
 use super::phases;
 use super::{feature_flags, machine_line, on_threads, thread_counts, write_report};
+use crate::cli::run::{fidelity_set, load_with_overrides};
 use crate::protocol::Stage;
 use crate::simulation::Simulation;
 
@@ -22,11 +23,23 @@ pub struct PaperOptions {
     /// Whether to time, in the same run, a settled pile of as many bodies (the engine alone:
     /// no protocol, no analysis, no bonds) against the scene's shear steps, per contact.
     pub against_pile: bool,
+    /// A fidelity preset applied to the scene (`--fidelity`), or `None` for the scene's own
+    /// time step and strain rate.
+    pub fidelity: Option<String>,
 }
 
 /// Runs the scene to the start of shear, times the shear steps, and reports.
 pub fn run(options: &PaperOptions, report: Option<&Path>) -> Result<(), String> {
-    let scene = crate::scene::load(&options.scene).map_err(|e| e.to_string())?;
+    let scene = load_with_overrides(&options.scene, &fidelity_set(options.fidelity.clone()))?;
+    // The preset as the scene resolved it (its time step and strain rate), for the report.
+    let preset = scene.spec.fidelity.map_or(String::new(), |fidelity| {
+        format!(
+            " at fidelity `{}` (dt = {} × the a-priori dt_crit, the strain rate × {})",
+            fidelity.name(),
+            fidelity.dt_fraction(),
+            fidelity.strain_rate_factor()
+        )
+    });
     if scene.biaxial.is_none() {
         return Err(format!(
             "{}: `bench paper` needs a scene with a biaxial test ([biaxial])",
@@ -98,11 +111,11 @@ pub fn run(options: &PaperOptions, report: Option<&Path>) -> Result<(), String> 
     };
     if let Some(path) = report {
         let text = format!(
-            "# Benchmark: {name}\n\n\
-             Written by `cargo run --release{} -- bench paper --scene {name} --steps {}{}{} \
+            "# Benchmark: {name}{preset}\n\n\
+             Written by `cargo run --release{} -- bench paper --scene {name} --steps {}{}{}{} \
              --report {}`.\n\n\
              ## Shear\n\n\
-             `{name}` run through compaction and confinement to the start of shear ({} steps, \
+             `{name}`{preset} run through compaction and confinement to the start of shear ({} steps, \
              {:.1} s on the default thread count): {state}. Then {} shear steps timed from that \
              state on each thread count, each step with the protocol's wall controls and a \
              history row every {} steps, as `crumble run` takes them.\n\n{lines}\n\
@@ -118,6 +131,10 @@ pub fn run(options: &PaperOptions, report: Option<&Path>) -> Result<(), String> 
             } else {
                 ""
             },
+            options
+                .fidelity
+                .as_ref()
+                .map_or(String::new(), |name| format!(" --fidelity {name}")),
             path.display(),
             to_shear.0,
             to_shear.1,

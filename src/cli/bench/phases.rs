@@ -135,22 +135,33 @@ pub fn growth(small: &SizedClock, large: &SizedClock) -> String {
         } else {
             String::new()
         };
+        let share_text = if excess > 0.0 {
+            format!("{:.0} %", 100.0 * share)
+        } else {
+            String::new()
+        };
         let _ = writeln!(
             text,
-            "| {} | {at_small:.4} | {at_large:.4} | {ratio} | {:.0} % |",
+            "| {} | {at_small:.4} | {at_large:.4} | {ratio} | {share_text} |",
             phase.description(),
-            100.0 * share
         );
         shares.push((share, phase));
     }
     let _ = writeln!(
         text,
-        "| **total** | **{:.4}** | **{:.4}** | **{:.2}×** | 100 % |",
+        "| **total** | **{:.4}** | **{:.4}** | **{:.2}×** | {} |",
         per_body(small),
         per_body(large),
-        per_body(large) / per_body(small).max(f64::MIN_POSITIVE)
+        per_body(large) / per_body(small).max(f64::MIN_POSITIVE),
+        if excess > 0.0 { "100 %" } else { "" }
     );
-    if excess > 0.0 {
+    if excess <= 0.0 {
+        let _ = writeln!(
+            text,
+            "\nThe step costs no more per body-step at {} than at {}: nothing grows to share.",
+            large.bodies, small.bodies
+        );
+    } else {
         shares.sort_by(|a, b| b.0.total_cmp(&a.0));
         let named: Vec<String> = shares
             .iter()
@@ -330,5 +341,8 @@ mod tests {
             text.contains("grow most: narrow phase (body–body contacts) (80 %), vertices"),
             "{text}"
         );
+        let shrinking = growth(&large, &small);
+        assert!(shrinking.contains("nothing grows to share"), "{shrinking}");
+        assert!(!shrinking.contains('%'), "{shrinking}");
     }
 }
