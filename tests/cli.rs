@@ -645,22 +645,28 @@ fn bench_scale_reports_each_size_and_thread_count_with_identical_states() {
     }
 }
 
-#[test]
-fn bench_paper_breaks_a_shear_step_into_its_phases() {
-    let dir = scratch("bench-paper");
-    let report = dir.join("paper.md");
-    let out = crumble(&[
+/// The report of `crumble bench paper --scene paper-a-small --steps STEPS` with `extra`
+/// arguments, written in a scratch folder of its own.
+fn bench_paper_report(folder: &str, steps: &str, extra: &[&str]) -> String {
+    let report = scratch(folder).join("paper.md");
+    let mut args = vec![
         "bench",
         "paper",
         "--scene",
         "paper-a-small",
         "--steps",
-        "50",
-        "--report",
-        report.to_str().unwrap(),
-    ]);
+        steps,
+    ];
+    args.extend_from_slice(extra);
+    args.extend_from_slice(&["--report", report.to_str().unwrap()]);
+    let out = crumble(&args);
     assert!(out.status.success(), "{}", text(&out.stderr));
-    let text = std::fs::read_to_string(&report).expect("report");
+    std::fs::read_to_string(&report).expect("report")
+}
+
+#[test]
+fn bench_paper_breaks_a_shear_step_into_its_phases() {
+    let text = bench_paper_report("bench-paper", "50", &[]);
     // Two phase tables (the scene's output interval, and a row every step), each with the
     // narrow phase and a total.
     assert_eq!(
@@ -672,25 +678,7 @@ fn bench_paper_breaks_a_shear_step_into_its_phases() {
     assert_eq!(text.matches("| **total** |").count(), 2, "{text}");
     // A fidelity preset replaces the scene's time step (paper-a-small's own is 0.365 × the
     // a-priori dt_crit, draft's 0.6 ×), and the report says which preset it timed.
-    let draft_report = dir.join("paper-draft.md");
-    let out = crumble(&[
-        "bench",
-        "paper",
-        "--scene",
-        "paper-a-small",
-        "--steps",
-        "20",
-        "--fidelity",
-        "draft",
-        "--report",
-        draft_report.to_str().unwrap(),
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let draft = std::fs::read_to_string(&draft_report).expect("report");
+    let draft = bench_paper_report("bench-paper-draft", "20", &["--fidelity", "draft"]);
     assert!(draft.contains("--fidelity draft --report"), "{draft}");
     assert!(draft.contains("at fidelity `draft` (dt = 0.6 ×"), "{draft}");
     let time_step = |report: &str| -> f64 {
