@@ -342,7 +342,8 @@ pub enum BenchCommand {
         /// Sub-particle counts, comma-separated.
         #[arg(long, value_delimiter = ',', default_value = "1500,5000,20000,100000")]
         sizes: Vec<usize>,
-        /// Body-steps to time at each size (steps = this / bodies, at least 20).
+        /// Body-steps to time at each size (steps = this / bodies, rounded up to whole
+        /// intervals between two estimates of the stability limit).
         #[arg(long, default_value_t = bench::scale::DEFAULT_BODY_STEPS)]
         body_steps: u64,
         /// Also write the figures as Markdown to this file (e.g. docs/scaling.md).

@@ -21,6 +21,7 @@ use super::{
 use crate::scene::rng::Rng;
 use crate::sim::snapshot::state_hash;
 use crate::sim::stiffness::POWER_ITERATIONS;
+use crate::sim::world::LIMIT_REFRESH_STEPS;
 use crate::sim::{
     ContactLaw, Damping, NormalLaw, SubParticle, Wall, WallControl, WallSpan, World, WorldParams,
 };
@@ -29,11 +30,9 @@ use crate::sim::{
 const SIDE: f64 = 0.02;
 /// Lattice spacing as a fraction of the side.
 const SPACING: f64 = 0.995;
-/// Body-steps timed at each size (the step count is this over the body count, at least
-/// [`MIN_STEPS`]).
+/// Body-steps timed at each size (the step count is this over the body count, rounded up by
+/// [`steps_at`]).
 pub const DEFAULT_BODY_STEPS: u64 = 3_000_000;
-/// The fewest steps timed at a size.
-const MIN_STEPS: u64 = 20;
 /// The size whose step is also timed phase by phase (the one nearest it of those asked for):
 /// that of the two-thread goal.
 const BREAKDOWN_BODIES: usize = 20_000;
@@ -65,6 +64,18 @@ impl Row {
     }
 }
 
+/// Steps timed at a size of `bodies`: about `body_steps` over the body count, rounded up to
+/// whole intervals of [`LIMIT_REFRESH_STEPS`] (at least one). The stability limit is estimated
+/// once per interval, so every size's window then holds the same share of those estimates:
+/// a window of 30 steps would hold one estimate or none, and its phase table would show the
+/// power iteration at 5/3 of its share or at nothing, by chance.
+fn steps_at(bodies: usize, body_steps: u64) -> u64 {
+    (body_steps / bodies.max(1) as u64)
+        .max(1)
+        .div_ceil(LIMIT_REFRESH_STEPS)
+        * LIMIT_REFRESH_STEPS
+}
+
 /// One observed step of a world, for the phase clocks.
 fn observed_step(world: &mut World, clock: &mut PhaseClock) -> Result<(), String> {
     world.step_observed(clock).map_err(|e| e.to_string())
@@ -86,7 +97,7 @@ pub fn run(sizes: &[usize], body_steps: u64, report: Option<&Path>) -> Result<()
     let mut ends: Vec<SizedClock> = Vec::new();
     for (k, &bodies) in sizes.iter().enumerate() {
         let world = dense_packing(bodies)?;
-        let steps = (body_steps / bodies as u64).max(MIN_STEPS);
+        let steps = steps_at(bodies, body_steps);
         if sizes.len() > 1 && (k == 0 || k + 1 == sizes.len()) {
             ends.push(SizedClock {
                 bodies: world.bodies().len(),
@@ -157,7 +168,9 @@ pub fn run(sizes: &[usize], body_steps: u64, report: Option<&Path>) -> Result<()
              ±0.05 rad, spaced at {SPACING} × the side so that every grain presses on its \
              neighbours) in a box of four fixed walls, with the `pile` preset's material, no \
              gravity and dt = ½ the stability limit of its springs, built the same way at every size. About {body_steps} \
-             body-steps are timed at each size and thread count, from the same state, in {ROUNDS} \
+             body-steps (rounded up to whole intervals of {LIMIT_REFRESH_STEPS} steps between two \
+             estimates of the stability limit, so that each window holds its share of them) \
+             are timed at each size and thread count, from the same state, in {ROUNDS} \
              rounds with the thread counts taking turns (the fastest round of each is shown); \
              and, to tell the machine's share of a two-thread speed-up from the engine's, two \
              copies of each size at once, one thread each (also the fastest of {ROUNDS}).\n\n{}\n{}{breakdown}{growth}\n{}",
@@ -346,4 +359,22 @@ fn dense_packing(bodies: usize) -> Result<World, String> {
     let dt = 0.5 * limit.time_step;
     world.set_dt(dt);
     Ok(world)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Each window is a whole number of the stability limit's refresh intervals (50 steps):
+    /// 3,000,000 body-steps are 2000 steps at 1500 bodies (40 intervals) and 30 at 100,000,
+    /// rounded up to one interval; a size larger than the body-steps still gets one.
+    #[test]
+    fn windows_hold_whole_refresh_intervals() {
+        assert_eq!(LIMIT_REFRESH_STEPS, 50);
+        assert_eq!(steps_at(1500, 3_000_000), 2000);
+        assert_eq!(steps_at(5000, 3_000_000), 600);
+        assert_eq!(steps_at(100_000, 3_000_000), 50);
+        assert_eq!(steps_at(64, 8000), 150);
+        assert_eq!(steps_at(10_000_000, 3_000_000), 50);
+    }
 }
