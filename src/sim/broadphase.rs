@@ -213,14 +213,14 @@ impl CandidatePairs {
         &self.pairs
     }
 
-    /// Rebuilds the list if a body has moved too far. `poses[k]` is body k's (position, angle),
-    /// `radii[k]` its radius and `boxes[k]` its current bounding box.
+    /// Rebuilds the list if a body has moved too far, and says whether it did. `poses[k]` is
+    /// body k's (position, angle), `radii[k]` its radius and `boxes[k]` its current bounding box.
     pub fn update(
         &mut self,
         poses: impl ExactSizeIterator<Item = (DVec2, f64)> + Clone,
         radii: &[f64],
         boxes: &[Aabb],
-    ) {
+    ) -> bool {
         let moved_too_far = self.reference.len() != boxes.len()
             || poses.clone().zip(&self.reference).zip(radii).any(
                 |(((x, angle), (x0, angle0)), r)| {
@@ -228,12 +228,13 @@ impl CandidatePairs {
                 },
             );
         if !moved_too_far {
-            return;
+            return false;
         }
         let half = 0.5 * self.margin;
         let inflated: Vec<Aabb> = boxes.iter().map(|b| b.inflated(half)).collect();
         self.pairs = overlapping_pairs(&inflated);
         self.reference.clear();
         self.reference.extend(poses);
+        true
     }
 }

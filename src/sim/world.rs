@@ -47,6 +47,8 @@ struct Scratch {
     /// The bodies' centroids this step, packed (the force sums' moment arms read them).
     positions: Vec<DVec2>,
     candidates: Option<CandidatePairs>,
+    /// How many times the candidate list has been built since this World was made or loaded.
+    candidate_builds: u64,
     forces: Vec<DVec2>,
     torques: Vec<f64>,
     velocities: Vec<(DVec2, f64)>,
@@ -479,6 +481,12 @@ impl World {
             .map_or(&[][..], |c| c.pairs())
     }
 
+    /// How many times the broad phase has built its candidate list since this World was made
+    /// or loaded (a benchmark's window says how many of its steps paid for one).
+    pub fn candidate_list_builds(&self) -> u64 {
+        self.scratch.candidate_builds
+    }
+
     /// Advances the world by one time step.
     ///
     /// Refuses a time step above the critical one (unless set with
@@ -617,11 +625,13 @@ impl World {
                 self.bodies.iter().map(|b| b.radius).sum::<f64>() / self.bodies.len().max(1) as f64;
             CandidatePairs::new(0.2 * mean_radius)
         });
-        candidates.update(
+        if candidates.update(
             self.bodies.iter().map(|b| (b.position, b.angle)),
             &scratch.radii,
             &scratch.boxes,
-        );
+        ) {
+            scratch.candidate_builds += 1;
+        }
         if scratch.critical_time_step.is_none() {
             scratch.critical_time_step = Some(dt_crit);
         }

@@ -63,31 +63,32 @@ pub fn breakdown<S: Clone + Send>(
 ) -> Result<String, String> {
     let mut clocks = Vec::new();
     for threads in thread_counts() {
-        clocks.push((threads, clock_on(threads, state, steps, &step)?));
+        clocks.push((threads, clock_on(threads, state, steps, &step)?.0));
     }
     Ok(table(&clocks, steps) + &bounds(&clocks, steps))
 }
 
-/// The phases of `steps` steps of a copy of `state` on `threads` threads.
+/// The phases of `steps` steps of a copy of `state` on `threads` threads, and the state
+/// they leave.
 pub fn clock_on<S: Clone + Send>(
     threads: usize,
     state: &S,
     steps: u64,
     step: &(impl Fn(&mut S, &mut PhaseClock) -> Result<(), String> + Sync),
-) -> Result<PhaseClock, String> {
+) -> Result<(PhaseClock, S), String> {
     let mut each = state.clone();
-    on_threads(threads, || -> Result<PhaseClock, String> {
+    on_threads(threads, || -> Result<(PhaseClock, S), String> {
         let mut clock = PhaseClock::default();
         for _ in 0..steps {
             clock.start_step();
             step(&mut each, &mut clock)?;
         }
-        Ok(clock)
+        Ok((clock, each))
     })?
 }
 
-/// One size's phases on one thread, for [`growth`]: its clock, the steps it timed and the
-/// bodies it has.
+/// One size's phases on one thread, for [`growth`]: its clock, the steps it timed, the
+/// bodies it has and how many of those steps built the broad phase's candidate list.
 pub struct SizedClock {
     /// Sub-particles in the world timed.
     pub bodies: usize,
@@ -95,6 +96,8 @@ pub struct SizedClock {
     pub steps: u64,
     /// The phases of those steps.
     pub clock: PhaseClock,
+    /// Candidate lists built in those steps.
+    pub candidate_builds: u64,
 }
 
 impl SizedClock {
@@ -154,6 +157,22 @@ pub fn growth(small: &SizedClock, large: &SizedClock) -> String {
         per_body(large),
         per_body(large) / per_body(small).max(f64::MIN_POSITIVE),
         if excess > 0.0 { "100 %" } else { "" }
+    );
+    let builds = |sized: &SizedClock| {
+        format!(
+            "{} time{} in {} steps at {}",
+            sized.candidate_builds,
+            if sized.candidate_builds == 1 { "" } else { "s" },
+            sized.steps,
+            sized.bodies
+        )
+    };
+    let _ = writeln!(
+        text,
+        "\nThe broad phase built its candidate list {} and {} (it is built again as soon \
+         as any one body has moved half its skin since the last).",
+        builds(small),
+        builds(large)
     );
     if excess <= 0.0 {
         let _ = writeln!(
@@ -324,11 +343,13 @@ mod tests {
             bodies: 100,
             steps: 1,
             clock: clock(&[(Phase::NarrowPhase, 100), (Phase::BroadPhase, 50)]),
+            candidate_builds: 0,
         };
         let large = SizedClock {
             bodies: 1000,
             steps: 1,
             clock: clock(&[(Phase::NarrowPhase, 3000), (Phase::BroadPhase, 1000)]),
+            candidate_builds: 1,
         };
         let text = growth(&small, &large);
         assert!(
@@ -339,6 +360,10 @@ mod tests {
         assert!(text.contains("**2.67×**"), "{text}");
         assert!(
             text.contains("grow most: narrow phase (body–body contacts) (80 %), vertices"),
+            "{text}"
+        );
+        assert!(
+            text.contains("list 0 times in 1 steps at 100 and 1 time in 1 steps at 1000"),
             "{text}"
         );
         let shrinking = growth(&large, &small);

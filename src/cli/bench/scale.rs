@@ -99,10 +99,12 @@ pub fn run(sizes: &[usize], body_steps: u64, report: Option<&Path>) -> Result<()
         let world = dense_packing(bodies)?;
         let steps = steps_at(bodies, body_steps);
         if sizes.len() > 1 && (k == 0 || k + 1 == sizes.len()) {
+            let (clock, after) = phases::clock_on(1, &world, steps, &observed_step)?;
             ends.push(SizedClock {
                 bodies: world.bodies().len(),
                 steps,
-                clock: phases::clock_on(1, &world, steps, &observed_step)?,
+                clock,
+                candidate_builds: after.candidate_list_builds() - world.candidate_list_builds(),
             });
         }
         if Some(bodies) == broken_down && breakdown.is_empty() {
