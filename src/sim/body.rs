@@ -75,9 +75,22 @@ impl SubParticle {
         self.velocity + self.angular_velocity * (point - self.position).perp()
     }
 
+    /// The body frame's rotation at the current angle: (cos θ, sin θ).
+    pub fn rotation(&self) -> DVec2 {
+        DVec2::from_angle(self.angle)
+    }
+
     /// The vertices in world coordinates, in order.
     pub fn world_vertices(&self) -> impl ExactSizeIterator<Item = DVec2> + '_ {
-        let rotation = DVec2::from_angle(self.angle);
+        self.world_vertices_turned(self.rotation())
+    }
+
+    /// The vertices in world coordinates with the body frame turned by `rotation` (this
+    /// body's [`Self::rotation`], computed once by a caller that needs it again).
+    pub fn world_vertices_turned(
+        &self,
+        rotation: DVec2,
+    ) -> impl ExactSizeIterator<Item = DVec2> + '_ {
         self.local_vertices
             .iter()
             .map(move |v| self.position + rotation.rotate(*v))

@@ -429,6 +429,21 @@ impl Bond {
         body_j: &SubParticle,
         contact: &ContactLaw,
     ) -> BondLoad {
+        self.load_turned(
+            (body_i, body_i.rotation()),
+            (body_j, body_j.rotation()),
+            contact,
+        )
+    }
+
+    /// [`Self::load`] from the two bodies with their rotations ([`SubParticle::rotation`])
+    /// already computed: the World keeps each body's for the step.
+    pub fn load_turned(
+        &self,
+        body_i: TurnedBody<'_>,
+        body_j: TurnedBody<'_>,
+        contact: &ContactLaw,
+    ) -> BondLoad {
         let kinematics = self.kinematics(body_i, body_j);
         match self.model {
             BondModel::BondOnly => self.bond_only_load(&kinematics),
@@ -437,10 +452,13 @@ impl Bond {
     }
 
     /// The bond points, the edge frame and Δn, Δs, Δθ at the current poses.
-    fn kinematics(&self, body_i: &SubParticle, body_j: &SubParticle) -> BondKinematics {
-        let turn_i = DVec2::from_angle(body_i.angle);
+    fn kinematics(
+        &self,
+        (body_i, turn_i): TurnedBody<'_>,
+        (body_j, turn_j): TurnedBody<'_>,
+    ) -> BondKinematics {
         let p_i = body_i.position + turn_i.rotate(self.anchor_i);
-        let p_j = body_j.position + DVec2::from_angle(body_j.angle).rotate(self.anchor_j);
+        let p_j = body_j.position + turn_j.rotate(self.anchor_j);
         let rotation = body_j.angle - body_i.angle - self.reference_angle;
         let normal = DVec2::from_angle(body_i.angle + 0.5 * rotation).rotate(self.normal_i);
         let tangent = normal.perp();
@@ -617,7 +635,8 @@ impl Bond {
     /// normal and shear at the bond point along the edge frame, and the rotational one.
     pub fn add_springs(&self, bodies: &[SubParticle], law: &ContactLaw, springs: &mut SpringSet) {
         let (i, j) = (self.i as usize, self.j as usize);
-        let k = self.kinematics(&bodies[i], &bodies[j]);
+        let (body_i, body_j) = (&bodies[i], &bodies[j]);
+        let k = self.kinematics((body_i, body_i.rotation()), (body_j, body_j.rotation()));
         let point = 0.5 * (k.p_i + k.p_j);
         let s = self.acting_springs(law);
         springs.add_spring(i, Some(j), point, k.normal, s.normal);
@@ -649,6 +668,9 @@ impl Bond {
 }
 
 /// Where the two bond points are and how they have moved apart.
+/// A body and the rotation of its frame at its current angle ([`SubParticle::rotation`]).
+pub type TurnedBody<'a> = (&'a SubParticle, DVec2);
+
 struct BondKinematics {
     p_i: DVec2,
     p_j: DVec2,

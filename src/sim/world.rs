@@ -46,6 +46,8 @@ struct Scratch {
     radii: Vec<f64>,
     /// The bodies' centroids this step, packed (the force sums' moment arms read them).
     positions: Vec<DVec2>,
+    /// The bodies' rotations (cos θ, sin θ) this step, for their vertices and their bonds.
+    rotations: Vec<DVec2>,
     candidates: Option<CandidatePairs>,
     /// How many times the candidate list has been built since this World was made or loaded.
     candidate_builds: u64,
@@ -595,27 +597,33 @@ impl World {
             max: DVec2::ZERO,
         };
         scratch.boxes.resize(self.bodies.len(), zero_box);
-        // Each body's own slice of the vertices, and its box: filled on all threads.
-        let mut pieces: Vec<(&SubParticle, &mut [DVec2])> = Vec::with_capacity(self.bodies.len());
+        scratch.rotations.resize(self.bodies.len(), DVec2::X);
+        // Each body's rotation, its own slice of the vertices, and its box: filled on all
+        // threads.
+        let mut pieces: Vec<(&SubParticle, &mut DVec2, &mut [DVec2])> =
+            Vec::with_capacity(self.bodies.len());
         let mut rest = &mut scratch.vertices[..];
-        for body in &self.bodies {
+        for (body, rotation) in self.bodies.iter().zip(scratch.rotations.iter_mut()) {
             let (piece, tail) = rest.split_at_mut(body.local_vertices.len());
-            pieces.push((body, piece));
+            pieces.push((body, rotation, piece));
             rest = tail;
         }
         for_each_zipped(
             &mut pieces,
             &mut scratch.boxes,
             GEOMETRY_CHUNK,
-            |(body, piece), bounds| {
-                for (slot, vertex) in piece.iter_mut().zip(body.world_vertices()) {
+            |(body, rotation, piece), bounds| {
+                **rotation = body.rotation();
+                for (slot, vertex) in piece.iter_mut().zip(body.world_vertices_turned(**rotation)) {
                     *slot = vertex;
                 }
                 *bounds = Aabb::around(piece);
             },
         );
         if self.params.contact.needs_fields() {
-            let polygons = pieces.iter().map(|(body, piece)| (&**piece, body.position));
+            let polygons = pieces
+                .iter()
+                .map(|(body, _, piece)| (&**piece, body.position));
             scratch
                 .fields
                 .refill(polygons, self.params.contact.normal_stiffness);
@@ -661,9 +669,11 @@ impl World {
                 if !bond.is_intact() {
                     return None;
                 }
-                let load = bond.load(
-                    &self.bodies[bond.i as usize],
-                    &self.bodies[bond.j as usize],
+                let (i, j) = (bond.i as usize, bond.j as usize);
+                let rotations = &self.scratch.rotations;
+                let load = bond.load_turned(
+                    (&self.bodies[i], rotations[i]),
+                    (&self.bodies[j], rotations[j]),
                     law,
                 );
                 let stresses = bond.stresses(&load, thickness);
