@@ -34,6 +34,9 @@ pub struct Variant {
     pub value: String,
     /// What it changes, after the reference's overrides.
     pub set: Vec<Change>,
+    /// Whether it sets the reference's own knobs again (the `accurate` preset): the same run,
+    /// whose wall time shows how much the machine's speed moved during the study.
+    pub repeats_reference: bool,
 }
 
 /// One change of a variant.
@@ -55,6 +58,7 @@ pub fn variants(rate: f64, bonded: bool) -> Vec<Variant> {
         knob,
         value,
         set: set.into_iter().map(Change::Set).collect(),
+        repeats_reference: false,
     };
     let mut list = Vec::new();
     for fraction in ["0.2", "0.4", "0.6", "0.9"] {
@@ -87,6 +91,7 @@ pub fn variants(rate: f64, bonded: bool) -> Vec<Variant> {
             knob: "damping (× the scene's)",
             value: format!("{factor}"),
             set: vec![Change::ScaleDamping(factor)],
+            repeats_reference: false,
         });
     }
     for every in [10, 1000] {
@@ -106,14 +111,19 @@ pub fn variants(rate: f64, bonded: bool) -> Vec<Variant> {
                 // the scene's), with room to place the grains in a small box too.
                 Change::ScaleBox(1.2 * (count as f64 / 100.0).sqrt()),
             ],
+            repeats_reference: false,
         });
     }
     for fidelity in Fidelity::ALL {
-        list.push(variant(
-            "fidelity preset",
-            fidelity.name().to_owned(),
-            vec![format!("fidelity=\"{}\"", fidelity.name())],
-        ));
+        list.push(Variant {
+            repeats_reference: fidelity.dt_fraction().to_string() == REFERENCE_DT_FRACTION
+                && fidelity.strain_rate_factor() == 1.0,
+            ..variant(
+                "fidelity preset",
+                fidelity.name().to_owned(),
+                vec![format!("fidelity=\"{}\"", fidelity.name())],
+            )
+        });
     }
     if bonded {
         list.push(variant(
@@ -246,6 +256,18 @@ fn expanded(scene: &Scene, changes: &[Change]) -> Vec<String> {
     out
 }
 
+/// What the run of preset `preset` that repeats the reference (`seconds` against the
+/// reference's) says about the machine's speed during the study.
+fn repeat_line(preset: &str, seconds: f64, reference_seconds: f64) -> String {
+    format!(
+        "\nThe `{preset}` preset sets the reference's own knobs: the same run again, {seconds:.1} s \
+         against the reference's {reference_seconds:.1} s ({:.2}×). That is how far this \
+         machine's speed moved between two runs of this invocation; read every speed-up above \
+         with it in mind.\n",
+        seconds / reference_seconds
+    )
+}
+
 /// A variant may take this many times the reference's steps: the slowest variant, a quarter
 /// of the strain rate, takes four times the reference's shear and the same compaction and
 /// confinement, so under four times in all. A run whose compaction never ends is then
@@ -331,6 +353,7 @@ pub fn run(scenes: &[String], out: &Path) -> Result<(), String> {
             100.0 * last(&reference.test, ENERGY_BALANCE_ERROR),
         );
         let mut rates = String::new();
+        let mut repeat = String::new();
         for variant in variants(rate, bonded) {
             let mut set = reference_set.clone();
             set.extend(expanded(&base, &variant.set));
@@ -338,6 +361,9 @@ pub fn run(scenes: &[String], out: &Path) -> Result<(), String> {
             let row = match timed(scene_name, &set, cap) {
                 Ok(run) => {
                     let e = errors(&run.test, &reference.test);
+                    if variant.repeats_reference && run.steps == reference.steps {
+                        repeat = repeat_line(&variant.value, run.seconds, reference.seconds);
+                    }
                     points.push((
                         format!("{} {}", variant.knob, variant.value),
                         run.seconds,
@@ -378,6 +404,7 @@ pub fn run(scenes: &[String], out: &Path) -> Result<(), String> {
                 );
             }
         }
+        text.push_str(&repeat);
         let own = inertial_number(&base, rate);
         let _ = write!(
             text,
@@ -428,5 +455,23 @@ mod tests {
             .collect();
         assert_eq!(rates.first(), Some(&0.005));
         assert_eq!(rates.last(), Some(&0.5));
+        // Only the accurate preset (dt = 0.1 dt_crit at the scene's rate) repeats the
+        // reference's run.
+        let repeats: Vec<String> = variants(0.02, true)
+            .into_iter()
+            .filter(|v| v.repeats_reference)
+            .map(|v| format!("{} {}", v.knob, v.value))
+            .collect();
+        assert_eq!(repeats, ["fidelity preset accurate"]);
+    }
+
+    /// The repeat's line gives both times and their ratio.
+    #[test]
+    fn the_repeat_line_gives_the_ratio_of_the_two_runs() {
+        let line = repeat_line("accurate", 181.6, 111.4);
+        assert!(
+            line.contains("181.6 s against the reference's 111.4 s (1.63×)"),
+            "{line}"
+        );
     }
 }
