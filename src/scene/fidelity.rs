@@ -14,7 +14,9 @@ pub enum Fidelity {
     /// dt = 0.6·dt_crit and 2.5× the scene's strain rate (the inertial number stays below
     /// the quasi-static bound 1e-3 for the paper's presets): for a first look. At 0.9·dt_crit
     /// the step guard refuses paper-a-small once it is confined (the stability limit of its
-    /// springs is lower; docs/speed-accuracy.md).
+    /// springs is lower; docs/speed-accuracy.md). Its step is smaller than the full
+    /// `paper-b`'s own (0.8·dt_crit), whose compaction then does not settle (one fragment keeps
+    /// vibrating under the area-over-chord law) until `biaxial.max_stage_time` stops it.
     Draft,
     /// dt = 0.5·dt_crit at the scene's strain rate.
     Balanced,
