@@ -158,12 +158,14 @@ pub fn growth(small: &SizedClock, large: &SizedClock) -> String {
         per_body(large) / per_body(small).max(f64::MIN_POSITIVE),
         if excess > 0.0 { "100 %" } else { "" }
     );
+    let plural = |count: u64| if count == 1 { "" } else { "s" };
     let builds = |sized: &SizedClock| {
         format!(
-            "{} time{} in {} steps at {}",
+            "{} time{} in {} step{} at {}",
             sized.candidate_builds,
-            if sized.candidate_builds == 1 { "" } else { "s" },
+            plural(sized.candidate_builds),
             sized.steps,
+            plural(sized.steps),
             sized.bodies
         )
     };
@@ -363,7 +365,7 @@ mod tests {
             "{text}"
         );
         assert!(
-            text.contains("list 0 times in 1 steps at 100 and 1 time in 1 steps at 1000"),
+            text.contains("list 0 times in 1 step at 100 and 1 time in 1 step at 1000"),
             "{text}"
         );
         let shrinking = growth(&large, &small);
