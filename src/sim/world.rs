@@ -179,7 +179,7 @@ impl World {
         let bond = &self.bonds[index];
         let body_i = &self.bodies[bond.i as usize];
         let centre = self.bond_load(index).point;
-        let along = DVec2::from_angle(body_i.angle).rotate(bond.normal_i).perp();
+        let along = body_i.rotation().rotate(bond.normal_i).perp();
         let half = along * (0.5 * fraction * bond.length);
         (centre - half, centre + half)
     }
