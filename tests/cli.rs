@@ -680,7 +680,10 @@ fn bench_paper_breaks_a_shear_step_into_its_phases() {
     // a-priori dt_crit, draft's 0.6 ×), and the report says which preset it timed.
     let draft = bench_paper_report("bench-paper-draft", "20", &["--fidelity", "draft"]);
     assert!(draft.contains("--fidelity draft --report"), "{draft}");
-    assert!(draft.contains("at fidelity `draft` (dt = 0.6 ×"), "{draft}");
+    assert!(
+        draft.contains("here dt = 0.600 × the a-priori dt_crit"),
+        "{draft}"
+    );
     let time_step = |report: &str| -> f64 {
         let after = report.split(", dt = ").nth(1).expect("a time step");
         after[..after.find(' ').unwrap()].parse().expect("a number")

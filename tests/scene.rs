@@ -229,25 +229,55 @@ fn generated_polygons_do_not_overlap_and_follow_the_seed() {
     }
 }
 
-/// A fidelity preset replaces the scene's own time step (here an explicit `dt`) by its
-/// fraction of dt_crit and scales the biaxial strain rate: `draft` 0.9 and 2.5×, `accurate`
-/// 0.1 and 1×, on `paper-a-small` (dt = 3.2e-4 s, ε̇ = 0.02 /s).
+/// A fidelity preset replaces the scene's own time step by its fraction of dt_crit and scales
+/// the biaxial strain rate, and the built scene's spec says which fraction it took. Draft never
+/// takes a smaller step than the scene's own: on `paper-a-small` (its own an explicit
+/// dt = 3.2e-4 s, 0.365 × dt_crit) it takes 0.6, on `paper-b-small` (its own 0.8) 0.8; balanced
+/// and accurate take 0.5 and 0.1 on both; draft scales the strain rate by 2.5, the others by 1.
 #[test]
 fn fidelity_presets_set_the_time_step_and_strain_rate() {
-    use crumble::scene::fidelity::Fidelity;
-    let (origin, text) = scene::read("paper-a-small").expect("preset");
-    let plain = scene::from_toml(&origin, &text).expect("valid");
-    let plain_rate = plain.biaxial.as_ref().expect("biaxial").0.axial_strain_rate;
-    for fidelity in Fidelity::ALL {
-        let with = format!("fidelity = \"{}\"\n{text}", fidelity.name());
-        let built = scene::from_toml(&origin, &with).expect("valid");
-        let fraction = built.world.dt_fraction();
-        assert!(
-            (fraction - fidelity.dt_fraction()).abs() < 1e-12,
-            "{fidelity:?}: dt = {fraction} × dt_crit"
-        );
-        let rate = built.biaxial.as_ref().expect("biaxial").0.axial_strain_rate;
-        assert!((rate - plain_rate * fidelity.strain_rate_factor()).abs() < 1e-15);
+    let expected = [
+        (
+            "paper-a-small",
+            [
+                ("draft", 0.6, 2.5),
+                ("balanced", 0.5, 1.0),
+                ("accurate", 0.1, 1.0),
+            ],
+        ),
+        (
+            "paper-b-small",
+            [
+                ("draft", 0.8, 2.5),
+                ("balanced", 0.5, 1.0),
+                ("accurate", 0.1, 1.0),
+            ],
+        ),
+    ];
+    for (name, presets) in expected {
+        let (origin, text) = scene::read(name).expect("preset");
+        let plain = scene::from_toml(&origin, &text).expect("valid");
+        let plain_rate = plain.biaxial.as_ref().expect("biaxial").0.axial_strain_rate;
+        for (fidelity, fraction, rate_factor) in presets {
+            let with = format!("fidelity = \"{fidelity}\"\n{text}");
+            let built = scene::from_toml(&origin, &with).expect("valid");
+            let taken = built.world.dt_fraction();
+            assert!(
+                (taken - fraction).abs() < 1e-12,
+                "{name} at {fidelity}: dt = {taken} × dt_crit, expected {fraction}"
+            );
+            assert_eq!(built.spec.time.dt, None, "{name} at {fidelity}");
+            let recorded = built.spec.time.dt_fraction.expect("the preset's fraction");
+            assert!(
+                (recorded - fraction).abs() < 1e-12,
+                "{name} at {fidelity}: {recorded}"
+            );
+            let rate = built.biaxial.as_ref().expect("biaxial").0.axial_strain_rate;
+            assert!(
+                (rate - plain_rate * rate_factor).abs() < 1e-15,
+                "{name} at {fidelity}: strain rate {rate}"
+            );
+        }
     }
     let error = problems(&format!("fidelity = \"fast\"\n{SQUARE}"));
     assert_problem(&error, "fidelity", 1, "unknown variant");

@@ -810,9 +810,10 @@ mod tests {
         );
     }
 
-    /// Choosing a fidelity preset in the panel rebuilds the scene with its time step; a name
-    /// that is not a preset is refused on the field; setting dt / dt_crit afterwards removes
-    /// the preset, so the typed fraction is the one used.
+    /// Choosing a fidelity preset in the panel rebuilds the scene with its time step (draft's
+    /// 0.6 × dt_crit is below `paper-b-small`'s own 0.8, which it keeps) and strain rate; a
+    /// name that is not a preset is refused on the field; setting dt / dt_crit afterwards
+    /// removes the preset, so the typed fraction is the one used.
     #[test]
     fn scene_panel_fidelity_sets_the_time_step_and_dt_fraction_replaces_it() {
         let session = session("paper-b-small");
@@ -820,7 +821,9 @@ mod tests {
             .apply(&session)
             .unwrap();
         assert_eq!(draft.scene.spec.fidelity, Some(Fidelity::Draft));
-        assert!((draft.scene.world.dt_fraction() - Fidelity::Draft.dt_fraction()).abs() < 1e-12);
+        assert!((draft.scene.world.dt_fraction() - 0.8).abs() < 1e-12);
+        let rate = |s: &Session| s.scene.spec.biaxial.as_ref().map(|b| b.axial_strain_rate);
+        assert_eq!(rate(&draft), rate(&session).map(|r| r * 2.5));
         let wrong = refused(&session, &[(Parameter::Fidelity, "fastest")]);
         assert_eq!(messages_on(&wrong, Parameter::Fidelity).len(), 1);
         let fraction = typed(&draft, &[(Parameter::DtFraction, "0.3")])

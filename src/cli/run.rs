@@ -101,12 +101,7 @@ pub fn check(scene_arg: &str, set: &[String]) -> Result<(), String> {
         }
     );
     if let Some(fidelity) = spec.fidelity {
-        println!(
-            "fidelity     {} (dt = {} × dt_crit, strain rate × {})",
-            fidelity.name(),
-            fidelity.dt_fraction(),
-            fidelity.strain_rate_factor()
-        );
+        println!("fidelity     {} ({})", fidelity.name(), fidelity.describe());
     }
     match scene.end {
         Some(end) => println!("end          after {} steps", end.steps(params.dt)),

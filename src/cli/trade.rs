@@ -32,8 +32,12 @@ pub struct Variant {
     pub knob: &'static str,
     /// Its value, as the report prints it.
     pub value: String,
-    /// What it changes, after the reference's overrides.
+    /// What it changes, after the reference's overrides (or on the scene itself).
     pub set: Vec<Change>,
+    /// Whether it runs on the scene as a user has it rather than on top of the reference's
+    /// time step: a fidelity preset, which sets its own time step and, for draft, weighs it
+    /// against the scene's.
+    pub on_the_scene: bool,
     /// Whether it sets the reference's own knobs again (the `accurate` preset): the same run,
     /// whose wall time shows how much the machine's speed moved during the study.
     pub repeats_reference: bool,
@@ -58,6 +62,7 @@ pub fn variants(rate: f64, bonded: bool) -> Vec<Variant> {
         knob,
         value,
         set: set.into_iter().map(Change::Set).collect(),
+        on_the_scene: false,
         repeats_reference: false,
     };
     let mut list = Vec::new();
@@ -88,10 +93,8 @@ pub fn variants(rate: f64, bonded: bool) -> Vec<Variant> {
     ));
     for factor in [0.5, 2.0] {
         list.push(Variant {
-            knob: "damping (× the scene's)",
-            value: format!("{factor}"),
             set: vec![Change::ScaleDamping(factor)],
-            repeats_reference: false,
+            ..variant("damping (× the scene's)", format!("{factor}"), Vec::new())
         });
     }
     for every in [10, 1000] {
@@ -103,21 +106,20 @@ pub fn variants(rate: f64, bonded: bool) -> Vec<Variant> {
     }
     for count in [50, 200] {
         list.push(Variant {
-            knob: "particle count",
-            value: format!("{count}"),
             set: vec![
                 Change::Set(format!("generate[0].count={count}")),
                 // The box grows with the count (its area per grain a fifth larger than
                 // the scene's), with room to place the grains in a small box too.
                 Change::ScaleBox(1.2 * (count as f64 / 100.0).sqrt()),
             ],
-            repeats_reference: false,
+            ..variant("particle count", format!("{count}"), Vec::new())
         });
     }
     for fidelity in Fidelity::ALL {
         list.push(Variant {
             repeats_reference: fidelity.dt_fraction().to_string() == REFERENCE_DT_FRACTION
                 && fidelity.strain_rate_factor() == 1.0,
+            on_the_scene: true,
             ..variant(
                 "fidelity preset",
                 fidelity.name().to_owned(),
@@ -268,6 +270,21 @@ fn repeat_line(preset: &str, seconds: f64, reference_seconds: f64) -> String {
     )
 }
 
+/// A value cell for a variant run on the scene itself: `value` and the time step and strain
+/// rate that `scene_name` with `set` takes (just `value` if the scene does not build).
+fn knobs_taken(scene_name: &str, value: &str, set: &[String]) -> String {
+    load_with_overrides(scene_name, set).map_or(value.to_owned(), |scene| {
+        let rate = scene
+            .biaxial
+            .as_ref()
+            .map_or(0.0, |(b, _)| b.axial_strain_rate);
+        format!(
+            "{value} (dt = {:.2} × dt_crit, ε̇ = {rate} /s)",
+            scene.world.dt_fraction()
+        )
+    })
+}
+
 /// A variant may take this many times the reference's steps: the slowest variant, a quarter
 /// of the strain rate, takes four times the reference's shear and the same compaction and
 /// confinement, so under four times in all. A run whose compaction never ends is then
@@ -318,7 +335,9 @@ pub fn run(scenes: &[String], out: &Path) -> Result<(), String> {
         "# Speed against accuracy\n\n\
          Written by `cargo run --release -- trade-study --scenes {} --out {}`. For each \
          scene a fine reference runs the whole biaxial test at dt = 0.1 × dt_crit (a-priori) \
-         with the scene's other knobs; each variant changes one knob from it. Errors are \
+         with the scene's other knobs; each variant changes one knob from it, except the \
+         fidelity presets, which run on the scene itself (each sets its own time step; the \
+         value gives the step and strain rate the scene took). Errors are \
          against the reference: sin φ (from the contacts) along ε_a in shear (max and mean of \
          |Δ| on the reference's points), the peak, ε_v and the coordination number Z at the \
          end, and broken bonds by mode at the end; the energy balance error is the run's own. \
@@ -355,9 +374,18 @@ pub fn run(scenes: &[String], out: &Path) -> Result<(), String> {
         let mut rates = String::new();
         let mut repeat = String::new();
         for variant in variants(rate, bonded) {
-            let mut set = reference_set.clone();
+            let mut set = if variant.on_the_scene {
+                Vec::new()
+            } else {
+                reference_set.clone()
+            };
             set.extend(expanded(&base, &variant.set));
-            println!("{scene_name}: {} = {}", variant.knob, variant.value);
+            let value = if variant.on_the_scene {
+                knobs_taken(scene_name, &variant.value, &set)
+            } else {
+                variant.value.clone()
+            };
+            println!("{scene_name}: {} = {value}", variant.knob);
             let row = match timed(scene_name, &set, cap) {
                 Ok(run) => {
                     let e = errors(&run.test, &reference.test);
@@ -389,7 +417,7 @@ pub fn run(scenes: &[String], out: &Path) -> Result<(), String> {
                     format!("failed: {} | | | | | | | | |", message.replace('|', "\\|"))
                 }
             };
-            let _ = writeln!(text, "| {} | {} | {row} |", variant.knob, variant.value);
+            let _ = writeln!(text, "| {} | {value} | {row} |", variant.knob);
             if variant.knob.starts_with("axial strain rate") {
                 let value: f64 = variant.value.parse().unwrap_or(f64::NAN);
                 let number = inertial_number(&base, value);
@@ -463,6 +491,26 @@ mod tests {
             .map(|v| format!("{} {}", v.knob, v.value))
             .collect();
         assert_eq!(repeats, ["fidelity preset accurate"]);
+        // Only the presets run on the scene itself rather than on the reference's step.
+        assert!(
+            variants(0.02, true)
+                .iter()
+                .all(|v| v.on_the_scene == (v.knob == "fidelity preset"))
+        );
+    }
+
+    /// A preset's value cell gives the step and strain rate the scene took: draft keeps
+    /// paper-b-small's own 0.8 × dt_crit (above its 0.6) and scales 0.02 /s by 2.5; balanced
+    /// takes 0.5 at the scene's rate.
+    #[test]
+    fn a_presets_value_gives_the_step_and_rate_the_scene_took() {
+        let taken =
+            |name: &str| knobs_taken("paper-b-small", name, &[format!("fidelity=\"{name}\"")]);
+        assert_eq!(taken("draft"), "draft (dt = 0.80 × dt_crit, ε̇ = 0.05 /s)");
+        assert_eq!(
+            taken("balanced"),
+            "balanced (dt = 0.50 × dt_crit, ε̇ = 0.02 /s)"
+        );
     }
 
     /// The repeat's line gives both times and their ratio.

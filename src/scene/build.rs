@@ -74,7 +74,7 @@ pub fn build(
     spec: SceneSpec,
     problems: Vec<Problem>,
 ) -> Result<Scene, SceneError> {
-    let spec = match spec.fidelity {
+    let mut spec = match spec.fidelity {
         Some(fidelity) => fidelity.apply(spec),
         None => spec,
     };
@@ -89,7 +89,7 @@ pub fn build(
         return Err(source.error(check.problems));
     }
     let (mut world, biaxial) = populate(&spec, particles);
-    if let Err(message) = set_time_step(&mut world, &spec) {
+    if let Err(message) = set_time_step(&mut world, &mut spec) {
         check.report(FieldPath::key("time").field("dt"), message);
         return Err(source.error(check.problems));
     }
@@ -149,10 +149,15 @@ fn populate(
     (world, biaxial)
 }
 
-/// Sets the world's time step from `time.dt` or `time.dt_fraction` of the critical step;
-/// the error is the problem of a dt above the critical step.
-fn set_time_step(world: &mut World, spec: &SceneSpec) -> Result<(), String> {
+/// Sets the world's time step from `time.dt` or `time.dt_fraction` of the critical step, or
+/// from the fidelity preset (which then stands in `spec.time` as the fraction it chose); the
+/// error is the problem of a dt above the critical step.
+fn set_time_step(world: &mut World, spec: &mut SceneSpec) -> Result<(), String> {
     let dt_crit = world.critical_time_step();
+    if let Some(fidelity) = spec.fidelity {
+        spec.time.dt_fraction = Some(fidelity.dt_fraction_for(&spec.time, dt_crit));
+        spec.time.dt = None;
+    }
     let dt = match (spec.time.dt, spec.time.dt_fraction) {
         (Some(dt), _) => dt,
         (None, fraction) => fraction.unwrap_or(DEFAULT_DT_FRACTION) * dt_crit,

@@ -4,19 +4,22 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::spec::SceneSpec;
+use super::spec::{DEFAULT_DT_FRACTION, SceneSpec, TimeSpec};
 
 /// A named set of speed/accuracy knobs. It replaces the scene's `time.dt` and
-/// `time.dt_fraction` and scales its biaxial strain rate; everything else is the scene's.
+/// `time.dt_fraction` (draft keeps the scene's own step where that is the larger) and scales
+/// its biaxial strain rate; everything else is the scene's.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Fidelity {
-    /// dt = 0.6·dt_crit and 2.5× the scene's strain rate (the inertial number stays below
-    /// the quasi-static bound 1e-3 for the paper's presets): for a first look. At 0.9·dt_crit
+    /// dt = 0.6·dt_crit, or the scene's own step where that is larger, and 2.5× the scene's
+    /// strain rate (the inertial number stays below the quasi-static bound 1e-3 for the paper's
+    /// presets): for a first look, never a smaller step than the scene's own. At 0.9·dt_crit
     /// the step guard refuses paper-a-small once it is confined (the stability limit of its
-    /// springs is lower; docs/speed-accuracy.md). Its step is smaller than the full
-    /// `paper-b`'s own (0.8·dt_crit), whose compaction then does not settle (one fragment keeps
-    /// vibrating under the area-over-chord law) until `biaxial.max_stage_time` stops it.
+    /// springs is lower; docs/speed-accuracy.md). The full `paper-b` takes 0.8·dt_crit; at
+    /// 0.6 its compaction did not settle (one fragment kept vibrating under the
+    /// area-over-chord law until `biaxial.max_stage_time` stopped it), at its own 0.8 and at
+    /// balanced's 0.5 it does.
     Draft,
     /// dt = 0.5·dt_crit at the scene's strain rate.
     Balanced,
@@ -37,7 +40,8 @@ impl Fidelity {
         }
     }
 
-    /// The time step as a fraction of the a-priori dt_crit.
+    /// The preset's time step as a fraction of the a-priori dt_crit (for draft, the least:
+    /// [`Self::dt_fraction_for`]).
     pub fn dt_fraction(self) -> f64 {
         match self {
             Self::Draft => 0.6,
@@ -54,10 +58,36 @@ impl Fidelity {
         }
     }
 
-    /// `spec` with this preset's knobs in place of its own.
+    /// The time step fraction this preset gives a scene whose own step is `time` (with
+    /// a-priori critical step `dt_crit`): draft never takes a smaller step than the scene's own.
+    pub fn dt_fraction_for(self, time: &TimeSpec, dt_crit: f64) -> f64 {
+        match self {
+            Self::Draft => {
+                let own = match (time.dt, time.dt_fraction) {
+                    (Some(dt), _) => dt / dt_crit,
+                    (None, fraction) => fraction.unwrap_or(DEFAULT_DT_FRACTION),
+                };
+                self.dt_fraction().max(own)
+            }
+            Self::Balanced | Self::Accurate => self.dt_fraction(),
+        }
+    }
+
+    /// What the preset sets, in words (for `check` and the reports).
+    pub fn describe(self) -> String {
+        let step = match self {
+            Self::Draft => format!(
+                "dt = {} × dt_crit or the scene's own step if larger",
+                self.dt_fraction()
+            ),
+            Self::Balanced | Self::Accurate => format!("dt = {} × dt_crit", self.dt_fraction()),
+        };
+        format!("{step}, strain rate × {}", self.strain_rate_factor())
+    }
+
+    /// `spec` with this preset's strain rate in place of its own. The time step is set as the
+    /// world is built, from the critical step ([`Self::dt_fraction_for`]).
     pub fn apply(self, mut spec: SceneSpec) -> SceneSpec {
-        spec.time.dt = None;
-        spec.time.dt_fraction = Some(self.dt_fraction());
         if let Some(biaxial) = &mut spec.biaxial {
             biaxial.axial_strain_rate *= self.strain_rate_factor();
         }

@@ -34,10 +34,10 @@ pub fn run(options: &PaperOptions, report: Option<&Path>) -> Result<(), String> 
     // The preset as the scene resolved it (its time step and strain rate), for the report.
     let preset = scene.spec.fidelity.map_or(String::new(), |fidelity| {
         format!(
-            " at fidelity `{}` (dt = {} × the a-priori dt_crit, the strain rate × {})",
+            " at fidelity `{}` ({}: here dt = {:.3} × the a-priori dt_crit)",
             fidelity.name(),
-            fidelity.dt_fraction(),
-            fidelity.strain_rate_factor()
+            fidelity.describe(),
+            scene.world.dt_fraction()
         )
     });
     if scene.biaxial.is_none() {
