@@ -44,6 +44,22 @@ fn check_prints_resolved_parameters_and_the_critical_step() {
     assert!(stdout.contains("bodies       2"), "{stdout}");
     assert!(stdout.contains("dt_crit"), "{stdout}");
     assert!(stdout.contains("0.050 × dt_crit"), "{stdout}");
+    // The contact law and point by their names in scene files.
+    assert!(
+        stdout.contains("area-over-chord law") && stdout.contains("force at the overlap-centroid"),
+        "{stdout}"
+    );
+    let out = crumble(&[
+        "check",
+        "collision",
+        "--set",
+        "contact.law=\"overlap-potential\"",
+    ]);
+    let stdout = text(&out.stdout);
+    assert!(
+        stdout.contains("overlap-potential law") && stdout.contains("own line of action"),
+        "{stdout}"
+    );
 }
 
 /// `check` takes `--set` as `run` does: the resolved time step is the one the override asks

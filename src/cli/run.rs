@@ -11,6 +11,7 @@ use crate::analysis::stress::{ContactRecord, contact_records};
 use crate::export::csv::{write_breaks, write_contacts, write_history};
 use crate::export::{checkpoint, summary, to_file};
 use crate::scene::{self, Scene, presets};
+use crate::sim::contact::NormalLaw;
 use crate::simulation::Simulation;
 
 /// Prints the embedded presets, one a line: the name, then the description.
@@ -70,12 +71,16 @@ pub fn check(scene_arg: &str, set: &[String]) -> Result<(), String> {
         "gravity      ({}, {}) m/s²",
         params.gravity.x, params.gravity.y
     );
+    let line_of_action = match params.contact.law {
+        NormalLaw::AreaOverChord => format!("force at the {}", params.contact.point.name()),
+        NormalLaw::OverlapPotential => "force on its own line of action".to_owned(),
+    };
     println!(
-        "contact      k_n = {:e} N/m, k_t = {:e} N/m, μ = {}, force at the {:?}",
+        "contact      {} law, k_n = {:e} N/m, k_t = {:e} N/m, μ = {}, {line_of_action}",
+        params.contact.law.name(),
         params.contact.normal_stiffness,
         params.contact.tangential_stiffness,
         params.contact.friction,
-        params.contact.point
     );
     println!(
         "damping      c_t = {} 1/s, c_r = {} 1/s",

@@ -46,6 +46,16 @@ pub enum NormalLaw {
     OverlapPotential,
 }
 
+impl ContactPoint {
+    /// The name in scene files (`contact.point`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::ChordMidpoint => "chord-midpoint",
+            Self::OverlapCentroid => "overlap-centroid",
+        }
+    }
+}
+
 impl NormalLaw {
     /// Every law, in the order a scene's documentation lists them.
     pub const ALL: [Self; 2] = [Self::AreaOverChord, Self::OverlapPotential];
