@@ -72,8 +72,8 @@ pub enum Command {
     Check {
         /// Scene file or preset name.
         scene: String,
-        /// A fidelity preset (draft, balanced, accurate): replaces the scene's time step and
-        /// scales its strain rate.
+        /// A fidelity preset (draft, balanced, accurate): replaces the scene's time step (draft
+        /// keeps the scene's own where that is larger) and scales its strain rate.
         #[arg(long)]
         fidelity: Option<String>,
         /// Change a value of the scene before it is checked (repeatable, as for `run`).
@@ -107,8 +107,9 @@ pub enum Command {
         /// or `--set generate[0].count=50` (repeatable; checked like the scene itself).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
-        /// A fidelity preset (draft, balanced, accurate): replaces the scene's time step and
-        /// scales its strain rate (docs/speed-accuracy.md).
+        /// A fidelity preset (draft, balanced, accurate): replaces the scene's time step (draft
+        /// keeps the scene's own where that is larger) and scales its strain rate
+        /// (docs/speed-accuracy.md).
         #[arg(long)]
         fidelity: Option<String>,
         /// Also write DIR/frames/frame-<step>.png every K steps (from the first step on).
