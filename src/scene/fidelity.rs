@@ -75,14 +75,15 @@ impl Fidelity {
 
     /// What the preset sets, in words (for `check` and the reports).
     pub fn describe(self) -> String {
-        let step = match self {
-            Self::Draft => format!(
-                "dt = {} × dt_crit or the scene's own step if larger",
-                self.dt_fraction()
-            ),
-            Self::Balanced | Self::Accurate => format!("dt = {} × dt_crit", self.dt_fraction()),
+        let or_own = match self {
+            Self::Draft => " or the scene's own step if larger",
+            Self::Balanced | Self::Accurate => "",
         };
-        format!("{step}, strain rate × {}", self.strain_rate_factor())
+        format!(
+            "dt = {} × dt_crit{or_own}, strain rate × {}",
+            self.dt_fraction(),
+            self.strain_rate_factor()
+        )
     }
 
     /// `spec` with this preset's strain rate in place of its own. The time step is set as the
