@@ -76,13 +76,25 @@ pub const ROUNDS: usize = 3;
 /// counts taking turns (each call from the same state); the fastest round of each, as told
 /// by `micros` (a slow spell of the machine falls on one round).
 pub fn fastest_rounds<T>(
-    mut measure: impl FnMut(usize) -> Result<T, String>,
+    measure: impl FnMut(&usize) -> Result<T, String>,
     micros: impl Fn(&T) -> f64,
 ) -> Result<Vec<T>, String> {
-    let mut fastest: Vec<Option<T>> = thread_counts().iter().map(|_| None).collect();
+    fastest_rounds_of(&thread_counts(), measure, micros)
+}
+
+/// `measure(item)` on every item, [`ROUNDS`] times with the items taking turns in each round
+/// (each call from the same state); the fastest round of each item, in the items' order, as
+/// told by `micros`. Taking turns spreads the machine's slow spells over every item alike, so
+/// that the ratios between items hold even when the absolute times do not.
+pub fn fastest_rounds_of<I, T>(
+    items: &[I],
+    mut measure: impl FnMut(&I) -> Result<T, String>,
+    micros: impl Fn(&T) -> f64,
+) -> Result<Vec<T>, String> {
+    let mut fastest: Vec<Option<T>> = items.iter().map(|_| None).collect();
     for _ in 0..ROUNDS {
-        for (slot, threads) in fastest.iter_mut().zip(thread_counts()) {
-            let round = measure(threads)?;
+        for (slot, item) in fastest.iter_mut().zip(items) {
+            let round = measure(item)?;
             if slot
                 .as_ref()
                 .is_none_or(|best| micros(&round) < micros(best))

@@ -104,6 +104,11 @@ impl SizedClock {
     fn micros_per_body_step(&self, phase: Phase) -> f64 {
         self.clock.micros_per_step(phase, self.steps) / self.bodies.max(1) as f64
     }
+
+    /// µs per step over all phases (to pick the fastest of several rounds).
+    pub fn micros_per_step(&self) -> f64 {
+        self.clock.total_micros_per_step(self.steps)
+    }
 }
 
 /// How each phase's cost per body-step grows from a small world to a large one (both on one

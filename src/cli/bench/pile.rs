@@ -34,7 +34,7 @@ pub fn run(options: &PileOptions, report: Option<&Path>) -> Result<(), String> {
     let mut lines = String::new();
     let mut timings = Vec::new();
     let fastest = fastest_rounds(
-        |threads| time_steps(&mut world.clone(), options.steps, threads),
+        |&threads| time_steps(&mut world.clone(), options.steps, threads),
         |t| t.micros_per_step,
     )?;
     for t in fastest {

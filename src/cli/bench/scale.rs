@@ -4,9 +4,10 @@
 //!
 //! The packing: a square lattice of squares (side 2 cm ± 1 %, each turned by up to ±0.05 rad,
 //! spaced at 99.5 % of the side, so that every grain presses on its neighbours) in a box of four
-//! fixed walls, with the `pile` preset's material, no gravity and dt = ½ the stability limit of its springs. The grains
-//! push apart and rearrange a little while they are timed, so the broad phase rebuilds its
-//! candidate list now and then, as in a real run.
+//! fixed walls, with the `pile` preset's material, no gravity and dt = ½ the stability limit of its springs. Every
+//! row of the lattice is full, so that no size has room to relax into that another lacks, and
+//! the grains push apart and rearrange for [`SETTLE_STEPS`] steps before they are timed, so
+//! that every size is timed in the same settled state.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -15,7 +16,7 @@ use glam::DVec2;
 
 use super::phases::{PhaseClock, SizedClock};
 use super::{
-    ROUNDS, fastest_rounds, feature_flags, machine_line, phases, thread_counts, time_steps,
+    ROUNDS, fastest_rounds_of, feature_flags, machine_line, phases, thread_counts, time_steps,
     write_report,
 };
 use crate::scene::rng::Rng;
@@ -30,6 +31,9 @@ use crate::sim::{
 const SIDE: f64 = 0.02;
 /// Lattice spacing as a fraction of the side.
 const SPACING: f64 = 0.995;
+/// Steps each packing takes before it is timed: by then its contacts per body have stopped
+/// growing, at 1,500 sub-particles as at 100,000.
+const SETTLE_STEPS: u64 = 200;
 /// Body-steps timed at each size (the step count is this over the body count, rounded up by
 /// [`steps_at`]).
 pub const DEFAULT_BODY_STEPS: u64 = 3_000_000;
@@ -81,71 +85,101 @@ fn observed_step(world: &mut World, clock: &mut PhaseClock) -> Result<(), String
     world.step_observed(clock).map_err(|e| e.to_string())
 }
 
+/// One size, built and settled: the world to time and the steps to time it for.
+struct Packing {
+    world: World,
+    steps: u64,
+}
+
 /// Times each size in `sizes` on each thread count, about `body_steps` body-steps each.
+///
+/// Every size is built and settled first; then each timing takes [`ROUNDS`] rounds with the
+/// sizes and thread counts taking turns in each (the fastest round counts), so that a slow
+/// spell of the machine falls on every size alike and the ratio between sizes holds.
 pub fn run(sizes: &[usize], body_steps: u64, report: Option<&Path>) -> Result<(), String> {
     if sizes.is_empty() || sizes.contains(&0) {
         return Err("--sizes: give one or more body counts above 0, e.g. 1500,5000".to_owned());
     }
-    let mut rows = Vec::new();
-    let mut ceilings = Vec::new();
-    let broken_down = sizes
+    let packings = sizes
         .iter()
-        .copied()
-        .min_by_key(|&bodies| bodies.abs_diff(BREAKDOWN_BODIES));
-    let mut breakdown = String::new();
+        .map(|&bodies| {
+            let world = dense_packing(bodies)?;
+            let steps = steps_at(world.bodies().len(), body_steps);
+            Ok(Packing { world, steps })
+        })
+        .collect::<Result<Vec<Packing>, String>>()?;
     // The phases on one thread at the first and the last size, for the table of their growth.
-    let mut ends: Vec<SizedClock> = Vec::new();
-    for (k, &bodies) in sizes.iter().enumerate() {
-        let world = dense_packing(bodies)?;
-        let steps = steps_at(bodies, body_steps);
-        if sizes.len() > 1 && (k == 0 || k + 1 == sizes.len()) {
-            let (clock, after) = phases::clock_on(1, &world, steps, &observed_step)?;
-            ends.push(SizedClock {
-                bodies: world.bodies().len(),
-                steps,
+    let ends: Vec<&Packing> = match packings.as_slice() {
+        [first, .., last] => vec![first, last],
+        _ => Vec::new(),
+    };
+    let ends = fastest_rounds_of(
+        &ends,
+        |packing| {
+            let (clock, after) =
+                phases::clock_on(1, &packing.world, packing.steps, &observed_step)?;
+            Ok(SizedClock {
+                bodies: packing.world.bodies().len(),
+                steps: packing.steps,
                 clock,
-                candidate_builds: after.candidate_list_builds() - world.candidate_list_builds(),
-            });
-        }
-        if Some(bodies) == broken_down && breakdown.is_empty() {
-            let table = phases::breakdown(&world, steps, observed_step)?;
-            println!("{table}");
-            breakdown = format!(
-                "\n## Where a step's time goes at {} sub-particles (the same {steps} steps again on each thread count)\n\n{table}",
-                world.bodies().len()
-            );
-        }
-        if thread_counts().len() > 1 {
-            let mut each = f64::INFINITY;
-            for _ in 0..ROUNDS {
-                each = each.min(time_two_copies(&world, steps)?);
-            }
+                candidate_builds: after.candidate_list_builds()
+                    - packing.world.candidate_list_builds(),
+            })
+        },
+        SizedClock::micros_per_step,
+    )?;
+    let mut breakdown = String::new();
+    if let Some(packing) = packings
+        .iter()
+        .min_by_key(|packing| packing.world.bodies().len().abs_diff(BREAKDOWN_BODIES))
+    {
+        let table = phases::breakdown(&packing.world, packing.steps, observed_step)?;
+        println!("{table}");
+        breakdown = format!(
+            "\n## Where a step's time goes at {} sub-particles (the same {} steps again on each thread count)\n\n{table}",
+            packing.world.bodies().len(),
+            packing.steps
+        );
+    }
+    let mut ceilings = Vec::new();
+    if thread_counts().len() > 1 {
+        let each = fastest_rounds_of(
+            &packings,
+            |packing| time_two_copies(&packing.world, packing.steps),
+            |&micros| micros,
+        )?;
+        for (packing, each) in packings.iter().zip(each) {
+            let bodies = packing.world.bodies().len();
             println!(
                 "{bodies} bodies, two copies at once on one thread each: {each:.1} µs/step each"
             );
             ceilings.push(Ceiling {
-                bodies: world.bodies().len(),
+                bodies,
                 micros_per_step_each: each,
             });
         }
-        let fastest = fastest_rounds(
-            |threads| time_size(world.clone(), steps, threads),
-            |row| row.micros_per_step,
-        )?;
-        for row in fastest {
-            let threads = row.threads;
-            println!(
-                "{} bodies, {} thread{}: {} steps, {:.2} contacts per body, {:.1} µs/step, {:.4} µs per body-step",
-                row.bodies,
-                threads,
-                if threads == 1 { "" } else { "s" },
-                row.steps,
-                row.contacts_per_body,
-                row.micros_per_step,
-                row.micros_per_body_step()
-            );
-            rows.push(row);
-        }
+    }
+    let runs: Vec<(&Packing, usize)> = packings
+        .iter()
+        .flat_map(|packing| thread_counts().into_iter().map(move |t| (packing, t)))
+        .collect();
+    let rows = fastest_rounds_of(
+        &runs,
+        |&(packing, threads)| time_size(packing.world.clone(), packing.steps, threads),
+        |row| row.micros_per_step,
+    )?;
+    for row in &rows {
+        let threads = row.threads;
+        println!(
+            "{} bodies, {} thread{}: {} steps, {:.2} contacts per body, {:.1} µs/step, {:.4} µs per body-step",
+            row.bodies,
+            threads,
+            if threads == 1 { "" } else { "s" },
+            row.steps,
+            row.contacts_per_body,
+            row.micros_per_step,
+            row.micros_per_body_step()
+        );
     }
     let text = summary(&rows, &ceilings);
     println!("{text}");
@@ -154,7 +188,7 @@ pub fn run(sizes: &[usize], body_steps: u64, report: Option<&Path>) -> Result<()
             let table = phases::growth(small, large);
             println!("{table}");
             format!(
-                "\n## How each phase's cost per body-step grows from {} to {} sub-particles (one thread, the same steps as above)\n\n{table}",
+                "\n## How each phase's cost per body-step grows from {} to {} sub-particles (one thread, the same steps as above, the fastest of {ROUNDS} rounds with the two sizes taking turns)\n\n{table}",
                 small.bodies, large.bodies
             )
         }
@@ -168,12 +202,16 @@ pub fn run(sizes: &[usize], body_steps: u64, report: Option<&Path>) -> Result<()
              --report {}`.\n\n\
              Each size is a square lattice of squares (side {SIDE} m ± 1 %, turned by up to \
              ±0.05 rad, spaced at {SPACING} × the side so that every grain presses on its \
-             neighbours) in a box of four fixed walls, with the `pile` preset's material, no \
-             gravity and dt = ½ the stability limit of its springs, built the same way at every size. About {body_steps} \
+             neighbours; every row full, the nearest such lattice to the size asked for) in a box \
+             of four fixed walls, with the `pile` preset's material, no gravity and dt = ½ the \
+             stability limit of its springs, built the same way at every size and stepped \
+             {SETTLE_STEPS} times before it is timed, so that every size is timed settled. About {body_steps} \
              body-steps (rounded up to whole intervals of {LIMIT_REFRESH_STEPS} steps between two \
              estimates of the stability limit, so that each window holds its share of them) \
              are timed at each size and thread count, from the same state, in {ROUNDS} \
-             rounds with the thread counts taking turns (the fastest round of each is shown); \
+             rounds with the sizes and thread counts taking turns in each round, so that a \
+             slow spell of the machine falls on every size alike (the fastest round of each is \
+             shown); \
              and, to tell the machine's share of a two-thread speed-up from the engine's, two \
              copies of each size at once, one thread each (also the fastest of {ROUNDS}).\n\n{}\n{}{breakdown}{growth}\n{}",
             feature_flags(),
@@ -309,11 +347,15 @@ fn time_size(mut world: World, steps: u64, threads: usize) -> Result<Row, String
     })
 }
 
-/// The dense packing of about `bodies` squares (the nearest square lattice, columns × rows),
-/// seeded the same at every size.
+/// The dense packing of about `bodies` squares, seeded the same at every size: the nearest
+/// full lattice (columns ≈ √bodies, rows ≈ bodies / columns, every row complete). A part-filled
+/// last row would leave the packing room to relax into, more of it the smaller the packing
+/// (1.4 % of the box at 1,500 against 0.2 % at 100,000), so that the sizes would not be timed
+/// in the same state.
 fn dense_packing(bodies: usize) -> Result<World, String> {
     let columns = (bodies as f64).sqrt().round().max(1.0) as usize;
-    let rows = bodies.div_ceil(columns);
+    let rows = (bodies as f64 / columns as f64).round().max(1.0) as usize;
+    let bodies = columns * rows;
     let pitch = SPACING * SIDE;
     let mut world = World::new(WorldParams {
         thickness: 1.0,
@@ -360,6 +402,10 @@ fn dense_packing(bodies: usize) -> Result<World, String> {
         .largest_frequency(&mut Vec::new(), POWER_ITERATIONS);
     let dt = 0.5 * limit.time_step;
     world.set_dt(dt);
+    // The grains first push apart and rearrange; every size is timed after the same settling.
+    for _ in 0..SETTLE_STEPS {
+        world.step().map_err(|e| e.to_string())?;
+    }
     Ok(world)
 }
 
