@@ -5,9 +5,9 @@
 //! and every sum taken over it, is the same whatever the thread count.
 //!
 //! Work is only handed to the pool when it makes at least two chunks, and a chunk is sized by
-//! what one item of its loop costs: waking the pool's other thread and handing it a chunk
-//! costs tens of µs on a machine like this one (`crumble bench pile` shows it phase by phase),
-//! more than a loop of a few thousand cheap items takes.
+//! what one item of its loop costs: handing a chunk to another thread costs more than a loop
+//! of a few hundred cheap items takes (`crumble bench pile` shows it phase by phase). While a
+//! step runs, the pool's other threads look for its chunks without sleeping ([`on_pool`]).
 
 /// Items per chunk of the narrow phase (one polygon clipping, ~0.1–0.2 µs, per candidate
 /// pair), and of the broad phase's pair search (a grid lookup per box).
@@ -37,27 +37,49 @@ pub fn worth_splitting(count: usize, chunk: usize) -> bool {
     }
 }
 
-/// Wakes the pool's idle threads ahead of a loop of `count` items in chunks of `chunk` that
-/// is about to be split, so that they are looking for work when its chunks are handed out.
-pub fn wake_pool_for(count: usize, chunk: usize) {
-    #[cfg(feature = "parallel")]
-    if worth_splitting(count, chunk) {
-        rayon::spawn(|| {});
-    }
-    #[cfg(not(feature = "parallel"))]
-    let _ = (count, chunk);
-}
-
 /// Runs `f` on a thread of the current rayon pool when there is more than one and this thread
 /// is not one of them; otherwise here. The loops of a step called from outside the pool would
-/// each be handed to it and waited for (a sleeping thread woken for every loop); from inside,
-/// a loop's chunks go to the pool's own queue and the calling thread works on them too.
+/// each be handed to it and waited for; from inside, a loop's chunks go to the pool's own
+/// queue and the calling thread works on them too.
+///
+/// While `f` runs, every other thread of the pool keeps looking for its chunks ([`help_until`])
+/// instead of falling asleep between two loops: woken for each loop, a sleeping thread took
+/// longer to wake on this machine than the loop took (`crumble run pile` on two threads ran
+/// slower than on one, and spent a quarter of its time in the kernel).
 pub fn on_pool<R: Send>(f: impl FnOnce() -> R + Send) -> R {
     #[cfg(feature = "parallel")]
     if rayon::current_num_threads() > 1 && rayon::current_thread_index().is_none() {
-        return rayon::scope(|_| f());
+        let done = &std::sync::atomic::AtomicBool::new(false);
+        return rayon::scope(|scope| {
+            let runner = rayon::current_thread_index();
+            for _ in 1..rayon::current_num_threads() {
+                scope.spawn(move |_| help_until(done, runner));
+            }
+            let result = f();
+            done.store(true, std::sync::atomic::Ordering::Release);
+            result
+        });
     }
     f()
+}
+
+/// Takes the pool's pending work, and waits for more without sleeping, until `done`; at once
+/// if called on `runner`, the thread that runs the work being helped (which would otherwise
+/// wait here for its own end). Work from elsewhere that this thread takes meanwhile is only
+/// work it would have done anyway; it returns when that work does.
+#[cfg(feature = "parallel")]
+fn help_until(done: &std::sync::atomic::AtomicBool, runner: Option<usize>) {
+    if rayon::current_thread_index() == runner {
+        return;
+    }
+    while !done.load(std::sync::atomic::Ordering::Acquire) {
+        if rayon::yield_now() != Some(rayon::Yield::Executed) {
+            // A short pause between looks, so as not to hammer the queues it reads.
+            for _ in 0..32 {
+                std::hint::spin_loop();
+            }
+        }
+    }
 }
 
 /// The first `f(item)` that is `Some`, in the order of `items`, looked for on all threads of
@@ -177,6 +199,37 @@ pub fn map_indices_in_order<S, R: Send>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Work run on the pool by two outside threads at once (two worlds stepping side by side,
+    /// each with helpers looking for its chunks) finishes, and each gets the serial result:
+    /// a helper that takes the other's work returns when that work does, and one that starts
+    /// on the thread it was to help returns at once (neither waits for itself).
+    #[test]
+    fn two_runs_on_the_pool_at_once_both_finish_with_the_serial_result() {
+        let count = 5 * PAIR_CHUNK + 3;
+        let serial: Vec<usize> = (0..count).map(|k| k * 3 + 1).collect();
+        std::thread::scope(|scope| {
+            let runs: Vec<_> = (0..2)
+                .map(|_| {
+                    scope.spawn(|| {
+                        (0..200).all(|_| {
+                            on_pool(|| {
+                                map_indices_in_order(
+                                    count,
+                                    PAIR_CHUNK,
+                                    || (),
+                                    |_, k| Some(k * 3 + 1),
+                                )
+                            }) == serial
+                        })
+                    })
+                })
+                .collect();
+            for run in runs {
+                assert!(run.join().unwrap(), "a run on the pool gave another result");
+            }
+        });
+    }
 
     /// The ordered map gives the serial result on any pool, whether it splits or not, also
     /// when whole chunks give nothing (a long run of items is dropped).

@@ -17,7 +17,7 @@ use super::stability::{StabilityWatch, StepError};
 use super::stiffness::{POWER_ITERATIONS, SpringSet, StabilityLimit};
 use super::threads::{
     BODY_CHUNK, GEOMETRY_CHUNK, PAIR_CHUNK, first_in_order, first_index_in_order, for_each_indexed,
-    for_each_zipped, map_in_order, map_indices_in_order, on_pool, wake_pool_for, worth_splitting,
+    for_each_zipped, map_in_order, map_indices_in_order, on_pool, worth_splitting,
 };
 use super::wall::{Wall, WallSpan};
 
@@ -745,8 +745,6 @@ impl World {
     fn detect_body_contacts(&self, dt: f64) -> Vec<Contact> {
         let pairs = self.candidate_pairs();
         let bonded = self.scratch.bonded_keys.as_deref().unwrap_or(&[]);
-        // Woken now, the pool's other thread is up by the time the chunks are handed out.
-        wake_pool_for(pairs.len(), PAIR_CHUNK);
         let law = self.params.contact;
         map_in_order(
             pairs,
