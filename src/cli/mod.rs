@@ -440,8 +440,9 @@ pub fn execute(command: Command) -> Result<(), String> {
                 video,
                 plots,
             };
-            // The whole run on a thread of the pool: a large world's steps then split their
-            // loops without waking the pool for each step (`sim::threads`).
+            // The whole run on a thread of the pool, the pool's other threads helping
+            // throughout: a large world's steps then split their loops among threads that are
+            // awake (`sim::threads::on_pool`).
             crate::sim::threads::on_pool(|| run::run(&scene, &options))
         }
         Command::Snapshot {

@@ -11,19 +11,19 @@
 
 /// Items per chunk of the narrow phase (one polygon clipping, ~0.1–0.2 µs, per candidate
 /// pair), and of the broad phase's pair search (a grid lookup per box).
-pub const PAIR_CHUNK: usize = 1024;
+pub const PAIR_CHUNK: usize = 256;
 
 /// Items per chunk of a loop over bodies with a few ns of work each (wall contacts,
 /// velocities).
-pub const BODY_CHUNK: usize = 8192;
+pub const BODY_CHUNK: usize = 2048;
 
 /// Bodies per chunk of a loop with some tens of ns of work each (a body's world vertices
 /// and bounding box: a sine and cosine, a rotation per vertex).
-pub const GEOMETRY_CHUNK: usize = 2048;
+pub const GEOMETRY_CHUNK: usize = 512;
 
 /// Items per chunk of an ordered search ([`first_in_order`]: a check or two per item, each
 /// reading the bodies it names).
-pub const SEARCH_CHUNK: usize = 8192;
+pub const SEARCH_CHUNK: usize = 2048;
 
 /// Whether `count` items are worth splitting into chunks of `chunk` on the pool: more than
 /// one thread, and at least two chunks.
@@ -37,30 +37,48 @@ pub fn worth_splitting(count: usize, chunk: usize) -> bool {
     }
 }
 
-/// Runs `f` on a thread of the current rayon pool when there is more than one and this thread
-/// is not one of them; otherwise here. The loops of a step called from outside the pool would
-/// each be handed to it and waited for; from inside, a loop's chunks go to the pool's own
-/// queue and the calling thread works on them too.
-///
-/// While `f` runs, every other thread of the pool keeps looking for its chunks ([`help_until`])
-/// instead of falling asleep between two loops: woken for each loop, a sleeping thread took
-/// longer to wake on this machine than the loop took (`crumble run pile` on two threads ran
-/// slower than on one, and spent a quarter of its time in the kernel).
+/// Runs `f` on a thread of the current rayon pool (this one, if it is one of them) while
+/// every other thread of the pool keeps looking for its chunks ([`help_until`]), when the pool
+/// has more than one thread; otherwise here. The loops of `f` then hand their chunks to
+/// threads that are awake: a thread that fell asleep between two loops took longer to wake on
+/// this machine than the loop took, so that two threads ran slower than one (`crumble run
+/// pile` on two threads spent a quarter of its time in the kernel). Inside `f`, a nested call
+/// just runs its work: the helpers are already there.
 pub fn on_pool<R: Send>(f: impl FnOnce() -> R + Send) -> R {
     #[cfg(feature = "parallel")]
-    if rayon::current_num_threads() > 1 && rayon::current_thread_index().is_none() {
+    if rayon::current_num_threads() > 1 && !HELPED.get() {
         let done = &std::sync::atomic::AtomicBool::new(false);
         return rayon::scope(|scope| {
             let runner = rayon::current_thread_index();
             for _ in 1..rayon::current_num_threads() {
                 scope.spawn(move |_| help_until(done, runner));
             }
-            let result = f();
-            done.store(true, std::sync::atomic::Ordering::Release);
-            result
+            HELPED.set(true);
+            // Ends the help when `f` returns or unwinds (a helper left waiting would keep the
+            // scope from ever ending).
+            let _end = EndOfHelp(done);
+            f()
         });
     }
     f()
+}
+
+/// Dropped when the work that [`on_pool`] runs ends: tells its helpers to stop.
+#[cfg(feature = "parallel")]
+struct EndOfHelp<'a>(&'a std::sync::atomic::AtomicBool);
+
+#[cfg(feature = "parallel")]
+impl Drop for EndOfHelp<'_> {
+    fn drop(&mut self) {
+        HELPED.set(false);
+        self.0.store(true, std::sync::atomic::Ordering::Release);
+    }
+}
+
+#[cfg(feature = "parallel")]
+thread_local! {
+    /// Whether this thread is running work of [`on_pool`] that the pool's other threads help.
+    static HELPED: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
 }
 
 /// Takes the pool's pending work, and waits for more without sleeping, until `done`; at once

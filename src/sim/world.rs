@@ -502,8 +502,8 @@ impl World {
 
     /// [`World::step`], telling `observer` as each [`Phase`] of it ends (for a benchmark's
     /// breakdown of the step's cost). A world large enough for its loops to be split runs the
-    /// step on a thread of the rayon pool ([`on_pool`]), so that the loops share out their
-    /// chunks without waking the pool for each; a smaller one steps here, with no thread woken.
+    /// step on a thread of the rayon pool ([`on_pool`]), whose other threads look for the
+    /// loops' chunks throughout the step; a smaller one steps here, with no thread woken.
     pub fn step_observed(&mut self, observer: &mut impl PhaseObserver) -> Result<(), StepError> {
         if worth_splitting(self.candidate_pairs().len(), PAIR_CHUNK)
             || worth_splitting(self.bodies.len(), BODY_CHUNK)

@@ -73,7 +73,8 @@ pub fn run(options: &PileOptions, report: Option<&Path>) -> Result<(), String> {
              each is shown); {} contacts (body–body) when timing began, dt = {:.3e} s = {:.2} × the \
              stability limit of its springs.\n\n{lines}\n\
              With two threads a loop runs in parallel only when it is long enough to pay for \
-             waking the other thread (`sim::threads`): the narrow phase, the broad phase's \
+             handing chunks to the other thread, which waits for them without sleeping while \
+             the step runs (`sim::threads`): the narrow phase, the broad phase's \
              pair search and the bonds from {} pairs, boxes or bonds, the bodies' world vertices and boxes from {} \
              bodies, the wall contacts, the velocities and the pose update from {} bodies, the \
              stability checks from {} contacts or bodies, and each contact's force and moments before \
