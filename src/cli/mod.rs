@@ -340,7 +340,8 @@ pub enum BenchCommand {
     /// Dense packings of several sizes, one and two threads: µs per body-step, and whether the
     /// thread counts agree bit for bit.
     Scale {
-        /// Sub-particle counts, comma-separated.
+        /// Sub-particle counts, comma-separated (each is timed on the nearest lattice whose
+        /// rows are all full, e.g. 1482 for 1500).
         #[arg(long, value_delimiter = ',', default_value = "1500,5000,20000,100000")]
         sizes: Vec<usize>,
         /// Body-steps to time at each size (steps = this / bodies, rounded up to whole
