@@ -14,16 +14,18 @@
 pub const PAIR_CHUNK: usize = 256;
 
 /// Items per chunk of a loop over bodies with a few ns of work each (wall contacts,
-/// velocities).
-pub const BODY_CHUNK: usize = 2048;
+/// velocities). Such a loop mostly moves memory: in finer chunks (2048) two threads lost
+/// more moving its data between their caches than they gained (`bench scale`).
+pub const BODY_CHUNK: usize = 8192;
 
 /// Bodies per chunk of a loop with some tens of ns of work each (a body's world vertices
 /// and bounding box: a sine and cosine, a rotation per vertex).
 pub const GEOMETRY_CHUNK: usize = 512;
 
 /// Items per chunk of an ordered search ([`first_in_order`]: a check or two per item, each
-/// reading the bodies it names).
-pub const SEARCH_CHUNK: usize = 2048;
+/// reading the bodies it names). Split from 2 × 2048 items, the stability checks of 20,000
+/// sub-particles ran at a third of their one-thread speed on two threads (`bench scale`).
+pub const SEARCH_CHUNK: usize = 65536;
 
 /// Whether `count` items are worth splitting into chunks of `chunk` on the pool: more than
 /// one thread, and at least two chunks.
