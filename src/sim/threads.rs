@@ -65,6 +65,10 @@ pub fn on_pool<R: Send>(f: impl FnOnce() -> R + Send) -> R {
     f()
 }
 
+/// Looks without finding work between two of a helper's offers of its core to the system.
+#[cfg(feature = "parallel")]
+const IDLE_LOOKS_PER_OS_YIELD: u32 = 16;
+
 /// Dropped when the work that [`on_pool`] runs ends: tells its helpers to stop.
 #[cfg(feature = "parallel")]
 struct EndOfHelp<'a>(&'a std::sync::atomic::AtomicBool);
@@ -86,14 +90,27 @@ thread_local! {
 /// Takes the pool's pending work, and waits for more without sleeping, until `done`; at once
 /// if called on `runner`, the thread that runs the work being helped (which would otherwise
 /// wait here for its own end). Work from elsewhere that this thread takes meanwhile is only
-/// work it would have done anyway; it returns when that work does.
+/// work it would have done anyway; it returns when that work does. Every
+/// [`IDLE_LOOKS_PER_OS_YIELD`] looks that find nothing it offers its core to the system: without
+/// that, two runs side by side on a two-core machine, two threads each, took 1.8× as long as
+/// on one thread each, their helpers spinning on the cores the other run needed.
 #[cfg(feature = "parallel")]
 fn help_until(done: &std::sync::atomic::AtomicBool, runner: Option<usize>) {
     if rayon::current_thread_index() == runner {
         return;
     }
+    let mut idle_looks: u32 = 0;
     while !done.load(std::sync::atomic::Ordering::Acquire) {
-        if rayon::yield_now() != Some(rayon::Yield::Executed) {
+        if rayon::yield_now() == Some(rayon::Yield::Executed) {
+            idle_looks = 0;
+            continue;
+        }
+        idle_looks = idle_looks.wrapping_add(1);
+        if idle_looks.is_multiple_of(IDLE_LOOKS_PER_OS_YIELD) {
+            // Now and then the core goes to whatever else the machine has to run (another
+            // process's step, when more threads run than there are cores).
+            std::thread::yield_now();
+        } else {
             // A short pause between looks, so as not to hammer the queues it reads.
             for _ in 0..32 {
                 std::hint::spin_loop();
