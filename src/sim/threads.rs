@@ -51,9 +51,8 @@ pub fn on_pool<R: Send>(f: impl FnOnce() -> R + Send) -> R {
     if rayon::current_num_threads() > 1 && !HELPED.get() {
         let done = &std::sync::atomic::AtomicBool::new(false);
         return rayon::scope(|scope| {
-            let runner = rayon::current_thread_index();
             for _ in 1..rayon::current_num_threads() {
-                scope.spawn(move |_| help_until(done, runner));
+                scope.spawn(move |_| help_until(done));
             }
             HELPED.set(true);
             // Ends the help when `f` returns or unwinds (a helper left waiting would keep the
@@ -87,18 +86,17 @@ thread_local! {
     static HELPED: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
 }
 
-/// Takes the pool's pending work, and waits for more without sleeping, until `done`; at once
-/// if called on `runner`, the thread that runs the work being helped (which would otherwise
-/// wait here for its own end). Work from elsewhere that this thread takes meanwhile is only
+/// Takes the pool's pending work, and waits for more without sleeping, until `done`. The
+/// thread that runs the helped work never starts a helper of its own while that work runs:
+/// its helpers are the oldest jobs in its queue, and rayon's other threads steal the oldest
+/// first, while the thread itself takes its newest first (a helper it started would wait here
+/// for its own end). Work from elsewhere that this thread takes meanwhile is only
 /// work it would have done anyway; it returns when that work does. Every
 /// [`IDLE_LOOKS_PER_OS_YIELD`] looks that find nothing it offers its core to the system: without
 /// that, two runs side by side on a two-core machine, two threads each, took 1.8× as long as
 /// on one thread each, their helpers spinning on the cores the other run needed.
 #[cfg(feature = "parallel")]
-fn help_until(done: &std::sync::atomic::AtomicBool, runner: Option<usize>) {
-    if rayon::current_thread_index() == runner {
-        return;
-    }
+fn help_until(done: &std::sync::atomic::AtomicBool) {
     let mut idle_looks: u32 = 0;
     while !done.load(std::sync::atomic::Ordering::Acquire) {
         if rayon::yield_now() == Some(rayon::Yield::Executed) {
@@ -239,8 +237,7 @@ mod tests {
 
     /// Work run on the pool by two outside threads at once (two worlds stepping side by side,
     /// each with helpers looking for its chunks) finishes, and each gets the serial result:
-    /// a helper that takes the other's work returns when that work does, and one that starts
-    /// on the thread it was to help returns at once (neither waits for itself).
+    /// a helper that takes the other's work returns when that work does.
     #[test]
     fn two_runs_on_the_pool_at_once_both_finish_with_the_serial_result() {
         let count = 5 * PAIR_CHUNK + 3;
