@@ -11,6 +11,7 @@ pub mod geometry;
 pub mod integrate;
 pub mod overlap_potential;
 pub mod phase;
+pub mod separation;
 pub mod snapshot;
 pub mod stability;
 pub mod stiffness;

@@ -1,6 +1,6 @@
 //! How a step uses the threads of the current rayon pool (with the `parallel` feature): the
 //! step itself runs on a thread of the pool ([`on_pool`]), and its loops over bodies and pairs
-//! are split into chunks kept in order ([`map_in_order`], [`first_in_order`]) or that write
+//! are split into chunks kept in order ([`map_zipped_in_order`], [`first_in_order`]) or that write
 //! only their own items ([`for_each_zipped`], [`for_each_indexed`]), so that every result,
 //! and every sum taken over it, is the same whatever the thread count.
 //!
@@ -192,20 +192,45 @@ pub fn for_each_indexed<A: Send>(
         .for_each(|(k, item)| f(k, item));
 }
 
-/// `items.filter_map(f)` keeping the input order, on all threads of the current rayon pool in
-/// chunks of `chunk` items when [`worth_splitting`]; each thread gets working memory from
-/// `init`. The order, and so every sum taken over the result, is the same whatever the thread
-/// count.
-pub fn map_in_order<T: Sync, S, R: Send>(
+/// `items.filter_map(f)` keeping the input order, where `f` also reads and writes the item's
+/// own entry of `states` (what the loop keeps per item from one step to the next), on all
+/// threads of the current rayon pool in chunks of `chunk` items when [`worth_splitting`]; each
+/// thread gets working memory from `init`. The order, and so every sum taken over the result,
+/// is the same whatever the thread count.
+pub fn map_zipped_in_order<T: Sync, U: Send, S, R: Send>(
     items: &[T],
+    states: &mut [U],
     chunk: usize,
     init: impl Fn() -> S + Sync + Send,
-    f: impl Fn(&mut S, &T) -> Option<R> + Sync + Send,
+    f: impl Fn(&mut S, &T, &mut U) -> Option<R> + Sync + Send,
 ) -> Vec<R> {
-    map_indices_in_order(items.len(), chunk, init, |scratch, k| f(scratch, &items[k]))
+    debug_assert_eq!(items.len(), states.len(), "one state per item");
+    #[cfg(feature = "parallel")]
+    if worth_splitting(items.len(), chunk) {
+        use rayon::prelude::*;
+        // Each job keeps its results in a vector of its own, joined in order at the end.
+        return items
+            .par_iter()
+            .zip(states.par_iter_mut())
+            .with_min_len(chunk)
+            .map_init(init, |scratch, (item, state)| f(scratch, item, state))
+            .flatten_iter()
+            .collect();
+    }
+    #[cfg(not(feature = "parallel"))]
+    let _ = chunk;
+    let mut scratch = init();
+    let mut out = Vec::with_capacity(items.len());
+    out.extend(
+        items
+            .iter()
+            .zip(states.iter_mut())
+            .filter_map(|(item, state)| f(&mut scratch, item, state)),
+    );
+    out
 }
 
-/// `(0..count).filter_map(f)` keeping the order, as [`map_in_order`] does.
+/// `(0..count).filter_map(f)` keeping the order, as [`map_zipped_in_order`] does.
 pub fn map_indices_in_order<S, R: Send>(
     count: usize,
     chunk: usize,

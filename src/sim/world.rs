@@ -13,11 +13,12 @@ use super::geometry::{OverlapScratch, half_plane_overlap};
 use super::integrate::{Damping, damped_velocity, damped_velocity_vec};
 use super::overlap_potential::{Field, Fields};
 use super::phase::{Phase, PhaseObserver};
+use super::separation::SeparatingEdge;
 use super::stability::{StabilityWatch, StepError};
 use super::stiffness::{POWER_ITERATIONS, SpringSet, StabilityLimit};
 use super::threads::{
     BODY_CHUNK, GEOMETRY_CHUNK, PAIR_CHUNK, first_in_order, first_index_in_order, for_each_indexed,
-    for_each_zipped, map_in_order, map_indices_in_order, on_pool, worth_splitting,
+    for_each_zipped, map_indices_in_order, map_zipped_in_order, on_pool, worth_splitting,
 };
 use super::wall::{Wall, WallSpan};
 
@@ -49,6 +50,9 @@ struct Scratch {
     /// The bodies' rotations (cos θ, sin θ) this step, for their vertices and their bonds.
     rotations: Vec<DVec2>,
     candidates: Option<CandidatePairs>,
+    /// Each candidate pair's separating edge, in the candidate list's order (reset whenever
+    /// the list is built anew).
+    separations: Vec<SeparatingEdge>,
     /// How many times the candidate list has been built since this World was made or loaded.
     candidate_builds: u64,
     forces: Vec<DVec2>,
@@ -530,7 +534,9 @@ impl World {
         observer.phase_done(Phase::StabilityLimit);
         self.refresh_geometry(dt_crit);
         observer.phase_done(Phase::BroadPhase);
-        let contacts = self.detect_body_contacts(dt);
+        let mut separations = std::mem::take(&mut self.scratch.separations);
+        let contacts = self.detect_body_contacts(dt, &mut separations);
+        self.scratch.separations = separations;
         observer.phase_done(Phase::NarrowPhase);
         let wall_contacts = self.detect_wall_contacts(dt);
         observer.phase_done(Phase::Walls);
@@ -639,7 +645,11 @@ impl World {
             &scratch.boxes,
         ) {
             scratch.candidate_builds += 1;
+            scratch.separations.clear();
         }
+        scratch
+            .separations
+            .resize(candidates.pairs().len(), SeparatingEdge::NONE);
         if scratch.critical_time_step.is_none() {
             scratch.critical_time_step = Some(dt_crit);
         }
@@ -741,13 +751,16 @@ impl World {
     }
 
     /// Narrow phase over the candidate pairs: the new body–body contacts, each carrying its
-    /// tangential force over from the previous step (matched by pair).
-    fn detect_body_contacts(&self, dt: f64) -> Vec<Contact> {
+    /// tangential force over from the previous step (matched by pair). `separations` holds
+    /// each candidate pair's [`SeparatingEdge`]: a pair still beyond its edge is not clipped
+    /// (it would not overlap), and a pair clipped apart looks for an edge for the next steps.
+    fn detect_body_contacts(&self, dt: f64, separations: &mut [SeparatingEdge]) -> Vec<Contact> {
         let pairs = self.candidate_pairs();
         let bonded = self.scratch.bonded_keys.as_deref().unwrap_or(&[]);
         let law = self.params.contact;
-        map_in_order(
+        map_zipped_in_order(
             pairs,
+            separations,
             PAIR_CHUNK,
             || {
                 (
@@ -755,7 +768,7 @@ impl World {
                     CarriedForces::new(&self.contacts, bonded),
                 )
             },
-            |(clipper, carried), &(i, j)| {
+            |(clipper, carried), &(i, j), separation| {
                 let (i_index, j_index) = (i as usize, j as usize);
                 if !self.scratch.boxes[i_index].overlaps(&self.scratch.boxes[j_index]) {
                     return None;
@@ -763,8 +776,16 @@ impl World {
                 let previous_tangential = carried.of(pair_key(i, j))?;
                 let (vertices_i, vertices_j) =
                     (self.vertices_of(i_index), self.vertices_of(j_index));
-                let (overlap, polygon) =
-                    clipper.convex_overlap_and_points(vertices_i, vertices_j)?;
+                if separation.holds(vertices_i, vertices_j) {
+                    return None;
+                }
+                let Some((overlap, polygon)) =
+                    clipper.convex_overlap_and_points(vertices_i, vertices_j)
+                else {
+                    *separation = SeparatingEdge::find(vertices_i, vertices_j);
+                    return None;
+                };
+                *separation = SeparatingEdge::NONE;
                 let (bi, bj) = (&self.bodies[i_index], &self.bodies[j_index]);
                 let frame = law.frame_between_bodies(
                     &overlap,
@@ -1190,6 +1211,73 @@ impl<'a> CarriedForces<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::sim::snapshot::state_hash;
+    use crate::sim::wall::WallControl;
+
+    /// Forty squares of 1 cm, turned by up to ±0.4 rad, dropped in rows 1.5 cm apart into a
+    /// box: they fall, touch, bounce and settle, so that many pairs come close and part.
+    fn falling_squares() -> World {
+        let mut world = World::new(WorldParams {
+            thickness: 1.0,
+            gravity: DVec2::new(0.0, -9.81),
+            contact: ContactLaw {
+                law: Default::default(),
+                normal_stiffness: 1.0e6,
+                tangential_stiffness: 1.0e6,
+                friction: 0.5,
+                point: Default::default(),
+            },
+            damping: Damping {
+                translational: 0.5,
+                rotational: 0.5,
+            },
+            dt: 1.0,
+        });
+        for k in 0..40 {
+            let centre = DVec2::new(0.01 + 0.015 * (k % 8) as f64, 0.01 + 0.015 * (k / 8) as f64);
+            let turn = DVec2::from_angle(0.4 * ((k * 7919 % 13) as f64 / 6.0 - 1.0));
+            let corners = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
+                .map(|(x, y)| centre + turn.rotate(DVec2::new(x, y) * 0.005));
+            world.add_body(SubParticle::from_world_polygon(&corners, 2500.0, 1.0, k));
+        }
+        for (name, point, normal) in [
+            ("floor", DVec2::ZERO, DVec2::Y),
+            ("left", DVec2::ZERO, DVec2::X),
+            ("right", DVec2::new(0.12, 0.0), -DVec2::X),
+        ] {
+            let span = WallSpan::Fixed(1.0);
+            world.add_wall(Wall::new(name, point, normal, WallControl::Fixed, span));
+        }
+        world.set_dt(0.2 * world.critical_time_step());
+        world
+    }
+
+    /// Skipping the clipping of pairs still beyond their separating edge changes nothing:
+    /// 1500 steps of falling squares give the same state bit for bit with the edges kept from
+    /// step to step and with them forgotten after every step (every pair clipped). And the
+    /// edges were used: some pairs held one at the start of a step.
+    #[test]
+    fn kept_separating_edges_change_no_bit_of_the_state() {
+        let (mut kept, mut forgotten) = (falling_squares(), falling_squares());
+        let mut pairs_with_an_edge = 0;
+        for _ in 0..1500 {
+            pairs_with_an_edge += kept
+                .scratch
+                .separations
+                .iter()
+                .filter(|&&edge| edge != SeparatingEdge::NONE)
+                .count();
+            kept.step().expect("kept: a stable step");
+            forgotten.step().expect("forgotten: a stable step");
+            forgotten.scratch.separations.fill(SeparatingEdge::NONE);
+        }
+        assert!(
+            pairs_with_an_edge > 1000,
+            "{pairs_with_an_edge} pair-steps had an edge"
+        );
+        assert!(!kept.contacts().is_empty(), "the squares touch");
+        assert_eq!(state_hash(&kept), state_hash(&forgotten));
+    }
 
     fn contact(i: u32, j: u32, tangential_force: f64) -> Contact {
         Contact {

@@ -1,7 +1,8 @@
 //! The narrow phase's census of a world: of the broad phase's candidate pairs, how many pass
-//! the box test and how many of those overlap, and what clipping each kind costs, timed in one
-//! run. A separating-axis early-out can only skip clipping the pairs that do not overlap, so
-//! their share bounds what it could save.
+//! the box test, how many of those overlap, and how many of the others lie beyond an edge of
+//! the second polygon (the pairs whose clipping the narrow phase skips while that edge holds,
+//! [`SeparatingEdge`]); and what clipping each kind costs, and checking the edge, timed in one
+//! run.
 
 use std::collections::HashSet;
 use std::hint::black_box;
@@ -13,6 +14,7 @@ use super::ROUNDS;
 use crate::sim::World;
 use crate::sim::broadphase::Aabb;
 use crate::sim::geometry::OverlapScratch;
+use crate::sim::separation::SeparatingEdge;
 
 /// Each round clips its pairs this many times over.
 const PASSES: usize = 20;
@@ -25,10 +27,17 @@ pub struct Census {
     pub boxes_overlap: usize,
     /// Of those, the pairs whose polygons overlap.
     pub overlapping: usize,
+    /// Of the pairs whose boxes overlap but whose polygons do not, those beyond an edge of
+    /// the second polygon: the narrow phase keeps that edge and skips clipping them.
+    pub beyond_an_edge: usize,
     /// Clipping one pair whose boxes overlap but whose polygons do not, ns.
     pub separated_nanos: f64,
     /// Clipping one pair that overlaps, ns.
     pub overlapping_nanos: f64,
+    /// Clipping one pair beyond an edge (were it not skipped), ns.
+    pub beyond_clip_nanos: f64,
+    /// Checking that a pair is still beyond its kept edge, ns.
+    pub beyond_check_nanos: f64,
 }
 
 impl Census {
@@ -46,6 +55,12 @@ impl Census {
     pub fn clipping_micros(&self) -> f64 {
         self.separated_micros() + self.overlapping as f64 * self.overlapping_nanos * 1e-3
     }
+
+    /// µs per step that checking the kept edges instead of clipping the pairs beyond them
+    /// saves.
+    pub fn skip_saves_micros(&self) -> f64 {
+        self.beyond_an_edge as f64 * (self.beyond_clip_nanos - self.beyond_check_nanos) * 1e-3
+    }
 }
 
 /// Counts the pairs of `world` as its narrow phase would see them now, and times clipping
@@ -62,7 +77,8 @@ pub fn take(world: &World) -> Census {
         .map(|b| (b.i, b.j))
         .collect();
     let mut clipper = OverlapScratch::default();
-    let (mut candidates, mut separated, mut overlapping) = (0, Vec::new(), Vec::new());
+    let (mut candidates, mut separated, mut overlapping, mut beyond) =
+        (0, Vec::new(), Vec::new(), Vec::new());
     for &(i, j) in world.candidate_pairs() {
         if bonded.contains(&(i, j)) {
             continue;
@@ -76,28 +92,62 @@ pub fn take(world: &World) -> Census {
             overlapping.push((i, j));
         } else {
             separated.push((i, j));
+            let edge = SeparatingEdge::find(&vertices[i], &vertices[j]);
+            if edge != SeparatingEdge::NONE {
+                beyond.push((i, j, edge));
+            }
         }
     }
-    let mut round = |pairs: &[(usize, usize)]| {
+    // ns per pair of PASSES passes over `count` pairs begun at `started`.
+    let nanos = |count: usize, started: Instant| {
+        started.elapsed().as_secs_f64() * 1e9 / (PASSES * count.max(1)) as f64
+    };
+    let mut clip_round = |pairs: &[(usize, usize)]| {
         let started = Instant::now();
         for _ in 0..PASSES {
             for &(i, j) in pairs {
                 black_box(clipper.convex_overlap(black_box(&vertices[i]), &vertices[j]));
             }
         }
-        started.elapsed().as_secs_f64() * 1e9 / (PASSES * pairs.len().max(1)) as f64
+        nanos(pairs.len(), started)
     };
-    let (mut separated_nanos, mut overlapping_nanos) = (f64::INFINITY, f64::INFINITY);
+    let beyond_pairs: Vec<(usize, usize)> = beyond.iter().map(|&(i, j, _)| (i, j)).collect();
+    let check_round = || {
+        let started = Instant::now();
+        for _ in 0..PASSES {
+            for &(i, j, edge) in &beyond {
+                black_box(black_box(edge).holds(black_box(&vertices[i]), &vertices[j]));
+            }
+        }
+        nanos(beyond.len(), started)
+    };
+    let mut fastest = [f64::INFINITY; 4];
     for _ in 0..ROUNDS {
-        separated_nanos = separated_nanos.min(round(&separated));
-        overlapping_nanos = overlapping_nanos.min(round(&overlapping));
+        let round = [
+            clip_round(&separated),
+            clip_round(&overlapping),
+            clip_round(&beyond_pairs),
+            check_round(),
+        ];
+        for (best, now) in fastest.iter_mut().zip(round) {
+            *best = best.min(now);
+        }
     }
+    let [
+        separated_nanos,
+        overlapping_nanos,
+        beyond_clip_nanos,
+        beyond_check_nanos,
+    ] = fastest;
     Census {
         candidates,
         boxes_overlap: separated.len() + overlapping.len(),
         overlapping: overlapping.len(),
+        beyond_an_edge: beyond.len(),
         separated_nanos,
         overlapping_nanos,
+        beyond_clip_nanos,
+        beyond_check_nanos,
     }
 }
 
@@ -108,7 +158,8 @@ mod tests {
 
     /// The census of a small settled pile counts as the narrow phase does: its overlapping
     /// pairs are the world's body–body contacts (the same clipping decides both), none of its
-    /// counts exceeds the one before, and both kinds of pair take a positive time.
+    /// counts exceeds the one before, some separated pairs lie beyond an edge, and every kind
+    /// of pair takes a positive time.
     #[test]
     fn census_counts_the_contacts_of_the_narrow_phase() {
         let (world, _) = settled_pile(150).expect("the pile settles");
@@ -116,7 +167,9 @@ mod tests {
         assert_eq!(census.overlapping, world.contacts().len());
         assert!(census.overlapping > 100, "{} contacts", census.overlapping);
         assert!(census.separated() > 0);
+        assert!(census.beyond_an_edge > 0 && census.beyond_an_edge <= census.separated());
         assert!(census.boxes_overlap <= census.candidates);
         assert!(census.separated_nanos > 0.0 && census.overlapping_nanos > 0.0);
+        assert!(census.beyond_clip_nanos > 0.0 && census.beyond_check_nanos > 0.0);
     }
 }

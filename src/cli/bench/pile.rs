@@ -109,19 +109,25 @@ pub fn run(options: &PileOptions, report: Option<&Path>) -> Result<(), String> {
     Ok(())
 }
 
-/// The census of the settled pile's pairs, and the most a separating-axis early-out could
-/// save of a one-thread step of `step_micros` µs.
+/// The census of the settled pile's pairs, and what skipping the pairs beyond a kept
+/// separating edge saves of a one-thread step of `step_micros` µs.
 fn census_text(census: &census::Census, step_micros: f64) -> String {
     let percent = |part: f64, whole: f64| 100.0 * part / whole.max(f64::MIN_POSITIVE);
     format!(
         "At the start of the timed steps: {} candidate pairs in the broad phase's list, {} of \
          them with overlapping boxes (clipped by the narrow phase), {} of those overlapping. \
          The {} pairs whose boxes overlap but whose polygons do not are {:.1} % of the pairs \
-         clipped. Timed on one thread in this run (fastest of {} rounds, the two kinds taking \
+         clipped. Timed on one thread in this run (fastest of {} rounds, the kinds taking \
          turns): a separated pair clips in {:.0} ns, an overlapping one in {:.0} ns. Clipping \
-         the separated pairs takes {:.1} µs per step, {:.1} % of the clipping ({:.1} µs) and \
-         {:.1} % of the one-thread step above: the most that a separating-axis early-out, \
-         cached per pair, could save, since it skips only pairs that do not overlap.\n",
+         the separated pairs would take {:.1} µs per step, {:.1} % of the clipping ({:.1} µs) \
+         and {:.1} % of the one-thread step above.\n\n\
+         Of the separated pairs, {} ({:.1} %) lie beyond an edge of the second polygon: the \
+         narrow phase keeps that edge from step to step (`sim::separation`) and, while the pair \
+         is still beyond it, does not clip the pair, which changes no result. Checking the edge \
+         takes {:.0} ns against {:.0} ns for clipping those pairs, which saves {:.1} µs per \
+         step: without it the one-thread step above would take {:.1} % longer. The others are apart only across an edge \
+         of the first polygon, which cannot be shown to give the clipping's answer, and are \
+         clipped.\n",
         census.candidates,
         census.boxes_overlap,
         census.overlapping,
@@ -134,6 +140,12 @@ fn census_text(census: &census::Census, step_micros: f64) -> String {
         percent(census.separated_micros(), census.clipping_micros()),
         census.clipping_micros(),
         percent(census.separated_micros(), step_micros),
+        census.beyond_an_edge,
+        percent(census.beyond_an_edge as f64, census.separated() as f64),
+        census.beyond_check_nanos,
+        census.beyond_clip_nanos,
+        census.skip_saves_micros(),
+        percent(census.skip_saves_micros(), step_micros),
     )
 }
 
