@@ -21,26 +21,51 @@ use glam::DVec2;
 /// 1e-15 of its coordinates; this is a million times that.
 pub const MARGIN: f64 = 1e-9;
 
-/// An edge of the clip polygon (its index: from vertex k to vertex k + 1) that the subject
-/// was found beyond, or none.
+/// What a pair knows of its separation: an edge of the clip polygon (its index, below
+/// [`FIRST_WAIT`]: from vertex k to vertex k + 1) that the subject was found beyond; or that a
+/// search found none, and how many more times the pair must be clipped apart before the next
+/// search; or nothing.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct SeparatingEdge(u8);
 
+/// The first value that is not an edge: from it, the clippings apart to wait before the next
+/// search (a polygon has at most 32 edges, `MAX_POLYGON_VERTICES`).
+const FIRST_WAIT: u8 = 128;
+
+/// Clippings apart between two searches that found no edge. A pair apart only across an edge
+/// of the subject stays so for many steps; searching it at every step cost 1.5 % of a pile's
+/// step (callgrind), and a pair that comes to lie beyond an edge of the clip polygon is found
+/// this many steps late at most.
+const SEARCH_EVERY: u8 = 8;
+
 impl SeparatingEdge {
-    /// No edge known.
+    /// Nothing known: search at the next clipping apart.
     pub const NONE: Self = Self(u8::MAX);
 
     /// The first edge of `clip` (counter-clockwise) that every vertex of `subject` lies beyond
     /// by the [`MARGIN`], or [`Self::NONE`].
     pub fn find(subject: &[DVec2], clip: &[DVec2]) -> Self {
-        (0..clip.len().min(usize::from(u8::MAX)))
+        (0..clip.len().min(usize::from(FIRST_WAIT)))
             .find(|&k| beyond(subject, clip, k))
             .map_or(Self::NONE, |k| Self(k as u8))
     }
 
-    /// Whether this edge of `clip` is still one that every vertex of `subject` lies beyond by
-    /// the [`MARGIN`] (false for [`Self::NONE`], or an edge `clip` does not have). When it is,
-    /// the two polygons do not overlap.
+    /// What the pair knows after a clipping found that `subject` and `clip` do not overlap:
+    /// the edge [`Self::find`] gives, looked for only every [`SEARCH_EVERY`] such clippings
+    /// while the searches find none.
+    pub fn after_clipped_apart(self, subject: &[DVec2], clip: &[DVec2]) -> Self {
+        match self.0 {
+            wait @ FIRST_WAIT..=254 if wait > FIRST_WAIT => Self(wait - 1),
+            _ => match Self::find(subject, clip) {
+                Self::NONE => Self(FIRST_WAIT + SEARCH_EVERY - 1),
+                edge => edge,
+            },
+        }
+    }
+
+    /// Whether this is an edge of `clip` that every vertex of `subject` still lies beyond by
+    /// the [`MARGIN`] (false when it is no edge, or one `clip` does not have). When it is, the
+    /// two polygons do not overlap.
     #[inline]
     pub fn holds(self, subject: &[DVec2], clip: &[DVec2]) -> bool {
         let k = usize::from(self.0);
@@ -201,5 +226,39 @@ mod tests {
         );
         assert!(!SeparatingEdge::NONE.holds(&square(5.0), &clip));
         assert!(!SeparatingEdge(4).holds(&square(5.0), &clip));
+    }
+
+    /// A pair clipped apart finds its edge at once; one apart only across an edge of the
+    /// subject (no edge of the clip polygon has it beyond) searches again only every
+    /// `SEARCH_EVERY` clippings apart, and never holds meanwhile.
+    #[test]
+    fn a_search_in_vain_waits_before_the_next() {
+        let clip = vec![
+            DVec2::new(0.0, 0.0),
+            DVec2::new(1.0, 0.0),
+            DVec2::new(0.5, 1.0),
+        ];
+        let beyond_clip = clip
+            .iter()
+            .map(|&p| p + DVec2::new(0.0, -1.5))
+            .collect::<Vec<_>>();
+        assert_eq!(
+            SeparatingEdge::NONE.after_clipped_apart(&beyond_clip, &clip),
+            SeparatingEdge(0)
+        );
+        // A triangle pointing down at the clip triangle's apex: apart across its own base.
+        let above: Vec<DVec2> = [(0.5, 1.1), (1.5, 2.1), (-0.5, 2.1)]
+            .map(|(x, y)| DVec2::new(x, y))
+            .to_vec();
+        assert_eq!(SeparatingEdge::find(&above, &clip), SeparatingEdge::NONE);
+        let mut known = SeparatingEdge::NONE;
+        let mut searches = 0;
+        for _ in 0..3 * SEARCH_EVERY {
+            let waiting = known.0 > FIRST_WAIT && known.0 != u8::MAX;
+            known = known.after_clipped_apart(&above, &clip);
+            searches += usize::from(!waiting);
+            assert!(!known.holds(&above, &clip));
+        }
+        assert_eq!(searches, 3);
     }
 }

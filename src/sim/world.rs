@@ -782,7 +782,7 @@ impl World {
                 let Some((overlap, polygon)) =
                     clipper.convex_overlap_and_points(vertices_i, vertices_j)
                 else {
-                    *separation = SeparatingEdge::find(vertices_i, vertices_j);
+                    *separation = separation.after_clipped_apart(vertices_i, vertices_j);
                     return None;
                 };
                 *separation = SeparatingEdge::NONE;
