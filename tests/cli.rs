@@ -659,6 +659,12 @@ fn bench_scale_reports_each_size_and_thread_count_with_identical_states() {
         assert_eq!(text.matches("bit-identical").count(), 2, "{text}");
         assert!(!text.contains("DIFFERENT"), "{text}");
     }
+    // The last sentences say how far the machine's speed moved: the reference workload was
+    // timed before every measurement of the rounds.
+    assert!(
+        text.contains("The machine's speed during this run: a fixed reference workload"),
+        "{text}"
+    );
 }
 
 /// The report of `crumble bench paper --scene paper-a-small --steps STEPS` with `extra`

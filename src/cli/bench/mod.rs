@@ -7,10 +7,13 @@
 //! - [`paper`]: a biaxial scene confined, timed through its shear stage (and optionally the
 //!   whole test);
 //! - [`scale`]: dense packings of 1,500 to 100,000 sub-particles, one and two threads;
-//! - [`draw`]: the draw list, the fill mesh and egui's tessellation per frame.
+//! - [`draw`]: the draw list, the fill mesh and egui's tessellation per frame;
+//! - [`drift`]: how far the machine's own speed moved during a run, in every report's last
+//!   sentences.
 
 pub mod census;
 pub mod draw;
+pub mod drift;
 pub mod paper;
 pub mod phases;
 pub mod pile;
@@ -94,6 +97,7 @@ pub fn fastest_rounds_of<I, T>(
     let mut fastest: Vec<Option<T>> = items.iter().map(|_| None).collect();
     for _ in 0..ROUNDS {
         for (slot, item) in fastest.iter_mut().zip(items) {
+            drift::probe();
             let round = measure(item)?;
             if slot
                 .as_ref()
@@ -124,12 +128,14 @@ pub fn feature_flags() -> &'static str {
     }
 }
 
-/// The last sentence of a report: the machine's core count and how loaded it was.
+/// The last sentences of a report: the machine's core count and how loaded it was, and how
+/// far its speed moved during the run ([`drift`]).
 pub fn machine_line() -> String {
     format!(
-        "Machine: {} cores (`nproc`){}.\n",
+        "Machine: {} cores (`nproc`){}.{}\n",
         std::thread::available_parallelism().map_or(0, |n| n.get()),
-        machine_load()
+        machine_load(),
+        drift::sentence().map_or(String::new(), |text| format!(" {text}"))
     )
 }
 

@@ -6,8 +6,8 @@ use std::fmt::Write as _;
 use std::path::Path;
 use std::time::Instant;
 
-use super::phases;
-use super::{feature_flags, machine_line, on_threads, thread_counts, write_report};
+use super::{ROUNDS, fastest_rounds, feature_flags, machine_line, on_threads, write_report};
+use super::{drift, phases};
 use crate::cli::run::{fidelity_set, load_with_overrides};
 use crate::protocol::Stage;
 use crate::simulation::Simulation;
@@ -76,8 +76,16 @@ pub fn run(options: &PaperOptions, report: Option<&Path>) -> Result<(), String> 
     );
     let mut lines = String::new();
     let mut one_thread = 0.0;
-    for threads in thread_counts() {
-        let micros = time_advances(&mut simulation.clone(), options.steps, threads)?;
+    let timings = fastest_rounds(
+        |&threads| {
+            Ok((
+                threads,
+                time_advances(&mut simulation.clone(), options.steps, threads)?,
+            ))
+        },
+        |&(_, micros)| micros,
+    )?;
+    for (threads, micros) in timings {
         if threads == 1 {
             one_thread = micros;
         }
@@ -118,8 +126,9 @@ pub fn run(options: &PaperOptions, report: Option<&Path>) -> Result<(), String> 
              `{name}`{preset} run through compaction and confinement to the start of shear ({} steps, \
              {:.1} s on the default thread count): {state}. Then {} shear steps timed from that \
              state on each thread count, each step with the protocol's wall controls and a \
-             history row every {} steps, as `crumble run` takes them.\n\n{lines}\n\
-             ### Where a step's time goes (the same {} steps again on each thread count)\n\n{breakdown}\n\
+             history row every {} steps, as `crumble run` takes them, in {ROUNDS} rounds with \
+             the thread counts taking turns (the fastest round of each is shown).\n\n{lines}\n\
+             ### Where a step's time goes (the same {} steps again on each thread count, the fastest of {ROUNDS} rounds with the thread counts taking turns)\n\n{breakdown}\n\
              The analysis runs only at a history row. The same steps with a row at every \
              step (`output.every = 1`):\n\n{every_step}\n\
              {against_pile}{whole}{}",
@@ -177,11 +186,13 @@ fn pile_comparison(simulation: &Simulation, micros: f64, steps: u64) -> Result<S
 /// Continues `simulation` to the end of its test and says how long the whole of it took,
 /// counting the `to_shear` (steps, seconds) it took to reach shear.
 fn whole_test(simulation: &mut Simulation, to_shear: (u64, f64)) -> Result<String, String> {
+    drift::probe();
     let started = Instant::now();
     while !simulation.finished() {
         simulation.advance().map_err(|e| e.to_string())?;
     }
     let seconds = to_shear.1 + started.elapsed().as_secs_f64();
+    drift::probe();
     let steps = simulation.world.step_count();
     Ok(format!(
         "The whole test, step 0 to its end on the default thread count: {steps} steps in \

@@ -4,7 +4,7 @@
 use std::fmt::Write as _;
 use std::time::{Duration, Instant};
 
-use super::{on_threads, thread_counts};
+use super::{fastest_rounds, on_threads};
 use crate::sim::{Phase, PhaseObserver};
 
 /// The time spent in each [`Phase`] over the steps observed.
@@ -51,7 +51,9 @@ impl PhaseClock {
 }
 
 /// What each phase of `steps` steps of `state` costs on each thread count of
-/// [`thread_counts`] (each from a copy of the same state), as a Markdown table: µs per step on
+/// [`thread_counts`](super::thread_counts) (each from a copy of the same state; the fastest of
+/// [`ROUNDS`](super::ROUNDS) rounds in all, the thread counts taking turns, as [`fastest_rounds`] takes
+/// them, so that one slow spell of the machine does not make a phase), as a Markdown table: µs per step on
 /// each, the share of the total on one thread and, with more than one, the speed-up of the
 /// last thread count over one thread, phase by phase (which phases the threads share, which
 /// stay serial); then the bounds it sets ([`bounds`]). `step` takes one step, telling the
@@ -61,10 +63,10 @@ pub fn breakdown<S: Clone + Send>(
     steps: u64,
     step: impl Fn(&mut S, &mut PhaseClock) -> Result<(), String> + Sync,
 ) -> Result<String, String> {
-    let mut clocks = Vec::new();
-    for threads in thread_counts() {
-        clocks.push((threads, clock_on(threads, state, steps, &step)?.0));
-    }
+    let clocks = fastest_rounds(
+        |&threads| Ok((threads, clock_on(threads, state, steps, &step)?.0)),
+        |(_, clock)| clock.total_micros_per_step(steps),
+    )?;
     Ok(table(&clocks, steps) + &bounds(&clocks, steps))
 }
 

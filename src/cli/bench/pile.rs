@@ -83,7 +83,7 @@ pub fn run(options: &PileOptions, report: Option<&Path>) -> Result<(), String> {
              serial. \
              The cost of the narrow phase per pair is measured in `docs/narrow-phase.md` \
              (`cargo run --release --features parry-comparison --example overlap_vs_parry`).\n\n\
-             ### Where a step's time goes (the same {} steps again on each thread count)\n\n{breakdown}\n\
+             ### Where a step's time goes (the same {} steps again on each thread count, the fastest of {ROUNDS} rounds with the thread counts taking turns)\n\n{breakdown}\n\
              ### The narrow phase's pairs\n\n{census}\n\
              ## Against YADE\n\n{yade_text}\n{}",
             feature_flags(),

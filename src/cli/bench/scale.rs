@@ -136,7 +136,7 @@ pub fn run(sizes: &[usize], body_steps: u64, report: Option<&Path>) -> Result<()
         let table = phases::breakdown(&packing.world, packing.steps, observed_step)?;
         println!("{table}");
         breakdown = format!(
-            "\n## Where a step's time goes at {} sub-particles (the same {} steps again on each thread count)\n\n{table}",
+            "\n## Where a step's time goes at {} sub-particles (the same {} steps again on each thread count, the fastest of {ROUNDS} rounds with the thread counts taking turns)\n\n{table}",
             packing.world.bodies().len(),
             packing.steps
         );
