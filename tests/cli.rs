@@ -772,3 +772,53 @@ fn two_threads_split_the_bond_loop_bit_identically() {
     assert!(intact > 2 * 1024, "only {intact} intact bonds");
     assert!(one == run("2"), "the checkpoints differ");
 }
+
+/// The report of `crumble bench pile --bodies 60 --steps 40 --yade` with `PATH` set to
+/// `path`, written in a scratch folder of its own.
+fn bench_pile_with_yade_report(folder: &str, path: &std::ffi::OsStr) -> String {
+    let report = scratch(folder).join("benchmarks.md");
+    let out = Command::new(env!("CARGO_BIN_EXE_crumble"))
+        .args([
+            "bench", "pile", "--bodies", "60", "--steps", "40", "--yade", "--report",
+        ])
+        .arg(&report)
+        .env("PATH", path)
+        .output()
+        .expect("the binary runs");
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    std::fs::read_to_string(&report).expect("report")
+}
+
+/// Without `yade` on the path, `bench pile --yade` still reports the pile and says why YADE
+/// was not timed and how to install it.
+#[test]
+fn bench_pile_says_why_yade_was_not_timed() {
+    let empty = scratch("bench-pile-no-yade-path");
+    let text = bench_pile_with_yade_report("bench-pile-no-yade", empty.as_os_str());
+    assert!(text.contains("- 1 thread: "), "{text}");
+    assert!(
+        text.contains("YADE was not timed: `yade` could not be started")
+            && text.contains("apt-get install yade"),
+        "{text}"
+    );
+}
+
+/// With `yade` installed, its settled discs are timed in the pile's rounds, taking turns
+/// with Crumble's thread counts, and the report gives the ratio of the two (skipped, saying
+/// so, where `yade` is not installed: CI does not install it).
+#[test]
+fn bench_pile_times_yade_in_turns_with_crumble() {
+    let path = std::env::var_os("PATH").unwrap_or_default();
+    let installed = std::env::split_paths(&path).any(|dir| dir.join("yade").is_file());
+    if !installed {
+        eprintln!("skipped: `yade` is not installed");
+        return;
+    }
+    let text = bench_pile_with_yade_report("bench-pile-yade", &path);
+    assert!(
+        text.contains("taking turns with Crumble's thread counts (the fastest shown)"),
+        "{text}"
+    );
+    assert!(text.contains("× YADE's time per step"), "{text}");
+    assert!(!text.contains("YADE was not timed"), "{text}");
+}

@@ -1,7 +1,9 @@
 # YADE script of `crumble bench pile --yade` (src/cli/bench/yade.rs): N discs (spheres held in
-# the xy plane) settled under gravity in a box, then STEPS steps timed on one thread, three
-# times over: the fastest counts, as Crumble's own rounds do.
-# Run as `yade -j1 -n -x yade_discs.py N STEPS`; prints one line starting CRUMBLE-YADE.
+# the xy plane) settled under gravity in a box, then STEPS steps timed on one thread each time
+# a line `time` arrives on stdin, so that Crumble can take turns with it (its own rounds run
+# while YADE waits, idle, for the next line); any other line ends it.
+# Run as `yade -j1 -n -x yade_discs.py N STEPS`; prints a line starting CRUMBLE-YADE-SETTLED,
+# then one starting CRUMBLE-YADE-ROUND per round.
 import time, sys
 from yade import pack, utils
 n = int(sys.argv[1]); steps = int(sys.argv[2])
@@ -30,10 +32,8 @@ for _ in range(400):
     if real_contacts() > n and unbalancedForce() < 0.02:
         break
 contacts = real_contacts()
-settle_steps = O.iter
-elapsed = float("inf")
-for _ in range(3):
+print("CRUMBLE-YADE-SETTLED bodies=%d steps=%d settle_steps=%d contacts=%d" % (len(O.bodies) - 3, steps, O.iter, contacts), flush=True)
+while sys.stdin.readline().strip() == "time":
     start = time.time()
     O.run(steps, True)
-    elapsed = min(elapsed, time.time() - start)
-print("CRUMBLE-YADE bodies=%d steps=%d settle_steps=%d contacts=%d us_per_step=%.3f" % (len(O.bodies) - 3, steps, settle_steps, contacts, elapsed / steps * 1e6))
+    print("CRUMBLE-YADE-ROUND us_per_step=%.3f" % ((time.time() - start) / steps * 1e6), flush=True)

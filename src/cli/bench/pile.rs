@@ -4,7 +4,10 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use super::{ROUNDS, fastest_rounds, feature_flags, machine_line, time_steps, write_report, yade};
+use super::{
+    ROUNDS, Timing, fastest_rounds_of, feature_flags, machine_line, thread_counts, time_steps,
+    write_report, yade,
+};
 use super::{census, phases};
 use crate::scene::{self, build, source::SceneSource};
 use crate::sim::World;
@@ -31,13 +34,41 @@ pub fn run(options: &PileOptions, report: Option<&Path>) -> Result<(), String> {
         world.kinetic_energy(),
         world.step_count()
     );
+    // YADE settles first (nothing else running), then its rounds take turns with Crumble's.
+    let mut discs = options
+        .yade
+        .then(|| yade::SettledDiscs::start(options.bodies, options.steps));
+    let mut contenders: Vec<Contender> = thread_counts()
+        .into_iter()
+        .map(Contender::Crumble)
+        .collect();
+    if let Some(Ok(_)) = &discs {
+        contenders.push(Contender::Yade);
+    }
+    let rounds = fastest_rounds_of(
+        &contenders,
+        |contender| match contender {
+            Contender::Crumble(threads) => {
+                time_steps(&mut world.clone(), options.steps, *threads).map(Round::Crumble)
+            }
+            Contender::Yade => Ok(Round::Yade(match &mut discs {
+                Some(Ok(discs)) => discs.time_round(),
+                _ => Err("YADE was not started".to_owned()),
+            })),
+        },
+        Round::micros_per_step,
+    )?;
     let mut lines = String::new();
     let mut timings = Vec::new();
-    let fastest = fastest_rounds(
-        |&threads| time_steps(&mut world.clone(), options.steps, threads),
-        |t| t.micros_per_step,
-    )?;
-    for t in fastest {
+    let mut yade_micros = None;
+    for round in rounds {
+        let t = match round {
+            Round::Crumble(t) => t,
+            Round::Yade(micros) => {
+                yade_micros = Some(micros);
+                continue;
+            }
+        };
         let line = format!(
             "{} thread{}: {:.1} µs/step, {:.0} contacts, {:.4} µs per contact-step",
             t.threads,
@@ -56,10 +87,17 @@ pub fn run(options: &PileOptions, report: Option<&Path>) -> Result<(), String> {
     println!("{breakdown}");
     let census = census_text(&census::take(&world), timings[0].micros_per_step);
     println!("{census}");
-    let yade_text = if options.yade {
-        yade_comparison(options, timings[0].micros_per_step)
-    } else {
-        "YADE was not timed (run with `--yade`).\n".to_owned()
+    let yade_text = match (discs, yade_micros) {
+        (None, _) => "YADE was not timed (run with `--yade`).\n".to_owned(),
+        (Some(Err(why)), _) | (Some(Ok(_)), Some(Err(why))) => {
+            format!("YADE was not timed: {why}.\n")
+        }
+        (Some(Ok(discs)), micros) => yade_comparison(
+            options,
+            &discs,
+            micros.and_then(Result::ok).unwrap_or(f64::NAN),
+            timings[0].micros_per_step,
+        ),
     };
     println!("{yade_text}");
     if let Some(path) = report {
@@ -69,8 +107,8 @@ pub fn run(options: &PileOptions, report: Option<&Path>) -> Result<(), String> {
              ## Settled pile\n\n\
              {} random convex polygons{grains} settled under gravity in a box (the `pile` \
              preset, scaled), then {} more steps timed from the same state on each thread \
-             count, in {ROUNDS} rounds with the thread counts taking turns (the fastest round of \
-             each is shown); {} contacts (body–body) when timing began, dt = {:.3e} s = {:.2} × the \
+             count, in {ROUNDS} rounds with the thread counts (and YADE, when it is timed) \
+             taking turns (the fastest round of each is shown); {} contacts (body–body) when timing began, dt = {:.3e} s = {:.2} × the \
              stability limit of its springs.\n\n{lines}\n\
              With two threads a loop runs in parallel only when it is long enough to pay for \
              handing chunks to the other thread, which waits for them without sleeping while \
@@ -149,30 +187,56 @@ fn census_text(census: &census::Census, step_micros: f64) -> String {
     )
 }
 
-/// YADE's discs timed now, and the ratio to `crumble_micros` (Crumble's one-thread µs/step);
-/// or why it could not be timed.
-fn yade_comparison(options: &PileOptions, crumble_micros: f64) -> String {
-    match yade::time_discs(options.bodies, options.steps) {
-        Ok(y) => format!(
-            "YADE {} (`yade -j1`, the script `{}`): {} spheres held in a plane (2D discs), radius \
-             9.5 mm ± 15 %, linear Cundall–Strack contacts, settled under gravity in a box for \
-             {} steps, then {} steps timed three times over (the fastest shown): {:.1} µs/step with {} contacts, one thread.\n\n\
-             Crumble's {} polygons on one thread: {:.1} µs/step, {:.2}× YADE's time per step \
-             (below 1: Crumble is faster). Polygons cost more per contact than discs: each \
-             contact clips two polygons.\n",
-            y.version,
-            yade::SCRIPT_NAME,
-            y.bodies,
-            y.settle_steps,
-            y.steps,
-            y.micros_per_step,
-            y.contacts,
-            options.bodies,
-            crumble_micros,
-            crumble_micros / y.micros_per_step
-        ),
-        Err(why) => format!("YADE was not timed: {why}.\n"),
+/// Who a round of `bench pile` times: Crumble on a thread count, or YADE's discs.
+enum Contender {
+    Crumble(usize),
+    Yade,
+}
+
+/// What a round timed.
+enum Round {
+    Crumble(Timing),
+    /// YADE's µs per step, or why it could not be timed.
+    Yade(Result<f64, String>),
+}
+
+impl Round {
+    /// µs per step (a YADE round that failed counts as the slowest).
+    fn micros_per_step(&self) -> f64 {
+        match self {
+            Round::Crumble(t) => t.micros_per_step,
+            Round::Yade(micros) => micros.clone().unwrap_or(f64::INFINITY),
+        }
     }
+}
+
+/// YADE's discs, their fastest round (`yade_micros`, µs per step) and the ratio to
+/// `crumble_micros` (Crumble's one-thread µs/step).
+fn yade_comparison(
+    options: &PileOptions,
+    discs: &yade::SettledDiscs,
+    yade_micros: f64,
+    crumble_micros: f64,
+) -> String {
+    format!(
+        "YADE {} (`yade -j1`, the script `{}`): {} spheres held in a plane (2D discs), radius \
+         9.5 mm ± 15 %, linear Cundall–Strack contacts, settled under gravity in a box for {} \
+         steps, then {} steps timed in each of the {ROUNDS} rounds of the settled pile, \
+         taking turns with Crumble's thread counts (the fastest shown): {:.1} µs/step with {} contacts, one thread.\n\n\
+         Crumble's {} polygons on one thread: {:.1} µs/step, {:.2}× YADE's time per step \
+         (below 1: Crumble is faster). Polygons cost more per contact than discs: each \
+         contact clips two polygons.\n",
+        discs.version,
+        yade::SCRIPT_NAME,
+        discs.bodies,
+        discs.settle_steps,
+        discs.steps,
+        yade_micros,
+        discs.contacts,
+        options.bodies,
+        crumble_micros,
+        crumble_micros / yade_micros
+    )
 }
 
 /// The `pile` preset with `bodies` polygons (box and generation region scaled by

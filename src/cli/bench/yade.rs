@@ -1,41 +1,127 @@
 //! YADE, timed on the same machine in the same run as Crumble (`crumble bench pile --yade`):
 //! its discs settled in a box by the script `assets/bench/yade_discs.py`, then timed on one
-//! thread. Needs the `yade` program (Debian's `yade` package).
+//! thread in rounds that take turns with Crumble's own ([`SettledDiscs::time_round`]), so that a
+//! slow spell of the machine falls on both alike. Needs the `yade` program (Debian's `yade`
+//! package).
 
-use std::process::Command;
+use std::io::{BufRead, BufReader, Lines, Write};
+use std::path::PathBuf;
+use std::process::{Child, ChildStdin, ChildStdout, Command, Stdio};
 
 /// The script, as the report names it.
 pub const SCRIPT_NAME: &str = "assets/bench/yade_discs.py";
 /// The script's text.
 const SCRIPT: &str = include_str!("../../../assets/bench/yade_discs.py");
 
-/// What YADE measured.
-pub struct YadeTiming {
+/// A YADE process whose discs have settled, waiting (idle) to time a round of steps.
+pub struct SettledDiscs {
     /// YADE's version (e.g. `2023.02a`).
     pub version: String,
     /// Discs in its box.
     pub bodies: usize,
     /// Steps it took to settle.
     pub settle_steps: u64,
-    /// Steps timed.
+    /// Steps each round times.
     pub steps: u64,
     /// Real contacts when timing began.
     pub contacts: usize,
-    /// Time per step, µs.
-    pub micros_per_step: f64,
+    child: Child,
+    requests: ChildStdin,
+    lines: Lines<BufReader<ChildStdout>>,
+    script: PathBuf,
 }
 
-/// Runs YADE on `bodies` discs and times `steps` steps; the error says why it could not.
-pub fn time_discs(bodies: usize, steps: u64) -> Result<YadeTiming, String> {
-    let version = Command::new("yade")
+impl SettledDiscs {
+    /// Starts YADE on `bodies` discs that will time `steps` steps a round, and waits until
+    /// they have settled; the error says why it could not.
+    pub fn start(bodies: usize, steps: u64) -> Result<Self, String> {
+        let version = version()?;
+        let script =
+            std::env::temp_dir().join(format!("crumble-yade-discs-{}.py", std::process::id()));
+        std::fs::write(&script, SCRIPT).map_err(|e| format!("{}: {e}", script.display()))?;
+        let spawned = Command::new("yade")
+            .args(["-j1", "-n", "-x"])
+            .arg(&script)
+            .args([bodies.to_string(), steps.to_string()])
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::null())
+            .spawn();
+        let mut child = match spawned {
+            Ok(child) => child,
+            Err(e) => {
+                let _ = std::fs::remove_file(&script);
+                return Err(format!("`yade` failed to run: {e}"));
+            }
+        };
+        let (Some(requests), Some(output)) = (child.stdin.take(), child.stdout.take()) else {
+            let _ = child.kill();
+            let _ = std::fs::remove_file(&script);
+            return Err("`yade` ran without its pipes".to_owned());
+        };
+        let mut discs = Self {
+            version,
+            bodies: 0,
+            settle_steps: 0,
+            steps,
+            contacts: 0,
+            child,
+            requests,
+            lines: BufReader::new(output).lines(),
+            script,
+        };
+        let line = discs.line("CRUMBLE-YADE-SETTLED")?;
+        discs.bodies = number(&line, "bodies")? as usize;
+        discs.settle_steps = number(&line, "settle_steps")? as u64;
+        discs.contacts = number(&line, "contacts")? as usize;
+        Ok(discs)
+    }
+
+    /// Has YADE time one round of its steps now; µs per step.
+    pub fn time_round(&mut self) -> Result<f64, String> {
+        writeln!(self.requests, "time")
+            .and_then(|()| self.requests.flush())
+            .map_err(|e| format!("YADE stopped listening: {e}"))?;
+        let line = self.line("CRUMBLE-YADE-ROUND")?;
+        number(&line, "us_per_step")
+    }
+
+    /// The next line YADE prints that starts with `tag`.
+    fn line(&mut self, tag: &str) -> Result<String, String> {
+        for line in self.lines.by_ref() {
+            let line = line.map_err(|e| format!("reading YADE's output: {e}"))?;
+            if line.starts_with(tag) {
+                return Ok(line);
+            }
+        }
+        let status = self
+            .child
+            .wait()
+            .map_or_else(|e| e.to_string(), |s| s.to_string());
+        Err(format!("YADE ended ({status}) before printing {tag}"))
+    }
+}
+
+impl Drop for SettledDiscs {
+    /// Tells YADE to end (any line but `time`), and waits for it.
+    fn drop(&mut self) {
+        let _ = writeln!(self.requests, "end").and_then(|()| self.requests.flush());
+        let _ = self.child.wait();
+        let _ = std::fs::remove_file(&self.script);
+    }
+}
+
+/// YADE's version, from `yade --version`; the error says how to install it.
+fn version() -> Result<String, String> {
+    let output = Command::new("yade")
         .arg("--version")
         .output()
         .map_err(|e| {
             format!("`yade` could not be started ({e}); install it with `apt-get install yade`")
         })?;
-    let version = String::from_utf8_lossy(&version.stdout)
+    Ok(String::from_utf8_lossy(&output.stdout)
         .lines()
-        .chain(String::from_utf8_lossy(&version.stderr).lines())
+        .chain(String::from_utf8_lossy(&output.stderr).lines())
         .find(|l| l.contains("version"))
         .map_or_else(
             || "(version unknown)".to_owned(),
@@ -45,46 +131,14 @@ pub fn time_discs(bodies: usize, steps: u64) -> Result<YadeTiming, String> {
                     .trim()
                     .to_owned()
             },
-        );
-    let script = std::env::temp_dir().join(format!("crumble-yade-discs-{}.py", std::process::id()));
-    std::fs::write(&script, SCRIPT).map_err(|e| format!("{}: {e}", script.display()))?;
-    let output = Command::new("yade")
-        .args(["-j1", "-n", "-x"])
-        .arg(&script)
-        .args([bodies.to_string(), steps.to_string()])
-        .output();
-    let _ = std::fs::remove_file(&script);
-    let output = output.map_err(|e| format!("`yade` failed to run: {e}"))?;
-    let stdout = String::from_utf8_lossy(&output.stdout);
-    let line = stdout
-        .lines()
-        .find(|l| l.starts_with("CRUMBLE-YADE"))
-        .ok_or_else(|| {
-            format!(
-                "YADE printed no timing (exit status {}): {}",
-                output.status,
-                String::from_utf8_lossy(&output.stderr)
-                    .lines()
-                    .last()
-                    .unwrap_or("")
-            )
-        })?;
-    let field = |name: &str| -> Result<&str, String> {
-        line.split_whitespace()
-            .find_map(|w| w.strip_prefix(name).and_then(|w| w.strip_prefix('=')))
-            .ok_or_else(|| format!("YADE's line lacks {name}: {line}"))
-    };
-    let number = |name: &str| -> Result<f64, String> {
-        field(name)?
-            .parse::<f64>()
-            .map_err(|e| format!("YADE's {name}: {e}"))
-    };
-    Ok(YadeTiming {
-        version,
-        bodies: number("bodies")? as usize,
-        settle_steps: number("settle_steps")? as u64,
-        steps: number("steps")? as u64,
-        contacts: number("contacts")? as usize,
-        micros_per_step: number("us_per_step")?,
-    })
+        ))
+}
+
+/// The number after `name=` in one of the script's lines.
+fn number(line: &str, name: &str) -> Result<f64, String> {
+    line.split_whitespace()
+        .find_map(|w| w.strip_prefix(name).and_then(|w| w.strip_prefix('=')))
+        .ok_or_else(|| format!("YADE's line lacks {name}: {line}"))?
+        .parse::<f64>()
+        .map_err(|e| format!("YADE's {name}: {e}"))
 }
