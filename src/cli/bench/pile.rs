@@ -89,15 +89,11 @@ pub fn run(options: &PileOptions, report: Option<&Path>) -> Result<(), String> {
     println!("{census}");
     let yade_text = match (discs, yade_micros) {
         (None, _) => "YADE was not timed (run with `--yade`).\n".to_owned(),
-        (Some(Err(why)), _) | (Some(Ok(_)), Some(Err(why))) => {
-            format!("YADE was not timed: {why}.\n")
+        (Some(Ok(discs)), Some(Ok(micros))) => {
+            yade_comparison(options, &discs, micros, timings[0].micros_per_step)
         }
-        (Some(Ok(discs)), micros) => yade_comparison(
-            options,
-            &discs,
-            micros.and_then(Result::ok).unwrap_or(f64::NAN),
-            timings[0].micros_per_step,
-        ),
+        (Some(Err(why)), _) | (_, Some(Err(why))) => format!("YADE was not timed: {why}.\n"),
+        (Some(Ok(_)), None) => "YADE was not timed: it timed no round.\n".to_owned(),
     };
     println!("{yade_text}");
     if let Some(path) = report {
@@ -205,7 +201,7 @@ impl Round {
     fn micros_per_step(&self) -> f64 {
         match self {
             Round::Crumble(t) => t.micros_per_step,
-            Round::Yade(micros) => micros.clone().unwrap_or(f64::INFINITY),
+            Round::Yade(micros) => *micros.as_ref().unwrap_or(&f64::INFINITY),
         }
     }
 }
