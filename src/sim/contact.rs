@@ -103,8 +103,10 @@ pub struct ContactFrame {
 }
 
 /// One contact of the current step. For a body–body contact `i < j` are body indices; for a
-/// wall contact `i` is the body and `j` the wall index (kept in a separate list).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+/// wall contact `i` is the body and `j` the wall index (kept in a separate list). The
+/// default (bodies 0 and 0, no force) is only what a buffer of contacts holds before the
+/// narrow phase writes it.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Contact {
     /// First body (the lower index; for a wall contact, the body).
     pub i: u32,
@@ -127,6 +129,10 @@ pub struct Contact {
     /// Elastic energy of the normal force, J (not saved: every step recomputes it).
     #[serde(skip)]
     pub normal_energy: f64,
+    /// Elastic energy of the contact's normal and tangential springs, J
+    /// ([`ContactLaw::elastic_energy`], worked out as the contact is made; not saved).
+    #[serde(skip)]
+    pub elastic_energy: f64,
 }
 
 /// What the overlap-potential law reads of a touching pair besides its chord frame.
@@ -291,7 +297,7 @@ impl Contact {
         let k_t = law.tangential_stiffness;
         let trial = previous_tangential - k_t * relative_velocity.dot(frame.normal.perp()) * dt;
         let tangential_force = coulomb_cap(trial, friction, normal_force);
-        Self {
+        let contact = Self {
             i,
             j,
             point: frame.point,
@@ -301,6 +307,11 @@ impl Contact {
             depth: frame.depth,
             dissipated: slip_work(trial, tangential_force, k_t),
             normal_energy: frame.normal_energy,
+            elastic_energy: 0.0,
+        };
+        Self {
+            elastic_energy: law.elastic_energy(&contact),
+            ..contact
         }
     }
 

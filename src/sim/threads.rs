@@ -1,6 +1,6 @@
 //! How a step uses the threads of the current rayon pool (with the `parallel` feature): the
 //! step itself runs on a thread of the pool ([`on_pool`]), and its loops over bodies and pairs
-//! are split into chunks kept in order ([`map_zipped_in_order`], [`first_in_order`]) or that write
+//! are split into chunks kept in order ([`map_zipped_in_order_into`], [`first_in_order`]) or that write
 //! only their own items ([`for_each_zipped`], [`for_each_indexed`]), so that every result,
 //! and every sum taken over it, is the same whatever the thread count.
 //!
@@ -192,45 +192,93 @@ pub fn for_each_indexed<A: Send>(
         .for_each(|(k, item)| f(k, item));
 }
 
-/// `items.filter_map(f)` keeping the input order, where `f` also reads and writes the item's
-/// own entry of `states` (what the loop keeps per item from one step to the next), on all
-/// threads of the current rayon pool in chunks of `chunk` items when [`worth_splitting`]; each
-/// thread gets working memory from `init`. The order, and so every sum taken over the result,
-/// is the same whatever the thread count.
-pub fn map_zipped_in_order<T: Sync, U: Send, S, R: Send>(
+/// Memory kept from one call of [`map_zipped_in_order_into`] to the next: on more than one
+/// thread each chunk of items writes its results into its own span of `spans` (as long as the
+/// chunk), and the spans are then copied, in order, to the output on all threads. Kept, it
+/// spares every call the allocation of a vector per chunk and their growth.
+#[derive(Clone, Debug, Default)]
+pub struct ChunkSpans<R> {
+    #[cfg(feature = "parallel")]
+    spans: Vec<R>,
+    #[cfg(feature = "parallel")]
+    counts: Vec<usize>,
+    /// On one thread only, nothing is kept.
+    #[cfg(not(feature = "parallel"))]
+    unused: std::marker::PhantomData<R>,
+}
+
+/// `items.filter_map(f)` keeping the input order, written into `out` (cleared first; its
+/// memory is reused), where `f` also reads and writes the item's own entry of `states` (what
+/// the loop keeps per item from one step to the next), on all threads of the current rayon
+/// pool in chunks of `chunk` items when [`worth_splitting`]; each thread gets working memory
+/// from `init`. The order, and so every sum taken over the result, is the same whatever the
+/// thread count. `R::default()` only fills memory that is overwritten before it is read.
+pub fn map_zipped_in_order_into<T: Sync, U: Send, S, R: Copy + Default + Send + Sync>(
     items: &[T],
     states: &mut [U],
     chunk: usize,
     init: impl Fn() -> S + Sync + Send,
     f: impl Fn(&mut S, &T, &mut U) -> Option<R> + Sync + Send,
-) -> Vec<R> {
+    spans: &mut ChunkSpans<R>,
+    out: &mut Vec<R>,
+) {
     debug_assert_eq!(items.len(), states.len(), "one state per item");
     #[cfg(feature = "parallel")]
     if worth_splitting(items.len(), chunk) {
         use rayon::prelude::*;
-        // Each job keeps its results in a vector of its own, joined in order at the end.
-        return items
-            .par_iter()
-            .zip(states.par_iter_mut())
-            .with_min_len(chunk)
-            .map_init(init, |scratch, (item, state)| f(scratch, item, state))
-            .flatten_iter()
-            .collect();
+        let ChunkSpans { spans, counts } = spans;
+        if spans.len() < items.len() {
+            spans.resize(items.len(), R::default());
+        }
+        spans[..items.len()]
+            .par_chunks_mut(chunk)
+            .zip(items.par_chunks(chunk))
+            .zip(states.par_chunks_mut(chunk))
+            .map_init(init, |scratch, ((span, items), states)| {
+                let mut count = 0;
+                for (item, state) in items.iter().zip(states) {
+                    if let Some(result) = f(scratch, item, state) {
+                        span[count] = result;
+                        count += 1;
+                    }
+                }
+                count
+            })
+            .collect_into_vec(counts);
+        // Only what the output grows by is filled before it is overwritten.
+        out.resize(counts.iter().sum(), R::default());
+        let mut rest = &mut out[..];
+        let mut copies = Vec::with_capacity(counts.len());
+        for (span, &count) in spans.chunks(chunk).zip(counts.iter()) {
+            let (head, tail) = rest.split_at_mut(count);
+            copies.push((head, &span[..count]));
+            rest = tail;
+        }
+        copies
+            .into_par_iter()
+            .with_min_len(COPY_SPANS)
+            .for_each(|(to, from)| to.copy_from_slice(from));
+        return;
     }
     #[cfg(not(feature = "parallel"))]
-    let _ = chunk;
+    let _ = (chunk, spans);
     let mut scratch = init();
-    let mut out = Vec::with_capacity(items.len());
+    out.clear();
     out.extend(
         items
             .iter()
             .zip(states.iter_mut())
             .filter_map(|(item, state)| f(&mut scratch, item, state)),
     );
-    out
 }
 
-/// `(0..count).filter_map(f)` keeping the order, as [`map_zipped_in_order`] does.
+/// Spans per job of [`map_zipped_in_order_into`]'s copy: a span is a few hundred results at
+/// most, copied in microseconds, less than handing it to another thread costs.
+#[cfg(feature = "parallel")]
+const COPY_SPANS: usize = 16;
+
+/// `(0..count).filter_map(f)` keeping the order, as [`map_zipped_in_order_into`] does (into a
+/// new vector, each job's results in a vector of its own).
 pub fn map_indices_in_order<S, R: Send>(
     count: usize,
     chunk: usize,

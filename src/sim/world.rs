@@ -1,5 +1,7 @@
 //! [`World`]: the bodies, walls and contacts of one simulation, advanced by [`World::step`].
 
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
 
@@ -17,8 +19,9 @@ use super::separation::SeparatingEdge;
 use super::stability::{StabilityWatch, StepError};
 use super::stiffness::{POWER_ITERATIONS, SpringSet, StabilityLimit};
 use super::threads::{
-    BODY_CHUNK, GEOMETRY_CHUNK, PAIR_CHUNK, first_in_order, first_index_in_order, for_each_indexed,
-    for_each_zipped, map_indices_in_order, map_zipped_in_order, on_pool, worth_splitting,
+    BODY_CHUNK, ChunkSpans, GEOMETRY_CHUNK, PAIR_CHUNK, first_in_order, first_index_in_order,
+    for_each_indexed, for_each_zipped, map_indices_in_order, map_zipped_in_order_into, on_pool,
+    worth_splitting,
 };
 use super::wall::{Wall, WallSpan};
 
@@ -53,11 +56,17 @@ struct Scratch {
     /// Each candidate pair's separating edge, in the candidate list's order (reset whenever
     /// the list is built anew).
     separations: Vec<SeparatingEdge>,
+    /// The narrow phase's spans, one per chunk of candidate pairs, kept from step to step.
+    contact_spans: ChunkSpans<Contact>,
+    /// The body–body contacts of the step before last: the memory the narrow phase writes the
+    /// next step's contacts into (last step's are read meanwhile, for their tangential forces).
+    spare_contacts: Vec<Contact>,
     /// How many times the candidate list has been built since this World was made or loaded.
     candidate_builds: u64,
     forces: Vec<DVec2>,
     torques: Vec<f64>,
-    velocities: Vec<(DVec2, f64)>,
+    /// What the step works out for each body before it commits.
+    body_steps: Vec<BodyStep>,
     /// Keys of the intact bonds, sorted (bonded pairs make no contacts); `None` when stale.
     bonded_keys: Option<Vec<u64>>,
     /// The critical time step; `None` when stale (bodies or bonds changed).
@@ -88,6 +97,22 @@ struct ContactLoad {
     force: DVec2,
     moment_on_j: f64,
     moment_on_i: f64,
+}
+
+/// What a step works out for one body before it commits: its velocities of the next half
+/// step, v⁺ and ω⁺, and its terms of the energy sums (J), summed in the bodies' order.
+#[derive(Clone, Copy, Debug, Default)]
+struct BodyStep {
+    velocity: DVec2,
+    angular_velocity: f64,
+    /// ½m·|v⁺|² + ½I·ω⁺²: the kinetic energy of the new velocities (the stability watch's).
+    kinetic_after: f64,
+    /// ½m·v⁻·v⁺ + ½I·ω⁻·ω⁺: the ledger's kinetic energy at this step.
+    kinetic: f64,
+    /// Taken by the damping this step, (c_t·m·|v̄|² + c_r·I·ω̄²)·dt.
+    damping: f64,
+    /// Done by gravity and the applied loads this step, ((m·g + F)·v̄ + M·ω̄)·dt.
+    load_work: f64,
 }
 
 /// A bond's load this step and whether it breaks under it.
@@ -534,13 +559,12 @@ impl World {
         observer.phase_done(Phase::StabilityLimit);
         self.refresh_geometry(dt_crit);
         observer.phase_done(Phase::BroadPhase);
-        let mut separations = std::mem::take(&mut self.scratch.separations);
-        let contacts = self.detect_body_contacts(dt, &mut separations);
-        self.scratch.separations = separations;
+        let mut contacts = std::mem::take(&mut self.scratch.spare_contacts);
+        let too_deep = self.detect_body_contacts(dt, &mut contacts);
         observer.phase_done(Phase::NarrowPhase);
         let wall_contacts = self.detect_wall_contacts(dt);
         observer.phase_done(Phase::Walls);
-        self.check_overlaps(&contacts, &wall_contacts)?;
+        self.check_overlaps(&contacts, too_deep, &wall_contacts)?;
         observer.phase_done(Phase::Checks);
         let bond_responses = self.bond_responses();
         observer.phase_done(Phase::Bonds);
@@ -548,29 +572,29 @@ impl World {
         observer.phase_done(Phase::Checks);
         let wall_forces = self.accumulate_forces(&contacts, &wall_contacts, &bond_responses);
         observer.phase_done(Phase::Forces);
-        let kinetic_energy = self.integrate_velocities(dt);
+        let (kinetic_energy, runaway) = self.integrate_velocities(dt);
         observer.phase_done(Phase::Integration);
-        let stability = self.check_motion(dt, kinetic_energy)?;
+        let stability = self.check_motion(dt, kinetic_energy, runaway)?;
         observer.phase_done(Phase::Checks);
-        let energy = self.energy_after(&contacts, &wall_contacts, &bond_responses, dt);
+        let energy = self.energy_after(&contacts, &wall_contacts, &bond_responses);
         observer.phase_done(Phase::Energy);
 
         // Commit.
         self.energy = energy;
         self.record_breaks(&bond_responses);
         self.stability = stability;
-        self.contacts = contacts;
+        self.scratch.spare_contacts = std::mem::replace(&mut self.contacts, contacts);
         self.wall_contacts = wall_contacts;
         observer.phase_done(Phase::Bonds);
         for_each_zipped(
             &mut self.bodies,
-            &mut self.scratch.velocities,
+            &mut self.scratch.body_steps,
             BODY_CHUNK,
-            |body, &mut (velocity, angular_velocity)| {
-                body.velocity = velocity;
-                body.angular_velocity = angular_velocity;
-                body.position += velocity * dt;
-                body.angle += angular_velocity * dt;
+            |body, next| {
+                body.velocity = next.velocity;
+                body.angular_velocity = next.angular_velocity;
+                body.position += next.velocity * dt;
+                body.angle += next.angular_velocity * dt;
             },
         );
         for (index, force) in wall_forces.into_iter().enumerate() {
@@ -750,15 +774,35 @@ impl World {
         })
     }
 
-    /// Narrow phase over the candidate pairs: the new body–body contacts, each carrying its
-    /// tangential force over from the previous step (matched by pair). `separations` holds
-    /// each candidate pair's [`SeparatingEdge`]: a pair still beyond its edge is not clipped
-    /// (it would not overlap), and a pair clipped apart looks for an edge for the next steps.
-    fn detect_body_contacts(&self, dt: f64, separations: &mut [SeparatingEdge]) -> Vec<Contact> {
+    /// Narrow phase over the candidate pairs: the new body–body contacts, written into
+    /// `contacts`, each carrying its tangential force over from the previous step (matched by
+    /// pair). Each candidate pair's [`SeparatingEdge`] is kept in the scratch: a pair still
+    /// beyond its edge is not clipped (it would not overlap), and a pair clipped apart looks
+    /// for an edge for the next steps. Returns whether some contact overlaps further than
+    /// [`Self::check_overlaps`] allows (each contact is checked as it is made, on its thread).
+    fn detect_body_contacts(&mut self, dt: f64, contacts: &mut Vec<Contact>) -> bool {
+        let mut separations = std::mem::take(&mut self.scratch.separations);
+        let mut spans = std::mem::take(&mut self.scratch.contact_spans);
+        let too_deep = self.body_contacts_into(dt, &mut separations, &mut spans, contacts);
+        self.scratch.separations = separations;
+        self.scratch.contact_spans = spans;
+        too_deep
+    }
+
+    /// [`Self::detect_body_contacts`] with the scratch it writes taken out of the World.
+    fn body_contacts_into(
+        &self,
+        dt: f64,
+        separations: &mut [SeparatingEdge],
+        spans: &mut ChunkSpans<Contact>,
+        contacts: &mut Vec<Contact>,
+    ) -> bool {
+        let too_deep = AtomicBool::new(false);
+        let radii = &self.scratch.radii;
         let pairs = self.candidate_pairs();
         let bonded = self.scratch.bonded_keys.as_deref().unwrap_or(&[]);
         let law = self.params.contact;
-        map_zipped_in_order(
+        map_zipped_in_order_into(
             pairs,
             separations,
             PAIR_CHUNK,
@@ -793,7 +837,7 @@ impl World {
                     self.potential_pair((i_index, j_index), polygon),
                 )?;
                 let relative = bj.point_velocity(frame.point) - bi.point_velocity(frame.point);
-                Some(Contact::from_frame(
+                let contact = Contact::from_frame(
                     (i, j),
                     &frame,
                     relative,
@@ -801,9 +845,16 @@ impl World {
                     &law,
                     law.friction,
                     dt,
-                ))
+                );
+                if overlaps_too_far(contact.depth, radii[i_index].min(radii[j_index])) {
+                    too_deep.store(true, Ordering::Relaxed);
+                }
+                Some(contact)
             },
-        )
+            spans,
+            contacts,
+        );
+        too_deep.into_inner()
     }
 
     /// Contacts between bodies and walls, sorted by (body, wall), each carrying its tangential
@@ -862,18 +913,20 @@ impl World {
         per_body.into_iter().flatten().collect()
     }
 
-    /// Stops a step whose contacts overlap by more than half the smaller body's radius (or a
-    /// body's radius, for a wall): the contacts are far too soft for the load, or the run is
-    /// unstable.
+    /// Stops a step whose contacts overlap by more than half the smaller body's radius (half
+    /// the body's radius, for a wall; [`overlaps_too_far`]): the contacts are far too soft for
+    /// the load, or the run is unstable. The body–body contacts are only searched when
+    /// `too_deep` (the narrow phase found one), for the first in their order.
     fn check_overlaps(
         &self,
         contacts: &[Contact],
+        too_deep: bool,
         wall_contacts: &[Contact],
     ) -> Result<(), StepError> {
         let radii = &self.scratch.radii;
         let into_wall = first_in_order(wall_contacts, |c| {
             let radius = radii[c.i as usize];
-            (c.depth > 0.5 * radius).then(|| StepError::WallOverlap {
+            overlaps_too_far(c.depth, radius).then(|| StepError::WallOverlap {
                 step: self.step,
                 body: c.i as usize,
                 wall: self.walls[c.j as usize].name.clone(),
@@ -883,9 +936,12 @@ impl World {
             })
         });
         let between_bodies = || {
+            if !too_deep {
+                return None;
+            }
             first_in_order(contacts, |c| {
                 let smaller = radii[c.i as usize].min(radii[c.j as usize]);
-                (c.depth > 0.5 * smaller).then(|| StepError::ExcessiveOverlap {
+                overlaps_too_far(c.depth, smaller).then(|| StepError::ExcessiveOverlap {
                     step: self.step,
                     body_i: c.i as usize,
                     body_j: c.j as usize,
@@ -995,9 +1051,11 @@ impl World {
         wall_forces
     }
 
-    /// The damped central-difference velocities of the next half step (into scratch); returns
-    /// the kinetic energy they carry.
-    fn integrate_velocities(&mut self, dt: f64) -> f64 {
+    /// The damped central-difference velocities of the next half step and each body's energy
+    /// terms (into scratch, on all threads); returns the kinetic energy of the new velocities
+    /// and whether some body moves too far or not finitely ([`runs_away`]; the first such body
+    /// is named by [`Self::check_motion`]).
+    fn integrate_velocities(&mut self, dt: f64) -> (f64, bool) {
         let Damping {
             translational,
             rotational,
@@ -1005,60 +1063,61 @@ impl World {
         let gravity = self.params.gravity;
         let bodies = &self.bodies;
         let scratch = &mut self.scratch;
-        scratch.velocities.resize(bodies.len(), (DVec2::ZERO, 0.0));
-        let (forces, torques) = (&scratch.forces, &scratch.torques);
+        scratch.body_steps.resize(bodies.len(), BodyStep::default());
+        let (forces, torques, radii) = (&scratch.forces, &scratch.torques, &scratch.radii);
+        let runaway = AtomicBool::new(false);
         // Written in place (no vector collected per step), each body its own item.
-        for_each_indexed(&mut scratch.velocities, BODY_CHUNK, |k, velocity| {
+        for_each_indexed(&mut scratch.body_steps, BODY_CHUNK, |k, next| {
             let body = &bodies[k];
             let acceleration = forces[k] / body.mass + gravity;
             let angular_acceleration = torques[k] / body.inertia;
-            *velocity = (
-                damped_velocity_vec(body.velocity, acceleration, translational, dt),
-                damped_velocity(body.angular_velocity, angular_acceleration, rotational, dt),
-            );
+            let v = damped_velocity_vec(body.velocity, acceleration, translational, dt);
+            let w = damped_velocity(body.angular_velocity, angular_acceleration, rotational, dt);
+            if runs_away((v, w), radii[k], dt) {
+                runaway.store(true, Ordering::Relaxed);
+            }
+            let v_mid = 0.5 * (body.velocity + v);
+            let w_mid = 0.5 * (body.angular_velocity + w);
+            *next = BodyStep {
+                velocity: v,
+                angular_velocity: w,
+                kinetic_after: 0.5 * body.mass * v.length_squared() + 0.5 * body.inertia * w * w,
+                kinetic: 0.5
+                    * (body.mass * body.velocity.dot(v) + body.inertia * body.angular_velocity * w),
+                damping: (translational * body.mass * v_mid.length_squared()
+                    + rotational * body.inertia * w_mid * w_mid)
+                    * dt,
+                load_work: ((body.mass * gravity + body.applied_force).dot(v_mid)
+                    + body.applied_torque * w_mid)
+                    * dt,
+            };
         });
-        bodies
-            .iter()
-            .zip(&scratch.velocities)
-            .map(|(b, (v, w))| 0.5 * b.mass * v.length_squared() + 0.5 * b.inertia * w * w)
-            .sum()
+        let kinetic_after = scratch.body_steps.iter().map(|b| b.kinetic_after).sum();
+        (kinetic_after, runaway.into_inner())
     }
 
     /// The energy ledger after this step: the kinetic energy ½m·v⁻·v⁺, damping and load work
-    /// from the mid-step velocities v̄ = (v⁻ + v⁺)/2 (the new ones are in scratch), friction
-    /// from every slip, fracture from the bonds that fail, and the elastic energy of the
-    /// springs that act.
+    /// from the mid-step velocities v̄ = (v⁻ + v⁺)/2 (each body's terms are in scratch, from
+    /// [`Self::integrate_velocities`]), friction from every slip, fracture from the bonds that
+    /// fail, and the elastic energy of the springs that act; each sum taken in the bodies',
+    /// the contacts' and the bonds' order.
     fn energy_after(
         &self,
         contacts: &[Contact],
         wall_contacts: &[Contact],
         bonds: &[BondResponse],
-        dt: f64,
     ) -> EnergyLedger {
         let mut energy = self.energy;
-        let Damping {
-            translational,
-            rotational,
-        } = self.params.damping;
-        let gravity = self.params.gravity;
         let mut kinetic = 0.0;
-        for (body, &(v, w)) in self.bodies.iter().zip(&self.scratch.velocities) {
-            kinetic +=
-                0.5 * (body.mass * body.velocity.dot(v) + body.inertia * body.angular_velocity * w);
-            let v_mid = 0.5 * (body.velocity + v);
-            let w_mid = 0.5 * (body.angular_velocity + w);
-            energy.damping += (translational * body.mass * v_mid.length_squared()
-                + rotational * body.inertia * w_mid * w_mid)
-                * dt;
-            energy.load_work += ((body.mass * gravity + body.applied_force).dot(v_mid)
-                + body.applied_torque * w_mid)
-                * dt;
+        for body in &self.scratch.body_steps {
+            kinetic += body.kinetic;
+            energy.damping += body.damping;
+            energy.load_work += body.load_work;
         }
-        let law = &self.params.contact;
         let mut elastic = 0.0;
         for c in contacts.iter().chain(wall_contacts) {
             energy.friction += c.dissipated;
-            elastic += law.elastic_energy(c);
+            elastic += c.elastic_energy;
         }
         for response in bonds {
             let load = &response.load;
@@ -1105,23 +1164,31 @@ impl World {
     }
 
     /// Checks the new velocities: finite, no body moving more than a quarter of its radius in
-    /// one step, and no runaway growth of the kinetic energy.
-    fn check_motion(&self, dt: f64, kinetic_energy: f64) -> Result<StabilityWatch, StepError> {
-        let (velocities, radii) = (&self.scratch.velocities, &self.scratch.radii);
-        let travel = |(v, w): (DVec2, f64), radius: f64| (v.length() + w.abs() * radius) * dt;
+    /// one step ([`runs_away`]; the bodies are searched, for the first in their order, only
+    /// when `runaway`: the integration found one), and no runaway growth of the kinetic energy.
+    fn check_motion(
+        &self,
+        dt: f64,
+        kinetic_energy: f64,
+        runaway: bool,
+    ) -> Result<StabilityWatch, StepError> {
+        let (steps, radii) = (&self.scratch.body_steps, &self.scratch.radii);
+        let motion = |k: usize| (steps[k].velocity, steps[k].angular_velocity);
         // The first body that fails, found on all threads; its error is made afterwards.
-        let failed = first_index_in_order(velocities.len(), |k| {
-            let (v, w) = velocities[k];
-            let finite = v.is_finite() && w.is_finite();
-            (!finite || travel((v, w), radii[k]) > 0.25 * radii[k]).then_some(k)
-        });
+        let failed = runaway
+            .then(|| {
+                first_index_in_order(steps.len(), |k| {
+                    runs_away(motion(k), radii[k], dt).then_some(k)
+                })
+            })
+            .flatten();
         if let Some(k) = failed {
-            let (v, w) = velocities[k];
+            let (v, w) = motion(k);
             return Err(if v.is_finite() && w.is_finite() {
                 StepError::RunawayMotion {
                     step: self.step,
                     body: k,
-                    travel: travel((v, w), radii[k]),
+                    travel: travel((v, w), radii[k], dt),
                     radius: radii[k],
                     dt_ratio: self.dt_ratio(),
                 }
@@ -1155,6 +1222,25 @@ impl World {
             wall.displacement += wall.velocity.dot(wall.normal) * dt;
         }
     }
+}
+
+/// How far a body of `radius` moving at (v, ω) may travel in a step of `dt` at most, m:
+/// (|v| + |ω|·radius)·dt.
+fn travel((v, w): (DVec2, f64), radius: f64, dt: f64) -> f64 {
+    (v.length() + w.abs() * radius) * dt
+}
+
+/// Whether a body of `radius` moving at (v, ω) stops the step ([`World::check_motion`]): its
+/// velocities are not finite, or it would travel more than a quarter of its radius.
+fn runs_away((v, w): (DVec2, f64), radius: f64, dt: f64) -> bool {
+    let finite = v.is_finite() && w.is_finite();
+    !finite || travel((v, w), radius, dt) > 0.25 * radius
+}
+
+/// Whether a contact of `depth` overlaps too far for a body of `radius` (the smaller of its
+/// two bodies): more than half of it, which stops the step ([`World::check_overlaps`]).
+fn overlaps_too_far(depth: f64, radius: f64) -> bool {
+    depth > 0.5 * radius
 }
 
 /// Whether a candidate pair is bonded, and the tangential force its contact had last step,
@@ -1290,6 +1376,7 @@ mod tests {
             depth: 0.0,
             dissipated: 0.0,
             normal_energy: 0.0,
+            elastic_energy: 0.0,
         }
     }
 
