@@ -213,21 +213,25 @@ impl CandidatePairs {
         &self.pairs
     }
 
-    /// Rebuilds the list if a body has moved too far, and says whether it did. `poses[k]` is
-    /// body k's (position, angle), `radii[k]` its radius and `boxes[k]` its current bounding box.
+    /// Whether the list no longer holds for body k at `pose` (position, angle) with `radius`:
+    /// it has moved (centroid displacement plus rotation × radius) more than half the skin
+    /// since the list was built, or the list was built for fewer bodies.
+    pub fn moved_too_far(&self, k: usize, (x, angle): (DVec2, f64), radius: f64) -> bool {
+        self.reference.get(k).is_none_or(|&(x0, angle0)| {
+            x.distance(x0) + (angle - angle0).abs() * radius > 0.5 * self.margin
+        })
+    }
+
+    /// Rebuilds the list if `moved_too_far` (some body has, [`Self::moved_too_far`]) or it was
+    /// built for another number of bodies, and says whether it did. `poses[k]` is body k's
+    /// (position, angle) and `boxes[k]` its current bounding box.
     pub fn update(
         &mut self,
-        poses: impl ExactSizeIterator<Item = (DVec2, f64)> + Clone,
-        radii: &[f64],
+        moved_too_far: bool,
+        poses: impl ExactSizeIterator<Item = (DVec2, f64)>,
         boxes: &[Aabb],
     ) -> bool {
-        let moved_too_far = self.reference.len() != boxes.len()
-            || poses.clone().zip(&self.reference).zip(radii).any(
-                |(((x, angle), (x0, angle0)), r)| {
-                    x.distance(*x0) + (angle - angle0).abs() * r > 0.5 * self.margin
-                },
-            );
-        if !moved_too_far {
+        if !moved_too_far && self.reference.len() == boxes.len() {
             return false;
         }
         let half = 0.5 * self.margin;

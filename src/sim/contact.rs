@@ -126,9 +126,6 @@ pub struct Contact {
     /// saved).
     #[serde(skip)]
     pub dissipated: f64,
-    /// Elastic energy of the normal force, J (not saved: every step recomputes it).
-    #[serde(skip)]
-    pub normal_energy: f64,
     /// Elastic energy of the contact's normal and tangential springs, J
     /// ([`ContactLaw::elastic_energy`], worked out as the contact is made; not saved).
     #[serde(skip)]
@@ -203,19 +200,19 @@ impl ContactLaw {
         }
     }
 
-    /// The elastic energy stored in a contact of this law, J: ½F_n²/k_n + ½F_t²/k_t (for the
-    /// area-over-chord law, ½k_n·δ² of its linear normal spring).
-    pub fn elastic_energy(&self, contact: &Contact) -> f64 {
+    /// The elastic energy stored in a contact of this law at `frame` with the tangential force
+    /// `tangential_force`, J: ½F_n²/k_n + ½F_t²/k_t (for the area-over-chord law, ½k_n·δ² of
+    /// its linear normal spring; for the overlap-potential law, the potential's energy and
+    /// ½F_t²/k_t).
+    pub fn elastic_energy(&self, frame: &ContactFrame, tangential_force: f64) -> f64 {
         match self.law {
             NormalLaw::AreaOverChord => {
-                0.5 * (contact.normal_force * contact.normal_force / self.normal_stiffness
-                    + contact.tangential_force * contact.tangential_force
-                        / self.tangential_stiffness)
+                0.5 * (frame.normal_force * frame.normal_force / self.normal_stiffness
+                    + tangential_force * tangential_force / self.tangential_stiffness)
             }
             NormalLaw::OverlapPotential => {
-                contact.normal_energy
-                    + 0.5 * contact.tangential_force * contact.tangential_force
-                        / self.tangential_stiffness
+                frame.normal_energy
+                    + 0.5 * tangential_force * tangential_force / self.tangential_stiffness
             }
         }
     }
@@ -297,7 +294,7 @@ impl Contact {
         let k_t = law.tangential_stiffness;
         let trial = previous_tangential - k_t * relative_velocity.dot(frame.normal.perp()) * dt;
         let tangential_force = coulomb_cap(trial, friction, normal_force);
-        let contact = Self {
+        Self {
             i,
             j,
             point: frame.point,
@@ -306,12 +303,7 @@ impl Contact {
             tangential_force,
             depth: frame.depth,
             dissipated: slip_work(trial, tangential_force, k_t),
-            normal_energy: frame.normal_energy,
-            elastic_energy: 0.0,
-        };
-        Self {
-            elastic_energy: law.elastic_energy(&contact),
-            ..contact
+            elastic_energy: law.elastic_energy(frame, tangential_force),
         }
     }
 

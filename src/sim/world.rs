@@ -82,6 +82,42 @@ struct Scratch {
     fields: Fields,
 }
 
+impl Scratch {
+    /// Where each body's world vertices go (`vertex_start`), the bodies' radii, and room for
+    /// their vertices, boxes, rotations and centroids: set up again whenever the bodies
+    /// change ([`World::invalidate`] clears `vertex_start`).
+    fn lay_out(&mut self, bodies: &[SubParticle]) {
+        self.vertex_start.clear();
+        let mut total = 0;
+        for body in bodies {
+            self.vertex_start.push(total);
+            total += body.local_vertices.len();
+        }
+        self.vertex_start.push(total);
+        self.radii.clear();
+        self.radii.extend(bodies.iter().map(|b| b.radius));
+        self.vertices.resize(total, DVec2::ZERO);
+        let zero_box = Aabb {
+            min: DVec2::ZERO,
+            max: DVec2::ZERO,
+        };
+        self.boxes.resize(bodies.len(), zero_box);
+        self.rotations.resize(bodies.len(), DVec2::X);
+        self.positions.resize(bodies.len(), DVec2::ZERO);
+    }
+}
+
+/// One chunk of the bodies' geometry of a step, which one thread fills: bodies
+/// `first..first + boxes.len()`, their world vertices (packed, as in the scratch), boxes,
+/// rotations and centroids.
+struct GeometryChunk<'a> {
+    first: usize,
+    vertices: &'a mut [DVec2],
+    boxes: &'a mut [Aabb],
+    rotations: &'a mut [DVec2],
+    positions: &'a mut [DVec2],
+}
+
 /// Steps between two estimates of the stability limit (contacts change little in that time).
 pub const LIMIT_REFRESH_STEPS: u64 = 50;
 /// Power iterations of an estimate that starts from the last one's mode.
@@ -497,6 +533,7 @@ impl World {
 
     /// Forgets everything derived from the bodies and bonds.
     fn invalidate(&mut self) {
+        self.scratch.vertex_start.clear();
         self.scratch.candidates = None;
         self.scratch.bonded_keys = None;
         self.scratch.critical_time_step = None;
@@ -607,65 +644,79 @@ impl World {
         Ok(())
     }
 
-    /// Recomputes world vertices, bounding boxes and the candidate pair list.
+    /// Recomputes world vertices, bounding boxes and the candidate pair list: each body's
+    /// rotation, vertices, box and centroid on all threads, in chunks of [`GEOMETRY_CHUNK`]
+    /// bodies, each body also asking whether it has moved too far for the candidate list.
     fn refresh_geometry(&mut self, dt_crit: f64) {
+        let bodies = &self.bodies;
         let scratch = &mut self.scratch;
-        scratch.vertex_start.clear();
-        scratch.radii.clear();
-        scratch.positions.clear();
-        let mut total = 0;
-        for body in &self.bodies {
-            scratch.vertex_start.push(total);
-            total += body.local_vertices.len();
-            scratch.radii.push(body.radius);
-            scratch.positions.push(body.position);
+        if scratch.vertex_start.len() != bodies.len() + 1 {
+            scratch.lay_out(bodies);
         }
-        scratch.vertex_start.push(total);
-        scratch.vertices.resize(total, DVec2::ZERO);
-        let zero_box = Aabb {
-            min: DVec2::ZERO,
-            max: DVec2::ZERO,
-        };
-        scratch.boxes.resize(self.bodies.len(), zero_box);
-        scratch.rotations.resize(self.bodies.len(), DVec2::X);
-        // Each body's rotation, its own slice of the vertices, and its box: filled on all
-        // threads.
-        let mut pieces: Vec<(&SubParticle, &mut DVec2, &mut [DVec2])> =
-            Vec::with_capacity(self.bodies.len());
-        let mut rest = &mut scratch.vertices[..];
-        for (body, rotation) in self.bodies.iter().zip(scratch.rotations.iter_mut()) {
-            let (piece, tail) = rest.split_at_mut(body.local_vertices.len());
-            pieces.push((body, rotation, piece));
-            rest = tail;
+        let mut candidates = scratch.candidates.take().unwrap_or_else(|| {
+            let mean_radius =
+                bodies.iter().map(|b| b.radius).sum::<f64>() / bodies.len().max(1) as f64;
+            CandidatePairs::new(0.2 * mean_radius)
+        });
+        let moved_too_far = AtomicBool::new(false);
+        let (vertex_start, radii) = (&scratch.vertex_start, &scratch.radii);
+        let mut chunks = Vec::with_capacity(bodies.len().div_ceil(GEOMETRY_CHUNK));
+        let mut vertices = &mut scratch.vertices[..];
+        let mut boxes = &mut scratch.boxes[..];
+        let mut rotations = &mut scratch.rotations[..];
+        let mut positions = &mut scratch.positions[..];
+        for first in (0..bodies.len()).step_by(GEOMETRY_CHUNK) {
+            let end = (first + GEOMETRY_CHUNK).min(bodies.len());
+            let (chunk_vertices, rest) =
+                vertices.split_at_mut(vertex_start[end] - vertex_start[first]);
+            vertices = rest;
+            let (chunk_boxes, rest) = boxes.split_at_mut(end - first);
+            boxes = rest;
+            let (chunk_rotations, rest) = rotations.split_at_mut(end - first);
+            rotations = rest;
+            let (chunk_positions, rest) = positions.split_at_mut(end - first);
+            positions = rest;
+            chunks.push(GeometryChunk {
+                first,
+                vertices: chunk_vertices,
+                boxes: chunk_boxes,
+                rotations: chunk_rotations,
+                positions: chunk_positions,
+            });
         }
-        for_each_zipped(
-            &mut pieces,
-            &mut scratch.boxes,
-            GEOMETRY_CHUNK,
-            |(body, rotation, piece), bounds| {
-                **rotation = body.rotation();
-                for (slot, vertex) in piece.iter_mut().zip(body.world_vertices_turned(**rotation)) {
+        for_each_indexed(&mut chunks, 1, |_, chunk| {
+            let start = vertex_start[chunk.first];
+            for offset in 0..chunk.boxes.len() {
+                let k = chunk.first + offset;
+                let body = &bodies[k];
+                let rotation = body.rotation();
+                let piece =
+                    &mut chunk.vertices[vertex_start[k] - start..vertex_start[k + 1] - start];
+                for (slot, vertex) in piece.iter_mut().zip(body.world_vertices_turned(rotation)) {
                     *slot = vertex;
                 }
-                *bounds = Aabb::around(piece);
-            },
-        );
+                chunk.boxes[offset] = Aabb::around(piece);
+                chunk.rotations[offset] = rotation;
+                chunk.positions[offset] = body.position;
+                if candidates.moved_too_far(k, (body.position, body.angle), radii[k]) {
+                    moved_too_far.store(true, Ordering::Relaxed);
+                }
+            }
+        });
         if self.params.contact.needs_fields() {
-            let polygons = pieces
-                .iter()
-                .map(|(body, _, piece)| (&**piece, body.position));
+            let polygons = bodies.iter().enumerate().map(|(k, body)| {
+                (
+                    &scratch.vertices[vertex_start[k]..vertex_start[k + 1]],
+                    body.position,
+                )
+            });
             scratch
                 .fields
                 .refill(polygons, self.params.contact.normal_stiffness);
         }
-        let candidates = scratch.candidates.get_or_insert_with(|| {
-            let mean_radius =
-                self.bodies.iter().map(|b| b.radius).sum::<f64>() / self.bodies.len().max(1) as f64;
-            CandidatePairs::new(0.2 * mean_radius)
-        });
         if candidates.update(
-            self.bodies.iter().map(|b| (b.position, b.angle)),
-            &scratch.radii,
+            moved_too_far.into_inner(),
+            bodies.iter().map(|b| (b.position, b.angle)),
             &scratch.boxes,
         ) {
             scratch.candidate_builds += 1;
@@ -674,6 +725,7 @@ impl World {
         scratch
             .separations
             .resize(candidates.pairs().len(), SeparatingEdge::NONE);
+        scratch.candidates = Some(candidates);
         if scratch.critical_time_step.is_none() {
             scratch.critical_time_step = Some(dt_crit);
         }
@@ -1375,7 +1427,6 @@ mod tests {
             tangential_force,
             depth: 0.0,
             dissipated: 0.0,
-            normal_energy: 0.0,
             elastic_energy: 0.0,
         }
     }
