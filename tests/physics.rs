@@ -1200,7 +1200,8 @@ fn overlap_potential_face_contact_has_the_area_over_chord_depth() {
 /// The broad phase builds its candidate list once, and again only when a body has moved more
 /// than half the skin (0.2 × the mean radius) since: two squares 0.1 m apart at rest keep the
 /// first list over 20 steps; one sent off at 1 m/s crosses half the skin (0.1 × 0.0707 m) in
-/// about 7 ms, and the list is built anew at least once in the next 20 ms.
+/// about 7 ms, and the list is built anew at least once in the next 20 ms (besides the build
+/// that changing the bodies asks for).
 #[test]
 fn the_candidate_list_is_built_again_only_when_a_body_has_moved_half_the_skin() {
     let polygons = [square(DVec2::ZERO, 0.1), square(DVec2::new(0.2, 0.0), 0.1)];
@@ -1216,9 +1217,24 @@ fn the_candidate_list_is_built_again_only_when_a_body_has_moved_half_the_skin() 
     }
     assert_eq!(world.candidate_list_builds(), 1, "bodies at rest");
     world.bodies_mut()[1].velocity = DVec2::new(1.0, 0.0);
+    world.step().expect("step");
+    let after_the_change = world.candidate_list_builds();
+    assert_eq!(after_the_change, 2, "changed bodies, a list built anew");
+    let half_the_skin_steps = (0.1 * 0.0707 / world.params().dt).floor() as u64 - 1;
+    for _ in 0..half_the_skin_steps {
+        world.step().expect("step");
+    }
+    assert_eq!(
+        world.candidate_list_builds(),
+        after_the_change,
+        "less than half the skin"
+    );
     let steps = (0.02 / world.params().dt).ceil() as u64;
     for _ in 0..steps {
         world.step().expect("step");
     }
-    assert!(world.candidate_list_builds() >= 2, "a body moved 2 cm");
+    assert!(
+        world.candidate_list_builds() > after_the_change,
+        "a body moved 2 cm"
+    );
 }
