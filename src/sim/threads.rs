@@ -143,27 +143,31 @@ pub fn first_index_in_order<R: Send>(
     (0..count).find_map(f)
 }
 
-/// `f(a_k, b_k)` for every k of two slices of equal length, on all threads of the current
+/// `f(k, a_k, b_k)` for every k of two slices of equal length, on all threads of the current
 /// rayon pool in chunks of `chunk` when [`worth_splitting`]. Each call writes only its own
 /// items, so the result is the same whatever the thread count.
 pub fn for_each_zipped<A: Send, B: Send>(
     a: &mut [A],
     b: &mut [B],
     chunk: usize,
-    f: impl Fn(&mut A, &mut B) + Sync + Send,
+    f: impl Fn(usize, &mut A, &mut B) + Sync + Send,
 ) {
     #[cfg(feature = "parallel")]
     if worth_splitting(a.len(), chunk) {
         use rayon::prelude::*;
         a.par_iter_mut()
             .zip(b.par_iter_mut())
+            .enumerate()
             .with_min_len(chunk)
-            .for_each(|(a, b)| f(a, b));
+            .for_each(|(k, (a, b))| f(k, a, b));
         return;
     }
     #[cfg(not(feature = "parallel"))]
     let _ = chunk;
-    a.iter_mut().zip(b.iter_mut()).for_each(|(a, b)| f(a, b));
+    a.iter_mut()
+        .zip(b.iter_mut())
+        .enumerate()
+        .for_each(|(k, (a, b))| f(k, a, b));
 }
 
 /// `f(k, item_k)` for every item, on all threads of the current rayon pool in chunks of

@@ -627,7 +627,7 @@ impl World {
             &mut self.bodies,
             &mut self.scratch.body_steps,
             BODY_CHUNK,
-            |body, next| {
+            |_, body, next| {
                 body.velocity = next.velocity;
                 body.angular_velocity = next.angular_velocity;
                 body.position += next.velocity * dt;
@@ -920,12 +920,14 @@ impl World {
             BODY_CHUNK,
             || (),
             |_, b| {
-                let body = &self.bodies[b];
-                let near = |wall: &Wall| wall.distance(body.position) <= body.radius;
-                // Most bodies are far from every wall: nothing more to do for them.
+                // The packed centroids and radii: most bodies are far from every wall, and
+                // nothing more is read of them.
+                let (position, radius) = (self.scratch.positions[b], self.scratch.radii[b]);
+                let near = |wall: &Wall| wall.distance(position) <= radius;
                 if !self.walls.iter().any(near) {
                     return None;
                 }
+                let body = &self.bodies[b];
                 let vertices = self.vertices_of(b);
                 let mut touching = Vec::new();
                 for (w, wall) in self.walls.iter().enumerate() {
@@ -1046,12 +1048,19 @@ impl World {
         bonds: &[BondResponse],
     ) -> Vec<DVec2> {
         let scratch = &mut self.scratch;
-        scratch.forces.clear();
-        scratch.torques.clear();
-        for body in &self.bodies {
-            scratch.forces.push(body.applied_force);
-            scratch.torques.push(body.applied_torque);
-        }
+        let bodies = &self.bodies;
+        scratch.forces.resize(bodies.len(), DVec2::ZERO);
+        scratch.torques.resize(bodies.len(), 0.0);
+        // Every sum starts from the body's applied load.
+        for_each_zipped(
+            &mut scratch.forces,
+            &mut scratch.torques,
+            BODY_CHUNK,
+            |k, force, torque| {
+                *force = bodies[k].applied_force;
+                *torque = bodies[k].applied_torque;
+            },
+        );
         // Each contact's force on j and its moments about the two centroids, on all threads;
         // then summed here in the contacts' order, so that no sum depends on the thread count.
         let positions = &scratch.positions;
