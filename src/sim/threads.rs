@@ -361,4 +361,45 @@ mod tests {
             );
         }
     }
+
+    /// The ordered map into kept memory gives the serial result, and each item's state as the
+    /// serial loop leaves it, call after call with the same memory: after a longer output
+    /// (whose stale tail must go), after a shorter one (the output grows), and from items
+    /// whose results fill whole spans or leave them empty.
+    #[test]
+    fn the_ordered_map_into_kept_memory_gives_the_serial_result_call_after_call() {
+        let kept = |k: usize, round: usize| {
+            !(k + round).is_multiple_of(3) && !(PAIR_CHUNK..(2 + round) * PAIR_CHUNK).contains(&k)
+        };
+        let mut spans = ChunkSpans::default();
+        let mut out = vec![usize::MAX; 9 * PAIR_CHUNK];
+        for (round, count) in [5 * PAIR_CHUNK + 7, 3, 7 * PAIR_CHUNK, 2 * PAIR_CHUNK + 1]
+            .into_iter()
+            .enumerate()
+        {
+            let items: Vec<usize> = (0..count).collect();
+            let serial: Vec<usize> = items
+                .iter()
+                .filter(|&&k| kept(k, round))
+                .map(|k| k * k + round)
+                .collect();
+            let mut states = vec![0usize; count];
+            on_pool(|| {
+                map_zipped_in_order_into(
+                    &items,
+                    &mut states,
+                    PAIR_CHUNK,
+                    || (),
+                    |_, &k, state| {
+                        *state = k + 1;
+                        kept(k, round).then_some(k * k + round)
+                    },
+                    &mut spans,
+                    &mut out,
+                )
+            });
+            assert_eq!(out, serial, "round {round}, {count} items");
+            assert!(states.iter().enumerate().all(|(k, &s)| s == k + 1));
+        }
+    }
 }
