@@ -721,9 +721,9 @@ fn bench_paper_breaks_a_shear_step_into_its_phases() {
 }
 
 /// One and two threads give the same state when every loop of a step is split between them:
-/// a lattice of 17,000 squares is above every chunk threshold of `sim::threads` (bodies
-/// 2 × 8192, pairs and ordered searches far above theirs), which the small scenes of the
-/// other determinism tests never reach.
+/// a lattice of 17,000 squares is above every chunk threshold of `sim::threads` that a step
+/// which does not fail meets (bodies 2 × 8192, pairs far above theirs), which the small scenes
+/// of the other determinism tests never reach.
 #[test]
 fn two_threads_split_every_loop_of_a_large_lattice_bit_identically() {
     if !cfg!(feature = "parallel") {

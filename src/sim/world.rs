@@ -646,7 +646,8 @@ impl World {
 
     /// Recomputes world vertices, bounding boxes and the candidate pair list: each body's
     /// rotation, vertices, box and centroid on all threads, in chunks of [`GEOMETRY_CHUNK`]
-    /// bodies, each body also asking whether it has moved too far for the candidate list.
+    /// bodies when [`worth_splitting`], each body also asking whether it has moved too far for
+    /// the candidate list.
     fn refresh_geometry(&mut self, dt_crit: f64) {
         let bodies = &self.bodies;
         let scratch = &mut self.scratch;
@@ -660,13 +661,19 @@ impl World {
         });
         let moved_too_far = AtomicBool::new(false);
         let (vertex_start, radii) = (&scratch.vertex_start, &scratch.radii);
-        let mut chunks = Vec::with_capacity(bodies.len().div_ceil(GEOMETRY_CHUNK));
+        // One chunk of all the bodies when they are not worth splitting (or on one thread).
+        let per_chunk = if worth_splitting(bodies.len(), GEOMETRY_CHUNK) {
+            GEOMETRY_CHUNK
+        } else {
+            bodies.len().max(1)
+        };
+        let mut chunks = Vec::with_capacity(bodies.len().div_ceil(per_chunk));
         let mut vertices = &mut scratch.vertices[..];
         let mut boxes = &mut scratch.boxes[..];
         let mut rotations = &mut scratch.rotations[..];
         let mut positions = &mut scratch.positions[..];
-        for first in (0..bodies.len()).step_by(GEOMETRY_CHUNK) {
-            let end = (first + GEOMETRY_CHUNK).min(bodies.len());
+        for first in (0..bodies.len()).step_by(per_chunk) {
+            let end = (first + per_chunk).min(bodies.len());
             let (chunk_vertices, rest) =
                 vertices.split_at_mut(vertex_start[end] - vertex_start[first]);
             vertices = rest;
