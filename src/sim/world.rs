@@ -667,30 +667,27 @@ impl World {
         } else {
             bodies.len().max(1)
         };
-        let mut chunks = Vec::with_capacity(bodies.len().div_ceil(per_chunk));
         let mut vertices = &mut scratch.vertices[..];
-        let mut boxes = &mut scratch.boxes[..];
-        let mut rotations = &mut scratch.rotations[..];
-        let mut positions = &mut scratch.positions[..];
-        for first in (0..bodies.len()).step_by(per_chunk) {
-            let end = (first + per_chunk).min(bodies.len());
-            let (chunk_vertices, rest) =
-                vertices.split_at_mut(vertex_start[end] - vertex_start[first]);
-            vertices = rest;
-            let (chunk_boxes, rest) = boxes.split_at_mut(end - first);
-            boxes = rest;
-            let (chunk_rotations, rest) = rotations.split_at_mut(end - first);
-            rotations = rest;
-            let (chunk_positions, rest) = positions.split_at_mut(end - first);
-            positions = rest;
-            chunks.push(GeometryChunk {
-                first,
-                vertices: chunk_vertices,
-                boxes: chunk_boxes,
-                rotations: chunk_rotations,
-                positions: chunk_positions,
-            });
-        }
+        let mut chunks: Vec<GeometryChunk> = scratch
+            .boxes
+            .chunks_mut(per_chunk)
+            .zip(scratch.rotations.chunks_mut(per_chunk))
+            .zip(scratch.positions.chunks_mut(per_chunk))
+            .enumerate()
+            .map(|(c, ((boxes, rotations), positions))| {
+                let first = c * per_chunk;
+                let count = vertex_start[first + boxes.len()] - vertex_start[first];
+                let (chunk_vertices, rest) = std::mem::take(&mut vertices).split_at_mut(count);
+                vertices = rest;
+                GeometryChunk {
+                    first,
+                    vertices: chunk_vertices,
+                    boxes,
+                    rotations,
+                    positions,
+                }
+            })
+            .collect();
         for_each_indexed(&mut chunks, 1, |_, chunk| {
             let start = vertex_start[chunk.first];
             for offset in 0..chunk.boxes.len() {
