@@ -201,20 +201,11 @@ impl ContactLaw {
     }
 
     /// The elastic energy stored in a contact of this law at `frame` with the tangential force
-    /// `tangential_force`, J: ½F_n²/k_n + ½F_t²/k_t (for the area-over-chord law, ½k_n·δ² of
-    /// its linear normal spring; for the overlap-potential law, the potential's energy and
-    /// ½F_t²/k_t).
+    /// `tangential_force`, J: the frame's normal energy (for the area-over-chord law ½F_n²/k_n,
+    /// ½k_n·δ² of its linear spring; for the overlap-potential law, the potential's) and
+    /// ½F_t²/k_t.
     pub fn elastic_energy(&self, frame: &ContactFrame, tangential_force: f64) -> f64 {
-        match self.law {
-            NormalLaw::AreaOverChord => {
-                0.5 * (frame.normal_force * frame.normal_force / self.normal_stiffness
-                    + tangential_force * tangential_force / self.tangential_stiffness)
-            }
-            NormalLaw::OverlapPotential => {
-                frame.normal_energy
-                    + 0.5 * tangential_force * tangential_force / self.tangential_stiffness
-            }
-        }
+        frame.normal_energy + 0.5 * tangential_force * tangential_force / self.tangential_stiffness
     }
 
     /// The normal and tangential spring constants of a contact at its current depth, N/m,
