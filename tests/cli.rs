@@ -79,6 +79,46 @@ fn check_applies_set_overrides_and_names_a_bad_one() {
     );
 }
 
+/// `--fidelity` beside a `--set` of the time step is refused, naming both (each asks for a
+/// time step; the one given last would silently win), for `run` as for `check`; with any other
+/// `--set` the preset applies.
+#[test]
+fn fidelity_beside_a_set_time_step_is_refused_naming_both() {
+    let dir = scratch("fidelity-beside-dt");
+    let out_dir = dir.to_str().expect("utf-8");
+    for command in ["check", "run"] {
+        let mut args = vec![
+            command,
+            "paper-b-small",
+            "--fidelity",
+            "draft",
+            "--set",
+            "time.dt_fraction=0.3",
+        ];
+        if command == "run" {
+            args.extend(["--out", out_dir]);
+        }
+        let out = crumble(&args);
+        assert!(!out.status.success(), "{command}");
+        let stderr = text(&out.stderr);
+        assert!(
+            stderr
+                .contains("--fidelity draft and --set time.dt_fraction=0.3 both set the time step"),
+            "{command}: {stderr}"
+        );
+    }
+    let out = crumble(&[
+        "check",
+        "paper-b-small",
+        "--fidelity",
+        "balanced",
+        "--set",
+        "contact.friction=0.4",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(text(&out.stdout).contains("0.500 × dt_crit"));
+}
+
 #[test]
 fn check_of_a_bad_file_fails_and_lists_problems_with_lines() {
     let dir = scratch("check-bad");

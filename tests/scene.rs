@@ -283,6 +283,37 @@ fn fidelity_presets_set_the_time_step_and_strain_rate() {
     assert_problem(&error, "fidelity", 1, "unknown variant");
 }
 
+/// A changed time step replaces a fidelity preset the scene names, as it replaces the scene's
+/// own `time.dt`: on `paper-b-small` with `fidelity = "accurate"` (0.1 × dt_crit),
+/// `time.dt_fraction = 0.3` is the step taken, and `time.dt` the one given; the strain rate is
+/// then the scene's own. Another change keeps the preset.
+#[test]
+fn a_changed_time_step_replaces_the_scenes_fidelity_preset() {
+    use crumble::scene::overrides;
+    let (origin, text) = scene::read("paper-b-small").expect("preset");
+    let named = format!("fidelity = \"accurate\"\n{text}");
+    let with = |assignment: &str| {
+        let changed = overrides::apply(
+            &named,
+            &[overrides::parse_assignment(assignment).expect("KEY=VALUE")],
+        )
+        .expect("a known key");
+        scene::from_toml(&origin, &changed).expect("valid")
+    };
+    let fraction = with("time.dt_fraction=0.3");
+    assert_eq!(fraction.spec.fidelity, None);
+    assert!((fraction.world.dt_fraction() - 0.3).abs() < 1e-12);
+    let step = with("time.dt=1e-5");
+    assert_eq!(step.spec.fidelity, None);
+    assert_eq!(step.world.params().dt, 1e-5);
+    let other = with("contact.friction=0.4");
+    assert_eq!(
+        other.spec.fidelity,
+        Some(crumble::scene::fidelity::Fidelity::Accurate)
+    );
+    assert!((other.world.dt_fraction() - 0.1).abs() < 1e-12);
+}
+
 /// The parallel bond's keys are checked where they stand: a patch fraction outside (0, 1], and
 /// a failure criterion that is not one of the named ones (the message lists them).
 #[test]

@@ -137,19 +137,6 @@ impl Parameter {
         }
     }
 
-    /// The fields this one replaces when written: a scene gives `dt` or `dt_fraction`, never
-    /// both, so setting the fraction removes `dt`, and a fidelity preset (which would replace
-    /// the fraction again) too.
-    fn replaces(self) -> Vec<FieldPath> {
-        match self {
-            Self::DtFraction => vec![
-                FieldPath::key("time").field("dt"),
-                FieldPath::key("fidelity"),
-            ],
-            _ => Vec::new(),
-        }
-    }
-
     /// Whether a problem at `path` is about this parameter (the time step's problems, at `dt`
     /// or `dt_fraction`, are the fraction's).
     fn answers_for(self, path: &FieldPath) -> bool {
@@ -365,10 +352,11 @@ impl ScenePanel {
         let mut misplaced = Vec::new();
         let rebuilt = session.rebuilt(|table| {
             for (parameter, value) in edits {
-                for old in parameter.replaces() {
+                let path = parameter.path();
+                for old in overrides::replaced_by(&path, &value) {
                     overrides::remove(table, &old);
                 }
-                if let Err(message) = overrides::set(table, &parameter.path(), value) {
+                if let Err(message) = overrides::set(table, &path, value) {
                     misplaced.push(FieldMessage {
                         parameter: Some(parameter),
                         message,

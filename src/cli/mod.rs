@@ -401,11 +401,8 @@ pub fn execute(command: Command) -> Result<(), String> {
         Command::Check {
             scene,
             fidelity,
-            mut set,
-        } => {
-            set.extend(run::fidelity_set(fidelity));
-            run::check(&scene, &set)
-        }
+            set,
+        } => run::check(&scene, &run::with_fidelity(set, fidelity)?),
         Command::Run {
             scene,
             steps,
@@ -414,7 +411,7 @@ pub fn execute(command: Command) -> Result<(), String> {
             save,
             threads,
             contacts_every,
-            mut set,
+            set,
             fidelity,
             frames_every,
             roses_every,
@@ -424,8 +421,7 @@ pub fn execute(command: Command) -> Result<(), String> {
             plots,
         } => {
             run::configure_threads(threads)?;
-            set.extend(run::fidelity_set(fidelity));
-            let scene = run::load_with_overrides(&scene, &set)?;
+            let scene = run::load_with_overrides(&scene, &run::with_fidelity(set, fidelity)?)?;
             let options = run::RunOptions {
                 steps,
                 out,

@@ -64,40 +64,53 @@ pub fn parse_assignment(text: &str) -> Result<(FieldPath, toml::Value), String> 
     Ok((parse_path(key)?, parsed))
 }
 
-/// Keys of which a scene gives one: setting one removes the others, so that
-/// `--set time.dt_fraction=0.5` on a scene that gives `time.dt` replaces it.
-const EXCLUSIVE: [(&str, &[&str]); 1] = [("time", &["dt", "dt_fraction"])];
+/// The time step's keys: a scene gives `time.dt` or `time.dt_fraction`, and a fidelity preset
+/// (`fidelity`) replaces either as the scene is built.
+const TIME_STEP: [&str; 2] = ["dt", "dt_fraction"];
 
 /// Keys that only one bond model reads: setting `bonds.model` to another removes them, so
 /// that `--set bonds.model="bond-only"` on a parallel-bond scene switches the model instead
 /// of reporting the parallel bond's own keys as misplaced.
 const PARALLEL_ONLY: [&str; 2] = ["patch_fraction", "glue_stiffness"];
 
-/// `text` (a scene's TOML) with every assignment applied, as TOML text again. An assignment
-/// to one of a set of exclusive keys ([`EXCLUSIVE`]) removes the others of its set, and one
-/// of `bonds.model` to `"bond-only"` removes the parallel bond's keys ([`PARALLEL_ONLY`]).
+/// Whether `path` is one of the time step's keys (`time.dt`, `time.dt_fraction`).
+pub fn sets_time_step(path: &FieldPath) -> bool {
+    TIME_STEP
+        .iter()
+        .any(|key| *path == FieldPath::key("time").field(key))
+}
+
+/// The keys that setting `path` to `value` removes, so that the value set is the one used:
+/// a time step key removes the other and the scene's fidelity preset (`--set
+/// time.dt_fraction=0.5` on a scene that gives `time.dt`, or names a preset, replaces it),
+/// and `bonds.model = "bond-only"` the parallel bond's keys ([`PARALLEL_ONLY`]). The
+/// command line and the viewer's scene panel both follow it.
+pub fn replaced_by(path: &FieldPath, value: &toml::Value) -> Vec<FieldPath> {
+    let time = FieldPath::key("time");
+    let bonds = FieldPath::key("bonds");
+    if sets_time_step(path) {
+        TIME_STEP
+            .iter()
+            .map(|key| time.field(key))
+            .filter(|other| other != path)
+            .chain([FieldPath::key("fidelity")])
+            .collect()
+    } else if *path == bonds.field("model") && value.as_str() == Some("bond-only") {
+        PARALLEL_ONLY.iter().map(|key| bonds.field(key)).collect()
+    } else {
+        Vec::new()
+    }
+}
+
+/// `text` (a scene's TOML) with every assignment applied in turn, as TOML text again; each
+/// first removes what it replaces ([`replaced_by`]).
 pub fn apply(text: &str, assignments: &[(FieldPath, toml::Value)]) -> Result<String, String> {
     let mut table: toml::Table = text
         .parse()
         .map_err(|e: toml::de::Error| format!("the scene is not TOML: {e}"))?;
-    let bonds = FieldPath::key("bonds");
     for (path, value) in assignments {
-        if *path == bonds.field("model") && value.as_str() == Some("bond-only") {
-            for key in PARALLEL_ONLY {
-                remove(&mut table, &bonds.field(key));
-            }
-        }
-        for (section, keys) in EXCLUSIVE {
-            if keys
-                .iter()
-                .any(|k| *path == FieldPath::key(section).field(k))
-            {
-                for other in keys.iter().map(|k| FieldPath::key(section).field(k)) {
-                    if other != *path {
-                        remove(&mut table, &other);
-                    }
-                }
-            }
+        for old in replaced_by(path, value) {
+            remove(&mut table, &old);
         }
         set(&mut table, path, value.clone())?;
     }
