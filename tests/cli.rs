@@ -80,8 +80,8 @@ fn check_applies_set_overrides_and_names_a_bad_one() {
 }
 
 /// `--fidelity` beside a `--set` of the time step is refused, naming both (each asks for a
-/// time step; the one given last would silently win), for `run` as for `check`; with any other
-/// `--set` the preset applies.
+/// time step, and the one given last would silently win), for `run` as for `check`; with any
+/// other `--set` the preset applies.
 #[test]
 fn fidelity_beside_a_set_time_step_is_refused_naming_both() {
     let dir = scratch("fidelity-beside-dt");
@@ -102,8 +102,7 @@ fn fidelity_beside_a_set_time_step_is_refused_naming_both() {
         assert!(!out.status.success(), "{command}");
         let stderr = text(&out.stderr);
         assert!(
-            stderr
-                .contains("--fidelity draft and --set time.dt_fraction=0.3 both set the time step"),
+            stderr.contains("time.dt_fraction and fidelity are both set"),
             "{command}: {stderr}"
         );
     }

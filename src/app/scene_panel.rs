@@ -349,6 +349,13 @@ impl ScenePanel {
         if !unreadable.is_empty() {
             return Err(unreadable);
         }
+        let assignments: Vec<_> = edits.iter().map(|(p, v)| (p.path(), v.clone())).collect();
+        if let Some((k, other)) = overrides::contradiction(&assignments) {
+            return Err(vec![FieldMessage {
+                parameter: Some(edits[k].0),
+                message: format!("replaces {other}, which is changed too: change one of them"),
+            }]);
+        }
         let mut misplaced = Vec::new();
         let rebuilt = session.rebuilt(|table| {
             for (parameter, value) in edits {
@@ -801,7 +808,8 @@ mod tests {
     /// Choosing a fidelity preset in the panel rebuilds the scene with its time step (draft's
     /// 0.6 × dt_crit is below `paper-b-small`'s own 0.8, which it keeps) and strain rate; a
     /// name that is not a preset is refused on the field; setting dt / dt_crit afterwards
-    /// removes the preset, so the typed fraction is the one used.
+    /// removes the preset, so the typed fraction is the one used; changing both at once is
+    /// refused.
     #[test]
     fn scene_panel_fidelity_sets_the_time_step_and_dt_fraction_replaces_it() {
         let session = session("paper-b-small");
@@ -819,6 +827,19 @@ mod tests {
             .unwrap();
         assert_eq!(fraction.scene.spec.fidelity, None);
         assert!((fraction.scene.world.dt_fraction() - 0.3).abs() < 1e-12);
+        // Both changed at once contradict each other: refused on the fraction's field.
+        let both = refused(
+            &session,
+            &[
+                (Parameter::Fidelity, "draft"),
+                (Parameter::DtFraction, "0.3"),
+            ],
+        );
+        assert_eq!(
+            messages_on(&both, Parameter::DtFraction).len(),
+            1,
+            "{both:?}"
+        );
     }
 
     #[test]

@@ -401,8 +401,11 @@ pub fn execute(command: Command) -> Result<(), String> {
         Command::Check {
             scene,
             fidelity,
-            set,
-        } => run::check(&scene, &run::with_fidelity(set, fidelity)?),
+            mut set,
+        } => {
+            set.extend(run::fidelity_set(fidelity));
+            run::check(&scene, &set)
+        }
         Command::Run {
             scene,
             steps,
@@ -411,7 +414,7 @@ pub fn execute(command: Command) -> Result<(), String> {
             save,
             threads,
             contacts_every,
-            set,
+            mut set,
             fidelity,
             frames_every,
             roses_every,
@@ -421,7 +424,8 @@ pub fn execute(command: Command) -> Result<(), String> {
             plots,
         } => {
             run::configure_threads(threads)?;
-            let scene = run::load_with_overrides(&scene, &run::with_fidelity(set, fidelity)?)?;
+            set.extend(run::fidelity_set(fidelity));
+            let scene = run::load_with_overrides(&scene, &set)?;
             let options = run::RunOptions {
                 steps,
                 out,

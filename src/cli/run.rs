@@ -134,30 +134,12 @@ pub fn load_with_overrides(path_or_preset: &str, set: &[String]) -> Result<Scene
     scene::from_toml(&origin, &text).map_err(|e| e.to_string())
 }
 
-/// The `--set` changes with `--fidelity NAME` added as the `--set` it means
-/// (`fidelity="NAME"`; the scene checks the name). Refuses `--fidelity` beside a `--set` of
-/// the time step: both ask for a time step, and whichever came last would silently win (a
-/// `--set` of the time step alone replaces a preset the scene names).
-pub fn with_fidelity(
-    mut set: Vec<String>,
-    fidelity: Option<String>,
-) -> Result<Vec<String>, String> {
-    let Some(name) = fidelity else {
-        return Ok(set);
-    };
-    // An assignment that does not parse is reported as the scene is loaded.
-    let time_step = set.iter().find(|text| {
-        scene::overrides::parse_assignment(text)
-            .is_ok_and(|(path, _)| scene::overrides::sets_time_step(&path))
-    });
-    if let Some(time_step) = time_step {
-        return Err(format!(
-            "--fidelity {name} and --set {time_step} both set the time step: give one of them \
-             (the preset's time step and strain rate are in `crumble check --fidelity {name}`)"
-        ));
-    }
-    set.push(format!("fidelity=\"{name}\""));
-    Ok(set)
+/// `--fidelity NAME` as the `--set` it means (`fidelity="NAME"`; the scene checks the name).
+pub fn fidelity_set(fidelity: Option<String>) -> Vec<String> {
+    fidelity
+        .map(|name| format!("fidelity=\"{name}\""))
+        .into_iter()
+        .collect()
 }
 
 /// The options of `crumble run` besides the scene.

@@ -102,9 +102,34 @@ pub fn replaced_by(path: &FieldPath, value: &toml::Value) -> Vec<FieldPath> {
     }
 }
 
+/// Two assignments of one list that contradict each other, whatever their order: the first
+/// (by index) that replaces ([`replaced_by`]) a key another of them sets, and that key.
+/// `time.dt_fraction` beside `fidelity` is one: the scene would keep whichever came last, and
+/// the other would be dropped without a word.
+pub fn contradiction(assignments: &[(FieldPath, toml::Value)]) -> Option<(usize, &FieldPath)> {
+    assignments
+        .iter()
+        .enumerate()
+        .find_map(|(k, (path, value))| {
+            let replaced = replaced_by(path, value);
+            assignments
+                .iter()
+                .map(|(other, _)| other)
+                .find(|other| replaced.contains(other))
+                .map(|other| (k, other))
+        })
+}
+
 /// `text` (a scene's TOML) with every assignment applied in turn, as TOML text again; each
-/// first removes what it replaces ([`replaced_by`]).
+/// first removes what it replaces ([`replaced_by`]). Refuses two assignments that contradict
+/// each other ([`contradiction`]).
 pub fn apply(text: &str, assignments: &[(FieldPath, toml::Value)]) -> Result<String, String> {
+    if let Some((k, other)) = contradiction(assignments) {
+        let path = &assignments[k].0;
+        return Err(format!(
+            "{path} and {other} are both set, and {path} replaces {other}: give one of them"
+        ));
+    }
     let mut table: toml::Table = text
         .parse()
         .map_err(|e: toml::de::Error| format!("the scene is not TOML: {e}"))?;
@@ -207,6 +232,39 @@ mod tests {
         let kept = apply(&text, &[assignment("bonds.friction=1.0")]).unwrap();
         let table: toml::Table = kept.parse().unwrap();
         assert!(table["bonds"].get("patch_fraction").is_some());
+    }
+
+    /// Assignments that replace each other contradict, in either order, and are refused naming
+    /// both; the same key twice does not (the last is kept), nor two keys that replace nothing.
+    #[test]
+    fn assignments_that_replace_each_other_are_refused() {
+        let list = |texts: &[&str]| texts.iter().map(|t| assignment(t)).collect::<Vec<_>>();
+        for texts in [
+            ["fidelity=\"draft\"", "time.dt_fraction=0.3"],
+            ["time.dt=1e-5", "fidelity=\"draft\""],
+            ["time.dt=1e-5", "time.dt_fraction=0.3"],
+            ["bonds.patch_fraction=0.5", "bonds.model=\"bond-only\""],
+        ] {
+            let error = apply("seed = 1\n", &list(&texts)).unwrap_err();
+            let keys = texts.map(|t| t.split('=').next().unwrap());
+            assert!(
+                keys.iter().all(|key| error.contains(key)),
+                "{texts:?}: {error}"
+            );
+        }
+        for texts in [
+            ["time.dt_fraction=0.1", "time.dt_fraction=0.3"],
+            ["fidelity=\"draft\"", "contact.friction=0.3"],
+            ["bonds.patch_fraction=0.5", "bonds.model=\"parallel\""],
+        ] {
+            assert_eq!(contradiction(&list(&texts)), None, "{texts:?}");
+        }
+        let kept = apply(
+            "seed = 1\n",
+            &list(&["time.dt_fraction=0.1", "time.dt_fraction=0.3"]),
+        );
+        let table: toml::Table = kept.unwrap().parse().unwrap();
+        assert_eq!(table["time"]["dt_fraction"].as_float(), Some(0.3));
     }
 
     #[test]

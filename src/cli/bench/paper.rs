@@ -8,7 +8,7 @@ use std::time::Instant;
 
 use super::{ROUNDS, fastest_rounds, feature_flags, machine_line, on_threads, write_report};
 use super::{drift, phases};
-use crate::cli::run::{load_with_overrides, with_fidelity};
+use crate::cli::run::{fidelity_set, load_with_overrides};
 use crate::protocol::Stage;
 use crate::simulation::Simulation;
 
@@ -30,10 +30,7 @@ pub struct PaperOptions {
 
 /// Runs the scene to the start of shear, times the shear steps, and reports.
 pub fn run(options: &PaperOptions, report: Option<&Path>) -> Result<(), String> {
-    let scene = load_with_overrides(
-        &options.scene,
-        &with_fidelity(Vec::new(), options.fidelity.clone())?,
-    )?;
+    let scene = load_with_overrides(&options.scene, &fidelity_set(options.fidelity.clone()))?;
     // The preset as the scene resolved it (its time step and strain rate), for the report.
     let preset = scene.spec.fidelity.map_or(String::new(), |fidelity| {
         format!(

@@ -234,4 +234,20 @@ mod tests {
         let error = Plan::from_sweep(&file, Path::new("")).unwrap_err();
         assert!(error.contains("values.\"contact.friction\""), "{error}");
     }
+
+    /// A grid that sweeps a fidelity preset and the time step it would replace is refused
+    /// before anything runs, naming both keys: each run would keep only one of them.
+    #[test]
+    fn a_grid_of_keys_that_replace_each_other_is_refused() {
+        let file: SweepFile = toml::from_str(
+            "scenes = [\"paper-b-small\"]\n[values]\n\"time.dt_fraction\" = [0.3, 0.5]\n\
+             fidelity = [\"draft\"]\n",
+        )
+        .unwrap();
+        let error = Plan::from_sweep(&file, Path::new("")).unwrap_err();
+        assert!(
+            error.contains("time.dt_fraction and fidelity are both set"),
+            "{error}"
+        );
+    }
 }
