@@ -22,6 +22,10 @@ use crate::scene::fidelity::Fidelity;
 
 /// The reference's time step, as a fraction of the a-priori dt_crit.
 const REFERENCE_DT_FRACTION: &str = "0.1";
+/// The time steps the study tries, as fractions of the a-priori dt_crit: from half the
+/// reference's (whose difference from the reference is the reference's own error) to near the
+/// limit.
+const DT_FRACTIONS: [&str; 5] = ["0.05", "0.2", "0.4", "0.6", "0.9"];
 /// The end of the quasi-static regime: inertial number I = ε̇·d·√(ρ/σ₃) below this.
 const QUASI_STATIC_INERTIAL_NUMBER: f64 = 1e-3;
 
@@ -66,7 +70,7 @@ pub fn variants(rate: f64, bonded: bool) -> Vec<Variant> {
         repeats_reference: false,
     };
     let mut list = Vec::new();
-    for fraction in ["0.2", "0.4", "0.6", "0.9"] {
+    for fraction in DT_FRACTIONS {
         list.push(variant(
             "dt / dt_crit",
             fraction.to_owned(),
@@ -433,6 +437,7 @@ pub fn run(scenes: &[String], out: &Path) -> Result<(), String> {
             }
         }
         text.push_str(&repeat);
+        text.push_str(&finer_line());
         let own = inertial_number(&base, rate);
         let _ = write!(
             text,
@@ -445,6 +450,23 @@ pub fn run(scenes: &[String], out: &Path) -> Result<(), String> {
         write_report(out, &text, &points)?;
     }
     Ok(())
+}
+
+/// What the time steps finer than the reference's measure, for the report.
+fn finer_line() -> String {
+    let reference: f64 = REFERENCE_DT_FRACTION.parse().unwrap_or(f64::NAN);
+    let finer: Vec<&str> = DT_FRACTIONS
+        .into_iter()
+        .filter(|f| f.parse::<f64>().is_ok_and(|f| f < reference))
+        .collect();
+    if finer.is_empty() {
+        return String::new();
+    }
+    format!(
+        "\nThe time step {} × dt_crit is finer than the reference's {REFERENCE_DT_FRACTION}: its \
+         row is the reference's own error from its time step.\n",
+        finer.join(" and ")
+    )
 }
 
 #[cfg(test)]
@@ -464,8 +486,8 @@ mod tests {
     }
 
     /// Every knob the study promises is varied (and the fidelity presets), the bond model only
-    /// for a bonded scene, and
-    /// the strain rates span 0.25× to 25× the scene's.
+    /// for a bonded scene, the strain rates span 0.25× to 25× the scene's, and the time steps
+    /// 0.05 to 0.9 × dt_crit.
     #[test]
     fn variants_cover_every_knob_once_each() {
         let knobs = |bonded| {
@@ -483,6 +505,17 @@ mod tests {
             .collect();
         assert_eq!(rates.first(), Some(&0.005));
         assert_eq!(rates.last(), Some(&0.5));
+        // The time steps bracket the reference's: from half of it (the reference's own error)
+        // to 0.9 × dt_crit.
+        let steps: Vec<f64> = variants(0.02, false)
+            .iter()
+            .filter(|v| v.knob == "dt / dt_crit")
+            .map(|v| v.value.parse().unwrap())
+            .collect();
+        let reference: f64 = REFERENCE_DT_FRACTION.parse().unwrap();
+        assert_eq!(steps.first(), Some(&(reference / 2.0)));
+        assert_eq!(steps.last(), Some(&0.9));
+        assert!(finer_line().contains("0.05 × dt_crit is finer"));
         // Only the accurate preset (dt = 0.1 dt_crit at the scene's rate) repeats the
         // reference's run.
         let repeats: Vec<String> = variants(0.02, true)
