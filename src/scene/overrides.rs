@@ -74,7 +74,7 @@ const TIME_STEP: [&str; 2] = ["dt", "dt_fraction"];
 const PARALLEL_ONLY: [&str; 2] = ["patch_fraction", "glue_stiffness"];
 
 /// Whether `path` is one of the time step's keys (`time.dt`, `time.dt_fraction`).
-pub fn sets_time_step(path: &FieldPath) -> bool {
+fn sets_time_step(path: &FieldPath) -> bool {
     TIME_STEP
         .iter()
         .any(|key| *path == FieldPath::key("time").field(key))
