@@ -84,6 +84,25 @@ fn zero_or_negative_stiffness() {
     );
 }
 
+/// Springs so stiff that the critical step k/m underflows to 0 s (ω² overflows): the scene is
+/// refused at its time step, naming the stiffness, not run with dt = 0.
+#[test]
+fn a_stiffness_that_leaves_no_time_step_is_refused() {
+    let text = format!("[contact]\nnormal_stiffness = 1e308\n[time]\ndt_fraction = 0.5\n{SQUARE}");
+    let error = problems(&text);
+    assert_problem(&error, "time.dt", 3, "no step can be taken");
+    assert_problem(&error, "time.dt", 3, "k_n = 1e308");
+}
+
+/// A number far from everyday sizes is quoted in exponent form, not as hundreds of digits.
+#[test]
+fn an_extreme_number_is_quoted_in_exponent_form() {
+    let text = format!("[time]\ndt_fraction = 1e300\n[contact]\nfriction = -1e-300\n{SQUARE}");
+    let error = problems(&text);
+    assert_problem(&error, "time.dt_fraction", 2, "got 1e300");
+    assert_problem(&error, "contact.friction", 4, "got -1e-300");
+}
+
 #[test]
 fn zero_or_negative_density() {
     let error = problems(&format!("[material]\ndensity = -2500\n{SQUARE}"));

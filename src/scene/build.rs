@@ -18,6 +18,16 @@ use crate::sim::{
     SubParticle, Wall, WallControl, WallSpan, World, WorldParams,
 };
 
+/// A number as a problem quotes it: plain when of an everyday size, otherwise in exponent form
+/// (`1e300`, not three hundred digits).
+fn shown(value: f64) -> String {
+    if value == 0.0 || !value.is_finite() || (1e-4..1e12).contains(&value.abs()) {
+        value.to_string()
+    } else {
+        format!("{value:e}")
+    }
+}
+
 /// Collects problems found while checking a spec.
 struct Checker<'s, 'a> {
     source: &'s SceneSource<'a>,
@@ -34,7 +44,7 @@ impl Checker<'_, '_> {
         if !(value.is_finite() && value > 0.0) {
             self.report(
                 path,
-                format!("{what} must be a positive number, got {value}"),
+                format!("{what} must be a positive number, got {}", shown(value)),
             );
         }
     }
@@ -44,7 +54,7 @@ impl Checker<'_, '_> {
         if !(value.is_finite() && value >= 0.0) {
             self.report(
                 path,
-                format!("{what} must be zero or positive, got {value}"),
+                format!("{what} must be zero or positive, got {}", shown(value)),
             );
         }
     }
@@ -162,6 +172,15 @@ fn set_time_step(world: &mut World, spec: &mut SceneSpec) -> Result<(), String> 
         (Some(dt), _) => dt,
         (None, fraction) => fraction.unwrap_or(DEFAULT_DT_FRACTION) * dt_crit,
     };
+    if !(dt_crit.is_finite() && dt_crit > 0.0 && dt > 0.0) {
+        return Err(format!(
+            "the critical step dt_crit works out to {dt_crit:e} s and dt to {dt:e} s: no step can be \
+             taken with springs this stiff for bodies this light (k_n = {}, k_t = {} N/m): \
+             lower the stiffnesses or raise the density",
+            shown(spec.contact.normal_stiffness),
+            shown(spec.contact.tangential_stiffness),
+        ));
+    }
     if dt > dt_crit {
         return Err(format!(
             "dt = {dt:.4e} s is {:.2} × the critical step dt_crit = {dt_crit:.4e} s (stiffest spring, lightest body); \
@@ -220,7 +239,7 @@ fn check_globals(check: &mut Checker<'_, '_>, spec: &SceneSpec) {
             if !(fraction > 0.0 && fraction < 1.0) {
                 check.report(
                     time.field("dt_fraction"),
-                    format!("dt_fraction must lie strictly between 0 and 1 (a fraction of the critical step), got {fraction}"),
+                    format!("dt_fraction must lie strictly between 0 and 1 (a fraction of the critical step), got {}", shown(fraction)),
                 );
             }
         }
@@ -380,7 +399,8 @@ fn check_breakage(check: &mut Checker<'_, '_>, spec: &SceneSpec) {
             path.field("compressive_strength"),
             format!(
                 "the compressive strength σ_c must exceed the tensile strength σ_t = {}, got {}",
-                bonds.tensile_strength, bonds.compressive_strength
+                shown(bonds.tensile_strength),
+                shown(bonds.compressive_strength)
             ),
         );
     }
@@ -415,7 +435,7 @@ fn check_breakage(check: &mut Checker<'_, '_>, spec: &SceneSpec) {
             path.field("min_area_fraction"),
             format!(
                 "min_area_fraction must lie strictly between 0 and 0.5, got {}",
-                cutting.min_area_fraction
+                shown(cutting.min_area_fraction)
             ),
         );
     }
@@ -424,7 +444,7 @@ fn check_breakage(check: &mut Checker<'_, '_>, spec: &SceneSpec) {
             path.field("corner_fraction"),
             format!(
                 "corner_fraction must lie in [0, 1], got {}",
-                cutting.corner_fraction
+                shown(cutting.corner_fraction)
             ),
         );
     }
@@ -432,7 +452,11 @@ fn check_breakage(check: &mut Checker<'_, '_>, spec: &SceneSpec) {
     if !(low > 0.0 && low <= high && high < 1.0) {
         check.report(
             path.field("corner_size"),
-            format!("corner_size must be [low, high] with 0 < low ≤ high < 1, got [{low}, {high}]"),
+            format!(
+                "corner_size must be [low, high] with 0 < low ≤ high < 1, got [{}, {}]",
+                shown(low),
+                shown(high)
+            ),
         );
     }
 }
@@ -450,7 +474,7 @@ fn check_bond_model(check: &mut Checker<'_, '_>, bonds: &super::spec::BondSpec) 
             if !(fraction > 0.0 && fraction <= 1.0) {
                 check.report(
                     path.field("patch_fraction"),
-                    format!("patch_fraction must lie in (0, 1], got {fraction}"),
+                    format!("patch_fraction must lie in (0, 1], got {}", shown(fraction)),
                 );
             }
         }
@@ -827,7 +851,10 @@ fn check_generator(
     if !(0.0..1.0).contains(&generator.elongation) {
         check.report(
             path.field("elongation"),
-            format!("elongation must be in [0, 1), got {}", generator.elongation),
+            format!(
+                "elongation must be in [0, 1), got {}",
+                shown(generator.elongation)
+            ),
         );
     }
     (check.problems.len() == before).then_some(PolygonShape {
@@ -883,7 +910,7 @@ fn check_biaxial(check: &mut Checker<'_, '_>, spec: &SceneSpec) {
             path.field("max_axial_strain"),
             format!(
                 "max_axial_strain must lie in (0, 1), got {}",
-                b.max_axial_strain
+                shown(b.max_axial_strain)
             ),
         );
     }
@@ -905,7 +932,10 @@ fn check_biaxial(check: &mut Checker<'_, '_>, spec: &SceneSpec) {
     if !(b.servo_factor > 0.0 && b.servo_factor <= 1.0) {
         check.report(
             path.field("servo_factor"),
-            format!("servo_factor must lie in (0, 1], got {}", b.servo_factor),
+            format!(
+                "servo_factor must lie in (0, 1], got {}",
+                shown(b.servo_factor)
+            ),
         );
     }
     check.positive(
