@@ -214,6 +214,49 @@ fn run_steps_flag_overrides_the_scene_end_and_checkpoints_resume() {
     assert_eq!(summary("full")["state_hash"], summary("b")["state_hash"]);
 }
 
+/// A resumed run keeps the checkpoint's bodies, parameters and test, so a checkpoint is
+/// resumed only by the scene it was saved from: another scene, or the same one with another
+/// `--set`, is refused with the reason (before, the checkpoint's state silently won).
+#[test]
+fn a_checkpoint_is_resumed_only_by_the_scene_it_was_saved_from() {
+    let dir = scratch("resume-other-scene");
+    let d = |name: &str| dir.join(name).to_str().expect("utf-8").to_owned();
+    let saved = crumble(&[
+        "run",
+        "servo-box",
+        "--steps",
+        "20",
+        "--out",
+        &d("a"),
+        "--save",
+        &d("ckpt.json"),
+    ]);
+    assert!(saved.status.success(), "{}", text(&saved.stderr));
+    let resume = |extra: &[&str]| {
+        let mut args = vec!["run"];
+        args.extend_from_slice(extra);
+        let (out, ckpt) = (d("b"), d("ckpt.json"));
+        args.extend_from_slice(&["--steps", "5", "--out", &out, "--resume", &ckpt]);
+        crumble(&args)
+    };
+    let other = resume(&["pile"]);
+    assert!(!other.status.success());
+    assert!(
+        text(&other.stderr).contains("saved from the scene servo-box"),
+        "{}",
+        text(&other.stderr)
+    );
+    let changed = resume(&["servo-box", "--set", "contact.friction=0.1"]);
+    assert!(!changed.status.success());
+    assert!(
+        text(&changed.stderr).contains("with other bodies, parameters or test"),
+        "{}",
+        text(&changed.stderr)
+    );
+    let same = resume(&["servo-box"]);
+    assert!(same.status.success(), "{}", text(&same.stderr));
+}
+
 #[test]
 fn run_without_an_end_condition_asks_for_steps() {
     let dir = scratch("run-no-end");

@@ -78,14 +78,14 @@ fn checkpoint_resume_is_bit_identical() {
 
     let mut first_half = Simulation::new(&scene);
     advance(&mut first_half, 11_000);
-    let saved = checkpoint::save(&first_half);
+    let saved = checkpoint::save(&scene, &first_half);
     let mut resumed = checkpoint::load(&scene, &saved).expect("loads");
     assert_eq!(
         snapshot::state_hash(&resumed.world),
         snapshot::state_hash(&first_half.world)
     );
     assert_eq!(
-        checkpoint::save(&resumed),
+        checkpoint::save(&scene, &resumed),
         saved,
         "save → load → save is the identity"
     );

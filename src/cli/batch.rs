@@ -11,7 +11,7 @@ use crate::analysis::gradation::Gradation;
 use crate::analysis::record::{BONDS_TOTAL, broken_name};
 use crate::analysis::stress::contact_records;
 use crate::analysis::wedging::wedged;
-use crate::export::checkpoint;
+use crate::export::checkpoint::{self, SceneMark};
 use crate::protocol::Stage;
 use crate::scene::Scene;
 use crate::sim::{BondStrength, BondStresses, BreakMode, Utilisation, World};
@@ -172,29 +172,13 @@ pub struct Resume<'a> {
 /// The state of a test under way, as a [`Resume`] file holds it.
 #[derive(Serialize, Deserialize)]
 struct TestState {
-    /// The scene's name, checked on resuming.
-    scene: String,
-    /// The [`fingerprint`] of the scene, checked on resuming; none in a file of an older
-    /// Crumble, which is taken on its name alone.
-    #[serde(default)]
-    fingerprint: Option<String>,
+    /// The scene it is a state of, checked on resuming.
+    #[serde(flatten)]
+    made_from: SceneMark,
     /// The run's checkpoint with its record ([`checkpoint::save_run`]).
     run: String,
     pairs_at_shear_start: Option<Pairs>,
     failures: Vec<Failure>,
-}
-
-/// What a run of `scene` depends on, hashed: its world at step 0 (bodies, walls, bonds and
-/// every parameter), its biaxial test and its output interval. A saved state or result of the
-/// same name made from a scene edited since has another.
-pub fn fingerprint(scene: &Scene) -> String {
-    let made_from = (
-        &scene.world,
-        scene.biaxial.as_ref().map(|(spec, _)| spec),
-        scene.output_every,
-    );
-    let text = serde_json::to_string(&made_from).expect("a scene always serialises");
-    format!("{:016x}", crate::sim::snapshot::bytes_hash(text.as_bytes()))
 }
 
 /// A test under way: the simulation, and what the [`Test`] collects as it goes.
@@ -209,8 +193,7 @@ impl TestState {
     /// renamed over it (a process stopped while writing leaves the last whole state).
     fn save(path: &Path, scene: &Scene, run: &TestRun) -> Result<(), String> {
         let state = Self {
-            scene: scene.name.clone(),
-            fingerprint: Some(fingerprint(scene)),
+            made_from: SceneMark::of(scene),
             run: checkpoint::save_run(&run.simulation),
             pairs_at_shear_start: run.pairs_at_shear_start,
             failures: run.failures.clone(),
@@ -237,17 +220,8 @@ impl TestState {
             )
         };
         let state: Self = serde_json::from_str(&text).map_err(|e| bad(e.to_string()))?;
-        if state.scene != scene.name {
-            return Err(bad(format!("it is the state of {}", state.scene)));
-        }
-        if state
-            .fingerprint
-            .is_some_and(|saved| saved != fingerprint(scene))
-        {
-            return Err(bad(
-                "the scene was changed since it was written (its bodies, parameters or test)"
-                    .to_owned(),
-            ));
+        if let Some(why) = state.made_from.differs_from(&SceneMark::of(scene)) {
+            return Err(bad(why));
         }
         Ok(Some(TestRun {
             simulation: checkpoint::load_run(scene, &state.run).map_err(bad)?,

@@ -17,6 +17,7 @@ use serde::{Deserialize, Serialize};
 use super::batch::{Resume, Test, run_to_end_with};
 use crate::analysis::biaxial::{AXIAL_STRAIN, SIN_PHI, VOLUMETRIC_STRAIN};
 use crate::analysis::record::{BONDS_TOTAL, broken_name};
+use crate::export::checkpoint::SceneMark;
 use crate::protocol::Stage;
 use crate::scene::{self, FieldPath, Scene, overrides};
 use crate::sim::bond::BondStresses;
@@ -254,8 +255,7 @@ fn calibrate(
         let scene = parallel_scene(origin, text, glue, lambda)?;
         let limits = limits(&scene);
         let key = TrialKey {
-            scene: scene.name.clone(),
-            fingerprint: Some(super::batch::fingerprint(&scene)),
+            made_from: SceneMark::of(&scene),
             lambda,
             limits,
         };
@@ -415,14 +415,12 @@ struct TrialLimits {
 }
 
 /// What a trial is a trial of: the scene (its name says the glue and λ, its
-/// [`fingerprint`](super::batch::fingerprint) everything else), the exact λ and the limits.
-/// The runs are deterministic, so a trial of the same key has the same result.
+/// [`fingerprint`](crate::export::checkpoint::fingerprint) everything else), the exact λ and
+/// the limits. The runs are deterministic, so a trial of the same key has the same result.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 struct TrialKey {
-    scene: String,
-    /// None in a file of an older Crumble, whose trials are taken on the name alone.
-    #[serde(default)]
-    fingerprint: Option<String>,
+    #[serde(flatten)]
+    made_from: SceneMark,
     lambda: f64,
     limits: TrialLimits,
 }
@@ -451,8 +449,8 @@ impl TrialCache {
     /// The trial of `key`, if it was run.
     fn get(&self, key: &TrialKey) -> Option<Trial> {
         let same = |kept: &TrialKey| {
-            (kept.scene.as_str(), kept.lambda, kept.limits) == (&key.scene, key.lambda, key.limits)
-                && (kept.fingerprint.is_none() || kept.fingerprint == key.fingerprint)
+            (kept.lambda, kept.limits) == (key.lambda, key.limits)
+                && kept.made_from.differs_from(&key.made_from).is_none()
         };
         self.trials
             .iter()
@@ -927,8 +925,10 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("crumble-trials-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
         let key = TrialKey {
-            scene: "paper-b λ=0.32000 modulus".to_owned(),
-            fingerprint: Some("0123456789abcdef".to_owned()),
+            made_from: SceneMark {
+                scene: "paper-b λ=0.32000 modulus".to_owned(),
+                fingerprint: Some("0123456789abcdef".to_owned()),
+            },
             lambda: 0.32,
             limits: TrialLimits {
                 steps: 100,
@@ -956,7 +956,10 @@ mod tests {
         };
         assert!(reopened.get(&other_limits).is_none());
         let edited = TrialKey {
-            fingerprint: Some("fedcba9876543210".to_owned()),
+            made_from: SceneMark {
+                fingerprint: Some("fedcba9876543210".to_owned()),
+                ..key.made_from.clone()
+            },
             ..key.clone()
         };
         assert!(

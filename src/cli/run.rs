@@ -204,7 +204,7 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<(), String> {
         pictures::write_history_plots(&out.join("plots"), &simulation.history)?;
     }
     if let Some(path) = &options.save {
-        fs::write(path, checkpoint::save(&simulation))
+        fs::write(path, checkpoint::save(scene, &simulation))
             .map_err(|e| format!("{}: cannot write the checkpoint: {e}", path.display()))?;
     }
     eprintln!(
@@ -237,8 +237,7 @@ fn start(scene: &Scene, resume: Option<&Path>) -> Result<Simulation, String> {
     };
     let text = fs::read_to_string(path)
         .map_err(|e| format!("{}: cannot read the checkpoint: {e}", path.display()))?;
-    checkpoint::load(scene, &text)
-        .map_err(|e| format!("{}: not a Crumble checkpoint: {e}", path.display()))
+    checkpoint::load(scene, &text).map_err(|e| format!("{}: {e}", path.display()))
 }
 
 /// How many steps to run: `steps` if given, else the scene's own end; a protocol that ends by

@@ -5,6 +5,9 @@
 //! checkpoint of a run ([`save_run`], [`load_run`]: a long test that must outlive its
 //! process, `crumble calibrate --state`) adds the run's record so far — its history and the
 //! gradations at the ends of its stages — so that the resumed run's record is the whole run's.
+//! A checkpoint names the scene it was saved from ([`SceneMark`]) and is resumed only by the
+//! same scene: a resumed run keeps the checkpoint's bodies, parameters and test, so another
+//! scene or other `--set` overrides would otherwise be silently ignored.
 
 use serde::{Deserialize, Serialize};
 
@@ -14,9 +17,63 @@ use crate::scene::Scene;
 use crate::sim::World;
 use crate::simulation::Simulation;
 
+/// Which scene a saved state was made from: its name and its [`fingerprint`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SceneMark {
+    /// The scene's name.
+    pub scene: String,
+    /// The scene's [`fingerprint`]; none in a file of an older Crumble, which is taken on its
+    /// name alone.
+    #[serde(default)]
+    pub fingerprint: Option<String>,
+}
+
+impl SceneMark {
+    /// The mark of `scene` as it is now.
+    pub fn of(scene: &Scene) -> Self {
+        Self {
+            scene: scene.name.clone(),
+            fingerprint: Some(fingerprint(scene)),
+        }
+    }
+
+    /// Why a state with this mark is not a state of the scene marked `current`, if it is not:
+    /// another scene's name, or the same name with another fingerprint.
+    pub fn differs_from(&self, current: &SceneMark) -> Option<String> {
+        if self.scene != current.scene {
+            return Some(format!("it was saved from the scene {}", self.scene));
+        }
+        match (&self.fingerprint, &current.fingerprint) {
+            (Some(saved), Some(now)) if saved != now => Some(format!(
+                "it was saved from {} with other bodies, parameters or test (the scene changed \
+                 since, or another seed or --set overrides)",
+                self.scene
+            )),
+            _ => None,
+        }
+    }
+}
+
+/// What a run of `scene` depends on, hashed: its world at step 0 (bodies, walls, bonds and
+/// every parameter), its biaxial test and its output interval. A saved state or result of the
+/// same name made from a scene edited since has another.
+pub fn fingerprint(scene: &Scene) -> String {
+    let made_from = (
+        &scene.world,
+        scene.biaxial.as_ref().map(|(spec, _)| spec),
+        scene.output_every,
+    );
+    let text = serde_json::to_string(&made_from).expect("a scene always serialises");
+    format!("{:016x}", crate::sim::snapshot::bytes_hash(text.as_bytes()))
+}
+
 /// What a checkpoint holds.
 #[derive(Deserialize)]
 struct Checkpoint {
+    /// The scene it was saved from; none in a checkpoint of an older Crumble or of a run's
+    /// state (whose file marks it, [`load_run`]).
+    #[serde(default)]
+    made_from: Option<SceneMark>,
     world: World,
     protocol: Protocol,
     /// The run's record, in the checkpoint of a run.
@@ -27,6 +84,8 @@ struct Checkpoint {
 /// [`Checkpoint`] by reference, for saving without a copy.
 #[derive(Serialize)]
 struct CheckpointRef<'a> {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    made_from: Option<SceneMark>,
     world: &'a World,
     protocol: &'a Protocol,
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -50,9 +109,10 @@ struct RecordRef<'a> {
     stage_gradations: &'a [(Stage, u64, Gradation)],
 }
 
-/// The checkpoint of `simulation`, as JSON text.
-pub fn save(simulation: &Simulation) -> String {
+/// The checkpoint of `simulation`, a run of `scene`, as JSON text.
+pub fn save(scene: &Scene, simulation: &Simulation) -> String {
     serde_json::to_string(&CheckpointRef {
+        made_from: Some(SceneMark::of(scene)),
         world: &simulation.world,
         protocol: &simulation.protocol,
         record: None,
@@ -63,6 +123,7 @@ pub fn save(simulation: &Simulation) -> String {
 /// The checkpoint of `simulation` with its record so far (its history and stage gradations).
 pub fn save_run(simulation: &Simulation) -> String {
     serde_json::to_string(&CheckpointRef {
+        made_from: None,
         world: &simulation.world,
         protocol: &simulation.protocol,
         record: Some(RecordRef {
@@ -81,6 +142,7 @@ pub fn load_run(scene: &Scene, text: &str) -> Result<Simulation, String> {
         world,
         protocol,
         record,
+        ..
     } = serde_json::from_str(text).map_err(|e| e.to_string())?;
     let record = record.ok_or("a checkpoint without the run's record (not written by save_run)")?;
     let mut simulation = Simulation::from_state(scene, world, protocol);
@@ -92,10 +154,21 @@ pub fn load_run(scene: &Scene, text: &str) -> Result<Simulation, String> {
 }
 
 /// The simulation of `scene` resumed from a checkpoint written by [`save`], with a first
-/// history row at the step it resumes from.
-pub fn load(scene: &Scene, text: &str) -> Result<Simulation, serde_json::Error> {
+/// history row at the step it resumes from; an error if the text is not a checkpoint, or is
+/// one of another scene (or of this one with other parameters).
+pub fn load(scene: &Scene, text: &str) -> Result<Simulation, String> {
     let Checkpoint {
-        world, protocol, ..
-    } = serde_json::from_str(text)?;
+        made_from,
+        world,
+        protocol,
+        ..
+    } = serde_json::from_str(text).map_err(|e| format!("not a Crumble checkpoint: {e}"))?;
+    if let Some(why) = made_from.and_then(|mark| mark.differs_from(&SceneMark::of(scene))) {
+        return Err(format!(
+            "not a checkpoint of {} as given: {why}; resume it with the scene and the --set \
+             overrides it was saved with",
+            scene.name
+        ));
+    }
     Ok(Simulation::from_state(scene, world, protocol))
 }
