@@ -12,6 +12,7 @@ use crate::export::csv::{write_breaks, write_contacts, write_history};
 use crate::export::{checkpoint, summary, to_file};
 use crate::scene::{self, Scene, presets};
 use crate::sim::contact::NormalLaw;
+use crate::sim::stability::shown_ratio;
 use crate::simulation::Simulation;
 
 /// Prints the embedded presets, one a line: the name, then the description.
@@ -89,9 +90,9 @@ pub fn check(scene_arg: &str, set: &[String]) -> Result<(), String> {
     let dt_crit = world.critical_time_step();
     println!("dt_crit      {dt_crit:.4e} s");
     println!(
-        "dt           {:.4e} s = {:.3} × dt_crit",
+        "dt           {:.4e} s = {} × dt_crit",
         params.dt,
-        params.dt / dt_crit
+        shown_ratio(params.dt / dt_crit)
     );
     let limit = world.stability_limit();
     println!(

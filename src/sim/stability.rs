@@ -23,8 +23,8 @@ pub enum StepError {
     },
     /// A velocity became NaN or infinite.
     #[error(
-        "unstable at step {step}: body {body} has a non-finite velocity; dt = {dt_ratio:.3} × dt_crit{}",
-        advice(*dt_ratio)
+        "unstable at step {step}: body {body} has a non-finite velocity; {}",
+        time_step(*dt_ratio)
     )]
     NonFinite {
         /// The step that failed.
@@ -36,9 +36,9 @@ pub enum StepError {
     },
     /// A body would move a large part of its size in one step.
     #[error(
-        "unstable at step {step}: body {body} would move {travel:.3e} m in one step ({:.0}% of its radius {radius:.3e} m); dt = {dt_ratio:.3} × dt_crit{}",
+        "unstable at step {step}: body {body} would move {travel:.3e} m in one step ({:.0}% of its radius {radius:.3e} m); {}",
         100.0 * travel / radius,
-        advice(*dt_ratio)
+        time_step(*dt_ratio)
     )]
     RunawayMotion {
         /// The step that failed.
@@ -54,8 +54,8 @@ pub enum StepError {
     },
     /// The kinetic energy grew by more than half every step for many steps.
     #[error(
-        "unstable at step {step}: kinetic energy grew ×{growth:.3e} over the last {steps} steps; dt = {dt_ratio:.3} × dt_crit{}",
-        advice(*dt_ratio)
+        "unstable at step {step}: kinetic energy grew ×{growth:.3e} over the last {steps} steps; {}",
+        time_step(*dt_ratio)
     )]
     EnergyBlowUp {
         /// The step that failed.
@@ -69,8 +69,8 @@ pub enum StepError {
     },
     /// A body has gone more than half its radius into a wall.
     #[error(
-        "unstable at step {step}: body {body} is {depth:.3e} m into wall {wall:?}, more than half its radius {radius:.3e} m; the contact is far too soft for the load or the run is unstable; dt = {dt_ratio:.3} × dt_crit{}",
-        advice(*dt_ratio)
+        "unstable at step {step}: body {body} is {depth:.3e} m into wall {wall:?}, more than half its radius {radius:.3e} m; the contact is far too soft for the load or the run is unstable; {}",
+        time_step(*dt_ratio)
     )]
     WallOverlap {
         /// The step that failed.
@@ -88,8 +88,8 @@ pub enum StepError {
     },
     /// Two bodies overlap by more than half the smaller one's radius.
     #[error(
-        "unstable at step {step}: bodies {body_i} and {body_j} overlap by {depth:.3e} m, more than half the radius {radius:.3e} m of the smaller; the contact is far too soft for the load or the run is unstable; dt = {dt_ratio:.3} × dt_crit{}",
-        advice(*dt_ratio)
+        "unstable at step {step}: bodies {body_i} and {body_j} overlap by {depth:.3e} m, more than half the radius {radius:.3e} m of the smaller; the contact is far too soft for the load or the run is unstable; {}",
+        time_step(*dt_ratio)
     )]
     ExcessiveOverlap {
         /// The step that failed.
@@ -108,8 +108,8 @@ pub enum StepError {
     /// An intact bond's two points have moved apart by more than half the smaller body's
     /// radius.
     #[error(
-        "unstable at step {step}: bond {bond} between bodies {body_i} and {body_j} is deformed by Δn = {opening:.3e} m across and Δs = {sliding:.3e} m along its edge, more than half the radius {radius:.3e} m of the smaller body; the bond is far too soft for the load or the run is unstable; dt = {dt_ratio:.3} × dt_crit{}",
-        advice(*dt_ratio)
+        "unstable at step {step}: bond {bond} between bodies {body_i} and {body_j} is deformed by Δn = {opening:.3e} m across and Δs = {sliding:.3e} m along its edge, more than half the radius {radius:.3e} m of the smaller body; the bond is far too soft for the load or the run is unstable; {}",
+        time_step(*dt_ratio)
     )]
     BondOverstretched {
         /// The step that failed.
@@ -131,12 +131,25 @@ pub enum StepError {
     },
 }
 
-fn advice(dt_ratio: f64) -> &'static str {
-    if dt_ratio >= 1.0 {
+/// dt / dt_crit as a message quotes it: three decimals, or two significant digits in exponent
+/// form for a tiny ratio (`0.800`, `1.00e-7`).
+pub fn shown_ratio(dt_ratio: f64) -> String {
+    if dt_ratio == 0.0 || dt_ratio >= 1e-3 {
+        format!("{dt_ratio:.3}")
+    } else {
+        format!("{dt_ratio:.2e}")
+    }
+}
+
+/// The time step against the critical one, as a failure quotes it, with the advice to lower it
+/// when it is above.
+fn time_step(dt_ratio: f64) -> String {
+    let advice = if dt_ratio >= 1.0 {
         " (above the critical step: lower dt or dt_fraction)"
     } else {
         ""
-    }
+    };
+    format!("dt = {} × dt_crit{advice}", shown_ratio(dt_ratio))
 }
 
 /// Watches the kinetic energy step by step for exponential growth, the signature of a time
@@ -181,5 +194,44 @@ impl StabilityWatch {
         } else {
             Ok(next)
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A failure quotes dt / dt_crit readably at every size: three decimals, a tiny ratio in
+    /// exponent form (not "0.000"), and the advice to lower dt only above the critical step.
+    #[test]
+    fn a_failure_quotes_the_time_step_ratio_at_every_size() {
+        let failure = |dt_ratio: f64| {
+            StepError::WallOverlap {
+                step: 7,
+                body: 3,
+                wall: "left".to_owned(),
+                depth: 0.01,
+                radius: 0.01,
+                dt_ratio,
+            }
+            .to_string()
+        };
+        assert!(
+            failure(0.8).ends_with("dt = 0.800 × dt_crit"),
+            "{}",
+            failure(0.8)
+        );
+        assert!(
+            failure(1e-7).ends_with("dt = 1.00e-7 × dt_crit"),
+            "{}",
+            failure(1e-7)
+        );
+        assert!(
+            failure(1.5).ends_with(
+                "dt = 1.500 × dt_crit (above the critical step: lower dt or dt_fraction)"
+            ),
+            "{}",
+            failure(1.5)
+        );
     }
 }
