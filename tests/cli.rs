@@ -62,6 +62,43 @@ fn check_prints_resolved_parameters_and_the_critical_step() {
     );
 }
 
+/// `check` of a biaxial scene says that `run` ends with its test (before, it said "give
+/// --steps", which `run` does not need), and how long the shear lasts: ε_a / ε̇ of simulated
+/// time, in steps of the dt it prints (to the 5 digits it prints dt with).
+#[test]
+fn check_of_a_biaxial_scene_says_when_its_test_ends() {
+    let out = crumble(&[
+        "check",
+        "paper-b-small",
+        "--set",
+        "biaxial.axial_strain_rate=0.04",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let stdout = text(&out.stdout);
+    let field = |name: &str| {
+        stdout
+            .lines()
+            .find_map(|l| l.strip_prefix(name))
+            .unwrap_or_else(|| panic!("no {name} line in:\n{stdout}"))
+            .trim()
+            .to_owned()
+    };
+    let dt: f64 = field("dt ").split(' ').next().unwrap().parse().unwrap();
+    let end = field("end ");
+    assert!(!end.contains("give --steps"), "{end}");
+    let steps: f64 = end
+        .split("takes about ")
+        .nth(1)
+        .and_then(|rest| rest.split(' ').next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("no shear length in {end}"));
+    let expected = 0.15 / 0.04 / dt;
+    assert!(
+        (steps / expected - 1.0).abs() < 1e-4,
+        "{steps} steps, expected {expected}"
+    );
+}
+
 /// `check` takes `--set` as `run` does: the resolved time step is the one the override asks
 /// for, and a bad override is refused with its field named.
 #[test]

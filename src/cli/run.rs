@@ -10,6 +10,7 @@ use super::video;
 use crate::analysis::stress::{ContactRecord, contact_records};
 use crate::export::csv::{write_breaks, write_contacts, write_history};
 use crate::export::{checkpoint, summary, to_file};
+use crate::protocol::BiaxialSpec;
 use crate::scene::{self, Scene, presets};
 use crate::sim::contact::NormalLaw;
 use crate::sim::stability::shown_ratio;
@@ -109,15 +110,30 @@ pub fn check(scene_arg: &str, set: &[String]) -> Result<(), String> {
     if let Some(fidelity) = spec.fidelity {
         println!("fidelity     {} ({})", fidelity.name(), fidelity.describe());
     }
-    match scene.end {
-        Some(end) => println!("end          after {} steps", end.steps(params.dt)),
-        None => println!("end          none (give --steps to `run`)"),
+    match (scene.end, &scene.biaxial) {
+        (Some(end), _) => println!("end          after {} steps", end.steps(params.dt)),
+        (None, Some((test, _))) => println!("end          {}", biaxial_end(test, params.dt)),
+        (None, None) => println!("end          none (give --steps to `run`)"),
     }
     println!(
         "output       a history row every {} steps",
         scene.output_every
     );
     Ok(())
+}
+
+/// When a biaxial test ends, in words: its shear's length in steps at the time step `dt`
+/// (ε_a / ε̇ of simulated time), and the stages before it, each of which stops the run if it
+/// outlasts `max_stage_time`.
+fn biaxial_end(test: &BiaxialSpec, dt: f64) -> String {
+    let shear_steps = (test.max_axial_strain / test.axial_strain_rate / dt).ceil();
+    let stage_steps = (test.max_stage_time / dt).ceil();
+    format!(
+        "when its biaxial test does: shear at ε̇ = {} /s to ε_a = {} takes about {shear_steps:.0} \
+         steps at this dt, after compaction and confinement at σ₃ = {:e} Pa (each at most \
+         {} s = {stage_steps:.0} steps)",
+        test.axial_strain_rate, test.max_axial_strain, test.confining_stress, test.max_stage_time
+    )
 }
 
 /// The scene `path_or_preset` with the `KEY=VALUE` changes applied, built and checked.
