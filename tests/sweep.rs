@@ -81,6 +81,36 @@ fn a_local_sweep_runs_every_grid_point_skips_finished_runs_and_collects() {
         std::fs::metadata(&summary).unwrap().modified().unwrap(),
         before
     );
+
+    // The sweep file edited, with a finished run of the old file not a result of the new one:
+    // another fixed override (the scene's fingerprint changes), then another step limit.
+    let rerun = |contents: &str| {
+        std::fs::write(&file, contents).expect("edit the sweep file");
+        let edited = crumble(&[
+            "sweep",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(edited.status.success(), "{}", text(&edited.stderr));
+        let log = text(&edited.stderr);
+        assert_eq!(log.matches("skipped (finished before)").count(), 0, "{log}");
+        assert_eq!(log.matches("rerun (finished before").count(), 2, "{log}");
+        csv(&out.join("sweep.csv")).1
+    };
+    let rubbed = rerun(
+        "scenes = [\"paper-a-small\"]\nsteps = 300\njobs = 2\nset = [\"damping.rotational=40.0\"]\n\
+         [values]\n\"damping.translational\" = [50.0, 60.0]\n",
+    );
+    assert_ne!(
+        rubbed[0][hash], rows[0][hash],
+        "the rotational damping changes the state"
+    );
+    let shorter = rerun(
+        "scenes = [\"paper-a-small\"]\nsteps = 200\njobs = 2\nset = [\"damping.rotational=40.0\"]\n\
+         [values]\n\"damping.translational\" = [50.0, 60.0]\n",
+    );
+    assert!(shorter.iter().all(|r| r[steps] == "200"), "{shorter:?}");
 }
 
 #[test]

@@ -11,7 +11,7 @@ use crate::simulation::Simulation;
 use serde_json::{Map, Value, json};
 use std::io::{self, Write};
 
-/// The summary of a run: scene, seed, steps, wall-clock time and speed, the final state
+/// The summary of a run: scene (and its [`fingerprint`](super::checkpoint::fingerprint)), seed, steps, wall-clock time and speed, the final state
 /// (bodies, bonds, particles, contacts, energy, time step, a hash of the state), how it stopped;
 /// for a protocol with stages also the final value of every history column, breaks by mode and
 /// by stage, and the stages' steps; for a history with sin φ the peak in shear and the axial
@@ -32,6 +32,7 @@ pub fn of_run(
     };
     let mut summary = json!({
         "scene": scene.name,
+        "scene_fingerprint": super::checkpoint::fingerprint(scene),
         "seed": scene.seed,
         "steps": world.step_count(),
         "steps_run": steps_run,

@@ -14,6 +14,8 @@ use std::time::{Duration, Instant};
 
 use plan::{Plan, PlannedRun};
 
+use crate::export::checkpoint::fingerprint;
+
 /// What `crumble sweep` was asked to do.
 pub struct SweepOptions {
     /// The sweep file (not needed with `collect`).
@@ -47,10 +49,34 @@ pub fn run(options: &SweepOptions) -> Result<(), String> {
     collect::collect(&plan, &options.out, options.report.as_deref())
 }
 
+/// A run's summary, in its folder.
+const SUMMARY: &str = "summary.json";
+
 /// Whether a run has finished (its summary is written; a run that stopped on a stability
 /// error has one too, and would stop the same way again).
 pub fn finished(out: &Path, run: &PlannedRun) -> bool {
-    out.join(&run.dir).join("summary.json").is_file()
+    out.join(&run.dir).join(SUMMARY).is_file()
+}
+
+/// Whether a finished run was made as the plan asks for it now: by the same scene (the
+/// [`fingerprint`] of its scene file with its overrides, which an edit of the file or of the
+/// sweep's fixed overrides changes) and, if it stopped at its step limit, at the limit the plan
+/// or the scene gives now. A summary of an older Crumble, without a fingerprint, is not.
+fn finished_as_planned(out: &Path, plan: &Plan, run: &PlannedRun) -> bool {
+    let summary = std::fs::read_to_string(out.join(&run.dir).join(SUMMARY))
+        .ok()
+        .and_then(|text| serde_json::from_str::<serde_json::Value>(&text).ok());
+    let scene = super::run::load_with_overrides(&run.scene_source, &run.overrides);
+    let (Some(summary), Ok(scene)) = (summary, scene) else {
+        return false;
+    };
+    if summary["scene_fingerprint"].as_str() != Some(fingerprint(&scene).as_str()) {
+        return false;
+    }
+    let limit = plan
+        .steps
+        .or_else(|| scene.end.map(|end| end.steps(scene.world.params().dt)));
+    summary["stopped"] != "end" || limit.is_none_or(|l| summary["steps_run"].as_u64() == Some(l))
 }
 
 /// Runs every unfinished run of `plan`, `plan.jobs` processes at a time, each `crumble run`
@@ -59,9 +85,17 @@ fn run_locally(plan: &Plan, out: &Path) -> Result<(), String> {
     let exe = std::env::current_exe().map_err(|e| format!("cannot find this program: {e}"))?;
     let mut pending: Vec<&PlannedRun> = Vec::new();
     for run in &plan.runs {
-        if finished(out, run) {
+        if !finished(out, run) {
+            pending.push(run);
+        } else if finished_as_planned(out, plan, run) {
             eprintln!("skipped (finished before): {}", run.dir);
         } else {
+            eprintln!(
+                "rerun (finished before, but with another scene or step limit than planned now): {}",
+                run.dir
+            );
+            let summary = out.join(&run.dir).join(SUMMARY);
+            std::fs::remove_file(&summary).map_err(|e| format!("{}: {e}", summary.display()))?;
             pending.push(run);
         }
     }
