@@ -46,7 +46,7 @@ impl SceneMark {
         match (&self.fingerprint, &current.fingerprint) {
             (Some(saved), Some(now)) if saved != now => Some(format!(
                 "it was saved from {} with other bodies, parameters or test (the scene changed \
-                 since, or another seed or --set overrides)",
+                 since, or other --set overrides or --fidelity)",
                 self.scene
             )),
             _ => None,
@@ -165,8 +165,8 @@ pub fn load(scene: &Scene, text: &str) -> Result<Simulation, String> {
     } = serde_json::from_str(text).map_err(|e| format!("not a Crumble checkpoint: {e}"))?;
     if let Some(why) = made_from.and_then(|mark| mark.differs_from(&SceneMark::of(scene))) {
         return Err(format!(
-            "not a checkpoint of {} as given: {why}; resume it with the scene and the --set \
-             overrides it was saved with",
+            "not a checkpoint of {} as given: {why}; resume it with the scene, --set \
+             overrides and --fidelity it was saved with",
             scene.name
         ));
     }
