@@ -91,7 +91,7 @@ fn a_stiffness_that_leaves_no_time_step_is_refused() {
     let text = format!("[contact]\nnormal_stiffness = 1e308\n[time]\ndt_fraction = 0.5\n{SQUARE}");
     let error = problems(&text);
     assert_problem(&error, "time.dt", 3, "no step can be taken");
-    assert_problem(&error, "time.dt", 3, "k_n = 1e308");
+    assert_problem(&error, "time.dt", 3, "contact.normal_stiffness = 1e308");
 }
 
 /// A number far from everyday sizes is quoted in exponent form, not as hundreds of digits.

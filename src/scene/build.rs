@@ -175,10 +175,13 @@ fn set_time_step(world: &mut World, spec: &mut SceneSpec) -> Result<(), String> 
     if !(dt_crit.is_finite() && dt_crit > 0.0 && dt > 0.0) {
         return Err(format!(
             "the critical step dt_crit works out to {dt_crit:e} s and dt to {dt:e} s: no step can be \
-             taken with springs this stiff for bodies this light (k_n = {}, k_t = {} N/m): \
-             lower the stiffnesses or raise the density",
+             taken with springs this stiff for bodies this light: lower the contact's or the \
+             bonds' stiffnesses (contact.normal_stiffness = {}, contact.tangential_stiffness = \
+             {} N/m, and the bonds' from bonds.modulus or bonds.normal_stiffness) or raise \
+             material.density (= {} kg/m³)",
             shown(spec.contact.normal_stiffness),
             shown(spec.contact.tangential_stiffness),
+            shown(spec.material.density),
         ));
     }
     if dt > dt_crit {
