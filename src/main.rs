@@ -23,11 +23,11 @@ fn main() -> std::process::ExitCode {
 /// No subcommand: the viewer on the default scene (or, in a build without it, the help).
 #[cfg(feature = "gui")]
 fn viewer() -> std::process::ExitCode {
-    match crumble::app::native::run() {
+    let session = crumble::app::session::Session::default_scene();
+    match crumble::app::native::run(session) {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(error) => {
-            eprintln!("error: cannot open the viewer window: {error}");
-            eprintln!("(the headless commands need no window: see `crumble --help`)");
+            eprintln!("error: {}", crumble::app::native::window_error(&error));
             std::process::ExitCode::FAILURE
         }
     }

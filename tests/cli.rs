@@ -62,6 +62,36 @@ fn check_prints_resolved_parameters_and_the_critical_step() {
     );
 }
 
+/// `crumble view SCENE --set …` checks the scene before it opens a window: a bad change is
+/// refused naming its field, and a good one gets as far as the window (which, with no display
+/// here, cannot open: the error says so, and points to the headless commands).
+#[test]
+fn view_checks_its_scene_before_it_opens_a_window() {
+    let view = |args: &[&str]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_crumble"))
+            .arg("view")
+            .args(args)
+            .env_remove("DISPLAY")
+            .env_remove("WAYLAND_DISPLAY")
+            .env_remove("WAYLAND_SOCKET")
+            .output()
+            .expect("the binary runs")
+    };
+    let bad = view(&["servo-box", "--set", "contact.friction=-1"]);
+    assert!(!bad.status.success());
+    let stderr = text(&bad.stderr);
+    assert!(
+        stderr.contains("contact.friction: the friction coefficient"),
+        "{stderr}"
+    );
+    assert!(!stderr.contains("viewer window"), "{stderr}");
+    let good = view(&["servo-box", "--set", "contact.friction=0.2"]);
+    assert!(!good.status.success());
+    let stderr = text(&good.stderr);
+    assert!(stderr.contains("cannot open the viewer window"), "{stderr}");
+    assert!(stderr.contains("crumble --help"), "{stderr}");
+}
+
 /// `check` of a biaxial scene says that `run` ends with its test (before, it said "give
 /// --steps", which `run` does not need), and how long the shear lasts: ε_a / ε̇ of simulated
 /// time, in steps of the dt it prints (to the 5 digits it prints dt with).

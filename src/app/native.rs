@@ -1,9 +1,10 @@
 //! The desktop entry point.
 
 use super::CrumbleApp;
+use super::session::Session;
 
-/// Opens the viewer window on the default scene, paused.
-pub fn run() -> eframe::Result {
+/// Opens the viewer window on `session`'s scene, paused.
+pub fn run(session: Session) -> eframe::Result {
     let options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_title("Crumble")
@@ -13,6 +14,14 @@ pub fn run() -> eframe::Result {
     eframe::run_native(
         "crumble",
         options,
-        Box::new(|creation| Ok(Box::new(CrumbleApp::with_default_scene(creation)))),
+        Box::new(|creation| Ok(Box::new(CrumbleApp::new(creation, session)))),
+    )
+}
+
+/// What to tell the user when the window cannot be opened (no display, no graphics).
+pub fn window_error(error: &eframe::Error) -> String {
+    format!(
+        "cannot open the viewer window: {error}\n(the headless commands need no window: see \
+         `crumble --help`)"
     )
 }

@@ -151,6 +151,21 @@ pub enum Command {
         #[command(flatten)]
         frame: FrameArgs,
     },
+    /// Open the viewer on a scene (a file or a preset name), with `--set` changes and a
+    /// fidelity preset as for `run`; a scene that does not build is refused before the window
+    /// opens. Without a command, the viewer opens on the default scene.
+    #[cfg(feature = "gui")]
+    View {
+        /// Scene file or preset name (default: the default scene, paper-b-small).
+        scene: Option<String>,
+        /// Change a value of the scene before it is built (repeatable, as for `run`); the
+        /// viewer's scene panel edits the changed scene.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// A fidelity preset (draft, balanced, accurate), as for `run`.
+        #[arg(long)]
+        fidelity: Option<String>,
+    },
     /// List the embedded preset scenes: the name, then a short description.
     Presets,
     /// Run the paper's tests A and B and compare them with its statements: SVG plots into
@@ -398,6 +413,16 @@ fn bench_run(which: BenchCommand) -> Result<(), String> {
 /// Runs a subcommand; the error is the message to print.
 pub fn execute(command: Command) -> Result<(), String> {
     match command {
+        #[cfg(feature = "gui")]
+        Command::View {
+            scene,
+            mut set,
+            fidelity,
+        } => {
+            set.extend(run::fidelity_set(fidelity));
+            let session = view_session(scene.as_deref(), &set)?;
+            crate::app::native::run(session).map_err(|e| crate::app::native::window_error(&e))
+        }
         Command::Check {
             scene,
             fidelity,
@@ -556,5 +581,43 @@ pub fn execute(command: Command) -> Result<(), String> {
             frames,
             report,
         } => bench::draw::draw(&scene, steps, frames, report.as_deref()),
+    }
+}
+
+/// The viewer's session on `scene` (or the default scene) with the `KEY=VALUE` changes `set`,
+/// or the scene's problems.
+#[cfg(feature = "gui")]
+pub fn view_session(
+    scene: Option<&str>,
+    set: &[String],
+) -> Result<crate::app::session::Session, String> {
+    let name = scene.unwrap_or(crate::app::session::DEFAULT_PRESET);
+    let (origin, text) = run::text_with_overrides(name, set)?;
+    crate::app::session::Session::from_toml(&origin, &text).map_err(|e| e.to_string())
+}
+
+#[cfg(all(test, feature = "gui"))]
+mod tests {
+    use super::*;
+
+    /// The viewer's session of `view SCENE --set …` is the changed scene: built with the change,
+    /// and with the change in the text the scene panel edits and rebuilds from.
+    #[test]
+    fn the_viewers_session_is_the_scene_with_its_changes() {
+        let set = ["contact.friction=0.2".to_owned()];
+        let session = view_session(Some("servo-box"), &set).unwrap();
+        assert_eq!(session.scene.world.params().contact.friction, 0.2);
+        let rebuilt = session.rebuilt(|_| {}).unwrap();
+        assert_eq!(rebuilt.scene.world.params().contact.friction, 0.2);
+        assert!(
+            session.origin.contains("--set contact.friction=0.2"),
+            "{}",
+            session.origin
+        );
+        let default = view_session(None, &[]).unwrap();
+        assert_eq!(
+            default.origin,
+            crate::app::session::Session::default_scene().origin
+        );
     }
 }

@@ -138,17 +138,26 @@ fn biaxial_end(test: &BiaxialSpec, dt: f64) -> String {
 
 /// The scene `path_or_preset` with the `KEY=VALUE` changes applied, built and checked.
 pub fn load_with_overrides(path_or_preset: &str, set: &[String]) -> Result<Scene, String> {
+    let (origin, text) = text_with_overrides(path_or_preset, set)?;
+    scene::from_toml(&origin, &text).map_err(|e| e.to_string())
+}
+
+/// The TOML text of the scene `path_or_preset` with the `KEY=VALUE` changes applied, not yet
+/// built, and its origin for messages (which names the changes).
+pub fn text_with_overrides(
+    path_or_preset: &str,
+    set: &[String],
+) -> Result<(String, String), String> {
     let (origin, text) = scene::read(path_or_preset).map_err(|e| e.to_string())?;
     if set.is_empty() {
-        return scene::from_toml(&origin, &text).map_err(|e| e.to_string());
+        return Ok((origin, text));
     }
     let assignments = set
         .iter()
         .map(|a| scene::overrides::parse_assignment(a))
         .collect::<Result<Vec<_>, _>>()?;
     let text = scene::overrides::apply(&text, &assignments).map_err(|e| format!("--set: {e}"))?;
-    let origin = format!("{origin} with --set {}", set.join(" --set "));
-    scene::from_toml(&origin, &text).map_err(|e| e.to_string())
+    Ok((format!("{origin} with --set {}", set.join(" --set ")), text))
 }
 
 /// `--fidelity NAME` as the `--set` it means (`fidelity="NAME"`; the scene checks the name).
