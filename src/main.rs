@@ -24,7 +24,7 @@ fn main() -> std::process::ExitCode {
 #[cfg(feature = "gui")]
 fn viewer() -> std::process::ExitCode {
     let session = crumble::app::session::Session::default_scene();
-    match crumble::app::native::run(session) {
+    match crumble::app::native::run(session, None) {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(error) => {
             eprintln!("error: {}", crumble::app::native::window_error(&error));

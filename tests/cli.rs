@@ -62,9 +62,10 @@ fn check_prints_resolved_parameters_and_the_critical_step() {
     );
 }
 
-/// `crumble view SCENE --set …` checks the scene before it opens a window: a bad change is
-/// refused naming its field, and a good one gets as far as the window (which, with no display
-/// here, cannot open: the error says so, and points to the headless commands).
+/// `crumble view SCENE --set … [--resume CKPT]` checks the scene (and the checkpoint) before it
+/// opens a window: a bad change, or a checkpoint of another scene, is refused with the reason,
+/// and a good one gets as far as the window (which, with no display here, cannot open: the
+/// error says so, and points to the headless commands).
 #[test]
 fn view_checks_its_scene_before_it_opens_a_window() {
     let view = |args: &[&str]| {
@@ -90,6 +91,31 @@ fn view_checks_its_scene_before_it_opens_a_window() {
     let stderr = text(&good.stderr);
     assert!(stderr.contains("cannot open the viewer window"), "{stderr}");
     assert!(stderr.contains("crumble --help"), "{stderr}");
+    // A checkpoint to open at: refused for another scene, taken for its own.
+    let dir = scratch("view-resume");
+    let ckpt = dir.join("ckpt.json").to_str().expect("utf-8").to_owned();
+    let out = dir.join("run").to_str().expect("utf-8").to_owned();
+    let saved = crumble(&[
+        "run",
+        "servo-box",
+        "--steps",
+        "20",
+        "--out",
+        &out,
+        "--save",
+        &ckpt,
+    ]);
+    assert!(saved.status.success(), "{}", text(&saved.stderr));
+    let other = view(&["pile", "--resume", &ckpt]);
+    let stderr = text(&other.stderr);
+    assert!(
+        stderr.contains("saved from the scene servo-box"),
+        "{stderr}"
+    );
+    assert!(!stderr.contains("viewer window"), "{stderr}");
+    let own = view(&["servo-box", "--resume", &ckpt]);
+    let stderr = text(&own.stderr);
+    assert!(stderr.contains("cannot open the viewer window"), "{stderr}");
 }
 
 /// `check` of a biaxial scene says that `run` ends with its test (before, it said "give

@@ -88,7 +88,18 @@ impl CrumbleApp {
     /// graphics adapter chooses the canvas's renderer, `CanvasRenderer::for_adapter`, and in
     /// the browser the page's WebGL renderer does, `CanvasRenderer::for_renderer_name`).
     pub fn new(creation: &eframe::CreationContext<'_>, session: Session) -> Self {
-        let runner = runner::start(Simulation::new(&session.scene), &creation.egui_ctx);
+        let simulation = Simulation::new(&session.scene);
+        Self::resumed(creation, session, simulation)
+    }
+
+    /// [`Self::new`] on `simulation`, a run of `session`'s scene at any step (resumed from a
+    /// checkpoint), paused. Reset goes back to the scene's step 0.
+    pub fn resumed(
+        creation: &eframe::CreationContext<'_>,
+        session: Session,
+        simulation: Simulation,
+    ) -> Self {
+        let runner = runner::start(simulation, &creation.egui_ctx);
         let panels = panel::all(&session);
         // In the browser, `web::start` sets the renderer once the page's WebGL is known.
         #[cfg_attr(target_arch = "wasm32", allow(unused_mut))]

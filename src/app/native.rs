@@ -2,9 +2,11 @@
 
 use super::CrumbleApp;
 use super::session::Session;
+use crate::simulation::Simulation;
 
-/// Opens the viewer window on `session`'s scene, paused.
-pub fn run(session: Session) -> eframe::Result {
+/// Opens the viewer window on `session`'s scene, paused: at step 0, or at the state of
+/// `simulation` (a run of that scene resumed from a checkpoint).
+pub fn run(session: Session, simulation: Option<Simulation>) -> eframe::Result {
     let options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_title("Crumble")
@@ -14,7 +16,12 @@ pub fn run(session: Session) -> eframe::Result {
     eframe::run_native(
         "crumble",
         options,
-        Box::new(|creation| Ok(Box::new(CrumbleApp::new(creation, session)))),
+        Box::new(|creation| {
+            Ok(Box::new(match simulation {
+                Some(simulation) => CrumbleApp::resumed(creation, session, simulation),
+                None => CrumbleApp::new(creation, session),
+            }))
+        }),
     )
 }
 

@@ -165,6 +165,10 @@ pub enum Command {
         /// A fidelity preset (draft, balanced, accurate), as for `run`.
         #[arg(long)]
         fidelity: Option<String>,
+        /// Open at the state of this checkpoint (written by `run --save` from the same scene,
+        /// changes and preset) instead of step 0: a long run made headless, looked at.
+        #[arg(long)]
+        resume: Option<PathBuf>,
     },
     /// List the embedded preset scenes: the name, then a short description.
     Presets,
@@ -418,10 +422,15 @@ pub fn execute(command: Command) -> Result<(), String> {
             scene,
             mut set,
             fidelity,
+            resume,
         } => {
             set.extend(run::fidelity_set(fidelity));
             let session = view_session(scene.as_deref(), &set)?;
-            crate::app::native::run(session).map_err(|e| crate::app::native::window_error(&e))
+            let simulation = resume
+                .map(|path| run::resumed(&session.scene, &path))
+                .transpose()?;
+            crate::app::native::run(session, simulation)
+                .map_err(|e| crate::app::native::window_error(&e))
         }
         Command::Check {
             scene,

@@ -258,9 +258,15 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<(), String> {
 
 /// The simulation of `scene` at step 0, or resumed from the checkpoint at `resume`.
 fn start(scene: &Scene, resume: Option<&Path>) -> Result<Simulation, String> {
-    let Some(path) = resume else {
-        return Ok(Simulation::new(scene));
-    };
+    match resume {
+        Some(path) => resumed(scene, path),
+        None => Ok(Simulation::new(scene)),
+    }
+}
+
+/// The simulation of `scene` resumed from the checkpoint at `path`; an error, naming the file,
+/// if it cannot be read or is not a checkpoint of this scene.
+pub fn resumed(scene: &Scene, path: &Path) -> Result<Simulation, String> {
     let text = fs::read_to_string(path)
         .map_err(|e| format!("{}: cannot read the checkpoint: {e}", path.display()))?;
     checkpoint::load(scene, &text).map_err(|e| format!("{}: {e}", path.display()))
