@@ -92,20 +92,7 @@ fn view_checks_its_scene_before_it_opens_a_window() {
     assert!(stderr.contains("cannot open the viewer window"), "{stderr}");
     assert!(stderr.contains("crumble --help"), "{stderr}");
     // A checkpoint to open at: refused for another scene, taken for its own.
-    let dir = scratch("view-resume");
-    let ckpt = dir.join("ckpt.json").to_str().expect("utf-8").to_owned();
-    let out = dir.join("run").to_str().expect("utf-8").to_owned();
-    let saved = crumble(&[
-        "run",
-        "servo-box",
-        "--steps",
-        "20",
-        "--out",
-        &out,
-        "--save",
-        &ckpt,
-    ]);
-    assert!(saved.status.success(), "{}", text(&saved.stderr));
+    let ckpt = servo_box_checkpoint(&scratch("view-resume"));
     let other = view(&["pile", "--resume", &ckpt]);
     let stderr = text(&other.stderr);
     assert!(
@@ -307,28 +294,35 @@ fn run_steps_flag_overrides_the_scene_end_and_checkpoints_resume() {
     assert_eq!(summary("full")["state_hash"], summary("b")["state_hash"]);
 }
 
-/// A resumed run keeps the checkpoint's bodies, parameters and test, so a checkpoint is
-/// resumed only by the scene it was saved from: another scene, or the same one with another
-/// `--set`, is refused with the reason (before, the checkpoint's state silently won).
-#[test]
-fn a_checkpoint_is_resumed_only_by_the_scene_it_was_saved_from() {
-    let dir = scratch("resume-other-scene");
-    let d = |name: &str| dir.join(name).to_str().expect("utf-8").to_owned();
+/// A checkpoint of `servo-box` at step 20, written by `run --save` into `dir`; its path.
+fn servo_box_checkpoint(dir: &std::path::Path) -> String {
+    let path = |name: &str| dir.join(name).to_str().expect("utf-8").to_owned();
+    let ckpt = path("ckpt.json");
     let saved = crumble(&[
         "run",
         "servo-box",
         "--steps",
         "20",
         "--out",
-        &d("a"),
+        &path("a"),
         "--save",
-        &d("ckpt.json"),
+        &ckpt,
     ]);
     assert!(saved.status.success(), "{}", text(&saved.stderr));
+    ckpt
+}
+
+/// A resumed run keeps the checkpoint's bodies, parameters and test, so a checkpoint is
+/// resumed only by the scene it was saved from: another scene, or the same one with another
+/// `--set`, is refused with the reason (before, the checkpoint's state silently won).
+#[test]
+fn a_checkpoint_is_resumed_only_by_the_scene_it_was_saved_from() {
+    let dir = scratch("resume-other-scene");
+    let ckpt = servo_box_checkpoint(&dir);
+    let out = dir.join("b").to_str().expect("utf-8").to_owned();
     let resume = |extra: &[&str]| {
         let mut args = vec!["run"];
         args.extend_from_slice(extra);
-        let (out, ckpt) = (d("b"), d("ckpt.json"));
         args.extend_from_slice(&["--steps", "5", "--out", &out, "--resume", &ckpt]);
         crumble(&args)
     };
