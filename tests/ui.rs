@@ -494,6 +494,23 @@ fn snapshot_export_menu_open() {
     snapshot(&mut harness, "export_menu_open");
 }
 
+/// The status bar's dt/dt_crit: a number once the bodies have springs (the default scene's
+/// bonds), and words before the first contact of a scene without bonds (`servo-box` at step 0,
+/// where the limit of its springs is still infinite and the ratio would read 0.00).
+#[test]
+fn the_status_bar_says_when_there_is_no_spring_to_limit_dt() {
+    let mut harness = viewer();
+    harness.run_steps(2);
+    harness.get_by_label_contains("dt/dt_crit = 0.");
+    let session = Session::from_preset("servo-box").unwrap();
+    assert!(session.scene.world.bonds().is_empty());
+    harness
+        .state_mut()
+        .run_command(Command::Open(Box::new(Ok(session))));
+    harness.run_steps(2);
+    harness.get_by_label("dt/dt_crit: no springs yet");
+}
+
 /// `crush-single` after its first bond failures: the broken particle's fragments in fragment
 /// colours, the intact bonds by utilisation, the break marked by its mode; one fragment
 /// selected (its particle highlighted) and shown in the inspector.

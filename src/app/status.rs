@@ -44,7 +44,12 @@ pub fn show(ui: &mut egui::Ui, simulation: &Simulation, status: &RunStatus, stat
             ui.label(format!("sin φ = {sin_phi:.3}"));
         }
         ui.separator();
-        ui.label(format!("dt/dt_crit = {:.2}", world.dt_ratio()));
+        // Before the first contact or bond there is no spring, and no limit to be near.
+        let limit = world.stability_limit();
+        ui.label(match limit.body {
+            Some(_) => format!("dt/dt_crit = {:.2}", world.params().dt / limit.time_step),
+            None => "dt/dt_crit: no springs yet".to_owned(),
+        });
         if let Some(frames) = status.recorded {
             ui.separator();
             ui.colored_label(
