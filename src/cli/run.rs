@@ -369,9 +369,7 @@ fn write_outputs(
             })
         })?;
     }
-    to_file(&out.join("summary.json"), |w| {
-        summary::write(w, run_summary)
-    })
+    to_file(&out.join(summary::FILE), |w| summary::write(w, run_summary))
 }
 
 /// A progress bar of `total` steps (0: unknown) on a terminal; none otherwise.

@@ -11,8 +11,12 @@ use crate::simulation::Simulation;
 use serde_json::{Map, Value, json};
 use std::io::{self, Write};
 
-/// The summary of a run: scene (and its [`fingerprint`](super::checkpoint::fingerprint)), seed, steps, wall-clock time and speed, the final state
-/// (bodies, bonds, particles, contacts, energy, time step, a hash of the state), how it stopped;
+/// The file a run's summary is written to, in its output folder.
+pub const FILE: &str = "summary.json";
+
+/// The summary of a run: scene (and its [`fingerprint`](super::checkpoint::fingerprint)),
+/// seed, steps, wall-clock time and speed, the final state (bodies, bonds, particles,
+/// contacts, energy, time step, a hash of the state), how it stopped;
 /// for a protocol with stages also the final value of every history column, breaks by mode and
 /// by stage, and the stages' steps; for a history with sin φ the peak in shear and the axial
 /// strain at it.

@@ -9,6 +9,7 @@ use std::path::{Path, PathBuf};
 use serde_json::Value;
 
 use super::plan::{Plan, PlannedRun};
+use crate::export::summary;
 use crate::export::svg::{Series, line_plot};
 
 /// Reads one figure from a run's summary (`None` where it has none).
@@ -85,7 +86,7 @@ pub fn collect(plan: &Plan, out: &Path, report: Option<&Path>) -> Result<(), Str
         .iter()
         .map(|run| Row {
             run,
-            summary: std::fs::read_to_string(out.join(&run.dir).join("summary.json"))
+            summary: std::fs::read_to_string(out.join(&run.dir).join(summary::FILE))
                 .ok()
                 .and_then(|text| serde_json::from_str(&text).ok()),
         })

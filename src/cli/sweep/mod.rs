@@ -15,6 +15,7 @@ use std::time::{Duration, Instant};
 use plan::{Plan, PlannedRun};
 
 use crate::export::checkpoint::fingerprint;
+use crate::export::summary::FILE as SUMMARY;
 
 /// What `crumble sweep` was asked to do.
 pub struct SweepOptions {
@@ -48,9 +49,6 @@ pub fn run(options: &SweepOptions) -> Result<(), String> {
     run_locally(&plan, &options.out)?;
     collect::collect(&plan, &options.out, options.report.as_deref())
 }
-
-/// A run's summary, in its folder.
-const SUMMARY: &str = "summary.json";
 
 /// Whether a run has finished (its summary is written; a run that stopped on a stability
 /// error has one too, and would stop the same way again).
