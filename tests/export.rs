@@ -9,6 +9,7 @@ use std::path::PathBuf;
 
 use crumble::analysis::fabric::{Rose, rose};
 use crumble::analysis::stress::contact_records;
+use crumble::draw::rose::DEFAULT_BINS;
 use crumble::draw::{DrawList, Extent, Layers};
 use crumble::export::frame::{self, FrameOptions, FrameView, PixelTransform};
 use crumble::export::roses::{self, RoseCaption};
@@ -68,7 +69,7 @@ fn compacting() -> Simulation {
 
 /// Its roses.
 fn rose_of(simulation: &Simulation) -> Rose {
-    rose(&contact_records(&simulation.world), roses::DEFAULT_BINS)
+    rose(&contact_records(&simulation.world), DEFAULT_BINS)
 }
 
 /// Compares `png` with the golden image `name` (or writes it with CRUMBLE_UPDATE_GOLDEN=1).

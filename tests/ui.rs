@@ -12,11 +12,15 @@
 
 use std::time::{Duration, Instant};
 
+use crumble::analysis::fabric::rose;
+use crumble::analysis::stress::contact_records;
 use crumble::app::CrumbleApp;
 use crumble::app::command::Command;
 use crumble::app::run_control::RunMode;
 use crumble::app::session::{Banner, Session};
+use crumble::draw::rose::DEFAULT_BINS;
 use crumble::draw::{DrawList, Extent};
+use crumble::export::roses::{self, RoseCaption};
 use crumble::sim::snapshot::state_hash;
 use crumble::simulation::Simulation;
 use eframe::App as _;
@@ -626,6 +630,42 @@ fn the_export_menu_writes_a_png_that_decodes() {
     assert_eq!((pixmap.width(), pixmap.height()), (320, 240));
     let last = harness.state().last_export.clone().unwrap_or_default();
     assert!(last.contains("frame-20.png"), "{last}");
+    std::fs::remove_dir_all(&folder).unwrap();
+}
+
+/// The Export menu's roses are drawn with the rose panel's bin count: with the panel's slider
+/// set to 36 bins, "Roses (SVG and PNG)" writes the SVG of the 36-bin rose of the state on
+/// screen, which is another document than the default 18 bins give.
+#[test]
+fn exported_roses_have_the_rose_panels_bin_count() {
+    let folder = scratch_folder("roses");
+    let mut harness = viewer();
+    harness.state_mut().exports.folder = folder.display().to_string();
+    step_many(&mut harness, 400);
+    harness
+        .get_by_role_and_label(Role::Slider, "bins")
+        .set_value_accesskit(36.0);
+    harness.run_steps(2);
+    harness.get_by_label("Export").click();
+    harness.run_steps(2);
+    harness.get_by_label("Roses (SVG and PNG)").click();
+    harness.run_steps(2);
+    let path = folder.join("roses-400.svg");
+    let svg = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let simulation = harness.state().simulation();
+    let caption = RoseCaption {
+        step: 400,
+        stage: simulation.stage().map(|s| s.name()),
+    };
+    let svg_of = |bins| roses::to_svg(&rose(&contact_records(&simulation.world), bins), &caption);
+    assert!(
+        svg == svg_of(36),
+        "the exported roses are not the panel's 36 bins"
+    );
+    assert!(
+        svg != svg_of(DEFAULT_BINS),
+        "the test needs 36 bins to draw another picture"
+    );
     std::fs::remove_dir_all(&folder).unwrap();
 }
 

@@ -37,6 +37,8 @@ pub enum Command {
     Export(Export),
     /// Start recording a frame every K steps into the export folder, or stop.
     ToggleRecord,
+    /// The rose panel's bin count changed to this: exported roses take it.
+    SetRoseBins(usize),
 }
 
 /// The keyboard shortcuts: a key and the command it gives.

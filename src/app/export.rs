@@ -12,6 +12,7 @@ use std::path::{Path, PathBuf};
 use super::command::Command;
 use crate::analysis::fabric::rose;
 use crate::analysis::stress::contact_records;
+use crate::draw::rose::DEFAULT_BINS;
 use crate::draw::{DrawList, Layers};
 use crate::export::frame::{self, FrameOptions};
 use crate::export::roses::{self, RoseCaption};
@@ -29,11 +30,14 @@ pub struct ExportSettings {
     pub legend: bool,
     /// Record: a frame every this many steps (≥ 1).
     pub record_every: u64,
+    /// The bin count of exported roses: the rose panel's, so that the file shows what the
+    /// panel does.
+    pub rose_bins: usize,
 }
 
 impl Default for ExportSettings {
     /// `crumble-export` in the working folder, 1280 × 960 with a legend, a frame every 100
-    /// steps.
+    /// steps, roses of [`DEFAULT_BINS`] bins (as a new rose panel has).
     fn default() -> Self {
         let frame = FrameOptions::default();
         Self {
@@ -41,6 +45,7 @@ impl Default for ExportSettings {
             size: (frame.width, frame.height),
             legend: frame.legend,
             record_every: 100,
+            rose_bins: DEFAULT_BINS,
         }
     }
 }
@@ -126,7 +131,7 @@ impl Export {
             Self::FramePng => frame("png"),
             Self::FrameSvg => frame("svg"),
             Self::Roses => {
-                let rose = rose(&contact_records(world), roses::DEFAULT_BINS);
+                let rose = rose(&contact_records(world), settings.rose_bins);
                 let caption = RoseCaption {
                     step,
                     stage: simulation.stage().map(|s| s.name()),

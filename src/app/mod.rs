@@ -197,6 +197,7 @@ impl CrumbleApp {
                     }
                 });
             }
+            Command::SetRoseBins(bins) => self.exports.rose_bins = bins,
             Command::ToggleRecord => {
                 if self.runner.status().recorded.is_some() {
                     self.runner.record(None);

@@ -10,6 +10,7 @@ use crate::analysis::fabric::rose;
 use crate::analysis::history::{History, STAGE};
 use crate::analysis::record;
 use crate::analysis::stress::contact_records;
+use crate::draw::rose::DEFAULT_BINS;
 use crate::draw::{DrawList, Layers};
 use crate::export::frame::{self, FrameOptions};
 use crate::export::roses::{self, RoseCaption};
@@ -141,7 +142,7 @@ fn extension(path: &Path) -> Option<String> {
 /// `simulation` into `folder`.
 pub fn write_roses(folder: &Path, simulation: &Simulation) -> Result<(), String> {
     let world = &simulation.world;
-    let rose = rose(&contact_records(world), roses::DEFAULT_BINS);
+    let rose = rose(&contact_records(world), DEFAULT_BINS);
     let caption = RoseCaption {
         step: world.step_count(),
         stage: simulation.stage().map(|s| s.name()),

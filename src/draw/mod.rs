@@ -15,6 +15,7 @@
 //!   and the selected body's cluster outlined.
 
 pub mod colour;
+pub mod rose;
 
 use glam::DVec2;
 
