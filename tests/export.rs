@@ -9,10 +9,12 @@ use std::path::PathBuf;
 
 use crumble::analysis::fabric::{Rose, rose};
 use crumble::analysis::stress::contact_records;
+use crumble::draw::plot::Abscissa;
 use crumble::draw::rose::DEFAULT_BINS;
 use crumble::draw::{DrawList, Extent, Layers};
 use crumble::export::frame::{self, FrameOptions, FrameView, PixelTransform};
 use crumble::export::roses::{self, RoseCaption};
+use crumble::export::svg;
 use crumble::export::vtk::{self, DataSet, VtkSeries};
 use crumble::scene;
 use crumble::simulation::Simulation;
@@ -487,4 +489,77 @@ fn exported_pngs_are_the_same_for_the_same_state() {
         ..options
     };
     assert_ne!(frame::to_png(&list, &Layers::default(), &moved).unwrap(), a);
+}
+
+/// The viewer's exported plots of paper-b-small after 9000 steps (compaction, confinement and
+/// the start of shear), against time: one SVG for each plot the history has columns for (a
+/// biaxial history has no columns of the contact count and wall stress plots), each
+/// titled, with the time axis named, a legend entry and a line of one point per history row
+/// for each of its columns, and the three stages shaded, each named where its band is wide
+/// enough. Against ε_a the axis is named so.
+#[test]
+fn the_history_plots_are_the_plot_panels_with_their_stages() {
+    let simulation = stepped(
+        Simulation::new(&scene::load("paper-b-small").unwrap()),
+        9000,
+    );
+    let history = &simulation.history;
+    let plots = svg::history_plots(history, Abscissa::Time).unwrap();
+    let ids: Vec<&str> = plots.iter().map(|(id, _)| *id).collect();
+    assert_eq!(
+        ids,
+        [
+            "sin-phi",
+            "volumetric-strain",
+            "coordination",
+            "anisotropy",
+            "broken-bonds",
+            "kinetic-energy"
+        ]
+    );
+    let (_, sin_phi) = &plots[0];
+    let document = roxmltree::Document::parse(sin_phi).unwrap();
+    let texts: Vec<String> = document
+        .descendants()
+        .filter(|n| n.has_tag_name("text"))
+        .map(|n| n.text().unwrap_or_default().trim().to_owned())
+        .collect();
+    for expected in [
+        "sin φ",
+        "t (s)",
+        "contacts",
+        "walls",
+        "stress–force–fabric",
+        "compaction",
+        "shear",
+    ] {
+        assert!(
+            texts.iter().any(|t| t == expected),
+            "{expected} not in {texts:?}"
+        );
+    }
+    // Confinement is a band too narrow at this scale for its name: shaded, not named.
+    assert!(!texts.iter().any(|t| t == "confinement"), "{texts:?}");
+    let bands = document
+        .descendants()
+        .filter(|n| n.has_tag_name("rect") && n.attribute("opacity") == Some("0.15"))
+        .count();
+    assert_eq!(bands, 3, "a shaded band for each stage");
+    // Each line has a point per row (its legend sample has two).
+    let rows = history.rows().len();
+    assert!(rows > 80, "{rows} rows");
+    let lines = document
+        .descendants()
+        .filter(|n| n.has_tag_name("polyline"))
+        .filter(|n| {
+            n.attribute("points")
+                .unwrap_or_default()
+                .split_whitespace()
+                .count()
+                == rows
+        })
+        .count();
+    assert_eq!(lines, 3, "a line of {rows} points for each sin φ");
+    let against_strain = svg::history_plots(history, Abscissa::AxialStrain).unwrap();
+    assert!(against_strain[0].1.contains("ε_a (%)"));
 }

@@ -18,9 +18,11 @@ use crumble::app::CrumbleApp;
 use crumble::app::command::Command;
 use crumble::app::run_control::RunMode;
 use crumble::app::session::{Banner, Session};
+use crumble::draw::plot::Abscissa;
 use crumble::draw::rose::DEFAULT_BINS;
 use crumble::draw::{DrawList, Extent};
 use crumble::export::roses::{self, RoseCaption};
+use crumble::export::svg;
 use crumble::sim::snapshot::state_hash;
 use crumble::simulation::Simulation;
 use eframe::App as _;
@@ -666,6 +668,35 @@ fn exported_roses_have_the_rose_panels_bin_count() {
         svg != svg_of(DEFAULT_BINS),
         "the test needs 36 bins to draw another picture"
     );
+    std::fs::remove_dir_all(&folder).unwrap();
+}
+
+/// The Export menu's "Plots (SVG)" writes the plot panel's plots of the history on screen
+/// against the panel's horizontal axis: with the panel open and "t (s)" chosen, the files of
+/// every plot the history has columns for, each the SVG of that plot against time.
+#[test]
+fn exported_plots_are_against_the_plot_panels_axis() {
+    let folder = scratch_folder("plots");
+    let mut harness = viewer();
+    harness.state_mut().exports.folder = folder.display().to_string();
+    step_many(&mut harness, 400);
+    harness.get_by_label("Plots").click();
+    harness.run_steps(2);
+    harness.get_by_label("t (s)").click();
+    harness.run_steps(2);
+    harness.get_by_label("Export").click();
+    harness.run_steps(2);
+    harness.get_by_label("Plots (SVG)").click();
+    harness.run_steps(2);
+    let expected =
+        svg::history_plots(&harness.state().simulation().history, Abscissa::Time).unwrap();
+    assert!(expected.len() >= 5, "{} plots", expected.len());
+    for (id, svg) in expected {
+        let path = folder.join(format!("plot-{id}-400.svg"));
+        let written =
+            std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        assert!(written == svg, "{id}: not the plot against time");
+    }
     std::fs::remove_dir_all(&folder).unwrap();
 }
 

@@ -8,6 +8,7 @@ use egui::Key;
 use super::export::Export;
 use super::run_control::Speed;
 use super::session::Session;
+use crate::draw::plot::Abscissa;
 use crate::scene::SceneError;
 
 /// An action of the viewer.
@@ -39,6 +40,8 @@ pub enum Command {
     ToggleRecord,
     /// The rose panel's bin count changed to this: exported roses take it.
     SetRoseBins(usize),
+    /// The plot panel's horizontal axis changed to this: exported plots take it.
+    SetPlotAbscissa(Abscissa),
 }
 
 /// The keyboard shortcuts: a key and the command it gives.

@@ -12,11 +12,12 @@ use std::path::{Path, PathBuf};
 use super::command::Command;
 use crate::analysis::fabric::rose;
 use crate::analysis::stress::contact_records;
+use crate::draw::plot::Abscissa;
 use crate::draw::rose::DEFAULT_BINS;
 use crate::draw::{DrawList, Layers};
 use crate::export::frame::{self, FrameOptions};
 use crate::export::roses::{self, RoseCaption};
-use crate::export::{csv, vtk};
+use crate::export::{csv, svg, vtk};
 use crate::simulation::Simulation;
 
 /// Where exports go and how frames look.
@@ -33,11 +34,14 @@ pub struct ExportSettings {
     /// The bin count of exported roses: the rose panel's, so that the file shows what the
     /// panel does.
     pub rose_bins: usize,
+    /// The horizontal axis of exported plots: the plot panel's.
+    pub plot_abscissa: Abscissa,
 }
 
 impl Default for ExportSettings {
     /// `crumble-export` in the working folder, 1280 × 960 with a legend, a frame every 100
-    /// steps, roses of [`DEFAULT_BINS`] bins (as a new rose panel has).
+    /// steps, roses of [`DEFAULT_BINS`] bins and plots against the axis a new plot panel
+    /// has.
     fn default() -> Self {
         let frame = FrameOptions::default();
         Self {
@@ -46,6 +50,7 @@ impl Default for ExportSettings {
             legend: frame.legend,
             record_every: 100,
             rose_bins: DEFAULT_BINS,
+            plot_abscissa: Abscissa::default(),
         }
     }
 }
@@ -83,6 +88,9 @@ pub enum Export {
     Roses,
     /// `history-<step>.csv`: the history so far.
     HistoryCsv,
+    /// `plot-<id>-<step>.svg`: each of the plot panel's plots that the history has columns
+    /// for, against the panel's horizontal axis, with the stages shaded.
+    Plots,
     /// `particles-<step>.vtp` and `links-<step>.vtp` for ParaView.
     Vtk,
 }
@@ -95,6 +103,7 @@ impl Export {
         Self::FrameSvg,
         Self::Roses,
         Self::HistoryCsv,
+        Self::Plots,
         Self::Vtk,
     ];
 
@@ -106,6 +115,7 @@ impl Export {
             Self::FrameSvg => "Frame as SVG",
             Self::Roses => "Roses (SVG and PNG)",
             Self::HistoryCsv => "History as CSV",
+            Self::Plots => "Plots (SVG)",
             Self::Vtk => "VTK of this state (ParaView)",
         }
     }
@@ -152,6 +162,19 @@ impl Export {
                 format!("history-{step}.csv"),
                 |w| csv::write_history(w, &simulation.history),
             )?]),
+            Self::Plots => {
+                let plots = svg::history_plots(&simulation.history, settings.plot_abscissa)?;
+                if plots.is_empty() {
+                    return Err("no plots: the history has no time column yet".to_owned());
+                }
+                Ok(plots
+                    .into_iter()
+                    .map(|(id, svg)| ExportFile {
+                        name: format!("plot-{id}-{step}.svg"),
+                        bytes: svg.into_bytes(),
+                    })
+                    .collect())
+            }
             Self::Vtk => Ok(vec![
                 ExportFile::written(format!("particles-{step}.vtp"), |w| {
                     vtk::write_particles(w, world)

@@ -198,6 +198,7 @@ impl CrumbleApp {
                 });
             }
             Command::SetRoseBins(bins) => self.exports.rose_bins = bins,
+            Command::SetPlotAbscissa(abscissa) => self.exports.plot_abscissa = abscissa,
             Command::ToggleRecord => {
                 if self.runner.status().recorded.is_some() {
                     self.runner.record(None);

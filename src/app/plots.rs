@@ -12,140 +12,18 @@
 
 use egui_plot::{Legend, Line, Plot, PlotPoint, PlotTransform, Span};
 
+use super::canvas::colour32;
 use super::command::Command;
 use super::gradation_plot::{self, GradationPlot};
 use super::panel::{Dock, Panel, View};
 use crate::analysis::History;
-use crate::analysis::biaxial::{
-    A, A_N, A_T, AXIAL_STRAIN, COORDINATION, COORDINATION_NONRATTLER, SIN_PHI, SIN_PHI_SFF,
-    VOLUMETRIC_STRAIN, WALL_SIN_PHI,
-};
-use crate::analysis::record::{
-    CONTACTS, KINETIC_ENERGY, TIME, WALL_CONTACTS, WALL_STRESS, broken_name,
+use crate::draw::plot::{
+    Abscissa, Axis, PLOT_KINDS, PlotKind, StageBand, abscissa_of, extend_stage_bands, stage_colour,
 };
 use crate::protocol::Stage;
-use crate::sim::BreakMode;
-
-/// Which history columns a plot draws.
-#[derive(Clone, Copy, Debug)]
-enum Columns {
-    /// These columns, each with its legend label.
-    Named(&'static [(&'static str, &'static str)]),
-    /// Every column named `wall_<name>_<suffix>`, labelled with the wall's name.
-    OfEachWall(&'static str),
-    /// The broken-bond column of each failure mode, labelled with the mode's name.
-    OfEachMode,
-}
-
-/// A plot the panel offers.
-#[derive(Clone, Copy, Debug)]
-struct PlotKind {
-    /// Title, with the unit of the values shown.
-    title: &'static str,
-    /// What it draws.
-    columns: Columns,
-    /// Factor from the history's values to the values shown (e.g. 100 for %).
-    scale: f64,
-    /// Shown in a new panel.
-    shown_by_default: bool,
-}
 
 /// Space between a stage's label and its band's edges, points.
 const STAGE_LABEL_PADDING: f32 = 4.0;
-
-/// The plots the panel offers, in order.
-const PLOT_KINDS: [PlotKind; 8] = [
-    PlotKind {
-        title: "sin φ",
-        columns: Columns::Named(&[
-            (SIN_PHI, "contacts"),
-            (WALL_SIN_PHI, "walls"),
-            (SIN_PHI_SFF, "stress–force–fabric"),
-        ]),
-        scale: 1.0,
-        shown_by_default: true,
-    },
-    PlotKind {
-        title: "ε_v (%)",
-        columns: Columns::Named(&[(VOLUMETRIC_STRAIN, "ε_v")]),
-        scale: 100.0,
-        shown_by_default: true,
-    },
-    PlotKind {
-        title: "coordination",
-        columns: Columns::Named(&[
-            (COORDINATION, "Z"),
-            (COORDINATION_NONRATTLER, "Z without rattlers"),
-        ]),
-        scale: 1.0,
-        shown_by_default: false,
-    },
-    PlotKind {
-        title: "anisotropy",
-        columns: Columns::Named(&[(A, "a"), (A_N, "a_n"), (A_T, "a_t")]),
-        scale: 1.0,
-        shown_by_default: false,
-    },
-    PlotKind {
-        title: "broken bonds",
-        columns: Columns::OfEachMode,
-        scale: 1.0,
-        shown_by_default: false,
-    },
-    PlotKind {
-        title: "kinetic energy (J)",
-        columns: Columns::Named(&[(KINETIC_ENERGY, "E_k")]),
-        scale: 1.0,
-        shown_by_default: true,
-    },
-    PlotKind {
-        title: "contacts",
-        columns: Columns::Named(&[(CONTACTS, "between bodies"), (WALL_CONTACTS, "walls")]),
-        scale: 1.0,
-        shown_by_default: false,
-    },
-    PlotKind {
-        title: "wall stress (MPa)",
-        columns: Columns::OfEachWall(WALL_STRESS),
-        scale: 1e-6,
-        shown_by_default: false,
-    },
-];
-
-/// The quantity along the horizontal axis.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Abscissa {
-    /// Axial strain ε_a, % (0 before shear), when the history has it.
-    AxialStrain,
-    /// Time, s.
-    Time,
-}
-
-impl Abscissa {
-    /// The axis label.
-    fn label(self) -> &'static str {
-        match self {
-            Self::AxialStrain => "ε_a (%)",
-            Self::Time => "t (s)",
-        }
-    }
-
-    /// The history column and the factor to the values shown.
-    fn column(self) -> (&'static str, f64) {
-        match self {
-            Self::AxialStrain => (AXIAL_STRAIN, 100.0),
-            Self::Time => (TIME, 1.0),
-        }
-    }
-}
-
-/// The shaded range of one stage of a biaxial test along the horizontal axis.
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct StageBand {
-    stage: Stage,
-    start: f64,
-    end: f64,
-}
 
 /// The points of one plot's lines, built from the first `rows` history rows.
 #[derive(Clone, Debug, Default)]
@@ -202,7 +80,7 @@ impl Default for PlotPanel {
     fn default() -> Self {
         Self {
             shown: PLOT_KINDS.map(|kind| kind.shown_by_default),
-            abscissa: Abscissa::AxialStrain,
+            abscissa: Abscissa::default(),
             cache: None,
             gradation_shown: false,
             gradation: GradationPlot::default(),
@@ -210,56 +88,8 @@ impl Default for PlotPanel {
     }
 }
 
-/// Where `name` is among `history`'s columns.
-fn column_index(history: &History, name: &str) -> Option<usize> {
-    history.position(name)
-}
-
-impl Columns {
-    /// The history columns this draws that exist: index and legend label.
-    fn find(self, history: &History) -> Vec<(usize, String)> {
-        match self {
-            Self::Named(columns) => columns
-                .iter()
-                .filter_map(|&(name, label)| Some((column_index(history, name)?, label.to_owned())))
-                .collect(),
-            Self::OfEachWall(suffix) => history
-                .columns()
-                .iter()
-                .enumerate()
-                .filter_map(|(index, column)| {
-                    let wall = column.name.strip_prefix("wall_")?.strip_suffix(suffix)?;
-                    Some((index, wall.strip_suffix('_')?.to_owned()))
-                })
-                .collect(),
-            Self::OfEachMode => BreakMode::ALL
-                .iter()
-                .filter_map(|&mode| {
-                    Some((
-                        column_index(history, &broken_name(mode))?,
-                        mode.name().to_owned(),
-                    ))
-                })
-                .collect(),
-        }
-    }
-}
-
-/// The horizontal axis used for `history` when `preferred` is chosen: the preferred one if
-/// the history has its column, else time; `None` when it has neither.
-fn abscissa_of(history: &History, preferred: Abscissa) -> Option<(Abscissa, usize)> {
-    [preferred, Abscissa::Time]
-        .into_iter()
-        .find_map(|abscissa| Some((abscissa, column_index(history, abscissa.column().0)?)))
-}
-
 /// Appends to `series` the points of the history rows it has not seen.
-fn extend_series(
-    series: &mut PlotSeries,
-    kind: &PlotKind,
-    history: &History,
-    (x, x_scale): (usize, f64),
-) {
+fn extend_series(series: &mut PlotSeries, kind: &PlotKind, history: &History, x: Axis) {
     let columns = kind.columns.find(history);
     if series.lines.len() != columns.len() {
         series.rows = 0;
@@ -268,43 +98,24 @@ fn extend_series(
             .map(|(_, label)| (label.clone(), Vec::new()))
             .collect();
     }
-    let rows = &history.rows()[series.rows.min(history.rows().len())..];
     for ((column, _), (_, points)) in columns.iter().zip(&mut series.lines) {
-        points.extend(rows.iter().filter_map(|row| {
-            let point = PlotPoint::new(row.get(x)? * x_scale, row.get(*column)? * kind.scale);
-            (point.x.is_finite() && point.y.is_finite()).then_some(point)
-        }));
+        points.extend(
+            kind.points(history, *column, x, series.rows)
+                .map(PlotPoint::from),
+        );
     }
     series.rows = history.rows().len();
 }
 
 /// Folds the stages of the history rows from `cache.stage_rows` on into its bands.
-fn extend_stages(cache: &mut SeriesCache, history: &History, (x, x_scale): (usize, f64)) {
-    for (index, row) in history.rows().iter().enumerate().skip(cache.stage_rows) {
-        let (Some(stage), Some(&value)) = (history.stage(index), row.get(x)) else {
-            continue;
-        };
-        let value = value * x_scale;
-        match cache.stages.last_mut() {
-            Some(band) if band.stage == stage => band.end = value,
-            _ => cache.stages.push(StageBand {
-                stage,
-                start: value,
-                end: value,
-            }),
-        }
-    }
+fn extend_stages(cache: &mut SeriesCache, history: &History, x: Axis) {
+    extend_stage_bands(&mut cache.stages, history, x, cache.stage_rows);
     cache.stage_rows = history.rows().len();
 }
 
-/// The colour of a stage's band.
-fn stage_colour(stage: Stage) -> egui::Color32 {
-    match stage {
-        Stage::Compaction => egui::Color32::from_rgb(110, 110, 200),
-        Stage::Confinement => egui::Color32::from_rgb(110, 200, 110),
-        Stage::Shear => egui::Color32::from_rgb(200, 150, 80),
-        Stage::Done => egui::Color32::from_rgb(150, 150, 150),
-    }
+/// The colour of a stage's band on screen.
+fn band_colour(stage: Stage) -> egui::Color32 {
+    colour32(stage_colour(stage))
 }
 
 /// Writes each stage's name at the top left of its band, where the band is wide enough on
@@ -342,7 +153,7 @@ impl Panel for PlotPanel {
         self.cache.as_ref().map(|cache| cache.stage_rows as u64)
     }
 
-    fn show(&mut self, ui: &mut egui::Ui, view: &View<'_>, _commands: &mut Vec<Command>) {
+    fn show(&mut self, ui: &mut egui::Ui, view: &View<'_>, commands: &mut Vec<Command>) {
         let history = &view.simulation.history;
         let offered: Vec<bool> = PLOT_KINDS
             .iter()
@@ -361,20 +172,24 @@ impl Panel for PlotPanel {
                 ui.checkbox(&mut self.gradation_shown, gradation_plot::TITLE);
             }
             ui.separator();
-            if column_index(history, Abscissa::AxialStrain.column().0).is_some() {
+            if history.position(Abscissa::AxialStrain.column().0).is_some() {
                 ui.label("x:");
                 for abscissa in [Abscissa::AxialStrain, Abscissa::Time] {
-                    ui.selectable_value(&mut self.abscissa, abscissa, abscissa.label())
+                    let chosen = ui
+                        .selectable_value(&mut self.abscissa, abscissa, abscissa.label())
                         .on_hover_text(
                             "ε_a is 0 until shear starts: the stages before it are seen \
                              against time",
                         );
+                    if chosen.changed() {
+                        commands.push(Command::SetPlotAbscissa(self.abscissa));
+                    }
                 }
             }
             if history.stage(0).is_some() {
                 ui.separator();
                 for stage in [Stage::Compaction, Stage::Confinement, Stage::Shear] {
-                    ui.colored_label(stage_colour(stage), stage.name());
+                    ui.colored_label(band_colour(stage), stage.name());
                 }
             }
         });
@@ -390,7 +205,6 @@ impl Panel for PlotPanel {
             ui.label("choose a plot above");
             return;
         }
-        let x = (x, abscissa.column().1);
         let link = ui.make_persistent_id("plots x");
         let gradation = &mut self.gradation;
         let cache = Self::series(&mut self.cache, view, abscissa, x, &visible);
@@ -415,8 +229,8 @@ impl Panel for PlotPanel {
                             // below.
                             plot.span(
                                 Span::new("", band.start..=band.end)
-                                    .fill(stage_colour(band.stage).gamma_multiply(0.12))
-                                    .border(egui::Stroke::new(1.0, stage_colour(band.stage))),
+                                    .fill(band_colour(band.stage).gamma_multiply(0.12))
+                                    .border(egui::Stroke::new(1.0, band_colour(band.stage))),
                             );
                         }
                         for (label, points) in series.map_or(&[][..], |s| &s.lines) {
@@ -437,7 +251,7 @@ impl PlotPanel {
         kept: &'a mut Option<SeriesCache>,
         view: &View<'_>,
         abscissa: Abscissa,
-        x: (usize, f64),
+        x: Axis,
         visible: &[usize],
     ) -> &'a SeriesCache {
         let history = &view.simulation.history;
@@ -473,9 +287,9 @@ impl PlotPanel {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::analysis::biaxial;
+    use crate::analysis::biaxial::{self, AXIAL_STRAIN};
     use crate::analysis::column::{ColumnInfo, infos};
-    use crate::analysis::record::STEP;
+    use crate::analysis::record::{KINETIC_ENERGY, STEP, TIME};
     use crate::app::panel::testing;
     use crate::app::session::Session;
     use crate::simulation::Simulation;

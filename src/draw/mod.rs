@@ -15,6 +15,7 @@
 //!   and the selected body's cluster outlined.
 
 pub mod colour;
+pub mod plot;
 pub mod rose;
 
 use glam::DVec2;

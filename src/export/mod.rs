@@ -2,7 +2,7 @@
 //!
 //! - [`csv`]: the history, the bond failures and the contacts dumps;
 //! - [`summary`]: the JSON summary of a run (`summary.json`);
-//! - [`svg`]: SVG line plots (feature `cli`);
+//! - [`svg`]: SVG line plots (features `cli` and `gui`);
 //! - [`checkpoint`]: a simulation's whole state, to resume bit for bit (`--save`, `--resume`);
 //! - [`frame`]: a frame of the draw list as SVG, and as PNG (feature `export-image`, through
 //!   [`raster`]); [`svg_doc`] is the SVG writer both use;
@@ -19,7 +19,7 @@ pub mod frame;
 pub mod raster;
 pub mod roses;
 pub mod summary;
-#[cfg(feature = "cli")]
+#[cfg(any(feature = "cli", feature = "gui"))]
 pub mod svg;
 pub mod svg_doc;
 pub mod vtk;

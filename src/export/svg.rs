@@ -1,16 +1,39 @@
-//! SVG line plots (with plotters; feature `cli`): the plots of `crumble compare-paper`.
+//! SVG line plots (with plotters; features `cli` and `gui`): the plots of `crumble
+//! compare-paper`, `run --plots` and the sweeps, and the history plots of the viewer's Export
+//! menu ([`history_plots`], the plot panel's plots of [`crate::draw::plot`]).
 
 use std::path::Path;
 
 use plotters::prelude::*;
 
+use crate::analysis::History;
+use crate::draw::plot::{
+    Abscissa, PLOT_KINDS, StageBand, abscissa_of, extend_stage_bands, stage_colour,
+};
+
+/// The width of a character of a stage's name, pixels (at most, for the 12-pixel font).
+const STAGE_LABEL_CHAR_PX: i32 = 7;
+
 /// One line of a plot: its legend label and its points (x, y).
 pub type Series = (String, Vec<(f64, f64)>);
 
-/// Writes an SVG line plot of `series` to `path`, 720 × 440 pixels: x from 0 to the largest x,
-/// y over the values' range with 5 % padding, one colour a line, a legend.
+/// Writes an SVG line plot of `series` to `path` ([`line_plot_svg`] with no stages).
 pub fn line_plot(path: &Path, title: &str, x_label: &str, series: &[Series]) -> Result<(), String> {
-    let error = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
+    let svg = line_plot_svg(title, x_label, series, &[])
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    std::fs::write(path, svg).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// An SVG line plot of `series`, 720 × 440 pixels: x from 0 to the largest x, y over the
+/// values' range with 5 % padding, one colour a line, a legend, and each band of `stages`
+/// shaded in its stage's colour and named at its top left where it is wide enough.
+pub fn line_plot_svg(
+    title: &str,
+    x_label: &str,
+    series: &[Series],
+    stages: &[StageBand],
+) -> Result<String, String> {
+    let error = |e: &dyn std::fmt::Display| format!("{title}: {e}");
     let points = series.iter().flat_map(|(_, s)| s.iter());
     let (x_max, mut y_min, mut y_max) = points.fold(
         (0.0_f64, f64::INFINITY, f64::NEG_INFINITY),
@@ -20,37 +43,92 @@ pub fn line_plot(path: &Path, title: &str, x_label: &str, series: &[Series]) -> 
         (y_min, y_max) = (0.0, 1.0);
     }
     let pad = 0.05 * (y_max - y_min).max(1e-9);
-    let root = SVGBackend::new(path, (720, 440)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| error(&e))?;
-    let mut chart = framed(&root, title)
-        .build_cartesian_2d(0.0..x_max.max(1e-6), (y_min - pad)..(y_max + pad))
-        .map_err(|e| error(&e))?;
-    chart
-        .configure_mesh()
-        .x_desc(x_label)
-        .draw()
-        .map_err(|e| error(&e))?;
-    let colours = [RED, BLUE, MAGENTA, CYAN];
-    for (k, (label, data)) in series.iter().enumerate() {
-        let colour = colours[k % colours.len()];
+    let (y_low, y_high) = (y_min - pad, y_max + pad);
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (720, 440)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| error(&e))?;
+        let mut chart = framed(&root, title)
+            .build_cartesian_2d(0.0..x_max.max(1e-6), y_low..y_high)
+            .map_err(|e| error(&e))?;
         chart
-            .draw_series(LineSeries::new(
-                data.iter().copied(),
-                colour.stroke_width(2),
-            ))
-            .map_err(|e| error(&e))?
-            .label(label.as_str())
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(2))
-            });
+            .configure_mesh()
+            .x_desc(x_label)
+            .draw()
+            .map_err(|e| error(&e))?;
+        for band in stages {
+            let colour = stage_colour(band.stage);
+            let colour = RGBColor(colour.r, colour.g, colour.b);
+            let corners = [(band.start, y_low), (band.end, y_high)];
+            chart
+                .draw_series([Rectangle::new(corners, colour.mix(0.15).filled())])
+                .map_err(|e| error(&e))?;
+            // Named where the band is wide enough for its name, as in the viewer.
+            let name = band.stage.name();
+            let width = chart.backend_coord(&corners[1]).0 - chart.backend_coord(&corners[0]).0;
+            if width >= STAGE_LABEL_CHAR_PX * name.chars().count() as i32 + 8 {
+                let font = ("sans-serif", 12).into_font().color(&colour);
+                chart
+                    .draw_series([
+                        EmptyElement::at((band.start, y_high)) + Text::new(name, (4, 4), font)
+                    ])
+                    .map_err(|e| error(&e))?;
+            }
+        }
+        let colours = [RED, BLUE, MAGENTA, CYAN];
+        for (k, (label, data)) in series.iter().enumerate() {
+            let colour = colours[k % colours.len()];
+            chart
+                .draw_series(LineSeries::new(
+                    data.iter().copied(),
+                    colour.stroke_width(2),
+                ))
+                .map_err(|e| error(&e))?
+                .label(label.as_str())
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(2))
+                });
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()
+            .map_err(|e| error(&e))?;
+        root.present().map_err(|e| error(&e))?;
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()
-        .map_err(|e| error(&e))?;
-    root.present().map_err(|e| error(&e))
+    Ok(svg)
+}
+
+/// The plot panel's plots of `history` that it has columns for, against `preferred` (time
+/// when the history has no such column), with the biaxial test's stages shaded: each plot's
+/// id ([`crate::draw::plot::PlotKind::id`]) and SVG. None when the history has no time column.
+pub fn history_plots(
+    history: &History,
+    preferred: Abscissa,
+) -> Result<Vec<(&'static str, String)>, String> {
+    let Some((abscissa, axis)) = abscissa_of(history, preferred) else {
+        return Ok(Vec::new());
+    };
+    let mut stages = Vec::new();
+    extend_stage_bands(&mut stages, history, axis, 0);
+    PLOT_KINDS
+        .iter()
+        .filter_map(|kind| {
+            let lines = kind.lines(history, axis);
+            if lines.is_empty() {
+                return None;
+            }
+            let series: Vec<Series> = lines
+                .into_iter()
+                .map(|(label, points)| (label, points.into_iter().map(|[x, y]| (x, y)).collect()))
+                .collect();
+            Some(
+                line_plot_svg(kind.title, abscissa.label(), &series, &stages)
+                    .map(|svg| (kind.id, svg)),
+            )
+        })
+        .collect()
 }
 
 /// One labelled point of a scatter plot: (label, x, y).
