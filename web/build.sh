@@ -24,7 +24,7 @@ fi
 
 # CARGO_TARGET_DIR or a config file may move the target directory; cargo knows where it is.
 target_dir=$(cargo metadata --format-version 1 --no-deps | sed -n 's/.*"target_directory":"\([^"]*\)".*/\1/p')
-# The viewer without the command line (feature `cli`: clap, indicatif, plotters) nor threads;
+# The viewer without the command line (feature `cli`: clap, indicatif) nor threads;
 # no debug line tables (the native release profile keeps them for perf): a smaller module.
 CARGO_PROFILE_RELEASE_DEBUG=false \
   cargo build --lib --release --no-default-features --features gui --target wasm32-unknown-unknown
