@@ -613,6 +613,14 @@ fn scratch_folder(name: &str) -> std::path::PathBuf {
     folder
 }
 
+/// Opens the Export menu and clicks its item `label`.
+fn export(harness: &mut Harness<'_, CrumbleApp>, label: &str) {
+    harness.get_by_label("Export").click();
+    harness.run_steps(2);
+    harness.get_by_label(label).click();
+    harness.run_steps(2);
+}
+
 /// The Export menu's "Frame as PNG" writes `frame-<step>.png` of the state on screen into the
 /// chosen folder, at the chosen size, and it decodes as a PNG of that size.
 #[test]
@@ -622,10 +630,7 @@ fn the_export_menu_writes_a_png_that_decodes() {
     harness.state_mut().exports.folder = folder.display().to_string();
     harness.state_mut().exports.size = (320, 240);
     step_many(&mut harness, 20);
-    harness.get_by_label("Export").click();
-    harness.run_steps(2);
-    harness.get_by_label("Frame as PNG").click();
-    harness.run_steps(2);
+    export(&mut harness, "Frame as PNG");
     let path = folder.join("frame-20.png");
     let png = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     let pixmap = resvg::tiny_skia::Pixmap::decode_png(&png).expect("a PNG");
@@ -648,10 +653,7 @@ fn exported_roses_have_the_rose_panels_bin_count() {
         .get_by_role_and_label(Role::Slider, "bins")
         .set_value_accesskit(36.0);
     harness.run_steps(2);
-    harness.get_by_label("Export").click();
-    harness.run_steps(2);
-    harness.get_by_label("Roses (SVG and PNG)").click();
-    harness.run_steps(2);
+    export(&mut harness, "Roses (SVG and PNG)");
     let path = folder.join("roses-400.svg");
     let svg = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     let simulation = harness.state().simulation();
@@ -684,10 +686,7 @@ fn exported_plots_are_against_the_plot_panels_axis() {
     harness.run_steps(2);
     harness.get_by_label("t (s)").click();
     harness.run_steps(2);
-    harness.get_by_label("Export").click();
-    harness.run_steps(2);
-    harness.get_by_label("Plots (SVG)").click();
-    harness.run_steps(2);
+    export(&mut harness, "Plots (SVG)");
     let expected =
         svg::history_plots(&harness.state().simulation().history, Abscissa::Time).unwrap();
     assert!(expected.len() >= 5, "{} plots", expected.len());

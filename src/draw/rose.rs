@@ -21,27 +21,27 @@ use crate::analysis::fabric::{Fabric, Rose};
 pub const DEFAULT_BINS: usize = 18;
 
 /// Normal petals.
-pub const NORMAL_FILL: Rgba = Rgba::rgb(70, 130, 200);
+const NORMAL_FILL: Rgba = Rgba::rgb(70, 130, 200);
 /// Normal force petals.
-pub const NORMAL_FORCE_FILL: Rgba = Rgba::rgb(210, 120, 50);
+const NORMAL_FORCE_FILL: Rgba = Rgba::rgb(210, 120, 50);
 /// Tangential force petals where the mean f_t is positive (along t = (−n_y, n_x), that is
 /// counter-clockwise on particle j).
-pub const POSITIVE_SHEAR_FILL: Rgba = Rgba::rgb(60, 170, 90);
+const POSITIVE_SHEAR_FILL: Rgba = Rgba::rgb(60, 170, 90);
 /// Tangential force petals where the mean f_t is negative (clockwise on particle j).
-pub const NEGATIVE_SHEAR_FILL: Rgba = Rgba::rgb(170, 80, 170);
+const NEGATIVE_SHEAR_FILL: Rgba = Rgba::rgb(170, 80, 170);
 
 /// Arc segments per radian of a petal's or the fit's outline.
 const SEGMENTS_PER_RADIAN: f64 = 12.0;
 
 /// One bin of a diagram: its direction, its length in the diagram's units and its colour.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Petal {
+struct Petal {
     /// Bin centre, rad in [0, π).
-    pub theta: f64,
+    theta: f64,
     /// Length (≥ 0).
-    pub length: f64,
+    length: f64,
     /// Fill colour.
-    pub fill: Rgba,
+    fill: Rgba,
 }
 
 /// A line of figures beside a diagram, in its colour if it has one (else the text colour).
@@ -119,7 +119,7 @@ pub const KEY: &str = "petals: the bins · curve: the fitted second harmonic · 
                        direction (for f_t, θ_t, where the fit changes sign)";
 
 /// The colour of a tangential force petal: by the sign of the bin's mean f_t.
-pub fn shear_fill(mean_ft: f64) -> Rgba {
+fn shear_fill(mean_ft: f64) -> Rgba {
     if mean_ft >= 0.0 {
         POSITIVE_SHEAR_FILL
     } else {
@@ -130,13 +130,13 @@ pub fn shear_fill(mean_ft: f64) -> Rgba {
 /// A diagram of one rose: its petals, fitted curve and major direction.
 pub struct RoseDiagram<'a> {
     /// The petals, one per bin.
-    pub petals: Vec<Petal>,
+    petals: Vec<Petal>,
     /// Half the angular width of a petal, rad.
-    pub half_width: f64,
+    half_width: f64,
     /// The fitted curve's radius at θ in the petals' units (≥ 0), π-periodic.
-    pub fit: Box<dyn Fn(f64) -> f64 + 'a>,
+    fit: Box<dyn Fn(f64) -> f64 + 'a>,
     /// The major direction, rad.
-    pub major: f64,
+    major: f64,
 }
 
 impl RoseKind {
@@ -156,7 +156,7 @@ impl RoseKind {
 impl RoseDiagram<'_> {
     /// The largest radius of the petals and the fitted curve (0 when all are 0 or not
     /// finite), which the diagram's outer circle stands for.
-    pub fn extent(&self) -> f64 {
+    fn extent(&self) -> f64 {
         let petals = self.petals.iter().map(|p| p.length);
         let fit = (0..180).map(|k| (self.fit)(k as f64 * PI / 180.0));
         petals
@@ -209,7 +209,7 @@ impl RoseDiagram<'_> {
 
 /// The petals of `values` (one per bin of `rose`): lengths |value|, coloured by `fill` of the
 /// value.
-pub fn petals(rose: &Rose, values: &[f64], fill: impl Fn(f64) -> Rgba) -> Vec<Petal> {
+fn petals(rose: &Rose, values: &[f64], fill: impl Fn(f64) -> Rgba) -> Vec<Petal> {
     rose.bin_centres
         .iter()
         .zip(values)
@@ -223,7 +223,7 @@ pub fn petals(rose: &Rose, values: &[f64], fill: impl Fn(f64) -> Rgba) -> Vec<Pe
 
 /// The outline of a petal: the circular sector at the origin of radius `length` from
 /// θ − half_width to θ + half_width, y up.
-pub fn petal_outline(theta: f64, half_width: f64, length: f64) -> Vec<DVec2> {
+fn petal_outline(theta: f64, half_width: f64, length: f64) -> Vec<DVec2> {
     let segments = ((2.0 * half_width * SEGMENTS_PER_RADIAN).ceil() as usize).max(2);
     std::iter::once(DVec2::ZERO)
         .chain((0..=segments).map(|k| {
