@@ -165,7 +165,10 @@ impl Export {
             Self::Plots => {
                 let plots = svg::history_plots(&simulation.history, settings.plot_abscissa)?;
                 if plots.is_empty() {
-                    return Err("no plots: the history has no time column yet".to_owned());
+                    return Err(
+                        "no plots: the history has no time column or none of the plots' columns"
+                            .to_owned(),
+                    );
                 }
                 Ok(plots
                     .into_iter()
