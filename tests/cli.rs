@@ -758,7 +758,7 @@ fn snapshot_writes_a_png_or_an_svg_of_the_asked_step() {
 }
 
 #[test]
-fn run_plots_writes_one_svg_per_history_column() {
+fn run_plots_writes_one_svg_per_history_column_and_the_plot_panels_plots() {
     let dir = scratch("run-plots");
     let out = crumble(&[
         "run",
@@ -779,6 +779,17 @@ fn run_plots_writes_one_svg_per_history_column() {
         .filter(|c| !["step", "time", "stage"].contains(c))
         .map(|c| format!("{c}.svg"))
         .collect();
+    // The Plots panel's plots a biaxial history has columns for: all but the contact count
+    // and the wall stresses, which only the other scenes record.
+    let panel = [
+        "sin-phi",
+        "volumetric-strain",
+        "coordination",
+        "anisotropy",
+        "broken-bonds",
+        "kinetic-energy",
+    ];
+    expected.extend(panel.iter().map(|id| format!("plot-{id}.svg")));
     expected.sort();
     let mut written: Vec<String> = std::fs::read_dir(dir.join("plots"))
         .unwrap()
@@ -786,8 +797,19 @@ fn run_plots_writes_one_svg_per_history_column() {
         .collect();
     written.sort();
     assert_eq!(written, expected);
-    let plot = std::fs::read_to_string(dir.join("plots").join(&written[0])).unwrap();
-    assert!(plot.contains("<svg") && plot.contains("step"), "{plot}");
+    let read = |name: &str| std::fs::read_to_string(dir.join("plots").join(name)).unwrap();
+    let column = read(written.iter().find(|n| !n.starts_with("plot-")).unwrap());
+    assert!(
+        column.contains("<svg") && column.contains("step"),
+        "{column}"
+    );
+    // The panel's plots are against the axial strain, as a new panel shows them, but 300
+    // steps are all in compaction, where ε_a stays 0: against time, then, with the legend of
+    // their three sin φ and the stage band named.
+    let sin_phi = read("plot-sin-phi.svg");
+    for text in ["t (s)", "walls", "contacts", "compaction"] {
+        assert!(sin_phi.contains(text), "{text} missing in {sin_phi}");
+    }
 }
 
 /// The report of `crumble bench scale --sizes SIZES --body-steps BODY_STEPS`, written in a

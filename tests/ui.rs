@@ -675,26 +675,33 @@ fn exported_roses_have_the_rose_panels_bin_count() {
 
 /// The Export menu's "Plots (SVG)" writes the plot panel's plots of the history on screen
 /// against the panel's horizontal axis: with the panel open and "t (s)" chosen, the files of
-/// every plot the history has columns for, each the SVG of that plot against time.
+/// every plot the history has columns for, each the SVG of that plot against time. At step
+/// 5400 the default scene is in shear (from step 5200), so against ε_a they would differ.
 #[test]
 fn exported_plots_are_against_the_plot_panels_axis() {
+    const STEP: u64 = 5400;
     let folder = scratch_folder("plots");
     let mut harness = viewer();
     harness.state_mut().exports.folder = folder.display().to_string();
-    step_many(&mut harness, 400);
+    step_many(&mut harness, STEP);
     harness.get_by_label("Plots").click();
     harness.run_steps(2);
     harness.get_by_label("t (s)").click();
     harness.run_steps(2);
     export(&mut harness, "Plots (SVG)");
-    let expected =
-        svg::history_plots(&harness.state().simulation().history, Abscissa::Time).unwrap();
+    let history = &harness.state().simulation().history;
+    let expected = svg::history_plots(history, Abscissa::Time).unwrap();
+    let against_strain = svg::history_plots(history, Abscissa::AxialStrain).unwrap();
     assert!(expected.len() >= 5, "{} plots", expected.len());
-    for (id, svg) in expected {
-        let path = folder.join(format!("plot-{id}-400.svg"));
+    for ((id, svg), (_, other)) in expected.into_iter().zip(against_strain) {
+        let path = folder.join(format!("plot-{id}-{STEP}.svg"));
         let written =
             std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         assert!(written == svg, "{id}: not the plot against time");
+        assert!(
+            other != svg,
+            "{id}: the test needs plots against ε_a to differ"
+        );
     }
     std::fs::remove_dir_all(&folder).unwrap();
 }

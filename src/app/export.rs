@@ -7,7 +7,7 @@
 //! (desktop only) writes a frame every K steps of a running simulation, on the thread that
 //! steps it, so that no K-th step is missed however fast the run goes.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use super::command::Command;
 use crate::analysis::fabric::rose;
@@ -17,6 +17,7 @@ use crate::draw::rose::DEFAULT_BINS;
 use crate::draw::{DrawList, Layers};
 use crate::export::frame::{self, FrameOptions};
 use crate::export::roses::{self, RoseCaption};
+use crate::export::{create_folder, write_file};
 use crate::export::{csv, svg, vtk};
 use crate::simulation::Simulation;
 
@@ -213,11 +214,11 @@ impl ExportFile {
 /// what went wrong, naming the file.
 #[cfg(not(target_arch = "wasm32"))]
 pub fn deliver(files: &[ExportFile], settings: &ExportSettings) -> Result<String, String> {
-    let folder = create_folder(&settings.folder)?;
+    let folder = export_folder(&settings.folder)?;
     let mut written = Vec::with_capacity(files.len());
     for file in files {
         let path = folder.join(&file.name);
-        write_bytes(&path, &file.bytes)?;
+        write_file(&path, &file.bytes)?;
         written.push(path.display().to_string());
     }
     Ok(format!("wrote {}", written.join(", ")))
@@ -261,20 +262,15 @@ fn frame_bytes(
     Ok(frame::to_svg(&list, layers, &options).into_bytes())
 }
 
-/// Creates `folder` if it is missing, the error naming it.
-fn create_folder(folder: &str) -> Result<PathBuf, String> {
+/// The export folder `folder` (surrounding blanks dropped), created if missing; the error
+/// names it.
+fn export_folder(folder: &str) -> Result<PathBuf, String> {
     let path = PathBuf::from(folder.trim());
     if path.as_os_str().is_empty() {
         return Err("choose a folder to export into".to_owned());
     }
-    std::fs::create_dir_all(&path)
-        .map_err(|e| format!("{}: cannot create the folder: {e}", path.display()))?;
+    create_folder(&path)?;
     Ok(path)
-}
-
-/// Writes `bytes` to `path`, the error naming it.
-fn write_bytes(path: &Path, bytes: &[u8]) -> Result<(), String> {
-    std::fs::write(path, bytes).map_err(|e| format!("{}: cannot write: {e}", path.display()))
 }
 
 /// A run being recorded: a frame (`frame-<step>.png`, or `.svg` without PNG support) every
@@ -294,7 +290,7 @@ impl Recording {
     /// `layers`.
     pub fn start(settings: &ExportSettings, origin: &str, layers: Layers) -> Result<Self, String> {
         Ok(Self {
-            folder: create_folder(&settings.folder)?,
+            folder: export_folder(&settings.folder)?,
             settings: ExportSettings {
                 record_every: settings.record_every.max(1),
                 ..settings.clone()
@@ -319,7 +315,7 @@ impl Recording {
             simulation,
             &self.layers,
         )?;
-        write_bytes(&self.folder.join(name), &bytes)?;
+        write_file(&self.folder.join(name), &bytes)?;
         self.written += 1;
         Ok(())
     }

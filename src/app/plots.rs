@@ -178,8 +178,8 @@ impl Panel for PlotPanel {
                     let chosen = ui
                         .selectable_value(&mut self.abscissa, abscissa, abscissa.label())
                         .on_hover_text(
-                            "ε_a is 0 until shear starts: the stages before it are seen \
-                             against time",
+                            "ε_a is 0 until shear starts: until then the plots are against \
+                             time",
                         );
                     if chosen.changed() {
                         commands.push(Command::SetPlotAbscissa(self.abscissa));
@@ -388,6 +388,23 @@ mod tests {
         let rebuilt = points(&panel, "sin φ", "contacts");
         assert_eq!(rebuilt.len(), 5);
         assert_eq!(rebuilt[4], PlotPoint::new(4.0, 0.5));
+    }
+
+    #[test]
+    fn plots_against_a_strain_that_has_not_moved_are_against_time() {
+        // ε_a stays 0 until shear starts: against it, every point would be at x = 0.
+        let mut simulation = simulation_of("paper-b-small");
+        simulation.history = biaxial_history(1, 0.25);
+        let mut panel = PlotPanel::default();
+        assert_eq!(panel.abscissa, Abscissa::AxialStrain);
+        draw(&mut panel, &simulation);
+        let used = |panel: &PlotPanel| panel.cache.as_ref().unwrap().key.abscissa;
+        assert_eq!(used(&panel), Abscissa::Time);
+        // Once ε_a has moved, the plots are against it.
+        let row = biaxial_row(&simulation.history, 1, 0.5);
+        simulation.history.push(row, Some(Stage::Shear));
+        draw(&mut panel, &simulation);
+        assert_eq!(used(&panel), Abscissa::AxialStrain);
     }
 
     #[test]

@@ -129,7 +129,9 @@ pub enum Command {
         /// How frames are drawn.
         #[command(flatten)]
         frame: FrameArgs,
-        /// Also plot each history column against the step into DIR/plots/<column>.svg.
+        /// Also plot each history column against the step into DIR/plots/<column>.svg, and
+        /// the viewer's Plots panel's plots (against ε_a, stages shaded) into
+        /// DIR/plots/plot-<id>.svg.
         #[arg(long)]
         plots: bool,
     },

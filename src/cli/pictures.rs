@@ -3,19 +3,20 @@
 //! `--roses-every`, `--vtk-every`) with the frame's options (`--frame-size`, `--layers`), and
 //! the history's plots (`--plots`).
 
-use std::fs;
 use std::path::{Path, PathBuf};
 
 use crate::analysis::fabric::rose;
 use crate::analysis::history::{History, STAGE};
 use crate::analysis::record;
 use crate::analysis::stress::contact_records;
+use crate::draw::plot::Abscissa;
 use crate::draw::rose::DEFAULT_BINS;
 use crate::draw::{DrawList, Layers};
 use crate::export::frame::{self, FrameOptions};
 use crate::export::roses::{self, RoseCaption};
-use crate::export::svg::{Series, line_plot};
+use crate::export::svg::{Series, history_plots, line_plot};
 use crate::export::vtk::VtkSeries;
+use crate::export::{create_folder, write_file};
 use crate::simulation::Simulation;
 
 /// The names `--layers` accepts, with the layer each turns on.
@@ -128,7 +129,7 @@ pub fn write_frame(
             ));
         }
     };
-    fs::write(path, bytes).map_err(|e| format!("{}: cannot write: {e}", path.display()))
+    write_file(path, bytes)
 }
 
 /// The lower-case extension of `path`, if any.
@@ -149,11 +150,8 @@ pub fn write_roses(folder: &Path, simulation: &Simulation) -> Result<(), String>
     };
     let stem = folder.join(format!("roses-{}", world.step_count()));
     let svg = stem.with_extension("svg");
-    fs::write(&svg, roses::to_svg(&rose, &caption))
-        .map_err(|e| format!("{}: cannot write: {e}", svg.display()))?;
-    let png = stem.with_extension("png");
-    fs::write(&png, roses::to_png(&rose, &caption)?)
-        .map_err(|e| format!("{}: cannot write: {e}", png.display()))
+    write_file(&svg, roses::to_svg(&rose, &caption))?;
+    write_file(&stem.with_extension("png"), roses::to_png(&rose, &caption)?)
 }
 
 /// What `crumble run` writes every K steps.
@@ -177,12 +175,6 @@ pub struct PeriodicOutputs {
     scene: String,
     vtk: Option<VtkSeries>,
     frames: Vec<PathBuf>,
-}
-
-/// Creates `folder`, the error naming it.
-fn create_folder(folder: &Path) -> Result<(), String> {
-    fs::create_dir_all(folder)
-        .map_err(|e| format!("{}: cannot create the folder: {e}", folder.display()))
 }
 
 impl PeriodicOutputs {
@@ -286,7 +278,10 @@ pub fn snapshot(
 }
 
 /// Writes the history's plots into `folder` (created if missing): `<column>.svg` for each
-/// column but the step, the time and the stage, against the step.
+/// column but the step, the time and the stage, against the step; and `plot-<id>.svg` for
+/// each plot of the viewer's Plots panel that the history has columns for, as its Export menu
+/// writes them, against the axial strain (time when the history has none), stages shaded
+/// ([`history_plots`]).
 pub fn write_history_plots(folder: &Path, history: &History) -> Result<(), String> {
     create_folder(folder)?;
     let Some(steps) = history.column(record::STEP) else {
@@ -309,6 +304,9 @@ pub fn write_history_plots(folder: &Path, history: &History) -> Result<(), Strin
             record::STEP,
             &[series],
         )?;
+    }
+    for (id, svg) in history_plots(history, Abscissa::AxialStrain)? {
+        write_file(&folder.join(format!("plot-{id}.svg")), svg)?;
     }
     Ok(())
 }

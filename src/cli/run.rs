@@ -9,7 +9,7 @@ use super::pictures::{self, PeriodicOptions, PeriodicOutputs};
 use super::video;
 use crate::analysis::stress::{ContactRecord, contact_records};
 use crate::export::csv::{write_breaks, write_contacts, write_history};
-use crate::export::{checkpoint, summary, to_file};
+use crate::export::{checkpoint, create_folder, summary, to_file};
 use crate::protocol::BiaxialSpec;
 use crate::scene::{self, Scene, presets};
 use crate::sim::contact::NormalLaw;
@@ -206,8 +206,7 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<(), String> {
     let mut simulation = start(scene, options.resume.as_deref())?;
     let limit = step_limit(scene, options.steps, &simulation)?;
     let out = options.out.as_path();
-    fs::create_dir_all(out)
-        .map_err(|e| format!("{}: cannot create the folder: {e}", out.display()))?;
+    create_folder(out)?;
     let mut periodic = PeriodicOutputs::new(out, &scene.name, options.periodic)?;
     let first_step = simulation.world.step_count();
     let outcome = advance(
@@ -346,7 +345,7 @@ fn advance(
 /// Writes `out/contacts/contacts-<step>.csv`.
 fn dump_contacts(out: &Path, records: &[ContactRecord], step: u64) -> Result<(), String> {
     let folder = out.join("contacts");
-    fs::create_dir_all(&folder).map_err(|e| format!("{}: {e}", folder.display()))?;
+    create_folder(&folder)?;
     to_file(&folder.join(format!("contacts-{step}.csv")), |w| {
         write_contacts(w, records)
     })

@@ -145,14 +145,27 @@ impl Abscissa {
 pub type Axis = (usize, f64);
 
 /// The horizontal axis used for `history` when `preferred` is chosen: the preferred one if
-/// the history has its column, else time; `None` when it has neither.
+/// the history has its column and that column has moved (ε_a stays 0 until shear starts,
+/// and a plot against one value is a vertical line), else time; `None` when the history has
+/// no time column either.
 pub fn abscissa_of(history: &History, preferred: Abscissa) -> Option<(Abscissa, Axis)> {
-    [preferred, Abscissa::Time]
-        .into_iter()
-        .find_map(|abscissa| {
-            let (name, scale) = abscissa.column();
-            Some((abscissa, (history.position(name)?, scale)))
-        })
+    let axis = |abscissa: Abscissa| {
+        let (name, scale) = abscissa.column();
+        history
+            .position(name)
+            .map(|column| (abscissa, (column, scale)))
+    };
+    axis(preferred)
+        .filter(|&(abscissa, (column, _))| abscissa == Abscissa::Time || has_moved(history, column))
+        .or_else(|| axis(Abscissa::Time))
+}
+
+/// Whether column `column` of `history` holds more than one value.
+fn has_moved(history: &History, column: usize) -> bool {
+    let mut values = history.rows().iter().map(|row| row[column]);
+    values
+        .next()
+        .is_some_and(|first| values.any(|value| value != first))
 }
 
 impl Columns {

@@ -10,7 +10,9 @@
 //! - [`vtk`]: ParaView's PolyData of the particles and of the bonds and contacts, and the
 //!   `.pvd` collection over time.
 //!
-//! Each writer takes an `impl Write` (or returns the text); [`to_file`] puts one in a file.
+//! Each writer takes an `impl Write` (or returns the text); [`to_file`] puts one in a file,
+//! [`write_file`] puts bytes made in memory in one, and [`create_folder`] makes the folder
+//! they go into; each error names the file or folder.
 
 pub mod checkpoint;
 pub mod csv;
@@ -38,4 +40,15 @@ pub fn to_file(
     write(&mut writer)
         .and_then(|()| writer.flush())
         .map_err(|e| format!("{}: cannot write: {e}", path.display()))
+}
+
+/// Writes `bytes` into the file `path`; the error names the file.
+pub fn write_file(path: &Path, bytes: impl AsRef<[u8]>) -> Result<(), String> {
+    std::fs::write(path, bytes).map_err(|e| format!("{}: cannot write: {e}", path.display()))
+}
+
+/// Creates the folder `folder` and its parents, if missing; the error names the folder.
+pub fn create_folder(folder: &Path) -> Result<(), String> {
+    std::fs::create_dir_all(folder)
+        .map_err(|e| format!("{}: cannot create the folder: {e}", folder.display()))
 }

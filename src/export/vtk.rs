@@ -327,8 +327,7 @@ impl VtkSeries {
 
     /// A series in `folder` (created if missing).
     pub fn new(folder: &Path) -> Result<Self, String> {
-        std::fs::create_dir_all(folder)
-            .map_err(|e| format!("{}: cannot create the folder: {e}", folder.display()))?;
+        super::create_folder(folder)?;
         Ok(Self {
             folder: folder.to_owned(),
             data_sets: Vec::new(),
