@@ -121,6 +121,21 @@ impl Export {
         }
     }
 
+    /// The name of the one archive its files are downloaded as in the browser, when they are
+    /// several, at step `step`: `<what>-<step>.zip`.
+    pub fn archive_name(self, step: u64) -> String {
+        let what = match self {
+            #[cfg(feature = "export-image")]
+            Self::FramePng => "frame",
+            Self::FrameSvg => "frame",
+            Self::Roses => "roses",
+            Self::HistoryCsv => "history",
+            Self::Plots => "plots",
+            Self::Vtk => "vtk",
+        };
+        format!("{what}-{step}.zip")
+    }
+
     /// Its files of `simulation` (scene `origin`, drawn with `layers`), made in memory, or
     /// what went wrong, naming the file.
     pub fn files(
@@ -210,10 +225,14 @@ impl ExportFile {
     }
 }
 
-/// Delivers `files` into the settings' folder (created if missing); says what it wrote, or
-/// what went wrong, naming the file.
+/// Delivers `files` into the settings' folder (created if missing), each a file of its own
+/// (`_archive` is the browser's); says what it wrote, or what went wrong, naming the file.
 #[cfg(not(target_arch = "wasm32"))]
-pub fn deliver(files: &[ExportFile], settings: &ExportSettings) -> Result<String, String> {
+pub fn deliver(
+    files: &[ExportFile],
+    settings: &ExportSettings,
+    _archive: &str,
+) -> Result<String, String> {
     let folder = export_folder(&settings.folder)?;
     let mut written = Vec::with_capacity(files.len());
     for file in files {
@@ -224,16 +243,26 @@ pub fn deliver(files: &[ExportFile], settings: &ExportSettings) -> Result<String
     Ok(format!("wrote {}", written.join(", ")))
 }
 
-/// Delivers `files` as the browser's downloads (the page has no folder to write into); says
-/// what it offered, or what went wrong, naming the file.
+/// Delivers `files` as the browser's download (the page has no folder to write into): a
+/// single file as it is, several as the one ZIP archive `archive` (a browser asks the
+/// visitor before it lets a page download several files at once); says what it offered, or
+/// what went wrong, naming the file.
 #[cfg(target_arch = "wasm32")]
-pub fn deliver(files: &[ExportFile], _settings: &ExportSettings) -> Result<String, String> {
-    for file in files {
-        super::web::download(&file.name, &file.bytes)
-            .map_err(|e| format!("{}: cannot download: {e}", file.name))?;
+pub fn deliver(
+    files: &[ExportFile],
+    _settings: &ExportSettings,
+    archive: &str,
+) -> Result<String, String> {
+    let cannot = |name: &str, e: String| format!("{name}: cannot download: {e}");
+    if let [file] = files {
+        super::web::download(&file.name, &file.bytes).map_err(|e| cannot(&file.name, e))?;
+        return Ok(format!("downloaded {}", file.name));
     }
+    let entries = files.iter().map(|f| (f.name.as_str(), f.bytes.as_slice()));
+    let zip = crate::export::archive::stored_zip(entries, super::web::now())?;
+    super::web::download(archive, &zip).map_err(|e| cannot(archive, e))?;
     let names: Vec<&str> = files.iter().map(|f| f.name.as_str()).collect();
-    Ok(format!("downloaded {}", names.join(", ")))
+    Ok(format!("downloaded {archive}: {}", names.join(", ")))
 }
 
 /// The format Record writes frames in: PNG where the CPU rasteriser is built in (feature
@@ -340,7 +369,7 @@ pub fn menu(
                 .labelled_by(label.id);
         });
         #[cfg(target_arch = "wasm32")]
-        ui.weak("each export downloads its files");
+        ui.weak("each export is one download: a file, or a ZIP archive of several");
         ui.horizontal(|ui| {
             ui.label("frame");
             ui.add(

@@ -181,14 +181,16 @@ impl CrumbleApp {
             }
             Command::DismissBanner => self.session.banner = None,
             Command::Export(export) => {
+                let simulation = self.runner.simulation();
+                let archive = export.archive_name(simulation.world.step_count());
                 let delivered = export
                     .files(
                         &self.exports,
                         &self.session.origin,
-                        self.runner.simulation(),
+                        simulation,
                         &self.canvas.layers,
                     )
-                    .and_then(|files| export::deliver(&files, &self.exports));
+                    .and_then(|files| export::deliver(&files, &self.exports, &archive));
                 self.last_export = Some(match delivered {
                     Ok(done) => done,
                     Err(error) => {

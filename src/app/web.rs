@@ -314,6 +314,21 @@ impl eframe::App for EmptyBench {
     }
 }
 
+/// Now, in the visitor's local time: the date of the files of an exported archive.
+pub fn now() -> crate::export::archive::Modified {
+    let date = web_sys::js_sys::Date::new_0();
+    // The browser's calendar fields, each well within its field's range.
+    let field = |value: u32| u8::try_from(value).unwrap_or(0);
+    crate::export::archive::Modified {
+        year: u16::try_from(date.get_full_year()).unwrap_or(1980),
+        month: field(date.get_month() + 1),
+        day: field(date.get_date()),
+        hour: field(date.get_hours()),
+        minute: field(date.get_minutes()),
+        second: field(date.get_seconds()),
+    }
+}
+
 /// How long an exported file's object URL outlives the click that downloads it, ms.
 const DOWNLOAD_URL_LIFETIME_MS: i32 = 60_000;
 

@@ -8,7 +8,9 @@
 //!   [`raster`]); [`svg_doc`] is the SVG writer both use;
 //! - [`roses`]: the rose plots of the contacts, SVG and PNG;
 //! - [`vtk`]: ParaView's PolyData of the particles and of the bonds and contacts, and the
-//!   `.pvd` collection over time.
+//!   `.pvd` collection over time;
+//! - `archive`: a ZIP archive of files made in memory, the one download the browser's viewer
+//!   offers for an export of several files (feature `gui`, in the web build and the tests).
 //!
 //! Each writer takes an `impl Write` (or returns the text); [`to_file`] puts one in a file,
 //! [`write_file`] puts bytes made in memory in one, and [`create_folder`] makes the folder
@@ -25,6 +27,9 @@ pub mod summary;
 pub mod svg;
 pub mod svg_doc;
 pub mod vtk;
+
+#[cfg(all(feature = "gui", any(target_arch = "wasm32", test)))]
+pub mod archive;
 
 use std::fs::File;
 use std::io::{self, BufWriter, Write};
