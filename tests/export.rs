@@ -9,7 +9,7 @@ use std::path::PathBuf;
 
 use crumble::analysis::fabric::{Rose, rose};
 use crumble::analysis::stress::contact_records;
-use crumble::draw::plot::Abscissa;
+use crumble::draw::plot::{Abscissa, Corner, PLOT_KINDS, abscissa_of, legend_corner};
 use crumble::draw::rose::DEFAULT_BINS;
 use crumble::draw::{DrawList, Extent, Layers};
 use crumble::export::frame::{self, FrameOptions, FrameView, PixelTransform};
@@ -562,4 +562,33 @@ fn the_history_plots_are_the_plot_panels_with_their_stages() {
     assert_eq!(lines, 3, "a line of {rows} points for each sin φ");
     let against_strain = svg::history_plots(history, Abscissa::AxialStrain).unwrap();
     assert!(against_strain[0].1.contains("ε_a (%)"));
+    // Each plot's legend (the box of 80 % white) is in the corner of its 720 × 440 picture
+    // that `legend_corner` gives for its lines, as in the panel.
+    for ((id, svg), kind) in plots
+        .iter()
+        .zip(PLOT_KINDS.iter().filter(|k| k.id != "contacts"))
+    {
+        assert_eq!(*id, kind.id);
+        let (_, axis) = abscissa_of(history, Abscissa::Time).unwrap();
+        let lines = kind.lines(history, axis);
+        let corner = legend_corner(lines.iter().flat_map(|(_, points)| points.iter().copied()));
+        let document = roxmltree::Document::parse(svg).unwrap();
+        let legend = document
+            .descendants()
+            .find(|n| n.has_tag_name("rect") && n.attribute("opacity") == Some("0.8"))
+            .expect("a legend box");
+        let at = |name: &str| legend.attribute(name).unwrap().parse::<f64>().unwrap();
+        let (right, lower) = (at("x") > 360.0, at("y") > 220.0);
+        let expected = match corner {
+            Corner::UpperRight => (true, false),
+            Corner::LowerRight => (true, true),
+            Corner::UpperLeft => (false, false),
+            Corner::LowerLeft => (false, true),
+        };
+        assert_eq!(
+            (right, lower),
+            expected,
+            "{id}: the legend is not {corner:?}"
+        );
+    }
 }

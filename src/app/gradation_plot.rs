@@ -4,11 +4,14 @@
 //! and Hardin's B_r now (`analysis::gradation`).
 //!
 //! Offered for scenes with bonds (a scene of rigid grains keeps its gradation). Built only while
-//! shown, and again only when the state on screen changes (a new run or step).
+//! shown, and again only when the state on screen changes (a new run or step). Its legend is in
+//! the corner it hides least of, as the other plots' ([`legend_corner`]).
 
 use egui_plot::{Legend, Line, Plot, PlotPoint, log_grid_spacer};
 
+use super::plots::egui_corner;
 use crate::analysis::gradation::{BreakageIndices, sieves_for};
+use crate::draw::plot::{Corner, legend_corner};
 use crate::simulation::Simulation;
 
 /// The title above the plot.
@@ -23,6 +26,8 @@ struct Curves {
     lines: Vec<(String, Vec<PlotPoint>)>,
     /// The breakage indices now, against the base particles.
     now: BreakageIndices,
+    /// Where the legend hides the least of the curves.
+    legend: Corner,
 }
 
 /// The gradation plot and the curves it keeps.
@@ -56,7 +61,7 @@ impl GradationPlot {
             .x_axis_formatter(|mark, _| format!("{}", 10f64.powf(mark.value)))
             .include_y(0.0)
             .include_y(100.0)
-            .legend(Legend::default())
+            .legend(Legend::default().position(egui_corner(curves.legend)))
             .show(ui, |plot| {
                 for (label, points) in &curves.lines {
                     plot.line(Line::new(label.as_str(), points.as_slice()));
@@ -76,7 +81,7 @@ impl GradationPlot {
     fn build(simulation: &Simulation, state: (u64, u64)) -> Curves {
         let states = simulation.gradation_states("now");
         let sieves = sieves_for(states.iter().map(|s| &s.gradation));
-        let lines = states
+        let lines: Vec<(String, Vec<PlotPoint>)> = states
             .iter()
             .map(|s| {
                 let points = s
@@ -93,8 +98,11 @@ impl GradationPlot {
             .last()
             .expect("the base particles at least")
             .gradation;
+        let points = lines.iter().flat_map(|(_, points)| points);
+        let legend = legend_corner(points.map(|p| [p.x, p.y]));
         Curves {
             state,
+            legend,
             lines,
             now: BreakageIndices::between(initial, current),
         }

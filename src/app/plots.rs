@@ -18,7 +18,8 @@ use super::gradation_plot::{self, GradationPlot};
 use super::panel::{Dock, Panel, View};
 use crate::analysis::History;
 use crate::draw::plot::{
-    Abscissa, Axis, PLOT_KINDS, PlotKind, StageBand, abscissa_of, extend_stage_bands, stage_colour,
+    Abscissa, Axis, Corner, PLOT_KINDS, PlotKind, StageBand, abscissa_of, extend_stage_bands,
+    legend_corner, stage_colour,
 };
 use crate::protocol::Stage;
 
@@ -31,6 +32,8 @@ struct PlotSeries {
     rows: usize,
     /// One line per column found: its label and points.
     lines: Vec<(String, Vec<PlotPoint>)>,
+    /// Where the legend hides the least of the lines.
+    legend: Corner,
 }
 
 /// Which history the kept series were built from.
@@ -105,6 +108,18 @@ fn extend_series(series: &mut PlotSeries, kind: &PlotKind, history: &History, x:
         );
     }
     series.rows = history.rows().len();
+    let points = series.lines.iter().flat_map(|(_, points)| points.iter());
+    series.legend = legend_corner(points.map(|p| [p.x, p.y]));
+}
+
+/// egui_plot's name of `corner`.
+pub(super) fn egui_corner(corner: Corner) -> egui_plot::Corner {
+    match corner {
+        Corner::UpperRight => egui_plot::Corner::RightTop,
+        Corner::UpperLeft => egui_plot::Corner::LeftTop,
+        Corner::LowerRight => egui_plot::Corner::RightBottom,
+        Corner::LowerLeft => egui_plot::Corner::LeftBottom,
+    }
 }
 
 /// Folds the stages of the history rows from `cache.stage_rows` on into its bands.
@@ -222,7 +237,10 @@ impl Panel for PlotPanel {
                     .link_axis(link, [true, false])
                     .link_cursor(link, [true, false])
                     .x_axis_label(abscissa.label())
-                    .legend(Legend::default())
+                    .legend(
+                        Legend::default()
+                            .position(egui_corner(series.map_or(Corner::default(), |s| s.legend))),
+                    )
                     .show(ui, |plot| {
                         for band in &cache.stages {
                             // Unnamed, so that the legend lists only the lines; labelled

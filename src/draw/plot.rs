@@ -1,8 +1,9 @@
 //! The plots of a history, renderer-neutral: which history columns each plot draws
 //! ([`PLOT_KINDS`]: sin φ, ε_v, coordination, anisotropies, broken bonds, kinetic energy,
 //! contacts, wall stresses), against what ([`Abscissa`]), and the bands of the biaxial test's
-//! stages along that axis. One definition for the viewer's plot panel (`app::plots`, egui) and
-//! the plots its Export menu writes (`export::svg::history_plots`).
+//! stages along that axis, and the corner its legend hides least of ([`legend_corner`]). One
+//! definition for the viewer's plot panel (`app::plots`, egui) and the plots its Export menu
+//! and `run --plots` write (`export::svg::history_plots`).
 //!
 //! A plot is offered only when the history has at least one of its columns, and a missing
 //! column is left out.
@@ -225,6 +226,65 @@ impl PlotKind {
     }
 }
 
+/// A corner of a plot's frame, where its legend goes.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Corner {
+    /// Top right: where a legend usually is.
+    #[default]
+    UpperRight,
+    /// Top left.
+    UpperLeft,
+    /// Bottom right.
+    LowerRight,
+    /// Bottom left.
+    LowerLeft,
+}
+
+/// The share of a plot's width and of its height a legend of a few lines covers in its
+/// corner (about what it does in the panel and in an exported plot).
+const LEGEND_EXTENT: [f64; 2] = [0.5, 0.35];
+
+/// The corner of the plot of `points` (every line's) where the fewest of them fall within
+/// [`LEGEND_EXTENT`] of the bounds of all of them, so that its legend hides the least of the
+/// lines: sin φ rises from 0 to its peak and stays there, and a legend at the top right
+/// would sit on it. On a tie, the first of [`Corner::UpperRight`], `LowerRight`, `UpperLeft`
+/// (where the stages' names are), `LowerLeft`.
+pub fn legend_corner(points: impl Iterator<Item = [f64; 2]> + Clone) -> Corner {
+    let (low, high) = points.clone().fold(
+        ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]),
+        |(low, high), p| {
+            (
+                [low[0].min(p[0]), low[1].min(p[1])],
+                [high[0].max(p[0]), high[1].max(p[1])],
+            )
+        },
+    );
+    // Whether `p` is within reach of the high (or low) end of the bounds along `axis`.
+    let near = |p: &[f64; 2], axis: usize, high_end: bool| {
+        let reach = LEGEND_EXTENT[axis] * (high[axis] - low[axis]);
+        if high_end {
+            p[axis] >= high[axis] - reach
+        } else {
+            p[axis] <= low[axis] + reach
+        }
+    };
+    // Each corner, in the order ties are settled, as (right, top).
+    [
+        (Corner::UpperRight, [true, true]),
+        (Corner::LowerRight, [true, false]),
+        (Corner::UpperLeft, [false, true]),
+        (Corner::LowerLeft, [false, false]),
+    ]
+    .into_iter()
+    .min_by_key(|&(_, [right, top])| {
+        points
+            .clone()
+            .filter(|p| near(p, 0, right) && near(p, 1, top))
+            .count()
+    })
+    .map_or(Corner::UpperRight, |(corner, _)| corner)
+}
+
 /// The range of one stage of a biaxial test along the horizontal axis.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StageBand {
@@ -267,5 +327,43 @@ pub fn stage_colour(stage: Stage) -> Rgba {
         Stage::Confinement => Rgba::rgb(110, 200, 110),
         Stage::Shear => Rgba::rgb(200, 150, 80),
         Stage::Done => Rgba::rgb(150, 150, 150),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `f` at 101 points from x = 0 to 10.
+    fn line(f: impl Fn(f64) -> f64) -> Vec<[f64; 2]> {
+        (0..=100)
+            .map(|k| {
+                let x = 0.1 * f64::from(k);
+                [x, f(x)]
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_legend_goes_where_the_lines_are_not() {
+        // sin φ in shear: a steep rise, then a plateau at the top.
+        let rising = line(|x| 1.0 - (-x).exp());
+        assert_eq!(legend_corner(rising.into_iter()), Corner::LowerRight);
+        // A decay to 0 from the top left, as kinetic energy after a drop.
+        let decaying = line(|x| (-x).exp());
+        assert_eq!(legend_corner(decaying.into_iter()), Corner::UpperRight);
+        // A line along the top and one along the bottom right leave the bottom left.
+        let top = line(|_| 1.0);
+        let bottom_right: Vec<[f64; 2]> =
+            line(|_| 0.0).into_iter().filter(|p| p[0] > 5.0).collect();
+        let both = top.into_iter().chain(bottom_right);
+        assert_eq!(legend_corner(both), Corner::LowerLeft);
+    }
+
+    #[test]
+    fn a_plot_with_no_or_even_points_has_its_legend_at_the_top_right() {
+        assert_eq!(legend_corner([].into_iter()), Corner::UpperRight);
+        let flat = line(|_| 2.0);
+        assert_eq!(legend_corner(flat.into_iter()), Corner::UpperRight, "a tie");
     }
 }

@@ -8,7 +8,8 @@ use plotters::prelude::*;
 
 use crate::analysis::History;
 use crate::draw::plot::{
-    Abscissa, PLOT_KINDS, StageBand, abscissa_of, extend_stage_bands, stage_colour,
+    Abscissa, Corner, PLOT_KINDS, StageBand, abscissa_of, extend_stage_bands, legend_corner,
+    stage_colour,
 };
 
 /// The width of a character of a stage's name, pixels (at most, for the 12-pixel font).
@@ -17,21 +18,29 @@ const STAGE_LABEL_CHAR_PX: i32 = 7;
 /// One line of a plot: its legend label and its points (x, y).
 pub type Series = (String, Vec<(f64, f64)>);
 
-/// Writes an SVG line plot of `series` to `path` ([`line_plot_svg`] with no stages).
+/// Writes an SVG line plot of `series` to `path` ([`line_plot_svg`] with no stages and the
+/// legend at the middle of the right side).
 pub fn line_plot(path: &Path, title: &str, x_label: &str, series: &[Series]) -> Result<(), String> {
-    let svg = line_plot_svg(title, x_label, series, &[])
-        .map_err(|e| format!("{}: {e}", path.display()))?;
-    std::fs::write(path, svg).map_err(|e| format!("{}: {e}", path.display()))
+    let svg = line_plot_svg(
+        title,
+        x_label,
+        series,
+        &[],
+        SeriesLabelPosition::MiddleRight,
+    )
+    .map_err(|e| format!("{}: {e}", path.display()))?;
+    super::write_file(path, svg)
 }
 
 /// An SVG line plot of `series`, 720 × 440 pixels: x from 0 to the largest x, y over the
-/// values' range with 5 % padding, one colour a line, a legend, and each band of `stages`
-/// shaded in its stage's colour and named at its top left where it is wide enough.
+/// values' range with 5 % padding, one colour a line, a legend at `legend`, and each band of
+/// `stages` shaded in its stage's colour and named at its top left where it is wide enough.
 pub fn line_plot_svg(
     title: &str,
     x_label: &str,
     series: &[Series],
     stages: &[StageBand],
+    legend: SeriesLabelPosition,
 ) -> Result<String, String> {
     let error = |e: &dyn std::fmt::Display| format!("{title}: {e}");
     let points = series.iter().flat_map(|(_, s)| s.iter());
@@ -91,6 +100,7 @@ pub fn line_plot_svg(
         }
         chart
             .configure_series_labels()
+            .position(legend)
             .background_style(WHITE.mix(0.8))
             .border_style(BLACK)
             .draw()
@@ -101,8 +111,9 @@ pub fn line_plot_svg(
 }
 
 /// The plot panel's plots of `history` that it has columns for, against `preferred` (time
-/// when the history has no such column), with the biaxial test's stages shaded: each plot's
-/// id ([`crate::draw::plot::PlotKind::id`]) and SVG. None when the history has no time column.
+/// when the history has no such column), with the biaxial test's stages shaded and the
+/// legend in the corner it hides least of (as in the panel): each plot's id
+/// ([`crate::draw::plot::PlotKind::id`]) and SVG. None when the history has no time column.
 pub fn history_plots(
     history: &History,
     preferred: Abscissa,
@@ -123,8 +134,15 @@ pub fn history_plots(
                 .into_iter()
                 .map(|(label, points)| (label, points.into_iter().map(|[x, y]| (x, y)).collect()))
                 .collect();
+            let points = series.iter().flat_map(|(_, line)| line.iter());
+            let legend = match legend_corner(points.map(|&(x, y)| [x, y])) {
+                Corner::UpperRight => SeriesLabelPosition::UpperRight,
+                Corner::UpperLeft => SeriesLabelPosition::UpperLeft,
+                Corner::LowerRight => SeriesLabelPosition::LowerRight,
+                Corner::LowerLeft => SeriesLabelPosition::LowerLeft,
+            };
             Some(
-                line_plot_svg(kind.title, abscissa.label(), &series, &stages)
+                line_plot_svg(kind.title, abscissa.label(), &series, &stages, legend)
                     .map(|svg| (kind.id, svg)),
             )
         })
