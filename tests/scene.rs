@@ -155,6 +155,43 @@ fn wrong_type_names_the_field() {
 }
 
 #[test]
+fn a_value_of_the_wrong_type_is_said_in_the_scene_formats_words() {
+    // serde's own words would be "floating point `0.000…0001`" (three hundred digits),
+    // "expected u64", "sequence" and "map".
+    for (text, path, words) in [
+        (
+            "[output]\nevery = 1e-300\n",
+            "output.every",
+            "invalid type: the number 1e-300, expected a whole number, 0 or more",
+        ),
+        (
+            "[output]\nevery = -4\n",
+            "output.every",
+            "invalid value: the whole number -4, expected a whole number, 0 or more",
+        ),
+        (
+            "[contact]\nfriction = { a = 1 }\n",
+            "contact.friction",
+            "invalid type: a table, expected a number",
+        ),
+        (
+            "[contact]\nfriction = [0.5]\n",
+            "contact.friction",
+            "invalid type: an array, expected a number",
+        ),
+        (
+            "[contact]\nfriction = \"high\"\n",
+            "contact.friction",
+            "invalid type: the text \"high\", expected a number",
+        ),
+    ] {
+        let error = problems(&format!("{text}{SQUARE}"));
+        assert_problem(&error, path, 2, words);
+        assert_eq!(error.problems.len(), 1, "{error}");
+    }
+}
+
+#[test]
 fn toml_syntax_error_has_a_line() {
     let error = problems("[contact\nfriction = 0.5\n");
     assert_eq!(error.problems[0].location.map(|l| l.0), Some(1), "{error}");
@@ -370,5 +407,104 @@ fn coulomb_joint_criterion_reaches_the_bonds() {
             .bonds()
             .iter()
             .all(|b| b.criterion == FailureCriterion::CoulombJoint)
+    );
+}
+
+/// The byte ranges of the numbers in the values of `text`'s lines (outside comments and
+/// quoted text): what a user is most likely to mistype.
+fn numbers_in(text: &str) -> Vec<std::ops::Range<usize>> {
+    let mut numbers = Vec::new();
+    let mut line_start = 0;
+    for line in text.split_inclusive('\n') {
+        let Some(equals) = line.find('=') else {
+            line_start += line.len();
+            continue;
+        };
+        let bytes = line.as_bytes();
+        let (mut k, mut quoted) = (equals + 1, false);
+        while k < bytes.len() {
+            let c = bytes[k];
+            let starts = c.is_ascii_digit()
+                || (c == b'-' && bytes.get(k + 1).is_some_and(u8::is_ascii_digit));
+            let after_word =
+                k > 0 && (bytes[k - 1].is_ascii_alphanumeric() || bytes[k - 1] == b'_');
+            if c == b'"' {
+                quoted = !quoted;
+            } else if c == b'#' && !quoted {
+                break;
+            } else if starts && !quoted && !after_word {
+                let end = (k + 1..bytes.len())
+                    .find(|&e| !(bytes[e].is_ascii_alphanumeric() || b".+-_".contains(&bytes[e])))
+                    .unwrap_or(bytes.len());
+                numbers.push(line_start + k..line_start + end);
+                k = end;
+                continue;
+            }
+            k += 1;
+        }
+        line_start += line.len();
+    }
+    numbers
+}
+
+/// User input never panics the program: every number of every preset replaced, one at a
+/// time, by each of a few hostile values (0, −1, 1e308, −1e−300, NaN, infinity, a text, an
+/// array) gives a scene that builds and takes its first steps, or is refused with every
+/// problem located at a line of the file. (Over 3,000 scenes from today's presets; a panic
+/// fails the test with the scene's change named.)
+#[test]
+fn every_number_of_the_presets_made_hostile_is_built_or_refused_never_a_panic() {
+    const HOSTILE: [&str; 8] = ["0", "-1", "1e308", "-1e-300", "nan", "inf", "\"x\"", "[]"];
+    let mut built = 0;
+    let mut refused = 0;
+    for preset in presets::PRESETS {
+        let numbers = numbers_in(preset.text);
+        assert!(
+            numbers.len() >= 5,
+            "{}: {} numbers found",
+            preset.name,
+            numbers.len()
+        );
+        for range in numbers {
+            let line = preset.text[..range.start].matches('\n').count() + 1;
+            for value in HOSTILE {
+                let text = format!(
+                    "{}{value}{}",
+                    &preset.text[..range.start],
+                    &preset.text[range.end..]
+                );
+                let change = format!(
+                    "{} line {line}: {} replaced by {value}",
+                    preset.name,
+                    &preset.text[range.clone()]
+                );
+                let outcome = std::panic::catch_unwind(|| {
+                    let scene = scene::from_toml("hostile.toml", &text)?;
+                    let mut simulation = crumble::simulation::Simulation::new(&scene);
+                    for _ in 0..3 {
+                        // A run that stops (unstable, done) has said why: not a panic.
+                        if simulation.advance().is_err() {
+                            break;
+                        }
+                    }
+                    Ok::<(), SceneError>(())
+                });
+                match outcome {
+                    Err(_) => panic!("{change}: panicked"),
+                    Ok(Ok(())) => built += 1,
+                    Ok(Err(error)) => {
+                        refused += 1;
+                        assert!(
+                            error.problems.iter().all(|p| p.location.is_some()),
+                            "{change}: a problem without a line in\n{error}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+    assert!(
+        built > 100 && refused > 100,
+        "{built} built, {refused} refused"
     );
 }

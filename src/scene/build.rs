@@ -6,7 +6,7 @@ use glam::DVec2;
 use super::cutting::{Cutting, cut_along, cut_randomly, shared_edges};
 use super::generate::{PolygonShape, lattice_capacity, place_polygons};
 use super::rng::Rng;
-use super::source::{FieldPath, Problem, SceneError, SceneSource};
+use super::source::{FieldPath, Problem, SceneError, SceneSource, shown};
 use super::spec::{BondModelSpec, DEFAULT_DT_FRACTION, GeneratorSpec, SceneSpec, WallSpec};
 use super::{EndCondition, Scene};
 use crate::protocol::{BiaxialSpec, BoxWalls};
@@ -17,16 +17,6 @@ use crate::sim::{
     Bond, BondModel, BondStiffness, BondStrength, FailureCriterion, GlueStiffness, ParallelBond,
     SubParticle, Wall, WallControl, WallSpan, World, WorldParams,
 };
-
-/// A number as a problem quotes it: plain when of an everyday size, otherwise in exponent form
-/// (`1e300`, not three hundred digits).
-fn shown(value: f64) -> String {
-    if value == 0.0 || !value.is_finite() || (1e-4..1e12).contains(&value.abs()) {
-        value.to_string()
-    } else {
-        format!("{value:e}")
-    }
-}
 
 /// Collects problems found while checking a spec.
 struct Checker<'s, 'a> {

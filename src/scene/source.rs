@@ -187,7 +187,7 @@ impl<'a> SceneSource<'a> {
                 problems.push(Problem {
                     path: offset.map(|o| self.path_at(o)).unwrap_or_default(),
                     location: offset.map(|o| line_column(self.text, o)),
-                    message: error.message().trim().to_owned(),
+                    message: readable(error.message().trim()),
                 });
                 Err(self.error(problems))
             }
@@ -258,6 +258,61 @@ impl<'a> SceneSource<'a> {
         }
         best
     }
+}
+
+/// A number as a problem quotes it: plain when of an everyday size, otherwise in exponent form
+/// (`1e300`, not three hundred digits).
+pub(super) fn shown(value: f64) -> String {
+    if value == 0.0 || !value.is_finite() || (1e-4..1e12).contains(&value.abs()) {
+        value.to_string()
+    } else {
+        format!("{value:e}")
+    }
+}
+
+/// The words of a type error of the deserialiser, said in the scene format's terms: the
+/// number found unquoted, as [`shown`] (serde writes `1e-300` with three hundred digits), and
+/// the types by what they are in a scene file (`f64`: a number, `u64`: a whole number, a
+/// sequence: an array, a map: a table).
+fn readable(message: &str) -> String {
+    const WORDS: [(&str, &str); 10] = [
+        ("expected f64", "expected a number"),
+        ("expected f32", "expected a number"),
+        ("expected u64", "expected a whole number, 0 or more"),
+        ("expected u32", "expected a whole number, 0 or more"),
+        ("expected usize", "expected a whole number, 0 or more"),
+        ("expected i64", "expected a whole number"),
+        ("expected a sequence", "expected an array"),
+        ("invalid type: sequence", "invalid type: an array"),
+        ("invalid type: map", "invalid type: a table"),
+        ("invalid type: string ", "invalid type: the text "),
+    ];
+    let text = number_named(message, "floating point `", "the number");
+    let text = number_named(&text, "integer `", "the whole number");
+    WORDS
+        .iter()
+        .fold(text, |text, (serde, ours)| text.replace(serde, ours))
+}
+
+/// `message` with each number quoted after `prefix` (up to the closing backtick) written as
+/// `name` and the number as [`shown`].
+fn number_named(message: &str, prefix: &str, name: &str) -> String {
+    let mut text = String::with_capacity(message.len());
+    let mut rest = message;
+    while let Some(start) = rest.find(prefix) {
+        let after = &rest[start + prefix.len()..];
+        let Some(end) = after.find('`') else {
+            break;
+        };
+        text.push_str(&rest[..start]);
+        match after[..end].parse::<f64>() {
+            Ok(number) => text.push_str(&format!("{name} {}", shown(number))),
+            Err(_) => text.push_str(&rest[start..start + prefix.len() + end + 1]),
+        }
+        rest = &after[end + 1..];
+    }
+    text.push_str(rest);
+    text
 }
 
 fn spans(span: &Range<usize>, offset: usize) -> bool {
