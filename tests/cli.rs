@@ -344,6 +344,45 @@ fn a_checkpoint_is_resumed_only_by_the_scene_it_was_saved_from() {
     assert!(same.status.success(), "{}", text(&same.stderr));
 }
 
+/// A damaged checkpoint (here one whose first body has lost a vertex but two, as a hand
+/// edit could leave it) is refused with the fault, by `run --resume` and by `view --resume`
+/// before a window opens; it used to panic in the first step.
+#[test]
+fn a_damaged_checkpoint_is_refused_with_its_fault_not_a_panic() {
+    let dir = scratch("resume-damaged");
+    let ckpt = servo_box_checkpoint(&dir);
+    let mut saved: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&ckpt).unwrap()).unwrap();
+    saved["world"]["bodies"][0]["local_vertices"]
+        .as_array_mut()
+        .unwrap()
+        .truncate(2);
+    std::fs::write(&ckpt, saved.to_string()).unwrap();
+    let out = dir.join("b").to_str().expect("utf-8").to_owned();
+    for command in [
+        &[
+            "run",
+            "servo-box",
+            "--steps",
+            "5",
+            "--out",
+            &out,
+            "--resume",
+            &ckpt,
+        ][..],
+        &["view", "servo-box", "--resume", &ckpt][..],
+    ] {
+        let refused = crumble(command);
+        let said = text(&refused.stderr);
+        assert_eq!(refused.status.code(), Some(1), "{command:?}: {said}");
+        assert!(
+            said.contains("a damaged checkpoint: body 0 has 2 vertices"),
+            "{command:?}: {said}"
+        );
+        assert!(!said.contains("panicked"), "{said}");
+    }
+}
+
 #[test]
 fn run_without_an_end_condition_asks_for_steps() {
     let dir = scratch("run-no-end");

@@ -14,7 +14,7 @@ use serde::{Deserialize, Serialize};
 use crate::analysis::gradation::Gradation;
 use crate::protocol::{Protocol, Stage};
 use crate::scene::Scene;
-use crate::sim::World;
+use crate::sim::{World, integrity};
 use crate::simulation::Simulation;
 
 /// Which scene a saved state was made from: its name and its [`fingerprint`].
@@ -145,6 +145,7 @@ pub fn load_run(scene: &Scene, text: &str) -> Result<Simulation, String> {
         ..
     } = serde_json::from_str(text).map_err(|e| e.to_string())?;
     let record = record.ok_or("a checkpoint without the run's record (not written by save_run)")?;
+    holds_together(&world, &protocol)?;
     let mut simulation = Simulation::from_state(scene, world, protocol);
     simulation.history = std::mem::take(&mut simulation.history)
         .with_rows(record.rows, record.stages)
@@ -170,5 +171,14 @@ pub fn load(scene: &Scene, text: &str) -> Result<Simulation, String> {
             scene.name
         ));
     }
+    holds_together(&world, &protocol)?;
     Ok(Simulation::from_state(scene, world, protocol))
+}
+
+/// Whether a checkpoint's world and protocol hold together ([`integrity::check`], and the
+/// protocol's walls are the world's); the fault, if not, as a damaged checkpoint.
+fn holds_together(world: &World, protocol: &Protocol) -> Result<(), String> {
+    integrity::check(world)
+        .and_then(|()| protocol.check_walls(world))
+        .map_err(|fault| format!("a damaged checkpoint: {fault}"))
 }

@@ -34,6 +34,29 @@ impl Protocol {
         }
     }
 
+    /// Whether the walls the protocol drives are `world`'s (a checkpoint's protocol and world
+    /// come from one file, which may be damaged); the first that is not, if any.
+    pub fn check_walls(&self, world: &World) -> Result<(), String> {
+        let Some(test) = self.biaxial() else {
+            return Ok(());
+        };
+        let walls = test.walls();
+        let count = world.walls().len();
+        [
+            ("bottom", walls.bottom),
+            ("top", walls.top),
+            ("left", walls.left),
+            ("right", walls.right),
+        ]
+        .into_iter()
+        .find(|&(_, index)| index >= count)
+        .map_or(Ok(()), |(side, index)| {
+            Err(format!(
+                "the biaxial test's {side} wall is wall {index}, but the world has {count} walls"
+            ))
+        })
+    }
+
     /// Checks the protocol's criteria and sets the walls' controls for the coming step. Call
     /// before every step. An error if a stage cannot end ([`Biaxial::update`]).
     pub fn update(&mut self, world: &mut World) -> Result<(), Box<StageStall>> {

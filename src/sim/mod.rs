@@ -9,6 +9,7 @@ pub mod contact;
 pub mod energy;
 pub mod geometry;
 pub mod integrate;
+pub mod integrity;
 pub mod overlap_potential;
 pub mod phase;
 pub mod separation;
