@@ -180,6 +180,11 @@ fn a_value_of_the_wrong_type_is_said_in_the_scene_formats_words() {
             "invalid type: an array, expected a number",
         ),
         (
+            "seed = 1\ncontact = 3\n",
+            "contact",
+            "invalid type: the whole number 3, expected a table",
+        ),
+        (
             "[contact]\nfriction = \"high\"\n",
             "contact.friction",
             "invalid type: the text \"high\", expected a number",

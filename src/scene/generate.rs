@@ -37,15 +37,16 @@ pub fn random_convex_polygon(rng: &mut Rng, shape: &PolygonShape) -> Vec<DVec2> 
 }
 
 /// How many polygons of circumscribed diameter at most `largest` fit in the rectangle
-/// [min, max] on the placement lattice.
+/// [min, max] on the placement lattice (`usize::MAX` for a region too large to count).
 pub fn lattice_capacity(min: DVec2, max: DVec2, largest: f64) -> usize {
     let extent = max - min;
     if largest <= 0.0 || extent.x < largest || extent.y < largest {
         return 0;
     }
+    // Each saturates: a region of 1e308 m has more columns than a usize counts.
     let columns = (extent.x / largest).floor() as usize;
     let rows = (extent.y / largest).floor() as usize;
-    columns * rows
+    columns.saturating_mul(rows)
 }
 
 /// `count` random convex polygons placed without overlap in [min, max].
@@ -83,4 +84,19 @@ pub fn place_polygons(
         })
         .collect();
     Some(polygons)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_lattice_holds_its_whole_cells_and_a_huge_region_saturates() {
+        let capacity = |max: [f64; 2], largest| lattice_capacity(DVec2::ZERO, max.into(), largest);
+        assert_eq!(capacity([4.5, 4.5], 0.45), 100);
+        assert_eq!(capacity([1.0, 0.3], 0.45), 0, "lower than one cell");
+        // 1e308 / 0.45 columns and as many rows: the product wrapped to 1 before, and the
+        // scene was refused as holding one polygon.
+        assert_eq!(capacity([1e308, 1e308], 0.45), usize::MAX);
+    }
 }

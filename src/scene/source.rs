@@ -273,7 +273,7 @@ pub(super) fn shown(value: f64) -> String {
 /// The words of a type error of the deserialiser, said in the scene format's terms: the
 /// number found unquoted, as [`shown`] (serde writes `1e-300` with three hundred digits), and
 /// the types by what they are in a scene file (`f64`: a number, `u64`: a whole number, a
-/// sequence: an array, a map: a table).
+/// sequence: an array, a map or a struct: a table).
 fn readable(message: &str) -> String {
     const WORDS: [(&str, &str); 10] = [
         ("expected f64", "expected a number"),
@@ -289,6 +289,16 @@ fn readable(message: &str) -> String {
     ];
     let text = number_named(message, "floating point `", "the number");
     let text = number_named(&text, "integer `", "the whole number");
+    let text = match text.split_once("expected struct ") {
+        // The name of the spec's Rust type, e.g. `ContactSpec`, means nothing in a scene.
+        Some((before, after)) => {
+            let name = after
+                .find(|c: char| !c.is_alphanumeric())
+                .unwrap_or(after.len());
+            format!("{before}expected a table{}", &after[name..])
+        }
+        None => text,
+    };
     WORDS
         .iter()
         .fold(text, |text, (serde, ours)| text.replace(serde, ours))
