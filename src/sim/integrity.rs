@@ -1,15 +1,18 @@
 //! What a world read from a file (a checkpoint, `export::checkpoint`) must hold before the
 //! engine steps it: every index it keeps names a body, wall or bond that exists, every body is
-//! a polygon with a positive, finite mass and inertia, and the contacts are in the order the
-//! narrow phase merges them in. A world the engine built always holds these; a damaged or
-//! hand-edited file may not, and would otherwise panic in the middle of a step. (The values
-//! are the engine's to judge: a time step above the limit or a body flying away stops the run
-//! with its own diagnosis.)
+//! a polygon with a positive, finite mass and inertia, the contacts are in the order the
+//! narrow phase merges them in, the parameters have the signs a scene file is held to
+//! (`scene::build`: positive stiffnesses, thickness and time step, friction and damping zero
+//! or more) and every wall's normal is a unit vector. A world the engine built always holds
+//! these; a damaged or hand-edited file may not, and would otherwise panic in the middle of a
+//! step. (Sizes are the engine's to judge: a time step above the limit or a body flying away
+//! stops the run with its own diagnosis.)
 
 use super::{Contact, World};
 
 /// Whether `world` holds together; the first fault found, naming the item, if not.
 pub fn check(world: &World) -> Result<(), String> {
+    parameters(world)?;
     let bodies = world.bodies().len();
     let walls = world.walls().len();
     let body = |what: &str, index: usize| {
@@ -86,6 +89,50 @@ pub fn check(world: &World) -> Result<(), String> {
     Ok(())
 }
 
+/// Whether the world's parameters and walls have the signs a scene file is held to.
+fn parameters(world: &World) -> Result<(), String> {
+    let params = world.params();
+    let law = &params.contact;
+    let positive = [
+        ("thickness", params.thickness),
+        ("time step dt", params.dt),
+        ("normal stiffness k_n", law.normal_stiffness),
+        ("tangential stiffness k_t", law.tangential_stiffness),
+    ];
+    let non_negative = [
+        ("friction coefficient μ", law.friction),
+        ("translational damping", params.damping.translational),
+        ("rotational damping", params.damping.rotational),
+    ];
+    for (name, value) in positive {
+        if !(value.is_finite() && value > 0.0) {
+            return Err(format!("the {name} is {value}; it must be positive"));
+        }
+    }
+    for (name, value) in non_negative {
+        if !(value.is_finite() && value >= 0.0) {
+            return Err(format!(
+                "the {name} is {value}; it must be zero or positive"
+            ));
+        }
+    }
+    for (k, wall) in world.walls().iter().enumerate() {
+        if (wall.normal.length() - 1.0).abs() > 1e-9 {
+            return Err(format!(
+                "wall {k} ({}) has the normal {}; it must be a unit vector",
+                wall.name, wall.normal
+            ));
+        }
+        if !(wall.friction.is_finite() && wall.friction >= 0.0) {
+            return Err(format!(
+                "wall {k} ({}) has the friction coefficient {}; it must be zero or positive",
+                wall.name, wall.friction
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// Checks each of `contacts` (called `what`) with `check`, and that their pairs increase
 /// strictly, as the narrow phase and the wall contacts make them.
 fn pairs_in_order(
@@ -140,7 +187,7 @@ mod tests {
 
     #[test]
     fn an_index_past_the_end_or_a_degenerate_body_is_named() {
-        let cases: [(&str, Edit); 8] = [
+        let cases: [(&str, Edit); 11] = [
             ("bond 0 names body 9999, but the world has", |w| {
                 w["bonds"][0]["i"] = 9999.into();
             }),
@@ -167,6 +214,15 @@ mod tests {
             }),
             ("body 2's base particle is 4000", |w| {
                 w["bodies"][2]["base"] = 4000.into()
+            }),
+            ("the normal stiffness k_n is -1", |w| {
+                w["params"]["contact"]["normal_stiffness"] = (-1.0).into()
+            }),
+            ("the rotational damping is -2", |w| {
+                w["params"]["damping"]["rotational"] = (-2.0).into()
+            }),
+            ("wall 0 (bottom) has the normal [0, 0]", |w| {
+                w["walls"][0]["normal"] = serde_json::json!([0.0, 0.0]);
             }),
         ];
         for (words, edit) in cases {
