@@ -280,8 +280,8 @@ pub fn snapshot(
 /// Writes the history's plots into `folder` (created if missing): `<column>.svg` for each
 /// column but the step, the time and the stage, against the step; and `plot-<id>.svg` for
 /// each plot of the viewer's Plots panel that the history has columns for, as its Export menu
-/// writes them, against the axial strain (time when the history has none), stages shaded
-/// ([`history_plots`]).
+/// writes them, against the axial strain (time when the history has none, or while it is
+/// still 0), stages shaded ([`history_plots`]).
 pub fn write_history_plots(folder: &Path, history: &History) -> Result<(), String> {
     create_folder(folder)?;
     let Some(steps) = history.column(record::STEP) else {
