@@ -564,12 +564,9 @@ fn the_history_plots_are_the_plot_panels_with_their_stages() {
     assert!(against_strain[0].1.contains("ε_a (%)"));
     // Each plot's legend (the box of 80 % white) is in the corner of its 720 × 440 picture
     // that `legend_corner` gives for its lines, as in the panel.
-    for ((id, svg), kind) in plots
-        .iter()
-        .zip(PLOT_KINDS.iter().filter(|k| k.id != "contacts"))
-    {
-        assert_eq!(*id, kind.id);
-        let (_, axis) = abscissa_of(history, Abscissa::Time).unwrap();
+    let (_, axis) = abscissa_of(history, Abscissa::Time).unwrap();
+    for (id, svg) in &plots {
+        let kind = PLOT_KINDS.iter().find(|k| k.id == *id).unwrap();
         let lines = kind.lines(history, axis);
         let corner = legend_corner(lines.iter().flat_map(|(_, points)| points.iter().copied()));
         let document = roxmltree::Document::parse(svg).unwrap();

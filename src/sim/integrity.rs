@@ -177,14 +177,6 @@ mod tests {
     /// An edit of a world's saved form.
     type Edit = fn(&mut serde_json::Value);
 
-    /// The world of [`world`] with `edit` made to its saved form (as a damaged or
-    /// hand-edited checkpoint would be).
-    fn damaged(edit: impl Fn(&mut serde_json::Value)) -> World {
-        let mut value = serde_json::to_value(world()).unwrap();
-        edit(&mut value);
-        serde_json::from_value(value).unwrap()
-    }
-
     #[test]
     fn an_index_past_the_end_or_a_degenerate_body_is_named() {
         let cases: [(&str, Edit); 11] = [
@@ -225,8 +217,14 @@ mod tests {
                 w["walls"][0]["normal"] = serde_json::json!([0.0, 0.0]);
             }),
         ];
+        // Each fault is made in the saved form of one world, as a damaged or hand-edited
+        // checkpoint would hold it.
+        let saved = serde_json::to_value(world()).unwrap();
         for (words, edit) in cases {
-            let fault = check(&damaged(edit)).expect_err(words);
+            let mut value = saved.clone();
+            edit(&mut value);
+            let damaged: World = serde_json::from_value(value).unwrap();
+            let fault = check(&damaged).expect_err(words);
             assert!(fault.contains(words), "{fault:?} does not say {words:?}");
         }
     }
