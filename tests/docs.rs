@@ -129,3 +129,57 @@ fn readme_describes_the_world_columns_of_the_table() {
     assert!(text.contains(&format!("`{breakage}`")), "{breakage}");
     assert!(text.contains(&format!("and last `{last}`")), "{last}");
 }
+
+/// The reports in `docs/` written by hand: every other one is generated and names its commands.
+const WRITTEN_BY_HAND: [&str; 2] = ["ARCHITECTURE", "contact-law"];
+
+/// `docs/regenerate.py --list` finds the commands of every generated report in `docs/` (each
+/// `.md` file but those written by hand), and among each report's commands one that writes it
+/// (`docs/<name>.md`, or `--out docs/<name>`, which writes `docs/<name>.md`): the script
+/// regenerates every report, and each by the command that wrote it.
+#[test]
+fn every_generated_report_is_listed_with_the_command_that_writes_it() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let output = std::process::Command::new("python3")
+        .arg(root.join("docs/regenerate.py"))
+        .arg("--list")
+        .output()
+        .expect("python3 runs docs/regenerate.py");
+    assert!(output.status.success(), "{output:?}");
+    let listing = String::from_utf8(output.stdout).expect("UTF-8");
+    let mut listed: Vec<(String, Vec<String>)> = Vec::new();
+    for line in listing.lines() {
+        match line.strip_prefix("    ") {
+            Some(command) => listed
+                .last_mut()
+                .expect("a report first")
+                .1
+                .push(command.into()),
+            None => listed.push((line.trim_end_matches(".md").to_owned(), Vec::new())),
+        }
+    }
+    let mut reports: Vec<String> = std::fs::read_dir(root.join("docs"))
+        .expect("docs/")
+        .map(|entry| entry.expect("entry").path())
+        .filter(|path| path.extension().is_some_and(|e| e == "md"))
+        .map(|path| {
+            path.file_stem()
+                .expect("name")
+                .to_string_lossy()
+                .into_owned()
+        })
+        .filter(|name| !WRITTEN_BY_HAND.contains(&name.as_str()))
+        .collect();
+    reports.sort();
+    let mut names: Vec<&String> = listed.iter().map(|(name, _)| name).collect();
+    names.sort();
+    assert_eq!(names, reports.iter().collect::<Vec<_>>());
+    for (name, commands) in &listed {
+        let writes = |command: &String| {
+            command.contains(&format!("docs/{name}.md"))
+                || command.contains(&format!("--out docs/{name} "))
+                || command.ends_with(&format!("--out docs/{name}"))
+        };
+        assert!(commands.iter().any(writes), "{name}: {commands:?}");
+    }
+}
