@@ -254,6 +254,34 @@ fn run_writes_history_and_summary() {
     assert_eq!(summary["stopped"], "end");
 }
 
+/// A reader that has gone (`crumble presets | head -1`, `crumble run … | head`) stops neither
+/// command: each prints into a pipe whose reading end is closed before it starts, so that every
+/// line it prints fails, and exits 0 without a panic; `run` still writes its files.
+#[test]
+fn a_closed_standard_output_stops_no_command() {
+    let dir = scratch("run-into-a-closed-pipe");
+    let out_dir = dir.to_str().expect("utf-8");
+    for args in [
+        vec!["presets"],
+        vec!["check", "paper-b-small"],
+        vec!["run", "collision", "--out", out_dir],
+    ] {
+        let (reader, writer) = std::io::pipe().expect("a pipe");
+        drop(reader);
+        let out = Command::new(env!("CARGO_BIN_EXE_crumble"))
+            .args(&args)
+            .stdout(writer)
+            .stderr(std::process::Stdio::piped())
+            .output()
+            .expect("the binary runs");
+        let stderr = text(&out.stderr);
+        assert!(out.status.success(), "{args:?}: {stderr}");
+        assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
+    }
+    let summary = std::fs::read_to_string(dir.join("summary.json")).expect("summary.json");
+    assert!(summary.contains("\"stopped\": \"end\""), "{summary}");
+}
+
 #[test]
 fn run_steps_flag_overrides_the_scene_end_and_checkpoints_resume() {
     let dir = scratch("run-resume");

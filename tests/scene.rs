@@ -196,6 +196,50 @@ fn a_value_of_the_wrong_type_is_said_in_the_scene_formats_words() {
     }
 }
 
+/// The deserialiser stops at the first value of the wrong type; every one is reported all the
+/// same, each at its line, with the unknown keys, and nothing else: a required field of the
+/// wrong type (a wall's `point`) is not also said to be missing, and the wall after it, whose
+/// place in its array the taking out of the first moved, is named by its place in the text.
+#[test]
+fn every_value_of_the_wrong_type_is_said_at_its_line() {
+    let text = "seed = 1\n\
+                [contact]\n\
+                friction = \"x\"\n\
+                [[walls]]\n\
+                name = \"floor\"\n\
+                point = [0.0, \"a\"]\n\
+                normal = [0.0, 1.0]\n\
+                [[walls]]\n\
+                name = 5\n\
+                point = [0.0, 0.0]\n\
+                normal = [0.0, \"up\"]\n\
+                [output]\n\
+                every = \"often\"\n\
+                colour = 3\n";
+    let error = problems(&format!("{text}{SQUARE}"));
+    assert_problem(
+        &error,
+        "contact.friction",
+        3,
+        "the text \"x\", expected a number",
+    );
+    assert_problem(
+        &error,
+        "walls[0].point[1]",
+        6,
+        "the text \"a\", expected a number",
+    );
+    assert_problem(
+        &error,
+        "walls[1].name",
+        9,
+        "the whole number 5, expected a string",
+    );
+    assert_problem(&error, "output.every", 13, "the text \"often\"");
+    assert_problem(&error, "output.colour", 14, "unknown key");
+    assert_eq!(error.problems.len(), 5, "{error}");
+}
+
 #[test]
 fn toml_syntax_error_has_a_line() {
     let error = problems("[contact\nfriction = 0.5\n");

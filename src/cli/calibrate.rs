@@ -195,7 +195,7 @@ pub fn run(options: &Options) -> Result<(), String> {
     std::fs::write(&options.report, report)
         .map_err(|e| format!("{}: {e}", options.report.display()))?;
     for c in &calibrations {
-        println!(
+        say!(
             "{}: λ = {:.5} gives {:.1} % broken at the start of shear (target {:.1} %)",
             c.glue.name(),
             c.chosen.lambda,
@@ -203,7 +203,7 @@ pub fn run(options: &Options) -> Result<(), String> {
             100.0 * options.target
         );
     }
-    println!("wrote {}", options.report.display());
+    say!("wrote {}", options.report.display());
     Ok(())
 }
 

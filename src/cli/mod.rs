@@ -14,6 +14,14 @@
 //!
 //! With no subcommand the program opens the viewer (see `src/main.rs`).
 
+/// Writes a line to standard output as `println!` does, but through [`say_line`]: a reader that
+/// has gone (`crumble presets | head -3`) does not stop the command.
+macro_rules! say {
+    ($($arg:tt)*) => {
+        $crate::cli::say_line(format_args!($($arg)*))
+    };
+}
+
 pub mod batch;
 pub mod bench;
 pub mod calibrate;
@@ -32,6 +40,18 @@ use std::path::{Path, PathBuf};
 use clap::{Args, Parser, Subcommand};
 
 use crate::sim::GlueStiffness;
+
+/// Writes `line` and a line break to standard output. A reader that has gone (a closed pipe)
+/// is not an error: the line is dropped and the command goes on, so its files are still
+/// written (`println!` would panic). Any other failure to write is said on standard error.
+pub fn say_line(line: std::fmt::Arguments<'_>) {
+    use std::io::Write;
+    if let Err(error) = writeln!(std::io::stdout().lock(), "{line}")
+        && error.kind() != std::io::ErrorKind::BrokenPipe
+    {
+        eprintln!("error: writing to standard output: {error}");
+    }
+}
 
 /// Crumble: 2D DEM of breakable angular grains.
 #[derive(Parser, Debug)]

@@ -23,7 +23,7 @@ pub fn presets() {
             .ok()
             .and_then(|spec| spec.description)
             .unwrap_or_default();
-        println!("{:<14} {description}", preset.name);
+        say!("{:<14} {description}", preset.name);
     }
 }
 
@@ -60,43 +60,45 @@ pub fn check(scene_arg: &str, set: &[String]) -> Result<(), String> {
     let world = &scene.world;
     let params = world.params();
     let spec = &scene.spec;
-    println!("scene        {}", scene.name);
+    say!("scene        {}", scene.name);
     if !scene.description.is_empty() {
-        println!("description  {}", scene.description);
+        say!("description  {}", scene.description);
     }
-    println!("seed         {}", scene.seed);
-    println!("bodies       {}", world.bodies().len());
-    println!("walls        {}", world.walls().len());
-    println!("thickness    {} m", params.thickness);
-    println!("density      {} kg/m³", spec.material.density);
-    println!(
+    say!("seed         {}", scene.seed);
+    say!("bodies       {}", world.bodies().len());
+    say!("walls        {}", world.walls().len());
+    say!("thickness    {} m", params.thickness);
+    say!("density      {} kg/m³", spec.material.density);
+    say!(
         "gravity      ({}, {}) m/s²",
-        params.gravity.x, params.gravity.y
+        params.gravity.x,
+        params.gravity.y
     );
     let line_of_action = match params.contact.law {
         NormalLaw::AreaOverChord => format!("force at the {}", params.contact.point.name()),
         NormalLaw::OverlapPotential => "force on its own line of action".to_owned(),
     };
-    println!(
+    say!(
         "contact      {} law, k_n = {:e} N/m, k_t = {:e} N/m, μ = {}, {line_of_action}",
         params.contact.law.name(),
         params.contact.normal_stiffness,
         params.contact.tangential_stiffness,
         params.contact.friction,
     );
-    println!(
+    say!(
         "damping      c_t = {} 1/s, c_r = {} 1/s",
-        params.damping.translational, params.damping.rotational
+        params.damping.translational,
+        params.damping.rotational
     );
     let dt_crit = world.critical_time_step();
-    println!("dt_crit      {dt_crit:.4e} s");
-    println!(
+    say!("dt_crit      {dt_crit:.4e} s");
+    say!(
         "dt           {:.4e} s = {} × dt_crit",
         params.dt,
         shown_ratio(params.dt / dt_crit)
     );
     let limit = world.stability_limit();
-    println!(
+    say!(
         "stability    limit of the springs at step 0: {}",
         match limit.body {
             Some(body) => format!(
@@ -108,14 +110,14 @@ pub fn check(scene_arg: &str, set: &[String]) -> Result<(), String> {
         }
     );
     if let Some(fidelity) = spec.fidelity {
-        println!("fidelity     {} ({})", fidelity.name(), fidelity.describe());
+        say!("fidelity     {} ({})", fidelity.name(), fidelity.describe());
     }
     match (scene.end, &scene.biaxial) {
-        (Some(end), _) => println!("end          after {} steps", end.steps(params.dt)),
-        (None, Some((test, _))) => println!("end          {}", biaxial_end(test, params.dt)),
-        (None, None) => println!("end          none (give --steps to `run`)"),
+        (Some(end), _) => say!("end          after {} steps", end.steps(params.dt)),
+        (None, Some((test, _))) => say!("end          {}", biaxial_end(test, params.dt)),
+        (None, None) => say!("end          none (give --steps to `run`)"),
     }
-    println!(
+    say!(
         "output       a history row every {} steps",
         scene.output_every
     );

@@ -329,15 +329,17 @@ pub fn run(report_path: &std::path::Path) -> Result<(), String> {
     let mut rows = Vec::new();
     for case in cases() {
         let row = run_case(&case);
-        println!(
+        say!(
             "{}: {:?} ({:.1} s)",
-            row.case.name, row.outcome, row.seconds
+            row.case.name,
+            row.outcome,
+            row.seconds
         );
         rows.push(row);
     }
     std::fs::write(report_path, report(&rows))
         .map_err(|e| format!("{}: {e}", report_path.display()))?;
-    println!("wrote {}", report_path.display());
+    say!("wrote {}", report_path.display());
     let failed = rows
         .iter()
         .filter(|r| matches!(r.outcome, Outcome::Failed { .. }))

@@ -328,7 +328,7 @@ fn write_report(out: &Path, text: &str, points: &[Point]) -> Result<(), String> 
     let report = out.with_extension("md");
     let text = format!("{text}\n![|Δ peak sin φ| against wall time]({folder}/pareto.svg)\n");
     std::fs::write(&report, text).map_err(|e| format!("{}: {e}", report.display()))?;
-    println!("wrote {} and {}", report.display(), plot.display());
+    say!("wrote {} and {}", report.display(), plot.display());
     Ok(())
 }
 
@@ -359,7 +359,7 @@ pub fn run(scenes: &[String], out: &Path) -> Result<(), String> {
             .ok_or_else(|| format!("{scene_name}: the study needs a [biaxial] scene"))?;
         let bonded = !base.world.bonds().is_empty();
         let reference_set = vec![format!("time.dt_fraction={REFERENCE_DT_FRACTION}")];
-        println!("{scene_name}: reference");
+        say!("{scene_name}: reference");
         let reference = timed(scene_name, &reference_set, u64::MAX)?;
         let cap = (STEP_CAP_FACTOR * reference.steps) as u64;
         let _ = write!(
@@ -389,7 +389,7 @@ pub fn run(scenes: &[String], out: &Path) -> Result<(), String> {
             } else {
                 variant.value.clone()
             };
-            println!("{scene_name}: {} = {value}", variant.knob);
+            say!("{scene_name}: {} = {value}", variant.knob);
             let row = match timed(scene_name, &set, cap) {
                 Ok(run) => {
                     let e = errors(&run.test, &reference.test);

@@ -5,7 +5,7 @@ use std::fmt;
 use std::ops::Range;
 
 use toml::Spanned;
-use toml::de::{DeTable, DeValue};
+use toml::de::{DeArray, DeTable, DeValue};
 
 use super::spec::SceneSpec;
 
@@ -40,6 +40,17 @@ impl FieldPath {
         let mut segments = self.0.clone();
         segments.push(Segment::Index(index));
         Self(segments)
+    }
+
+    /// This path up to its last key: the field itself, or for an element of an array (at any
+    /// depth of arrays) the field holding the array.
+    fn up_to_last_key(&self) -> Self {
+        let keep = self
+            .0
+            .iter()
+            .rposition(|segment| matches!(segment, Segment::Key(_)))
+            .map_or(0, |last| last + 1);
+        Self(self.0[..keep].to_vec())
     }
 
     fn from_ignored(path: &serde_ignored::Path<'_>) -> Self {
@@ -162,14 +173,71 @@ impl<'a> SceneSource<'a> {
     }
 
     /// Deserialises the spec, with a problem for every unknown key (all of them, each at its
-    /// key). A value of the wrong type stops deserialisation with its own located message.
+    /// key) and for every value of the wrong type, each with its own located message.
+    ///
+    /// The deserialiser stops at the first value of the wrong type. To find the others, the
+    /// field holding it (the whole array, for an element of one) is taken out of a copy of
+    /// the document and the copy read again, until it reads or [`MAX_TYPE_PASSES`] passes.
+    /// An error at a field enclosing one taken out (its table missing a field, say) comes of
+    /// the taking out and is not reported: the reading stops there.
     pub fn spec(&self) -> Result<(SceneSpec, Vec<Problem>), SceneError> {
-        let mut unknown = Vec::new();
-        let deserializer = toml::de::Deserializer::from(self.document.clone());
-        let result = serde_ignored::deserialize(deserializer, |path| {
-            unknown.push(FieldPath::from_ignored(&path));
-        });
-        let mut problems: Vec<Problem> = unknown
+        let mut document = self.document.clone();
+        let mut unknown: Vec<FieldPath> = Vec::new();
+        let mut taken_out: Vec<FieldPath> = Vec::new();
+        let mut problems = Vec::new();
+        for _ in 0..MAX_TYPE_PASSES {
+            let deserializer = toml::de::Deserializer::from(document.clone());
+            // Unknown keys are read by their place in the copy, which is the text's only while
+            // no element of an array has been taken out.
+            let in_place = !taken_out
+                .iter()
+                .any(|out| matches!(out.0.last(), Some(Segment::Index(_))));
+            let result = serde_ignored::deserialize(deserializer, |path| {
+                let path = FieldPath::from_ignored(&path);
+                if in_place && !unknown.contains(&path) {
+                    unknown.push(path);
+                }
+            });
+            let error = match result {
+                Ok(spec) if taken_out.is_empty() => return Ok((spec, self.unknown(unknown))),
+                Ok(_) => break,
+                Err(error) => error,
+            };
+            let Some(offset) = error.span().map(|s| s.start) else {
+                if taken_out.is_empty() {
+                    problems.push(Problem {
+                        path: FieldPath::default(),
+                        location: None,
+                        message: readable(error.message().trim()),
+                    });
+                }
+                break;
+            };
+            let path = self.path_at(offset);
+            let field = if taken_out.iter().any(|out| out.0.starts_with(&path.0)) {
+                // Of the taking out (a required field missing): take out the whole of what
+                // encloses it, an element of an array of tables say, and read on.
+                path
+            } else {
+                problems.push(Problem {
+                    location: Some(line_column(self.text, offset)),
+                    path: path.clone(),
+                    message: readable(error.message().trim()),
+                });
+                path.up_to_last_key()
+            };
+            if !take_out(document.get_mut(), &field.0) {
+                break;
+            }
+            taken_out.push(field);
+        }
+        problems.extend(self.unknown(unknown));
+        Err(self.error(problems))
+    }
+
+    /// A problem for each unknown key, at the key.
+    fn unknown(&self, paths: Vec<FieldPath>) -> Vec<Problem> {
+        paths
             .into_iter()
             .map(|path| Problem {
                 location: self
@@ -179,19 +247,7 @@ impl<'a> SceneSource<'a> {
                 path,
                 message: "unknown key (misspelt, or not part of the scene format)".to_owned(),
             })
-            .collect();
-        match result {
-            Ok(spec) => Ok((spec, problems)),
-            Err(error) => {
-                let offset = error.span().map(|s| s.start);
-                problems.push(Problem {
-                    path: offset.map(|o| self.path_at(o)).unwrap_or_default(),
-                    location: offset.map(|o| line_column(self.text, o)),
-                    message: readable(error.message().trim()),
-                });
-                Err(self.error(problems))
-            }
-        }
+            .collect()
     }
 
     /// The path of the innermost field whose key or value spans byte `offset`.
@@ -323,6 +379,50 @@ fn number_named(message: &str, prefix: &str, name: &str) -> String {
     }
     text.push_str(rest);
     text
+}
+
+/// The most passes of [`SceneSource::spec`] over one scene: as many values of the wrong type
+/// as it reports at once.
+const MAX_TYPE_PASSES: usize = 32;
+
+/// Takes the field at `path` (keys, and indices into arrays) out of `table`; whether it was
+/// there. An element taken out of an array leaves the others in their places in the text, which
+/// is where a problem's path is read from.
+fn take_out(table: &mut DeTable<'_>, path: &[Segment]) -> bool {
+    match path {
+        [Segment::Key(last)] => {
+            let Some(key) = table.keys().find(|k| k.get_ref() == last).cloned() else {
+                return false;
+            };
+            table.remove(&key).is_some()
+        }
+        [Segment::Key(key), rest @ ..] => table
+            .iter_mut()
+            .find(|(k, _)| k.get_ref() == key)
+            .is_some_and(|(_, value)| take_out_of_value(value, rest)),
+        _ => false,
+    }
+}
+
+/// [`take_out`] for the rest of a path inside `value` (a table, or an array of them).
+fn take_out_of_value(value: &mut Spanned<DeValue<'_>>, path: &[Segment]) -> bool {
+    match (value.get_mut(), path) {
+        (DeValue::Table(table), _) => take_out(table, path),
+        (DeValue::Array(items), [Segment::Index(index)]) if *index < items.len() => {
+            let mut kept = DeArray::new();
+            for (k, item) in items.iter().enumerate() {
+                if k != *index {
+                    kept.push(item.clone());
+                }
+            }
+            *items = kept;
+            true
+        }
+        (DeValue::Array(items), [Segment::Index(index), rest @ ..]) => items
+            .get_mut(*index)
+            .is_some_and(|item| take_out_of_value(item, rest)),
+        _ => false,
+    }
 }
 
 fn spans(span: &Range<usize>, offset: usize) -> bool {

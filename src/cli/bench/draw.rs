@@ -57,13 +57,14 @@ pub fn draw(
             list.arrows.len(),
             list.markers.len()
         );
-        println!("{heading}");
+        say!("{heading}");
         let _ = writeln!(text, "### {heading}\n");
         let _ = writeln!(text, "| stage | median | p95 |\n|---|---:|---:|");
         for (stage, timing) in rows {
-            println!(
+            say!(
                 "  {stage}: median {:.3} ms, p95 {:.3} ms",
-                timing.median_ms, timing.p95_ms
+                timing.median_ms,
+                timing.p95_ms
             );
             let _ = writeln!(
                 text,

@@ -93,11 +93,11 @@ pub fn run(options: &PaperOptions, report: Option<&Path>) -> Result<(), String> 
             "{threads} thread{}: {micros:.1} µs/step",
             if threads == 1 { "" } else { "s" }
         );
-        println!("{line}");
+        say!("{line}");
         let _ = writeln!(lines, "- {line}");
     }
     let breakdown = phase_breakdown(&simulation, options.steps)?;
-    println!("{breakdown}");
+    say!("{breakdown}");
     let every_step = {
         let mut each = simulation.clone();
         each.set_output_every(1);
@@ -105,14 +105,14 @@ pub fn run(options: &PaperOptions, report: Option<&Path>) -> Result<(), String> 
     };
     let against_pile = if options.against_pile {
         let text = pile_comparison(&simulation, one_thread, options.steps)?;
-        println!("{text}");
+        say!("{text}");
         format!("## Against the engine alone\n\n{text}\n")
     } else {
         String::new()
     };
     let whole = if options.whole {
         let line = whole_test(&mut simulation, to_shear)?;
-        println!("{line}");
+        say!("{line}");
         format!("## The whole test\n\n{line}\n\n")
     } else {
         String::new()

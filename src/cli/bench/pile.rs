@@ -77,16 +77,16 @@ pub fn run(options: &PileOptions, report: Option<&Path>) -> Result<(), String> {
             t.contacts,
             t.micros_per_step / t.contacts.max(1.0)
         );
-        println!("{line}");
+        say!("{line}");
         let _ = writeln!(lines, "- {line}");
         timings.push(t);
     }
     let breakdown = phases::breakdown(&world, options.steps, |world, clock| {
         world.step_observed(clock).map_err(|e| e.to_string())
     })?;
-    println!("{breakdown}");
+    say!("{breakdown}");
     let census = census_text(&census::take(&world), timings[0].micros_per_step);
-    println!("{census}");
+    say!("{census}");
     let yade_text = match (discs, yade_micros) {
         (None, _) => "YADE was not timed (run with `--yade`).\n".to_owned(),
         (Some(Ok(discs)), Some(Ok(micros))) => {
@@ -95,7 +95,7 @@ pub fn run(options: &PileOptions, report: Option<&Path>) -> Result<(), String> {
         (Some(Err(why)), _) | (_, Some(Err(why))) => format!("YADE was not timed: {why}.\n"),
         (Some(Ok(_)), None) => "YADE was not timed: it timed no round.\n".to_owned(),
     };
-    println!("{yade_text}");
+    say!("{yade_text}");
     if let Some(path) = report {
         let text = format!(
             "# Benchmarks\n\n\

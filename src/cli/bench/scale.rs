@@ -134,7 +134,7 @@ pub fn run(sizes: &[usize], body_steps: u64, report: Option<&Path>) -> Result<()
         .min_by_key(|packing| packing.world.bodies().len().abs_diff(BREAKDOWN_BODIES))
     {
         let table = phases::breakdown(&packing.world, packing.steps, observed_step)?;
-        println!("{table}");
+        say!("{table}");
         breakdown = format!(
             "\n## Where a step's time goes at {} sub-particles (the same {} steps again on each thread count, the fastest of {ROUNDS} rounds with the thread counts taking turns)\n\n{table}",
             packing.world.bodies().len(),
@@ -150,9 +150,7 @@ pub fn run(sizes: &[usize], body_steps: u64, report: Option<&Path>) -> Result<()
         )?;
         for (packing, each) in packings.iter().zip(each) {
             let bodies = packing.world.bodies().len();
-            println!(
-                "{bodies} bodies, two copies at once on one thread each: {each:.1} µs/step each"
-            );
+            say!("{bodies} bodies, two copies at once on one thread each: {each:.1} µs/step each");
             ceilings.push(Ceiling {
                 bodies,
                 micros_per_step_each: each,
@@ -170,7 +168,7 @@ pub fn run(sizes: &[usize], body_steps: u64, report: Option<&Path>) -> Result<()
     )?;
     for row in &rows {
         let threads = row.threads;
-        println!(
+        say!(
             "{} bodies, {} thread{}: {} steps, {:.2} contacts per body, {:.1} µs/step, {:.4} µs per body-step",
             row.bodies,
             threads,
@@ -182,11 +180,11 @@ pub fn run(sizes: &[usize], body_steps: u64, report: Option<&Path>) -> Result<()
         );
     }
     let text = summary(&rows, &ceilings);
-    println!("{text}");
+    say!("{text}");
     let growth = match ends.as_slice() {
         [small, large] => {
             let table = phases::growth(small, large);
-            println!("{table}");
+            say!("{table}");
             format!(
                 "\n## How each phase's cost per body-step grows from {} to {} sub-particles (one thread, the same steps as above, the fastest of {ROUNDS} rounds with the two sizes taking turns)\n\n{table}",
                 small.bodies, large.bodies
