@@ -753,7 +753,7 @@ fn video_without_ffmpeg_says_how_to_install_it_and_keeps_the_frames() {
 }
 
 #[test]
-fn video_needs_frames_and_bad_frame_options_are_refused() {
+fn video_needs_frames_and_bad_output_and_thread_options_are_refused() {
     let dir = scratch("run-video-bad");
     let d = dir.to_str().unwrap();
     let out = crumble(&[
@@ -780,6 +780,14 @@ fn video_needs_frames_and_bad_frame_options_are_refused() {
             "0",
             "--frames-every 0: the interval must be at least 1",
         ),
+        (
+            "--contacts-every",
+            "0",
+            "--contacts-every 0: the interval must be at least 1",
+        ),
+        // 100,000 threads waiting on each other did not end this run in 100 s.
+        ("--threads", "100000", "--threads 100000: from 1 to "),
+        ("--threads", "0", "--threads 0: from 1 to "),
     ] {
         let out = crumble(&["run", "collision", "--steps", "5", "--out", d, flag, value]);
         assert_eq!(out.status.code(), Some(1), "{flag} {value}");

@@ -167,6 +167,14 @@ pub struct PeriodicOptions {
     pub style: FrameStyle,
 }
 
+/// An error for an interval `every` (of the flag `flag`) of 0 steps.
+pub fn check_interval(flag: &str, every: Option<u64>) -> Result<(), String> {
+    match every {
+        Some(0) => Err(format!("{flag} 0: the interval must be at least 1 step")),
+        _ => Ok(()),
+    }
+}
+
 /// The periodic outputs of a run in progress.
 #[derive(Debug)]
 pub struct PeriodicOutputs {
@@ -186,9 +194,7 @@ impl PeriodicOutputs {
             ("--roses-every", options.roses_every),
             ("--vtk-every", options.vtk_every),
         ] {
-            if every == Some(0) {
-                return Err(format!("{flag} 0: the interval must be at least 1 step"));
-            }
+            check_interval(flag, every)?;
         }
         if options.frames_every.is_some() {
             create_folder(&out.join("frames"))?;

@@ -27,14 +27,29 @@ pub fn presets() {
     }
 }
 
-/// Sets up `threads` worker threads (with the `parallel` feature; without it only 1 is
-/// accepted). `None` leaves the default.
+/// The most threads `--threads` takes per core of the machine: the pool's threads wait for
+/// work without sleeping, so threads beyond the cores slow a run down (100,000 of them did
+/// not finish the 658 steps of `collision` in 100 s on 2 cores).
+#[cfg(feature = "parallel")]
+const THREADS_PER_CORE: usize = 4;
+
+/// Sets up `threads` worker threads (with the `parallel` feature, from 1 to
+/// [`THREADS_PER_CORE`] × the machine's cores; without it only 1 is accepted). `None` leaves
+/// the default.
 pub fn configure_threads(threads: Option<usize>) -> Result<(), String> {
     let Some(threads) = threads else {
         return Ok(());
     };
     #[cfg(feature = "parallel")]
     {
+        let cores = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
+        let most = (THREADS_PER_CORE * cores).max(2);
+        if !(1..=most).contains(&threads) {
+            return Err(format!(
+                "--threads {threads}: from 1 to {most} on this machine ({THREADS_PER_CORE} × its \
+                 {cores} cores: threads beyond the cores only wait on each other, spinning)"
+            ));
+        }
         rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build_global()
@@ -205,6 +220,7 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<(), String> {
     if options.video.is_some() && options.periodic.frames_every.is_none() {
         return Err("--video needs --frames-every K: the video is made of the frames".to_owned());
     }
+    pictures::check_interval("--contacts-every", options.contacts_every)?;
     let mut simulation = start(scene, options.resume.as_deref())?;
     let limit = step_limit(scene, options.steps, &simulation)?;
     let out = options.out.as_path();
