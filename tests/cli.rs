@@ -225,6 +225,28 @@ fn check_of_an_unknown_name_lists_the_presets() {
     ));
 }
 
+/// A scene argument that names a folder or a device is said to be one (`/dev/zero` would be
+/// read for ever), and a folder of a preset's name stands aside for the preset.
+#[test]
+fn a_folder_or_a_device_is_not_a_scene_file() {
+    let dir = scratch("a-folder-named-collision");
+    for (path, words) in [
+        (dir.to_str().expect("utf-8"), "a folder, not a scene file"),
+        ("/dev/zero", "not a file of text (a device or a pipe)"),
+    ] {
+        let out = crumble(&["check", path]);
+        assert_eq!(out.status.code(), Some(1), "{path}");
+        assert!(text(&out.stderr).contains(words), "{}", text(&out.stderr));
+    }
+    std::fs::create_dir_all(dir.join("collision")).expect("a folder named collision");
+    let out = Command::new(env!("CARGO_BIN_EXE_crumble"))
+        .args(["check", "collision"])
+        .current_dir(&dir)
+        .output()
+        .expect("the binary runs");
+    assert!(out.status.success(), "{}", text(&out.stderr));
+}
+
 #[test]
 fn run_writes_history_and_summary() {
     let dir = scratch("run-collision");

@@ -75,7 +75,8 @@ pub fn spec_from_toml(origin: &str, text: &str) -> Result<SceneSpec, SceneError>
 }
 
 /// The TOML text of a scene given as a file path or a preset name, with its origin for
-/// messages.
+/// messages. A path that is not a regular file (a folder, a device) is not read: a folder of
+/// a preset's name stands aside for the preset.
 pub fn read(path_or_preset: &str) -> Result<(String, String), SceneError> {
     let path = std::path::Path::new(path_or_preset);
     if path.is_file() {
@@ -93,11 +94,16 @@ pub fn read(path_or_preset: &str) -> Result<(String, String), SceneError> {
         Some(preset) => Ok((format!("preset {}", preset.name), preset.text.to_owned())),
         None => {
             let names: Vec<&str> = presets::PRESETS.iter().map(|p| p.name).collect();
+            let what = match std::fs::metadata(path) {
+                Ok(found) if found.is_dir() => "a folder, not a scene file",
+                Ok(_) => "not a file of text (a device or a pipe), not a scene file",
+                Err(_) => "no such file",
+            };
             Err(SceneError::whole(
                 path_or_preset,
                 None,
                 format!(
-                    "no such file, and no preset of that name (presets: {})",
+                    "{what}, and no preset of that name (presets: {})",
                     names.join(", ")
                 ),
             ))
