@@ -278,6 +278,25 @@ fn generator_that_cannot_fit_says_how_many_fit() {
     );
 }
 
+/// A generator of more polygons than the engine is built for is refused before it places any,
+/// however large its region: 10⁸ of them in a region that holds them took all of the memory
+/// they were given before the scene could be refused. So is one of none.
+#[test]
+fn a_generator_of_none_or_of_too_many_polygons_is_refused_at_once() {
+    for (count, words) in [
+        ("0", "count must be from 1 to 1000000, got 0"),
+        (
+            "100000000",
+            "count must be from 1 to 1000000, got 100000000",
+        ),
+    ] {
+        let text = format!(
+            "[[generate]]\ncount = {count}\nmin = [0, 0]\nmax = [1e6, 1e6]\nsize = [0.01, 0.02]\n"
+        );
+        assert_problem(&problems(&text), "generate[0].count", 2, words);
+    }
+}
+
 #[test]
 fn several_mistakes_are_reported_together_in_file_order() {
     let text = "thickness = -1\n[material]\ndensity = 0\n[contact]\nfriction = -1\n";

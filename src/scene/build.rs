@@ -804,6 +804,11 @@ fn check_pieces(check: &mut Checker<'_, '_>, path: &FieldPath, pieces: &[Vec<DVe
     }
 }
 
+/// The most polygons one generator places: ten times the largest assembly measured
+/// (`docs/scaling.md`: 100,000 sub-particles). 10⁸ of them took all of the memory they were
+/// given (3 GB) before the scene could be refused.
+const MAX_GENERATED_POLYGONS: usize = 1_000_000;
+
 /// Checks a generator's fields; returns its polygon shape if they are usable.
 fn check_generator(
     check: &mut Checker<'_, '_>,
@@ -811,8 +816,14 @@ fn check_generator(
     generator: &GeneratorSpec,
 ) -> Option<PolygonShape> {
     let before = check.problems.len();
-    if generator.count == 0 {
-        check.report(path.field("count"), "count must be at least 1".to_owned());
+    if !(1..=MAX_GENERATED_POLYGONS).contains(&generator.count) {
+        check.report(
+            path.field("count"),
+            format!(
+                "count must be from 1 to {MAX_GENERATED_POLYGONS}, got {}",
+                generator.count
+            ),
+        );
     }
     let (min, max) = (DVec2::from(generator.min), DVec2::from(generator.max));
     if !(min.is_finite() && max.is_finite() && min.x < max.x && min.y < max.y) {
