@@ -297,6 +297,30 @@ fn a_generator_of_none_or_of_too_many_polygons_is_refused_at_once() {
     }
 }
 
+/// A `[cutting]` table that cannot be used is refused before any grain is cut: with
+/// `min_area_fraction = 0` and a billion pieces the cutting of the first grain did not end in
+/// 30 s (every cut is then acceptable). A base is cut into at most 256 pieces.
+#[test]
+fn an_unusable_cutting_is_refused_before_any_grain_is_cut() {
+    let text = "[material]\nbreakage = true\n\
+                [cutting]\npieces = 1000000000\nmin_area_fraction = 0.0\n\
+                [[generate]]\ncount = 20\nmin = [0, 0]\nmax = [1, 1]\nsize = [0.1, 0.2]\n";
+    let error = problems(text);
+    assert_problem(
+        &error,
+        "cutting.pieces",
+        4,
+        "pieces must be from 1 to 256, got 1000000000",
+    );
+    assert_problem(
+        &error,
+        "cutting.min_area_fraction",
+        5,
+        "strictly between 0 and 0.5, got 0",
+    );
+    assert_eq!(error.problems.len(), 2, "{error}");
+}
+
 #[test]
 fn several_mistakes_are_reported_together_in_file_order() {
     let text = "thickness = -1\n[material]\ndensity = 0\n[contact]\nfriction = -1\n";

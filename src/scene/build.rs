@@ -3,7 +3,7 @@
 
 use glam::DVec2;
 
-use super::cutting::{Cutting, cut_along, cut_randomly, shared_edges};
+use super::cutting::{CutSpec, Cutting, cut_along, cut_randomly, shared_edges};
 use super::generate::{PolygonShape, lattice_capacity, place_polygons};
 use super::rng::Rng;
 use super::source::{FieldPath, Problem, SceneError, SceneSource, shown};
@@ -83,8 +83,14 @@ pub fn build(
     check_walls(&mut check, &spec.walls);
     check_breakage(&mut check, &spec);
     check_biaxial(&mut check, &spec);
+    // The `[cutting]` table is read only where there is breakage.
+    let cuttable = !spec.material.breakage || check_cutting(&mut check, &spec.cutting);
     let polygons = collect_polygons(&mut check, &spec);
-    let particles = cut_particles(&mut check, &spec, polygons);
+    let particles = if cuttable {
+        cut_particles(&mut check, &spec, polygons)
+    } else {
+        Vec::new()
+    };
     if !check.problems.is_empty() {
         return Err(source.error(check.problems));
     }
@@ -418,10 +424,26 @@ fn check_breakage(check: &mut Checker<'_, '_>, spec: &SceneSpec) {
         );
     }
     check_bond_model(check, bonds);
-    let cutting = &spec.cutting;
+}
+
+/// The most pieces a base particle is cut into: a finer division (a bonded assembly of many
+/// small grains) is better made of as many base particles. Each of 100 bases cut into 256
+/// takes about 10 ms.
+const MAX_PIECES: usize = 256;
+
+/// Checks the `[cutting]` table; whether it can be used to cut base particles (with
+/// `min_area_fraction = 0` and many pieces the cutting would not end).
+fn check_cutting(check: &mut Checker<'_, '_>, cutting: &CutSpec) -> bool {
+    let before = check.problems.len();
     let path = FieldPath::key("cutting");
-    if cutting.pieces == 0 {
-        check.report(path.field("pieces"), "pieces must be at least 1".to_owned());
+    if !(1..=MAX_PIECES).contains(&cutting.pieces) {
+        check.report(
+            path.field("pieces"),
+            format!(
+                "pieces must be from 1 to {MAX_PIECES}, got {}",
+                cutting.pieces
+            ),
+        );
     }
     if !(cutting.min_area_fraction > 0.0 && cutting.min_area_fraction < 0.5) {
         check.report(
@@ -452,6 +474,7 @@ fn check_breakage(check: &mut Checker<'_, '_>, spec: &SceneSpec) {
             ),
         );
     }
+    check.problems.len() == before
 }
 
 /// Checks the bond model's keys: a parallel bond needs its patch fraction 0 < λ ≤ 1; the
