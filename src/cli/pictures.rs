@@ -257,22 +257,12 @@ pub fn snapshot(
         ));
     }
     let mut simulation = Simulation::new(scene);
-    while simulation.world.step_count() < at {
-        if simulation.finished() {
-            return Err(format!(
-                "{}: the test ended at step {}, before step {at}",
-                scene.name,
-                simulation.world.step_count()
-            ));
-        }
-        simulation.advance().map_err(|e| {
-            format!(
-                "{}: the run stopped at step {}: {e}",
-                scene.name,
-                simulation.world.step_count()
-            )
-        })?;
+    let progress = super::run::progress_bar(at);
+    let reached = run_to(&mut simulation, scene, at, progress.as_ref());
+    if let Some(bar) = progress {
+        bar.finish_and_clear();
     }
+    reached?;
     write_frame(path, &scene.name, &simulation, style)?;
     eprintln!(
         "{}: step {} drawn into {}",
@@ -280,6 +270,34 @@ pub fn snapshot(
         simulation.world.step_count(),
         path.display()
     );
+    Ok(())
+}
+
+/// Advances `simulation` (of `scene`) to step `at`, moving `progress` along; an error names
+/// the step where the run stopped short.
+fn run_to(
+    simulation: &mut Simulation,
+    scene: &crate::scene::Scene,
+    at: u64,
+    progress: Option<&indicatif::ProgressBar>,
+) -> Result<(), String> {
+    while simulation.world.step_count() < at {
+        let step = simulation.world.step_count();
+        if let Some(bar) = progress
+            && step.is_multiple_of(256)
+        {
+            bar.set_position(step);
+        }
+        if simulation.finished() {
+            return Err(format!(
+                "{}: the test ended at step {step}, before step {at}",
+                scene.name
+            ));
+        }
+        simulation
+            .advance()
+            .map_err(|e| format!("{}: the run stopped at step {step}: {e}", scene.name))?;
+    }
     Ok(())
 }
 

@@ -390,7 +390,7 @@ fn write_outputs(
 }
 
 /// A progress bar of `total` steps (0: unknown) on a terminal; none otherwise.
-fn progress_bar(total: u64) -> Option<indicatif::ProgressBar> {
+pub(super) fn progress_bar(total: u64) -> Option<indicatif::ProgressBar> {
     if !std::io::stderr().is_terminal() {
         return None;
     }
