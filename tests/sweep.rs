@@ -193,3 +193,24 @@ fn a_misspelt_sweep_key_is_named_before_anything_runs() {
     assert!(stderr.contains("frictoin"), "{stderr}");
     assert!(!out.join("runs").exists(), "nothing ran");
 }
+
+/// A sweep file's own mistakes are said as a scene file's are: at its line and column, in the
+/// scene format's words ("a whole number", not serde's "u64").
+#[test]
+fn a_sweep_files_mistake_is_said_at_its_line_in_the_scene_formats_words() {
+    let dir = scratch("sweep-bad-type");
+    let file = dir.join("bad.toml");
+    std::fs::write(
+        &file,
+        "scenes = [\"collision\"]\nsteps = -1\n[values]\n\"contact.friction\" = [0.3]\n",
+    )
+    .unwrap();
+    let result = crumble(&["sweep", file.to_str().unwrap()]);
+    assert_eq!(result.status.code(), Some(1));
+    let stderr = text(&result.stderr);
+    let expected = format!(
+        "{}:2:9: invalid value: the whole number -1, expected a whole number, 0 or more",
+        file.display()
+    );
+    assert!(stderr.contains(&expected), "{stderr}");
+}

@@ -329,8 +329,8 @@ pub(super) fn shown(value: f64) -> String {
 /// The words of a type error of the deserialiser, said in the scene format's terms: the
 /// number found unquoted, as [`shown`] (serde writes `1e-300` with three hundred digits), and
 /// the types by what they are in a scene file (`f64`: a number, `u64`: a whole number, a
-/// sequence: an array, a map or a struct: a table).
-fn readable(message: &str) -> String {
+/// sequence: an array, a map or a struct: a table). Also for the sweep file, which is TOML.
+pub fn readable(message: &str) -> String {
     const WORDS: [(&str, &str); 10] = [
         ("expected f64", "expected a number"),
         ("expected f32", "expected a number"),

@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::cli::run::load_with_overrides;
+use crate::scene::source::{line_column, readable};
 
 /// The plan's file in a sweep's folder.
 pub const PLAN_FILE: &str = "sweep-plan.json";
@@ -79,8 +80,17 @@ impl Plan {
     pub fn from_file(path: &Path) -> Result<Self, String> {
         let text = std::fs::read_to_string(path)
             .map_err(|e| format!("{}: cannot read the sweep file: {e}", path.display()))?;
-        let file: SweepFile =
-            toml::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+        let file: SweepFile = toml::from_str(&text).map_err(|e| {
+            let place = e.span().map_or(String::new(), |span| {
+                let (line, column) = line_column(&text, span.start);
+                format!(":{line}:{column}")
+            });
+            format!(
+                "{}{place}: {}",
+                path.display(),
+                readable(e.message().trim())
+            )
+        })?;
         let base = path.parent().unwrap_or(Path::new(""));
         Self::from_sweep(&file, base).map_err(|e| format!("{}: {e}", path.display()))
     }
