@@ -225,17 +225,43 @@ fn check_of_an_unknown_name_lists_the_presets() {
     ));
 }
 
-/// A scene argument that names a folder or a device is said to be one (`/dev/zero` would be
-/// read for ever), and a folder of a preset's name stands aside for the preset.
+/// A scene, a checkpoint or a sweep file named by a folder or a device is said to be one, not
+/// read (`/dev/zero` filled the memory it was given as a checkpoint or a sweep file); a folder
+/// of a preset's name stands aside for the preset.
 #[test]
-fn a_folder_or_a_device_is_not_a_scene_file() {
+fn a_folder_or_a_device_is_not_read_as_a_scene_a_checkpoint_or_a_sweep() {
     let dir = scratch("a-folder-named-collision");
-    for (path, words) in [
-        (dir.to_str().expect("utf-8"), "a folder, not a scene file"),
-        ("/dev/zero", "not a file of text (a device or a pipe)"),
+    let folder = dir.to_str().expect("utf-8");
+    let out_dir = dir.join("out");
+    let out_dir = out_dir.to_str().expect("utf-8");
+    for (args, words) in [
+        (vec!["check", folder], "a folder, not a scene file"),
+        (
+            vec!["check", "/dev/zero"],
+            "not a regular file (a device or a pipe)",
+        ),
+        (
+            vec!["run", "collision", "--out", out_dir, "--resume", folder],
+            "cannot read the checkpoint: it is a folder",
+        ),
+        (
+            vec![
+                "run",
+                "collision",
+                "--out",
+                out_dir,
+                "--resume",
+                "/dev/zero",
+            ],
+            "cannot read the checkpoint: it is a device, not a file",
+        ),
+        (
+            vec!["sweep", "/dev/zero"],
+            "cannot read the sweep file: it is a device, not a file",
+        ),
     ] {
-        let out = crumble(&["check", path]);
-        assert_eq!(out.status.code(), Some(1), "{path}");
+        let out = crumble(&args);
+        assert_eq!(out.status.code(), Some(1), "{args:?}");
         assert!(text(&out.stderr).contains(words), "{}", text(&out.stderr));
     }
     std::fs::create_dir_all(dir.join("collision")).expect("a folder named collision");

@@ -9,7 +9,7 @@ use super::pictures::{self, PeriodicOptions, PeriodicOutputs};
 use super::video;
 use crate::analysis::stress::{ContactRecord, contact_records};
 use crate::export::csv::{write_breaks, write_contacts, write_history};
-use crate::export::{checkpoint, create_folder, summary, to_file};
+use crate::export::{checkpoint, create_folder, read_text_file, summary, to_file};
 use crate::protocol::BiaxialSpec;
 use crate::scene::{self, Scene, presets};
 use crate::sim::contact::NormalLaw;
@@ -284,8 +284,7 @@ fn start(scene: &Scene, resume: Option<&Path>) -> Result<Simulation, String> {
 /// The simulation of `scene` resumed from the checkpoint at `path`; an error, naming the file,
 /// if it cannot be read or is not a checkpoint of this scene.
 pub fn resumed(scene: &Scene, path: &Path) -> Result<Simulation, String> {
-    let text = fs::read_to_string(path)
-        .map_err(|e| format!("{}: cannot read the checkpoint: {e}", path.display()))?;
+    let text = read_text_file(path, "the checkpoint")?;
     checkpoint::load(scene, &text).map_err(|e| format!("{}: {e}", path.display()))
 }
 

@@ -52,6 +52,31 @@ pub fn write_file(path: &Path, bytes: impl AsRef<[u8]>) -> Result<(), String> {
     std::fs::write(path, bytes).map_err(|e| format!("{}: cannot write: {e}", path.display()))
 }
 
+/// The text of the file `path` that a user named, as `what` ("the checkpoint"); the error
+/// names the file, and says so when it is a folder or a device, which is not read
+/// (`/dev/zero` would fill the memory). A pipe is read (`--resume <(gunzip -c …)`).
+pub fn read_text_file(path: &Path, what: &str) -> Result<String, String> {
+    let refused = |why: &str| format!("{}: cannot read {what}: {why}", path.display());
+    match std::fs::metadata(path) {
+        Ok(found) if found.is_dir() => Err(refused("it is a folder")),
+        Ok(found) if is_device(&found.file_type()) => Err(refused("it is a device, not a file")),
+        _ => std::fs::read_to_string(path).map_err(|e| refused(&e.to_string())),
+    }
+}
+
+/// Whether `file_type` is a device (character or block), which may never end.
+#[cfg(unix)]
+fn is_device(file_type: &std::fs::FileType) -> bool {
+    use std::os::unix::fs::FileTypeExt;
+    file_type.is_char_device() || file_type.is_block_device()
+}
+
+/// Whether `file_type` is a device: not told apart from a file here.
+#[cfg(not(unix))]
+fn is_device(_file_type: &std::fs::FileType) -> bool {
+    false
+}
+
 /// Creates the folder `folder` and its parents, if missing; the error names the folder.
 pub fn create_folder(folder: &Path) -> Result<(), String> {
     std::fs::create_dir_all(folder)

@@ -96,7 +96,7 @@ pub fn read(path_or_preset: &str) -> Result<(String, String), SceneError> {
             let names: Vec<&str> = presets::PRESETS.iter().map(|p| p.name).collect();
             let what = match std::fs::metadata(path) {
                 Ok(found) if found.is_dir() => "a folder, not a scene file",
-                Ok(_) => "not a file of text (a device or a pipe), not a scene file",
+                Ok(_) => "not a regular file (a device or a pipe), not a scene file",
                 Err(_) => "no such file",
             };
             Err(SceneError::whole(

@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::cli::run::load_with_overrides;
+use crate::export::read_text_file;
 use crate::scene::source::{line_column, readable};
 
 /// The plan's file in a sweep's folder.
@@ -78,8 +79,7 @@ impl Plan {
     /// Reads a sweep file and lays out its grid, checking every run's scene with its overrides
     /// (so that a bad key or value is reported, with its field and line, before anything runs).
     pub fn from_file(path: &Path) -> Result<Self, String> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| format!("{}: cannot read the sweep file: {e}", path.display()))?;
+        let text = read_text_file(path, "the sweep file")?;
         let file: SweepFile = toml::from_str(&text).map_err(|e| {
             let place = e.span().map_or(String::new(), |span| {
                 let (line, column) = line_column(&text, span.start);
