@@ -179,7 +179,8 @@ impl<'a> SceneSource<'a> {
     /// field holding it (the whole array, for an element of one) is taken out of a copy of
     /// the document and the copy read again, until it reads or [`MAX_TYPE_PASSES`] passes.
     /// An error at a field enclosing one taken out (its table missing a field, say) comes of
-    /// the taking out and is not reported: the reading stops there.
+    /// the taking out and is not reported: that enclosing field (a wall, a generator) is taken
+    /// out in turn, and the reading goes on.
     pub fn spec(&self) -> Result<(SceneSpec, Vec<Problem>), SceneError> {
         let mut document = self.document.clone();
         let mut unknown: Vec<FieldPath> = Vec::new();
