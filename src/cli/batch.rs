@@ -135,8 +135,15 @@ impl Test {
     }
 }
 
-/// Runs every scene to the end of its test, each on its own thread; the tests in order.
+/// Runs every scene to the end of its test, each on its own thread; the tests in order, or
+/// the first run's error.
 pub fn run_all(scenes: &[Scene]) -> Result<Vec<Test>, String> {
+    run_each(scenes).into_iter().collect()
+}
+
+/// Runs every scene to the end of its test, each on its own thread; each test or its run's
+/// error, in order.
+pub fn run_each(scenes: &[Scene]) -> Vec<Result<Test, String>> {
     std::thread::scope(|scope| {
         let handles: Vec<_> = scenes
             .iter()

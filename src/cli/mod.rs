@@ -211,7 +211,8 @@ pub enum Command {
         histories: Option<PathBuf>,
     },
     /// Run a breakable biaxial scene with its bond strengths divided by each factor and
-    /// tabulate the breakage by stage and mode (why test B breaks less than the paper's).
+    /// tabulate the breakage by stage and mode (how much weaker the bonds must be for a
+    /// stage's breakage to grow; a run that stops early is named with its diagnosis).
     StrengthStudy {
         /// The scene (file or preset).
         #[arg(long, default_value = "paper-b-small")]

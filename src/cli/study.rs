@@ -8,7 +8,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use super::batch::{Test, run_all};
+use super::batch::{Test, run_each};
 use crate::analysis::biaxial::{SIN_PHI, VOLUMETRIC_STRAIN};
 use crate::protocol::Stage;
 use crate::scene::spec::BondSpec;
@@ -50,13 +50,20 @@ pub fn run(scene_name: &str, factors: &[f64], report: &Path) -> Result<(), Strin
             scene::from_toml(&format!("{origin} / {factor}"), &text).map_err(|e| e.to_string())
         })
         .collect::<Result<Vec<_>, String>>()?;
-    let tests = run_all(&scenes)?;
+    let tests = run_each(&scenes);
     let text = table(&base, scene_name, factors, &tests, report);
     std::fs::write(report, text).map_err(|e| format!("{}: {e}", report.display()))
 }
 
-/// The Markdown report: how it was made, then one row per factor.
-fn table(base: &Scene, scene_name: &str, factors: &[f64], tests: &[Test], report: &Path) -> String {
+/// The Markdown report: how it was made, then one row per factor (a run that stopped early
+/// says so in its row, and its diagnosis follows the table).
+fn table(
+    base: &Scene,
+    scene_name: &str,
+    factors: &[f64],
+    tests: &[Result<Test, String>],
+    report: &Path,
+) -> String {
     let factor_list: Vec<String> = factors.iter().map(|f| format!("{f}")).collect();
     let strength = base.spec.bonds.strength();
     let end_of_shear = base.biaxial.as_ref().map_or(String::new(), |(test, _)| {
@@ -84,7 +91,20 @@ fn table(base: &Scene, scene_name: &str, factors: &[f64], tests: &[Test], report
         "| factor | σ_t, MPa | bonds | confinement: tension / compression / shear | end of shear: tension / compression / shear | peak sin φ | ε_v at end |"
     );
     let _ = writeln!(text, "| --- | --- | --- | --- | --- | --- | --- |");
+    let mut stopped = Vec::new();
     for (factor, test) in factors.iter().zip(tests) {
+        let test = match test {
+            Ok(test) => test,
+            Err(why) => {
+                let _ = writeln!(
+                    text,
+                    "| {factor} | {:.3} | | stopped before the end of its test (below) | | | |",
+                    base.spec.bonds.strength().tensile / factor / 1e6
+                );
+                stopped.push(format!("- factor {factor}: {why}"));
+                continue;
+            }
+        };
         let bonds = test.bonds();
         let percent = |counts: [f64; 3]| {
             counts
@@ -104,5 +124,41 @@ fn table(base: &Scene, scene_name: &str, factors: &[f64], tests: &[Test], report
             percent(test.broken_at_end_of(Stage::Shear)),
         );
     }
+    if !stopped.is_empty() {
+        let _ = writeln!(
+            text,
+            "\nRuns that stopped before the end of their test, with the engine's diagnosis:\n\n{}",
+            stopped.join("\n")
+        );
+    }
     text
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A run that stopped early has its row, with its σ_t, and its diagnosis after the table,
+    /// instead of failing the whole study (a weakened sample can vibrate for ever in
+    /// compaction).
+    #[test]
+    fn a_run_that_stopped_is_a_row_and_its_diagnosis_follows_the_table() {
+        let base = scene::load("paper-b-small").expect("preset");
+        let why = "paper-b-small: compaction has lasted 30 s without ending";
+        let text = table(
+            &base,
+            "paper-b-small",
+            &[32.0],
+            &[Err(why.to_owned())],
+            Path::new("report.md"),
+        );
+        let tensile = base.spec.bonds.strength().tensile / 32.0 / 1e6;
+        assert!(
+            text.contains(&format!(
+                "| 32 | {tensile:.3} | | stopped before the end of its test (below) |"
+            )),
+            "{text}"
+        );
+        assert!(text.ends_with(&format!("- factor 32: {why}\n")), "{text}");
+    }
 }
