@@ -144,11 +144,21 @@ pub fn run_all(scenes: &[Scene]) -> Result<Vec<Test>, String> {
 /// Runs every scene to the end of its test, each on its own thread; each test or its run's
 /// error, in order.
 pub fn run_each(scenes: &[Scene]) -> Vec<Result<Test, String>> {
-    std::thread::scope(|scope| {
-        let handles: Vec<_> = scenes
+    each_on_its_thread(
+        scenes
             .iter()
-            .map(|scene| scope.spawn(move || run_to_end(scene)))
-            .collect();
+            .map(|scene| move || run_to_end(scene))
+            .collect(),
+    )
+}
+
+/// Runs every job on a thread of its own; their results in order (a job that panicked is an
+/// error saying so).
+pub fn each_on_its_thread<T: Send>(
+    jobs: Vec<impl FnOnce() -> Result<T, String> + Send>,
+) -> Vec<Result<T, String>> {
+    std::thread::scope(|scope| {
+        let handles: Vec<_> = jobs.into_iter().map(|job| scope.spawn(job)).collect();
         handles
             .into_iter()
             .map(|h| {

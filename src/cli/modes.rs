@@ -9,7 +9,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use super::batch::{Failure, Test, run_to_end_with};
+use super::batch::{Failure, Test, each_on_its_thread, run_to_end_with};
 use crate::analysis::biaxial::SIN_PHI;
 use crate::analysis::wedging::WEDGE_REACH;
 use crate::protocol::Stage;
@@ -121,26 +121,19 @@ pub fn run(scene_name: &str, report: &Path) -> Result<(), String> {
             scene::from_toml(&format!("{origin} ({})", v.name), &changed).map_err(|e| e.to_string())
         })
         .collect();
-    let tests: Vec<Result<Test, String>> = std::thread::scope(|scope| {
-        let handles: Vec<_> = scenes
+    let tests = each_on_its_thread(
+        scenes
             .iter()
             .map(|scene| {
-                scope.spawn(move || {
+                move || {
                     scene
                         .as_ref()
                         .map_err(Clone::clone)
                         .and_then(|s| run_to_end_with(s, MAX_STEPS, None))
-                })
+                }
             })
-            .collect();
-        handles
-            .into_iter()
-            .map(|h| {
-                h.join()
-                    .unwrap_or_else(|_| Err("the run panicked".to_owned()))
-            })
-            .collect()
-    });
+            .collect(),
+    );
     let text = write_report(scene_name, report, &variants, &tests);
     std::fs::write(report, text).map_err(|e| format!("{}: {e}", report.display()))
 }
