@@ -238,7 +238,7 @@ fn a_folder_or_a_device_is_not_read_as_a_scene_a_checkpoint_or_a_sweep() {
         (vec!["check", folder], "a folder, not a scene file"),
         (
             vec!["check", "/dev/zero"],
-            "not a regular file (a device or a pipe)",
+            "a device or a socket, not a scene file",
         ),
         (
             vec!["run", "collision", "--out", out_dir, "--resume", folder],
@@ -271,6 +271,46 @@ fn a_folder_or_a_device_is_not_read_as_a_scene_a_checkpoint_or_a_sweep() {
         .output()
         .expect("the binary runs");
     assert!(out.status.success(), "{}", text(&out.stderr));
+}
+
+/// A scene piped in (`… | crumble run /dev/stdin`, or `<(…)`) is read as a file is: the run
+/// is that of the same text read from its file, to the last digit of its summary.
+#[test]
+fn a_scene_is_read_from_a_pipe() {
+    use std::io::Write;
+    let scene = std::fs::read_to_string("assets/scenes/collision.toml").expect("the preset");
+    let dir = scratch("scene-from-a-pipe");
+    let (piped, filed) = (dir.join("piped"), dir.join("filed"));
+    let mut child = Command::new(env!("CARGO_BIN_EXE_crumble"))
+        .args(["run", "/dev/stdin", "--out", piped.to_str().expect("utf-8")])
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("the binary runs");
+    child
+        .stdin
+        .take()
+        .expect("its stdin")
+        .write_all(scene.as_bytes())
+        .expect("the scene is written into the pipe");
+    let out = child.wait_with_output().expect("the run ends");
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let out = crumble(&[
+        "run",
+        "assets/scenes/collision.toml",
+        "--out",
+        filed.to_str().expect("utf-8"),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let summary = |dir: &std::path::Path| {
+        let json = std::fs::read_to_string(dir.join("summary.json")).expect("summary.json");
+        json.lines()
+            .filter(|line| !["\"scene\":", "_second"].iter().any(|w| line.contains(w)))
+            .collect::<Vec<_>>()
+            .join("\n")
+    };
+    assert_eq!(summary(&piped), summary(&filed));
 }
 
 #[test]

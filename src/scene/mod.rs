@@ -75,11 +75,12 @@ pub fn spec_from_toml(origin: &str, text: &str) -> Result<SceneSpec, SceneError>
 }
 
 /// The TOML text of a scene given as a file path or a preset name, with its origin for
-/// messages. A path that is not a regular file (a folder, a device) is not read: a folder of
-/// a preset's name stands aside for the preset.
+/// messages. A regular file or a pipe (`crumble run <(sed … scene.toml)`, or `/dev/stdin` fed
+/// by `|`) is read; anything else (a folder, a device) is not: a folder of a preset's name
+/// stands aside for the preset.
 pub fn read(path_or_preset: &str) -> Result<(String, String), SceneError> {
     let path = std::path::Path::new(path_or_preset);
-    if path.is_file() {
+    if path.is_file() || is_pipe(path) {
         return std::fs::read_to_string(path)
             .map(|text| (path_or_preset.to_owned(), text))
             .map_err(|error| {
@@ -96,7 +97,9 @@ pub fn read(path_or_preset: &str) -> Result<(String, String), SceneError> {
             let names: Vec<&str> = presets::PRESETS.iter().map(|p| p.name).collect();
             let what = match std::fs::metadata(path) {
                 Ok(found) if found.is_dir() => "a folder, not a scene file",
-                Ok(_) => "not a regular file (a device or a pipe), not a scene file",
+                Ok(_) => {
+                    "a device or a socket, not a scene file (one is read from a file or a pipe)"
+                }
                 Err(_) => "no such file",
             };
             Err(SceneError::whole(
@@ -109,6 +112,19 @@ pub fn read(path_or_preset: &str) -> Result<(String, String), SceneError> {
             ))
         }
     }
+}
+
+/// Whether `path` is a pipe, named or not: read like a file, it ends when its writer closes it.
+#[cfg(unix)]
+fn is_pipe(path: &std::path::Path) -> bool {
+    use std::os::unix::fs::FileTypeExt;
+    std::fs::metadata(path).is_ok_and(|found| found.file_type().is_fifo())
+}
+
+/// Whether `path` is a pipe: not told apart from other files here.
+#[cfg(not(unix))]
+fn is_pipe(_path: &std::path::Path) -> bool {
+    false
 }
 
 /// Reads and builds a scene given as a file path or a preset name.
