@@ -410,6 +410,59 @@ fn run_steps_flag_overrides_the_scene_end_and_checkpoints_resume() {
     assert_eq!(summary("full")["state_hash"], summary("b")["state_hash"]);
 }
 
+/// A run that stops keeps its last good state as a checkpoint in its folder, unasked (here
+/// `pile` with contacts far too soft: a body sinks into the floor). Resumed, the checkpoint is
+/// the state the summary describes (the same state hash, at the same step) and its first step
+/// stops the same way, so the stop can be looked at in the viewer.
+#[test]
+fn a_run_that_stops_keeps_its_last_good_state_as_a_checkpoint() {
+    let dir = scratch("stopped-run-checkpoint");
+    let d = |name: &str| dir.join(name).to_str().expect("utf-8").to_owned();
+    let run = |out: &str, extra: &[&str]| {
+        let mut args = vec![
+            "run",
+            "pile",
+            "--set",
+            "contact.normal_stiffness=1e3",
+            "--steps",
+            "20000",
+            "--out",
+            out,
+        ];
+        args.extend_from_slice(extra);
+        crumble(&args)
+    };
+    let stopped = run(&d("a"), &[]);
+    assert_eq!(stopped.status.code(), Some(1));
+    let checkpoint = d("a/last-good-state.json");
+    let said = text(&stopped.stderr);
+    assert!(said.contains("into wall \"floor\""), "{said}");
+    assert!(said.contains(&format!("--resume {checkpoint}")), "{said}");
+    let resumed = run(&d("b"), &["--resume", &checkpoint]);
+    assert_eq!(resumed.status.code(), Some(1));
+    let summary = |folder: &str| -> serde_json::Value {
+        serde_json::from_str(
+            &std::fs::read_to_string(dir.join(folder).join("summary.json")).expect("summary"),
+        )
+        .expect("json")
+    };
+    let (first, second) = (summary("a"), summary("b"));
+    assert!(first["steps"].as_u64().expect("steps") > 0);
+    assert_eq!(second["steps_run"], 0);
+    assert_eq!(first["steps"], second["steps"]);
+    assert_eq!(first["state_hash"], second["state_hash"]);
+    // The diagnosis up to its time-step figure (which the resumed run estimates afresh).
+    let cause = |said: &str| {
+        said.lines()
+            .find(|line| line.starts_with("error: "))
+            .and_then(|line| line.split("; dt =").next())
+            .map(str::to_owned)
+    };
+    let first_cause = cause(&said);
+    assert!(first_cause.is_some(), "{said}");
+    assert_eq!(first_cause, cause(&text(&resumed.stderr)));
+}
+
 /// A checkpoint of `servo-box` at step 20, written by `run --save` into `dir`; its path.
 fn servo_box_checkpoint(dir: &std::path::Path) -> String {
     let path = |name: &str| dir.join(name).to_str().expect("utf-8").to_owned();

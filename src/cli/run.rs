@@ -185,6 +185,9 @@ pub fn fidelity_set(fidelity: Option<String>) -> Vec<String> {
         .collect()
 }
 
+/// The checkpoint a run that stopped writes into its output folder, when `--save` names none.
+const STOPPED_CHECKPOINT: &str = "last-good-state.json";
+
 /// The options of `crumble run` besides the scene.
 #[derive(Clone, Debug)]
 pub struct RunOptions {
@@ -213,7 +216,8 @@ struct Outcome {
 }
 
 /// Runs a scene (or a checkpoint of one) and writes its outputs: `history.csv`,
-/// `summary.json`, `breaks.csv` (with breakage), a checkpoint (with `--save`), contacts
+/// `summary.json`, `breaks.csv` (with breakage), a checkpoint (with `--save`; a run that
+/// stopped writes [`STOPPED_CHECKPOINT`] in the folder without it), contacts
 /// dumps every `contacts_every` steps (each with its history row), the periodic frames, roses
 /// and VTK files, the history's plots (with `plots`), and at the end the video of the frames.
 pub fn run(scene: &Scene, options: &RunOptions) -> Result<(), String> {
@@ -246,7 +250,11 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<(), String> {
     if options.plots {
         pictures::write_history_plots(&out.join("plots"), &simulation.history)?;
     }
-    if let Some(path) = &options.save {
+    // A run that stopped keeps its last good state as a checkpoint even unasked, to be
+    // looked at in the viewer (`view --resume`).
+    let stopped_checkpoint =
+        (outcome.failure.is_some() && options.save.is_none()).then(|| out.join(STOPPED_CHECKPOINT));
+    if let Some(path) = options.save.as_ref().or(stopped_checkpoint.as_ref()) {
         fs::write(path, checkpoint::save(scene, &simulation))
             .map_err(|e| format!("{}: cannot write the checkpoint: {e}", path.display()))?;
     }
@@ -262,9 +270,16 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<(), String> {
         out.display()
     );
     if let Some(failure) = outcome.failure {
+        let checkpoint = options.save.as_ref().or(stopped_checkpoint.as_ref());
         return Err(format!(
-            "{failure}\nthe run stopped; its last good state is in {}",
-            out.display()
+            "{failure}\nthe run stopped; its last good state is in {}{}",
+            out.display(),
+            checkpoint.map_or(String::new(), |path| format!(
+                " and in the checkpoint {} (to look at it: `crumble view` on the same scene \
+                 and --set, with --resume {})",
+                path.display(),
+                path.display()
+            ))
         ));
     }
     match &options.video {
