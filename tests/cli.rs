@@ -413,7 +413,8 @@ fn run_steps_flag_overrides_the_scene_end_and_checkpoints_resume() {
 /// A run that stops keeps its last good state as a checkpoint in its folder, unasked (here
 /// `pile` with contacts far too soft: a body sinks into the floor). Resumed, the checkpoint is
 /// the state the summary describes (the same state hash, at the same step) and its first step
-/// stops the same way, so the stop can be looked at in the viewer.
+/// stops the same way, with the same words and figures, so the stop can be looked at in the
+/// viewer.
 #[test]
 fn a_run_that_stops_keeps_its_last_good_state_as_a_checkpoint() {
     let dir = scratch("stopped-run-checkpoint");
@@ -451,11 +452,11 @@ fn a_run_that_stops_keeps_its_last_good_state_as_a_checkpoint() {
     assert_eq!(second["steps_run"], 0);
     assert_eq!(first["steps"], second["steps"]);
     assert_eq!(first["state_hash"], second["state_hash"]);
-    // The diagnosis up to its time-step figure (which the resumed run estimates afresh).
+    // The whole diagnosis, to its dt over the stability limit (the checkpoint holds the
+    // limit's estimate, so the resumed run does not estimate it afresh).
     let cause = |said: &str| {
         said.lines()
             .find(|line| line.starts_with("error: "))
-            .and_then(|line| line.split("; dt =").next())
             .map(str::to_owned)
     };
     let first_cause = cause(&said);

@@ -69,15 +69,20 @@ fn same_scene_same_hash() {
 
 /// Saving at step k (`export::checkpoint`, the format of `crumble run --save`), loading and
 /// continuing ends in the same state as never stopping; the checkpoint also round-trips
-/// exactly.
+/// exactly. The stability limit the step guard reads (a power iteration re-estimated every
+/// `LIMIT_REFRESH_STEPS` steps from the last estimate's mode) is the same to the bit too: k
+/// falls between two estimates, so a resumed run that estimated afresh would take its
+/// estimates at other steps, from another start.
 #[test]
 fn checkpoint_resume_is_bit_identical() {
     let scene = pile_300_scene();
     let mut uninterrupted = Simulation::new(&scene);
     let expected = advance(&mut uninterrupted, 20_000);
+    let limit = uninterrupted.world.stability_limit();
+    assert!(limit.time_step.is_finite(), "the pile has springs");
 
     let mut first_half = Simulation::new(&scene);
-    advance(&mut first_half, 11_000);
+    advance(&mut first_half, 11_013);
     let saved = checkpoint::save(&scene, &first_half);
     let mut resumed = checkpoint::load(&scene, &saved).expect("loads");
     assert_eq!(
@@ -85,11 +90,20 @@ fn checkpoint_resume_is_bit_identical() {
         snapshot::state_hash(&first_half.world)
     );
     assert_eq!(
+        resumed.world.stability_limit(),
+        first_half.world.stability_limit()
+    );
+    assert_eq!(
         checkpoint::save(&scene, &resumed),
         saved,
         "save → load → save is the identity"
     );
-    assert_eq!(advance(&mut resumed, 9_000), expected);
+    assert_eq!(advance(&mut resumed, 8_987), expected);
+    assert_eq!(
+        resumed.world.stability_limit().time_step.to_bits(),
+        limit.time_step.to_bits(),
+        "the resumed run's stability limit"
+    );
 }
 
 /// With the `parallel` feature, one and two worker threads give the same state and history.

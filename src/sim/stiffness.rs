@@ -13,17 +13,52 @@
 //! high on a confined bonded sample, tests/stability.rs).
 
 use glam::DVec2;
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 use super::body::SubParticle;
 
 /// The time step the springs allow and the body of their fastest mode.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct StabilityLimit {
-    /// dt_crit = 2/ω_max, s (infinite when no body has a spring).
+    /// dt_crit = 2/ω_max, s (infinite when no body has a spring; null in JSON, which has no
+    /// infinity).
+    #[serde(with = "infinite_as_null")]
     pub time_step: f64,
     /// The body that sets it: the one moving most in the fastest mode (power iteration) or
     /// with the largest row (Gershgorin); `None` without springs.
     pub body: Option<usize>,
+}
+
+/// Serde of a time step that may be infinite: infinity is written as null and null read as
+/// infinity (a limit is never NaN: [`limit_of`]).
+mod infinite_as_null {
+    use super::*;
+
+    pub fn serialize<S: Serializer>(value: &f64, serializer: S) -> Result<S::Ok, S::Error> {
+        value.is_finite().then_some(*value).serialize(serializer)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(deserializer: D) -> Result<f64, D::Error> {
+        Ok(Option::<f64>::deserialize(deserializer)?.unwrap_or(f64::INFINITY))
+    }
+}
+
+/// Serde of a power-iteration mode whose values may not be finite (springs too stiff for
+/// f64): each such value is written as null and read as NaN, which stops the next iteration
+/// at once as the value it stands for would ([`SpringSet::largest_frequency`]).
+pub mod non_finite_as_null {
+    use super::*;
+
+    /// Writes `values`, each non-finite one as null.
+    pub fn serialize<S: Serializer>(values: &[f64], serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.collect_seq(values.iter().map(|v| v.is_finite().then_some(*v)))
+    }
+
+    /// Reads the values, a null as NaN.
+    pub fn deserialize<'de, D: Deserializer<'de>>(deserializer: D) -> Result<Vec<f64>, D::Error> {
+        let values = Vec::<Option<f64>>::deserialize(deserializer)?;
+        Ok(values.into_iter().map(|v| v.unwrap_or(f64::NAN)).collect())
+    }
 }
 
 /// One spring: stiffness k and its mass-scaled Jacobian on the (x, y, θ) of body i and,

@@ -71,10 +71,6 @@ struct Scratch {
     bonded_keys: Option<Vec<u64>>,
     /// The critical time step; `None` when stale (bodies or bonds changed).
     critical_time_step: Option<f64>,
-    /// The stability limit of the springs and the step it was estimated at.
-    limit: Option<(u64, StabilityLimit)>,
-    /// The highest mode of the last estimate, the warm start of the next.
-    top_mode: Vec<f64>,
     /// Each contact's load this step, in the contacts' order.
     contact_loads: Vec<ContactLoad>,
     /// The bodies' potential fields this step, kept only for a law that reads them
@@ -180,6 +176,20 @@ pub struct World {
     stability: StabilityWatch,
     /// Whether `step` refuses a dt above the critical step (see [`World::set_dt_unchecked`]).
     refuse_above_critical: bool,
+    /// The last estimate of the stability limit and the step it was taken at (`None`: none
+    /// since the bodies or bonds last changed). Saved with the world, with `top_mode`, so that
+    /// a resumed run estimates at the same steps from the same start as one that never
+    /// stopped: the step guard and a summary's `stability_limit` read it. Left out of the
+    /// JSON while unset, as in a scene's world, whose fingerprint is unchanged by it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    limit: Option<(u64, StabilityLimit)>,
+    /// The highest mode of the last estimate, the warm start of the next.
+    #[serde(
+        default,
+        skip_serializing_if = "Vec::is_empty",
+        with = "crate::sim::stiffness::non_finite_as_null"
+    )]
+    top_mode: Vec<f64>,
     #[serde(skip)]
     scratch: Scratch,
 }
@@ -200,6 +210,8 @@ impl World {
             time: 0.0,
             stability: StabilityWatch::default(),
             refuse_above_critical: true,
+            limit: None,
+            top_mode: Vec::new(),
             scratch: Scratch::default(),
         }
     }
@@ -479,7 +491,7 @@ impl World {
     /// moves most in that mode. The step guard refuses a dt above it. It is re-estimated every
     /// [`LIMIT_REFRESH_STEPS`] steps from the last mode; between, this is the last estimate.
     pub fn stability_limit(&self) -> StabilityLimit {
-        match &self.scratch.limit {
+        match &self.limit {
             Some((_, limit)) => *limit,
             None => self
                 .springs()
@@ -493,22 +505,22 @@ impl World {
         let step = self.step;
         // A limit taken without springs (no contacts yet) is re-estimated at once when they
         // appear, not only after the refresh interval.
-        if let Some((at, limit)) = self.scratch.limit
+        if let Some((at, limit)) = self.limit
             && step < at + LIMIT_REFRESH_STEPS
             && (limit.time_step.is_finite()
                 || (self.contacts.is_empty() && self.wall_contacts.is_empty()))
         {
             return limit;
         }
-        let iterations = if self.scratch.top_mode.is_empty() {
+        let iterations = if self.top_mode.is_empty() {
             POWER_ITERATIONS
         } else {
             WARM_POWER_ITERATIONS
         };
-        let mut mode = std::mem::take(&mut self.scratch.top_mode);
+        let mut mode = std::mem::take(&mut self.top_mode);
         let limit = self.springs().largest_frequency(&mut mode, iterations);
-        self.scratch.top_mode = mode;
-        self.scratch.limit = Some((step, limit));
+        self.top_mode = mode;
+        self.limit = Some((step, limit));
         limit
     }
 
@@ -537,7 +549,7 @@ impl World {
         self.scratch.candidates = None;
         self.scratch.bonded_keys = None;
         self.scratch.critical_time_step = None;
-        self.scratch.limit = None;
+        self.limit = None;
     }
 
     /// The broad-phase candidate list: pairs (i < j) whose boxes, grown by the skin margin,
