@@ -562,6 +562,49 @@ fn the_history_plots_are_the_plot_panels_with_their_stages() {
     assert_eq!(lines, 3, "a line of {rows} points for each sin φ");
     let against_strain = svg::history_plots(history, Abscissa::AxialStrain).unwrap();
     assert!(against_strain[0].1.contains("ε_a (%)"));
+    // The kinetic energy, which falls by decades from compaction to confinement, is on a
+    // logarithmic axis: its marks name powers of ten, and its line leaves out the rows of
+    // zero energy (step 0's), which have no logarithm.
+    let (_, energy) = plots.last().unwrap();
+    let document = roxmltree::Document::parse(energy).unwrap();
+    let texts: Vec<&str> = document
+        .descendants()
+        .filter(|n| n.has_tag_name("text"))
+        .filter_map(|n| n.text().map(str::trim))
+        .collect();
+    assert!(
+        texts.contains(&"kinetic energy (J, log scale)"),
+        "{texts:?}"
+    );
+    let decades = texts
+        .iter()
+        .filter(|t| {
+            t.strip_prefix("1e")
+                .is_some_and(|k| k.parse::<i32>().is_ok())
+        })
+        .count();
+    assert!(
+        decades >= 3,
+        "marks at three powers of ten or more: {texts:?}"
+    );
+    let energies = history.column("kinetic_energy").unwrap();
+    let positive = energies.iter().filter(|&&e| e > 0.0).count();
+    assert!(positive < rows, "step 0's row has no kinetic energy");
+    let drawn = document
+        .descendants()
+        .filter(|n| n.has_tag_name("polyline"))
+        .map(|n| {
+            n.attribute("points")
+                .unwrap_or_default()
+                .split_whitespace()
+                .count()
+        })
+        .max();
+    assert_eq!(
+        drawn,
+        Some(positive),
+        "a point for each row of positive energy"
+    );
     // Each plot's legend (the box of 80 % white) is in the corner of its 720 × 440 picture
     // that `legend_corner` gives for its lines, as in the panel.
     let (_, axis) = abscissa_of(history, Abscissa::Time).unwrap();

@@ -10,7 +10,7 @@
 //! new history rows copies nothing (the lines borrow the kept points), and new rows are
 //! appended to them.
 
-use egui_plot::{Legend, Line, Plot, PlotPoint, PlotTransform, Span};
+use egui_plot::{HoverPosition, Legend, Line, Plot, PlotPoint, PlotTransform, Span};
 
 use super::canvas::colour32;
 use super::command::Command;
@@ -18,8 +18,8 @@ use super::gradation_plot::{self, GradationPlot};
 use super::panel::{Dock, Panel, View};
 use crate::analysis::History;
 use crate::draw::plot::{
-    Abscissa, Axis, Corner, PLOT_KINDS, PlotKind, StageBand, abscissa_of, extend_stage_bands,
-    legend_corner, stage_colour,
+    Abscissa, Axis, Corner, PLOT_KINDS, PlotKind, StageBand, ValueAxis, abscissa_of,
+    extend_stage_bands, legend_corner, stage_colour,
 };
 use crate::protocol::Stage;
 
@@ -128,6 +128,25 @@ fn extend_stages(cache: &mut SeriesCache, history: &History, x: Axis) {
     cache.stage_rows = history.rows().len();
 }
 
+/// What the pointer over a plot on `axis` shows: the nearest line's name, and x and the
+/// value y stands for (on a logarithmic axis, not its logarithm).
+fn hover_label(axis: ValueAxis, position: &HoverPosition<'_>) -> String {
+    let (name, point) = match position {
+        HoverPosition::NearDataPoint {
+            plot_name,
+            position,
+            ..
+        } => (*plot_name, position),
+        HoverPosition::Elsewhere { position } => ("", position),
+    };
+    let coordinates = format!("x = {:.3}\ny = {:.3e}", point.x, axis.value(point.y));
+    if name.is_empty() {
+        coordinates
+    } else {
+        format!("{name}\n{coordinates}")
+    }
+}
+
 /// The colour of a stage's band on screen.
 fn band_colour(stage: Stage) -> egui::Color32 {
     colour32(stage_colour(stage))
@@ -233,28 +252,33 @@ impl Panel for PlotPanel {
                 let kind = &PLOT_KINDS[k];
                 ui.label(kind.title);
                 let series = cache.plots[k].as_ref();
-                let response = Plot::new(("plot", k))
+                let mut plot = Plot::new(("plot", k))
                     .link_axis(link, [true, false])
                     .link_cursor(link, [true, false])
                     .x_axis_label(abscissa.label())
                     .legend(
                         Legend::default()
                             .position(egui_corner(series.map_or(Corner::default(), |s| s.legend))),
-                    )
-                    .show(ui, |plot| {
-                        for band in &cache.stages {
-                            // Unnamed, so that the legend lists only the lines; labelled
-                            // below.
-                            plot.span(
-                                Span::new("", band.start..=band.end)
-                                    .fill(band_colour(band.stage).gamma_multiply(0.12))
-                                    .border(egui::Stroke::new(1.0, band_colour(band.stage))),
-                            );
-                        }
-                        for (label, points) in series.map_or(&[][..], |s| &s.lines) {
-                            plot.line(Line::new(label.as_str(), points.as_slice()));
-                        }
-                    });
+                    );
+                if kind.axis == ValueAxis::Logarithmic {
+                    plot = plot
+                        .y_axis_formatter(|mark, _| ValueAxis::Logarithmic.label(mark.value))
+                        .label_formatter(|position| Some(hover_label(kind.axis, position)));
+                }
+                let response = plot.show(ui, |plot| {
+                    for band in &cache.stages {
+                        // Unnamed, so that the legend lists only the lines; labelled
+                        // below.
+                        plot.span(
+                            Span::new("", band.start..=band.end)
+                                .fill(band_colour(band.stage).gamma_multiply(0.12))
+                                .border(egui::Stroke::new(1.0, band_colour(band.stage))),
+                        );
+                    }
+                    for (label, points) in series.map_or(&[][..], |s| &s.lines) {
+                        plot.line(Line::new(label.as_str(), points.as_slice()));
+                    }
+                });
                 label_stages(ui, &response.transform, &cache.stages);
             }
         });
@@ -473,7 +497,7 @@ mod tests {
         }
         let mut panel = PlotPanel::default();
         draw(&mut panel, &simulation);
-        let energy = points(&panel, "kinetic energy (J)", "E_k");
+        let energy = points(&panel, "kinetic energy (J, log scale)", "E_k");
         assert_eq!(energy.len(), 4);
         let time = simulation.history.column(TIME).unwrap();
         assert_eq!(energy[3].x, time[3]);
@@ -504,6 +528,9 @@ mod tests {
             simulation.history = history;
             draw(&mut panel, &simulation);
         }
-        assert_eq!(points(&panel, "kinetic energy (J)", "E_k").len(), 1);
+        assert_eq!(
+            points(&panel, "kinetic energy (J, log scale)", "E_k").len(),
+            1
+        );
     }
 }

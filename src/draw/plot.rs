@@ -31,6 +31,53 @@ pub enum Columns {
     OfEachMode,
 }
 
+/// How a plot's values are laid along its vertical axis.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ValueAxis {
+    /// As they are.
+    Linear,
+    /// On a logarithmic axis: the value's log₁₀ is what is drawn, and a value of 0 or less,
+    /// which has none, is left out. For a quantity that falls by decades, such as the kinetic
+    /// energy from a drop or a compaction to a quasi-static shear, which a linear axis shows
+    /// as a spike and a flat line.
+    Logarithmic,
+}
+
+impl ValueAxis {
+    /// The coordinate a value is drawn at (`None`: it cannot be drawn on this axis).
+    pub fn coordinate(self, value: f64) -> Option<f64> {
+        match self {
+            Self::Linear => Some(value),
+            Self::Logarithmic => (value > 0.0).then(|| value.log10()),
+        }
+    }
+
+    /// The value drawn at `coordinate`: the inverse of [`ValueAxis::coordinate`].
+    pub fn value(self, coordinate: f64) -> f64 {
+        match self {
+            Self::Linear => coordinate,
+            Self::Logarithmic => 10f64.powf(coordinate),
+        }
+    }
+
+    /// The label of a mark at `coordinate` on this axis: the value it stands for, for a
+    /// logarithmic axis written as a power of ten where it is one ("1e3", "1e-2") and with
+    /// two significant digits elsewhere ("3.2e2").
+    pub fn label(self, coordinate: f64) -> String {
+        match self {
+            Self::Linear => format!("{coordinate}"),
+            Self::Logarithmic => {
+                let decade = coordinate.round();
+                if (coordinate - decade).abs() < 1e-6 {
+                    format!("1e{decade}")
+                } else {
+                    format!("{:.1e}", self.value(coordinate))
+                }
+            }
+        }
+    }
+}
+
 /// A plot of the history.
 #[derive(Clone, Copy, Debug)]
 pub struct PlotKind {
@@ -42,6 +89,8 @@ pub struct PlotKind {
     pub columns: Columns,
     /// Factor from the history's values to the values shown (e.g. 100 for %).
     pub scale: f64,
+    /// How the values shown are laid along the vertical axis.
+    pub axis: ValueAxis,
     /// Shown in a new plot panel.
     pub shown_by_default: bool,
 }
@@ -57,6 +106,7 @@ pub const PLOT_KINDS: [PlotKind; 8] = [
             (SIN_PHI_SFF, "stress–force–fabric"),
         ]),
         scale: 1.0,
+        axis: ValueAxis::Linear,
         shown_by_default: true,
     },
     PlotKind {
@@ -64,6 +114,7 @@ pub const PLOT_KINDS: [PlotKind; 8] = [
         title: "ε_v (%)",
         columns: Columns::Named(&[(VOLUMETRIC_STRAIN, "ε_v")]),
         scale: 100.0,
+        axis: ValueAxis::Linear,
         shown_by_default: true,
     },
     PlotKind {
@@ -74,6 +125,7 @@ pub const PLOT_KINDS: [PlotKind; 8] = [
             (COORDINATION_NONRATTLER, "Z without rattlers"),
         ]),
         scale: 1.0,
+        axis: ValueAxis::Linear,
         shown_by_default: false,
     },
     PlotKind {
@@ -81,6 +133,7 @@ pub const PLOT_KINDS: [PlotKind; 8] = [
         title: "anisotropy",
         columns: Columns::Named(&[(A, "a"), (A_N, "a_n"), (A_T, "a_t")]),
         scale: 1.0,
+        axis: ValueAxis::Linear,
         shown_by_default: false,
     },
     PlotKind {
@@ -88,13 +141,15 @@ pub const PLOT_KINDS: [PlotKind; 8] = [
         title: "broken bonds",
         columns: Columns::OfEachMode,
         scale: 1.0,
+        axis: ValueAxis::Linear,
         shown_by_default: false,
     },
     PlotKind {
         id: "kinetic-energy",
-        title: "kinetic energy (J)",
+        title: "kinetic energy (J, log scale)",
         columns: Columns::Named(&[(KINETIC_ENERGY, "E_k")]),
         scale: 1.0,
+        axis: ValueAxis::Logarithmic,
         shown_by_default: true,
     },
     PlotKind {
@@ -102,6 +157,7 @@ pub const PLOT_KINDS: [PlotKind; 8] = [
         title: "contacts",
         columns: Columns::Named(&[(CONTACTS, "between bodies"), (WALL_CONTACTS, "walls")]),
         scale: 1.0,
+        axis: ValueAxis::Linear,
         shown_by_default: false,
     },
     PlotKind {
@@ -109,6 +165,7 @@ pub const PLOT_KINDS: [PlotKind; 8] = [
         title: "wall stress (MPa)",
         columns: Columns::OfEachWall(WALL_STRESS),
         scale: 1e-6,
+        axis: ValueAxis::Linear,
         shown_by_default: false,
     },
 ];
@@ -201,7 +258,8 @@ impl Columns {
 
 impl PlotKind {
     /// The points (x, y) of its line of history column `column` over the rows from `first`
-    /// on, as shown: rows where either value is missing or not finite are left out.
+    /// on, as drawn (y on its [`ValueAxis`]): rows where either value is missing or not
+    /// finite, or cannot be drawn on the axis, are left out.
     pub fn points(
         &self,
         history: &History,
@@ -211,7 +269,8 @@ impl PlotKind {
     ) -> impl Iterator<Item = [f64; 2]> {
         let rows = &history.rows()[first.min(history.rows().len())..];
         rows.iter().filter_map(move |row| {
-            let point = [row.get(x)? * x_scale, row.get(column)? * self.scale];
+            let y = self.axis.coordinate(row.get(column)? * self.scale)?;
+            let point = [row.get(x)? * x_scale, y];
             point.iter().all(|v| v.is_finite()).then_some(point)
         })
     }
@@ -358,6 +417,45 @@ mod tests {
             line(|_| 0.0).into_iter().filter(|p| p[0] > 5.0).collect();
         let both = top.into_iter().chain(bottom_right);
         assert_eq!(legend_corner(both), Corner::LowerLeft);
+    }
+
+    /// The kinetic energy is drawn at log₁₀ of its values, zero left out, and its axis's
+    /// marks name the values they stand for; the other plots draw their values as they are.
+    #[test]
+    fn the_kinetic_energy_is_plotted_on_a_logarithmic_axis() {
+        let column = |name: &'static str| crate::analysis::column::ColumnInfo {
+            name: name.into(),
+            unit: "",
+            doc: "".into(),
+        };
+        let mut history = History::new(vec![column(TIME), column(KINETIC_ENERGY)]);
+        for (t, energy) in [(0.0, 0.0), (1.0, 2.5e4), (2.0, 1e-3), (3.0, -1.0)] {
+            history.push(vec![t, energy], None);
+        }
+        let kind = PLOT_KINDS
+            .iter()
+            .find(|kind| kind.id == "kinetic-energy")
+            .expect("a kinetic energy plot");
+        let [(_, points)] = &kind.lines(&history, (0, 1.0))[..] else {
+            panic!("one line");
+        };
+        assert_eq!(
+            points.len(),
+            2,
+            "0 J and a negative value have no logarithm"
+        );
+        assert!((points[0][1] - 2.5e4_f64.log10()).abs() < 1e-12);
+        assert_eq!(points[1], [2.0, -3.0]);
+        let axis = ValueAxis::Logarithmic;
+        assert_eq!(axis.label(3.0), "1e3");
+        assert_eq!(axis.label(-2.0), "1e-2");
+        assert_eq!(axis.label(2.5), "3.2e2");
+        let linear = PLOT_KINDS.iter().filter(|k| k.axis == ValueAxis::Linear);
+        assert_eq!(
+            linear.count(),
+            PLOT_KINDS.len() - 1,
+            "only the energy is logarithmic"
+        );
     }
 
     #[test]

@@ -8,8 +8,8 @@ use plotters::prelude::*;
 
 use crate::analysis::History;
 use crate::draw::plot::{
-    Abscissa, Corner, PLOT_KINDS, StageBand, abscissa_of, extend_stage_bands, legend_corner,
-    stage_colour,
+    Abscissa, Corner, PLOT_KINDS, StageBand, ValueAxis, abscissa_of, extend_stage_bands,
+    legend_corner, stage_colour,
 };
 
 /// The width of a character of a stage's name, pixels (at most, for the 12-pixel font).
@@ -18,13 +18,13 @@ const STAGE_LABEL_CHAR_PX: i32 = 7;
 /// One line of a plot: its legend label and its points (x, y).
 pub type Series = (String, Vec<(f64, f64)>);
 
-/// Writes an SVG line plot of `series` to `path` ([`line_plot_svg`] with no stages and the
-/// legend at the middle of the right side).
+/// Writes an SVG line plot of `series` to `path` ([`line_plot_svg`] on a linear axis, with no
+/// stages and the legend at the middle of the right side).
 pub fn line_plot(path: &Path, title: &str, x_label: &str, series: &[Series]) -> Result<(), String> {
     let svg = line_plot_svg(
-        title,
-        x_label,
+        (title, x_label),
         series,
+        ValueAxis::Linear,
         &[],
         SeriesLabelPosition::MiddleRight,
     )
@@ -33,12 +33,14 @@ pub fn line_plot(path: &Path, title: &str, x_label: &str, series: &[Series]) -> 
 }
 
 /// An SVG line plot of `series`, 720 × 440 pixels: x from 0 to the largest x, y over the
-/// values' range with 5 % padding, one colour a line, a legend at `legend`, and each band of
-/// `stages` shaded in its stage's colour and named at its top left where it is wide enough.
+/// values' range with 5 % padding (the series' y are coordinates on `y_axis`, its marks
+/// labelled by the values they stand for), one colour a line, a legend at `legend`, and each
+/// band of `stages` shaded in its stage's colour and named at its top left where it is wide
+/// enough.
 pub fn line_plot_svg(
-    title: &str,
-    x_label: &str,
+    (title, x_label): (&str, &str),
     series: &[Series],
+    y_axis: ValueAxis,
     stages: &[StageBand],
     legend: SeriesLabelPosition,
 ) -> Result<String, String> {
@@ -60,11 +62,14 @@ pub fn line_plot_svg(
         let mut chart = framed(&root, title)
             .build_cartesian_2d(0.0..x_max.max(1e-6), y_low..y_high)
             .map_err(|e| error(&e))?;
-        chart
-            .configure_mesh()
-            .x_desc(x_label)
-            .draw()
-            .map_err(|e| error(&e))?;
+        let y_label = |coordinate: &f64| y_axis.label(*coordinate);
+        let mut mesh = chart.configure_mesh();
+        mesh.x_desc(x_label);
+        // A linear axis keeps plotters' own labels.
+        if y_axis == ValueAxis::Logarithmic {
+            mesh.y_label_formatter(&y_label);
+        }
+        mesh.draw().map_err(|e| error(&e))?;
         for band in stages {
             let colour = stage_colour(band.stage);
             let colour = RGBColor(colour.r, colour.g, colour.b);
@@ -142,8 +147,14 @@ pub fn history_plots(
                 Corner::LowerLeft => SeriesLabelPosition::LowerLeft,
             };
             Some(
-                line_plot_svg(kind.title, abscissa.label(), &series, &stages, legend)
-                    .map(|svg| (kind.id, svg)),
+                line_plot_svg(
+                    (kind.title, abscissa.label()),
+                    &series,
+                    kind.axis,
+                    &stages,
+                    legend,
+                )
+                .map(|svg| (kind.id, svg)),
             )
         })
         .collect()
