@@ -1005,6 +1005,7 @@ fn run_plots_writes_one_svg_per_history_column_and_the_plot_panels_plots() {
         "anisotropy",
         "broken-bonds",
         "kinetic-energy",
+        "unbalanced-force",
     ];
     expected.extend(panel.iter().map(|id| format!("plot-{id}.svg")));
     expected.sort();

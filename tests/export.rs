@@ -514,7 +514,8 @@ fn the_history_plots_are_the_plot_panels_with_their_stages() {
             "coordination",
             "anisotropy",
             "broken-bonds",
-            "kinetic-energy"
+            "kinetic-energy",
+            "unbalanced-force"
         ]
     );
     let (_, sin_phi) = &plots[0];
@@ -565,7 +566,10 @@ fn the_history_plots_are_the_plot_panels_with_their_stages() {
     // The kinetic energy, which falls by decades from compaction to confinement, is on a
     // logarithmic axis: its marks name powers of ten, and its line leaves out the rows of
     // zero energy (step 0's), which have no logarithm.
-    let (_, energy) = plots.last().unwrap();
+    let (_, energy) = plots
+        .iter()
+        .find(|(id, _)| *id == "kinetic-energy")
+        .unwrap();
     let document = roxmltree::Document::parse(energy).unwrap();
     let texts: Vec<&str> = document
         .descendants()

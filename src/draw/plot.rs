@@ -1,6 +1,6 @@
 //! The plots of a history, renderer-neutral: which history columns each plot draws
 //! ([`PLOT_KINDS`]: sin φ, ε_v, coordination, anisotropies, broken bonds, kinetic energy,
-//! contacts, wall stresses), against what ([`Abscissa`]), and the bands of the biaxial test's
+//! unbalanced-force ratio, contacts, wall stresses), against what ([`Abscissa`]), and the bands of the biaxial test's
 //! stages along that axis, and the corner its legend hides least of ([`legend_corner`]). One
 //! definition for the viewer's plot panel (`app::plots`, egui) and the plots its Export menu
 //! and `run --plots` write (`export::svg::history_plots`).
@@ -12,7 +12,7 @@ use super::Rgba;
 use crate::analysis::History;
 use crate::analysis::biaxial::{
     A, A_N, A_T, AXIAL_STRAIN, COORDINATION, COORDINATION_NONRATTLER, SIN_PHI, SIN_PHI_SFF,
-    VOLUMETRIC_STRAIN, WALL_SIN_PHI,
+    UNBALANCED_FORCE, VOLUMETRIC_STRAIN, WALL_SIN_PHI,
 };
 use crate::analysis::record::{
     CONTACTS, KINETIC_ENERGY, TIME, WALL_CONTACTS, WALL_STRESS, broken_name,
@@ -96,7 +96,7 @@ pub struct PlotKind {
 }
 
 /// The plots, in order.
-pub const PLOT_KINDS: [PlotKind; 8] = [
+pub const PLOT_KINDS: [PlotKind; 9] = [
     PlotKind {
         id: "sin-phi",
         title: "sin φ",
@@ -151,6 +151,14 @@ pub const PLOT_KINDS: [PlotKind; 8] = [
         scale: 1.0,
         axis: ValueAxis::Logarithmic,
         shown_by_default: true,
+    },
+    PlotKind {
+        id: "unbalanced-force",
+        title: "unbalanced-force ratio (log scale)",
+        columns: Columns::Named(&[(UNBALANCED_FORCE, "mean net / mean contact force")]),
+        scale: 1.0,
+        axis: ValueAxis::Logarithmic,
+        shown_by_default: false,
     },
     PlotKind {
         id: "contacts",
@@ -420,7 +428,8 @@ mod tests {
     }
 
     /// The kinetic energy is drawn at log₁₀ of its values, zero left out, and its axis's
-    /// marks name the values they stand for; the other plots draw their values as they are.
+    /// marks name the values they stand for; the other plots but the unbalanced-force ratio
+    /// (which also falls by decades as a sample settles) draw their values as they are.
     #[test]
     fn the_kinetic_energy_is_plotted_on_a_logarithmic_axis() {
         let column = |name: &'static str| crate::analysis::column::ColumnInfo {
@@ -450,12 +459,12 @@ mod tests {
         assert_eq!(axis.label(3.0), "1e3");
         assert_eq!(axis.label(-2.0), "1e-2");
         assert_eq!(axis.label(2.5), "3.2e2");
-        let linear = PLOT_KINDS.iter().filter(|k| k.axis == ValueAxis::Linear);
-        assert_eq!(
-            linear.count(),
-            PLOT_KINDS.len() - 1,
-            "only the energy is logarithmic"
-        );
+        let logarithmic: Vec<&str> = PLOT_KINDS
+            .iter()
+            .filter(|k| k.axis == ValueAxis::Logarithmic)
+            .map(|k| k.id)
+            .collect();
+        assert_eq!(logarithmic, ["kinetic-energy", "unbalanced-force"]);
     }
 
     #[test]
