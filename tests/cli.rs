@@ -464,6 +464,74 @@ fn a_run_that_stops_keeps_its_last_good_state_as_a_checkpoint() {
     assert_eq!(first_cause, cause(&text(&resumed.stderr)));
 }
 
+/// A checkpoint whose estimate of the stability limit cannot be its world's (taken after the
+/// world's step, naming a body that is not there, a time step of 0) is refused as damaged,
+/// with the fault; an older checkpoint without an estimate is resumed, estimating afresh.
+#[test]
+fn a_checkpoint_with_a_stability_estimate_not_of_its_world_is_refused() {
+    let dir = scratch("resume-damaged-estimate");
+    let ckpt = servo_box_checkpoint(&dir);
+    let saved: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&ckpt).unwrap()).unwrap();
+    assert!(
+        saved["stability_limit"]["taken"].is_array(),
+        "{}",
+        saved["stability_limit"]
+    );
+    let out = dir.join("b").to_str().expect("utf-8").to_owned();
+    let resume = |estimate: serde_json::Value| {
+        let mut edited = saved.clone();
+        match estimate {
+            serde_json::Value::Null => {
+                edited.as_object_mut().unwrap().remove("stability_limit");
+            }
+            estimate => edited["stability_limit"] = estimate,
+        }
+        std::fs::write(&ckpt, edited.to_string()).unwrap();
+        crumble(&resume_servo_box(&out, &ckpt))
+    };
+    let taken = |step: u64, time_step: f64, body: Option<usize>| serde_json::json!({"taken": [step, {"time_step": time_step, "body": body}], "mode": []});
+    for (estimate, fault) in [
+        (
+            taken(999, 1e-5, None),
+            "the stability limit was estimated at step 999, after the world's step 20",
+        ),
+        (
+            taken(20, 1e-5, Some(5000)),
+            "the stability limit names body Some(5000) of 200",
+        ),
+        (
+            taken(20, 0.0, None),
+            "the stability limit's time step is 0, not above 0",
+        ),
+    ] {
+        let refused = resume(estimate);
+        let said = text(&refused.stderr);
+        assert_eq!(refused.status.code(), Some(1), "{said}");
+        assert!(
+            said.contains(&format!("a damaged checkpoint: {fault}")),
+            "{said}"
+        );
+        assert!(!said.contains("panicked"), "{said}");
+    }
+    let older = resume(serde_json::Value::Null);
+    assert!(older.status.success(), "{}", text(&older.stderr));
+}
+
+/// The arguments of a run of 5 steps of `servo-box` into `out`, resumed from `checkpoint`.
+fn resume_servo_box<'a>(out: &'a str, checkpoint: &'a str) -> [&'a str; 8] {
+    [
+        "run",
+        "servo-box",
+        "--steps",
+        "5",
+        "--out",
+        out,
+        "--resume",
+        checkpoint,
+    ]
+}
+
 /// A checkpoint of `servo-box` at step 20, written by `run --save` into `dir`; its path.
 fn servo_box_checkpoint(dir: &std::path::Path) -> String {
     let path = |name: &str| dir.join(name).to_str().expect("utf-8").to_owned();
@@ -530,16 +598,7 @@ fn a_damaged_checkpoint_is_refused_with_its_fault_not_a_panic() {
     std::fs::write(&ckpt, saved.to_string()).unwrap();
     let out = dir.join("b").to_str().expect("utf-8").to_owned();
     for command in [
-        &[
-            "run",
-            "servo-box",
-            "--steps",
-            "5",
-            "--out",
-            &out,
-            "--resume",
-            &ckpt,
-        ][..],
+        &resume_servo_box(&out, &ckpt)[..],
         &["view", "servo-box", "--resume", &ckpt][..],
     ] {
         let refused = crumble(command);

@@ -1,5 +1,6 @@
-//! Checkpoints: the whole state of a [`Simulation`] — its World and the state of its protocol —
-//! as JSON, whose f64 values round-trip exactly, so that resuming gives the same future, bit
+//! Checkpoints: the whole state of a [`Simulation`] — its World, the World's last estimate of
+//! its stability limit (which the World's own serde leaves out, as a scene's fingerprint and
+//! the web viewer's transfers have no use for it) and the state of its protocol — as JSON, whose f64 values round-trip exactly, so that resuming gives the same future, bit
 //! for bit, as never having stopped. This is the one checkpoint format (`crumble run --save`,
 //! `--resume`). Its history is not saved: a resumed run records from where it resumes. The
 //! checkpoint of a run ([`save_run`], [`load_run`]: a long test that must outlive its
@@ -14,6 +15,7 @@ use serde::{Deserialize, Serialize};
 use crate::analysis::gradation::Gradation;
 use crate::protocol::{Protocol, Stage};
 use crate::scene::Scene;
+use crate::sim::stiffness::LimitEstimate;
 use crate::sim::{World, integrity};
 use crate::simulation::Simulation;
 
@@ -75,6 +77,10 @@ struct Checkpoint {
     #[serde(default)]
     made_from: Option<SceneMark>,
     world: World,
+    /// The world's last estimate of its stability limit; none in a checkpoint of an older
+    /// Crumble, whose resumed run estimates afresh.
+    #[serde(default)]
+    stability_limit: LimitEstimate,
     protocol: Protocol,
     /// The run's record, in the checkpoint of a run.
     #[serde(default)]
@@ -87,6 +93,7 @@ struct CheckpointRef<'a> {
     #[serde(skip_serializing_if = "Option::is_none")]
     made_from: Option<SceneMark>,
     world: &'a World,
+    stability_limit: &'a LimitEstimate,
     protocol: &'a Protocol,
     #[serde(skip_serializing_if = "Option::is_none")]
     record: Option<RecordRef<'a>>,
@@ -114,6 +121,7 @@ pub fn save(scene: &Scene, simulation: &Simulation) -> String {
     serde_json::to_string(&CheckpointRef {
         made_from: Some(SceneMark::of(scene)),
         world: &simulation.world,
+        stability_limit: simulation.world.limit_estimate(),
         protocol: &simulation.protocol,
         record: None,
     })
@@ -125,6 +133,7 @@ pub fn save_run(simulation: &Simulation) -> String {
     serde_json::to_string(&CheckpointRef {
         made_from: None,
         world: &simulation.world,
+        stability_limit: simulation.world.limit_estimate(),
         protocol: &simulation.protocol,
         record: Some(RecordRef {
             rows: simulation.history.rows(),
@@ -139,13 +148,14 @@ pub fn save_run(simulation: &Simulation) -> String {
 /// saved; an error if the text is not such a checkpoint of this scene's table.
 pub fn load_run(scene: &Scene, text: &str) -> Result<Simulation, String> {
     let Checkpoint {
-        world,
+        mut world,
+        stability_limit,
         protocol,
         record,
         ..
     } = serde_json::from_str(text).map_err(|e| e.to_string())?;
     let record = record.ok_or("a checkpoint without the run's record (not written by save_run)")?;
-    holds_together(&world, &protocol)?;
+    holds_together(&mut world, stability_limit, &protocol)?;
     let mut simulation = Simulation::from_state(scene, world, protocol);
     simulation.history = std::mem::take(&mut simulation.history)
         .with_rows(record.rows, record.stages)
@@ -160,7 +170,8 @@ pub fn load_run(scene: &Scene, text: &str) -> Result<Simulation, String> {
 pub fn load(scene: &Scene, text: &str) -> Result<Simulation, String> {
     let Checkpoint {
         made_from,
-        world,
+        mut world,
+        stability_limit,
         protocol,
         ..
     } = serde_json::from_str(text).map_err(|e| format!("not a Crumble checkpoint: {e}"))?;
@@ -171,14 +182,20 @@ pub fn load(scene: &Scene, text: &str) -> Result<Simulation, String> {
             scene.name
         ));
     }
-    holds_together(&world, &protocol)?;
+    holds_together(&mut world, stability_limit, &protocol)?;
     Ok(Simulation::from_state(scene, world, protocol))
 }
 
-/// Whether a checkpoint's world and protocol hold together ([`integrity::check`], and the
-/// protocol's walls are the world's); the fault, if not, as a damaged checkpoint.
-fn holds_together(world: &World, protocol: &Protocol) -> Result<(), String> {
+/// Whether a checkpoint's world, its stability limit's estimate (taken up by the world) and
+/// its protocol hold together ([`integrity::check`], [`World::resume_limit_estimate`], and
+/// the protocol's walls are the world's); the fault, if not, as a damaged checkpoint.
+fn holds_together(
+    world: &mut World,
+    estimate: LimitEstimate,
+    protocol: &Protocol,
+) -> Result<(), String> {
     integrity::check(world)
+        .and_then(|()| world.resume_limit_estimate(estimate))
         .and_then(|()| protocol.check_walls(world))
         .map_err(|fault| format!("a damaged checkpoint: {fault}"))
 }

@@ -29,6 +29,20 @@ pub struct StabilityLimit {
     pub body: Option<usize>,
 }
 
+/// The stability limit's last estimate: the step it was taken at and the limit found (`None`:
+/// none since the bodies or bonds last changed), and the highest mode found, the warm start of
+/// the next. A checkpoint keeps it (`export::checkpoint`), so that a resumed run estimates at
+/// the same steps from the same start as one that never stopped: the step guard and a
+/// summary's `stability_limit` read it.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct LimitEstimate {
+    /// When it was taken, and what it found.
+    pub taken: Option<(u64, StabilityLimit)>,
+    /// The mode the power iteration ended on.
+    #[serde(with = "non_finite_as_null")]
+    pub mode: Vec<f64>,
+}
+
 /// Serde of a time step that may be infinite: infinity is written as null and null read as
 /// infinity (a limit is never NaN: [`limit_of`]).
 mod infinite_as_null {
@@ -46,15 +60,13 @@ mod infinite_as_null {
 /// Serde of a power-iteration mode whose values may not be finite (springs too stiff for
 /// f64): each such value is written as null and read as NaN, which stops the next iteration
 /// at once as the value it stands for would ([`SpringSet::largest_frequency`]).
-pub mod non_finite_as_null {
+mod non_finite_as_null {
     use super::*;
 
-    /// Writes `values`, each non-finite one as null.
     pub fn serialize<S: Serializer>(values: &[f64], serializer: S) -> Result<S::Ok, S::Error> {
         serializer.collect_seq(values.iter().map(|v| v.is_finite().then_some(*v)))
     }
 
-    /// Reads the values, a null as NaN.
     pub fn deserialize<'de, D: Deserializer<'de>>(deserializer: D) -> Result<Vec<f64>, D::Error> {
         let values = Vec::<Option<f64>>::deserialize(deserializer)?;
         Ok(values.into_iter().map(|v| v.unwrap_or(f64::NAN)).collect())

@@ -17,7 +17,7 @@ use super::overlap_potential::{Field, Fields};
 use super::phase::{Phase, PhaseObserver};
 use super::separation::SeparatingEdge;
 use super::stability::{StabilityWatch, StepError};
-use super::stiffness::{POWER_ITERATIONS, SpringSet, StabilityLimit};
+use super::stiffness::{LimitEstimate, POWER_ITERATIONS, SpringSet, StabilityLimit};
 use super::threads::{
     BODY_CHUNK, ChunkSpans, GEOMETRY_CHUNK, PAIR_CHUNK, first_in_order, first_index_in_order,
     for_each_indexed, for_each_zipped, map_indices_in_order, map_zipped_in_order_into, on_pool,
@@ -71,6 +71,8 @@ struct Scratch {
     bonded_keys: Option<Vec<u64>>,
     /// The critical time step; `None` when stale (bodies or bonds changed).
     critical_time_step: Option<f64>,
+    /// The stability limit's last estimate and its mode (kept by a checkpoint).
+    estimate: LimitEstimate,
     /// Each contact's load this step, in the contacts' order.
     contact_loads: Vec<ContactLoad>,
     /// The bodies' potential fields this step, kept only for a law that reads them
@@ -176,20 +178,6 @@ pub struct World {
     stability: StabilityWatch,
     /// Whether `step` refuses a dt above the critical step (see [`World::set_dt_unchecked`]).
     refuse_above_critical: bool,
-    /// The last estimate of the stability limit and the step it was taken at (`None`: none
-    /// since the bodies or bonds last changed). Saved with the world, with `top_mode`, so that
-    /// a resumed run estimates at the same steps from the same start as one that never
-    /// stopped: the step guard and a summary's `stability_limit` read it. Left out of the
-    /// JSON while unset, as in a scene's world, whose fingerprint is unchanged by it.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    limit: Option<(u64, StabilityLimit)>,
-    /// The highest mode of the last estimate, the warm start of the next.
-    #[serde(
-        default,
-        skip_serializing_if = "Vec::is_empty",
-        with = "crate::sim::stiffness::non_finite_as_null"
-    )]
-    top_mode: Vec<f64>,
     #[serde(skip)]
     scratch: Scratch,
 }
@@ -210,8 +198,6 @@ impl World {
             time: 0.0,
             stability: StabilityWatch::default(),
             refuse_above_critical: true,
-            limit: None,
-            top_mode: Vec::new(),
             scratch: Scratch::default(),
         }
     }
@@ -491,7 +477,7 @@ impl World {
     /// moves most in that mode. The step guard refuses a dt above it. It is re-estimated every
     /// [`LIMIT_REFRESH_STEPS`] steps from the last mode; between, this is the last estimate.
     pub fn stability_limit(&self) -> StabilityLimit {
-        match &self.limit {
+        match &self.scratch.estimate.taken {
             Some((_, limit)) => *limit,
             None => self
                 .springs()
@@ -505,23 +491,62 @@ impl World {
         let step = self.step;
         // A limit taken without springs (no contacts yet) is re-estimated at once when they
         // appear, not only after the refresh interval.
-        if let Some((at, limit)) = self.limit
-            && step < at + LIMIT_REFRESH_STEPS
+        if let Some((at, limit)) = self.scratch.estimate.taken
+            && step < at.saturating_add(LIMIT_REFRESH_STEPS)
             && (limit.time_step.is_finite()
                 || (self.contacts.is_empty() && self.wall_contacts.is_empty()))
         {
             return limit;
         }
-        let iterations = if self.top_mode.is_empty() {
+        let iterations = if self.scratch.estimate.mode.is_empty() {
             POWER_ITERATIONS
         } else {
             WARM_POWER_ITERATIONS
         };
-        let mut mode = std::mem::take(&mut self.top_mode);
+        let mut mode = std::mem::take(&mut self.scratch.estimate.mode);
         let limit = self.springs().largest_frequency(&mut mode, iterations);
-        self.top_mode = mode;
-        self.limit = Some((step, limit));
+        self.scratch.estimate = LimitEstimate {
+            taken: Some((step, limit)),
+            mode,
+        };
         limit
+    }
+
+    /// The stability limit's last estimate, for a checkpoint to keep.
+    pub fn limit_estimate(&self) -> &LimitEstimate {
+        &self.scratch.estimate
+    }
+
+    /// Takes up `estimate`, the last estimate of the run this world was saved from, so that
+    /// the run goes on estimating at the same steps from the same start as if it had never
+    /// stopped; an error, and the estimate left unset, if it cannot be this world's (taken
+    /// after the world's step, a time step not above 0, a body that is not there). A mode of
+    /// another length is taken as it is: the next estimate starts afresh from it, as the run
+    /// that saved it would have.
+    pub fn resume_limit_estimate(&mut self, estimate: LimitEstimate) -> Result<(), String> {
+        if let Some((step, limit)) = estimate.taken {
+            if step > self.step {
+                return Err(format!(
+                    "the stability limit was estimated at step {step}, after the world's step {}",
+                    self.step
+                ));
+            }
+            if limit.time_step <= 0.0 {
+                return Err(format!(
+                    "the stability limit's time step is {}, not above 0",
+                    limit.time_step
+                ));
+            }
+            if limit.body.is_some_and(|b| b >= self.bodies.len()) {
+                return Err(format!(
+                    "the stability limit names body {:?} of {}",
+                    limit.body,
+                    self.bodies.len()
+                ));
+            }
+        }
+        self.scratch.estimate = estimate;
+        Ok(())
     }
 
     /// dt over the a-priori critical step [`World::critical_time_step`]: what a scene's
@@ -549,7 +574,7 @@ impl World {
         self.scratch.candidates = None;
         self.scratch.bonded_keys = None;
         self.scratch.critical_time_step = None;
-        self.limit = None;
+        self.scratch.estimate.taken = None;
     }
 
     /// The broad-phase candidate list: pairs (i < j) whose boxes, grown by the skin margin,
