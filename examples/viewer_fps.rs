@@ -16,7 +16,8 @@
 //!
 //! Each window (1280 × 800) runs for `--seconds` (default 10) in its own process (winit allows
 //! one event loop per process) and repaints continuously; the running viewer runs its default
-//! scene at "max speed" on its simulation thread. The empty window is the ceiling any egui app
+//! scene at "max speed" on its simulation thread. A run whose test ends sooner (on a fast
+//! machine the default scene's whole test takes about 10 s) is measured up to its end. The empty window is the ceiling any egui app
 //! reaches here: on a machine without a GPU it is set by the software rasteriser. The headless
 //! run steps the same scene for the same time in a process of its own, with no window. The
 //! running viewer is measured once more with its canvas tessellated for the GPU
@@ -34,7 +35,9 @@ use crumble::app::canvas::CanvasRenderer;
 use crumble::app::command::Command;
 
 /// Counts frames (and the simulation's steps) from the first frame and quits after the
-/// measuring time, printing `fps <value>` and `steps <value>` (per second).
+/// measuring time, or once the simulation on screen has finished its test (a viewer that has
+/// stopped stepping would count its idle time against its rate), printing `fps <value>` and
+/// `steps <value>` (per second).
 struct FrameCounter {
     /// When the first frame was drawn, and the step on screen then.
     start: Option<(Instant, u64)>,
@@ -43,12 +46,13 @@ struct FrameCounter {
 }
 
 impl FrameCounter {
-    /// Counts one frame showing step `step`; true when the time is up (the rates are printed).
-    fn frame(&mut self, step: u64) -> bool {
+    /// Counts one frame showing step `step`, of a simulation that has `finished` its test or
+    /// not; true when the time is up or the test is over (the rates are printed).
+    fn frame(&mut self, step: u64, finished: bool) -> bool {
         let (start, first_step) = *self.start.get_or_insert_with(|| (Instant::now(), step));
         self.frames += 1;
         let elapsed = start.elapsed().as_secs_f64();
-        if elapsed >= self.seconds {
+        if elapsed >= self.seconds || finished {
             println!("fps {:.2}", f64::from(self.frames) / elapsed);
             println!("steps {:.1}", (step - first_step) as f64 / elapsed);
             return true;
@@ -84,11 +88,11 @@ impl eframe::App for Measured {
                 egui::CentralPanel::default().show(ui, |ui| ui.label("empty window"));
             }
         }
-        let step = self
-            .viewer
-            .as_ref()
-            .map_or(0, |viewer| viewer.simulation().world.step_count());
-        if self.counter.frame(step) {
+        let (step, finished) = self.viewer.as_ref().map_or((0, false), |viewer| {
+            let simulation = viewer.simulation();
+            (simulation.world.step_count(), simulation.finished())
+        });
+        if self.counter.frame(step, finished) {
             ui.ctx().send_viewport_cmd(egui::ViewportCommand::Close);
         }
         ui.ctx().request_repaint();
@@ -127,16 +131,16 @@ fn measure(which: &str, seconds: f64) -> eframe::Result {
     )
 }
 
-/// Steps the default scene headless for `seconds` and prints `steps <per second>`.
+/// Steps the default scene headless for `seconds`, or until its test is over (an advance
+/// after that takes no step), and prints `steps <per second>`.
 fn headless(seconds: f64) {
     let scene = crumble::app::session::Session::default_scene().scene;
     let mut simulation = crumble::simulation::Simulation::new(&scene);
     let start = Instant::now();
-    let mut steps = 0u64;
-    while start.elapsed().as_secs_f64() < seconds {
+    while start.elapsed().as_secs_f64() < seconds && !simulation.finished() {
         simulation.advance().expect("the default scene is stable");
-        steps += 1;
     }
+    let steps = simulation.world.step_count();
     println!("steps {:.1}", steps as f64 / start.elapsed().as_secs_f64());
 }
 
@@ -400,7 +404,7 @@ fn main() -> Result<(), String> {
     let report = format!(
         "# Viewer speed\n\n\
          Written by {command} \
-         on a machine of {cores} cores: each window 1280 × 800, repainting continuously for {seconds} s, each run in a process of its own, one after the other, in {repeats} rounds of every run in turn (so that a change in the machine's load falls on all alike); each figure is the median of its {repeats} runs, with their range in brackets. The goals are judged on the medians.\n\n\
+         on a machine of {cores} cores: each window 1280 × 800, repainting continuously for {seconds} s (a running simulation up to the end of its test if that comes sooner), each run in a process of its own, one after the other, in {repeats} rounds of every run in turn (so that a change in the machine's load falls on all alike); each figure is the median of its {repeats} runs, with their range in brackets. The goals are judged on the medians.\n\n\
          | run | frames per second | simulation steps per second |\n| --- | ---: | ---: |\n\
          | headless: the default scene stepped with no window | | {} |\n\
          | empty eframe window (the ceiling on this display) | {} | |\n\

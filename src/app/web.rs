@@ -3,8 +3,8 @@
 //! the address can ask it to start running at once:
 //! - `?run`: at max speed (as many steps as the adaptive frame budget allows);
 //! - `?run=N`: at N steps per second;
-//! - `?bench`: at max speed, and after [`BENCH_SECONDS`] the simulation's steps per second
-//!   and the frame rate over that time are logged to the browser's console, as
+//! - `?bench`: at max speed, and after [`BENCH_SECONDS`] (or at the end of the test, if
+//!   sooner) the simulation's steps per second and the frame rate over that time are logged to the browser's console, as
 //!   `bench: <steps/s> steps/s, <fps> fps, …` (`web/smoke-test.sh` reads it);
 //! - `?bench=empty`: an empty eframe window instead of the viewer, its frame rate logged the
 //!   same way after the same time: the ceiling of any egui app in this browser.
@@ -159,12 +159,14 @@ struct BenchClock {
 
 impl BenchClock {
     /// Counts a frame: the seconds since the first frame, once, when they reach
-    /// [`BENCH_SECONDS`].
-    fn frame(&mut self) -> Option<f64> {
+    /// [`BENCH_SECONDS`] or the simulation has `finished` its test (it steps no more, and a
+    /// viewer that stops stepping is not repainted: on a fast machine the default scene's
+    /// test ends within the measuring time, and the line was never logged).
+    fn frame(&mut self, finished: bool) -> Option<f64> {
         let start = *self.start.get_or_insert_with(Instant::now);
         self.frames += 1;
         let elapsed = start.elapsed().as_secs_f64();
-        (!self.reported && elapsed >= BENCH_SECONDS).then(|| {
+        (!self.reported && (elapsed >= BENCH_SECONDS || finished)).then(|| {
             self.reported = true;
             elapsed
         })
@@ -172,7 +174,8 @@ impl BenchClock {
 }
 
 /// The viewer under `?bench`: it counts frames and simulation steps from its first frame and,
-/// after [`BENCH_SECONDS`], logs their rates to the console once, with where the simulation
+/// after [`BENCH_SECONDS`] (or at the end of the test, if sooner), logs their rates to the
+/// console once, with where the simulation
 /// stepped and where a frame's time went: the app's logic (taking the latest state in; with
 /// the one-thread runner, the frame's stepping), its UI (the panels, the draw list and the
 /// canvas's picture), and the rest (egui's tessellation, WebGL, the browser, and any wait
@@ -207,18 +210,24 @@ impl eframe::App for Bench {
         if self.first_step.is_some() {
             self.logic_s += logic.elapsed().as_secs_f64();
         }
-        let step = self.app.simulation().world.step_count();
+        let simulation = self.app.simulation();
+        let (step, finished) = (simulation.world.step_count(), simulation.finished());
         let first_step = *self.first_step.get_or_insert(step);
-        if let Some(elapsed) = self.clock.frame() {
+        if let Some(elapsed) = self.clock.frame(finished) {
             let steps = step - first_step;
             let frames = self.clock.frames;
             let per_frame_ms = |s: f64| 1e3 * s / frames as f64;
             web_sys::console::log_1(&JsValue::from_str(&format!(
                 "bench: {:.0} steps/s, {:.1} fps, over {elapsed:.1} s ({steps} steps, {frames} \
-                 frames, the default scene from step {first_step}, stepped in {}, canvas \
+                 frames, the default scene from step {first_step}{}, stepped in {}, canvas \
                  renderer {:?}; per frame {:.1} ms logic, {:.1} ms UI, {:.1} ms the rest)",
                 steps as f64 / elapsed,
                 frames as f64 / elapsed,
+                if finished {
+                    " to the end of its test"
+                } else {
+                    ""
+                },
                 self.app.stepped_in(),
                 self.app.canvas.renderer,
                 per_frame_ms(self.logic_s),
@@ -298,7 +307,7 @@ struct EmptyBench {
 
 impl eframe::App for EmptyBench {
     fn logic(&mut self, ctx: &egui::Context, _frame: &mut eframe::Frame) {
-        if let Some(elapsed) = self.clock.frame() {
+        if let Some(elapsed) = self.clock.frame(false) {
             let frames = self.clock.frames;
             web_sys::console::log_1(&JsValue::from_str(&format!(
                 "bench: 0 steps/s, {:.1} fps, over {elapsed:.1} s ({frames} frames, an empty \
