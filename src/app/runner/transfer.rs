@@ -47,6 +47,18 @@ mod tests {
         assert_eq!(sent.history, stayed.history);
     }
 
+    /// A simulation at step 0, what the worker's restart is sent (nothing estimated yet, no
+    /// contacts, an empty history), comes back whole: postcard writes no field names, so a
+    /// field its serde leaves out when empty (`skip_serializing_if`) would misread the rest.
+    #[test]
+    fn a_simulation_at_step_0_is_sent_whole() {
+        let scene = scene::load("paper-b-small").unwrap();
+        let fresh = Simulation::new(&scene);
+        let sent: Simulation = decode(&encode(&fresh)).unwrap();
+        assert_eq!(state_hash(&sent.world), state_hash(&fresh.world));
+        assert_eq!(encode(&sent), encode(&fresh));
+    }
+
     #[test]
     fn malformed_bytes_are_an_error_not_a_panic() {
         let error = decode::<Simulation>(&[1, 2, 3]).unwrap_err();
