@@ -22,6 +22,7 @@ use crate::app::run_control::{Outcome, Request, RunControl, RunMode, take_step};
 use crate::app::session::Banner;
 use crate::protocol::{Protocol, Stage};
 use crate::sim::World;
+use crate::sim::stiffness::LimitEstimate;
 use crate::simulation::Simulation;
 
 /// One history row and the stage it was measured in.
@@ -42,6 +43,10 @@ pub struct Snapshot {
     pub status: RunStatus,
     /// Why the run halted, if it just did.
     pub news: Option<Banner>,
+    /// The world's last estimate of its stability limit, which the world's serde leaves out:
+    /// a page that takes the snapshot from a web worker gets it only so, and would otherwise
+    /// estimate the limit afresh for the status bar at every frame.
+    pub limit: LimitEstimate,
 }
 
 impl Snapshot {
@@ -183,6 +188,7 @@ impl<O: Outbox> Stepper<O> {
                 recorded: self.recording.as_ref().map(|r| r.written),
             },
             news,
+            limit: self.simulation.world.limit_estimate().clone(),
         });
     }
 }
@@ -237,6 +243,9 @@ impl Shown {
             return None;
         }
         self.simulation.world = snapshot.world;
+        // The world's own estimate always fits it; were it refused, the status bar would
+        // estimate the limit afresh.
+        let _ = self.simulation.world.resume_limit_estimate(snapshot.limit);
         self.simulation.protocol = snapshot.protocol;
         for (row, stage) in snapshot.rows {
             self.simulation.history.push(row, stage);
@@ -261,6 +270,7 @@ impl Shown {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::app::runner::transfer;
     use crate::scene;
 
     #[test]
@@ -274,6 +284,7 @@ mod tests {
             rows: rows.iter().map(|&v| (vec![v], None)).collect(),
             status: RunStatus::default(),
             news,
+            limit: LimitEstimate::default(),
         };
         let unstable = Banner::Stopped("x".to_owned());
         let (merged, _) =
@@ -285,5 +296,41 @@ mod tests {
         let (merged, _) = snapshot(2, &[3.0], None).after(Some(snapshot(1, &[1.0], None)));
         assert_eq!(merged.rows.len(), 1);
         assert_eq!(merged.news, None);
+    }
+
+    /// A snapshot sent as bytes (as the web worker sends it) brings the world's estimate of
+    /// its stability limit along: the screen's world has the stepping end's estimate, to the
+    /// bit, and the status bar shows the guard's own limit without estimating it again.
+    #[test]
+    fn a_snapshot_sent_as_bytes_keeps_the_stability_estimate() {
+        let scene = scene::load("paper-b-small").unwrap();
+        let mut simulation = Simulation::new(&scene);
+        for _ in 0..120 {
+            simulation.advance().unwrap();
+        }
+        let estimate = simulation.world.limit_estimate().clone();
+        assert!(
+            estimate
+                .taken
+                .is_some_and(|(_, limit)| limit.time_step.is_finite()),
+            "the bonds are springs: {estimate:?}"
+        );
+        let snapshot = Snapshot {
+            run: 0,
+            world: simulation.world.clone(),
+            protocol: simulation.protocol.clone(),
+            rows: Vec::new(),
+            status: RunStatus::default(),
+            news: None,
+            limit: estimate.clone(),
+        };
+        let sent: Snapshot = transfer::decode(&transfer::encode(&snapshot)).unwrap();
+        let mut shown = Shown::new(Simulation::new(&scene));
+        shown.take(sent);
+        assert_eq!(shown.simulation.world.limit_estimate(), &estimate);
+        assert_eq!(
+            shown.simulation.world.stability_limit(),
+            simulation.world.stability_limit()
+        );
     }
 }
