@@ -491,6 +491,19 @@ fn exported_pngs_are_the_same_for_the_same_state() {
     assert_ne!(frame::to_png(&list, &Layers::default(), &moved).unwrap(), a);
 }
 
+/// How many points each polyline of an SVG document has, in order.
+fn polyline_lengths<'a>(document: &'a roxmltree::Document) -> impl Iterator<Item = usize> + 'a {
+    document
+        .descendants()
+        .filter(|n| n.has_tag_name("polyline"))
+        .map(|n| {
+            n.attribute("points")
+                .unwrap_or_default()
+                .split_whitespace()
+                .count()
+        })
+}
+
 /// The viewer's exported plots of paper-b-small after 9000 steps (compaction, confinement and
 /// the start of shear), against time: one SVG for each plot the history has columns for (a
 /// biaxial history has no columns of the contact count and wall stress plots), each
@@ -549,16 +562,8 @@ fn the_history_plots_are_the_plot_panels_with_their_stages() {
     // Each line has a point per row (its legend sample has two).
     let rows = history.rows().len();
     assert!(rows > 80, "{rows} rows");
-    let lines = document
-        .descendants()
-        .filter(|n| n.has_tag_name("polyline"))
-        .filter(|n| {
-            n.attribute("points")
-                .unwrap_or_default()
-                .split_whitespace()
-                .count()
-                == rows
-        })
+    let lines = polyline_lengths(&document)
+        .filter(|&points| points == rows)
         .count();
     assert_eq!(lines, 3, "a line of {rows} points for each sin φ");
     let against_strain = svg::history_plots(history, Abscissa::AxialStrain).unwrap();
@@ -594,16 +599,7 @@ fn the_history_plots_are_the_plot_panels_with_their_stages() {
     let energies = history.column("kinetic_energy").unwrap();
     let positive = energies.iter().filter(|&&e| e > 0.0).count();
     assert!(positive < rows, "step 0's row has no kinetic energy");
-    let drawn = document
-        .descendants()
-        .filter(|n| n.has_tag_name("polyline"))
-        .map(|n| {
-            n.attribute("points")
-                .unwrap_or_default()
-                .split_whitespace()
-                .count()
-        })
-        .max();
+    let drawn = polyline_lengths(&document).max();
     assert_eq!(
         drawn,
         Some(positive),
