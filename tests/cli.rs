@@ -498,7 +498,7 @@ fn a_checkpoint_with_a_stability_estimate_not_of_its_world_is_refused() {
         ),
         (
             taken(20, 1e-5, Some(5000)),
-            "the stability limit names body Some(5000) of 200",
+            "the stability limit names body 5000, of 200 bodies",
         ),
         (
             taken(20, 0.0, None),

@@ -537,10 +537,9 @@ impl World {
                     limit.time_step
                 ));
             }
-            if limit.body.is_some_and(|b| b >= self.bodies.len()) {
+            if let Some(body) = limit.body.filter(|&b| b >= self.bodies.len()) {
                 return Err(format!(
-                    "the stability limit names body {:?} of {}",
-                    limit.body,
+                    "the stability limit names body {body}, of {} bodies",
                     self.bodies.len()
                 ));
             }
