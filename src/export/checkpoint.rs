@@ -1,7 +1,8 @@
 //! Checkpoints: the whole state of a [`Simulation`] — its World, the World's last estimate of
-//! its stability limit (which the World's own serde leaves out, as a scene's fingerprint and
-//! the web viewer's transfers have no use for it) and the state of its protocol — as JSON, whose f64 values round-trip exactly, so that resuming gives the same future, bit
-//! for bit, as never having stopped. This is the one checkpoint format (`crumble run --save`,
+//! its stability limit (which the World's own serde leaves out, so that a scene's fingerprint
+//! is not changed by it) and the state of its protocol — as JSON, whose f64 values round-trip
+//! exactly, so that resuming gives the same future, bit for bit, as never having stopped.
+//! This is the one checkpoint format (`crumble run --save`,
 //! `--resume`). Its history is not saved: a resumed run records from where it resumes. The
 //! checkpoint of a run ([`save_run`], [`load_run`]: a long test that must outlive its
 //! process, `crumble calibrate --state`) adds the run's record so far — its history and the
