@@ -17,9 +17,10 @@
 //! Each window (1280 × 800) runs for `--seconds` (default 10) in its own process (winit allows
 //! one event loop per process) and repaints continuously; the running viewer runs its default
 //! scene at "max speed" on its simulation thread. A run whose test ends sooner (on a fast
-//! machine the default scene's whole test takes about 10 s) is measured up to its end. The empty window is the ceiling any egui app
-//! reaches here: on a machine without a GPU it is set by the software rasteriser. The headless
-//! run steps the same scene for the same time in a process of its own, with no window. The
+//! machine the default scene's whole test takes about 10 s) is measured up to its end. The
+//! empty window is the ceiling any egui app reaches here: on a machine without a GPU it is set
+//! by the software rasteriser. The headless run steps the same scene for the same time in a
+//! process of its own, with no window. The
 //! running viewer is measured once more with its canvas tessellated for the GPU
 //! (`--measure viewer-mesh`), beside the renderer it chose (painted on the CPU on a CPU
 //! adapter), and the empty window and the running viewer once more with Mesa's software

@@ -262,7 +262,7 @@ impl Panel for PlotPanel {
                     );
                 if kind.axis == ValueAxis::Logarithmic {
                     plot = plot
-                        .y_axis_formatter(|mark, _| ValueAxis::Logarithmic.label(mark.value))
+                        .y_axis_formatter(|mark, _| kind.axis.label(mark.value))
                         .label_formatter(|position| Some(hover_label(kind.axis, position)));
                 }
                 let response = plot.show(ui, |plot| {

@@ -4,7 +4,8 @@
 //! - `?run`: at max speed (as many steps as the adaptive frame budget allows);
 //! - `?run=N`: at N steps per second;
 //! - `?bench`: at max speed, and after [`BENCH_SECONDS`] (or at the end of the test, if
-//!   sooner) the simulation's steps per second and the frame rate over that time are logged to the browser's console, as
+//!   sooner) the simulation's steps per second and the frame rate over that time are logged
+//!   to the browser's console, as
 //!   `bench: <steps/s> steps/s, <fps> fps, …` (`web/smoke-test.sh` reads it);
 //! - `?bench=empty`: an empty eframe window instead of the viewer, its frame rate logged the
 //!   same way after the same time: the ceiling of any egui app in this browser.
@@ -175,11 +176,10 @@ impl BenchClock {
 
 /// The viewer under `?bench`: it counts frames and simulation steps from its first frame and,
 /// after [`BENCH_SECONDS`] (or at the end of the test, if sooner), logs their rates to the
-/// console once, with where the simulation
-/// stepped and where a frame's time went: the app's logic (taking the latest state in; with
-/// the one-thread runner, the frame's stepping), its UI (the panels, the draw list and the
-/// canvas's picture), and the rest (egui's tessellation, WebGL, the browser, and any wait
-/// for the next frame).
+/// console once, with where the simulation stepped and where a frame's time went: the app's
+/// logic (taking the latest state in; with the one-thread runner, the frame's stepping), its
+/// UI (the panels, the draw list and the canvas's picture), and the rest (egui's
+/// tessellation, WebGL, the browser, and any wait for the next frame).
 struct Bench {
     app: CrumbleApp,
     clock: BenchClock,

@@ -252,9 +252,13 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<(), String> {
     }
     // A run that stopped keeps its last good state as a checkpoint even unasked, to be
     // looked at in the viewer (`view --resume`).
-    let stopped_checkpoint =
-        (outcome.failure.is_some() && options.save.is_none()).then(|| out.join(STOPPED_CHECKPOINT));
-    if let Some(path) = options.save.as_ref().or(stopped_checkpoint.as_ref()) {
+    let checkpoint = options.save.clone().or_else(|| {
+        outcome
+            .failure
+            .is_some()
+            .then(|| out.join(STOPPED_CHECKPOINT))
+    });
+    if let Some(path) = &checkpoint {
         fs::write(path, checkpoint::save(scene, &simulation))
             .map_err(|e| format!("{}: cannot write the checkpoint: {e}", path.display()))?;
     }
@@ -269,17 +273,14 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<(), String> {
             .map_or(String::new(), |s| format!(", stage {}", s.name())),
         out.display()
     );
-    if let Some(failure) = outcome.failure {
-        let checkpoint = options.save.as_ref().or(stopped_checkpoint.as_ref());
+    // A run that stopped always has its checkpoint (above).
+    if let (Some(failure), Some(path)) = (outcome.failure, checkpoint) {
         return Err(format!(
-            "{failure}\nthe run stopped; its last good state is in {}{}",
+            "{failure}\nthe run stopped; its last good state is in {} and in the checkpoint {} \
+             (to look at it: `crumble view` on the same scene and --set, with --resume {})",
             out.display(),
-            checkpoint.map_or(String::new(), |path| format!(
-                " and in the checkpoint {} (to look at it: `crumble view` on the same scene \
-                 and --set, with --resume {})",
-                path.display(),
-                path.display()
-            ))
+            path.display(),
+            path.display()
         ));
     }
     match &options.video {

@@ -1,7 +1,8 @@
 //! The plots of a history, renderer-neutral: which history columns each plot draws
 //! ([`PLOT_KINDS`]: sin φ, ε_v, coordination, anisotropies, broken bonds, kinetic energy,
-//! unbalanced-force ratio, contacts, wall stresses), against what ([`Abscissa`]), and the bands of the biaxial test's
-//! stages along that axis, and the corner its legend hides least of ([`legend_corner`]). One
+//! unbalanced-force ratio, contacts, wall stresses), against what ([`Abscissa`]), on what
+//! vertical axis ([`ValueAxis`]), and the bands of the biaxial test's stages along that axis,
+//! and the corner its legend hides least of ([`legend_corner`]). One
 //! definition for the viewer's plot panel (`app::plots`, egui) and the plots its Export menu
 //! and `run --plots` write (`export::svg::history_plots`).
 //!

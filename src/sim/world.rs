@@ -521,8 +521,8 @@ impl World {
     /// the run goes on estimating at the same steps from the same start as if it had never
     /// stopped; an error, and the estimate left unset, if it cannot be this world's (taken
     /// after the world's step, a time step not above 0, a body that is not there). A mode of
-    /// another length is taken as it is: the next estimate starts afresh from it, as the run
-    /// that saved it would have.
+    /// another length is taken as it is: the next estimate sets it aside and starts from the
+    /// fixed start, as the run that saved it would have.
     pub fn resume_limit_estimate(&mut self, estimate: LimitEstimate) -> Result<(), String> {
         if let Some((step, limit)) = estimate.taken {
             if step > self.step {
