@@ -381,17 +381,28 @@ impl OverlapScratch {
         subject: &'a [DVec2],
         clip: &[DVec2],
     ) -> Option<(Overlap, &'a [DVec2])> {
-        match self.clip_by_edges_of(subject, clip) {
-            Clipped::Empty => None,
+        self.overlap_of_means((subject, vertex_mean(subject)), (clip, vertex_mean(clip)))
+    }
+
+    /// [`Self::convex_overlap_and_points`] of `subject` and `clip`, each given with the mean of
+    /// its vertices ([`vertex_mean`], which the world works out once per body and step).
+    #[inline(always)]
+    pub fn overlap_of_means<'a>(
+        &'a mut self,
+        (subject, subject_mean): (&'a [DVec2], DVec2),
+        (clip, clip_mean): (&[DVec2], DVec2),
+    ) -> Option<(Overlap, &'a [DVec2])> {
+        let (points, owners) = match self.clip_by_edges_of(subject, clip, subject_mean - clip_mean)
+        {
+            Clipped::Empty => return None,
             // Never clipped: the subject lies wholly inside the clip polygon.
-            Clipped::Whole => {
-                overlap_of(subject, &SUBJECT_EDGES[..subject.len()]).map(|o| (o, subject))
-            }
+            Clipped::Whole => (subject, &SUBJECT_EDGES[..subject.len()]),
             Clipped::Buffer(c) => {
                 let buffer = &self.buffers[c];
-                buffer.overlap().map(|o| (o, &buffer.points[..buffer.len]))
+                (&buffer.points[..buffer.len], &buffer.owners[..buffer.len])
             }
-        }
+        };
+        overlap_of(points, owners).map(|o| (o, points))
     }
 
     /// The part of a convex counter-clockwise polygon on the left of every directed line
@@ -414,11 +425,17 @@ impl OverlapScratch {
         }
     }
 
-    /// `subject` clipped by the edge lines of `clip`, from the first edge facing the subject.
+    /// `subject` clipped by the edge lines of `clip`, from the first edge facing the subject,
+    /// which lies `towards_subject` (the difference of their vertex means).
     #[inline(always)]
-    fn clip_by_edges_of(&mut self, subject: &[DVec2], clip: &[DVec2]) -> Clipped {
+    fn clip_by_edges_of(
+        &mut self,
+        subject: &[DVec2],
+        clip: &[DVec2],
+        towards_subject: DVec2,
+    ) -> Clipped {
         let m = clip.len();
-        let mut k = first_facing_edge(clip, mean(subject) - mean(clip));
+        let mut k = first_facing_edge(clip, towards_subject);
         let lines = (0..m).map(move |_| {
             let origin = clip[k];
             k = if k + 1 == m { 0 } else { k + 1 };
@@ -469,7 +486,9 @@ pub fn convex_overlap(subject: &[DVec2], clip: &[DVec2]) -> Option<Overlap> {
     OverlapScratch::default().convex_overlap(subject, clip)
 }
 
-fn mean(points: &[DVec2]) -> DVec2 {
+/// The mean of a polygon's vertices (not its centroid: a cheap point inside a convex polygon
+/// that the clipping starts from).
+pub fn vertex_mean(points: &[DVec2]) -> DVec2 {
     points.iter().copied().sum::<DVec2>() / points.len() as f64
 }
 

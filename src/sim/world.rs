@@ -11,7 +11,7 @@ use super::broadphase::{Aabb, CandidatePairs};
 use super::cluster::Clusters;
 use super::contact::{Contact, ContactLaw, PotentialPair, pair_key};
 use super::energy::EnergyLedger;
-use super::geometry::{OverlapScratch, half_plane_overlap};
+use super::geometry::{OverlapScratch, half_plane_overlap, vertex_mean};
 use super::integrate::{Damping, damped_velocity, damped_velocity_vec};
 use super::overlap_potential::{Field, Fields};
 use super::phase::{Phase, PhaseObserver};
@@ -50,6 +50,9 @@ struct Scratch {
     radii: Vec<f64>,
     /// The bodies' centroids this step, packed (the force sums' moment arms read them).
     positions: Vec<DVec2>,
+    /// The mean of each body's world vertices this step, where the narrow phase's clipping
+    /// starts from ([`vertex_mean`]).
+    vertex_means: Vec<DVec2>,
     /// The bodies' rotations (cos θ, sin θ) this step, for their vertices and their bonds.
     rotations: Vec<DVec2>,
     candidates: Option<CandidatePairs>,
@@ -102,15 +105,17 @@ impl Scratch {
         self.boxes.resize(bodies.len(), zero_box);
         self.rotations.resize(bodies.len(), DVec2::X);
         self.positions.resize(bodies.len(), DVec2::ZERO);
+        self.vertex_means.resize(bodies.len(), DVec2::ZERO);
     }
 }
 
 /// One chunk of the bodies' geometry of a step, which one thread fills: bodies
-/// `first..first + boxes.len()`, their world vertices (packed, as in the scratch), boxes,
-/// rotations and centroids.
+/// `first..first + boxes.len()`, their world vertices (packed, as in the scratch) and their
+/// means, boxes, rotations and centroids.
 struct GeometryChunk<'a> {
     first: usize,
     vertices: &'a mut [DVec2],
+    vertex_means: &'a mut [DVec2],
     boxes: &'a mut [Aabb],
     rotations: &'a mut [DVec2],
     positions: &'a mut [DVec2],
@@ -709,8 +714,9 @@ impl World {
             .chunks_mut(per_chunk)
             .zip(scratch.rotations.chunks_mut(per_chunk))
             .zip(scratch.positions.chunks_mut(per_chunk))
+            .zip(scratch.vertex_means.chunks_mut(per_chunk))
             .enumerate()
-            .map(|(c, ((boxes, rotations), positions))| {
+            .map(|(c, (((boxes, rotations), positions), vertex_means))| {
                 let first = c * per_chunk;
                 let count = vertex_start[first + boxes.len()] - vertex_start[first];
                 let (chunk_vertices, rest) = std::mem::take(&mut vertices).split_at_mut(count);
@@ -718,6 +724,7 @@ impl World {
                 GeometryChunk {
                     first,
                     vertices: chunk_vertices,
+                    vertex_means,
                     boxes,
                     rotations,
                     positions,
@@ -736,6 +743,7 @@ impl World {
                     *slot = vertex;
                 }
                 chunk.boxes[offset] = Aabb::around(piece);
+                chunk.vertex_means[offset] = vertex_mean(piece);
                 chunk.rotations[offset] = rotation;
                 chunk.positions[offset] = body.position;
                 if candidates.moved_too_far(k, (body.position, body.angle), radii[k]) {
@@ -915,8 +923,9 @@ impl World {
                 if separation.holds(vertices_i, vertices_j) {
                     return None;
                 }
-                let Some((overlap, polygon)) =
-                    clipper.convex_overlap_and_points(vertices_i, vertices_j)
+                let means = &self.scratch.vertex_means;
+                let Some((overlap, polygon)) = clipper
+                    .overlap_of_means((vertices_i, means[i_index]), (vertices_j, means[j_index]))
                 else {
                     *separation = separation.after_clipped_apart(vertices_i, vertices_j);
                     return None;
