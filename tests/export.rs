@@ -517,7 +517,7 @@ fn the_history_plots_are_the_plot_panels_with_their_stages() {
         9000,
     );
     let history = &simulation.history;
-    let plots = svg::history_plots(history, Abscissa::Time).unwrap();
+    let plots = svg::history_plots(history, &simulation.protocol, Abscissa::Time).unwrap();
     let ids: Vec<&str> = plots.iter().map(|(id, _)| *id).collect();
     assert_eq!(
         ids,
@@ -566,7 +566,8 @@ fn the_history_plots_are_the_plot_panels_with_their_stages() {
         .filter(|&points| points == rows)
         .count();
     assert_eq!(lines, 3, "a line of {rows} points for each sin φ");
-    let against_strain = svg::history_plots(history, Abscissa::AxialStrain).unwrap();
+    let against_strain =
+        svg::history_plots(history, &simulation.protocol, Abscissa::AxialStrain).unwrap();
     assert!(against_strain[0].1.contains("ε_a (%)"));
     // The kinetic energy, which falls by decades from compaction to confinement, is on a
     // logarithmic axis: its marks name powers of ten, and its line leaves out the rows of
@@ -631,4 +632,98 @@ fn the_history_plots_are_the_plot_panels_with_their_stages() {
             "{id}: the legend is not {corner:?}"
         );
     }
+}
+
+/// paper-b-small's unbalanced-force plot after 9000 steps, against time, with the scene's
+/// limit set to `limit` (the preset's own when `None`).
+fn unbalanced_force_plot(limit: Option<&str>) -> String {
+    let (origin, mut text) = scene::read("paper-b-small").unwrap();
+    if let Some(limit) = limit {
+        let assignment = format!("biaxial.unbalanced_force_limit={limit}");
+        let set = scene::overrides::parse_assignment(&assignment).unwrap();
+        text = scene::overrides::apply(&text, &[set]).unwrap();
+    }
+    let simulation = stepped(
+        Simulation::new(&scene::from_toml(&origin, &text).unwrap()),
+        9000,
+    );
+    let plots =
+        svg::history_plots(&simulation.history, &simulation.protocol, Abscissa::Time).unwrap();
+    plots
+        .into_iter()
+        .find(|(id, _)| *id == "unbalanced-force")
+        .expect("an unbalanced-force plot")
+        .1
+}
+
+/// The unbalanced-force plot draws the limit that compaction and confinement must get below
+/// to end, dashed across the whole plot at the height of its logarithmic axis's mark of that
+/// value (within 1 px), and names it with its value in the legend; the limit is the scene's
+/// (0.01 in the preset, 0.1 when set so). Drawn at a wrong height (say at the limit itself
+/// rather than its log₁₀, or at the other limit) the segments miss the mark by tens of
+/// pixels. No other plot of the history has a guide, and a run without a biaxial test has no
+/// limit to draw.
+#[test]
+fn the_unbalanced_force_plot_draws_the_limit_that_ends_the_stages() {
+    for (limit, mark) in [(None, "1e-2"), (Some("0.1"), "1e-1")] {
+        let svg = unbalanced_force_plot(limit);
+        let document = roxmltree::Document::parse(&svg).unwrap();
+        let text_of = |n: &roxmltree::Node| n.text().unwrap_or_default().trim().to_owned();
+        let value = limit.unwrap_or("0.01");
+        let label = format!("limit {value} to end a stage");
+        assert!(
+            document.descendants().any(|n| text_of(&n) == label),
+            "no legend entry {label:?}"
+        );
+        let mark_y: f64 = document
+            .descendants()
+            .find(|n| n.has_tag_name("text") && text_of(n) == mark)
+            .unwrap_or_else(|| panic!("no axis mark {mark}"))
+            .attribute("y")
+            .unwrap()
+            .parse()
+            .unwrap();
+        // The guide's dashes: level segments of 6 px drawn at 70 % opacity (its sample in the
+        // legend is 18 px long).
+        let dashes: Vec<[f64; 3]> = document
+            .descendants()
+            .filter(|n| n.has_tag_name("polyline") && n.attribute("opacity") == Some("0.7"))
+            .filter_map(|n| {
+                let xy: Vec<f64> = n
+                    .attribute("points")?
+                    .split([' ', ','])
+                    .filter(|v| !v.is_empty())
+                    .map(|v| v.parse().unwrap())
+                    .collect();
+                let dash = xy.len() == 4 && xy[1] == xy[3] && xy[2] - xy[0] <= 6.0;
+                dash.then(|| [xy[0], xy[2], xy[1]])
+            })
+            .collect();
+        assert!(dashes.len() > 20, "{limit:?}: {} dashes", dashes.len());
+        for [_, _, y] in &dashes {
+            assert!(
+                (y - mark_y).abs() <= 1.0,
+                "{limit:?}: a dash at y = {y}, the mark at {mark_y}"
+            );
+        }
+        let left = dashes.iter().map(|d| d[0]).fold(f64::INFINITY, f64::min);
+        let right = dashes.iter().map(|d| d[1]).fold(0.0, f64::max);
+        assert!(
+            left < 100.0 && right > 650.0,
+            "{limit:?}: from {left} to {right}"
+        );
+    }
+    let simulation = Simulation::new(&scene::load("paper-b-small").unwrap());
+    let guides: Vec<&str> = PLOT_KINDS
+        .iter()
+        .filter(|kind| kind.guide_line(&simulation.protocol).is_some())
+        .map(|kind| kind.id)
+        .collect();
+    assert_eq!(guides, ["unbalanced-force"]);
+    let pile = Simulation::new(&scene::load("pile").unwrap());
+    assert!(
+        PLOT_KINDS
+            .iter()
+            .all(|kind| kind.guide_line(&pile.protocol).is_none())
+    );
 }

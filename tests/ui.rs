@@ -689,9 +689,10 @@ fn exported_plots_are_against_the_plot_panels_axis() {
     harness.get_by_label("t (s)").click();
     harness.run_steps(2);
     export(&mut harness, "Plots (SVG)");
-    let history = &harness.state().simulation().history;
-    let expected = svg::history_plots(history, Abscissa::Time).unwrap();
-    let against_strain = svg::history_plots(history, Abscissa::AxialStrain).unwrap();
+    let simulation = harness.state().simulation();
+    let (history, protocol) = (&simulation.history, &simulation.protocol);
+    let expected = svg::history_plots(history, protocol, Abscissa::Time).unwrap();
+    let against_strain = svg::history_plots(history, protocol, Abscissa::AxialStrain).unwrap();
     assert!(expected.len() >= 5, "{} plots", expected.len());
     for ((id, svg), (_, other)) in expected.into_iter().zip(against_strain) {
         let path = folder.join(format!("plot-{id}-{STEP}.svg"));

@@ -179,7 +179,11 @@ impl Export {
                 |w| csv::write_history(w, &simulation.history),
             )?]),
             Self::Plots => {
-                let plots = svg::history_plots(&simulation.history, settings.plot_abscissa)?;
+                let plots = svg::history_plots(
+                    &simulation.history,
+                    &simulation.protocol,
+                    settings.plot_abscissa,
+                )?;
                 if plots.is_empty() {
                     return Err(
                         "no plots: the history has no time column or none of the plots' columns"

@@ -10,7 +10,9 @@
 //! new history rows copies nothing (the lines borrow the kept points), and new rows are
 //! appended to them.
 
-use egui_plot::{HoverPosition, Legend, Line, Plot, PlotPoint, PlotTransform, Span};
+use egui_plot::{
+    HLine, HoverPosition, Legend, Line, LineStyle, Plot, PlotPoint, PlotTransform, Span,
+};
 
 use super::canvas::colour32;
 use super::command::Command;
@@ -265,6 +267,8 @@ impl Panel for PlotPanel {
                         .y_axis_formatter(|mark, _| kind.axis.label(mark.value))
                         .label_formatter(|position| Some(hover_label(kind.axis, position)));
                 }
+                let guide = kind.guide_line(&view.simulation.protocol);
+                let guide_colour = ui.visuals().text_color().gamma_multiply(0.7);
                 let response = plot.show(ui, |plot| {
                     for band in &cache.stages {
                         // Unnamed, so that the legend lists only the lines; labelled
@@ -273,6 +277,13 @@ impl Panel for PlotPanel {
                             Span::new("", band.start..=band.end)
                                 .fill(band_colour(band.stage).gamma_multiply(0.12))
                                 .border(egui::Stroke::new(1.0, band_colour(band.stage))),
+                        );
+                    }
+                    if let Some(guide) = guide {
+                        plot.hline(
+                            HLine::new(guide.label, guide.coordinate)
+                                .color(guide_colour)
+                                .style(LineStyle::dashed_dense()),
                         );
                     }
                     for (label, points) in series.map_or(&[][..], |s| &s.lines) {

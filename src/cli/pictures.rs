@@ -17,6 +17,7 @@ use crate::export::roses::{self, RoseCaption};
 use crate::export::svg::{Series, history_plots, line_plot};
 use crate::export::vtk::VtkSeries;
 use crate::export::{create_folder, write_file};
+use crate::protocol::Protocol;
 use crate::simulation::Simulation;
 
 /// The names `--layers` accepts, with the layer each turns on.
@@ -305,8 +306,12 @@ fn run_to(
 /// column but the step, the time and the stage, against the step; and `plot-<id>.svg` for
 /// each plot of the viewer's Plots panel that the history has columns for, as its Export menu
 /// writes them, against the axial strain (time when the history has none, or while it is
-/// still 0), stages shaded ([`history_plots`]).
-pub fn write_history_plots(folder: &Path, history: &History) -> Result<(), String> {
+/// still 0), stages shaded and the guides of `protocol` drawn ([`history_plots`]).
+pub fn write_history_plots(
+    folder: &Path,
+    history: &History,
+    protocol: &Protocol,
+) -> Result<(), String> {
     create_folder(folder)?;
     let Some(steps) = history.column(record::STEP) else {
         return Err("the history has no step column to plot against".to_owned());
@@ -329,7 +334,7 @@ pub fn write_history_plots(folder: &Path, history: &History) -> Result<(), Strin
             &[series],
         )?;
     }
-    for (id, svg) in history_plots(history, Abscissa::AxialStrain)? {
+    for (id, svg) in history_plots(history, protocol, Abscissa::AxialStrain)? {
         write_file(&folder.join(format!("plot-{id}.svg")), svg)?;
     }
     Ok(())

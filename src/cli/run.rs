@@ -248,7 +248,11 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<(), String> {
     );
     write_outputs(&simulation, out, &summary)?;
     if options.plots {
-        pictures::write_history_plots(&out.join("plots"), &simulation.history)?;
+        pictures::write_history_plots(
+            &out.join("plots"),
+            &simulation.history,
+            &simulation.protocol,
+        )?;
     }
     // A run that stopped keeps its last good state as a checkpoint even unasked, to be
     // looked at in the viewer (`view --resume`).

@@ -1,8 +1,9 @@
 //! The plots of a history, renderer-neutral: which history columns each plot draws
 //! ([`PLOT_KINDS`]: sin φ, ε_v, coordination, anisotropies, broken bonds, kinetic energy,
 //! unbalanced-force ratio, contacts, wall stresses), against what ([`Abscissa`]), on what
-//! vertical axis ([`ValueAxis`]), and the bands of the biaxial test's stages along that axis,
-//! and the corner its legend hides least of ([`legend_corner`]). One
+//! vertical axis ([`ValueAxis`]), what limit of the protocol it draws across it ([`Guide`]),
+//! and the bands of the biaxial test's stages along that axis, and the corner its legend
+//! hides least of ([`legend_corner`]). One
 //! definition for the viewer's plot panel (`app::plots`, egui) and the plots its Export menu
 //! and `run --plots` write (`export::svg::history_plots`).
 //!
@@ -18,7 +19,7 @@ use crate::analysis::biaxial::{
 use crate::analysis::record::{
     CONTACTS, KINETIC_ENERGY, TIME, WALL_CONTACTS, WALL_STRESS, broken_name,
 };
-use crate::protocol::Stage;
+use crate::protocol::{Protocol, Stage};
 use crate::sim::BreakMode;
 
 /// Which history columns a plot draws.
@@ -94,6 +95,26 @@ pub struct PlotKind {
     pub axis: ValueAxis,
     /// Shown in a new plot panel.
     pub shown_by_default: bool,
+    /// A limit of the protocol drawn across the plot, if any.
+    pub guide: Option<Guide>,
+}
+
+/// A limit of the protocol that a plot draws as a horizontal line across it, so that the
+/// reader sees how far the values are from what the protocol waits for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Guide {
+    /// The unbalanced-force ratio that compaction and confinement must get below to end
+    /// (`biaxial.unbalanced_force_limit`).
+    UnbalancedForceLimit,
+}
+
+/// A guide as drawn: its legend label and its height, a coordinate on the plot's axis.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GuideLine {
+    /// Legend label, with the limit's value.
+    pub label: String,
+    /// Where it is drawn on the plot's vertical axis.
+    pub coordinate: f64,
 }
 
 /// The plots, in order.
@@ -109,6 +130,7 @@ pub const PLOT_KINDS: [PlotKind; 9] = [
         scale: 1.0,
         axis: ValueAxis::Linear,
         shown_by_default: true,
+        guide: None,
     },
     PlotKind {
         id: "volumetric-strain",
@@ -117,6 +139,7 @@ pub const PLOT_KINDS: [PlotKind; 9] = [
         scale: 100.0,
         axis: ValueAxis::Linear,
         shown_by_default: true,
+        guide: None,
     },
     PlotKind {
         id: "coordination",
@@ -128,6 +151,7 @@ pub const PLOT_KINDS: [PlotKind; 9] = [
         scale: 1.0,
         axis: ValueAxis::Linear,
         shown_by_default: false,
+        guide: None,
     },
     PlotKind {
         id: "anisotropy",
@@ -136,6 +160,7 @@ pub const PLOT_KINDS: [PlotKind; 9] = [
         scale: 1.0,
         axis: ValueAxis::Linear,
         shown_by_default: false,
+        guide: None,
     },
     PlotKind {
         id: "broken-bonds",
@@ -144,6 +169,7 @@ pub const PLOT_KINDS: [PlotKind; 9] = [
         scale: 1.0,
         axis: ValueAxis::Linear,
         shown_by_default: false,
+        guide: None,
     },
     PlotKind {
         id: "kinetic-energy",
@@ -152,6 +178,7 @@ pub const PLOT_KINDS: [PlotKind; 9] = [
         scale: 1.0,
         axis: ValueAxis::Logarithmic,
         shown_by_default: true,
+        guide: None,
     },
     PlotKind {
         id: "unbalanced-force",
@@ -160,6 +187,7 @@ pub const PLOT_KINDS: [PlotKind; 9] = [
         scale: 1.0,
         axis: ValueAxis::Logarithmic,
         shown_by_default: false,
+        guide: Some(Guide::UnbalancedForceLimit),
     },
     PlotKind {
         id: "contacts",
@@ -168,6 +196,7 @@ pub const PLOT_KINDS: [PlotKind; 9] = [
         scale: 1.0,
         axis: ValueAxis::Linear,
         shown_by_default: false,
+        guide: None,
     },
     PlotKind {
         id: "wall-stress",
@@ -176,6 +205,7 @@ pub const PLOT_KINDS: [PlotKind; 9] = [
         scale: 1e-6,
         axis: ValueAxis::Linear,
         shown_by_default: false,
+        guide: None,
     },
 ];
 
@@ -266,6 +296,18 @@ impl Columns {
 }
 
 impl PlotKind {
+    /// Its guide line under `protocol` (`None`: the plot has no guide, or the protocol sets
+    /// no such limit, or the limit cannot be drawn on the plot's axis).
+    pub fn guide_line(&self, protocol: &Protocol) -> Option<GuideLine> {
+        let limit = match self.guide? {
+            Guide::UnbalancedForceLimit => protocol.biaxial()?.spec().unbalanced_force_limit,
+        };
+        Some(GuideLine {
+            label: format!("limit {limit} to end a stage"),
+            coordinate: self.axis.coordinate(limit * self.scale)?,
+        })
+    }
+
     /// The points (x, y) of its line of history column `column` over the rows from `first`
     /// on, as drawn (y on its [`ValueAxis`]): rows where either value is missing or not
     /// finite, or cannot be drawn on the axis, are left out.

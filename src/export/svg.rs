@@ -8,9 +8,10 @@ use plotters::prelude::*;
 
 use crate::analysis::History;
 use crate::draw::plot::{
-    Abscissa, Corner, PLOT_KINDS, StageBand, ValueAxis, abscissa_of, extend_stage_bands,
+    Abscissa, Corner, GuideLine, PLOT_KINDS, StageBand, ValueAxis, abscissa_of, extend_stage_bands,
     legend_corner, stage_colour,
 };
+use crate::protocol::Protocol;
 
 /// The width of a character of a stage's name, pixels (at most, for the 12-pixel font).
 const STAGE_LABEL_CHAR_PX: i32 = 7;
@@ -24,7 +25,7 @@ pub fn line_plot(path: &Path, title: &str, x_label: &str, series: &[Series]) -> 
     let svg = line_plot_svg(
         (title, x_label),
         series,
-        ValueAxis::Linear,
+        (ValueAxis::Linear, None),
         &[],
         SeriesLabelPosition::MiddleRight,
     )
@@ -33,14 +34,14 @@ pub fn line_plot(path: &Path, title: &str, x_label: &str, series: &[Series]) -> 
 }
 
 /// An SVG line plot of `series`, 720 × 440 pixels: x from 0 to the largest x, y over the
-/// values' range with 5 % padding (the series' y are coordinates on `y_axis`, its marks
-/// labelled by the values they stand for), one colour a line, a legend at `legend`, and each
-/// band of `stages` shaded in its stage's colour and named at its top left where it is wide
-/// enough.
+/// values' range and the guide's with 5 % padding (the series' y are coordinates on `y_axis`,
+/// its marks labelled by the values they stand for), one colour a line, the `guide` dashed
+/// across the plot, a legend at `legend`, and each band of `stages` shaded in its stage's
+/// colour and named at its top left where it is wide enough.
 pub fn line_plot_svg(
     (title, x_label): (&str, &str),
     series: &[Series],
-    y_axis: ValueAxis,
+    (y_axis, guide): (ValueAxis, Option<&GuideLine>),
     stages: &[StageBand],
     legend: SeriesLabelPosition,
 ) -> Result<String, String> {
@@ -50,6 +51,9 @@ pub fn line_plot_svg(
         (0.0_f64, f64::INFINITY, f64::NEG_INFINITY),
         |(x, lo, hi), p| (x.max(p.0), lo.min(p.1), hi.max(p.1)),
     );
+    if let Some(guide) = guide {
+        (y_min, y_max) = (y_min.min(guide.coordinate), y_max.max(guide.coordinate));
+    }
     if !y_min.is_finite() {
         (y_min, y_max) = (0.0, 1.0);
     }
@@ -89,6 +93,15 @@ pub fn line_plot_svg(
                     .map_err(|e| error(&e))?;
             }
         }
+        if let Some(guide) = guide {
+            let ends = [(0.0, guide.coordinate), (x_max.max(1e-6), guide.coordinate)];
+            let style = BLACK.mix(0.7).stroke_width(1);
+            chart
+                .draw_series(DashedLineSeries::new(ends, 6, 4, style))
+                .map_err(|e| error(&e))?
+                .label(guide.label.as_str())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], style));
+        }
         let colours = [RED, BLUE, MAGENTA, CYAN];
         for (k, (label, data)) in series.iter().enumerate() {
             let colour = colours[k % colours.len()];
@@ -116,11 +129,13 @@ pub fn line_plot_svg(
 }
 
 /// The plot panel's plots of `history` that it has columns for, against `preferred` (time
-/// when the history has no such column), with the biaxial test's stages shaded and the
-/// legend in the corner it hides least of (as in the panel): each plot's id
-/// ([`crate::draw::plot::PlotKind::id`]) and SVG. None when the history has no time column.
+/// when the history has no such column), with the biaxial test's stages shaded, the guides
+/// that `protocol` sets drawn across them, and the legend in the corner it hides least of
+/// (as in the panel): each plot's id ([`crate::draw::plot::PlotKind::id`]) and SVG. None
+/// when the history has no time column.
 pub fn history_plots(
     history: &History,
+    protocol: &Protocol,
     preferred: Abscissa,
 ) -> Result<Vec<(&'static str, String)>, String> {
     let Some((abscissa, axis)) = abscissa_of(history, preferred) else {
@@ -146,11 +161,12 @@ pub fn history_plots(
                 Corner::LowerRight => SeriesLabelPosition::LowerRight,
                 Corner::LowerLeft => SeriesLabelPosition::LowerLeft,
             };
+            let guide = kind.guide_line(protocol);
             Some(
                 line_plot_svg(
                     (kind.title, abscissa.label()),
                     &series,
-                    kind.axis,
+                    (kind.axis, guide.as_ref()),
                     &stages,
                     legend,
                 )
