@@ -62,11 +62,21 @@ fn crushed() -> Simulation {
 /// paper-b-small after 2000 steps of compaction with friction 0.5 (the preset compacts
 /// without friction, which leaves no tangential forces to draw): some 200 contacts.
 fn compacting() -> Simulation {
+    stepped(
+        paper_b_small_with(&["biaxial.compaction_friction=0.5"]),
+        2000,
+    )
+}
+
+/// paper-b-small at step 0 with the `--set`-style `assignments` applied.
+fn paper_b_small_with(assignments: &[&str]) -> Simulation {
     let (origin, text) = scene::read("paper-b-small").unwrap();
-    let friction = scene::overrides::parse_assignment("biaxial.compaction_friction=0.5").unwrap();
-    let text = scene::overrides::apply(&text, &[friction]).unwrap();
-    let scene = scene::from_toml(&origin, &text).unwrap();
-    stepped(Simulation::new(&scene), 2000)
+    let assignments: Vec<_> = assignments
+        .iter()
+        .map(|a| scene::overrides::parse_assignment(a).unwrap())
+        .collect();
+    let text = scene::overrides::apply(&text, &assignments).unwrap();
+    Simulation::new(&scene::from_toml(&origin, &text).unwrap())
 }
 
 /// Its roses.
@@ -637,16 +647,9 @@ fn the_history_plots_are_the_plot_panels_with_their_stages() {
 /// paper-b-small's unbalanced-force plot after 9000 steps, against time, with the scene's
 /// limit set to `limit` (the preset's own when `None`).
 fn unbalanced_force_plot(limit: Option<&str>) -> String {
-    let (origin, mut text) = scene::read("paper-b-small").unwrap();
-    if let Some(limit) = limit {
-        let assignment = format!("biaxial.unbalanced_force_limit={limit}");
-        let set = scene::overrides::parse_assignment(&assignment).unwrap();
-        text = scene::overrides::apply(&text, &[set]).unwrap();
-    }
-    let simulation = stepped(
-        Simulation::new(&scene::from_toml(&origin, &text).unwrap()),
-        9000,
-    );
+    let assignment = limit.map(|limit| format!("biaxial.unbalanced_force_limit={limit}"));
+    let assignments: Vec<&str> = assignment.iter().map(String::as_str).collect();
+    let simulation = stepped(paper_b_small_with(&assignments), 9000);
     let plots =
         svg::history_plots(&simulation.history, &simulation.protocol, Abscissa::Time).unwrap();
     plots
