@@ -489,6 +489,37 @@ fn snapshot_roses_and_plots_in_shear() {
     snapshot(&mut harness, "roses_and_plots_in_shear");
 }
 
+/// A plot's legend names its lines only when it has more than one (the plot's title names a
+/// single line), and a plot narrower than the viewer's limit writes it in the small text style,
+/// so that four plots across the window keep their axis labels clear: with the three default
+/// plots shown, sin φ's entries are listed and lower than with sin φ alone across the panel,
+/// and ε_v's and the kinetic energy's lone lines have none.
+#[test]
+fn plot_legends_list_more_than_one_line_and_shrink_on_narrow_plots() {
+    let mut harness = viewer();
+    step_many(&mut harness, 200);
+    harness.get_by_label("Plots").click();
+    harness.run_steps(2);
+    let entry_height =
+        |harness: &Harness<'_, CrumbleApp>| harness.get_by_label("walls").rect().height();
+    let narrow = entry_height(&harness);
+    for lone in ["ε_v", "E_k"] {
+        assert!(
+            harness.query_by_label(lone).is_none(),
+            "a legend entry for the lone line {lone}"
+        );
+    }
+    for plot in ["ε_v (%)", "kinetic energy (J, log scale)"] {
+        harness.get_by_role_and_label(Role::CheckBox, plot).click();
+    }
+    harness.run_steps(2);
+    let wide = entry_height(&harness);
+    assert!(
+        narrow < 0.9 * wide,
+        "legend entry {narrow} points high on three plots, {wide} on one"
+    );
+}
+
 /// The Export menu open over the default scene at step 0: the folder, the frame size and the
 /// legend switch, one button per export, and Record with its K.
 #[test]

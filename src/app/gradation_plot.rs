@@ -5,11 +5,11 @@
 //!
 //! Offered for scenes with bonds (a scene of rigid grains keeps its gradation). Built only while
 //! shown, and again only when the state on screen changes (a new run or step). Its legend is in
-//! the corner it hides least of, as the other plots' ([`legend_corner`]).
+//! the corner it hides least of, as the other plots' ([`legend_corner`]), in their text style ([`plots::legend_in`]).
 
-use egui_plot::{Legend, Line, Plot, PlotPoint, log_grid_spacer};
+use egui_plot::{Line, Plot, PlotPoint, log_grid_spacer};
 
-use super::plots::egui_corner;
+use super::plots;
 use crate::analysis::gradation::{BreakageIndices, sieves_for};
 use crate::draw::plot::{Corner, legend_corner};
 use crate::simulation::Simulation;
@@ -61,7 +61,7 @@ impl GradationPlot {
             .x_axis_formatter(|mark, _| format!("{}", 10f64.powf(mark.value)))
             .include_y(0.0)
             .include_y(100.0)
-            .legend(Legend::default().position(egui_corner(curves.legend)))
+            .legend(plots::legend_in(ui, curves.legend))
             .show(ui, |plot| {
                 for (label, points) in &curves.lines {
                     plot.line(Line::new(label.as_str(), points.as_slice()));

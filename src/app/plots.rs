@@ -28,6 +28,11 @@ use crate::protocol::Stage;
 /// Space between a stage's label and its band's edges, points.
 const STAGE_LABEL_PADDING: f32 = 4.0;
 
+/// A plot narrower than this, points, writes its legend in the small text style: at four
+/// plots across a 1280-point window a legend in the body style covered the plot's axis
+/// labels.
+const NARROW_PLOT_WIDTH: f32 = 320.0;
+
 /// The points of one plot's lines, built from the first `rows` history rows.
 #[derive(Clone, Debug, Default)]
 struct PlotSeries {
@@ -114,8 +119,21 @@ fn extend_series(series: &mut PlotSeries, kind: &PlotKind, history: &History, x:
     series.legend = legend_corner(points.map(|p| [p.x, p.y]));
 }
 
+/// A plot's legend in `corner`, in the small text style when the plot `ui` lays out is
+/// narrower than [`NARROW_PLOT_WIDTH`].
+pub(super) fn legend_in(ui: &egui::Ui, corner: Corner) -> Legend {
+    let text = if ui.available_width() < NARROW_PLOT_WIDTH {
+        egui::TextStyle::Small
+    } else {
+        egui::TextStyle::Body
+    };
+    Legend::default()
+        .text_style(text)
+        .position(egui_corner(corner))
+}
+
 /// egui_plot's name of `corner`.
-pub(super) fn egui_corner(corner: Corner) -> egui_plot::Corner {
+fn egui_corner(corner: Corner) -> egui_plot::Corner {
     match corner {
         Corner::UpperRight => egui_plot::Corner::RightTop,
         Corner::UpperLeft => egui_plot::Corner::LeftTop,
@@ -254,20 +272,24 @@ impl Panel for PlotPanel {
                 let kind = &PLOT_KINDS[k];
                 ui.label(kind.title);
                 let series = cache.plots[k].as_ref();
+                let guide = kind.guide_line(&view.simulation.protocol);
                 let mut plot = Plot::new(("plot", k))
                     .link_axis(link, [true, false])
                     .link_cursor(link, [true, false])
-                    .x_axis_label(abscissa.label())
-                    .legend(
-                        Legend::default()
-                            .position(egui_corner(series.map_or(Corner::default(), |s| s.legend))),
-                    );
+                    .x_axis_label(abscissa.label());
+                // A single line needs no legend: the plot's title names it.
+                let named = series.map_or(0, |s| s.lines.len()) + usize::from(guide.is_some());
+                if named > 1 {
+                    plot = plot.legend(legend_in(
+                        ui,
+                        series.map_or(Corner::default(), |s| s.legend),
+                    ));
+                }
                 if kind.axis == ValueAxis::Logarithmic {
                     plot = plot
                         .y_axis_formatter(|mark, _| kind.axis.label(mark.value))
                         .label_formatter(|position| Some(hover_label(kind.axis, position)));
                 }
-                let guide = kind.guide_line(&view.simulation.protocol);
                 let guide_colour = ui.visuals().text_color().gamma_multiply(0.7);
                 let response = plot.show(ui, |plot| {
                     for band in &cache.stages {
