@@ -248,8 +248,9 @@ pub struct ChunkSpans<R> {
 }
 
 /// `items.filter_map(f)` keeping the input order, written into `out` (cleared first; its
-/// memory is reused), where `f` also reads and writes the item's own entry of `states` (what
-/// the loop keeps per item from one step to the next), on all threads of the current rayon
+/// memory is reused), where `f` is given the item's index and also reads and writes the item's
+/// own entry of `states` (what the loop keeps per item from one step to the next; `()` for a
+/// loop that keeps nothing), on all threads of the current rayon
 /// pool in chunks of `chunk` items when [`worth_splitting`]; each thread gets working memory
 /// from `init`. The order, and so every sum taken over the result, is the same whatever the
 /// thread count. `R::default()` only fills memory that is overwritten before it is read.
@@ -258,7 +259,7 @@ pub fn map_zipped_in_order_into<T: Sync, U: Send, S, R: Copy + Default + Send + 
     states: &mut [U],
     chunk: usize,
     init: impl Fn() -> S + Sync + Send,
-    f: impl Fn(&mut S, &T, &mut U) -> Option<R> + Sync + Send,
+    f: impl Fn(&mut S, usize, &T, &mut U) -> Option<R> + Sync + Send,
     spans: &mut ChunkSpans<R>,
     out: &mut Vec<R>,
 ) {
@@ -274,10 +275,11 @@ pub fn map_zipped_in_order_into<T: Sync, U: Send, S, R: Copy + Default + Send + 
             .par_chunks_mut(chunk)
             .zip(items.par_chunks(chunk))
             .zip(states.par_chunks_mut(chunk))
-            .map_init(init, |scratch, ((span, items), states)| {
+            .enumerate()
+            .map_init(init, |scratch, (c, ((span, items), states))| {
                 let mut count = 0;
-                for (item, state) in items.iter().zip(states) {
-                    if let Some(result) = f(scratch, item, state) {
+                for (k, (item, state)) in (c * chunk..).zip(items.iter().zip(states)) {
+                    if let Some(result) = f(scratch, k, item, state) {
                         span[count] = result;
                         count += 1;
                     }
@@ -308,7 +310,8 @@ pub fn map_zipped_in_order_into<T: Sync, U: Send, S, R: Copy + Default + Send + 
         items
             .iter()
             .zip(states.iter_mut())
-            .filter_map(|(item, state)| f(&mut scratch, item, state)),
+            .enumerate()
+            .filter_map(|(k, (item, state))| f(&mut scratch, k, item, state)),
     );
 }
 
@@ -426,7 +429,8 @@ mod tests {
                     &mut states,
                     PAIR_CHUNK,
                     || (),
-                    |_, &k, state| {
+                    |_, index, &k, state| {
+                        assert_eq!(index, k, "the item's index");
                         *state = k + 1;
                         kept(k, round).then_some(k * k + round)
                     },

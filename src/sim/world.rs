@@ -64,6 +64,10 @@ struct Scratch {
     /// The body–body contacts of the step before last: the memory the narrow phase writes the
     /// next step's contacts into (last step's are read meanwhile, for their tangential forces).
     spare_contacts: Vec<Contact>,
+    /// The memory the bonds' responses of a step are written into, and its spans on more
+    /// than one thread, kept from step to step.
+    bond_responses: Vec<BondResponse>,
+    bond_spans: ChunkSpans<BondResponse>,
     /// How many times the candidate list has been built since this World was made or loaded.
     candidate_builds: u64,
     forces: Vec<DVec2>,
@@ -155,6 +159,7 @@ struct BodyStep {
 }
 
 /// A bond's load this step and whether it breaks under it.
+#[derive(Clone, Copy, Debug, Default)]
 struct BondResponse {
     bond: usize,
     load: BondLoad,
@@ -644,7 +649,10 @@ impl World {
         observer.phase_done(Phase::Walls);
         self.check_overlaps(&contacts, too_deep, &wall_contacts)?;
         observer.phase_done(Phase::Checks);
-        let bond_responses = self.bond_responses();
+        let mut bond_responses = std::mem::take(&mut self.scratch.bond_responses);
+        let mut bond_spans = std::mem::take(&mut self.scratch.bond_spans);
+        self.bond_responses_into(&mut bond_spans, &mut bond_responses);
+        self.scratch.bond_spans = bond_spans;
         observer.phase_done(Phase::Bonds);
         self.check_bond_deformation(&bond_responses)?;
         observer.phase_done(Phase::Checks);
@@ -660,6 +668,7 @@ impl World {
         // Commit.
         self.energy = energy;
         self.record_breaks(&bond_responses);
+        self.scratch.bond_responses = bond_responses;
         self.stability = stability;
         self.scratch.spare_contacts = std::mem::replace(&mut self.contacts, contacts);
         self.wall_contacts = wall_contacts;
@@ -789,17 +798,25 @@ impl World {
         }
     }
 
-    /// The load on every intact bond and whether it fails under it.
-    fn bond_responses(&self) -> Vec<BondResponse> {
+    /// The load on every intact bond and whether it fails under it, written into `responses`
+    /// (its memory reused; on more than one thread through `spans`).
+    fn bond_responses_into(
+        &self,
+        spans: &mut ChunkSpans<BondResponse>,
+        responses: &mut Vec<BondResponse>,
+    ) {
         let thickness = self.params.thickness;
         let law = &self.params.contact;
+        // A bond keeps nothing in the loop from one step to the next (and a vector of `()`
+        // takes no memory).
+        let mut no_states = vec![(); self.bonds.len()];
         // A bond's response costs about what a candidate pair's clipping does.
-        map_indices_in_order(
-            self.bonds.len(),
+        map_zipped_in_order_into(
+            &self.bonds,
+            &mut no_states,
             PAIR_CHUNK,
             || (),
-            |_, index| {
-                let bond = &self.bonds[index];
+            |_, index, bond, ()| {
                 if !bond.is_intact() {
                     return None;
                 }
@@ -818,7 +835,9 @@ impl World {
                     failure: bond.failure(&stresses),
                 })
             },
-        )
+            spans,
+            responses,
+        );
     }
 
     /// Keeps the state of the bonds that held this step (a parallel bond's slip), marks the
@@ -912,7 +931,7 @@ impl World {
                     CarriedForces::new(&self.contacts, bonded),
                 )
             },
-            |(clipper, carried), &(i, j), separation| {
+            |(clipper, carried), _, &(i, j), separation| {
                 let (i_index, j_index) = (i as usize, j as usize);
                 if !self.scratch.boxes[i_index].overlaps(&self.scratch.boxes[j_index]) {
                     return None;
