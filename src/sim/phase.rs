@@ -51,11 +51,14 @@ impl Phase {
     }
 
     /// Whether the phase runs on one thread whatever the pool, wholly or in its sums: the
-    /// protocol and the history rows (outside the step), and the energy ledger, whose order
-    /// of summation must not depend on the thread count. (The force sums are split by body,
-    /// each body's taken in the contacts' order.)
+    /// protocol and the history rows (outside the step), the energy ledger, and the force sums
+    /// (each contact's force and moments are computed on all threads, their additions on one),
+    /// whose order of summation must not depend on the thread count.
     pub fn is_serial(self) -> bool {
-        matches!(self, Phase::Protocol | Phase::Energy | Phase::Analysis)
+        matches!(
+            self,
+            Phase::Protocol | Phase::Forces | Phase::Energy | Phase::Analysis
+        )
     }
 
     /// What the phase does, for a report.

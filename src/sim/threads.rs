@@ -27,11 +27,6 @@ pub const GEOMETRY_CHUNK: usize = 512;
 /// sub-particles ran at a third of their one-thread speed on two threads (`bench scale`).
 pub const SEARCH_CHUNK: usize = 65536;
 
-/// Items (contacts, bonds, wall contacts) per thread from which the force sums are split
-/// among the threads ([`for_each_range_zipped`]): each thread reads every item, so a split
-/// saves only the additions of the other threads' bodies.
-pub const SUM_CHUNK: usize = 1024;
-
 /// Whether `count` items are worth splitting into chunks of `chunk` on the pool: more than
 /// one thread, and at least two chunks.
 pub fn worth_splitting(count: usize, chunk: usize) -> bool {
@@ -173,37 +168,6 @@ pub fn for_each_zipped<A: Send, B: Send>(
         .zip(b.iter_mut())
         .enumerate()
         .for_each(|(k, (a, b))| f(k, a, b));
-}
-
-/// `f(range, a, b)` over the items of two slices of equal length, split into one contiguous
-/// range per thread of the current rayon pool when `work` items of work (what `f` reads,
-/// whatever its range) are [`worth_splitting`] into chunks of `chunk`, given as `(work,
-/// chunk)`; otherwise once, for all the items. `a` and `b` are the range's own parts of the
-/// slices (item `k` at `k - range.start`). Each call writes only the items of its range, so
-/// that a sum `f` takes into an item in a fixed order is the same whatever the thread count.
-pub fn for_each_range_zipped<A: Send, B: Send>(
-    a: &mut [A],
-    b: &mut [B],
-    (work, chunk): (usize, usize),
-    f: impl Fn(std::ops::Range<usize>, &mut [A], &mut [B]) + Sync + Send,
-) {
-    debug_assert_eq!(a.len(), b.len(), "two slices of one length");
-    #[cfg(feature = "parallel")]
-    if worth_splitting(work, chunk) && a.len() > 1 {
-        use rayon::prelude::*;
-        let per_range = a.len().div_ceil(rayon::current_num_threads());
-        a.par_chunks_mut(per_range)
-            .zip(b.par_chunks_mut(per_range))
-            .enumerate()
-            .for_each(|(k, (a, b))| {
-                let start = k * per_range;
-                f(start..start + a.len(), a, b);
-            });
-        return;
-    }
-    #[cfg(not(feature = "parallel"))]
-    let _ = (work, chunk);
-    f(0..a.len(), a, b);
 }
 
 /// `f(k, item_k)` for every item, on all threads of the current rayon pool in chunks of
@@ -441,65 +405,5 @@ mod tests {
             assert_eq!(out, serial, "round {round}, {count} items");
             assert!(states.iter().enumerate().all(|(k, &s)| s == k + 1));
         }
-    }
-
-    /// Sums split by item range give the serial sums bit for bit: each item's terms come in
-    /// the loads' order whichever range adds them. Float addition is not associative, so sums
-    /// taken in another order would differ in their last bits. With more than one thread the
-    /// items are split (the ranges cover them once, in order).
-    #[test]
-    fn range_sums_are_the_serial_sums_bit_for_bit() {
-        let bodies = 1001;
-        let loads: Vec<(usize, usize, f64)> = (0..3 * SUM_CHUNK)
-            .map(|k| {
-                let i = (k * 7919) % bodies;
-                let j = (i + 1 + (k * 104_729) % (bodies - 1)) % bodies;
-                (i, j, 0.1 * k as f64 + 1.0 / (k as f64 + 3.0))
-            })
-            .collect();
-        let mut serial = (vec![0.5; bodies], vec![0usize; bodies]);
-        for &(i, j, value) in &loads {
-            serial.0[j] += value;
-            serial.0[i] -= value;
-            serial.1[j] += 1;
-            serial.1[i] += 1;
-        }
-        let mut split = (vec![0.5; bodies], vec![0usize; bodies]);
-        let ranges = std::sync::Mutex::new(Vec::new());
-        on_pool(|| {
-            for_each_range_zipped(
-                &mut split.0,
-                &mut split.1,
-                (loads.len(), SUM_CHUNK),
-                |range, sums, counts| {
-                    ranges.lock().unwrap().push(range.clone());
-                    for &(i, j, value) in &loads {
-                        if range.contains(&j) {
-                            sums[j - range.start] += value;
-                            counts[j - range.start] += 1;
-                        }
-                        if range.contains(&i) {
-                            sums[i - range.start] -= value;
-                            counts[i - range.start] += 1;
-                        }
-                    }
-                },
-            )
-        });
-        assert!(
-            split
-                .0
-                .iter()
-                .zip(&serial.0)
-                .all(|(a, b)| a.to_bits() == b.to_bits())
-        );
-        assert_eq!(split.1, serial.1);
-        let mut ranges = ranges.into_inner().unwrap();
-        ranges.sort_by_key(|r| r.start);
-        assert_eq!(ranges.first().map(|r| r.start), Some(0));
-        assert_eq!(ranges.last().map(|r| r.end), Some(bodies));
-        assert!(ranges.windows(2).all(|w| w[0].end == w[1].start));
-        #[cfg(feature = "parallel")]
-        assert_eq!(ranges.len(), rayon::current_num_threads(), "{ranges:?}");
     }
 }

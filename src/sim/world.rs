@@ -19,9 +19,9 @@ use super::separation::SeparatingEdge;
 use super::stability::{StabilityWatch, StepError};
 use super::stiffness::{LimitEstimate, POWER_ITERATIONS, SpringSet, StabilityLimit};
 use super::threads::{
-    BODY_CHUNK, ChunkSpans, GEOMETRY_CHUNK, PAIR_CHUNK, SUM_CHUNK, first_in_order,
-    first_index_in_order, for_each_indexed, for_each_range_zipped, for_each_zipped,
-    map_indices_in_order, map_zipped_in_order_into, on_pool, worth_splitting,
+    BODY_CHUNK, ChunkSpans, GEOMETRY_CHUNK, PAIR_CHUNK, first_in_order, first_index_in_order,
+    for_each_indexed, for_each_zipped, map_indices_in_order, map_zipped_in_order_into, on_pool,
+    worth_splitting,
 };
 use super::wall::{Wall, WallSpan};
 
@@ -1107,11 +1107,8 @@ impl World {
         Ok(())
     }
 
-    /// Sums contact forces and moments on the bodies and returns the force on each wall. Each
-    /// body's sum starts from its applied load and adds the body–body contacts, the bonds and
-    /// the wall contacts touching it, each list in its order, so the result does not depend on
-    /// the threads: the bodies are split into one range per thread ([`for_each_range_zipped`]),
-    /// and each range reads every list and adds what touches its own bodies.
+    /// Sums contact forces and moments on the bodies (in contact order, so the result does not
+    /// depend on threads) and returns the force on each wall.
     fn accumulate_forces(
         &mut self,
         contacts: &[Contact],
@@ -1122,7 +1119,18 @@ impl World {
         let bodies = &self.bodies;
         scratch.forces.resize(bodies.len(), DVec2::ZERO);
         scratch.torques.resize(bodies.len(), 0.0);
-        // Each contact's force on j and its moments about the two centroids, on all threads.
+        // Every sum starts from the body's applied load.
+        for_each_zipped(
+            &mut scratch.forces,
+            &mut scratch.torques,
+            BODY_CHUNK,
+            |k, force, torque| {
+                *force = bodies[k].applied_force;
+                *torque = bodies[k].applied_torque;
+            },
+        );
+        // Each contact's force on j and its moments about the two centroids, on all threads;
+        // then summed here in the contacts' order, so that no sum depends on the thread count.
         let positions = &scratch.positions;
         scratch
             .contact_loads
@@ -1138,65 +1146,36 @@ impl World {
                 moment_on_i: (c.point - positions[c.i as usize]).perp_dot(force),
             };
         });
+        for load in &scratch.contact_loads {
+            let (i, j) = (load.i as usize, load.j as usize);
+            scratch.forces[j] += load.force;
+            scratch.forces[i] -= load.force;
+            scratch.torques[j] += load.moment_on_j;
+            scratch.torques[i] -= load.moment_on_i;
+        }
         // A bond whose glue fails this step carries no glue force in it (a parallel bond's
         // contact part still acts; a bond-only bond carries nothing).
-        let bond_loads = bonds.iter().filter_map(|response| {
+        for response in bonds {
             let load = &response.load;
             let (force, moment) = match response.failure {
                 None => (load.force_on_j, load.moment_on_j),
                 Some(_) if load.contact.is_some() => load.after_glue_failure(),
-                Some(_) => return None,
+                Some(_) => continue,
             };
             let bond = &self.bonds[response.bond];
-            Some((bond.i as usize, bond.j as usize, load.point, force, moment))
-        });
-        let loads = &scratch.contact_loads;
-        let work = loads.len() + bonds.len() + wall_contacts.len();
-        for_each_range_zipped(
-            &mut scratch.forces,
-            &mut scratch.torques,
-            (work, SUM_CHUNK),
-            |range, forces, torques| {
-                let first = range.start;
-                // Body b's place in this range's part of the sums, if it is one of its bodies.
-                let own = |b: usize| range.contains(&b).then(|| b - first);
-                for (k, body) in range.clone().zip(&bodies[range.clone()]) {
-                    forces[k - first] = body.applied_force;
-                    torques[k - first] = body.applied_torque;
-                }
-                for load in loads {
-                    if let Some(j) = own(load.j as usize) {
-                        forces[j] += load.force;
-                        torques[j] += load.moment_on_j;
-                    }
-                    if let Some(i) = own(load.i as usize) {
-                        forces[i] -= load.force;
-                        torques[i] -= load.moment_on_i;
-                    }
-                }
-                for (i, j, point, force, moment) in bond_loads.clone() {
-                    if let Some(at) = own(j) {
-                        forces[at] += force;
-                        torques[at] += (point - bodies[j].position).perp_dot(force) + moment;
-                    }
-                    if let Some(at) = own(i) {
-                        forces[at] -= force;
-                        torques[at] -= (point - bodies[i].position).perp_dot(force) + moment;
-                    }
-                }
-                for c in wall_contacts {
-                    let b = c.i as usize;
-                    if let Some(at) = own(b) {
-                        let force = c.force();
-                        forces[at] += force;
-                        torques[at] += (c.point - bodies[b].position).perp_dot(force);
-                    }
-                }
-            },
-        );
+            let (i, j) = (bond.i as usize, bond.j as usize);
+            scratch.forces[j] += force;
+            scratch.forces[i] -= force;
+            scratch.torques[j] += (load.point - self.bodies[j].position).perp_dot(force) + moment;
+            scratch.torques[i] -= (load.point - self.bodies[i].position).perp_dot(force) + moment;
+        }
         let mut wall_forces = vec![DVec2::ZERO; self.walls.len()];
         for c in wall_contacts {
-            wall_forces[c.j as usize] -= c.force();
+            let b = c.i as usize;
+            let force = c.force();
+            scratch.forces[b] += force;
+            scratch.torques[b] += (c.point - self.bodies[b].position).perp_dot(force);
+            wall_forces[c.j as usize] -= force;
         }
         wall_forces
     }

@@ -321,21 +321,21 @@ mod tests {
     }
 
     /// The bounds are read off the one-thread column: a broad phase of 10 µs in a 100 µs step
-    /// is 10 %, and serial phases of 20 µs (analysis 15, energy 5) cap two threads at
+    /// is 10 %, and serial phases of 20 µs (force sums 15, energy 5) cap two threads at
     /// 1/(0.2 + 0.8/2) = 1.67×; with one thread count there is no cap to give.
     #[test]
     fn bounds_follow_amdahl_on_the_serial_share() {
         let one = clock(&[
             (Phase::BroadPhase, 10),
             (Phase::NarrowPhase, 70),
+            (Phase::Forces, 15),
             (Phase::Energy, 5),
-            (Phase::Analysis, 15),
         ]);
         let two = clock(&[(Phase::NarrowPhase, 40)]);
         let text = bounds(&[(1, one), (2, two)], 1);
         assert!(text.contains("its 10.0 % of the step"), "{text}");
         assert!(
-            text.contains("(energy ledger, analysis (history rows): 20.0 % of the step)"),
+            text.contains("(force and moment sums, energy ledger: 20.0 % of the step)"),
             "{text}"
         );
         assert!(text.contains("at most 1.67×"), "{text}");

@@ -110,15 +110,13 @@ pub fn run(options: &PileOptions, report: Option<&Path>) -> Result<(), String> {
              handing chunks to the other thread, which waits for them without sleeping while \
              the step runs (`sim::threads`): the narrow phase, the broad phase's \
              pair search and the bonds from {} pairs, boxes or bonds; the bodies' world vertices and boxes from {} \
-             bodies; the wall contacts, the velocities with each body's energy terms \
-             and the pose update from {} bodies; each \
-             contact's force and moments before they are summed from {} contacts; and the force \
-             sums from {} contacts, bonds and wall contacts in all, split by body: each thread \
-             reads every contact and adds those that touch its own bodies, in the contacts' order, \
-             so that no sum depends on the thread count. The overlap and \
+             bodies; the wall contacts, the velocities with each body's energy terms, \
+             the starting values of the force sums and the pose update from {} bodies; and each \
+             contact's force and moments before they are summed from {} contacts. The overlap and \
              motion checks are made as the contacts and velocities are, on their threads, and the \
-             failing contact or body is looked for in order only in a step that fails. The energy \
-             ledger's sums (kept in the bodies' and the contacts' order) stay serial. \
+             failing contact or body is looked for in order only in a step that fails. The sums \
+             themselves (kept in the contacts' and the bodies' order so that the result does not \
+             depend on the thread count) stay serial. \
              The cost of the narrow phase per pair is measured in `docs/narrow-phase.md` \
              (`cargo run --release --features parry-comparison --example overlap_vs_parry`).\n\n\
              ### Where a step's time goes (the same {} steps again on each thread count, the fastest of {ROUNDS} rounds with the thread counts taking turns)\n\n{breakdown}\n\
@@ -138,7 +136,6 @@ pub fn run(options: &PileOptions, report: Option<&Path>) -> Result<(), String> {
             2 * crate::sim::threads::GEOMETRY_CHUNK,
             2 * crate::sim::threads::BODY_CHUNK,
             2 * crate::sim::threads::PAIR_CHUNK,
-            2 * crate::sim::threads::SUM_CHUNK,
             options.steps,
             machine_line(),
         );
