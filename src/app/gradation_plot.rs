@@ -6,7 +6,7 @@
 //! Offered for scenes with bonds (a scene of rigid grains keeps its gradation). Built only while
 //! shown, and again only when the state on screen changes (a new run or step). Its legend is in
 //! the corner it hides least of, as the other plots' ([`legend_corner`]), and in their text
-//! style ([`plots::legend_in`]).
+//! style (`plots::legend_in`).
 
 use egui_plot::{Line, Plot, PlotPoint, log_grid_spacer};
 
