@@ -34,6 +34,20 @@ fn presets_lists_one_preset_a_line_name_first() {
         stdout.lines().all(|l| l.split_whitespace().count() > 2),
         "each line has a description"
     );
+    // The descriptions stand in one column, past the longest name ("paper-b-bond-only").
+    let columns: Vec<usize> = stdout
+        .lines()
+        .map(|l| {
+            let name = l.split_whitespace().next().unwrap_or_default();
+            name.len() + l[name.len()..].len() - l[name.len()..].trim_start().len()
+        })
+        .collect();
+    assert!(
+        columns
+            .iter()
+            .all(|&c| c == columns[0] && c > "paper-b-bond-only".len()),
+        "descriptions start at columns {columns:?}:\n{stdout}"
+    );
 }
 
 #[test]

@@ -240,6 +240,27 @@ fn every_value_of_the_wrong_type_is_said_at_its_line() {
     assert_eq!(error.problems.len(), 5, "{error}");
 }
 
+/// A value of the wrong type hides no other problem: the file is read again with that value
+/// taken out (its field then holds its default), and every other field's value is checked in
+/// the same pass, so a negative time step and a negative stiffness are said beside it, each at
+/// its line, and nothing is said of the default read in its place.
+#[test]
+fn values_out_of_range_are_said_beside_values_of_the_wrong_type() {
+    let text = format!(
+        "[time]\ndt = -1.0\n[contact]\nfriction = \"a\"\nnormal_stiffness = -5.0\n{SQUARE}"
+    );
+    let error = problems(&text);
+    assert_problem(&error, "time.dt", 2, "must be a positive number, got -1");
+    assert_problem(
+        &error,
+        "contact.friction",
+        4,
+        "the text \"a\", expected a number",
+    );
+    assert_problem(&error, "contact.normal_stiffness", 5, "got -5");
+    assert_eq!(error.problems.len(), 3, "{error}");
+}
+
 #[test]
 fn toml_syntax_error_has_a_line() {
     let error = problems("[contact\nfriction = 0.5\n");

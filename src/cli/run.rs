@@ -18,12 +18,17 @@ use crate::simulation::Simulation;
 
 /// Prints the embedded presets, one a line: the name, then the description.
 pub fn presets() {
+    let width = presets::PRESETS
+        .iter()
+        .map(|preset| preset.name.chars().count())
+        .max()
+        .unwrap_or(0);
     for preset in presets::PRESETS {
         let description = scene::spec_from_toml(preset.name, preset.text)
             .ok()
             .and_then(|spec| spec.description)
             .unwrap_or_default();
-        say!("{:<14} {description}", preset.name);
+        say!("{:<width$}  {description}", preset.name);
     }
 }
 

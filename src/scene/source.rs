@@ -181,10 +181,17 @@ impl<'a> SceneSource<'a> {
     /// An error at a field enclosing one taken out (its table missing a field, say) comes of
     /// the taking out and is not reported: that enclosing field (a wall, a generator) is taken
     /// out in turn, and the reading goes on.
+    ///
+    /// When only single values (no table, array or element of one) were taken out and the copy
+    /// then reads, the spec read, holding their fields' defaults, is returned with the
+    /// problems, so that the values of every other field are checked in the same pass (a scene
+    /// with problems is refused); otherwise the problems found are the error.
     pub fn spec(&self) -> Result<(SceneSpec, Vec<Problem>), SceneError> {
         let mut document = self.document.clone();
         let mut unknown: Vec<FieldPath> = Vec::new();
         let mut taken_out: Vec<FieldPath> = Vec::new();
+        let mut only_values = true;
+        let mut read = None;
         let mut problems = Vec::new();
         for _ in 0..MAX_TYPE_PASSES {
             let deserializer = toml::de::Deserializer::from(document.clone());
@@ -201,7 +208,10 @@ impl<'a> SceneSource<'a> {
             });
             let error = match result {
                 Ok(spec) if taken_out.is_empty() => return Ok((spec, self.unknown(unknown))),
-                Ok(_) => break,
+                Ok(spec) => {
+                    read = Some(spec);
+                    break;
+                }
                 Err(error) => error,
             };
             let Some(offset) = error.span().map(|s| s.start) else {
@@ -227,13 +237,17 @@ impl<'a> SceneSource<'a> {
                 });
                 path.up_to_last_key()
             };
-            if !take_out(document.get_mut(), &field.0) {
+            let Some(removed) = take_out(document.get_mut(), &field.0) else {
                 break;
-            }
+            };
+            only_values &= removed == Removed::Value;
             taken_out.push(field);
         }
         problems.extend(self.unknown(unknown));
-        Err(self.error(problems))
+        match read {
+            Some(spec) if only_values => Ok((spec, problems)),
+            _ => Err(self.error(problems)),
+        }
     }
 
     /// A problem for each unknown key, at the key.
@@ -386,27 +400,28 @@ fn number_named(message: &str, prefix: &str, name: &str) -> String {
 /// as it reports at once.
 const MAX_TYPE_PASSES: usize = 32;
 
-/// Takes the field at `path` (keys, and indices into arrays) out of `table`; whether it was
-/// there. An element taken out of an array leaves the others in their places in the text, which
-/// is where a problem's path is read from.
-fn take_out(table: &mut DeTable<'_>, path: &[Segment]) -> bool {
+/// Takes the field at `path` (keys, and indices into arrays) out of `table`: what it was, or
+/// `None` if it was not there. An element taken out of an array leaves the others in their
+/// places in the text, which is where a problem's path is read from.
+fn take_out(table: &mut DeTable<'_>, path: &[Segment]) -> Option<Removed> {
     match path {
         [Segment::Key(last)] => {
-            let Some(key) = table.keys().find(|k| k.get_ref() == last).cloned() else {
-                return false;
-            };
-            table.remove(&key).is_some()
+            let key = table.keys().find(|k| k.get_ref() == last).cloned()?;
+            table.remove(&key).map(|value| match value.get_ref() {
+                DeValue::Table(_) | DeValue::Array(_) => Removed::Structure,
+                _ => Removed::Value,
+            })
         }
         [Segment::Key(key), rest @ ..] => table
             .iter_mut()
             .find(|(k, _)| k.get_ref() == key)
-            .is_some_and(|(_, value)| take_out_of_value(value, rest)),
-        _ => false,
+            .and_then(|(_, value)| take_out_of_value(value, rest)),
+        _ => None,
     }
 }
 
 /// [`take_out`] for the rest of a path inside `value` (a table, or an array of them).
-fn take_out_of_value(value: &mut Spanned<DeValue<'_>>, path: &[Segment]) -> bool {
+fn take_out_of_value(value: &mut Spanned<DeValue<'_>>, path: &[Segment]) -> Option<Removed> {
     match (value.get_mut(), path) {
         (DeValue::Table(table), _) => take_out(table, path),
         (DeValue::Array(items), [Segment::Index(index)]) if *index < items.len() => {
@@ -417,13 +432,22 @@ fn take_out_of_value(value: &mut Spanned<DeValue<'_>>, path: &[Segment]) -> bool
                 }
             }
             *items = kept;
-            true
+            Some(Removed::Structure)
         }
         (DeValue::Array(items), [Segment::Index(index), rest @ ..]) => items
             .get_mut(*index)
-            .is_some_and(|item| take_out_of_value(item, rest)),
-        _ => false,
+            .and_then(|item| take_out_of_value(item, rest)),
+        _ => None,
     }
+}
+
+/// What [`take_out`] took out of a document.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Removed {
+    /// A single value: the spec read without it holds that field's default.
+    Value,
+    /// A table, an array or an element of one: the spec read without it lacks a part.
+    Structure,
 }
 
 fn spans(span: &Range<usize>, offset: usize) -> bool {
