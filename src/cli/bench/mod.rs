@@ -119,12 +119,31 @@ pub fn thread_counts() -> Vec<usize> {
     }
 }
 
-/// The cargo flags that select this build's features, for a report's command line.
-pub fn feature_flags() -> &'static str {
-    if cfg!(feature = "parallel") {
-        ""
+/// Whether this binary is the profile-guided build of `pgo/build.sh`, which sets
+/// `CRUMBLE_PROFILE_GUIDED` as it compiles it.
+pub const PROFILE_GUIDED: bool = option_env!("CRUMBLE_PROFILE_GUIDED").is_some();
+
+/// How a report's command line starts, up to the subcommand: `cargo run --release -- ` with
+/// the cargo flags that select this build's features, or `pgo/build.sh && target/pgo/crumble `
+/// for the profile-guided build.
+pub fn program() -> String {
+    if PROFILE_GUIDED {
+        "pgo/build.sh && target/pgo/crumble ".to_owned()
+    } else if cfg!(feature = "parallel") {
+        "cargo run --release -- ".to_owned()
     } else {
-        " --no-default-features --features cli"
+        "cargo run --release --no-default-features --features cli -- ".to_owned()
+    }
+}
+
+/// What a report says of the build that wrote it: nothing for the default build; for the
+/// profile-guided one, that its results are the default build's and where its speed-up is.
+pub fn build_sentence() -> &'static str {
+    if PROFILE_GUIDED {
+        " This is the profile-guided build (`pgo/build.sh`): its results are the default \
+         build's bit for bit, and `docs/profile-guided.md` times the two on the same runs."
+    } else {
+        ""
     }
 }
 

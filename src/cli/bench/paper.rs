@@ -6,7 +6,9 @@ use std::fmt::Write as _;
 use std::path::Path;
 use std::time::Instant;
 
-use super::{ROUNDS, fastest_rounds, feature_flags, machine_line, on_threads, write_report};
+use super::{
+    ROUNDS, build_sentence, fastest_rounds, machine_line, on_threads, program, write_report,
+};
 use super::{drift, phases};
 use crate::cli::run::{fidelity_set, load_with_overrides};
 use crate::protocol::Stage;
@@ -120,8 +122,8 @@ pub fn run(options: &PaperOptions, report: Option<&Path>) -> Result<(), String> 
     if let Some(path) = report {
         let text = format!(
             "# Benchmark: {name}{preset}\n\n\
-             Written by `cargo run --release{} -- bench paper --scene {name} --steps {}{}{}{} \
-             --report {}`.\n\n\
+             Written by `{}bench paper --scene {name} --steps {}{}{}{} \
+             --report {}`.{}\n\n\
              ## Shear\n\n\
              `{name}`{preset} run through compaction and confinement to the start of shear ({} steps, \
              {:.1} s on the default thread count): {state}. Then {} shear steps timed from that \
@@ -132,7 +134,7 @@ pub fn run(options: &PaperOptions, report: Option<&Path>) -> Result<(), String> 
              The analysis runs only at a history row. The same steps with a row at every \
              step (`output.every = 1`):\n\n{every_step}\n\
              {against_pile}{whole}{}",
-            feature_flags(),
+            program(),
             options.steps,
             if options.whole { " --whole" } else { "" },
             if options.against_pile {
@@ -145,6 +147,7 @@ pub fn run(options: &PaperOptions, report: Option<&Path>) -> Result<(), String> 
                 .as_ref()
                 .map_or(String::new(), |name| format!(" --fidelity {name}")),
             path.display(),
+            build_sentence(),
             to_shear.0,
             to_shear.1,
             options.steps,

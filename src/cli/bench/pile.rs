@@ -5,8 +5,8 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use super::{
-    ROUNDS, Timing, fastest_rounds_of, feature_flags, machine_line, thread_counts, time_steps,
-    write_report, yade,
+    ROUNDS, Timing, build_sentence, fastest_rounds_of, machine_line, program, thread_counts,
+    time_steps, write_report, yade,
 };
 use super::{census, phases};
 use crate::scene::{self, build, source::SceneSource};
@@ -99,7 +99,7 @@ pub fn run(options: &PileOptions, report: Option<&Path>) -> Result<(), String> {
     if let Some(path) = report {
         let text = format!(
             "# Benchmarks\n\n\
-             Written by `cargo run --release{} -- bench pile --bodies {} --steps {}{} --report {}`.\n\n\
+             Written by `{}bench pile --bodies {} --steps {}{} --report {}`.{}\n\n\
              ## Settled pile\n\n\
              {} random convex polygons{grains} settled under gravity in a box (the `pile` \
              preset, scaled), then {} more steps timed from the same state on each thread \
@@ -122,11 +122,12 @@ pub fn run(options: &PileOptions, report: Option<&Path>) -> Result<(), String> {
              ### Where a step's time goes (the same {} steps again on each thread count, the fastest of {ROUNDS} rounds with the thread counts taking turns)\n\n{breakdown}\n\
              ### The narrow phase's pairs\n\n{census}\n\
              ## Against YADE\n\n{yade_text}\n{}",
-            feature_flags(),
+            program(),
             options.bodies,
             options.steps,
             if options.yade { " --yade" } else { "" },
             path.display(),
+            build_sentence(),
             options.bodies,
             options.steps,
             world.contacts().len(),

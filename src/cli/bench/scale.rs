@@ -16,8 +16,8 @@ use glam::DVec2;
 
 use super::phases::{PhaseClock, SizedClock};
 use super::{
-    ROUNDS, fastest_rounds_of, feature_flags, machine_line, phases, thread_counts, time_steps,
-    write_report,
+    ROUNDS, build_sentence, fastest_rounds_of, machine_line, phases, program, thread_counts,
+    time_steps, write_report,
 };
 use crate::scene::rng::Rng;
 use crate::sim::snapshot::state_hash;
@@ -196,8 +196,8 @@ pub fn run(sizes: &[usize], body_steps: u64, report: Option<&Path>) -> Result<()
         let sizes_arg: Vec<String> = sizes.iter().map(usize::to_string).collect();
         let report_text = format!(
             "# Scaling\n\n\
-             Written by `cargo run --release{} -- bench scale --sizes {} --body-steps {body_steps} \
-             --report {}`.\n\n\
+             Written by `{}bench scale --sizes {} --body-steps {body_steps} \
+             --report {}`.{}\n\n\
              Each size is a square lattice of squares (side {SIDE} m ± 1 %, turned by up to \
              ±0.05 rad, spaced at {SPACING} × the side so that every grain presses on its \
              neighbours; every row full, the nearest such lattice to the size asked for) in a box \
@@ -212,9 +212,10 @@ pub fn run(sizes: &[usize], body_steps: u64, report: Option<&Path>) -> Result<()
              shown); \
              and, to tell the machine's share of a two-thread speed-up from the engine's, two \
              copies of each size at once, one thread each (also the fastest of {ROUNDS}).\n\n{}\n{}{breakdown}{growth}\n{}",
-            feature_flags(),
+            program(),
             sizes_arg.join(","),
             path.display(),
+            build_sentence(),
             table(&rows),
             text,
             machine_line()

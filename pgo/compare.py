@@ -1,0 +1,185 @@
+#!/usr/bin/env python3
+"""The default and the profile-guided build of `crumble` on the same runs: the same states?
+
+    pgo/compare.py DEFAULT PGO                  each check run once with both; exit 1 if a
+                                                final state differs
+    pgo/compare.py DEFAULT PGO --report FILE    the timed runs instead, in rounds with the
+                                                builds taking turns, into a Markdown report
+
+Each run is `crumble run SCENE --steps N --threads T --out DIR`; its summary.json gives the
+wall-clock time and the hash of the final state. pgo/build.sh calls it.
+"""
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+
+# (scene, steps, threads): short runs, every kind of step the training covers and one it does not.
+CHECKS = [
+    ("pile", 3000, 1),
+    ("paper-b-small", 6000, 2),
+    ("paper-b", 2000, 2),
+    ("crush-single", 1500, 1),
+]
+
+# (scene, steps, threads): the paper's test A is not in the training (only at a fifth of the
+# size); the pile and test B, on one and two threads, are.
+TIMED = [
+    ("pile", 12000, 1),
+    ("paper-a", 8000, 1),
+    ("paper-b", 14000, 1),
+    ("paper-b", 14000, 2),
+]
+
+ROUNDS = 3
+
+
+def training_runs():
+    """The training runs of pgo/training.txt, as (name, arguments of `crumble run`)."""
+    runs = []
+    for line in (ROOT / "pgo" / "training.txt").read_text(encoding="utf-8").splitlines():
+        if line.strip() and not line.startswith("#"):
+            name, args = line.split(None, 1)
+            runs.append((name, args.strip()))
+    return runs
+
+
+def run(binary, scene, steps, threads, folder):
+    """One run of `binary`: (wall-clock seconds, state hash), from its summary.json."""
+    out = Path(folder) / f"{Path(binary).parent.name}-{scene}-{threads}"
+    command = [binary, "run", scene, "--steps", str(steps), "--threads", str(threads)]
+    status = subprocess.run(
+        command + ["--out", str(out)], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE
+    )
+    if status.returncode != 0:
+        sys.exit(f"error: `{' '.join(command)}` failed: {status.stderr.decode().strip()}")
+    summary = json.loads((out / "summary.json").read_text(encoding="utf-8"))
+    return summary["wall_clock_seconds"], summary["state_hash"]
+
+
+def check(builds, folder):
+    """Runs CHECKS once with each build; the runs whose states differ."""
+    differing = []
+    for scene, steps, threads in CHECKS:
+        hashes = [run(binary, scene, steps, threads, folder)[1] for binary in builds]
+        same = hashes[0] == hashes[1]
+        print(f"{scene}, {steps} steps, {threads} thread(s): {' and '.join(hashes)}"
+              f"{'' if same else ' DIFFER'}")
+        if not same:
+            differing.append(scene)
+    return differing
+
+
+def timed(builds, folder):
+    """TIMED in ROUNDS rounds, the builds taking turns in each: per run, the fastest seconds of
+    each build and whether every round of both ended in the same state."""
+    rows = []
+    for scene, steps, threads in TIMED:
+        fastest = [float("inf"), float("inf")]
+        hashes = set()
+        for _ in range(ROUNDS):
+            for k, binary in enumerate(builds):
+                seconds, state = run(binary, scene, steps, threads, folder)
+                fastest[k] = min(fastest[k], seconds)
+                hashes.add(state)
+        rows.append((scene, steps, threads, fastest, len(hashes) == 1))
+        print(f"{scene}, {steps} steps, {threads} thread(s): {fastest[0]:.2f} s and "
+              f"{fastest[1]:.2f} s, {fastest[0] / fastest[1]:.2f}x")
+    return rows
+
+
+def load_average():
+    """The 1, 5 and 15 minute load averages of /proc/loadavg, or None."""
+    try:
+        return Path("/proc/loadavg").read_text(encoding="utf-8").split()[:3]
+    except OSError:
+        return None
+
+
+def report(rows, path):
+    """Writes the report of the timed runs to `path`."""
+    trained_scenes = {args.split()[0] for _, args in training_runs()}
+    lines = [
+        "# The profile-guided build",
+        "",
+        f"Written by `pgo/build.sh --report {path}`. It builds `target/pgo/crumble` (the "
+        "command line and threads, no viewer) with the branch and call counts of a training "
+        "run of an instrumented build, then times it and the default build "
+        "(`cargo build --release`) on the runs below, in "
+        f"{ROUNDS} rounds with the two builds taking turns (the fastest round of each is shown).",
+        "",
+        "## The runs",
+        "",
+        "| run | threads | steps | in the training | default build, s | profile-guided, s "
+        "| µs/step, default | µs/step, profile-guided | speed-up | same final state |",
+        "|---|---:|---:|---|---:|---:|---:|---:|---:|---|",
+    ]
+    for scene, steps, threads, (default, guided), same in rows:
+        lines.append(
+            f"| `crumble run {scene} --steps {steps}` | {threads} | {steps} | "
+            f"{'yes' if scene in trained_scenes else 'no'} | {default:.2f} | {guided:.2f} | "
+            f"{default * 1e6 / steps:.1f} | {guided * 1e6 / steps:.1f} | "
+            f"{default / guided:.2f}× | {'yes' if same else '**no**'} |"
+        )
+    speedups = [default / guided for _, _, _, (default, guided), _ in rows]
+    lines += [
+        "",
+        f"The profile-guided build took from {1 / max(speedups):.2f} to {1 / min(speedups):.2f} "
+        "of the default build's time. Every round of both builds ended each run in the same "
+        "state"
+        if all(same for *_, same in rows)
+        else "Some runs ended in different states (the table's last column): the builds "
+        "disagree, and the profile-guided one must not be used",
+        "",
+        "## The training",
+        "",
+        "`crumble run` of the instrumented build (`pgo/training.txt`):",
+        "",
+    ]
+    lines += [f"- {name}: `crumble run {args}`" for name, args in training_runs()]
+    averages = load_average()
+    lines += [
+        "",
+        f"Machine: {os.cpu_count()} cores"
+        + (
+            f", load average {averages[0]} (1 min), {averages[1]} (5 min), {averages[2]} "
+            "(15 min) from `/proc/loadavg` as the report was written"
+            if averages
+            else ""
+        )
+        + ".",
+        "",
+    ]
+    Path(path).write_text("\n".join(lines), encoding="utf-8")
+    print(f"wrote {path}")
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("default", help="the default build's crumble")
+    parser.add_argument("guided", help="the profile-guided build's crumble")
+    parser.add_argument("--report", help="time the builds into this Markdown file")
+    args = parser.parse_args()
+    builds = [str(Path(args.default).resolve()), str(Path(args.guided).resolve())]
+    with tempfile.TemporaryDirectory(prefix="crumble-pgo-") as folder:
+        if args.report:
+            rows = timed(builds, folder)
+            report(rows, args.report)
+            return 0 if all(same for *_, same in rows) else 1
+        differing = check(builds, folder)
+    if differing:
+        print(f"error: the builds end in different states: {', '.join(differing)}",
+              file=sys.stderr)
+        return 1
+    print("the two builds end every check run in the same state")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
