@@ -28,10 +28,11 @@ CHECKS = [
     ("crush-single", 1500, 1),
 ]
 
-# (scene, steps, threads): the paper's test A is not in the training (only at a fifth of the
-# size); the pile and test B, on one and two threads, are.
+# (scene, steps or None for the scene's own end, threads): the paper's test A is not in the
+# training (only at a fifth of the size); the pile settling and test B, on one and two threads,
+# are.
 TIMED = [
-    ("pile", 12000, 1),
+    ("pile", None, 1),
     ("paper-a", 8000, 1),
     ("paper-b", 14000, 1),
     ("paper-b", 14000, 2),
@@ -51,16 +52,19 @@ def training_runs():
 
 
 def run(binary, scene, steps, threads, folder):
-    """One run of `binary`: (wall-clock seconds, state hash), from its summary.json."""
+    """One run of `binary` (`steps` None: to the scene's own end): (wall-clock seconds, state
+    hash, steps run), from its summary.json."""
     out = Path(folder) / f"{Path(binary).parent.name}-{scene}-{threads}"
-    command = [binary, "run", scene, "--steps", str(steps), "--threads", str(threads)]
+    command = [binary, "run", scene, "--threads", str(threads)]
+    if steps is not None:
+        command += ["--steps", str(steps)]
     status = subprocess.run(
         command + ["--out", str(out)], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE
     )
     if status.returncode != 0:
         sys.exit(f"error: `{' '.join(command)}` failed: {status.stderr.decode().strip()}")
     summary = json.loads((out / "summary.json").read_text(encoding="utf-8"))
-    return summary["wall_clock_seconds"], summary["state_hash"]
+    return summary["wall_clock_seconds"], summary["state_hash"], summary["steps_run"]
 
 
 def check(builds, folder):
@@ -82,14 +86,15 @@ def timed(builds, folder):
     rows = []
     for scene, steps, threads in TIMED:
         fastest = [float("inf"), float("inf")]
-        hashes = set()
+        ends = set()
         for _ in range(ROUNDS):
             for k, binary in enumerate(builds):
-                seconds, state = run(binary, scene, steps, threads, folder)
+                seconds, state, steps_run = run(binary, scene, steps, threads, folder)
                 fastest[k] = min(fastest[k], seconds)
-                hashes.add(state)
-        rows.append((scene, steps, threads, fastest, len(hashes) == 1))
-        print(f"{scene}, {steps} steps, {threads} thread(s): {fastest[0]:.2f} s and "
+                ends.add((state, steps_run))
+        (_, steps_run), *_ = ends
+        rows.append((scene, steps, steps_run, threads, fastest, len(ends) == 1))
+        print(f"{scene}, {steps_run} steps, {threads} thread(s): {fastest[0]:.2f} s and "
               f"{fastest[1]:.2f} s, {fastest[0] / fastest[1]:.2f}x")
     return rows
 
@@ -120,22 +125,23 @@ def report(rows, path):
         "| µs/step, default | µs/step, profile-guided | speed-up | same final state |",
         "|---|---:|---:|---|---:|---:|---:|---:|---:|---|",
     ]
-    for scene, steps, threads, (default, guided), same in rows:
+    for scene, steps, steps_run, threads, (default, guided), same in rows:
+        asked = "" if steps is None else f" --steps {steps}"
         lines.append(
-            f"| `crumble run {scene} --steps {steps}` | {threads} | {steps} | "
+            f"| `crumble run {scene}{asked}` | {threads} | {steps_run} | "
             f"{'yes' if scene in trained_scenes else 'no'} | {default:.2f} | {guided:.2f} | "
-            f"{default * 1e6 / steps:.1f} | {guided * 1e6 / steps:.1f} | "
+            f"{default * 1e6 / steps_run:.1f} | {guided * 1e6 / steps_run:.1f} | "
             f"{default / guided:.2f}× | {'yes' if same else '**no**'} |"
         )
-    speedups = [default / guided for _, _, _, (default, guided), _ in rows]
+    speedups = [default / guided for *_, (default, guided), _ in rows]
     lines += [
         "",
         f"The profile-guided build took from {1 / max(speedups):.2f} to {1 / min(speedups):.2f} "
         "of the default build's time. Every round of both builds ended each run in the same "
-        "state"
+        "state."
         if all(same for *_, same in rows)
         else "Some runs ended in different states (the table's last column): the builds "
-        "disagree, and the profile-guided one must not be used",
+        "disagree, and the profile-guided one must not be used.",
         "",
         "## The training",
         "",
