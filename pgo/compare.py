@@ -3,8 +3,9 @@
 
     pgo/compare.py DEFAULT PGO                  each check run once with both; exit 1 if a
                                                 final state differs
-    pgo/compare.py DEFAULT PGO --report FILE    the timed runs instead, in rounds with the
-                                                builds taking turns, into a Markdown report
+    pgo/compare.py DEFAULT PGO --report FILE    the timed runs instead, and `crumble bench
+                                                pile`, in rounds with the builds taking
+                                                turns, into a Markdown report
 
 Each run is `crumble run SCENE --steps N --threads T --out DIR`; its summary.json gives the
 wall-clock time and the hash of the final state. pgo/build.sh calls it.
@@ -13,6 +14,7 @@ wall-clock time and the hash of the final state. pgo/build.sh calls it.
 import argparse
 import json
 import os
+import re
 import subprocess
 import sys
 import tempfile
@@ -38,7 +40,7 @@ TIMED = [
     ("paper-b", 14000, 2),
 ]
 
-ROUNDS = 3
+ROUNDS = 4
 
 
 def training_runs():
@@ -99,6 +101,36 @@ def timed(builds, folder):
     return rows
 
 
+def settled_pile(binary, folder):
+    """`crumble bench pile` of `binary` (its defaults: 1,500 polygons, 2,000 steps timed in its
+    own rounds): µs per step on each thread count it timed, as {threads: µs}."""
+    out = Path(folder) / f"{Path(binary).parent.name}-bench-pile.md"
+    command = [binary, "bench", "pile", "--report", str(out)]
+    status = subprocess.run(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    if status.returncode != 0:
+        sys.exit(f"error: `{' '.join(command)}` failed: {status.stderr.decode().strip()}")
+    text = out.read_text(encoding="utf-8")
+    found = re.findall(r"^- (\d+) threads?: ([0-9.]+) µs/step", text, re.MULTILINE)
+    if not found:
+        sys.exit(f"error: no µs/step line in the report of `{' '.join(command)}`")
+    return {int(threads): float(micros) for threads, micros in found}
+
+
+def benched(builds, folder):
+    """`crumble bench pile` of each build, ROUNDS times taking turns: per thread count, the
+    fastest µs/step of each build."""
+    fastest = {}
+    for _ in range(ROUNDS):
+        for k, binary in enumerate(builds):
+            for threads, micros in settled_pile(binary, folder).items():
+                best = fastest.setdefault(threads, [float("inf"), float("inf")])
+                best[k] = min(best[k], micros)
+    for threads, (default, guided) in sorted(fastest.items()):
+        print(f"bench pile, {threads} thread(s): {default:.1f} and {guided:.1f} µs/step, "
+              f"{default / guided:.2f}x")
+    return sorted(fastest.items())
+
+
 def load_average():
     """The 1, 5 and 15 minute load averages of /proc/loadavg, or None."""
     try:
@@ -107,8 +139,8 @@ def load_average():
         return None
 
 
-def report(rows, path):
-    """Writes the report of the timed runs to `path`."""
+def report(rows, pile, path):
+    """Writes the report of the timed runs and of the settled pile to `path`."""
     trained_scenes = {args.split()[0] for _, args in training_runs()}
     lines = [
         "# The profile-guided build",
@@ -136,12 +168,28 @@ def report(rows, path):
     speedups = [default / guided for *_, (default, guided), _ in rows]
     lines += [
         "",
-        f"The profile-guided build took from {1 / max(speedups):.2f} to {1 / min(speedups):.2f} "
+        f"On these runs the profile-guided build took from {1 / max(speedups):.2f} to "
+        f"{1 / min(speedups):.2f} "
         "of the default build's time. Every round of both builds ended each run in the same "
         "state."
         if all(same for *_, same in rows)
         else "Some runs ended in different states (the table's last column): the builds "
         "disagree, and the profile-guided one must not be used.",
+        "",
+        "## The settled pile of `crumble bench pile`",
+        "",
+        "`crumble bench pile` (1,500 polygons settled in a box, then 2,000 steps timed in its own "
+        "rounds, docs/benchmarks.md) run by each build in turn, "
+        f"{ROUNDS} times: the fastest µs/step of each build on each thread count.",
+        "",
+        "| threads | default build, µs/step | profile-guided, µs/step | speed-up |",
+        "|---:|---:|---:|---:|",
+    ]
+    lines += [
+        f"| {threads} | {default:.1f} | {guided:.1f} | {default / guided:.2f}× |"
+        for threads, (default, guided) in pile
+    ]
+    lines += [
         "",
         "## The training",
         "",
@@ -176,7 +224,8 @@ def main():
     with tempfile.TemporaryDirectory(prefix="crumble-pgo-") as folder:
         if args.report:
             rows = timed(builds, folder)
-            report(rows, args.report)
+            pile = benched(builds, folder)
+            report(rows, pile, args.report)
             return 0 if all(same for *_, same in rows) else 1
         differing = check(builds, folder)
     if differing:
