@@ -20,6 +20,10 @@ case "${1:-}" in
   *) echo "usage: pgo/build.sh [--report FILE]" >&2; exit 2 ;;
 esac
 
+if ! command -v python3 >/dev/null; then
+  echo "pgo/build.sh: python3 is missing (pgo/compare.py checks the build against the default one)" >&2
+  exit 1
+fi
 host=$(rustc -vV | sed -n 's/^host: //p')
 profdata="$(rustc --print sysroot)/lib/rustlib/$host/bin/llvm-profdata"
 if [ ! -x "$profdata" ]; then
