@@ -43,8 +43,14 @@ RUSTFLAGS="-Cprofile-generate=$work/profiles" CARGO_TARGET_DIR="$work/instrument
 echo "pgo/build.sh: 2/4 the training runs of pgo/training.txt (their output in target/pgo/training)"
 trainee="$work/instrumented/release/crumble"
 grep -v '^#' pgo/training.txt | while read -r name args; do
+  [ -n "$name" ] || continue
+  log="$work/training/$name.log"
   # shellcheck disable=SC2086 # the arguments are words
-  "$trainee" run $args --out "$work/training/$name" > "$work/training/$name.log" 2>&1
+  if ! "$trainee" run $args --out "$work/training/$name" > "$log" 2>&1; then
+    echo "pgo/build.sh: the training run $name (crumble run $args) failed; its log ends:" >&2
+    tail -n 20 "$log" >&2
+    exit 1
+  fi
 done
 
 echo "pgo/build.sh: 3/4 merging the profiles (target/pgo/crumble.profdata)"
