@@ -53,6 +53,17 @@ def training_runs():
     return runs
 
 
+def crumble(command):
+    """Runs a `crumble` command line, its output discarded; stops the script, with the
+    command's own error, if it fails."""
+    try:
+        status = subprocess.run(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    except OSError as error:
+        sys.exit(f"error: `{' '.join(command)}` did not start: {error}")
+    if status.returncode != 0:
+        sys.exit(f"error: `{' '.join(command)}` failed: {status.stderr.decode().strip()}")
+
+
 def run(binary, scene, steps, threads, folder):
     """One run of `binary` (`steps` None: to the scene's own end): (wall-clock seconds, state
     hash, steps run), from its summary.json."""
@@ -60,11 +71,7 @@ def run(binary, scene, steps, threads, folder):
     command = [binary, "run", scene, "--threads", str(threads)]
     if steps is not None:
         command += ["--steps", str(steps)]
-    status = subprocess.run(
-        command + ["--out", str(out)], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE
-    )
-    if status.returncode != 0:
-        sys.exit(f"error: `{' '.join(command)}` failed: {status.stderr.decode().strip()}")
+    crumble(command + ["--out", str(out)])
     summary = json.loads((out / "summary.json").read_text(encoding="utf-8"))
     return summary["wall_clock_seconds"], summary["state_hash"], summary["steps_run"]
 
@@ -106,9 +113,7 @@ def settled_pile(binary, folder):
     own rounds): µs per step on each thread count it timed, as {threads: µs}."""
     out = Path(folder) / f"{Path(binary).parent.name}-bench-pile.md"
     command = [binary, "bench", "pile", "--report", str(out)]
-    status = subprocess.run(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-    if status.returncode != 0:
-        sys.exit(f"error: `{' '.join(command)}` failed: {status.stderr.decode().strip()}")
+    crumble(command)
     text = out.read_text(encoding="utf-8")
     found = re.findall(r"^- (\d+) threads?: ([0-9.]+) µs/step", text, re.MULTILINE)
     if not found:

@@ -121,7 +121,7 @@ pub fn thread_counts() -> Vec<usize> {
 
 /// Whether this binary is the profile-guided build of `pgo/build.sh`, which sets
 /// `CRUMBLE_PROFILE_GUIDED` as it compiles it.
-pub const PROFILE_GUIDED: bool = option_env!("CRUMBLE_PROFILE_GUIDED").is_some();
+const PROFILE_GUIDED: bool = option_env!("CRUMBLE_PROFILE_GUIDED").is_some();
 
 /// How a report's command line starts, up to the subcommand: `cargo run --release -- ` with
 /// the cargo flags that select this build's features, or `pgo/build.sh && target/pgo/crumble `
