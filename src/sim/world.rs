@@ -142,6 +142,21 @@ struct ContactLoad {
     moment_on_i: f64,
 }
 
+impl ContactLoad {
+    /// The load of `contact`, its moments about the centroids `positions` of its bodies.
+    #[inline(always)]
+    fn of(contact: &Contact, positions: &[DVec2]) -> Self {
+        let force = contact.force();
+        Self {
+            i: contact.i,
+            j: contact.j,
+            force,
+            moment_on_j: (contact.point - positions[contact.j as usize]).perp_dot(force),
+            moment_on_i: (contact.point - positions[contact.i as usize]).perp_dot(force),
+        }
+    }
+}
+
 /// What a step works out for one body before it commits: its velocities of the next half
 /// step, v⁺ and ω⁺, and its terms of the energy sums (J), summed in the bodies' order.
 #[derive(Clone, Copy, Debug, Default)]
@@ -1129,29 +1144,32 @@ impl World {
                 *torque = bodies[k].applied_torque;
             },
         );
-        // Each contact's force on j and its moments about the two centroids, on all threads;
-        // then summed here in the contacts' order, so that no sum depends on the thread count.
+        // Each contact's force on j and its moments about the two centroids, summed in the
+        // contacts' order, so that no sum depends on the thread count. On more than one thread
+        // the loads are worked out first, on all threads, into scratch; on one they are added
+        // as they are worked out (the same numbers, without 40 bytes a contact written and
+        // read back).
         let positions = &scratch.positions;
-        scratch
-            .contact_loads
-            .resize(contacts.len(), ContactLoad::default());
-        for_each_indexed(&mut scratch.contact_loads, PAIR_CHUNK, |k, load| {
-            let c = &contacts[k];
-            let force = c.force();
-            *load = ContactLoad {
-                i: c.i,
-                j: c.j,
-                force,
-                moment_on_j: (c.point - positions[c.j as usize]).perp_dot(force),
-                moment_on_i: (c.point - positions[c.i as usize]).perp_dot(force),
-            };
-        });
-        for load in &scratch.contact_loads {
+        let (forces, torques) = (&mut scratch.forces, &mut scratch.torques);
+        let mut add = |load: ContactLoad| {
             let (i, j) = (load.i as usize, load.j as usize);
-            scratch.forces[j] += load.force;
-            scratch.forces[i] -= load.force;
-            scratch.torques[j] += load.moment_on_j;
-            scratch.torques[i] -= load.moment_on_i;
+            forces[j] += load.force;
+            forces[i] -= load.force;
+            torques[j] += load.moment_on_j;
+            torques[i] -= load.moment_on_i;
+        };
+        if worth_splitting(contacts.len(), PAIR_CHUNK) {
+            scratch
+                .contact_loads
+                .resize(contacts.len(), ContactLoad::default());
+            for_each_indexed(&mut scratch.contact_loads, PAIR_CHUNK, |k, load| {
+                *load = ContactLoad::of(&contacts[k], positions);
+            });
+            scratch.contact_loads.iter().copied().for_each(add);
+        } else {
+            contacts
+                .iter()
+                .for_each(|c| add(ContactLoad::of(c, positions)));
         }
         // A bond whose glue fails this step carries no glue force in it (a parallel bond's
         // contact part still acts; a bond-only bond carries nothing).
