@@ -80,7 +80,8 @@ struct Scratch {
     critical_time_step: Option<f64>,
     /// The stability limit's last estimate and its mode (kept by a checkpoint).
     estimate: LimitEstimate,
-    /// Each contact's load this step, in the contacts' order.
+    /// Each contact's load this step, in the contacts' order, when the force sums split
+    /// working them out among the threads (on one thread nothing is kept).
     contact_loads: Vec<ContactLoad>,
     /// The bodies' potential fields this step, kept only for a law that reads them
     /// ([`ContactLaw::needs_fields`]).
