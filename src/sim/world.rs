@@ -81,7 +81,7 @@ struct Scratch {
     /// The stability limit's last estimate and its mode (kept by a checkpoint).
     estimate: LimitEstimate,
     /// Each contact's load this step, in the contacts' order, when the force sums split
-    /// working them out among the threads (on one thread nothing is kept).
+    /// working them out among threads (otherwise, on one thread say, nothing is kept).
     contact_loads: Vec<ContactLoad>,
     /// The bodies' potential fields this step, kept only for a law that reads them
     /// ([`ContactLaw::needs_fields`]).
@@ -1146,10 +1146,10 @@ impl World {
             },
         );
         // Each contact's force on j and its moments about the two centroids, summed in the
-        // contacts' order, so that no sum depends on the thread count. On more than one thread
-        // the loads are worked out first, on all threads, into scratch; on one they are added
-        // as they are worked out (the same numbers, without 40 bytes a contact written and
-        // read back).
+        // contacts' order, so that no sum depends on the thread count. When they are worth
+        // splitting among threads, the loads are worked out first, on all threads, into
+        // scratch; otherwise (on one thread, say) each is added as it is worked out (the same
+        // numbers, without 40 bytes a contact written and read back).
         let positions = &scratch.positions;
         let (forces, torques) = (&mut scratch.forces, &mut scratch.torques);
         let mut add = |load: ContactLoad| {
