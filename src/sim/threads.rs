@@ -284,30 +284,35 @@ pub fn map_zipped_in_order_into<T: Sync, U: Send, S, R: Copy + Default + Send + 
 #[cfg(feature = "parallel")]
 const COPY_SPANS: usize = 16;
 
-/// `(0..count).filter_map(f)` keeping the order, as [`map_zipped_in_order_into`] does (into a
-/// new vector, each job's results in a vector of its own).
-pub fn map_indices_in_order<S, R: Send>(
+/// `f(k, out)` for every k in `0..count`, each call pushing k's results (any number) onto
+/// `out`: all of them, in the order of k, whatever the thread count. On all threads of the
+/// current rayon pool in chunks of `chunk` when [`worth_splitting`] (each job pushing onto a
+/// vector of its own, joined in order at the end); otherwise onto one vector, with no memory
+/// but its own.
+pub fn flat_map_indices_in_order<R: Send>(
     count: usize,
     chunk: usize,
-    init: impl Fn() -> S + Sync + Send,
-    f: impl Fn(&mut S, usize) -> Option<R> + Sync + Send,
+    f: impl Fn(usize, &mut Vec<R>) + Sync + Send,
 ) -> Vec<R> {
     #[cfg(feature = "parallel")]
     if worth_splitting(count, chunk) {
         use rayon::prelude::*;
-        // Each job keeps its results in a vector of its own, joined in order at the end.
-        return (0..count)
+        let parts: Vec<Vec<R>> = (0..count)
             .into_par_iter()
             .with_min_len(chunk)
-            .map_init(init, f)
-            .flatten_iter()
+            .fold(Vec::new, |mut out, k| {
+                f(k, &mut out);
+                out
+            })
             .collect();
+        return parts.into_iter().flatten().collect();
     }
     #[cfg(not(feature = "parallel"))]
     let _ = chunk;
-    let mut scratch = init();
-    let mut out = Vec::with_capacity(count);
-    out.extend((0..count).filter_map(|k| f(&mut scratch, k)));
+    let mut out = Vec::new();
+    for k in 0..count {
+        f(k, &mut out);
+    }
     out
 }
 
@@ -328,12 +333,9 @@ mod tests {
                     scope.spawn(|| {
                         (0..200).all(|_| {
                             on_pool(|| {
-                                map_indices_in_order(
-                                    count,
-                                    PAIR_CHUNK,
-                                    || (),
-                                    |_, k| Some(k * 3 + 1),
-                                )
+                                flat_map_indices_in_order(count, PAIR_CHUNK, |k, out| {
+                                    out.push(k * 3 + 1);
+                                })
                             }) == serial
                         })
                     })
@@ -351,9 +353,17 @@ mod tests {
     fn ordered_maps_give_the_serial_result_split_or_not() {
         let kept = |k: usize| !k.is_multiple_of(3) && !(PAIR_CHUNK..4 * PAIR_CHUNK).contains(&k);
         for count in [3, 2 * PAIR_CHUNK - 1, 5 * PAIR_CHUNK + 7] {
-            let serial: Vec<usize> = (0..count).filter(|&k| kept(k)).map(|k| k * k).collect();
+            // Each kept item gives two results, the others none.
+            let serial: Vec<usize> = (0..count)
+                .filter(|&k| kept(k))
+                .flat_map(|k| [k * k, k])
+                .collect();
             let mapped = on_pool(|| {
-                map_indices_in_order(count, PAIR_CHUNK, || (), |_, k| kept(k).then_some(k * k))
+                flat_map_indices_in_order(count, PAIR_CHUNK, |k, out| {
+                    if kept(k) {
+                        out.extend([k * k, k]);
+                    }
+                })
             });
             assert_eq!(mapped, serial, "{count} items");
             let items: Vec<usize> = (0..count).collect();

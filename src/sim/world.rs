@@ -20,8 +20,8 @@ use super::stability::{StabilityWatch, StepError};
 use super::stiffness::{LimitEstimate, POWER_ITERATIONS, SpringSet, StabilityLimit};
 use super::threads::{
     BODY_CHUNK, ChunkSpans, GEOMETRY_CHUNK, PAIR_CHUNK, first_in_order, first_index_in_order,
-    for_each_indexed, for_each_zipped, map_indices_in_order, map_zipped_in_order_into, on_pool,
-    worth_splitting,
+    flat_map_indices_in_order, for_each_indexed, for_each_zipped, map_zipped_in_order_into,
+    on_pool, worth_splitting,
 };
 use super::wall::{Wall, WallSpan};
 
@@ -999,56 +999,47 @@ impl World {
     fn detect_wall_contacts(&self, dt: f64) -> Vec<Contact> {
         let law = self.params.contact;
         let previous = &self.wall_contacts;
-        let per_body = map_indices_in_order(
-            self.bodies.len(),
-            BODY_CHUNK,
-            || (),
-            |_, b| {
-                // The packed centroids and radii: most bodies are far from every wall, and
-                // nothing more is read of them.
-                let (position, radius) = (self.scratch.positions[b], self.scratch.radii[b]);
-                let near = |wall: &Wall| wall.distance(position) <= radius;
-                if !self.walls.iter().any(near) {
-                    return None;
+        flat_map_indices_in_order(self.bodies.len(), BODY_CHUNK, |b, touching| {
+            // The packed centroids and radii: most bodies are far from every wall, and nothing
+            // more is read of them.
+            let (position, radius) = (self.scratch.positions[b], self.scratch.radii[b]);
+            let near = |wall: &Wall| wall.distance(position) <= radius;
+            if !self.walls.iter().any(near) {
+                return;
+            }
+            let body = &self.bodies[b];
+            let vertices = self.vertices_of(b);
+            for (w, wall) in self.walls.iter().enumerate() {
+                if !near(wall) {
+                    continue;
                 }
-                let body = &self.bodies[b];
-                let vertices = self.vertices_of(b);
-                let mut touching = Vec::new();
-                for (w, wall) in self.walls.iter().enumerate() {
-                    if !near(wall) {
-                        continue;
-                    }
-                    let Some(overlap) = half_plane_overlap(vertices, wall.point, wall.normal)
-                    else {
-                        continue;
-                    };
-                    let Some(frame) = law.frame_with_wall(
-                        &overlap,
-                        (vertices, self.field_of(b)),
-                        wall.point,
-                        wall.normal,
-                    ) else {
-                        continue;
-                    };
-                    let key = pair_key(b as u32, w as u32);
-                    let previous_tangential = previous
-                        .binary_search_by_key(&key, Contact::key)
-                        .map_or(0.0, |k| previous[k].tangential_force);
-                    let relative = body.point_velocity(frame.point) - wall.velocity;
-                    touching.push(Contact::from_frame(
-                        (b as u32, w as u32),
-                        &frame,
-                        relative,
-                        previous_tangential,
-                        &law,
-                        wall.friction,
-                        dt,
-                    ));
-                }
-                (!touching.is_empty()).then_some(touching)
-            },
-        );
-        per_body.into_iter().flatten().collect()
+                let Some(overlap) = half_plane_overlap(vertices, wall.point, wall.normal) else {
+                    continue;
+                };
+                let Some(frame) = law.frame_with_wall(
+                    &overlap,
+                    (vertices, self.field_of(b)),
+                    wall.point,
+                    wall.normal,
+                ) else {
+                    continue;
+                };
+                let key = pair_key(b as u32, w as u32);
+                let previous_tangential = previous
+                    .binary_search_by_key(&key, Contact::key)
+                    .map_or(0.0, |k| previous[k].tangential_force);
+                let relative = body.point_velocity(frame.point) - wall.velocity;
+                touching.push(Contact::from_frame(
+                    (b as u32, w as u32),
+                    &frame,
+                    relative,
+                    previous_tangential,
+                    &law,
+                    wall.friction,
+                    dt,
+                ));
+            }
+        })
     }
 
     /// Stops a step whose contacts overlap by more than half the smaller body's radius (half
