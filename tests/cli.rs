@@ -1271,6 +1271,21 @@ fn bench_pile_with_yade_report(folder: &str, path: &std::ffi::OsStr) -> String {
     std::fs::read_to_string(&report).expect("report")
 }
 
+/// A pile too small for its scaled box (the box shrinks with √count: 10 polygons leave room
+/// for 6) is refused with an error that names `--bodies` and the preset's own problem, not a
+/// panic.
+#[test]
+fn bench_pile_names_a_body_count_too_small_for_its_box() {
+    let out = crumble(&["bench", "pile", "--bodies", "10", "--steps", "5"]);
+    assert_eq!(out.status.code(), Some(1));
+    let stderr = text(&out.stderr);
+    assert!(
+        stderr.contains("--bodies 10: the `pile` preset scaled to 10 polygons cannot be built")
+            && stderr.contains("generate[0].count"),
+        "{stderr}"
+    );
+}
+
 /// Without `yade` on the path, `bench pile --yade` still reports the pile and says why YADE
 /// was not timed and how to install it.
 #[test]

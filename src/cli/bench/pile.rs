@@ -260,7 +260,12 @@ pub fn settled_pile(bodies: usize) -> Result<(World, String), String> {
         wall.point = [wall.point[0] * scale, wall.point[1] * scale];
         wall.length = wall.length.map(|l| l * scale);
     }
-    let scene = build::build(&source, spec, problems).map_err(|e| e.to_string())?;
+    let scene = build::build(&source, spec, problems).map_err(|e| {
+        format!(
+            "--bodies {bodies}: the `pile` preset scaled to {bodies} polygons cannot be built \
+             (its box shrinks with the count; a few dozen polygons or more fit):\n{e}"
+        )
+    })?;
     let mut world = scene.world;
     let steps = scene.end.map_or(0, |end| end.steps(world.params().dt));
     for _ in 0..steps {
