@@ -270,13 +270,13 @@ pub fn map_zipped_in_order_into<T: Sync, U: Send, S, R: Copy + Default + Send + 
     let _ = (chunk, spans);
     let mut scratch = init();
     out.clear();
-    out.extend(
-        items
-            .iter()
-            .zip(states.iter_mut())
-            .enumerate()
-            .filter_map(|(k, (item, state))| f(&mut scratch, k, item, state)),
-    );
+    // A plain loop, each result pushed as it comes: the `extend` of a `filter_map` it
+    // replaced was slower (the narrow phase goes through here on one thread).
+    for (k, (item, state)) in items.iter().zip(states.iter_mut()).enumerate() {
+        if let Some(result) = f(&mut scratch, k, item, state) {
+            out.push(result);
+        }
+    }
 }
 
 /// Spans per job of [`map_zipped_in_order_into`]'s copy: a span is a few hundred results at
