@@ -25,7 +25,8 @@ pub struct PileOptions {
 /// Builds the pile preset scaled to `options.bodies` polygons, settles it, then times
 /// `options.steps` steps on each thread count and once more phase by phase.
 pub fn run(options: &PileOptions, report: Option<&Path>) -> Result<(), String> {
-    let (world, grains) = settled_pile(options.bodies)?;
+    let (world, grains) =
+        settled_pile(options.bodies).map_err(|e| format!("--bodies {}: {e}", options.bodies))?;
     eprintln!(
         "settled: {} bodies, {} contacts, {} broad-phase candidate pairs, kinetic energy {:.3e} J after {} steps",
         world.bodies().len(),
@@ -262,8 +263,8 @@ pub fn settled_pile(bodies: usize) -> Result<(World, String), String> {
     }
     let scene = build::build(&source, spec, problems).map_err(|e| {
         format!(
-            "--bodies {bodies}: the `pile` preset scaled to {bodies} polygons cannot be built \
-             (its box shrinks with the count; a few dozen polygons or more fit):\n{e}"
+            "the `pile` preset scaled to {bodies} polygons cannot be built (its box shrinks \
+             with the count; a few dozen polygons or more fit):\n{e}"
         )
     })?;
     let mut world = scene.world;
