@@ -619,7 +619,7 @@ fn a_damaged_checkpoint_is_refused_with_its_fault_not_a_panic() {
         let said = text(&refused.stderr);
         assert_eq!(refused.status.code(), Some(1), "{command:?}: {said}");
         assert!(
-            said.contains("a damaged checkpoint: body 0 has 2 vertices"),
+            said.contains("a damaged checkpoint: body 0's polygon has 2 vertices"),
             "{command:?}: {said}"
         );
         assert!(!said.contains("panicked"), "{said}");

@@ -1,14 +1,19 @@
 //! What a world read from a file (a checkpoint, `export::checkpoint`) must hold before the
 //! engine steps it: every index it keeps names a body, wall or bond that exists, every body is
-//! a polygon with a positive, finite mass and inertia, the contacts are in the order the
-//! narrow phase merges them in, the parameters have the signs a scene file is held to
-//! (`scene::build`: positive stiffnesses, thickness and time step, friction and damping zero
-//! or more) and every wall's normal is a unit vector. A world the engine built always holds
-//! these; a damaged or hand-edited file may not, and would otherwise panic in the middle of a
-//! step. (Sizes are the engine's to judge: a time step above the limit or a body flying away
-//! stops the run with its own diagnosis.)
+//! a counter-clockwise polygon of at most [`MAX_POLYGON_VERTICES`] finite vertices with a
+//! positive, finite mass and inertia, the contacts are in the order the narrow phase merges
+//! them in, the parameters and every bond's springs and strengths have the signs a scene file
+//! is held to (`scene::build`: positive stiffnesses, strengths, thickness and time step, a
+//! compressive strength above the tensile one, a glue patch of 0 < λ ≤ 1, friction and damping
+//! zero or more) and every wall's and bond's normal is a unit vector. A world the engine built
+//! always holds these; a damaged or hand-edited file may not, and would otherwise panic in the
+//! middle of a step. (Sizes are the engine's to judge: a time step above the limit or a body
+//! flying away stops the run with its own diagnosis.)
 
-use super::{Contact, World};
+use glam::DVec2;
+
+use super::geometry::{MAX_POLYGON_VERTICES, area_properties};
+use super::{Bond, BondModel, Contact, World};
 
 /// Whether `world` holds together; the first fault found, naming the item, if not.
 pub fn check(world: &World) -> Result<(), String> {
@@ -25,24 +30,17 @@ pub fn check(world: &World) -> Result<(), String> {
         }
     };
     for (k, b) in world.bodies().iter().enumerate() {
-        let vertices = b.local_vertices.len();
-        if vertices < 3 {
-            let noun = if vertices == 1 { "vertex" } else { "vertices" };
-            return Err(format!(
-                "body {k} has {vertices} {noun}; a polygon has at least 3"
-            ));
-        }
-        for (name, value) in [
-            ("mass", b.mass),
-            ("inertia", b.inertia),
-            ("radius", b.radius),
-        ] {
-            if !(value.is_finite() && value > 0.0) {
-                return Err(format!(
-                    "body {k} has the {name} {value}; it must be positive"
-                ));
-            }
-        }
+        let owner = format!("body {k}'s");
+        polygon(&owner, &b.local_vertices)?;
+        require(
+            &owner,
+            &[
+                ("mass", b.mass, Sign::Positive),
+                ("inertia", b.inertia, Sign::Positive),
+                ("radius", b.radius, Sign::Positive),
+                ("area", b.area, Sign::Positive),
+            ],
+        )?;
         // Base particles are numbered as the bodies they were cut into are, from 0.
         if b.base as usize >= bodies {
             return Err(format!(
@@ -58,6 +56,7 @@ pub fn check(world: &World) -> Result<(), String> {
         if bond.i == bond.j {
             return Err(format!("{what} joins body {} to itself", bond.i));
         }
+        bond_springs_and_strengths(&format!("{what}'s"), bond)?;
     }
     pairs_in_order("contact", world.contacts(), |c| {
         body("a contact", c.i as usize)?;
@@ -89,46 +88,163 @@ pub fn check(world: &World) -> Result<(), String> {
     Ok(())
 }
 
+/// The sign a value read from a file must have.
+#[derive(Clone, Copy)]
+enum Sign {
+    /// Finite and above zero.
+    Positive,
+    /// Finite and zero or above.
+    NonNegative,
+}
+
+/// Whether each `(name, value, sign)` of `owner` (`"the"`, `"bond 3's"`) has its sign; the
+/// first that does not, named, if one does not.
+fn require(owner: &str, values: &[(&str, f64, Sign)]) -> Result<(), String> {
+    for &(name, value, sign) in values {
+        let (holds, rule) = match sign {
+            Sign::Positive => (value > 0.0, "positive"),
+            Sign::NonNegative => (value >= 0.0, "zero or positive"),
+        };
+        if !(holds && value.is_finite()) {
+            return Err(format!("{owner} {name} is {value}; it must be {rule}"));
+        }
+    }
+    Ok(())
+}
+
+/// Whether `normal` (`owner`'s `name`) is a unit vector.
+fn unit(owner: &str, name: &str, normal: DVec2) -> Result<(), String> {
+    let off = (normal.length() - 1.0).abs();
+    if off.is_nan() || off > 1e-9 {
+        return Err(format!(
+            "{owner} {name} is {normal}; it must be a unit vector"
+        ));
+    }
+    Ok(())
+}
+
+/// Whether `vertices` (`owner`'s) make a polygon the engine can clip: 3 to
+/// [`MAX_POLYGON_VERTICES`] finite vertices running counter-clockwise around a positive area.
+fn polygon(owner: &str, vertices: &[DVec2]) -> Result<(), String> {
+    let n = vertices.len();
+    if !(3..=MAX_POLYGON_VERTICES).contains(&n) {
+        return Err(format!(
+            "{owner} polygon has {n} vertices; it must have 3 to {MAX_POLYGON_VERTICES}"
+        ));
+    }
+    if !vertices.iter().all(|v| v.is_finite()) {
+        return Err(format!("{owner} polygon has a vertex that is not finite"));
+    }
+    let area = area_properties(vertices).area;
+    if area.is_nan() || area <= 0.0 {
+        return Err(format!(
+            "{owner} polygon has the area {area}; its vertices must run counter-clockwise \
+             around a positive area"
+        ));
+    }
+    Ok(())
+}
+
+/// Whether `bond` (called `owner`) has the springs, strengths and geometry a scene's bonds
+/// are built with.
+fn bond_springs_and_strengths(owner: &str, bond: &Bond) -> Result<(), String> {
+    let (stiffness, strength) = (&bond.stiffness, &bond.strength);
+    require(
+        owner,
+        &[
+            ("normal spring", stiffness.normal, Sign::Positive),
+            ("shear spring", stiffness.shear, Sign::Positive),
+            ("rotational spring", stiffness.rotational, Sign::NonNegative),
+            ("tensile strength σ_t", strength.tensile, Sign::Positive),
+            (
+                "compressive strength σ_c",
+                strength.compressive,
+                Sign::Positive,
+            ),
+            ("cohesion c", strength.cohesion, Sign::Positive),
+            ("friction μ_b", strength.friction, Sign::NonNegative),
+            ("edge length L_b", bond.length, Sign::Positive),
+        ],
+    )?;
+    if strength.compressive <= strength.tensile {
+        return Err(format!(
+            "{owner} compressive strength σ_c is {}; it must exceed its tensile strength σ_t = {}",
+            strength.compressive, strength.tensile
+        ));
+    }
+    unit(owner, "normal", bond.normal_i)?;
+    let finite = [bond.anchor_i, bond.anchor_j].iter().all(|a| a.is_finite())
+        && bond.reference_angle.is_finite();
+    if !finite {
+        return Err(format!(
+            "{owner} anchor points and reference angle must be finite numbers"
+        ));
+    }
+    if let BondModel::Parallel(parallel) = &bond.model {
+        require(
+            owner,
+            &[
+                ("patch fraction λ", parallel.patch_fraction, Sign::Positive),
+                (
+                    "contact part's friction μ",
+                    parallel.friction,
+                    Sign::NonNegative,
+                ),
+                (
+                    "contact part's end spring",
+                    parallel.end_stiffness,
+                    Sign::Positive,
+                ),
+            ],
+        )?;
+        if parallel.patch_fraction > 1.0 {
+            return Err(format!(
+                "{owner} patch fraction λ is {}; it must lie in (0, 1]",
+                parallel.patch_fraction
+            ));
+        }
+        if !parallel.slip.is_finite() {
+            return Err(format!("{owner} contact part's slip is {}", parallel.slip));
+        }
+    }
+    Ok(())
+}
+
 /// Whether the world's parameters and walls have the signs a scene file is held to.
 fn parameters(world: &World) -> Result<(), String> {
     let params = world.params();
     let law = &params.contact;
-    let positive = [
-        ("thickness", params.thickness),
-        ("time step dt", params.dt),
-        ("normal stiffness k_n", law.normal_stiffness),
-        ("tangential stiffness k_t", law.tangential_stiffness),
-    ];
-    let non_negative = [
-        ("friction coefficient μ", law.friction),
-        ("translational damping", params.damping.translational),
-        ("rotational damping", params.damping.rotational),
-    ];
-    for (name, value) in positive {
-        if !(value.is_finite() && value > 0.0) {
-            return Err(format!("the {name} is {value}; it must be positive"));
-        }
-    }
-    for (name, value) in non_negative {
-        if !(value.is_finite() && value >= 0.0) {
-            return Err(format!(
-                "the {name} is {value}; it must be zero or positive"
-            ));
-        }
-    }
+    require(
+        "the",
+        &[
+            ("thickness", params.thickness, Sign::Positive),
+            ("time step dt", params.dt, Sign::Positive),
+            ("normal stiffness k_n", law.normal_stiffness, Sign::Positive),
+            (
+                "tangential stiffness k_t",
+                law.tangential_stiffness,
+                Sign::Positive,
+            ),
+            ("friction coefficient μ", law.friction, Sign::NonNegative),
+            (
+                "translational damping",
+                params.damping.translational,
+                Sign::NonNegative,
+            ),
+            (
+                "rotational damping",
+                params.damping.rotational,
+                Sign::NonNegative,
+            ),
+        ],
+    )?;
     for (k, wall) in world.walls().iter().enumerate() {
-        if (wall.normal.length() - 1.0).abs() > 1e-9 {
-            return Err(format!(
-                "wall {k} ({}) has the normal {}; it must be a unit vector",
-                wall.name, wall.normal
-            ));
-        }
-        if !(wall.friction.is_finite() && wall.friction >= 0.0) {
-            return Err(format!(
-                "wall {k} ({}) has the friction coefficient {}; it must be zero or positive",
-                wall.name, wall.friction
-            ));
-        }
+        let owner = format!("wall {k} ({})'s", wall.name);
+        unit(&owner, "normal", wall.normal)?;
+        require(
+            &owner,
+            &[("friction coefficient", wall.friction, Sign::NonNegative)],
+        )?;
     }
     Ok(())
 }
@@ -177,9 +293,13 @@ mod tests {
     /// An edit of a world's saved form.
     type Edit = fn(&mut serde_json::Value);
 
+    /// Each fault a damaged checkpoint can hold that would otherwise panic a step (an index
+    /// past the end, a polygon of more vertices than the clipping holds, a bond whose tensile
+    /// strength is not below its compressive one) or make nonsense of it (a clockwise body, a
+    /// glue patch wider than its edge) is refused with the item and the value named.
     #[test]
-    fn an_index_past_the_end_or_a_degenerate_body_is_named() {
-        let cases: [(&str, Edit); 11] = [
+    fn an_index_past_the_end_a_degenerate_body_or_an_impossible_bond_is_named() {
+        let cases: [(&str, Edit); 18] = [
             ("bond 0 names body 9999, but the world has", |w| {
                 w["bonds"][0]["i"] = 9999.into();
             }),
@@ -195,13 +315,55 @@ mod tests {
             ("contact 1 (bodies", |w| {
                 w["contacts"].as_array_mut().unwrap().swap(0, 1);
             }),
-            ("body 0 has 2 vertices", |w| {
+            ("body 0's polygon has 2 vertices", |w| {
                 w["bodies"][0]["local_vertices"]
                     .as_array_mut()
                     .unwrap()
                     .truncate(2);
             }),
-            ("body 1 has the mass 0", |w| {
+            (
+                "body 0's polygon has 40 vertices; it must have 3 to 32",
+                |w| {
+                    let many: Vec<_> = (0..40)
+                        .map(|k| {
+                            let angle = f64::from(k) * std::f64::consts::TAU / 40.0;
+                            serde_json::json!([0.01 * angle.cos(), 0.01 * angle.sin()])
+                        })
+                        .collect();
+                    w["bodies"][0]["local_vertices"] = many.into();
+                },
+            ),
+            ("body 3's polygon has the area -", |w| {
+                w["bodies"][3]["local_vertices"]
+                    .as_array_mut()
+                    .unwrap()
+                    .reverse();
+            }),
+            (
+                "bond 1's tensile strength σ_t is -1000; it must be positive",
+                |w| {
+                    w["bonds"][1]["strength"]["tensile"] = (-1000.0).into();
+                },
+            ),
+            (
+                "bond 2's compressive strength σ_c is 1; it must exceed",
+                |w| {
+                    w["bonds"][2]["strength"]["compressive"] = 1.0.into();
+                },
+            ),
+            (
+                "bond 0's patch fraction λ is 2; it must lie in (0, 1]",
+                |w| {
+                    w["bonds"][0]["model"]["Parallel"]["patch_fraction"] = 2.0.into();
+                },
+            ),
+            ("bond 0's shear spring is 0; it must be positive", |w| {
+                w["bonds"][0]["stiffness"]["shear"] = 0.0.into();
+            }),
+            ("bond 3's normal is [1, 1]; it must be a unit vector", |w| {
+                w["bonds"][3]["normal_i"] = serde_json::json!([1.0, 1.0]);
+            }),
+            ("body 1's mass is 0; it must be positive", |w| {
                 w["bodies"][1]["mass"] = 0.0.into()
             }),
             ("body 2's base particle is 4000", |w| {
@@ -213,7 +375,7 @@ mod tests {
             ("the rotational damping is -2", |w| {
                 w["params"]["damping"]["rotational"] = (-2.0).into()
             }),
-            ("wall 0 (bottom) has the normal [0, 0]", |w| {
+            ("wall 0 (bottom)'s normal is [0, 0]", |w| {
                 w["walls"][0]["normal"] = serde_json::json!([0.0, 0.0]);
             }),
         ];

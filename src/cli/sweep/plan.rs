@@ -161,6 +161,7 @@ impl Plan {
                 });
             }
         }
+        each_in_a_folder_of_its_own(&runs)?;
         Ok(Self {
             command: std::env::args().skip(1).collect::<Vec<_>>().join(" "),
             about: file.about.clone(),
@@ -192,6 +193,29 @@ impl Plan {
         })?;
         serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))
     }
+}
+
+/// Whether every run of `runs` has a folder of its own. Two runs in one folder would be one
+/// run collected twice, or, resumed, the second skipped as finished: a scene or a value listed
+/// twice, or two scene files of the same name in different folders.
+fn each_in_a_folder_of_its_own(runs: &[PlannedRun]) -> Result<(), String> {
+    let mut first_in = std::collections::HashMap::new();
+    for run in runs {
+        if let Some(first) = first_in.insert(&run.dir, run) {
+            let told = |run: &PlannedRun| match run.overrides.as_slice() {
+                [] => format!("scene {:?}", run.scene),
+                overrides => format!("scene {:?} with {}", run.scene, overrides.join(", ")),
+            };
+            return Err(format!(
+                "{} and {} would both run in {}: list each scene and each value once, and give \
+                 scene files of different names",
+                told(first),
+                told(run),
+                run.dir
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// Every combination of the axes' values, the first axis varying slowest.
@@ -243,6 +267,41 @@ mod tests {
             toml::from_str("scenes = [\"pile\"]\n[values]\n\"contact.friction\" = 0.3\n").unwrap();
         let error = Plan::from_sweep(&file, Path::new("")).unwrap_err();
         assert!(error.contains("values.\"contact.friction\""), "{error}");
+    }
+
+    /// A value listed twice, a scene listed twice, and two scene files of one name in two
+    /// folders would each put two runs in one folder (collected twice, or skipped as finished
+    /// on a resume): each is refused naming both runs and the folder.
+    #[test]
+    fn two_runs_in_one_folder_are_refused() {
+        let dir = std::env::temp_dir().join(format!("crumble-sweep-twins-{}", std::process::id()));
+        for folder in ["a", "b"] {
+            std::fs::create_dir_all(dir.join(folder)).unwrap();
+            std::fs::copy(
+                "assets/scenes/collision.toml",
+                dir.join(folder).join("s.toml"),
+            )
+            .unwrap();
+        }
+        for (sweep, words) in [
+            (
+                "scenes = [\"collision\"]\n[values]\nseed = [1, 2, 1]\n",
+                "scene \"collision\" with seed=1 and scene \"collision\" with seed=1 would both run in runs/collision/seed=1",
+            ),
+            (
+                "scenes = [\"collision\", \"collision\"]\n[values]\n",
+                "scene \"collision\" and scene \"collision\" would both run in runs/collision/base",
+            ),
+            (
+                "scenes = [\"a/s.toml\", \"b/s.toml\"]\n[values]\n",
+                "scene \"a/s.toml\" and scene \"b/s.toml\" would both run in runs/s/base",
+            ),
+        ] {
+            let file: SweepFile = toml::from_str(sweep).unwrap();
+            let error = Plan::from_sweep(&file, &dir).unwrap_err();
+            assert!(error.contains(words), "{error}");
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     /// A grid that sweeps a fidelity preset and the time step it would replace is refused
