@@ -5,7 +5,8 @@
 //! them in, the parameters and every bond's springs and strengths have the signs a scene file
 //! is held to (`scene::build`: positive stiffnesses, strengths, thickness and time step, a
 //! compressive strength above the tensile one, a glue patch of 0 < λ ≤ 1, friction and damping
-//! zero or more) and every wall's and bond's normal is a unit vector. A world the engine built
+//! zero or more), every wall's span names walls that exist and its control is one a scene could
+//! give it, and every wall's and bond's normal is a unit vector. A world the engine built
 //! always holds these; a damaged or hand-edited file may not, and would otherwise panic in the
 //! middle of a step. (Sizes are the engine's to judge: a time step above the limit or a body
 //! flying away stops the run with its own diagnosis.)
@@ -13,7 +14,7 @@
 use glam::DVec2;
 
 use super::geometry::{MAX_POLYGON_VERTICES, area_properties};
-use super::{Bond, BondModel, Contact, World};
+use super::{Bond, BondModel, Contact, Wall, WallControl, WallSpan, World};
 
 /// Whether `world` holds together; the first fault found, naming the item, if not.
 pub fn check(world: &World) -> Result<(), String> {
@@ -31,7 +32,6 @@ pub fn check(world: &World) -> Result<(), String> {
     };
     for (k, b) in world.bodies().iter().enumerate() {
         let owner = format!("body {k}'s");
-        polygon(&owner, &b.local_vertices)?;
         require(
             &owner,
             &[
@@ -41,6 +41,7 @@ pub fn check(world: &World) -> Result<(), String> {
                 ("area", b.area, Sign::Positive),
             ],
         )?;
+        polygon(&owner, &b.local_vertices, b.radius)?;
         // Base particles are numbered as the bodies they were cut into are, from 0.
         if b.base as usize >= bodies {
             return Err(format!(
@@ -123,17 +124,27 @@ fn unit(owner: &str, name: &str, normal: DVec2) -> Result<(), String> {
     Ok(())
 }
 
-/// Whether `vertices` (`owner`'s) make a polygon the engine can clip: 3 to
-/// [`MAX_POLYGON_VERTICES`] finite vertices running counter-clockwise around a positive area.
-fn polygon(owner: &str, vertices: &[DVec2]) -> Result<(), String> {
+/// Whether `vertices` (`owner`'s, about its centroid) make a polygon the engine can clip: 3 to
+/// [`MAX_POLYGON_VERTICES`] vertices within the body's `radius` (which the broad phase bounds
+/// it by: a vertex beyond it would touch unseen) running counter-clockwise around a positive
+/// area.
+fn polygon(owner: &str, vertices: &[DVec2], radius: f64) -> Result<(), String> {
     let n = vertices.len();
     if !(3..=MAX_POLYGON_VERTICES).contains(&n) {
         return Err(format!(
             "{owner} polygon has {n} vertices; it must have 3 to {MAX_POLYGON_VERTICES}"
         ));
     }
-    if !vertices.iter().all(|v| v.is_finite()) {
-        return Err(format!("{owner} polygon has a vertex that is not finite"));
+    // The radius is the farthest vertex's distance, worked out from the same numbers.
+    if let Some((k, v)) = vertices
+        .iter()
+        .enumerate()
+        .find(|(_, v)| v.length().is_nan() || v.length() > radius)
+    {
+        return Err(format!(
+            "{owner} vertex {k} at [{:?}, {:?}] lies beyond its radius {radius} from its centroid",
+            v.x, v.y
+        ));
     }
     let area = area_properties(vertices).area;
     if area.is_nan() || area <= 0.0 {
@@ -245,8 +256,59 @@ fn parameters(world: &World) -> Result<(), String> {
             &owner,
             &[("friction coefficient", wall.friction, Sign::NonNegative)],
         )?;
+        wall_motion(&owner, wall, world.walls().len())?;
     }
     Ok(())
+}
+
+/// Whether `wall` (called `owner`, one of `walls` walls) is where a wall can be, spans what
+/// exists and is moved by a control a scene could give it: a finite velocity, or a servo of
+/// finite target with a positive gain and speed limit.
+fn wall_motion(owner: &str, wall: &Wall, walls: usize) -> Result<(), String> {
+    let finite = [wall.point, wall.velocity, wall.force]
+        .iter()
+        .all(|v| v.is_finite())
+        && wall.displacement.is_finite();
+    if !finite {
+        return Err(format!(
+            "{owner} point, velocity, force and displacement must be finite numbers"
+        ));
+    }
+    match wall.span {
+        WallSpan::Fixed(length) => require(owner, &[("loaded length", length, Sign::NonNegative)])?,
+        WallSpan::BetweenWalls(a, b) => {
+            if let Some(&missing) = [a, b].iter().find(|&&w| w >= walls) {
+                return Err(format!(
+                    "{owner} span names wall {missing}, but the world has {walls} walls"
+                ));
+            }
+        }
+    }
+    match wall.control {
+        WallControl::Fixed => Ok(()),
+        WallControl::Velocity(velocity) if velocity.is_finite() => Ok(()),
+        WallControl::Velocity(velocity) => Err(format!(
+            "{owner} control velocity is {velocity}; it must be finite"
+        )),
+        WallControl::Servo {
+            target_stress,
+            gain,
+            max_speed,
+        } => {
+            if !target_stress.is_finite() {
+                return Err(format!(
+                    "{owner} servo's target stress is {target_stress}; it must be finite"
+                ));
+            }
+            require(
+                owner,
+                &[
+                    ("servo gain", gain, Sign::Positive),
+                    ("servo speed limit", max_speed, Sign::Positive),
+                ],
+            )
+        }
+    }
 }
 
 /// Checks each of `contacts` (called `what`) with `check`, and that their pairs increase
@@ -295,11 +357,12 @@ mod tests {
 
     /// Each fault a damaged checkpoint can hold that would otherwise panic a step (an index
     /// past the end, a polygon of more vertices than the clipping holds, a bond whose tensile
-    /// strength is not below its compressive one) or make nonsense of it (a clockwise body, a
-    /// glue patch wider than its edge) is refused with the item and the value named.
+    /// strength is not below its compressive one, a wall spanning a wall that does not exist, a
+    /// servo of negative speed limit) or make nonsense of it (a clockwise body, a glue patch
+    /// wider than its edge) is refused with the item and the value named.
     #[test]
     fn an_index_past_the_end_a_degenerate_body_or_an_impossible_bond_is_named() {
-        let cases: [(&str, Edit); 18] = [
+        let cases: [(&str, Edit); 21] = [
             ("bond 0 names body 9999, but the world has", |w| {
                 w["bonds"][0]["i"] = 9999.into();
             }),
@@ -333,6 +396,12 @@ mod tests {
                     w["bodies"][0]["local_vertices"] = many.into();
                 },
             ),
+            (
+                "body 2's vertex 1 at [0.0, -1e300] lies beyond its radius",
+                |w| {
+                    w["bodies"][2]["local_vertices"][1] = serde_json::json!([0.0, -1e300]);
+                },
+            ),
             ("body 3's polygon has the area -", |w| {
                 w["bodies"][3]["local_vertices"]
                     .as_array_mut()
@@ -363,6 +432,20 @@ mod tests {
             ("bond 3's normal is [1, 1]; it must be a unit vector", |w| {
                 w["bonds"][3]["normal_i"] = serde_json::json!([1.0, 1.0]);
             }),
+            (
+                "wall 0 (bottom)'s span names wall 99, but the world has 4 walls",
+                |w| {
+                    w["walls"][0]["span"] = serde_json::json!({"BetweenWalls": [99, 3]});
+                },
+            ),
+            (
+                "wall 1 (top)'s servo speed limit is -1; it must be positive",
+                |w| {
+                    w["walls"][1]["control"] = serde_json::json!(
+                        {"Servo": {"target_stress": 1e6, "gain": 1e-6, "max_speed": -1.0}}
+                    );
+                },
+            ),
             ("body 1's mass is 0; it must be positive", |w| {
                 w["bodies"][1]["mass"] = 0.0.into()
             }),
