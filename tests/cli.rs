@@ -548,11 +548,16 @@ fn resume_servo_box<'a>(out: &'a str, checkpoint: &'a str) -> [&'a str; 8] {
 
 /// A checkpoint of `servo-box` at step 20, written by `run --save` into `dir`; its path.
 fn servo_box_checkpoint(dir: &std::path::Path) -> String {
+    checkpoint_at_step_20("servo-box", dir)
+}
+
+/// A checkpoint of `scene` at step 20, written by `run --save` into `dir`; its path.
+fn checkpoint_at_step_20(scene: &str, dir: &std::path::Path) -> String {
     let path = |name: &str| dir.join(name).to_str().expect("utf-8").to_owned();
     let ckpt = path("ckpt.json");
     let saved = crumble(&[
         "run",
-        "servo-box",
+        scene,
         "--steps",
         "20",
         "--out",
@@ -623,6 +628,48 @@ fn a_damaged_checkpoint_is_refused_with_its_fault_not_a_panic() {
             "{command:?}: {said}"
         );
         assert!(!said.contains("panicked"), "{said}");
+    }
+}
+
+/// A checkpoint's biaxial test must be the scene's: one whose servo speed limit was edited to
+/// a negative number (which panicked mid-step, the servo's clamp reversed) is refused naming
+/// the parameter and both values, as is a checkpoint without the scene's test.
+#[test]
+fn a_checkpoint_whose_biaxial_test_is_not_the_scenes_is_refused() {
+    let dir = scratch("resume-other-test");
+    let path = |name: &str| dir.join(name).to_str().expect("utf-8").to_owned();
+    let ckpt = checkpoint_at_step_20("paper-a-small", &dir);
+    let original: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&ckpt).unwrap()).unwrap();
+    type Edit = fn(&mut serde_json::Value);
+    let edits: [(Edit, &str); 2] = [
+        (
+            |c| c["protocol"]["Biaxial"]["spec"]["servo_max_speed"] = (-2.0).into(),
+            "a damaged checkpoint: its biaxial test's servo_max_speed is -2.0, the scene's 2.0",
+        ),
+        (
+            |c| c["protocol"] = "Free".into(),
+            "a damaged checkpoint: it holds no biaxial test, and the scene paper-a-small has one",
+        ),
+    ];
+    for (edit, words) in edits {
+        let mut damaged = original.clone();
+        edit(&mut damaged);
+        let edited = path("edited.json");
+        std::fs::write(&edited, damaged.to_string()).unwrap();
+        let refused = crumble(&[
+            "run",
+            "paper-a-small",
+            "--steps",
+            "5",
+            "--out",
+            &path("b"),
+            "--resume",
+            &edited,
+        ]);
+        let said = text(&refused.stderr);
+        assert_eq!(refused.status.code(), Some(1), "{said}");
+        assert!(said.contains(words), "{said}");
     }
 }
 

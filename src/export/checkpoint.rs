@@ -156,7 +156,7 @@ pub fn load_run(scene: &Scene, text: &str) -> Result<Simulation, String> {
         ..
     } = serde_json::from_str(text).map_err(|e| e.to_string())?;
     let record = record.ok_or("a checkpoint without the run's record (not written by save_run)")?;
-    holds_together(&mut world, stability_limit, &protocol)?;
+    holds_together(scene, &mut world, stability_limit, &protocol)?;
     let mut simulation = Simulation::from_state(scene, world, protocol);
     simulation.history = std::mem::take(&mut simulation.history)
         .with_rows(record.rows, record.stages)
@@ -183,14 +183,16 @@ pub fn load(scene: &Scene, text: &str) -> Result<Simulation, String> {
             scene.name
         ));
     }
-    holds_together(&mut world, stability_limit, &protocol)?;
+    holds_together(scene, &mut world, stability_limit, &protocol)?;
     Ok(Simulation::from_state(scene, world, protocol))
 }
 
 /// Whether a checkpoint's world, its stability limit's estimate (taken up by the world) and
-/// its protocol hold together ([`integrity::check`], [`World::resume_limit_estimate`], and
-/// the protocol's walls are the world's); the fault, if not, as a damaged checkpoint.
+/// its protocol hold together ([`integrity::check`], [`World::resume_limit_estimate`], the
+/// protocol's walls are the world's, and its biaxial test is `scene`'s: [`same_test`]); the
+/// fault, if not, as a damaged checkpoint.
 fn holds_together(
+    scene: &Scene,
     world: &mut World,
     estimate: LimitEstimate,
     protocol: &Protocol,
@@ -198,5 +200,45 @@ fn holds_together(
     integrity::check(world)
         .and_then(|()| world.resume_limit_estimate(estimate))
         .and_then(|()| protocol.check_walls(world))
+        .and_then(|()| same_test(scene, protocol))
         .map_err(|fault| format!("a damaged checkpoint: {fault}"))
+}
+
+/// Whether `protocol` runs `scene`'s biaxial test (or, like the scene, none). A checkpoint
+/// saved from the scene does (its mark says so); an edited one may not, and its test was never
+/// checked as the scene's `[biaxial]` table is (a negative servo speed would panic mid-step).
+/// The fault names the first parameter that differs.
+fn same_test(scene: &Scene, protocol: &Protocol) -> Result<(), String> {
+    let saved = protocol.biaxial().map(|test| test.spec());
+    let scenes = scene.biaxial.as_ref().map(|(spec, _)| spec);
+    match (saved, scenes) {
+        (None, None) => Ok(()),
+        (Some(_), None) => Err(format!(
+            "it holds a biaxial test, and the scene {} has none",
+            scene.name
+        )),
+        (None, Some(_)) => Err(format!(
+            "it holds no biaxial test, and the scene {} has one",
+            scene.name
+        )),
+        (Some(saved), Some(scenes)) if saved == scenes => Ok(()),
+        (Some(saved), Some(scenes)) => {
+            let as_table = |spec| serde_json::to_value(spec).unwrap_or_default();
+            let (saved, scenes) = (as_table(saved), as_table(scenes));
+            let differs = scenes.as_object().and_then(|table| {
+                table
+                    .iter()
+                    .find(|&(key, value)| saved.get(key) != Some(value))
+            });
+            Err(match differs {
+                Some((key, value)) => format!(
+                    "its biaxial test's {key} is {}, the scene's {value}",
+                    saved
+                        .get(key)
+                        .map_or_else(|| "missing".to_owned(), ToString::to_string)
+                ),
+                None => "its biaxial test is not the scene's".to_owned(),
+            })
+        }
+    }
 }
