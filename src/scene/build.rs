@@ -767,7 +767,7 @@ fn collect_polygons(check: &mut Checker<'_, '_>, spec: &SceneSpec) -> Vec<BasePo
                     format!(
                         "{} polygons of size up to {} m do not fit in the region: it holds {} without overlap",
                         generator.count,
-                        generator.size[1],
+                        shown(generator.size[1]),
                         lattice_capacity(min, max, generator.size[1])
                     ),
                 ),
