@@ -1333,6 +1333,27 @@ fn bench_pile_names_a_body_count_too_small_for_its_box() {
     );
 }
 
+/// A benchmark of zero steps or frames timed nothing, and wrote a report of 0.0 µs/step as if
+/// it had: each such flag is refused, naming it, before anything runs.
+#[test]
+fn a_benchmark_of_nothing_to_time_is_refused() {
+    for (args, flag) in [
+        (&["bench", "pile", "--steps", "0"][..], "--steps"),
+        (&["bench", "paper", "--steps", "0"][..], "--steps"),
+        (&["bench", "scale", "--body-steps", "0"][..], "--body-steps"),
+        (&["bench-draw", "--frames", "0"][..], "--frames"),
+        (&["bench-draw", "--steps", "0"][..], "--steps"),
+    ] {
+        let out = crumble(args);
+        let stderr = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(
+            stderr.contains(&format!("invalid value '0' for '{flag}")),
+            "{args:?}: {stderr}"
+        );
+    }
+}
+
 /// Without `yade` on the path, `bench pile --yade` still reports the pile and says why YADE
 /// was not timed and how to install it.
 #[test]

@@ -326,10 +326,10 @@ pub enum Command {
         #[arg(long, default_value = "paper-b")]
         scene: String,
         /// Steps to take before timing (at least one, so that contacts are listed).
-        #[arg(long, default_value_t = 1)]
+        #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
         steps: u64,
-        /// Frames to time.
-        #[arg(long, default_value_t = 200)]
+        /// Frames to time (at least one).
+        #[arg(long, default_value_t = 200, value_parser = at_least_one)]
         frames: usize,
         /// Also write the figures as Markdown to this file (e.g. docs/draw-benchmark.md).
         #[arg(long)]
@@ -346,8 +346,8 @@ pub enum BenchCommand {
         /// Number of polygons in the pile.
         #[arg(long, default_value_t = 1500)]
         bodies: usize,
-        /// Steps to time on each thread count.
-        #[arg(long, default_value_t = 2000)]
+        /// Steps to time on each thread count (at least one).
+        #[arg(long, default_value_t = 2000, value_parser = clap::value_parser!(u64).range(1..))]
         steps: u64,
         /// Also time YADE's discs (as many, the same steps) in this run.
         #[arg(long)]
@@ -362,8 +362,8 @@ pub enum BenchCommand {
         /// Scene file or preset name (with a biaxial test).
         #[arg(long, default_value = "paper-b")]
         scene: String,
-        /// Shear steps to time on each thread count.
-        #[arg(long, default_value_t = 2000)]
+        /// Shear steps to time on each thread count (at least one).
+        #[arg(long, default_value_t = 2000, value_parser = clap::value_parser!(u64).range(1..))]
         steps: u64,
         /// Also run the whole test on to its end and report its wall time.
         #[arg(long)]
@@ -387,13 +387,22 @@ pub enum BenchCommand {
         #[arg(long, value_delimiter = ',', default_value = "1500,5000,20000,100000")]
         sizes: Vec<usize>,
         /// Body-steps to time at each size (steps = this / bodies, rounded up to whole
-        /// intervals between two estimates of the stability limit).
-        #[arg(long, default_value_t = bench::scale::DEFAULT_BODY_STEPS)]
+        /// intervals between two estimates of the stability limit; at least one).
+        #[arg(long, default_value_t = bench::scale::DEFAULT_BODY_STEPS, value_parser = clap::value_parser!(u64).range(1..))]
         body_steps: u64,
         /// Also write the figures as Markdown to this file (e.g. docs/scaling.md).
         #[arg(long)]
         report: Option<PathBuf>,
     },
+}
+
+/// A count of at least one, for a flag of the command line.
+fn at_least_one(text: &str) -> Result<usize, String> {
+    match text.parse::<usize>() {
+        Ok(0) => Err("must be at least 1".to_owned()),
+        Ok(count) => Ok(count),
+        Err(e) => Err(e.to_string()),
+    }
 }
 
 /// Runs one of the engine's benchmarks.
