@@ -1,7 +1,7 @@
 //! What a world read from a file (a checkpoint, `export::checkpoint`) must hold before the
 //! engine steps it: every index it keeps names a body, wall or bond that exists, every body is
-//! a counter-clockwise polygon of at most [`MAX_POLYGON_VERTICES`] finite vertices with a
-//! positive, finite mass and inertia, the contacts are in the order the narrow phase merges
+//! a counter-clockwise polygon of at most [`MAX_POLYGON_VERTICES`] vertices within its radius
+//! with a positive, finite mass and inertia, the contacts are in the order the narrow phase merges
 //! them in, the parameters and every bond's springs and strengths have the signs a scene file
 //! is held to (`scene::build`: positive stiffnesses, strengths, thickness and time step, a
 //! compressive strength above the tensile one, a glue patch of 0 < λ ≤ 1, friction and damping
@@ -35,10 +35,10 @@ pub fn check(world: &World) -> Result<(), String> {
         require(
             &owner,
             &[
-                ("mass", b.mass, Sign::Positive),
-                ("inertia", b.inertia, Sign::Positive),
-                ("radius", b.radius, Sign::Positive),
-                ("area", b.area, Sign::Positive),
+                ("mass", b.mass, Positive),
+                ("inertia", b.inertia, Positive),
+                ("radius", b.radius, Positive),
+                ("area", b.area, Positive),
             ],
         )?;
         polygon(&owner, &b.local_vertices, b.radius)?;
@@ -89,6 +89,8 @@ pub fn check(world: &World) -> Result<(), String> {
     Ok(())
 }
 
+use Sign::{NonNegative, Positive};
+
 /// The sign a value read from a file must have.
 #[derive(Clone, Copy)]
 enum Sign {
@@ -103,8 +105,8 @@ enum Sign {
 fn require(owner: &str, values: &[(&str, f64, Sign)]) -> Result<(), String> {
     for &(name, value, sign) in values {
         let (holds, rule) = match sign {
-            Sign::Positive => (value > 0.0, "positive"),
-            Sign::NonNegative => (value >= 0.0, "zero or positive"),
+            Positive => (value > 0.0, "positive"),
+            NonNegative => (value >= 0.0, "zero or positive"),
         };
         if !(holds && value.is_finite()) {
             return Err(format!("{owner} {name} is {value}; it must be {rule}"));
@@ -163,18 +165,14 @@ fn bond_springs_and_strengths(owner: &str, bond: &Bond) -> Result<(), String> {
     require(
         owner,
         &[
-            ("normal spring", stiffness.normal, Sign::Positive),
-            ("shear spring", stiffness.shear, Sign::Positive),
-            ("rotational spring", stiffness.rotational, Sign::NonNegative),
-            ("tensile strength σ_t", strength.tensile, Sign::Positive),
-            (
-                "compressive strength σ_c",
-                strength.compressive,
-                Sign::Positive,
-            ),
-            ("cohesion c", strength.cohesion, Sign::Positive),
-            ("friction μ_b", strength.friction, Sign::NonNegative),
-            ("edge length L_b", bond.length, Sign::Positive),
+            ("normal spring", stiffness.normal, Positive),
+            ("shear spring", stiffness.shear, Positive),
+            ("rotational spring", stiffness.rotational, NonNegative),
+            ("tensile strength σ_t", strength.tensile, Positive),
+            ("compressive strength σ_c", strength.compressive, Positive),
+            ("cohesion c", strength.cohesion, Positive),
+            ("friction μ_b", strength.friction, NonNegative),
+            ("edge length L_b", bond.length, Positive),
         ],
     )?;
     if strength.compressive <= strength.tensile {
@@ -195,16 +193,12 @@ fn bond_springs_and_strengths(owner: &str, bond: &Bond) -> Result<(), String> {
         require(
             owner,
             &[
-                ("patch fraction λ", parallel.patch_fraction, Sign::Positive),
-                (
-                    "contact part's friction μ",
-                    parallel.friction,
-                    Sign::NonNegative,
-                ),
+                ("patch fraction λ", parallel.patch_fraction, Positive),
+                ("contact part's friction μ", parallel.friction, NonNegative),
                 (
                     "contact part's end spring",
                     parallel.end_stiffness,
-                    Sign::Positive,
+                    Positive,
                 ),
             ],
         )?;
@@ -228,25 +222,21 @@ fn parameters(world: &World) -> Result<(), String> {
     require(
         "the",
         &[
-            ("thickness", params.thickness, Sign::Positive),
-            ("time step dt", params.dt, Sign::Positive),
-            ("normal stiffness k_n", law.normal_stiffness, Sign::Positive),
+            ("thickness", params.thickness, Positive),
+            ("time step dt", params.dt, Positive),
+            ("normal stiffness k_n", law.normal_stiffness, Positive),
             (
                 "tangential stiffness k_t",
                 law.tangential_stiffness,
-                Sign::Positive,
+                Positive,
             ),
-            ("friction coefficient μ", law.friction, Sign::NonNegative),
+            ("friction coefficient μ", law.friction, NonNegative),
             (
                 "translational damping",
                 params.damping.translational,
-                Sign::NonNegative,
+                NonNegative,
             ),
-            (
-                "rotational damping",
-                params.damping.rotational,
-                Sign::NonNegative,
-            ),
+            ("rotational damping", params.damping.rotational, NonNegative),
         ],
     )?;
     for (k, wall) in world.walls().iter().enumerate() {
@@ -254,7 +244,7 @@ fn parameters(world: &World) -> Result<(), String> {
         unit(&owner, "normal", wall.normal)?;
         require(
             &owner,
-            &[("friction coefficient", wall.friction, Sign::NonNegative)],
+            &[("friction coefficient", wall.friction, NonNegative)],
         )?;
         wall_motion(&owner, wall, world.walls().len())?;
     }
@@ -275,7 +265,7 @@ fn wall_motion(owner: &str, wall: &Wall, walls: usize) -> Result<(), String> {
         ));
     }
     match wall.span {
-        WallSpan::Fixed(length) => require(owner, &[("loaded length", length, Sign::NonNegative)])?,
+        WallSpan::Fixed(length) => require(owner, &[("loaded length", length, NonNegative)])?,
         WallSpan::BetweenWalls(a, b) => {
             if let Some(&missing) = [a, b].iter().find(|&&w| w >= walls) {
                 return Err(format!(
@@ -303,8 +293,8 @@ fn wall_motion(owner: &str, wall: &Wall, walls: usize) -> Result<(), String> {
             require(
                 owner,
                 &[
-                    ("servo gain", gain, Sign::Positive),
-                    ("servo speed limit", max_speed, Sign::Positive),
+                    ("servo gain", gain, Positive),
+                    ("servo speed limit", max_speed, Positive),
                 ],
             )
         }
