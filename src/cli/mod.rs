@@ -326,10 +326,10 @@ pub enum Command {
         #[arg(long, default_value = "paper-b")]
         scene: String,
         /// Steps to take before timing (at least one, so that contacts are listed).
-        #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
+        #[arg(long, default_value_t = 1, value_parser = at_least_one::<u64>)]
         steps: u64,
         /// Frames to time (at least one).
-        #[arg(long, default_value_t = 200, value_parser = at_least_one)]
+        #[arg(long, default_value_t = 200, value_parser = at_least_one::<usize>)]
         frames: usize,
         /// Also write the figures as Markdown to this file (e.g. docs/draw-benchmark.md).
         #[arg(long)]
@@ -347,7 +347,7 @@ pub enum BenchCommand {
         #[arg(long, default_value_t = 1500)]
         bodies: usize,
         /// Steps to time on each thread count (at least one).
-        #[arg(long, default_value_t = 2000, value_parser = clap::value_parser!(u64).range(1..))]
+        #[arg(long, default_value_t = 2000, value_parser = at_least_one::<u64>)]
         steps: u64,
         /// Also time YADE's discs (as many, the same steps) in this run.
         #[arg(long)]
@@ -363,7 +363,7 @@ pub enum BenchCommand {
         #[arg(long, default_value = "paper-b")]
         scene: String,
         /// Shear steps to time on each thread count (at least one).
-        #[arg(long, default_value_t = 2000, value_parser = clap::value_parser!(u64).range(1..))]
+        #[arg(long, default_value_t = 2000, value_parser = at_least_one::<u64>)]
         steps: u64,
         /// Also run the whole test on to its end and report its wall time.
         #[arg(long)]
@@ -388,7 +388,7 @@ pub enum BenchCommand {
         sizes: Vec<usize>,
         /// Body-steps to time at each size (steps = this / bodies, rounded up to whole
         /// intervals between two estimates of the stability limit; at least one).
-        #[arg(long, default_value_t = bench::scale::DEFAULT_BODY_STEPS, value_parser = clap::value_parser!(u64).range(1..))]
+        #[arg(long, default_value_t = bench::scale::DEFAULT_BODY_STEPS, value_parser = at_least_one::<u64>)]
         body_steps: u64,
         /// Also write the figures as Markdown to this file (e.g. docs/scaling.md).
         #[arg(long)]
@@ -396,11 +396,15 @@ pub enum BenchCommand {
     },
 }
 
-/// A count of at least one, for a flag of the command line.
-fn at_least_one(text: &str) -> Result<usize, String> {
-    match text.parse::<usize>() {
-        Ok(0) => Err("must be at least 1".to_owned()),
-        Ok(count) => Ok(count),
+/// A count of at least one (steps, frames), for a flag of the command line.
+fn at_least_one<T>(text: &str) -> Result<T, String>
+where
+    T: std::str::FromStr + From<u8> + PartialOrd,
+    T::Err: std::fmt::Display,
+{
+    match text.parse::<T>() {
+        Ok(count) if count >= T::from(1) => Ok(count),
+        Ok(_) => Err("must be at least 1".to_owned()),
         Err(e) => Err(e.to_string()),
     }
 }
