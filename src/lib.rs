@@ -13,5 +13,6 @@ pub mod draw;
 pub mod export;
 pub mod protocol;
 pub mod scene;
+pub mod shown;
 pub mod sim;
 pub mod simulation;

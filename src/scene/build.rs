@@ -6,10 +6,11 @@ use glam::DVec2;
 use super::cutting::{CutSpec, Cutting, cut_along, cut_randomly, shared_edges};
 use super::generate::{PolygonShape, lattice_capacity, place_polygons};
 use super::rng::Rng;
-use super::source::{FieldPath, Problem, SceneError, SceneSource, shown};
+use super::source::{FieldPath, Problem, SceneError, SceneSource};
 use super::spec::{BondModelSpec, DEFAULT_DT_FRACTION, GeneratorSpec, SceneSpec, WallSpec};
 use super::{EndCondition, Scene};
 use crate::protocol::{BiaxialSpec, BoxWalls};
+use crate::shown::number as shown;
 use crate::sim::geometry::{
     MAX_POLYGON_VERTICES, area_properties, check_convex_polygon, convex_overlap,
 };

@@ -8,6 +8,7 @@ use toml::Spanned;
 use toml::de::{DeArray, DeTable, DeValue};
 
 use super::spec::SceneSpec;
+use crate::shown;
 
 /// One step of a path into the scene document.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -331,18 +332,8 @@ impl<'a> SceneSource<'a> {
     }
 }
 
-/// A number as a problem quotes it: plain when of an everyday size, otherwise in exponent form
-/// (`1e300`, not three hundred digits).
-pub(super) fn shown(value: f64) -> String {
-    if value == 0.0 || !value.is_finite() || (1e-4..1e12).contains(&value.abs()) {
-        value.to_string()
-    } else {
-        format!("{value:e}")
-    }
-}
-
 /// The words of a type error of the deserialiser, said in the scene format's terms: the
-/// number found unquoted, as [`shown`] (serde writes `1e-300` with three hundred digits), and
+/// number found unquoted, as [`crate::shown::number`] (serde writes `1e-300` with three hundred digits), and
 /// the types by what they are in a scene file (`f64`: a number, `u64`: a whole number, a
 /// sequence: an array, a map or a struct: a table). Also for the sweep file, which is TOML.
 pub fn readable(message: &str) -> String {
@@ -387,7 +378,7 @@ fn number_named(message: &str, prefix: &str, name: &str) -> String {
         };
         text.push_str(&rest[..start]);
         match after[..end].parse::<f64>() {
-            Ok(number) => text.push_str(&format!("{name} {}", shown(number))),
+            Ok(number) => text.push_str(&format!("{name} {}", shown::number(number))),
             Err(_) => text.push_str(&rest[start..start + prefix.len() + end + 1]),
         }
         rest = &after[end + 1..];

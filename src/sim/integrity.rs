@@ -15,6 +15,7 @@ use glam::DVec2;
 
 use super::geometry::{MAX_POLYGON_VERTICES, area_properties};
 use super::{Bond, BondModel, Contact, Wall, WallControl, WallSpan, World};
+use crate::shown;
 
 /// Whether `world` holds together; the first fault found, naming the item, if not.
 pub fn check(world: &World) -> Result<(), String> {
@@ -109,7 +110,10 @@ fn require(owner: &str, values: &[(&str, f64, Sign)]) -> Result<(), String> {
             NonNegative => (value >= 0.0, "zero or positive"),
         };
         if !(holds && value.is_finite()) {
-            return Err(format!("{owner} {name} is {value}; it must be {rule}"));
+            return Err(format!(
+                "{owner} {name} is {}; it must be {rule}",
+                shown::number(value)
+            ));
         }
     }
     Ok(())
@@ -120,7 +124,8 @@ fn unit(owner: &str, name: &str, normal: DVec2) -> Result<(), String> {
     let off = (normal.length() - 1.0).abs();
     if off.is_nan() || off > 1e-9 {
         return Err(format!(
-            "{owner} {name} is {normal}; it must be a unit vector"
+            "{owner} {name} is {}; it must be a unit vector",
+            shown::point(normal)
         ));
     }
     Ok(())
@@ -144,15 +149,17 @@ fn polygon(owner: &str, vertices: &[DVec2], radius: f64) -> Result<(), String> {
         .find(|(_, v)| v.length().is_nan() || v.length() > radius)
     {
         return Err(format!(
-            "{owner} vertex {k} at [{:?}, {:?}] lies beyond its radius {radius} from its centroid",
-            v.x, v.y
+            "{owner} vertex {k} at {} lies beyond its radius {} from its centroid",
+            shown::point(*v),
+            shown::number(radius)
         ));
     }
     let area = area_properties(vertices).area;
     if area.is_nan() || area <= 0.0 {
         return Err(format!(
-            "{owner} polygon has the area {area}; its vertices must run counter-clockwise \
-             around a positive area"
+            "{owner} polygon has the area {}; its vertices must run counter-clockwise \
+             around a positive area",
+            shown::number(area)
         ));
     }
     Ok(())
@@ -178,7 +185,8 @@ fn bond_springs_and_strengths(owner: &str, bond: &Bond) -> Result<(), String> {
     if strength.compressive <= strength.tensile {
         return Err(format!(
             "{owner} compressive strength σ_c is {}; it must exceed its tensile strength σ_t = {}",
-            strength.compressive, strength.tensile
+            shown::number(strength.compressive),
+            shown::number(strength.tensile)
         ));
     }
     unit(owner, "normal", bond.normal_i)?;
@@ -205,11 +213,14 @@ fn bond_springs_and_strengths(owner: &str, bond: &Bond) -> Result<(), String> {
         if parallel.patch_fraction > 1.0 {
             return Err(format!(
                 "{owner} patch fraction λ is {}; it must lie in (0, 1]",
-                parallel.patch_fraction
+                shown::number(parallel.patch_fraction)
             ));
         }
         if !parallel.slip.is_finite() {
-            return Err(format!("{owner} contact part's slip is {}", parallel.slip));
+            return Err(format!(
+                "{owner} contact part's slip is {}",
+                shown::number(parallel.slip)
+            ));
         }
     }
     Ok(())
@@ -278,7 +289,8 @@ fn wall_motion(owner: &str, wall: &Wall, walls: usize) -> Result<(), String> {
         WallControl::Fixed => Ok(()),
         WallControl::Velocity(velocity) if velocity.is_finite() => Ok(()),
         WallControl::Velocity(velocity) => Err(format!(
-            "{owner} control velocity is {velocity}; it must be finite"
+            "{owner} control velocity is {}; it must be finite",
+            shown::point(velocity)
         )),
         WallControl::Servo {
             target_stress,
@@ -287,7 +299,8 @@ fn wall_motion(owner: &str, wall: &Wall, walls: usize) -> Result<(), String> {
         } => {
             if !target_stress.is_finite() {
                 return Err(format!(
-                    "{owner} servo's target stress is {target_stress}; it must be finite"
+                    "{owner} servo's target stress is {}; it must be finite",
+                    shown::number(target_stress)
                 ));
             }
             require(
@@ -349,7 +362,8 @@ mod tests {
     /// past the end, a polygon of more vertices than the clipping holds, a bond whose tensile
     /// strength is not below its compressive one, a wall spanning a wall that does not exist, a
     /// servo of negative speed limit) or make nonsense of it (a clockwise body, a glue patch
-    /// wider than its edge) is refused with the item and the value named.
+    /// wider than its edge) is refused with the item and the value named, an extreme value in
+    /// exponent form (`-1e300`, not three hundred digits).
     #[test]
     fn an_index_past_the_end_a_degenerate_body_or_an_impossible_bond_is_named() {
         let cases: [(&str, Edit); 21] = [
@@ -387,7 +401,7 @@ mod tests {
                 },
             ),
             (
-                "body 2's vertex 1 at [0.0, -1e300] lies beyond its radius",
+                "body 2's vertex 1 at [0, -1e300] lies beyond its radius",
                 |w| {
                     w["bodies"][2]["local_vertices"][1] = serde_json::json!([0.0, -1e300]);
                 },
@@ -442,9 +456,10 @@ mod tests {
             ("body 2's base particle is 4000", |w| {
                 w["bodies"][2]["base"] = 4000.into()
             }),
-            ("the normal stiffness k_n is -1", |w| {
-                w["params"]["contact"]["normal_stiffness"] = (-1.0).into()
-            }),
+            (
+                "the normal stiffness k_n is -1e300; it must be positive",
+                |w| w["params"]["contact"]["normal_stiffness"] = (-1e300).into(),
+            ),
             ("the rotational damping is -2", |w| {
                 w["params"]["damping"]["rotational"] = (-2.0).into()
             }),
