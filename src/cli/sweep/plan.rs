@@ -122,6 +122,7 @@ impl Plan {
                     other => Ok(other.to_string()),
                 })
                 .collect::<Result<Vec<_>, _>>()?;
+            each_value_once(key, values)?;
             axes.push((key.clone(), texts));
         }
         let mut runs = Vec::new();
@@ -196,8 +197,9 @@ impl Plan {
 }
 
 /// Whether every run of `runs` has a folder of its own. Two runs in one folder would be one
-/// run collected twice, or, resumed, the second skipped as finished: a scene or a value listed
-/// twice, or two scene files of the same name in different folders.
+/// run collected twice, or, resumed, the second skipped as finished: a scene listed twice, or
+/// two scene files of the same name in different folders (a value listed twice is refused
+/// before, by [`each_value_once`]).
 fn each_in_a_folder_of_its_own(runs: &[PlannedRun]) -> Result<(), String> {
     let mut first_in = std::collections::HashMap::new();
     for run in runs {
@@ -213,6 +215,29 @@ fn each_in_a_folder_of_its_own(runs: &[PlannedRun]) -> Result<(), String> {
                 told(run),
                 run.dir
             ));
+        }
+    }
+    Ok(())
+}
+
+/// Whether each of `values` (the list of the key `key`) is listed once, a number once
+/// whichever way it is written (`1` and `1.0`): the runs of a value listed twice would be one
+/// run made twice, in one folder or in two of different names.
+fn each_value_once(key: &str, values: &[toml::Value]) -> Result<(), String> {
+    let same = |a: &toml::Value, b: &toml::Value| match (a, b) {
+        // A whole number is the number a scene reads where a number is wanted.
+        (&toml::Value::Integer(whole), &toml::Value::Float(x))
+        | (&toml::Value::Float(x), &toml::Value::Integer(whole)) => whole as f64 == x,
+        _ => a == b,
+    };
+    for (k, value) in values.iter().enumerate() {
+        if let Some(twin) = values[..k].iter().find(|&v| same(v, value)) {
+            let listed = if twin == value {
+                format!("{value} is listed twice")
+            } else {
+                format!("{twin} and {value} are the same number")
+            };
+            return Err(format!("values.\"{key}\": {listed}: list each value once"));
         }
     }
     Ok(())
@@ -269,9 +294,10 @@ mod tests {
         assert!(error.contains("values.\"contact.friction\""), "{error}");
     }
 
-    /// A value listed twice, a scene listed twice, and two scene files of one name in two
-    /// folders would each put two runs in one folder (collected twice, or skipped as finished
-    /// on a resume): each is refused naming both runs and the folder.
+    /// A value listed twice (or written twice as `1` and `1.0`), a scene listed twice, and two
+    /// scene files of one name in two folders would each make one run twice (collected twice,
+    /// or skipped as finished on a resume): a value is refused naming its key, a run naming
+    /// both runs and their folder.
     #[test]
     fn two_runs_in_one_folder_are_refused() {
         let dir = std::env::temp_dir().join(format!("crumble-sweep-twins-{}", std::process::id()));
@@ -286,7 +312,11 @@ mod tests {
         for (sweep, words) in [
             (
                 "scenes = [\"collision\"]\n[values]\nseed = [1, 2, 1]\n",
-                "scene \"collision\" with seed=1 and scene \"collision\" with seed=1 would both run in runs/collision/seed=1",
+                "values.\"seed\": 1 is listed twice: list each value once",
+            ),
+            (
+                "scenes = [\"collision\"]\n[values]\n\"contact.friction\" = [0.5, 1, 1.0]\n",
+                "values.\"contact.friction\": 1 and 1.0 are the same number: list each value once",
             ),
             (
                 "scenes = [\"collision\", \"collision\"]\n[values]\n",
