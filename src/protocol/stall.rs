@@ -7,6 +7,7 @@
 use std::fmt;
 
 use super::Stage;
+use crate::shown;
 use crate::sim::World;
 
 /// A share of the kinetic energy at or above this in one body makes it the cause named.
@@ -96,13 +97,23 @@ impl fmt::Display for StageStall {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(
             f,
-            "{} has lasted {:.3} s of simulated time ({} steps)",
+            "{} has lasted {} s of simulated time ({} step{})",
             self.stage.name(),
-            self.seconds,
-            self.steps
+            // Milliseconds at an everyday length; a time step far out of scale in exponent form.
+            if self.seconds < 1e6 {
+                format!("{:.3}", self.seconds)
+            } else {
+                format!("{:.3e}", self.seconds)
+            },
+            self.steps,
+            if self.steps == 1 { "" } else { "s" }
         )?;
         if let Some(limit) = self.limit {
-            write!(f, ", the most biaxial.max_stage_time = {limit} s allows,")?;
+            write!(
+                f,
+                ", the most biaxial.max_stage_time = {} s allows,",
+                shown::number(limit)
+            )?;
         }
         write!(f, " without ending: ")?;
         let on_target = self.stress_error <= self.stress_tolerance;
@@ -163,6 +174,38 @@ mod tests {
     use super::*;
     use crate::scene;
     use glam::DVec2;
+
+    /// A stall quotes its time readably at every size (a time step far out of scale gives a
+    /// stage of one step that lasted 1.9e148 s) and counts one step as one.
+    #[test]
+    fn a_stall_quotes_its_time_and_steps_at_every_size() {
+        let stall = |steps: u64, seconds: f64| {
+            StageStall {
+                stage: Stage::Compaction,
+                steps,
+                seconds,
+                limit: Some(30.0),
+                stress_error: 1.0,
+                stress_tolerance: 0.01,
+                unbalanced_force: 1.0,
+                unbalanced_force_limit: 0.01,
+                hot_body: None,
+                imbalance: 0.0,
+                imbalance_share: 0.0,
+            }
+            .to_string()
+        };
+        let everyday = stall(300_000, 30.0001);
+        assert!(
+            everyday.starts_with("compaction has lasted 30.000 s of simulated time (300000 steps), the most biaxial.max_stage_time = 30 s allows"),
+            "{everyday}"
+        );
+        let runaway = stall(1, 1.887e148);
+        assert!(
+            runaway.starts_with("compaction has lasted 1.887e148 s of simulated time (1 step),"),
+            "{runaway}"
+        );
+    }
 
     /// The body named is the one with the largest ½mv² + ½Iω², and its share is its energy
     /// over the bodies' total: body 3 at 1 m/s and body 5 at 0.5 m/s, the rest at rest.

@@ -36,8 +36,8 @@ pub enum StepError {
     },
     /// A body would move a large part of its size in one step.
     #[error(
-        "unstable at step {step}: body {body} would move {travel:.3e} m in one step ({:.0}% of its radius {radius:.3e} m); {}",
-        100.0 * travel / radius,
+        "unstable at step {step}: body {body} would move {travel:.3e} m in one step ({} its radius {radius:.3e} m); {}",
+        share_of(travel / radius),
         time_step(*dt_ratio)
     )]
     RunawayMotion {
@@ -141,9 +141,23 @@ pub fn shown_ratio(dt_ratio: f64) -> String {
     }
 }
 
+/// A travel of `ratio` times a radius as a failure quotes it: a percentage of it (`640% of`), or
+/// for a runaway far beyond it, a multiple (`1.4e150 times`, not a hundred and fifty digits).
+fn share_of(ratio: f64) -> String {
+    if 100.0 * ratio < 1e6 {
+        format!("{:.0}% of", 100.0 * ratio)
+    } else {
+        format!("{ratio:.1e} times")
+    }
+}
+
 /// The time step against the critical one, as a failure quotes it, with the advice to lower it
-/// when it is above.
+/// when it is above; a ratio of 0 is a critical step no spring bounded (no contact or bond
+/// acted at the last step).
 fn time_step(dt_ratio: f64) -> String {
+    if dt_ratio == 0.0 {
+        return "no spring bounded dt (no contact or bond acted at the last step)".to_owned();
+    }
     let advice = if dt_ratio >= 1.0 {
         " (above the critical step: lower dt or dt_fraction)"
     } else {
@@ -202,7 +216,8 @@ mod tests {
     use super::*;
 
     /// A failure quotes dt / dt_crit readably at every size: three decimals, a tiny ratio in
-    /// exponent form (not "0.000"), and the advice to lower dt only above the critical step.
+    /// exponent form (not "0.000"), the advice to lower dt only above the critical step, and a
+    /// ratio of 0 (no spring acted) as what it is.
     #[test]
     fn a_failure_quotes_the_time_step_ratio_at_every_size() {
         let failure = |dt_ratio: f64| {
@@ -232,6 +247,34 @@ mod tests {
             ),
             "{}",
             failure(1.5)
+        );
+        assert!(
+            failure(0.0)
+                .ends_with("no spring bounded dt (no contact or bond acted at the last step)"),
+            "{}",
+            failure(0.0)
+        );
+    }
+
+    /// A runaway's travel is quoted as a percentage of the body's radius, and one far beyond
+    /// it as a multiple in exponent form (not a percentage of a hundred and fifty digits).
+    #[test]
+    fn a_runaway_quotes_its_travel_against_the_radius_at_every_size() {
+        let failure = |travel: f64| {
+            StepError::RunawayMotion {
+                step: 0,
+                body: 2,
+                travel,
+                radius: 0.01,
+                dt_ratio: 0.5,
+            }
+            .to_string()
+        };
+        assert!(failure(0.064).contains("(640% of its radius 1.000e-2 m)"));
+        assert!(
+            failure(1.4e148).contains("(1.4e150 times its radius 1.000e-2 m)"),
+            "{}",
+            failure(1.4e148)
         );
     }
 }
