@@ -131,6 +131,37 @@ fn negative_wall_friction_and_zero_normal() {
     assert_problem(&error, "walls[0].friction", 5, "zero or positive");
 }
 
+/// A body that starts more than half its radius deep in a wall, or in another body, would stop
+/// the first step as if the contact were far too soft: the scene is refused at the body's
+/// table, naming the wall or the other body. The 0.1 m square has the radius 0.0707 m, so
+/// 0.06 m is too deep (area over chord: 0.1 × 0.06 / 0.1 into the floor; 0.06 × 0.08 / 0.1 =
+/// 0.048 m into a second square moved by (0.04, 0.02)), and 0.02 m into the floor is not.
+#[test]
+fn a_body_that_starts_too_deep_in_a_wall_or_a_body_is_refused() {
+    let floor = |height: f64| {
+        format!("[[walls]]\nname = \"floor\"\npoint = [0, {height}]\nnormal = [0, 1]\n{SQUARE}")
+    };
+    let error = problems(&floor(0.06));
+    assert_problem(
+        &error,
+        "bodies[0]",
+        5,
+        "body 0 starts 6.000e-2 m into the wall \"floor\" (of walls[0]), more than half its \
+         radius 7.071e-2 m, which stops the first step",
+    );
+    scene::from_toml("test.toml", &floor(0.02)).expect("0.02 m is less than half the radius");
+    let second =
+        "[[bodies]]\nvertices = [[0.04, 0.02], [0.14, 0.02], [0.14, 0.12], [0.04, 0.12]]\n";
+    let error = problems(&format!("{SQUARE}{second}"));
+    assert_problem(
+        &error,
+        "bodies[0]",
+        1,
+        "body 0 starts overlapping body 1 (of bodies[1]) by 4.800e-2 m, more than half the \
+         smaller radius 7.071e-2 m",
+    );
+}
+
 #[test]
 fn dt_above_critical_is_rejected_with_the_ratio() {
     // The 0.1 m square of density 2500 kg/m³ (25 kg) with k = 2e7 N/m has

@@ -8,6 +8,7 @@ use super::generate::{PolygonShape, lattice_capacity, place_polygons};
 use super::rng::Rng;
 use super::source::{FieldPath, Problem, SceneError, SceneSource};
 use super::spec::{BondModelSpec, DEFAULT_DT_FRACTION, GeneratorSpec, SceneSpec, WallSpec};
+use super::start::{Origins, too_deep_at_the_start};
 use super::{EndCondition, Scene};
 use crate::protocol::{BiaxialSpec, BoxWalls};
 use crate::shown::number as shown;
@@ -87,6 +88,7 @@ pub fn build(
     // The `[cutting]` table is read only where there is breakage.
     let cuttable = !spec.material.breakage || check_cutting(&mut check, &spec.cutting);
     let polygons = collect_polygons(&mut check, &spec);
+    let origins: Vec<FieldPath> = polygons.iter().map(|p| p.origin.clone()).collect();
     let particles = if cuttable {
         cut_particles(&mut check, &spec, polygons)
     } else {
@@ -98,6 +100,14 @@ pub fn build(
     let (mut world, biaxial) = populate(&spec, particles);
     if let Err(message) = set_time_step(&mut world, &mut spec) {
         check.report(FieldPath::key("time").field("dt"), message);
+        return Err(source.error(check.problems));
+    }
+    let origins = Origins {
+        particles: &origins,
+        biaxial_box: biaxial.is_some(),
+    };
+    if let Some((path, message)) = too_deep_at_the_start(&world, &origins) {
+        check.report(path, message);
         return Err(source.error(check.problems));
     }
     let end = match (spec.time.steps, spec.time.duration) {
@@ -351,6 +361,8 @@ enum Division {
 
 /// A base particle as placed: its polygon, its initial motion and how it divides.
 struct BasePolygon {
+    /// The table that asked for it (`bodies[2]`, `generate[0]`).
+    origin: FieldPath,
     vertices: Vec<DVec2>,
     velocity: DVec2,
     angular_velocity: f64,
@@ -743,6 +755,7 @@ fn collect_polygons(check: &mut Checker<'_, '_>, spec: &SceneSpec) -> Vec<BasePo
             );
         }
         polygons.push(BasePolygon {
+            origin: path,
             vertices,
             velocity: DVec2::from(body.velocity),
             angular_velocity: body.angular_velocity,
@@ -758,6 +771,7 @@ fn collect_polygons(check: &mut Checker<'_, '_>, spec: &SceneSpec) -> Vec<BasePo
             let (min, max) = (DVec2::from(generator.min), DVec2::from(generator.max));
             match place_polygons(&mut rng, &shape, generator.count, min, max) {
                 Some(placed) => polygons.extend(placed.into_iter().map(|vertices| BasePolygon {
+                    origin: path.clone(),
                     vertices,
                     velocity: DVec2::ZERO,
                     angular_velocity: 0.0,

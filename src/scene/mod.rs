@@ -10,6 +10,7 @@ pub mod presets;
 pub mod rng;
 pub mod source;
 pub mod spec;
+mod start;
 
 pub use source::{FieldPath, Problem, SceneError};
 pub use spec::SceneSpec;
