@@ -272,8 +272,9 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<(), String> {
             .map_err(|e| format!("{}: cannot write the checkpoint: {e}", path.display()))?;
     }
     eprintln!(
-        "{}: {steps_run} steps in {:.2} s ({:.0} steps/s), now at step {}{}; outputs in {}",
+        "{}: {steps_run} step{} in {:.2} s ({:.0} steps/s), now at step {}{}; outputs in {}",
         scene.name,
+        if steps_run == 1 { "" } else { "s" },
         outcome.seconds,
         summary["steps_per_second"].as_f64().unwrap_or(0.0),
         simulation.world.step_count(),
