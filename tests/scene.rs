@@ -146,8 +146,8 @@ fn a_body_that_starts_too_deep_in_a_wall_or_a_body_is_refused() {
         &error,
         "bodies[0]",
         5,
-        "body 0 starts 6.000e-2 m into the wall \"floor\" (of walls[0]), more than half its \
-         radius 7.071e-2 m, which stops the first step",
+        "body 0 (at [0.0500, 0.0500] m) starts 6.000e-2 m into the wall \"floor\" (of \
+         walls[0]), more than half its radius 7.071e-2 m, which stops the first step",
     );
     scene::from_toml("test.toml", &floor(0.02)).expect("0.02 m is less than half the radius");
     let second =
@@ -157,8 +157,8 @@ fn a_body_that_starts_too_deep_in_a_wall_or_a_body_is_refused() {
         &error,
         "bodies[0]",
         1,
-        "body 0 starts overlapping body 1 (of bodies[1]) by 4.800e-2 m, more than half the \
-         smaller radius 7.071e-2 m",
+        "body 0 (at [0.0500, 0.0500] m) starts overlapping body 1 of bodies[1] (at [0.0900, \
+         0.0700] m) by 4.800e-2 m, more than half the smaller radius 7.071e-2 m",
     );
 }
 

@@ -20,6 +20,12 @@ impl Origins<'_> {
         self.particles[world.bodies()[body].base as usize].clone()
     }
 
+    /// Where body `body` of `world` is, as a problem says it (`at [0.0500, 0.1000] m`).
+    fn body_at(world: &World, body: usize) -> String {
+        let at = world.bodies()[body].position;
+        format!("at [{:.4}, {:.4}] m", at.x, at.y)
+    }
+
     /// The table of the wall named `name` (the box's walls are `biaxial`'s).
     fn of_wall(&self, world: &World, name: &str) -> FieldPath {
         let box_walls = if self.biaxial_box { 4 } else { 0 };
@@ -48,9 +54,10 @@ pub(super) fn too_deep_at_the_start(
         }) => Some((
             origins.of_body(world, body),
             format!(
-                "body {body} starts {depth:.3e} m into the wall \"{wall}\" (of {}), more than \
+                "body {body} ({}) starts {depth:.3e} m into the wall \"{wall}\" (of {}), more than \
                  half its radius {radius:.3e} m, which stops the first step: place the bodies \
                  clear of the walls",
+                Origins::body_at(world, body),
                 origins.of_wall(world, &wall)
             ),
         )),
@@ -63,10 +70,12 @@ pub(super) fn too_deep_at_the_start(
         }) => Some((
             origins.of_body(world, body_i),
             format!(
-                "body {body_i} starts overlapping body {body_j} (of {}) by {depth:.3e} m, more \
+                "body {body_i} ({}) starts overlapping body {body_j} of {} ({}) by {depth:.3e} m, more \
                  than half the smaller radius {radius:.3e} m, which stops the first step: place \
                  the bodies apart",
-                origins.of_body(world, body_j)
+                Origins::body_at(world, body_i),
+                origins.of_body(world, body_j),
+                Origins::body_at(world, body_j)
             ),
         )),
         // Any other failure is the run's to diagnose, step by step.
