@@ -17,7 +17,8 @@ pub(super) struct Origins<'a> {
 impl Origins<'_> {
     /// The table of body `body` of `world`.
     fn of_body(&self, world: &World, body: usize) -> FieldPath {
-        self.particles[world.bodies()[body].base as usize].clone()
+        let base = world.bodies()[body].base as usize;
+        self.particles.get(base).cloned().unwrap_or_default()
     }
 
     /// Where body `body` of `world` is, as a problem says it (`at [0.0500, 0.1000] m`).
