@@ -135,7 +135,8 @@ fn negative_wall_friction_and_zero_normal() {
 /// the first step as if the contact were far too soft: the scene is refused at the body's
 /// table, naming the wall or the other body. The 0.1 m square has the radius 0.0707 m, so
 /// 0.06 m is too deep (area over chord: 0.1 × 0.06 / 0.1 into the floor; 0.06 × 0.08 / 0.1 =
-/// 0.048 m into a second square moved by (0.04, 0.02)), and 0.02 m into the floor is not.
+/// 0.048 m into a second square moved by (0.04, 0.02)), and 0.02 m into the floor is not; a
+/// wall of the biaxial box is named as the `[biaxial]` table's.
 #[test]
 fn a_body_that_starts_too_deep_in_a_wall_or_a_body_is_refused() {
     let floor = |height: f64| {
@@ -159,6 +160,24 @@ fn a_body_that_starts_too_deep_in_a_wall_or_a_body_is_refused() {
         1,
         "body 0 (at [0.0500, 0.0500] m) starts overlapping body 1 of bodies[1] (at [0.0900, \
          0.0700] m) by 4.800e-2 m, more than half the smaller radius 7.071e-2 m",
+    );
+    // The biaxial box's walls are the `[biaxial]` table's: a box narrower than the grains'
+    // region cuts the grains at its right wall.
+    use crumble::scene::overrides;
+    let (origin, text) = scene::read("paper-b-small").expect("preset");
+    let narrow = overrides::apply(
+        &text,
+        &[overrides::parse_assignment("biaxial.width=3.5").expect("KEY=VALUE")],
+    )
+    .expect("a known key");
+    let error = scene::from_toml(&origin, &narrow).expect_err("grains beyond the box");
+    let problem = &error.problems[0];
+    assert_eq!(problem.path.to_string(), "generate[0]", "{error}");
+    assert!(
+        problem
+            .message
+            .contains("into the wall \"right\" (of biaxial)"),
+        "{error}"
     );
 }
 

@@ -21,21 +21,21 @@ impl Origins<'_> {
         self.particles.get(base).cloned().unwrap_or_default()
     }
 
-    /// Where body `body` of `world` is, as a problem says it (`at [0.0500, 0.1000] m`).
-    fn body_at(world: &World, body: usize) -> String {
-        let at = world.bodies()[body].position;
-        format!("at [{:.4}, {:.4}] m", at.x, at.y)
-    }
-
-    /// The table of the wall named `name` (the box's walls are `biaxial`'s).
-    fn of_wall(&self, world: &World, name: &str) -> FieldPath {
+    /// The table of the world's wall `wall` (the box's walls are `biaxial`'s).
+    fn of_wall(&self, wall: usize) -> FieldPath {
         let box_walls = if self.biaxial_box { 4 } else { 0 };
-        match world.walls().iter().position(|wall| wall.name == name) {
-            Some(k) if k < box_walls => FieldPath::key("biaxial"),
-            Some(k) => FieldPath::key("walls").index(k - box_walls),
-            None => FieldPath::default(),
+        if wall < box_walls {
+            FieldPath::key("biaxial")
+        } else {
+            FieldPath::key("walls").index(wall - box_walls)
         }
     }
+}
+
+/// Where body `body` of `world` is, as a problem says it (`at [0.0500, 0.1000] m`).
+fn position_of(world: &World, body: usize) -> String {
+    let at = world.bodies()[body].position;
+    format!("at [{:.4}, {:.4}] m", at.x, at.y)
 }
 
 /// The first body that starts too deep in a wall or in another body, as a problem of the
@@ -49,6 +49,7 @@ pub(super) fn too_deep_at_the_start(
         Err(StepError::WallOverlap {
             body,
             wall,
+            wall_index,
             depth,
             radius,
             ..
@@ -58,8 +59,8 @@ pub(super) fn too_deep_at_the_start(
                 "body {body} ({}) starts {depth:.3e} m into the wall \"{wall}\" (of {}), more than \
                  half its radius {radius:.3e} m, which stops the first step: place the bodies \
                  clear of the walls",
-                Origins::body_at(world, body),
-                origins.of_wall(world, &wall)
+                position_of(world, body),
+                origins.of_wall(wall_index)
             ),
         )),
         Err(StepError::ExcessiveOverlap {
@@ -74,9 +75,9 @@ pub(super) fn too_deep_at_the_start(
                 "body {body_i} ({}) starts overlapping body {body_j} of {} ({}) by {depth:.3e} m, more \
                  than half the smaller radius {radius:.3e} m, which stops the first step: place \
                  the bodies apart",
-                Origins::body_at(world, body_i),
+                position_of(world, body_i),
                 origins.of_body(world, body_j),
-                Origins::body_at(world, body_j)
+                position_of(world, body_j)
             ),
         )),
         // Any other failure is the run's to diagnose, step by step.

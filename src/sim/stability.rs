@@ -79,6 +79,8 @@ pub enum StepError {
         body: usize,
         /// The wall's name.
         wall: String,
+        /// The wall's index among the world's walls.
+        wall_index: usize,
         /// Equivalent depth, m.
         depth: f64,
         /// The body's radius, m.
@@ -225,6 +227,7 @@ mod tests {
                 step: 7,
                 body: 3,
                 wall: "left".to_owned(),
+                wall_index: 2,
                 depth: 0.01,
                 radius: 0.01,
                 dt_ratio,

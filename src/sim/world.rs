@@ -1059,6 +1059,7 @@ impl World {
                 step: self.step,
                 body: c.i as usize,
                 wall: self.walls[c.j as usize].name.clone(),
+                wall_index: c.j as usize,
                 depth: c.depth,
                 radius,
                 dt_ratio: self.dt_ratio(),
