@@ -13,6 +13,18 @@ pub fn number(value: f64) -> String {
     }
 }
 
+/// A number as a message quotes it to `places` decimals: plain when of an everyday size
+/// (`0.800`, `30.000`), otherwise in exponent form with as many significant digits
+/// (`1.00e-7`, not `0.000`; `1.89e148`, not a hundred and fifty digits).
+pub fn decimals(value: f64, places: usize) -> String {
+    let smallest = 10f64.powi(-(places as i32));
+    if value == 0.0 || !value.is_finite() || (smallest..1e6).contains(&value.abs()) {
+        format!("{value:.places$}")
+    } else {
+        format!("{value:.0$e}", places.saturating_sub(1))
+    }
+}
+
 /// A point or vector as a message quotes it: `[x, y]`, each as [`number`].
 pub fn point(value: DVec2) -> String {
     format!("[{}, {}]", number(value.x), number(value.y))
@@ -23,7 +35,7 @@ mod tests {
     use super::*;
 
     /// Everyday sizes are plain, the extremes in exponent form, and the exponent form reads
-    /// back as the same number.
+    /// back as the same number; to a number of decimals, the extremes keep as many digits.
     #[test]
     fn numbers_are_quoted_plainly_or_in_exponent_form() {
         assert_eq!(number(2.5), "2.5");
@@ -35,5 +47,11 @@ mod tests {
         assert_eq!(number(f64::INFINITY), "inf");
         assert_eq!(number(1.5e308).parse::<f64>(), Ok(1.5e308));
         assert_eq!(point(DVec2::new(1.0, 1e308)), "[1, 1e308]");
+        assert_eq!(decimals(0.8, 3), "0.800");
+        assert_eq!(decimals(0.0, 3), "0.000");
+        assert_eq!(decimals(30.0001, 3), "30.000");
+        assert_eq!(decimals(1e-7, 3), "1.00e-7");
+        assert_eq!(decimals(1.887e148, 3), "1.89e148");
+        assert_eq!(decimals(f64::INFINITY, 3), "inf");
     }
 }

@@ -12,8 +12,8 @@ use crate::export::csv::{write_breaks, write_contacts, write_history};
 use crate::export::{checkpoint, create_folder, read_text_file, summary, to_file};
 use crate::protocol::BiaxialSpec;
 use crate::scene::{self, Scene, presets};
+use crate::shown;
 use crate::sim::contact::NormalLaw;
-use crate::sim::stability::shown_ratio;
 use crate::simulation::Simulation;
 
 /// Prints the embedded presets, one a line: the name, then the description.
@@ -115,7 +115,7 @@ pub fn check(scene_arg: &str, set: &[String]) -> Result<(), String> {
     say!(
         "dt           {:.4e} s = {} × dt_crit",
         params.dt,
-        shown_ratio(params.dt / dt_crit)
+        shown::decimals(params.dt / dt_crit, 3)
     );
     let limit = world.stability_limit();
     say!(

@@ -99,12 +99,7 @@ impl fmt::Display for StageStall {
             f,
             "{} has lasted {} s of simulated time ({} step{})",
             self.stage.name(),
-            // Milliseconds at an everyday length; a time step far out of scale in exponent form.
-            if self.seconds < 1e6 {
-                format!("{:.3}", self.seconds)
-            } else {
-                format!("{:.3e}", self.seconds)
-            },
+            shown::decimals(self.seconds, 3),
             self.steps,
             if self.steps == 1 { "" } else { "s" }
         )?;
@@ -202,7 +197,7 @@ mod tests {
         );
         let runaway = stall(1, 1.887e148);
         assert!(
-            runaway.starts_with("compaction has lasted 1.887e148 s of simulated time (1 step),"),
+            runaway.starts_with("compaction has lasted 1.89e148 s of simulated time (1 step),"),
             "{runaway}"
         );
     }

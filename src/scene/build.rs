@@ -88,7 +88,7 @@ pub fn build(
     // The `[cutting]` table is read only where there is breakage.
     let cuttable = !spec.material.breakage || check_cutting(&mut check, &spec.cutting);
     let polygons = collect_polygons(&mut check, &spec);
-    let origins: Vec<FieldPath> = polygons.iter().map(|p| p.origin.clone()).collect();
+    let tables: Vec<FieldPath> = polygons.iter().map(|p| p.origin.clone()).collect();
     let particles = if cuttable {
         cut_particles(&mut check, &spec, polygons)
     } else {
@@ -103,7 +103,7 @@ pub fn build(
         return Err(source.error(check.problems));
     }
     let origins = Origins {
-        particles: &origins,
+        particles: &tables,
         biaxial_box: biaxial.is_some(),
     };
     if let Some((path, message)) = too_deep_at_the_start(&world, &origins) {

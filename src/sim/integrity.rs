@@ -16,6 +16,7 @@ use glam::DVec2;
 use super::geometry::{MAX_POLYGON_VERTICES, area_properties};
 use super::{Bond, BondModel, Contact, Wall, WallControl, WallSpan, World};
 use crate::shown;
+use Sign::{NonNegative, Positive};
 
 /// Whether `world` holds together; the first fault found, naming the item, if not.
 pub fn check(world: &World) -> Result<(), String> {
@@ -89,8 +90,6 @@ pub fn check(world: &World) -> Result<(), String> {
     }
     Ok(())
 }
-
-use Sign::{NonNegative, Positive};
 
 /// The sign a value read from a file must have.
 #[derive(Clone, Copy)]

@@ -1,5 +1,6 @@
 //! The stability guard: what makes a step fail, and the watch on the kinetic energy.
 
+use crate::shown;
 use serde::{Deserialize, Serialize};
 
 /// Why a step was refused. The World keeps the state it had before the step.
@@ -133,16 +134,6 @@ pub enum StepError {
     },
 }
 
-/// dt / dt_crit as a message quotes it: three decimals, or two significant digits in exponent
-/// form for a tiny ratio (`0.800`, `1.00e-7`).
-pub fn shown_ratio(dt_ratio: f64) -> String {
-    if dt_ratio == 0.0 || dt_ratio >= 1e-3 {
-        format!("{dt_ratio:.3}")
-    } else {
-        format!("{dt_ratio:.2e}")
-    }
-}
-
 /// A travel of `ratio` times a radius as a failure quotes it: a percentage of it (`640% of`), or
 /// for a runaway far beyond it, a multiple (`1.4e150 times`, not a hundred and fifty digits).
 fn share_of(ratio: f64) -> String {
@@ -165,7 +156,7 @@ fn time_step(dt_ratio: f64) -> String {
     } else {
         ""
     };
-    format!("dt = {} × dt_crit{advice}", shown_ratio(dt_ratio))
+    format!("dt = {} × dt_crit{advice}", shown::decimals(dt_ratio, 3))
 }
 
 /// Watches the kinetic energy step by step for exponential growth, the signature of a time
