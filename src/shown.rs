@@ -1,5 +1,6 @@
 //! How a message quotes a number read from a file: the scene's problems and the faults of a
-//! damaged checkpoint say `1e300`, not three hundred digits.
+//! damaged checkpoint say `1e300`, not three hundred digits; and how it counts (`1 step`,
+//! `2 steps`).
 
 use glam::DVec2;
 
@@ -25,6 +26,13 @@ pub fn decimals(value: f64, places: usize) -> String {
     }
 }
 
+/// `n` of `noun` as a message counts them: `1 step`, `0 steps`, `2 steps` (every noun counted
+/// takes an `s`).
+pub fn count<N: Copy + std::fmt::Display + PartialEq + From<u8>>(n: N, noun: &str) -> String {
+    let ending = if n == N::from(1) { "" } else { "s" };
+    format!("{n} {noun}{ending}")
+}
+
 /// A point or vector as a message quotes it: `[x, y]`, each as [`number`].
 pub fn point(value: DVec2) -> String {
     format!("[{}, {}]", number(value.x), number(value.y))
@@ -48,6 +56,9 @@ mod tests {
         assert_eq!(number(1.5e308).parse::<f64>(), Ok(1.5e308));
         assert_eq!(point(DVec2::new(1.0, 1e308)), "[1, 1e308]");
         assert_eq!(decimals(0.8, 3), "0.800");
+        assert_eq!(count(1_u64, "step"), "1 step");
+        assert_eq!(count(0_usize, "step"), "0 steps");
+        assert_eq!(count(2_u32, "thread"), "2 threads");
         assert_eq!(decimals(0.0, 3), "0.000");
         assert_eq!(decimals(30.0001, 3), "30.000");
         assert_eq!(decimals(1e-7, 3), "1.00e-7");

@@ -478,6 +478,40 @@ fn a_run_that_stops_keeps_its_last_good_state_as_a_checkpoint() {
     assert_eq!(first_cause, cause(&text(&resumed.stderr)));
 }
 
+/// A step that no spring bounds (no contact or bond acts, so dt_crit is infinite and dt / dt_crit
+/// is 0) quotes dt itself when it fails: an absurd density (1e300 kg/m³) gives `collision` a
+/// time step of about 9e143 s, and its first step flings a body 1e145 radii, which the failure
+/// must trace to that dt: the one `check` prints for the same scene, to its four significant
+/// digits.
+#[test]
+fn a_failure_no_spring_bounded_quotes_the_time_step() {
+    let dir = scratch("unbounded-time-step");
+    let out = dir.join("run").to_str().expect("utf-8").to_owned();
+    let absurd = ["--set", "material.density=1e300"];
+    let run = crumble(&[&["run", "collision", "--out", &out][..], &absurd].concat());
+    assert_eq!(run.status.code(), Some(1));
+    let said = text(&run.stderr);
+    let quoted = said
+        .split("no spring bounded dt = ")
+        .nth(1)
+        .and_then(|rest| {
+            rest.split(" (no contact or bond acted at the last step)")
+                .next()
+        })
+        .unwrap_or_else(|| panic!("no time step quoted: {said}"));
+    let checked = crumble(&[&["check", "collision"][..], &absurd].concat());
+    let listed = text(&checked.stdout);
+    let dt_line = listed
+        .lines()
+        .find_map(|line| line.strip_prefix("dt           "))
+        .unwrap_or_else(|| panic!("no dt line: {listed}"));
+    assert!(quoted.ends_with(" s") && quoted.contains("e143"), "{said}");
+    assert!(
+        dt_line.starts_with(quoted),
+        "run quoted {quoted}, check printed {dt_line}"
+    );
+}
+
 /// A checkpoint whose estimate of the stability limit cannot be its world's (taken after the
 /// world's step, naming a body that is not there, a time step of 0) is refused as damaged,
 /// with the fault; an older checkpoint without an estimate is resumed, estimating afresh.

@@ -62,8 +62,8 @@ fn body_grid(ui: &mut egui::Ui, world: &World, k: usize) {
                 ui,
                 "cluster",
                 format!(
-                    "{cluster}: {members} sub-particle{}, {cluster_area:.4e} m²",
-                    if members == 1 { "" } else { "s" }
+                    "{cluster}: {}, {cluster_area:.4e} m²",
+                    crate::shown::count(members, "sub-particle")
                 ),
             );
             row(ui, "area", format!("{:.4e} m²", body.area));

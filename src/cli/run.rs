@@ -87,12 +87,15 @@ pub fn check(scene_arg: &str, set: &[String]) -> Result<(), String> {
     say!("seed         {}", scene.seed);
     say!("bodies       {}", world.bodies().len());
     say!("walls        {}", world.walls().len());
-    say!("thickness    {} m", params.thickness);
-    say!("density      {} kg/m³", spec.material.density);
+    say!("thickness    {} m", shown::number(params.thickness));
+    say!(
+        "density      {} kg/m³",
+        shown::number(spec.material.density)
+    );
     say!(
         "gravity      ({}, {}) m/s²",
-        params.gravity.x,
-        params.gravity.y
+        shown::number(params.gravity.x),
+        shown::number(params.gravity.y)
     );
     let line_of_action = match params.contact.law {
         NormalLaw::AreaOverChord => format!("force at the {}", params.contact.point.name()),
@@ -103,12 +106,12 @@ pub fn check(scene_arg: &str, set: &[String]) -> Result<(), String> {
         params.contact.law.name(),
         params.contact.normal_stiffness,
         params.contact.tangential_stiffness,
-        params.contact.friction,
+        shown::number(params.contact.friction),
     );
     say!(
         "damping      c_t = {} 1/s, c_r = {} 1/s",
-        params.damping.translational,
-        params.damping.rotational
+        shown::number(params.damping.translational),
+        shown::number(params.damping.rotational)
     );
     let dt_crit = world.critical_time_step();
     say!("dt_crit      {dt_crit:.4e} s");
@@ -122,9 +125,9 @@ pub fn check(scene_arg: &str, set: &[String]) -> Result<(), String> {
         "stability    limit of the springs at step 0: {}",
         match limit.body {
             Some(body) => format!(
-                "{:.4e} s (dt = {:.3} × it; fastest mode in body {body})",
+                "{:.4e} s (dt = {} × it; fastest mode in body {body})",
                 limit.time_step,
-                params.dt / limit.time_step
+                shown::decimals(params.dt / limit.time_step, 3)
             ),
             None => "none yet (no contacts or bonds)".to_owned(),
         }
@@ -133,13 +136,16 @@ pub fn check(scene_arg: &str, set: &[String]) -> Result<(), String> {
         say!("fidelity     {} ({})", fidelity.name(), fidelity.describe());
     }
     match (scene.end, &scene.biaxial) {
-        (Some(end), _) => say!("end          after {} steps", end.steps(params.dt)),
+        (Some(end), _) => say!(
+            "end          after {}",
+            shown::count(end.steps(params.dt), "step")
+        ),
         (None, Some((test, _))) => say!("end          {}", biaxial_end(test, params.dt)),
         (None, None) => say!("end          none (give --steps to `run`)"),
     }
     say!(
-        "output       a history row every {} steps",
-        scene.output_every
+        "output       a history row every {}",
+        shown::count(scene.output_every, "step")
     );
     Ok(())
 }
@@ -151,10 +157,15 @@ fn biaxial_end(test: &BiaxialSpec, dt: f64) -> String {
     let shear_steps = (test.max_axial_strain / test.axial_strain_rate / dt).ceil();
     let stage_steps = (test.max_stage_time / dt).ceil();
     format!(
-        "when its biaxial test does: shear at ε̇ = {} /s to ε_a = {} takes about {shear_steps:.0} \
-         steps at this dt, after compaction and confinement at σ₃ = {:e} Pa (each at most \
-         {} s = {stage_steps:.0} steps)",
-        test.axial_strain_rate, test.max_axial_strain, test.confining_stress, test.max_stage_time
+        "when its biaxial test does: shear at ε̇ = {} /s to ε_a = {} takes about {} steps at \
+         this dt, after compaction and confinement at σ₃ = {:e} Pa (each at most {} s = {} \
+         steps)",
+        shown::number(test.axial_strain_rate),
+        shown::number(test.max_axial_strain),
+        shown::number(shear_steps),
+        test.confining_stress,
+        shown::number(test.max_stage_time),
+        shown::number(stage_steps)
     )
 }
 
@@ -272,9 +283,9 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<(), String> {
             .map_err(|e| format!("{}: cannot write the checkpoint: {e}", path.display()))?;
     }
     eprintln!(
-        "{}: {steps_run} step{} in {:.2} s ({:.0} steps/s), now at step {}{}; outputs in {}",
+        "{}: {} in {:.2} s ({:.0} steps/s), now at step {}{}; outputs in {}",
         scene.name,
-        if steps_run == 1 { "" } else { "s" },
+        shown::count(steps_run, "step"),
         outcome.seconds,
         summary["steps_per_second"].as_f64().unwrap_or(0.0),
         simulation.world.step_count(),

@@ -97,11 +97,10 @@ impl fmt::Display for StageStall {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(
             f,
-            "{} has lasted {} s of simulated time ({} step{})",
+            "{} has lasted {} s of simulated time ({})",
             self.stage.name(),
             shown::decimals(self.seconds, 3),
-            self.steps,
-            if self.steps == 1 { "" } else { "s" }
+            shown::count(self.steps, "step")
         )?;
         if let Some(limit) = self.limit {
             write!(

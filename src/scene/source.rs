@@ -108,9 +108,9 @@ impl fmt::Display for SceneError {
         let count = self.problems.len();
         writeln!(
             f,
-            "{}: {count} problem{} in the scene:",
+            "{}: {} in the scene:",
             self.origin,
-            if count == 1 { "" } else { "s" }
+            crate::shown::count(count, "problem")
         )?;
         for p in &self.problems {
             match p.location {

@@ -25,21 +25,21 @@ pub enum StepError {
     /// A velocity became NaN or infinite.
     #[error(
         "unstable at step {step}: body {body} has a non-finite velocity; {}",
-        time_step(*dt_ratio)
+        time_step
     )]
     NonFinite {
         /// The step that failed.
         step: u64,
         /// The body.
         body: usize,
-        /// dt / dt_crit at the time.
-        dt_ratio: f64,
+        /// The time step it was taken with.
+        time_step: StepSize,
     },
     /// A body would move a large part of its size in one step.
     #[error(
         "unstable at step {step}: body {body} would move {travel:.3e} m in one step ({} its radius {radius:.3e} m); {}",
         share_of(travel / radius),
-        time_step(*dt_ratio)
+        time_step
     )]
     RunawayMotion {
         /// The step that failed.
@@ -50,13 +50,13 @@ pub enum StepError {
         travel: f64,
         /// Its radius, m.
         radius: f64,
-        /// dt / dt_crit at the time.
-        dt_ratio: f64,
+        /// The time step it was taken with.
+        time_step: StepSize,
     },
     /// The kinetic energy grew by more than half every step for many steps.
     #[error(
         "unstable at step {step}: kinetic energy grew ×{growth:.3e} over the last {steps} steps; {}",
-        time_step(*dt_ratio)
+        time_step
     )]
     EnergyBlowUp {
         /// The step that failed.
@@ -65,13 +65,13 @@ pub enum StepError {
         growth: f64,
         /// Length of the streak, steps.
         steps: u32,
-        /// dt / dt_crit at the time.
-        dt_ratio: f64,
+        /// The time step it was taken with.
+        time_step: StepSize,
     },
     /// A body has gone more than half its radius into a wall.
     #[error(
         "unstable at step {step}: body {body} is {depth:.3e} m into wall {wall:?}, more than half its radius {radius:.3e} m; the contact is far too soft for the load or the run is unstable; {}",
-        time_step(*dt_ratio)
+        time_step
     )]
     WallOverlap {
         /// The step that failed.
@@ -86,13 +86,13 @@ pub enum StepError {
         depth: f64,
         /// The body's radius, m.
         radius: f64,
-        /// dt / dt_crit at the time.
-        dt_ratio: f64,
+        /// The time step it was taken with.
+        time_step: StepSize,
     },
     /// Two bodies overlap by more than half the smaller one's radius.
     #[error(
         "unstable at step {step}: bodies {body_i} and {body_j} overlap by {depth:.3e} m, more than half the radius {radius:.3e} m of the smaller; the contact is far too soft for the load or the run is unstable; {}",
-        time_step(*dt_ratio)
+        time_step
     )]
     ExcessiveOverlap {
         /// The step that failed.
@@ -105,14 +105,14 @@ pub enum StepError {
         depth: f64,
         /// Radius of the smaller body, m.
         radius: f64,
-        /// dt / dt_crit at the time.
-        dt_ratio: f64,
+        /// The time step it was taken with.
+        time_step: StepSize,
     },
     /// An intact bond's two points have moved apart by more than half the smaller body's
     /// radius.
     #[error(
         "unstable at step {step}: bond {bond} between bodies {body_i} and {body_j} is deformed by Δn = {opening:.3e} m across and Δs = {sliding:.3e} m along its edge, more than half the radius {radius:.3e} m of the smaller body; the bond is far too soft for the load or the run is unstable; {}",
-        time_step(*dt_ratio)
+        time_step
     )]
     BondOverstretched {
         /// The step that failed.
@@ -129,8 +129,8 @@ pub enum StepError {
         sliding: f64,
         /// Radius of the smaller body, m.
         radius: f64,
-        /// dt / dt_crit at the time.
-        dt_ratio: f64,
+        /// The time step it was taken with.
+        time_step: StepSize,
     },
 }
 
@@ -144,19 +144,38 @@ fn share_of(ratio: f64) -> String {
     }
 }
 
-/// The time step against the critical one, as a failure quotes it, with the advice to lower it
-/// when it is above; a ratio of 0 is a critical step no spring bounded (no contact or bond
-/// acted at the last step).
-fn time_step(dt_ratio: f64) -> String {
-    if dt_ratio == 0.0 {
-        return "no spring bounded dt (no contact or bond acted at the last step)".to_owned();
+/// The time step a failed step was taken with: dt and its ratio to the stability limit of the
+/// springs at the time.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepSize {
+    /// The time step, s.
+    pub dt: f64,
+    /// dt / dt_crit: 0 when no spring bounded dt (no contact or bond acted at the last step).
+    pub ratio: f64,
+}
+
+/// As a failure quotes it: the ratio, with the advice to lower dt when it is above the critical
+/// step; a step no spring bounded, with dt itself (an absurd dt then shows at once).
+impl std::fmt::Display for StepSize {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.ratio == 0.0 {
+            return write!(
+                f,
+                "no spring bounded dt = {:.4e} s (no contact or bond acted at the last step)",
+                self.dt
+            );
+        }
+        let advice = if self.ratio >= 1.0 {
+            " (above the critical step: lower dt or dt_fraction)"
+        } else {
+            ""
+        };
+        write!(
+            f,
+            "dt = {} × dt_crit{advice}",
+            shown::decimals(self.ratio, 3)
+        )
     }
-    let advice = if dt_ratio >= 1.0 {
-        " (above the critical step: lower dt or dt_fraction)"
-    } else {
-        ""
-    };
-    format!("dt = {} × dt_crit{advice}", shown::decimals(dt_ratio, 3))
 }
 
 /// Watches the kinetic energy step by step for exponential growth, the signature of a time
@@ -213,7 +232,7 @@ mod tests {
     /// ratio of 0 (no spring acted) as what it is.
     #[test]
     fn a_failure_quotes_the_time_step_ratio_at_every_size() {
-        let failure = |dt_ratio: f64| {
+        let failure = |ratio: f64| {
             StepError::WallOverlap {
                 step: 7,
                 body: 3,
@@ -221,7 +240,7 @@ mod tests {
                 wall_index: 2,
                 depth: 0.01,
                 radius: 0.01,
-                dt_ratio,
+                time_step: StepSize { dt: 2e-5, ratio },
             }
             .to_string()
         };
@@ -243,8 +262,9 @@ mod tests {
             failure(1.5)
         );
         assert!(
-            failure(0.0)
-                .ends_with("no spring bounded dt (no contact or bond acted at the last step)"),
+            failure(0.0).ends_with(
+                "no spring bounded dt = 2.0000e-5 s (no contact or bond acted at the last step)"
+            ),
             "{}",
             failure(0.0)
         );
@@ -260,7 +280,10 @@ mod tests {
                 body: 2,
                 travel,
                 radius: 0.01,
-                dt_ratio: 0.5,
+                time_step: StepSize {
+                    dt: 1e-5,
+                    ratio: 0.5,
+                },
             }
             .to_string()
         };

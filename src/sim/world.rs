@@ -16,7 +16,7 @@ use super::integrate::{Damping, damped_velocity, damped_velocity_vec};
 use super::overlap_potential::{Field, Fields};
 use super::phase::{Phase, PhaseObserver};
 use super::separation::SeparatingEdge;
-use super::stability::{StabilityWatch, StepError};
+use super::stability::{StabilityWatch, StepError, StepSize};
 use super::stiffness::{LimitEstimate, POWER_ITERATIONS, SpringSet, StabilityLimit};
 use super::threads::{
     BODY_CHUNK, ChunkSpans, GEOMETRY_CHUNK, PAIR_CHUNK, first_in_order, first_index_in_order,
@@ -586,6 +586,14 @@ impl World {
         self.params.dt / self.stability_limit().time_step
     }
 
+    /// dt and [`World::dt_ratio`], as a failed step quotes them.
+    fn step_size(&self) -> StepSize {
+        StepSize {
+            dt: self.params.dt,
+            ratio: self.dt_ratio(),
+        }
+    }
+
     /// World-frame vertices of body `index` as of the last step (computed if needed).
     pub fn body_vertices(&self, index: usize) -> Vec<DVec2> {
         let mut out = Vec::with_capacity(self.bodies[index].local_vertices.len());
@@ -1062,7 +1070,7 @@ impl World {
                 wall_index: c.j as usize,
                 depth: c.depth,
                 radius,
-                dt_ratio: self.dt_ratio(),
+                time_step: self.step_size(),
             })
         });
         let between_bodies = || {
@@ -1077,7 +1085,7 @@ impl World {
                     body_j: c.j as usize,
                     depth: c.depth,
                     radius: smaller,
-                    dt_ratio: self.dt_ratio(),
+                    time_step: self.step_size(),
                 })
             })
         };
@@ -1108,7 +1116,7 @@ impl World {
                     opening: load.opening,
                     sliding: load.sliding,
                     radius: smaller,
-                    dt_ratio: self.dt_ratio(),
+                    time_step: self.step_size(),
                 });
             }
         }
@@ -1330,13 +1338,13 @@ impl World {
                     body: k,
                     travel: travel((v, w), radii[k], dt),
                     radius: radii[k],
-                    dt_ratio: self.dt_ratio(),
+                    time_step: self.step_size(),
                 }
             } else {
                 StepError::NonFinite {
                     step: self.step,
                     body: k,
-                    dt_ratio: self.dt_ratio(),
+                    time_step: self.step_size(),
                 }
             });
         }
@@ -1346,7 +1354,7 @@ impl World {
                 step: self.step,
                 growth,
                 steps: StabilityWatch::STREAK,
-                dt_ratio: self.dt_ratio(),
+                time_step: self.step_size(),
             })
     }
 

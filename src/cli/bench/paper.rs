@@ -92,8 +92,8 @@ pub fn run(options: &PaperOptions, report: Option<&Path>) -> Result<(), String> 
             one_thread = micros;
         }
         let line = format!(
-            "{threads} thread{}: {micros:.1} µs/step",
-            if threads == 1 { "" } else { "s" }
+            "{}: {micros:.1} µs/step",
+            crate::shown::count(threads, "thread")
         );
         say!("{line}");
         let _ = writeln!(lines, "- {line}");

@@ -165,14 +165,11 @@ pub fn growth(small: &SizedClock, large: &SizedClock) -> String {
         per_body(large) / per_body(small).max(f64::MIN_POSITIVE),
         if excess > 0.0 { "100 %" } else { "" }
     );
-    let plural = |count: u64| if count == 1 { "" } else { "s" };
     let builds = |sized: &SizedClock| {
         format!(
-            "{} time{} in {} step{} at {}",
-            sized.candidate_builds,
-            plural(sized.candidate_builds),
-            sized.steps,
-            plural(sized.steps),
+            "{} in {} at {}",
+            crate::shown::count(sized.candidate_builds, "time"),
+            crate::shown::count(sized.steps, "step"),
             sized.bodies
         )
     };

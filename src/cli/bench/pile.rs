@@ -71,9 +71,8 @@ pub fn run(options: &PileOptions, report: Option<&Path>) -> Result<(), String> {
             }
         };
         let line = format!(
-            "{} thread{}: {:.1} µs/step, {:.0} contacts, {:.4} µs per contact-step",
-            t.threads,
-            if t.threads == 1 { "" } else { "s" },
+            "{}: {:.1} µs/step, {:.0} contacts, {:.4} µs per contact-step",
+            crate::shown::count(t.threads, "thread"),
             t.micros_per_step,
             t.contacts,
             t.micros_per_step / t.contacts.max(1.0)

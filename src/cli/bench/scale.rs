@@ -169,10 +169,9 @@ pub fn run(sizes: &[usize], body_steps: u64, report: Option<&Path>) -> Result<()
     for row in &rows {
         let threads = row.threads;
         say!(
-            "{} bodies, {} thread{}: {} steps, {:.2} contacts per body, {:.1} µs/step, {:.4} µs per body-step",
+            "{} bodies, {}: {} steps, {:.2} contacts per body, {:.1} µs/step, {:.4} µs per body-step",
             row.bodies,
-            threads,
-            if threads == 1 { "" } else { "s" },
+            crate::shown::count(threads, "thread"),
             row.steps,
             row.contacts_per_body,
             row.micros_per_step,
