@@ -14,6 +14,7 @@ pub mod canvas;
 pub mod canvas_raster;
 pub mod command;
 pub mod export;
+pub mod fonts;
 pub mod gradation_plot;
 pub mod inspector;
 #[cfg(not(target_arch = "wasm32"))]
@@ -99,6 +100,7 @@ impl CrumbleApp {
         session: Session,
         simulation: Simulation,
     ) -> Self {
+        creation.egui_ctx.set_fonts(fonts::definitions());
         let runner = runner::start(simulation, &creation.egui_ctx);
         let panels = panel::all(&session);
         // In the browser, `web::start` sets the renderer once the page's WebGL is known.
