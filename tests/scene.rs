@@ -215,6 +215,12 @@ fn a_value_of_the_wrong_type_is_said_in_the_scene_formats_words() {
             "invalid type: the number 1e-300, expected a whole number, 0 or more",
         ),
         (
+            "[output]\nevery = 1e2\n",
+            "output.every",
+            "invalid type: the number 100 written as a decimal, expected a whole number, 0 or \
+             more: write it without a decimal point or an exponent, as 100",
+        ),
+        (
             "[output]\nevery = -4\n",
             "output.every",
             "invalid value: the whole number -4, expected a whole number, 0 or more",
