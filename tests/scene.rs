@@ -181,6 +181,48 @@ fn a_body_that_starts_too_deep_in_a_wall_or_a_body_is_refused() {
     );
 }
 
+/// A body that starts in contact, less deeply than stops a step, is built with a note at its
+/// table that says where and how deep (0.02 m of the 0.1 m square's 0.0707 m radius is 28 %,
+/// into the floor; into a second square moved by (0.09, 0.02), the area 0.01 × 0.08 over the
+/// chord √(0.01² + 0.08²) between the boundaries' crossings, 9.923e-3 m, 14 %) and counts the
+/// other contacts; a scene whose bodies start apart, as every preset's do, has none.
+#[test]
+fn bodies_that_start_in_contact_are_noted() {
+    let floor = "[[walls]]\nname = \"floor\"\npoint = [0, 0.02]\nnormal = [0, 1]\n";
+    let resting = scene::from_toml("test.toml", &format!("{floor}{SQUARE}")).expect("it builds");
+    assert_eq!(
+        resting.notes,
+        [
+            "test.toml:5:1: bodies[0]: body 0 (at [0.0500, 0.0500] m) starts 2.000e-2 m into the \
+             wall \"floor\" (of walls[0]), 28% of its radius: a contact at the start pushes its \
+             bodies apart at once; place them clear if that is not meant"
+        ]
+    );
+    let second =
+        "[[bodies]]\nvertices = [[0.09, 0.02], [0.19, 0.02], [0.19, 0.12], [0.09, 0.12]]\n";
+    let pair = scene::from_toml("test.toml", &format!("{SQUARE}{second}")).expect("it builds");
+    assert_eq!(pair.notes.len(), 1);
+    assert!(
+        pair.notes[0].starts_with(
+            "test.toml:1:1: bodies[0]: body 0 (at [0.0500, 0.0500] m) starts overlapping body 1 \
+             of bodies[1] (at [0.1400, 0.0700] m) by 9.923e-3 m, 14% of the smaller radius: "
+        ),
+        "{:?}",
+        pair.notes
+    );
+    let both =
+        scene::from_toml("test.toml", &format!("{floor}{SQUARE}{second}")).expect("it builds");
+    assert!(
+        both.notes[0].contains("28% of its radius (2 contacts in all): "),
+        "{:?}",
+        both.notes
+    );
+    for preset in scene::presets::PRESETS {
+        let built = scene::from_toml(preset.name, preset.text).expect("a preset builds");
+        assert!(built.notes.is_empty(), "{}: {:?}", preset.name, built.notes);
+    }
+}
+
 #[test]
 fn dt_above_critical_is_rejected_with_the_ratio() {
     // The 0.1 m square of density 2500 kg/m³ (25 kg) with k = 2e7 N/m has

@@ -525,6 +525,7 @@ pub fn execute(command: Command) -> Result<(), String> {
         } => {
             let style = frame.style()?;
             let scene = run::load_with_overrides(&scene, &set)?;
+            run::tell_notes(&scene);
             pictures::snapshot(&scene, at, &out, &style)
         }
         Command::Presets => {
@@ -638,7 +639,10 @@ pub fn view_session(
 ) -> Result<crate::app::session::Session, String> {
     let name = scene.unwrap_or(crate::app::session::DEFAULT_PRESET);
     let (origin, text) = run::text_with_overrides(name, set)?;
-    crate::app::session::Session::from_toml(&origin, &text).map_err(|e| e.to_string())
+    let session =
+        crate::app::session::Session::from_toml(&origin, &text).map_err(|e| e.to_string())?;
+    run::tell_notes(&session.scene);
+    Ok(session)
 }
 
 #[cfg(all(test, feature = "gui"))]

@@ -147,6 +147,9 @@ pub fn check(scene_arg: &str, set: &[String]) -> Result<(), String> {
         "output       a history row every {}",
         shown::count(scene.output_every, "step")
     );
+    for note in &scene.notes {
+        say!("note         {note}");
+    }
     Ok(())
 }
 
@@ -167,6 +170,14 @@ fn biaxial_end(test: &BiaxialSpec, dt: f64) -> String {
         shown::number(test.max_stage_time),
         shown::number(stage_steps)
     )
+}
+
+/// Tells, on the standard error, what the check noticed of `scene` that does not stop it (bodies
+/// that start in contact): for a run from its step 0.
+pub fn tell_notes(scene: &Scene) {
+    for note in &scene.notes {
+        eprintln!("note: {note}");
+    }
 }
 
 /// The scene `path_or_preset` with the `KEY=VALUE` changes applied, built and checked.
@@ -241,6 +252,9 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<(), String> {
         return Err("--video needs --frames-every K: the video is made of the frames".to_owned());
     }
     pictures::check_interval("--contacts-every", options.contacts_every)?;
+    if options.resume.is_none() {
+        tell_notes(scene);
+    }
     let mut simulation = start(scene, options.resume.as_deref())?;
     let limit = step_limit(scene, options.steps, &simulation)?;
     let out = options.out.as_path();

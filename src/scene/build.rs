@@ -8,7 +8,7 @@ use super::generate::{PolygonShape, lattice_capacity, place_polygons};
 use super::rng::Rng;
 use super::source::{FieldPath, Problem, SceneError, SceneSource};
 use super::spec::{BondModelSpec, DEFAULT_DT_FRACTION, GeneratorSpec, SceneSpec, WallSpec};
-use super::start::{Origins, too_deep_at_the_start};
+use super::start::{Origins, first_step};
 use super::{EndCondition, Scene};
 use crate::protocol::{BiaxialSpec, BoxWalls};
 use crate::shown::number as shown;
@@ -106,10 +106,16 @@ pub fn build(
         particles: &tables,
         biaxial_box: biaxial.is_some(),
     };
-    if let Some((path, message)) = too_deep_at_the_start(&world, &origins) {
-        check.report(path, message);
-        return Err(source.error(check.problems));
-    }
+    let notes = match first_step(&world, &origins) {
+        Ok(note) => note
+            .map(|(path, message)| source.problem(path, message).located_in(source.origin()))
+            .into_iter()
+            .collect(),
+        Err((path, message)) => {
+            check.report(path, message);
+            return Err(source.error(check.problems));
+        }
+    };
     let end = match (spec.time.steps, spec.time.duration) {
         (Some(steps), _) => Some(EndCondition::Steps(steps)),
         (None, Some(duration)) => Some(EndCondition::Duration(duration)),
@@ -128,6 +134,7 @@ pub fn build(
         biaxial,
         world,
         spec,
+        notes,
     })
 }
 

@@ -57,6 +57,9 @@ pub struct Scene {
     pub world: World,
     /// The spec it was built from.
     pub spec: SceneSpec,
+    /// What the check noticed that does not stop the scene (bodies that start in contact),
+    /// each located as a problem is: `origin:line:column: path: message`.
+    pub notes: Vec<String>,
 }
 
 /// Reads and builds a scene from TOML text; `origin` names it in messages.

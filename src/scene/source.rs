@@ -94,6 +94,19 @@ pub struct Problem {
     pub message: String,
 }
 
+impl Problem {
+    /// The problem as a message says it: `origin:line:column: path: message` (without the
+    /// line and column where they are not known).
+    pub fn located_in(&self, origin: &str) -> String {
+        match self.location {
+            Some((line, column)) => {
+                format!("{origin}:{line}:{column}: {}: {}", self.path, self.message)
+            }
+            None => format!("{origin}: {}: {}", self.path, self.message),
+        }
+    }
+}
+
 /// Everything wrong with a scene (never empty).
 #[derive(Clone, Debug, PartialEq)]
 pub struct SceneError {
@@ -113,14 +126,7 @@ impl fmt::Display for SceneError {
             crate::shown::count(count, "problem")
         )?;
         for p in &self.problems {
-            match p.location {
-                Some((line, column)) => writeln!(
-                    f,
-                    "  {}:{line}:{column}: {}: {}",
-                    self.origin, p.path, p.message
-                )?,
-                None => writeln!(f, "  {}: {}: {}", self.origin, p.path, p.message)?,
-            }
+            writeln!(f, "  {}", p.located_in(&self.origin))?;
         }
         Ok(())
     }
