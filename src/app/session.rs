@@ -22,6 +22,9 @@ pub enum Banner {
     /// The viewer carries on, more slowly than it could (in the browser: the simulation's
     /// Web Worker did not start, and the page steps it itself).
     Slower(String),
+    /// The scene's check noticed something that does not stop it (bodies that start in
+    /// contact: `Scene::notes`).
+    Noted(String),
 }
 
 impl Banner {
@@ -32,13 +35,14 @@ impl Banner {
             | Self::Stopped(m)
             | Self::Finished(m)
             | Self::ExportFailed(m)
-            | Self::Slower(m) => m,
+            | Self::Slower(m)
+            | Self::Noted(m) => m,
         }
     }
 
     /// Whether it reports an error (as opposed to news).
     pub fn is_error(&self) -> bool {
-        !matches!(self, Self::Finished(_) | Self::Slower(_))
+        !matches!(self, Self::Finished(_) | Self::Slower(_) | Self::Noted(_))
     }
 }
 
@@ -55,13 +59,16 @@ pub struct Session {
 }
 
 impl Session {
-    /// A session on the TOML text of a scene; `origin` names it in messages.
+    /// A session on the TOML text of a scene; `origin` names it in messages. The scene's
+    /// notes, if it has any, are its banner.
     pub fn from_toml(origin: &str, text: &str) -> Result<Self, SceneError> {
+        let scene = scene::from_toml(origin, text)?;
+        let notes = scene.notes.join("\n");
         Ok(Self {
             origin: origin.to_owned(),
             text: text.to_owned(),
-            scene: scene::from_toml(origin, text)?,
-            banner: None,
+            scene,
+            banner: (!notes.is_empty()).then_some(Banner::Noted(notes)),
         })
     }
 
@@ -119,6 +126,25 @@ mod tests {
             .err()
             .expect("negative friction is refused");
         assert!(error.to_string().contains("contact.friction"), "{error}");
+    }
+
+    /// A scene whose body starts in a wall opens with its note as the banner, news rather than
+    /// an error; a preset opens with none.
+    #[test]
+    fn a_scene_opens_with_its_notes_as_the_banner() {
+        let text = "[[walls]]\nname = \"floor\"\npoint = [0, 0.02]\nnormal = [0, 1]\n\
+                    [[bodies]]\nvertices = [[0.0, 0.0], [0.1, 0.0], [0.1, 0.1], [0.0, 0.1]]\n";
+        let session = Session::from_toml("resting.toml", text).unwrap();
+        let banner = session.banner.expect("a note");
+        assert!(matches!(banner, Banner::Noted(_)) && !banner.is_error());
+        assert!(
+            banner
+                .message()
+                .starts_with("resting.toml:5:1: bodies[0]: body 0"),
+            "{}",
+            banner.message()
+        );
+        assert!(Session::default_scene().banner.is_none());
     }
 
     #[test]
