@@ -461,10 +461,15 @@ pub fn execute(command: Command) -> Result<(), String> {
             resume,
         } => {
             set.extend(run::fidelity_set(fidelity));
-            let session = view_session(scene.as_deref(), &set)?;
+            let mut session = view_session(scene.as_deref(), &set)?;
             let simulation = resume
                 .map(|path| run::resumed(&session.scene, &path))
                 .transpose()?;
+            // The scene's notes are of its step 0: a resumed run starts elsewhere.
+            match simulation {
+                Some(_) => session.banner = None,
+                None => run::tell_notes(&session.scene),
+            }
             crate::app::native::run(session, simulation)
                 .map_err(|e| crate::app::native::window_error(&e))
         }
@@ -639,10 +644,7 @@ pub fn view_session(
 ) -> Result<crate::app::session::Session, String> {
     let name = scene.unwrap_or(crate::app::session::DEFAULT_PRESET);
     let (origin, text) = run::text_with_overrides(name, set)?;
-    let session =
-        crate::app::session::Session::from_toml(&origin, &text).map_err(|e| e.to_string())?;
-    run::tell_notes(&session.scene);
-    Ok(session)
+    crate::app::session::Session::from_toml(&origin, &text).map_err(|e| e.to_string())
 }
 
 #[cfg(all(test, feature = "gui"))]
