@@ -263,6 +263,11 @@ fn a_value_of_the_wrong_type_is_said_in_the_scene_formats_words() {
              more: write it without a decimal point or an exponent, as 100",
         ),
         (
+            "[output]\nevery = -4.0\n",
+            "output.every",
+            "invalid type: the number -4, expected a whole number, 0 or more",
+        ),
+        (
             "[output]\nevery = -4\n",
             "output.every",
             "invalid value: the whole number -4, expected a whole number, 0 or more",

@@ -373,30 +373,28 @@ pub fn readable(message: &str) -> String {
     whole_number_hint(&text)
 }
 
-/// `message` (in [`readable`]'s words) with a hint where a whole number was wanted and an
-/// integral number was written as a decimal (`1e2`, `100.0`): TOML reads that as a
+/// `message` (in [`readable`]'s words) with a hint where a whole number was wanted and one
+/// that would do was written as a decimal (`1e2`, `100.0`): TOML reads that as a
 /// floating-point number, and "the number 100, expected a whole number" alone puzzles.
 fn whole_number_hint(message: &str) -> String {
     const FOUND: &str = "invalid type: the number ";
     const WANTED: &str = ", expected a whole number";
-    let integral = message.split_once(FOUND).and_then(|(_, rest)| {
-        let (number, after) = rest.split_once(WANTED)?;
-        let value: f64 = number.parse().ok()?;
-        (value.fract() == 0.0 && value.abs() < 2f64.powi(63)).then_some((number, after))
+    let Some((before, rest)) = message.split_once(FOUND) else {
+        return message.to_owned();
+    };
+    let Some((number, after)) = rest.split_once(WANTED) else {
+        return message.to_owned();
+    };
+    let whole = number.parse::<f64>().ok().filter(|value| {
+        let allowed = *value >= 0.0 || !after.starts_with(", 0 or more");
+        allowed && value.fract() == 0.0 && value.abs() < 2f64.powi(63)
     });
-    match integral {
-        Some((number, after)) => {
-            let wanted = format!("{FOUND}{number}{WANTED}{after}");
-            message.replacen(
-                &wanted,
-                &format!(
-                    "{FOUND}{number} written as a decimal{WANTED}{after}: write it without a \
-                     decimal point or an exponent, as {}",
-                    number.parse::<f64>().map_or(0, |v| v as i64)
-                ),
-                1,
-            )
-        }
+    match whole {
+        Some(value) => format!(
+            "{before}{FOUND}{number} written as a decimal{WANTED}{after}: write it without a \
+             decimal point or an exponent, as {}",
+            value as i64
+        ),
         None => message.to_owned(),
     }
 }
