@@ -478,37 +478,47 @@ fn a_run_that_stops_keeps_its_last_good_state_as_a_checkpoint() {
     assert_eq!(first_cause, cause(&text(&resumed.stderr)));
 }
 
-/// A step that no spring bounds (no contact or bond acts, so dt_crit is infinite and dt / dt_crit
-/// is 0) quotes dt itself when it fails: an absurd density (1e300 kg/m³) gives `collision` a
-/// time step of about 9e143 s, and its first step flings a body 1e145 radii, which the failure
-/// must trace to that dt: the one `check` prints for the same scene, to its four significant
-/// digits.
+/// A body that its first step would fling further than its radius is a problem of the scene,
+/// at the body's table, quoting the travel, the starting velocity and dt: too fast a starting
+/// velocity (1e12 m/s), or too large a dt (an absurd density of 1e300 kg/m³, which makes dt
+/// √(1e300 / 2500) times the preset's, the one `check` prints for it, as no spring bounds it).
 #[test]
-fn a_failure_no_spring_bounded_quotes_the_time_step() {
-    let dir = scratch("unbounded-time-step");
-    let out = dir.join("run").to_str().expect("utf-8").to_owned();
-    let absurd = ["--set", "material.density=1e300"];
-    let run = crumble(&[&["run", "collision", "--out", &out][..], &absurd].concat());
-    assert_eq!(run.status.code(), Some(1));
-    let said = text(&run.stderr);
-    let quoted = said
-        .split("no spring bounded dt = ")
-        .nth(1)
-        .and_then(|rest| {
-            rest.split(" (no contact or bond acted at the last step)")
-                .next()
-        })
-        .unwrap_or_else(|| panic!("no time step quoted: {said}"));
-    let checked = crumble(&[&["check", "collision"][..], &absurd].concat());
-    let listed = text(&checked.stdout);
-    let dt_line = listed
-        .lines()
-        .find_map(|line| line.strip_prefix("dt           "))
-        .unwrap_or_else(|| panic!("no dt line: {listed}"));
-    assert!(quoted.ends_with(" s") && quoted.contains("e143"), "{said}");
+fn a_body_flung_by_its_first_step_is_a_problem_of_the_scene() {
+    let check = |set: &[&str]| crumble(&[&["check", "collision"][..], set].concat());
+    let dt_of = |listed: &str| -> f64 {
+        listed
+            .lines()
+            .find_map(|line| line.strip_prefix("dt           "))
+            .and_then(|rest| rest.split(" s").next())
+            .and_then(|quoted| quoted.parse().ok())
+            .unwrap_or_else(|| panic!("no dt line: {listed}"))
+    };
+    let preset_dt = dt_of(&text(&check(&[]).stdout));
+    let fast = check(&["--set", "bodies[0].velocity=[1e12, 0]"]);
+    assert_eq!(fast.status.code(), Some(1));
+    let said = text(&fast.stderr);
     assert!(
-        dt_line.starts_with(quoted),
-        "run quoted {quoted}, check printed {dt_line}"
+        said.contains(": bodies[0]: body 0 (at [-0.0600, 0.0000] m) would move ")
+            && said
+                .contains("its starting velocity [1e12, 0] m/s and spin 0 rad/s are far too fast"),
+        "{said}"
+    );
+    assert!(
+        said.contains(&format!("for dt = {preset_dt:.4e} s")),
+        "{said}"
+    );
+    let heavy = check(&["--set", "material.density=1e300"]);
+    let said = text(&heavy.stderr);
+    let quoted: f64 = said
+        .split("far too fast for dt = ")
+        .nth(1)
+        .and_then(|rest| rest.split(" s").next())
+        .and_then(|quoted| quoted.parse().ok())
+        .unwrap_or_else(|| panic!("no time step quoted: {said}"));
+    let expected = preset_dt * (1e300_f64 / 2500.0).sqrt();
+    assert!(
+        (quoted / expected - 1.0).abs() < 1e-3,
+        "quoted dt = {quoted:e} s, expected {expected:e} s: {said}"
     );
 }
 

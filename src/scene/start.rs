@@ -1,8 +1,9 @@
 //! Whether a built scene can take its first step: a body that starts deeper in a wall or in
 //! another body than a step allows (more than half its radius, which stops the step as if the
 //! contact were far too soft) is a problem of the scene, located at the body's table, with the
-//! wall or the other body named. Bodies that start in contact less deeply are noted: the step
-//! takes them, but their contacts push them apart at once, which a scene rarely means.
+//! wall or the other body named; so is a body whose first step would fling it further than its
+//! radius. Bodies that start in contact less deeply are noted: the step takes them, but their
+//! contacts push them apart at once, which a scene rarely means.
 
 use super::source::FieldPath;
 use crate::sim::{StepError, World};
@@ -74,7 +75,8 @@ pub(super) fn first_step(
     }
 }
 
-/// The problem of a first step that failed with `error`, if a body started too deep.
+/// The problem of a first step that failed with `error`, if a body started too deep or too
+/// fast.
 fn too_deep(world: &World, origins: &Origins<'_>, error: StepError) -> Option<(FieldPath, String)> {
     match error {
         StepError::WallOverlap {
@@ -105,6 +107,28 @@ fn too_deep(world: &World, origins: &Origins<'_>, error: StepError) -> Option<(F
                 into_body(world, origins, (body_i, body_j), depth)
             ),
         )),
+        StepError::RunawayMotion {
+            body,
+            travel,
+            radius,
+            time_step,
+            ..
+        } => {
+            let start = &world.bodies()[body];
+            Some((
+                origins.of_body(world, body),
+                format!(
+                    "body {body} ({}) would move {travel:.3e} m in the first step, {:.1e} times \
+                     its radius {radius:.3e} m, which stops it: its starting velocity {} m/s and \
+                     spin {} rad/s are far too fast for dt = {:.4e} s",
+                    position_of(world, body),
+                    travel / radius,
+                    crate::shown::point(start.velocity),
+                    crate::shown::number(start.angular_velocity),
+                    time_step.dt
+                ),
+            ))
+        }
         // Any other failure is the run's to diagnose, step by step.
         _ => None,
     }
