@@ -23,7 +23,8 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use crumble::cli::bench::{machine_line, on_threads, pile::settled_pile, write_report};
+use crumble::cli::bench::{machine_line, on_threads, pile::settled_pile, room_for_report};
+use crumble::export::write_file;
 use crumble::scene;
 use crumble::simulation::Simulation;
 use stats_alloc::{INSTRUMENTED_SYSTEM, Region, StatsAlloc};
@@ -164,6 +165,7 @@ fn options() -> Result<(u64, Option<PathBuf>), String> {
 
 fn main() -> Result<(), String> {
     let (steps, report) = options()?;
+    room_for_report(report.as_deref())?;
     let counts = on_threads(1, || -> Result<Vec<Count>, String> {
         Ok(vec![pile(steps)?, paper_b_small(steps)?])
     })??;
@@ -185,7 +187,7 @@ fn main() -> Result<(), String> {
             path.display(),
             machine_line()
         );
-        write_report(&path, &text)?;
+        write_file(&path, &text)?;
     }
     Ok(())
 }

@@ -287,6 +287,89 @@ fn a_folder_or_a_device_is_not_read_as_a_scene_a_checkpoint_or_a_sweep() {
     assert!(out.status.success(), "{}", text(&out.stderr));
 }
 
+/// A file that a command writes once its work is done (a study's or a benchmark's report, a
+/// run's checkpoint or video, a snapshot, a sweep's report) and that cannot be written there (a
+/// folder, or a folder under a file) fails the command at once, naming the path and why: the
+/// command prints nothing else, so none of its work was done, and a run makes no output folder.
+#[test]
+fn a_path_that_cannot_be_written_fails_a_command_before_its_work() {
+    let dir = scratch("unwritable-paths");
+    let blocker = dir.join("a-file");
+    std::fs::write(&blocker, "not a folder").expect("write a file");
+    let under_a_file = |name: &str| blocker.join(name).to_str().expect("utf-8").to_owned();
+    let folder = dir.to_str().expect("utf-8").to_owned();
+    let out = dir.join("run").to_str().expect("utf-8").to_owned();
+    let sweep = dir.join("sweep.toml");
+    std::fs::write(
+        &sweep,
+        "scenes = [\"paper-a-small\"]\nsteps = 300\n[values]\n\"contact.friction\" = [0.3, 0.5]\n",
+    )
+    .expect("write the sweep file");
+    let sweep = sweep.to_str().expect("utf-8").to_owned();
+    let sweep_out = dir.join("sweep").to_str().expect("utf-8").to_owned();
+    let cases: [(Vec<&str>, String, &str); 8] = [
+        (
+            vec!["stability", "--report"],
+            under_a_file("s.md"),
+            "the report",
+        ),
+        (
+            vec!["strength-study", "--report"],
+            under_a_file("s.md"),
+            "the report",
+        ),
+        (
+            vec!["mode-study", "--report"],
+            under_a_file("m.md"),
+            "the report",
+        ),
+        (
+            vec!["compare-paper", "--small", "--report"],
+            under_a_file("c.md"),
+            "the report",
+        ),
+        (
+            vec!["bench", "pile", "--report"],
+            folder.clone(),
+            "the report",
+        ),
+        (
+            vec!["run", "collision", "--out", &out, "--save"],
+            under_a_file("c.bin"),
+            "the checkpoint",
+        ),
+        (
+            vec!["snapshot", "collision", "--at", "10", "--out"],
+            under_a_file("s.png"),
+            "the picture",
+        ),
+        (
+            vec!["sweep", &sweep, "--out", &sweep_out, "--report"],
+            under_a_file("w.md"),
+            "the report",
+        ),
+    ];
+    for (args, path, what) in cases {
+        let args = [&args[..], &[path.as_str()]].concat();
+        let ran = crumble(&args);
+        assert_eq!(ran.status.code(), Some(1), "{args:?}");
+        let said = text(&ran.stderr);
+        let why = if path == folder {
+            "it is a folder".to_owned()
+        } else {
+            format!("{} is a file, not a folder", blocker.display())
+        };
+        assert!(
+            said.starts_with(&format!("error: {path}: cannot write {what}: {why}"))
+                && said.lines().count() == 1
+                && ran.stdout.is_empty(),
+            "{args:?}: {said}{}",
+            text(&ran.stdout)
+        );
+    }
+    assert!(!dir.join("run").exists() && !dir.join("sweep").exists());
+}
+
 /// A scene piped in (`… | crumble run /dev/stdin`, or `<(…)`) is read as a file is: the run
 /// is that of the same text read from its file, to the last digit of its summary.
 #[test]

@@ -162,6 +162,7 @@ pub fn run(options: &Options) -> Result<(), String> {
     if options.glues.is_empty() {
         return Err("--glue needs at least one of contact, modulus".to_owned());
     }
+    crate::export::make_room_for(&options.report, "the report")?;
     let (origin, text) = scene::read(&options.scene).map_err(|e| e.to_string())?;
     let base = scene::from_toml(&origin, &text).map_err(|e| e.to_string())?;
     if base.world.bonds().is_empty() || base.biaxial.is_none() {
@@ -192,8 +193,7 @@ pub fn run(options: &Options) -> Result<(), String> {
     });
     let (calibrations, bond_only) = (calibrations?, bond_only?);
     let report = write_report(options, &calibrations, &bond_only);
-    std::fs::write(&options.report, report)
-        .map_err(|e| format!("{}: {e}", options.report.display()))?;
+    crate::export::write_file(&options.report, report)?;
     for c in &calibrations {
         say!(
             "{}: λ = {:.5} gives {:.1} % broken at the start of shear (target {:.1} %)",
@@ -435,7 +435,7 @@ struct TrialCache {
 impl TrialCache {
     /// The cache of `glue`'s trials in `dir` (created if missing; empty if it has no file).
     fn open(dir: &Path, glue: GlueStiffness) -> Result<Self, String> {
-        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        crate::export::create_folder(dir)?;
         let path = dir.join(format!("trials-{}.json", glue.name()));
         let trials = match std::fs::read_to_string(&path) {
             Ok(text) => serde_json::from_str(&text)
@@ -462,7 +462,7 @@ impl TrialCache {
     fn put(&mut self, key: TrialKey, trial: Trial) -> Result<(), String> {
         self.trials.push((key, trial));
         let text = serde_json::to_string(&self.trials).expect("trials always serialise");
-        std::fs::write(&self.path, text).map_err(|e| format!("{}: {e}", self.path.display()))
+        crate::export::write_file(&self.path, text)
     }
 }
 

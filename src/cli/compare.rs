@@ -19,7 +19,7 @@ use crate::analysis::gradation::sieves_for;
 use crate::analysis::record::{BONDS_TOTAL, broken_name};
 use crate::export::csv::write_history;
 use crate::export::svg::{Series, line_plot};
-use crate::export::to_file;
+use crate::export::{create_folder, make_room_for, to_file, write_file};
 use crate::protocol::Stage;
 use crate::scene;
 use crate::sim::BreakMode;
@@ -64,6 +64,11 @@ pub struct Options {
 /// Runs `paper-a` and `paper-b` (or their small variants) side by side, writes the SVG plots
 /// into `out`, the comparison table to `report` and, if asked, the histories.
 pub fn run(options: &Options) -> Result<(), String> {
+    make_room_for(&options.report, "the report")?;
+    create_folder(&options.out)?;
+    if let Some(folder) = &options.histories {
+        create_folder(folder)?;
+    }
     let suffix = if options.small { "-small" } else { "" };
     let names = [format!("paper-a{suffix}"), format!("paper-b{suffix}")];
     let scenes = names
@@ -74,7 +79,6 @@ pub fn run(options: &Options) -> Result<(), String> {
     let b = tests.pop().ok_or("no test B")?;
     let a = tests.pop().ok_or("no test A")?;
     if let Some(folder) = &options.histories {
-        std::fs::create_dir_all(folder).map_err(|e| format!("{}: {e}", folder.display()))?;
         for test in [&a, &b] {
             let path = folder.join(format!("{}.csv", test.name));
             to_file(&path, |w| write_history(w, &test.history))?;
@@ -82,12 +86,11 @@ pub fn run(options: &Options) -> Result<(), String> {
     }
     plots(&a, &b, &options.out)?;
     let text = report(&a, &b, options);
-    std::fs::write(&options.report, text).map_err(|e| format!("{}: {e}", options.report.display()))
+    write_file(&options.report, text)
 }
 
 /// Writes the plots of the shear stage of both tests into `out`.
 fn plots(a: &Test, b: &Test, out: &Path) -> Result<(), String> {
-    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
     let plots: [(&str, &str, &str); 8] = [
         ("sin-phi", SIN_PHI, "sin φ mobilised"),
         (

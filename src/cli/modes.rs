@@ -113,6 +113,7 @@ pub fn run(scene_name: &str, report: &Path) -> Result<(), String> {
             "{scene_name}: the mode study needs a breakable biaxial scene (bonds and [biaxial])"
         ));
     }
+    crate::export::make_room_for(report, "the report")?;
     let variants = variants(&base);
     let scenes: Vec<Result<Scene, String>> = variants
         .iter()
@@ -135,7 +136,7 @@ pub fn run(scene_name: &str, report: &Path) -> Result<(), String> {
             .collect(),
     );
     let text = write_report(scene_name, report, &variants, &tests);
-    std::fs::write(report, text).map_err(|e| format!("{}: {e}", report.display()))
+    crate::export::write_file(report, text)
 }
 
 /// Counts of failures by mode (in the order of [`BreakMode::ALL`]) among `failures`.

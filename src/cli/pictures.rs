@@ -16,7 +16,7 @@ use crate::export::frame::{self, FrameOptions};
 use crate::export::roses::{self, RoseCaption};
 use crate::export::svg::{Series, history_plots, line_plot};
 use crate::export::vtk::VtkSeries;
-use crate::export::{create_folder, write_file};
+use crate::export::{create_folder, make_room_for, write_file};
 use crate::protocol::Protocol;
 use crate::simulation::Simulation;
 
@@ -257,6 +257,7 @@ pub fn snapshot(
             path.display()
         ));
     }
+    make_room_for(path, "the picture")?;
     let mut simulation = Simulation::new(scene);
     let progress = super::run::progress_bar(at);
     let reached = run_to(&mut simulation, scene, at, progress.as_ref());

@@ -1,6 +1,5 @@
 //! `crumble presets`, `crumble check SCENE` and `crumble run SCENE --out DIR`.
 
-use std::fs;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -9,7 +8,9 @@ use super::pictures::{self, PeriodicOptions, PeriodicOutputs};
 use super::video;
 use crate::analysis::stress::{ContactRecord, contact_records};
 use crate::export::csv::{write_breaks, write_contacts, write_history};
-use crate::export::{checkpoint, create_folder, read_text_file, summary, to_file};
+use crate::export::{
+    checkpoint, create_folder, make_room_for, read_text_file, summary, to_file, write_file,
+};
 use crate::protocol::BiaxialSpec;
 use crate::scene::{self, Scene, presets};
 use crate::shown;
@@ -252,6 +253,12 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<(), String> {
         return Err("--video needs --frames-every K: the video is made of the frames".to_owned());
     }
     pictures::check_interval("--contacts-every", options.contacts_every)?;
+    if let Some(path) = &options.save {
+        make_room_for(path, "the checkpoint")?;
+    }
+    if let Some(path) = &options.video {
+        make_room_for(path, "the video")?;
+    }
     if options.resume.is_none() {
         tell_notes(scene);
     }
@@ -293,8 +300,7 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<(), String> {
             .then(|| out.join(STOPPED_CHECKPOINT))
     });
     if let Some(path) = &checkpoint {
-        fs::write(path, checkpoint::save(scene, &simulation))
-            .map_err(|e| format!("{}: cannot write the checkpoint: {e}", path.display()))?;
+        write_file(path, checkpoint::save(scene, &simulation))?;
     }
     eprintln!(
         "{}: {} in {:.2} s ({:.0} steps/s), now at step {}{}; outputs in {}",

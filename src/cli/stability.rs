@@ -61,6 +61,50 @@ pub enum Outcome {
     },
 }
 
+impl Outcome {
+    /// How the case ended, as the report's outcome column says it.
+    fn headline(&self) -> String {
+        match self {
+            Self::Completed { .. } => "ran to its end, state finite".to_owned(),
+            Self::Stopped {
+                at_step: None,
+                message,
+            } => format!("scene refused: {message}"),
+            Self::Stopped {
+                at_step: Some(step),
+                message,
+            } => format!("stopped at step {step}: {message}"),
+            Self::Failed { message } => format!("FAILED: {message}"),
+        }
+    }
+}
+
+/// The outcome as a line of the matrix's progress: the headline, with the figures of a case
+/// that ran to its end.
+impl std::fmt::Display for Outcome {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.headline())?;
+        if let Self::Completed {
+            energy_error,
+            broken,
+            bodies,
+            stage,
+            time,
+        } = self
+        {
+            write!(
+                f,
+                " ({bodies} bodies, stage {stage} at t = {time:.4} s; energy balance error {:.2} %; \
+                 {} of {} bonds broken)",
+                100.0 * energy_error,
+                broken.0,
+                broken.1
+            )?;
+        }
+        Ok(())
+    }
+}
+
 /// A case and its outcome.
 #[derive(Clone, Debug)]
 pub struct Row {
@@ -234,31 +278,22 @@ pub fn report(rows: &[Row]) -> String {
          | --- | --- | ---: | --- | ---: | --- | ---: | ---: | ---: | ---: |\n"
     );
     for row in rows {
-        let (outcome, details) = match &row.outcome {
+        let details = match &row.outcome {
             Outcome::Completed {
                 energy_error,
                 broken,
                 bodies,
                 stage,
                 time,
-            } => (
-                "ran to its end, state finite".to_owned(),
-                format!(
-                    "{bodies} | {stage} | {time:.4} | {:.2} % | {} of {}",
-                    100.0 * energy_error,
-                    broken.0,
-                    broken.1
-                ),
+            } => format!(
+                "{bodies} | {stage} | {time:.4} | {:.2} % | {} of {}",
+                100.0 * energy_error,
+                broken.0,
+                broken.1
             ),
-            Outcome::Stopped { at_step, message } => (
-                match at_step {
-                    None => format!("scene refused: {message}"),
-                    Some(step) => format!("stopped at step {step}: {message}"),
-                },
-                " | | | |".to_owned(),
-            ),
-            Outcome::Failed { message } => (format!("FAILED: {message}"), " | | | |".to_owned()),
+            Outcome::Stopped { .. } | Outcome::Failed { .. } => " | | | |".to_owned(),
         };
+        let outcome = row.outcome.headline();
         let overrides = if row.case.set.is_empty() {
             "—".to_owned()
         } else {
@@ -326,19 +361,14 @@ fn law_sentence(rows: &[Row]) -> String {
 
 /// `crumble stability`: runs the matrix, prints each row and writes the report.
 pub fn run(report_path: &std::path::Path) -> Result<(), String> {
+    crate::export::make_room_for(report_path, "the report")?;
     let mut rows = Vec::new();
     for case in cases() {
         let row = run_case(&case);
-        say!(
-            "{}: {:?} ({:.1} s)",
-            row.case.name,
-            row.outcome,
-            row.seconds
-        );
+        say!("{}: {} ({:.1} s)", row.case.name, row.outcome, row.seconds);
         rows.push(row);
     }
-    std::fs::write(report_path, report(&rows))
-        .map_err(|e| format!("{}: {e}", report_path.display()))?;
+    crate::export::write_file(report_path, report(&rows))?;
     say!("wrote {}", report_path.display());
     let failed = rows
         .iter()

@@ -30,6 +30,7 @@ pub fn run(scene_name: &str, factors: &[f64], report: &Path) -> Result<(), Strin
     if factors.is_empty() || factors.iter().any(|f| !(f.is_finite() && *f >= 1.0)) {
         return Err("--factors must be numbers ≥ 1, e.g. 1,8,16,32".to_owned());
     }
+    crate::export::make_room_for(report, "the report")?;
     let (origin, text) = scene::read(scene_name).map_err(|e| e.to_string())?;
     let base = scene::from_toml(&origin, &text).map_err(|e| e.to_string())?;
     if base.world.bonds().is_empty() {
@@ -52,7 +53,7 @@ pub fn run(scene_name: &str, factors: &[f64], report: &Path) -> Result<(), Strin
         .collect::<Result<Vec<_>, String>>()?;
     let tests = run_each(&scenes);
     let text = table(&base, scene_name, factors, &tests, report);
-    std::fs::write(report, text).map_err(|e| format!("{}: {e}", report.display()))
+    crate::export::write_file(report, text)
 }
 
 /// The Markdown report: how it was made, then one row per factor (a run that stopped early

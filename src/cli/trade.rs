@@ -327,14 +327,15 @@ fn write_report(out: &Path, text: &str, points: &[Point]) -> Result<(), String> 
         .map_or(String::new(), |f| f.to_string_lossy().into_owned());
     let report = out.with_extension("md");
     let text = format!("{text}\n![|Δ peak sin φ| against wall time]({folder}/pareto.svg)\n");
-    std::fs::write(&report, text).map_err(|e| format!("{}: {e}", report.display()))?;
+    crate::export::write_file(&report, text)?;
     say!("wrote {} and {}", report.display(), plot.display());
     Ok(())
 }
 
 /// `crumble trade-study`: the study of each scene, the report and its Pareto plot in `out`.
 pub fn run(scenes: &[String], out: &Path) -> Result<(), String> {
-    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+    crate::export::create_folder(out)?;
+    crate::export::make_room_for(&out.with_extension("md"), "the report")?;
     let mut text = format!(
         "# Speed against accuracy\n\n\
          Written by `cargo run --release -- trade-study --scenes {} --out {}`. For each \

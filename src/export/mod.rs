@@ -14,7 +14,8 @@
 //!
 //! Each writer takes an `impl Write` (or returns the text); [`to_file`] puts one in a file,
 //! [`write_file`] puts bytes made in memory in one, and [`create_folder`] makes the folder
-//! they go into; each error names the file or folder.
+//! they go into; [`make_room_for`] checks, before long work, that its file can be written at
+//! its end. Each error names the file or folder.
 
 pub mod checkpoint;
 pub mod csv;
@@ -81,4 +82,79 @@ fn is_device(_file_type: &std::fs::FileType) -> bool {
 pub fn create_folder(folder: &Path) -> Result<(), String> {
     std::fs::create_dir_all(folder)
         .map_err(|e| format!("{}: cannot create the folder: {e}", folder.display()))
+}
+
+/// Makes room for the file `path` that a command writes as `what` ("the report") once its work
+/// is done: creates the file's folder and opens the file for appending, which leaves a file
+/// already there as it was (a file it had to create is removed again). A command calls it before
+/// long work, so that a path it cannot write (a folder, a folder under a file, a folder it may
+/// not write in) fails it at once, not after hours.
+pub fn make_room_for(path: &Path, what: &str) -> Result<(), String> {
+    let refused = |why: String| format!("{}: cannot write {what}: {why}", path.display());
+    if path.is_dir() {
+        return Err(refused("it is a folder".to_owned()));
+    }
+    if let Some(folder) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
+        if let Some(file) = folder
+            .ancestors()
+            .find(|a| a.exists())
+            .filter(|a| !a.is_dir())
+        {
+            return Err(refused(format!(
+                "{} is a file, not a folder",
+                file.display()
+            )));
+        }
+        std::fs::create_dir_all(folder).map_err(|e| {
+            refused(format!(
+                "cannot create its folder {}: {e}",
+                folder.display()
+            ))
+        })?;
+    }
+    let existed = path.exists();
+    std::fs::OpenOptions::new()
+        .append(true)
+        .create(true)
+        .open(path)
+        .map_err(|e| refused(e.to_string()))?;
+    if !existed {
+        std::fs::remove_file(path).map_err(|e| refused(e.to_string()))?;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Room is made for a file in a folder still to be made, without leaving the file; a file
+    /// already there is left as it was; a folder, and a path through a file, are refused with
+    /// the path and the reason (the file in the way named).
+    #[test]
+    fn room_is_made_for_a_file_or_refused_with_the_reason() {
+        let dir = std::env::temp_dir().join(format!("crumble-room-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let new = dir.join("reports").join("study.md");
+        make_room_for(&new, "the report").unwrap();
+        assert!(dir.join("reports").is_dir() && !new.exists());
+        std::fs::write(&new, "kept").unwrap();
+        make_room_for(&new, "the report").unwrap();
+        assert_eq!(std::fs::read_to_string(&new).unwrap(), "kept");
+        let folder = make_room_for(&dir, "the report").unwrap_err();
+        assert_eq!(
+            folder,
+            format!("{}: cannot write the report: it is a folder", dir.display())
+        );
+        let under_a_file = make_room_for(&new.join("deeper/x.md"), "the report").unwrap_err();
+        assert_eq!(
+            under_a_file,
+            format!(
+                "{}: cannot write the report: {} is a file, not a folder",
+                new.join("deeper/x.md").display(),
+                new.display()
+            )
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

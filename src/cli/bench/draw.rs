@@ -4,7 +4,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 use std::time::Instant;
 
-use super::{machine_line, write_report};
+use super::{machine_line, room_for_report};
 use crate::scene;
 use crate::sim::World;
 
@@ -23,6 +23,7 @@ pub fn draw(
 ) -> Result<(), String> {
     use crate::draw::{DrawList, Layers};
 
+    room_for_report(report)?;
     let scene = scene::load(scene_name).map_err(|e| e.to_string())?;
     let mut simulation = crate::simulation::Simulation::new(&scene);
     for _ in 0..steps.max(1) {
@@ -185,5 +186,5 @@ fn write_draw_report(
         CANVAS[1],
         machine_line(),
     );
-    write_report(path, &text)
+    crate::export::write_file(path, &text)
 }

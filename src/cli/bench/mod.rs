@@ -158,12 +158,13 @@ pub fn machine_line() -> String {
     )
 }
 
-/// Writes a report, creating its folder.
-pub fn write_report(path: &Path, text: &str) -> Result<(), String> {
-    if let Some(parent) = path.parent() {
-        std::fs::create_dir_all(parent).map_err(|e| format!("{}: {e}", parent.display()))?;
-    }
-    std::fs::write(path, text).map_err(|e| format!("{}: {e}", path.display()))
+/// Makes room for the report a bench writes once it has timed everything, if it writes one
+/// ([`crate::export::make_room_for`]): a path that cannot be written fails the bench before
+/// its timings, not after them.
+pub fn room_for_report(report: Option<&Path>) -> Result<(), String> {
+    report.map_or(Ok(()), |path| {
+        crate::export::make_room_for(path, "the report")
+    })
 }
 
 /// How loaded the machine was as the report was written: the load averages over 1, 5 and 15

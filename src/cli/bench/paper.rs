@@ -7,7 +7,7 @@ use std::path::Path;
 use std::time::Instant;
 
 use super::{
-    ROUNDS, build_sentence, fastest_rounds, machine_line, on_threads, program, write_report,
+    ROUNDS, build_sentence, fastest_rounds, machine_line, on_threads, program, room_for_report,
 };
 use super::{drift, phases};
 use crate::cli::run::{fidelity_set, load_with_overrides};
@@ -32,6 +32,7 @@ pub struct PaperOptions {
 
 /// Runs the scene to the start of shear, times the shear steps, and reports.
 pub fn run(options: &PaperOptions, report: Option<&Path>) -> Result<(), String> {
+    room_for_report(report)?;
     let scene = load_with_overrides(&options.scene, &fidelity_set(options.fidelity.clone()))?;
     // The preset as the scene resolved it (its time step and strain rate), for the report.
     let preset = scene.spec.fidelity.map_or(String::new(), |fidelity| {
@@ -156,7 +157,7 @@ pub fn run(options: &PaperOptions, report: Option<&Path>) -> Result<(), String> 
             machine_line(),
             name = options.scene,
         );
-        write_report(path, &text)?;
+        crate::export::write_file(path, &text)?;
     }
     Ok(())
 }

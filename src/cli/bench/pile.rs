@@ -5,8 +5,8 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use super::{
-    ROUNDS, Timing, build_sentence, fastest_rounds_of, machine_line, program, thread_counts,
-    time_steps, write_report, yade,
+    ROUNDS, Timing, build_sentence, fastest_rounds_of, machine_line, program, room_for_report,
+    thread_counts, time_steps, yade,
 };
 use super::{census, phases};
 use crate::scene::{self, build, source::SceneSource};
@@ -25,6 +25,7 @@ pub struct PileOptions {
 /// Builds the pile preset scaled to `options.bodies` polygons, settles it, then times
 /// `options.steps` steps on each thread count and once more phase by phase.
 pub fn run(options: &PileOptions, report: Option<&Path>) -> Result<(), String> {
+    room_for_report(report)?;
     let (world, grains) =
         settled_pile(options.bodies).map_err(|e| format!("--bodies {}: {e}", options.bodies))?;
     eprintln!(
@@ -140,7 +141,7 @@ pub fn run(options: &PileOptions, report: Option<&Path>) -> Result<(), String> {
             options.steps,
             machine_line(),
         );
-        write_report(path, &text)?;
+        crate::export::write_file(path, &text)?;
     }
     Ok(())
 }

@@ -16,8 +16,8 @@ use glam::DVec2;
 
 use super::phases::{PhaseClock, SizedClock};
 use super::{
-    ROUNDS, build_sentence, fastest_rounds_of, machine_line, phases, program, thread_counts,
-    time_steps, write_report,
+    ROUNDS, build_sentence, fastest_rounds_of, machine_line, phases, program, room_for_report,
+    thread_counts, time_steps,
 };
 use crate::scene::rng::Rng;
 use crate::sim::snapshot::state_hash;
@@ -100,6 +100,7 @@ pub fn run(sizes: &[usize], body_steps: u64, report: Option<&Path>) -> Result<()
     if sizes.is_empty() || sizes.contains(&0) {
         return Err("--sizes: give one or more body counts above 0, e.g. 1500,5000".to_owned());
     }
+    room_for_report(report)?;
     let packings = sizes
         .iter()
         .map(|&bodies| {
@@ -219,7 +220,7 @@ pub fn run(sizes: &[usize], body_steps: u64, report: Option<&Path>) -> Result<()
             text,
             machine_line()
         );
-        write_report(path, &report_text)?;
+        crate::export::write_file(path, &report_text)?;
     }
     Ok(())
 }

@@ -38,7 +38,7 @@ impl SettledDiscs {
         let version = version()?;
         let script =
             std::env::temp_dir().join(format!("crumble-yade-discs-{}.py", std::process::id()));
-        std::fs::write(&script, SCRIPT).map_err(|e| format!("{}: {e}", script.display()))?;
+        crate::export::write_file(&script, SCRIPT)?;
         let spawned = Command::new("yade")
             .args(["-j1", "-n", "-x"])
             .arg(&script)

@@ -9,8 +9,8 @@ use std::path::{Path, PathBuf};
 use serde_json::Value;
 
 use super::plan::{Plan, PlannedRun};
-use crate::export::summary;
 use crate::export::svg::{Series, line_plot};
+use crate::export::{create_folder, summary, write_file};
 
 /// Reads one figure from a run's summary (`None` where it has none).
 type ReadFigure = fn(&Value) -> Option<f64>;
@@ -78,8 +78,9 @@ impl Row<'_> {
     }
 }
 
-/// Writes `out/sweep.csv`, `out/plots/` and (with `report`) a Markdown report whose plots go
-/// into the folder of the report's name.
+/// Writes `out/sweep.csv`, `out/plots/` and (with `report`, whose folder the caller has made:
+/// [`crate::export::make_room_for`]) a Markdown report whose plots go into the folder of the
+/// report's name.
 pub fn collect(plan: &Plan, out: &Path, report: Option<&Path>) -> Result<(), String> {
     let rows: Vec<Row> = plan
         .runs
@@ -92,8 +93,7 @@ pub fn collect(plan: &Plan, out: &Path, report: Option<&Path>) -> Result<(), Str
         })
         .collect();
     let csv_path = out.join("sweep.csv");
-    std::fs::write(&csv_path, csv(plan, &rows))
-        .map_err(|e| format!("{}: {e}", csv_path.display()))?;
+    write_file(&csv_path, csv(plan, &rows))?;
     let finished = rows.iter().filter(|r| r.summary.is_some()).count();
     eprintln!(
         "collected {finished} of {} runs into {}",
@@ -188,7 +188,7 @@ fn plot(plan: &Plan, rows: &[Row], dir: &Path) -> Result<Vec<PathBuf>, String> {
             if series.is_empty() {
                 continue;
             }
-            std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+            create_folder(dir)?;
             let path = dir.join(format!("{figure}-vs-{key}.svg"));
             line_plot(&path, &format!("{label} against {key}"), key, &series)?;
             files.push(path);
@@ -296,8 +296,5 @@ fn write_report(plan: &Plan, rows: &[Row], path: &Path, plots: &[PathBuf]) -> Re
             relative.display()
         );
     }
-    if let Some(parent) = path.parent() {
-        std::fs::create_dir_all(parent).map_err(|e| format!("{}: {e}", parent.display()))?;
-    }
-    std::fs::write(path, text).map_err(|e| format!("{}: {e}", path.display()))
+    write_file(path, text)
 }

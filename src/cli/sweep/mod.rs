@@ -33,6 +33,9 @@ pub struct SweepOptions {
 
 /// Runs `crumble sweep`.
 pub fn run(options: &SweepOptions) -> Result<(), String> {
+    if let Some(report) = &options.report {
+        crate::export::make_room_for(report, "the report")?;
+    }
     if options.collect {
         let plan = Plan::load(&options.out)?;
         return collect::collect(&plan, &options.out, options.report.as_deref());
@@ -150,9 +153,10 @@ fn run_locally(plan: &Plan, out: &Path) -> Result<(), String> {
 /// `DIR/log.txt`.
 fn spawn(exe: &Path, plan: &Plan, out: &Path, run: &PlannedRun) -> Result<Child, String> {
     let dir = out.join(&run.dir);
-    std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    let log = std::fs::File::create(dir.join("log.txt"))
-        .map_err(|e| format!("{}: {e}", dir.display()))?;
+    crate::export::create_folder(&dir)?;
+    let log_path = dir.join("log.txt");
+    let log = std::fs::File::create(&log_path)
+        .map_err(|e| format!("{}: cannot create: {e}", log_path.display()))?;
     let log_err = log.try_clone().map_err(|e| e.to_string())?;
     let mut command = Command::new(exe);
     command

@@ -177,10 +177,10 @@ impl Plan {
 
     /// Writes the plan into the sweep's folder `out`.
     pub fn save(&self, out: &Path) -> Result<(), String> {
-        std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+        crate::export::create_folder(out)?;
         let path = out.join(PLAN_FILE);
         let text = serde_json::to_string_pretty(self).map_err(|e| e.to_string())?;
-        std::fs::write(&path, text + "\n").map_err(|e| format!("{}: {e}", path.display()))
+        crate::export::write_file(&path, text + "\n")
     }
 
     /// Reads the plan a sweep left in its folder `out`.

@@ -7,6 +7,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use super::plan::Plan;
+use crate::export::{create_folder, write_file};
 use crate::scene;
 
 /// The job script's name in the sweep's folder.
@@ -15,8 +16,8 @@ pub const SCRIPT: &str = "sweep.slurm";
 /// Writes the task scene files and the job-array script into `out`.
 pub fn write(plan: &Plan, out: &Path) -> Result<(), String> {
     let tasks = out.join("tasks");
-    std::fs::create_dir_all(&tasks).map_err(|e| format!("{}: {e}", tasks.display()))?;
-    std::fs::create_dir_all(out.join("logs")).map_err(|e| format!("{}: {e}", out.display()))?;
+    create_folder(&tasks)?;
+    create_folder(&out.join("logs"))?;
     for (k, run) in plan.runs.iter().enumerate() {
         let (_, text) = scene::read(&run.scene_source).map_err(|e| e.to_string())?;
         let assignments = run
@@ -35,11 +36,10 @@ pub fn write(plan: &Plan, out: &Path) -> Result<(), String> {
             }
         );
         let path = tasks.join(format!("task-{k}.toml"));
-        std::fs::write(&path, header + &text).map_err(|e| format!("{}: {e}", path.display()))?;
+        write_file(&path, header + &text)?;
     }
     let script = out.join(SCRIPT);
-    std::fs::write(&script, script_text(plan, out)?)
-        .map_err(|e| format!("{}: {e}", script.display()))?;
+    write_file(&script, script_text(plan, out)?)?;
     eprintln!(
         "wrote {} task scene(s) into {} and the job array {}; submit it with `sbatch {}`, \
          then gather the results with `crumble sweep --collect {}`",
