@@ -288,16 +288,14 @@ fn a_folder_or_a_device_is_not_read_as_a_scene_a_checkpoint_or_a_sweep() {
 }
 
 /// A file that a command writes once its work is done (a study's or a benchmark's report, a
-/// run's checkpoint or video, a snapshot, a sweep's report) and that cannot be written there (a
-/// folder, or a folder under a file) fails the command at once, naming the path and why: the
-/// command prints nothing else, so none of its work was done, and a run makes no output folder.
+/// run's checkpoint, a snapshot, a sweep's report) and that cannot be written there (a folder,
+/// or a path through a file) fails the command at once, naming the path and why: the command
+/// prints nothing else, so none of its work was done, and a run or a sweep makes no folder.
 #[test]
 fn a_path_that_cannot_be_written_fails_a_command_before_its_work() {
     let dir = scratch("unwritable-paths");
     let blocker = dir.join("a-file");
     std::fs::write(&blocker, "not a folder").expect("write a file");
-    let under_a_file = |name: &str| blocker.join(name).to_str().expect("utf-8").to_owned();
-    let folder = dir.to_str().expect("utf-8").to_owned();
     let out = dir.join("run").to_str().expect("utf-8").to_owned();
     let sweep = dir.join("sweep.toml");
     std::fs::write(
@@ -307,60 +305,58 @@ fn a_path_that_cannot_be_written_fails_a_command_before_its_work() {
     .expect("write the sweep file");
     let sweep = sweep.to_str().expect("utf-8").to_owned();
     let sweep_out = dir.join("sweep").to_str().expect("utf-8").to_owned();
-    let cases: [(Vec<&str>, String, &str); 8] = [
+    // The arguments before the path, the path in the scratch folder ("": the folder itself),
+    // and what the file is.
+    let cases: [(&[&str], &str, &str); 13] = [
+        (&["stability", "--report"], "a-file/s.md", "the report"),
+        (&["strength-study", "--report"], "a-file/s.md", "the report"),
+        (&["mode-study", "--report"], "a-file/m.md", "the report"),
         (
-            vec!["stability", "--report"],
-            under_a_file("s.md"),
+            &["compare-paper", "--small", "--report"],
+            "a-file/c.md",
             "the report",
         ),
+        (&["calibrate", "--report"], "", "the report"),
+        (&["trade-study", "--out"], "a-file/t", "the report"),
+        (&["bench", "pile", "--report"], "", "the report"),
+        (&["bench", "paper", "--report"], "", "the report"),
+        (&["bench", "scale", "--report"], "", "the report"),
+        (&["bench-draw", "--report"], "", "the report"),
         (
-            vec!["strength-study", "--report"],
-            under_a_file("s.md"),
-            "the report",
-        ),
-        (
-            vec!["mode-study", "--report"],
-            under_a_file("m.md"),
-            "the report",
-        ),
-        (
-            vec!["compare-paper", "--small", "--report"],
-            under_a_file("c.md"),
-            "the report",
-        ),
-        (
-            vec!["bench", "pile", "--report"],
-            folder.clone(),
-            "the report",
-        ),
-        (
-            vec!["run", "collision", "--out", &out, "--save"],
-            under_a_file("c.bin"),
+            &["run", "collision", "--out", &out, "--save"],
+            "a-file/c.bin",
             "the checkpoint",
         ),
         (
-            vec!["snapshot", "collision", "--at", "10", "--out"],
-            under_a_file("s.png"),
+            &["snapshot", "collision", "--at", "10", "--out"],
+            "a-file/s.png",
             "the picture",
         ),
         (
-            vec!["sweep", &sweep, "--out", &sweep_out, "--report"],
-            under_a_file("w.md"),
+            &["sweep", &sweep, "--out", &sweep_out, "--report"],
+            "a-file/w.md",
             "the report",
         ),
     ];
-    for (args, path, what) in cases {
-        let args = [&args[..], &[path.as_str()]].concat();
+    for (before, relative, what) in cases {
+        let path = dir.join(relative).to_str().expect("utf-8").to_owned();
+        let args = [before, &[path.as_str()]].concat();
         let ran = crumble(&args);
         assert_eq!(ran.status.code(), Some(1), "{args:?}");
         let said = text(&ran.stderr);
-        let why = if path == folder {
+        // The trade study's report is OUT.md.
+        let named = if before[0] == "trade-study" {
+            format!("{path}.md")
+        } else {
+            path.clone()
+        };
+        let why = if relative.is_empty() {
             "it is a folder".to_owned()
         } else {
             format!("{} is a file, not a folder", blocker.display())
         };
         assert!(
-            said.starts_with(&format!("error: {path}: cannot write {what}: {why}"))
+            said.starts_with(&format!("error: {named}: cannot write {what}: {why}"))
                 && said.lines().count() == 1
                 && ran.stdout.is_empty(),
             "{args:?}: {said}{}",

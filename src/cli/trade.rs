@@ -334,8 +334,8 @@ fn write_report(out: &Path, text: &str, points: &[Point]) -> Result<(), String> 
 
 /// `crumble trade-study`: the study of each scene, the report and its Pareto plot in `out`.
 pub fn run(scenes: &[String], out: &Path) -> Result<(), String> {
-    crate::export::create_folder(out)?;
     crate::export::make_room_for(&out.with_extension("md"), "the report")?;
+    crate::export::create_folder(out)?;
     let mut text = format!(
         "# Speed against accuracy\n\n\
          Written by `cargo run --release -- trade-study --scenes {} --out {}`. For each \
