@@ -1106,10 +1106,25 @@ fn run_writes_frames_roses_and_vtk_at_the_asked_steps() {
     );
 }
 
+/// Without ffmpeg, a run asked for a video fails before its first step, saying how to install
+/// it: no frame is drawn, no output written.
 #[test]
-fn video_without_ffmpeg_says_how_to_install_it_and_keeps_the_frames() {
+fn video_without_ffmpeg_fails_the_run_at_once_saying_how_to_install_it() {
     let dir = scratch("run-video-no-ffmpeg");
-    let out = Command::new(env!("CARGO_BIN_EXE_crumble"))
+    let out = video_run(&dir, &dir.join("no-such-ffmpeg"));
+    assert_eq!(out.status.code(), Some(1));
+    let stderr = text(&out.stderr);
+    assert!(
+        stderr.contains("apt-get install ffmpeg") && stderr.contains("nothing was run"),
+        "{stderr}"
+    );
+    assert!(!dir.join("frames").exists() && !dir.join("history.csv").exists());
+}
+
+/// `crumble run collision --steps 20 --out DIR --frames-every 10 --video DIR/run.mp4` with the
+/// program `ffmpeg` as its ffmpeg.
+fn video_run(dir: &std::path::Path, ffmpeg: &std::path::Path) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_crumble"))
         .args([
             "run",
             "collision",
@@ -1124,13 +1139,34 @@ fn video_without_ffmpeg_says_how_to_install_it_and_keeps_the_frames() {
             "--video",
         ])
         .arg(dir.join("run.mp4"))
-        .env("CRUMBLE_FFMPEG", dir.join("no-such-ffmpeg"))
+        .env("CRUMBLE_FFMPEG", ffmpeg)
         .output()
-        .unwrap();
+        .expect("the binary runs")
+}
+
+/// An ffmpeg that runs (its `-version` succeeds) but fails to encode fails the run after it,
+/// with ffmpeg's words, and keeps the frames.
+#[cfg(unix)]
+#[test]
+fn a_failing_ffmpeg_keeps_the_frames() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = scratch("run-video-failing-ffmpeg");
+    let ffmpeg = dir.join("ffmpeg");
+    std::fs::write(
+        &ffmpeg,
+        "#!/bin/sh\n[ \"$1\" = -version ] && exit 0\ncat > /dev/null\necho 'no encoder here' >&2\nexit 3\n",
+    )
+    .expect("write the script");
+    std::fs::set_permissions(&ffmpeg, std::fs::Permissions::from_mode(0o755)).expect("chmod");
+    let out = video_run(&dir, &ffmpeg);
     assert_eq!(out.status.code(), Some(1));
     let stderr = text(&out.stderr);
-    assert!(stderr.contains("apt-get install ffmpeg"), "{stderr}");
-    assert!(stderr.contains("the 3 frames are kept"), "{stderr}");
+    assert!(
+        stderr.contains(
+            "--video: ffmpeg failed (exit status: 3): no encoder here; the 3 frames are kept"
+        ),
+        "{stderr}"
+    );
     assert_eq!(steps_of(&dir.join("frames"), "frame-", ".png"), [0, 10, 20]);
     assert!(!dir.join("run.mp4").exists());
     // The run's own outputs are written before the video is tried.

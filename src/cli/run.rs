@@ -258,6 +258,7 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<(), String> {
     }
     if let Some(path) = &options.video {
         make_room_for(path, "the video")?;
+        video::check()?;
     }
     if options.resume.is_none() {
         tell_notes(scene);

@@ -17,8 +17,41 @@ fn ffmpeg() -> PathBuf {
     std::env::var_os(FFMPEG_VARIABLE).map_or_else(|| PathBuf::from("ffmpeg"), PathBuf::from)
 }
 
-/// Encodes the PNG `frames` (in order) into `video` with ffmpeg. Without ffmpeg the error says
-/// how to install it and that the frames are kept.
+/// Why `program` (the ffmpeg to run) did not start, with `then`: what became of the run's
+/// frames. Not found, the error says how to install it.
+fn not_started(program: &Path, e: &std::io::Error, then: &str) -> String {
+    match e.kind() {
+        ErrorKind::NotFound => format!(
+            "--video: cannot find `{}`: install ffmpeg (on Debian or Ubuntu: `apt-get install \
+             ffmpeg`) or name the program in {FFMPEG_VARIABLE}; {then}",
+            program.display()
+        ),
+        _ => format!("--video: cannot run `{}`: {e}; {then}", program.display()),
+    }
+}
+
+/// Whether ffmpeg runs (`ffmpeg -version`), asked before a run that ends in a video: a missing
+/// ffmpeg fails the run at once, not after it has drawn its frames.
+pub fn check() -> Result<(), String> {
+    let program = ffmpeg();
+    let status = Command::new(&program)
+        .arg("-version")
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .status()
+        .map_err(|e| not_started(&program, &e, "nothing was run"))?;
+    if !status.success() {
+        return Err(format!(
+            "--video: `{} -version` failed ({status}): is it ffmpeg? nothing was run",
+            program.display()
+        ));
+    }
+    Ok(())
+}
+
+/// Encodes the PNG `frames` (in order) into `video` with ffmpeg ([`check`]ed before the run).
+/// A failure says that the frames are kept.
 pub fn encode(frames: &[PathBuf], video: &Path) -> Result<(), String> {
     let program = ffmpeg();
     let kept = match frames.first().and_then(|f| f.parent()) {
@@ -40,14 +73,7 @@ pub fn encode(frames: &[PathBuf], video: &Path) -> Result<(), String> {
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
         .spawn()
-        .map_err(|e| match e.kind() {
-            ErrorKind::NotFound => format!(
-                "--video: cannot find `{}`: install ffmpeg (on Debian or Ubuntu: \
-                 `apt-get install ffmpeg`) or name the program in {FFMPEG_VARIABLE}; {kept}",
-                program.display()
-            ),
-            _ => format!("--video: cannot run `{}`: {e}; {kept}", program.display()),
-        })?;
+        .map_err(|e| not_started(&program, &e, &kept))?;
     let mut stdin = child.stdin.take().expect("stdin was piped");
     let mut piped = Ok(());
     for frame in frames {
