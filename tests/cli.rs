@@ -557,6 +557,76 @@ fn a_run_that_stops_keeps_its_last_good_state_as_a_checkpoint() {
     assert_eq!(first_cause, cause(&text(&resumed.stderr)));
 }
 
+/// Ctrl-C (SIGINT, sent here by `kill -INT` once the run's folder is made) stops a run after
+/// its step: its outputs are written, with a history row at the step it reached, its summary
+/// says it was interrupted, and its state is kept as a checkpoint. Run on from that checkpoint,
+/// it ends in the state of a run never interrupted, bit for bit (the same state hash at the
+/// same step).
+#[cfg(unix)]
+#[test]
+fn ctrl_c_stops_a_run_keeping_a_state_it_runs_on_from() {
+    let dir = scratch("interrupted-run");
+    let d = |name: &str| dir.join(name).to_str().expect("utf-8").to_owned();
+    let run = |out: &str, steps: u64, extra: &[&str]| {
+        let steps = steps.to_string();
+        let args = [
+            &["run", "paper-b-small", "--steps", &steps, "--out", out][..],
+            extra,
+        ]
+        .concat();
+        Command::new(env!("CARGO_BIN_EXE_crumble"))
+            .args(args)
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .expect("the binary starts")
+    };
+    let running = run(&d("a"), 10_000_000, &[]);
+    let started = std::time::Instant::now();
+    while !dir.join("a").is_dir() {
+        assert!(started.elapsed().as_secs() < 60, "the run made no folder");
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    let sent = Command::new("kill")
+        .args(["-INT", &running.id().to_string()])
+        .status()
+        .expect("kill runs");
+    assert!(sent.success());
+    let stopped = running.wait_with_output().expect("the run ends");
+    assert_eq!(stopped.status.code(), Some(1));
+    let said = text(&stopped.stderr);
+    let checkpoint = d("a/last-good-state.json");
+    assert!(
+        said.contains("error: interrupted (Ctrl-C) at step ")
+            && said.contains(&format!("the same command with --resume {checkpoint}")),
+        "{said}"
+    );
+    let summary = |folder: &str| -> serde_json::Value {
+        serde_json::from_str(
+            &std::fs::read_to_string(dir.join(folder).join("summary.json")).expect("summary"),
+        )
+        .expect("json")
+    };
+    let interrupted = summary("a");
+    assert_eq!(interrupted["stopped"], "interrupted");
+    let reached = interrupted["steps"].as_u64().expect("steps");
+    assert!(reached > 0 && reached < 10_000_000, "{reached}");
+    let history = std::fs::read_to_string(dir.join("a/history.csv")).expect("history.csv");
+    let last_row = history.lines().last().expect("a row");
+    assert!(last_row.starts_with(&format!("{reached},")), "{last_row}");
+    let on = run(&d("b"), 2000, &["--resume", &checkpoint]).wait_with_output();
+    let on = on.expect("the run ends");
+    assert!(on.status.success(), "{}", text(&on.stderr));
+    let whole = run(&d("c"), reached + 2000, &[]).wait_with_output();
+    let whole = whole.expect("the run ends");
+    assert!(whole.status.success(), "{}", text(&whole.stderr));
+    let (on, whole) = (summary("b"), summary("c"));
+    assert_eq!(on["steps"], reached + 2000);
+    assert_eq!(on["steps"], whole["steps"]);
+    assert_eq!(on["state_hash"], whole["state_hash"]);
+}
+
 /// A body that its first step would fling further than its radius is a problem of the scene,
 /// at the body's table, quoting the travel, the starting velocity and dt: too fast a starting
 /// velocity (1e12 m/s), or too large a dt (an absurd density of 1e300 kg/m³, which makes dt

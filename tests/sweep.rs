@@ -82,6 +82,29 @@ fn a_local_sweep_runs_every_grid_point_skips_finished_runs_and_collects() {
         before
     );
 
+    // A run interrupted by Ctrl-C (its summary says so) has not finished: it runs again, to
+    // the same end.
+    let finished = std::fs::read_to_string(&summary).expect("summary");
+    let interrupted = finished.replace("\"stopped\": \"end\"", "\"stopped\": \"interrupted\"");
+    assert_ne!(interrupted, finished, "{finished}");
+    std::fs::write(&summary, interrupted).expect("mark the run interrupted");
+    let resumed = crumble(&[
+        "sweep",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(resumed.status.success(), "{}", text(&resumed.stderr));
+    let log = text(&resumed.stderr);
+    assert_eq!(log.matches("skipped (finished before)").count(), 1, "{log}");
+    let field = |text: &str, key: &str| -> serde_json::Value {
+        serde_json::from_str::<serde_json::Value>(text).expect("json")[key].clone()
+    };
+    let again = std::fs::read_to_string(&summary).expect("summary");
+    for key in ["stopped", "steps", "state_hash"] {
+        assert_eq!(field(&again, key), field(&finished, key), "{key}");
+    }
+
     // The sweep file edited, with a finished run of the old file not a result of the new one:
     // another fixed override (the scene's fingerprint changes), then another step limit.
     let rerun = |contents: &str| {

@@ -26,6 +26,7 @@ pub mod batch;
 pub mod bench;
 pub mod calibrate;
 pub mod compare;
+pub mod interrupt;
 pub mod modes;
 pub mod pictures;
 pub mod run;

@@ -5,11 +5,12 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use super::pictures::{self, PeriodicOptions, PeriodicOutputs};
-use super::video;
+use super::{interrupt, video};
 use crate::analysis::stress::{ContactRecord, contact_records};
 use crate::export::csv::{write_breaks, write_contacts, write_history};
 use crate::export::{
-    checkpoint, create_folder, make_room_for, read_text_file, summary, to_file, write_file,
+    checkpoint, create_folder, make_room_for, read_text_file, summary, summary::EarlyEnd, to_file,
+    write_file,
 };
 use crate::protocol::BiaxialSpec;
 use crate::scene::{self, Scene, presets};
@@ -237,9 +238,10 @@ pub struct RunOptions {
     pub plots: bool,
 }
 
-/// How a run went: the stability error that stopped it, if any, and its wall-clock time.
+/// How a run went: why it ended early (a stability error, Ctrl-C), if it did, and its
+/// wall-clock time.
 struct Outcome {
-    failure: Option<String>,
+    early: Option<EarlyEnd>,
     seconds: f64,
 }
 
@@ -266,6 +268,8 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<(), String> {
     let mut simulation = start(scene, options.resume.as_deref())?;
     let limit = step_limit(scene, options.steps, &simulation)?;
     let out = options.out.as_path();
+    // Before the output folder is made: once it is there, Ctrl-C keeps the run's state.
+    interrupt::catch();
     create_folder(out)?;
     let mut periodic = PeriodicOutputs::new(out, &scene.name, options.periodic)?;
     let first_step = simulation.world.step_count();
@@ -282,7 +286,7 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<(), String> {
         &simulation,
         steps_run,
         outcome.seconds,
-        outcome.failure.as_deref(),
+        outcome.early.as_ref(),
     );
     write_outputs(&simulation, out, &summary)?;
     if options.plots {
@@ -293,10 +297,10 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<(), String> {
         )?;
     }
     // A run that stopped keeps its last good state as a checkpoint even unasked, to be
-    // looked at in the viewer (`view --resume`).
+    // looked at in the viewer (`view --resume`) or, interrupted, to be run on (`--resume`).
     let checkpoint = options.save.clone().or_else(|| {
         outcome
-            .failure
+            .early
             .is_some()
             .then(|| out.join(STOPPED_CHECKPOINT))
     });
@@ -316,14 +320,29 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<(), String> {
         out.display()
     );
     // A run that stopped always has its checkpoint (above).
-    if let (Some(failure), Some(path)) = (outcome.failure, checkpoint) {
-        return Err(format!(
-            "{failure}\nthe run stopped; its last good state is in {} and in the checkpoint {} \
-             (to look at it: `crumble view` on the same scene and --set, with --resume {})",
-            out.display(),
-            path.display(),
-            path.display()
-        ));
+    match (outcome.early, checkpoint) {
+        (Some(EarlyEnd::Failed(failure)), Some(path)) => {
+            return Err(format!(
+                "{failure}\nthe run stopped; its last good state is in {} and in the checkpoint \
+                 {} (to look at it: `crumble view` on the same scene and --set, with --resume {})",
+                out.display(),
+                path.display(),
+                path.display()
+            ));
+        }
+        (Some(EarlyEnd::Interrupted), Some(path)) => {
+            return Err(format!(
+                "interrupted (Ctrl-C) at step {}; the run's state is in {} and in the checkpoint \
+                 {} (to run on from it: the same command with --resume {}; to look at it: \
+                 `crumble view` on the same scene and --set, with --resume {})",
+                simulation.world.step_count(),
+                out.display(),
+                path.display(),
+                path.display(),
+                path.display()
+            ));
+        }
+        _ => {}
     }
     match &options.video {
         Some(path) => video::encode(periodic.frames(), path),
@@ -378,11 +397,20 @@ fn advance(
     periodic.at_step(simulation)?;
     let progress = progress_bar(if limit == u64::MAX { 0 } else { limit });
     let started = Instant::now();
-    let mut failure = None;
+    let mut early = None;
+    // Whether the last step taken has no history row.
+    let mut unrecorded = false;
     for k in 0..limit {
+        if interrupt::pressed() {
+            if unrecorded {
+                simulation.record();
+            }
+            early = Some(EarlyEnd::Interrupted);
+            break;
+        }
         match simulation.advance() {
             Err(error) => {
-                failure = Some(error.to_string());
+                early = Some(EarlyEnd::Failed(error.to_string()));
                 break;
             }
             Ok(recorded) => {
@@ -394,8 +422,12 @@ fn advance(
                         simulation.record()
                     };
                     dump_contacts(out, &records, step)?;
+                    unrecorded = false;
                 } else if !recorded && k + 1 == limit {
                     simulation.record();
+                    unrecorded = false;
+                } else {
+                    unrecorded = !recorded;
                 }
                 periodic.at_step(simulation)?;
             }
@@ -414,7 +446,7 @@ fn advance(
     if let Some(bar) = progress {
         bar.finish_and_clear();
     }
-    Ok(Outcome { failure, seconds })
+    Ok(Outcome { early, seconds })
 }
 
 /// Writes `out/contacts/contacts-<step>.csv`.

@@ -14,9 +14,22 @@ use std::io::{self, Write};
 /// The file a run's summary is written to, in its output folder.
 pub const FILE: &str = "summary.json";
 
+/// Why a run ended before its steps or its protocol did.
+#[derive(Clone, Debug)]
+pub enum EarlyEnd {
+    /// A step failed (a stability error), with the error.
+    Failed(String),
+    /// The user pressed Ctrl-C, at the step the run had reached.
+    Interrupted,
+}
+
+/// `stopped` of the summary of a run that the user interrupted (Ctrl-C): it did not finish.
+pub const INTERRUPTED: &str = "interrupted";
+
 /// The summary of a run: scene (and its [`fingerprint`](super::checkpoint::fingerprint)),
 /// seed, steps, wall-clock time and speed, the final state (bodies, bonds, particles,
-/// contacts, energy, time step, a hash of the state), how it stopped;
+/// contacts, energy, time step, a hash of the state), how it stopped (`early`, if it ended
+/// before its steps or its protocol did);
 /// for a protocol with stages also the final value of every history column, breaks by mode and
 /// by stage, and the stages' steps; for a history with sin φ the peak in shear and the axial
 /// strain at it.
@@ -25,11 +38,16 @@ pub fn of_run(
     simulation: &Simulation,
     steps_run: u64,
     seconds: f64,
-    failure: Option<&str>,
+    early: Option<&EarlyEnd>,
 ) -> Value {
     let world = &simulation.world;
-    let stopped = match failure {
-        Some(_) => "error",
+    let failure = match early {
+        Some(EarlyEnd::Failed(error)) => Some(error.as_str()),
+        Some(EarlyEnd::Interrupted) | None => None,
+    };
+    let stopped = match early {
+        Some(EarlyEnd::Failed(_)) => "error",
+        Some(EarlyEnd::Interrupted) => INTERRUPTED,
         None if simulation.stage() == Some(Stage::Done) => "done",
         None if simulation.finished() => "all bonds broken",
         None => "end",

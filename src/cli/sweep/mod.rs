@@ -15,7 +15,7 @@ use std::time::{Duration, Instant};
 use plan::{Plan, PlannedRun};
 
 use crate::export::checkpoint::fingerprint;
-use crate::export::summary::FILE as SUMMARY;
+use crate::export::summary::{self, FILE as SUMMARY};
 
 /// What `crumble sweep` was asked to do.
 pub struct SweepOptions {
@@ -54,9 +54,13 @@ pub fn run(options: &SweepOptions) -> Result<(), String> {
 }
 
 /// Whether a run has finished (its summary is written; a run that stopped on a stability
-/// error has one too, and would stop the same way again).
+/// error has one too, and would stop the same way again; a run interrupted by Ctrl-C has not
+/// finished).
 pub fn finished(out: &Path, run: &PlannedRun) -> bool {
-    out.join(&run.dir).join(SUMMARY).is_file()
+    std::fs::read_to_string(out.join(&run.dir).join(SUMMARY))
+        .ok()
+        .and_then(|text| serde_json::from_str::<serde_json::Value>(&text).ok())
+        .is_some_and(|summary| summary["stopped"] != summary::INTERRUPTED)
 }
 
 /// Whether a finished run was made as the plan asks for it now: by the same scene (the
