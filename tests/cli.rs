@@ -599,7 +599,7 @@ fn ctrl_c_stops_a_run_keeping_a_state_it_runs_on_from() {
     let checkpoint = d("a/last-good-state.json");
     assert!(
         said.contains("error: interrupted (Ctrl-C) at step ")
-            && said.contains(&format!("the same command with --resume {checkpoint}")),
+            && said.contains(&format!("with --resume {checkpoint} and another --out")),
         "{said}"
     );
     let summary = |folder: &str| -> serde_json::Value {

@@ -333,8 +333,9 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<(), String> {
         (Some(EarlyEnd::Interrupted), Some(path)) => {
             return Err(format!(
                 "interrupted (Ctrl-C) at step {}; the run's state is in {} and in the checkpoint \
-                 {} (to run on from it: the same command with --resume {}; to look at it: \
-                 `crumble view` on the same scene and --set, with --resume {})",
+                 {} (to run on from it: `crumble run` on the same scene and --set, with \
+                 --resume {} and another --out, as a resumed run's history starts at its step; \
+                 to look at it: `crumble view` likewise, with --resume {})",
                 simulation.world.step_count(),
                 out.display(),
                 path.display(),
