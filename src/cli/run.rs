@@ -320,30 +320,23 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<(), String> {
         out.display()
     );
     // A run that stopped always has its checkpoint (above).
-    match (outcome.early, checkpoint) {
-        (Some(EarlyEnd::Failed(failure)), Some(path)) => {
-            return Err(format!(
-                "{failure}\nthe run stopped; its last good state is in {} and in the checkpoint \
-                 {} (to look at it: `crumble view` on the same scene and --set, with --resume {})",
-                out.display(),
-                path.display(),
-                path.display()
-            ));
-        }
-        (Some(EarlyEnd::Interrupted), Some(path)) => {
-            return Err(format!(
-                "interrupted (Ctrl-C) at step {}; the run's state is in {} and in the checkpoint \
-                 {} (to run on from it: `crumble run` on the same scene and --set, with \
-                 --resume {} and another --out, as a resumed run's history starts at its step; \
-                 to look at it: `crumble view` likewise, with --resume {})",
-                simulation.world.step_count(),
-                out.display(),
-                path.display(),
-                path.display(),
-                path.display()
-            ));
-        }
-        _ => {}
+    if let (Some(early), Some(path)) = (outcome.early, checkpoint) {
+        let path = path.display();
+        let kept = format!("is in {} and in the checkpoint {path}", out.display());
+        let view = format!("`crumble view` on the same scene and --set, with --resume {path}");
+        return Err(match early {
+            EarlyEnd::Failed(failure) => {
+                format!(
+                    "{failure}\nthe run stopped; its last good state {kept} (to look at it: {view})"
+                )
+            }
+            EarlyEnd::Interrupted => format!(
+                "interrupted (Ctrl-C) at step {}; the run's state {kept} (to run on from it: \
+                 `crumble run` on the same scene and --set, with --resume {path} and another \
+                 --out, as a resumed run's history starts at its step; to look at it: {view})",
+                simulation.world.step_count()
+            ),
+        });
     }
     match &options.video {
         Some(path) => video::encode(periodic.frames(), path),

@@ -41,16 +41,12 @@ pub fn of_run(
     early: Option<&EarlyEnd>,
 ) -> Value {
     let world = &simulation.world;
-    let failure = match early {
-        Some(EarlyEnd::Failed(error)) => Some(error.as_str()),
-        Some(EarlyEnd::Interrupted) | None => None,
-    };
-    let stopped = match early {
-        Some(EarlyEnd::Failed(_)) => "error",
-        Some(EarlyEnd::Interrupted) => INTERRUPTED,
-        None if simulation.stage() == Some(Stage::Done) => "done",
-        None if simulation.finished() => "all bonds broken",
-        None => "end",
+    let (stopped, failure) = match early {
+        Some(EarlyEnd::Failed(error)) => ("error", Some(error.as_str())),
+        Some(EarlyEnd::Interrupted) => (INTERRUPTED, None),
+        None if simulation.stage() == Some(Stage::Done) => ("done", None),
+        None if simulation.finished() => ("all bonds broken", None),
+        None => ("end", None),
     };
     let mut summary = json!({
         "scene": scene.name,

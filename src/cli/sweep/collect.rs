@@ -10,7 +10,7 @@ use serde_json::Value;
 
 use super::plan::{Plan, PlannedRun};
 use crate::export::svg::{Series, line_plot};
-use crate::export::{create_folder, summary, write_file};
+use crate::export::{create_folder, write_file};
 
 /// Reads one figure from a run's summary (`None` where it has none).
 type ReadFigure = fn(&Value) -> Option<f64>;
@@ -87,9 +87,7 @@ pub fn collect(plan: &Plan, out: &Path, report: Option<&Path>) -> Result<(), Str
         .iter()
         .map(|run| Row {
             run,
-            summary: std::fs::read_to_string(out.join(&run.dir).join(summary::FILE))
-                .ok()
-                .and_then(|text| serde_json::from_str(&text).ok()),
+            summary: super::summary_of(out, run),
         })
         .collect();
     let csv_path = out.join("sweep.csv");

@@ -57,10 +57,13 @@ pub fn run(options: &SweepOptions) -> Result<(), String> {
 /// error has one too, and would stop the same way again; a run interrupted by Ctrl-C has not
 /// finished).
 pub fn finished(out: &Path, run: &PlannedRun) -> bool {
-    std::fs::read_to_string(out.join(&run.dir).join(SUMMARY))
-        .ok()
-        .and_then(|text| serde_json::from_str::<serde_json::Value>(&text).ok())
-        .is_some_and(|summary| summary["stopped"] != summary::INTERRUPTED)
+    summary_of(out, run).is_some_and(|summary| summary["stopped"] != summary::INTERRUPTED)
+}
+
+/// The summary a run of the sweep in `out` wrote, if it wrote one that reads as JSON.
+fn summary_of(out: &Path, run: &PlannedRun) -> Option<serde_json::Value> {
+    let text = std::fs::read_to_string(out.join(&run.dir).join(SUMMARY)).ok()?;
+    serde_json::from_str(&text).ok()
 }
 
 /// Whether a finished run was made as the plan asks for it now: by the same scene (the
@@ -68,9 +71,7 @@ pub fn finished(out: &Path, run: &PlannedRun) -> bool {
 /// sweep's fixed overrides changes) and, if it stopped at its step limit, at the limit the plan
 /// or the scene gives now. A summary of an older Crumble, without a fingerprint, is not.
 fn finished_as_planned(out: &Path, plan: &Plan, run: &PlannedRun) -> bool {
-    let summary = std::fs::read_to_string(out.join(&run.dir).join(SUMMARY))
-        .ok()
-        .and_then(|text| serde_json::from_str::<serde_json::Value>(&text).ok());
+    let summary = summary_of(out, run);
     let scene = super::run::load_with_overrides(&run.scene_source, &run.overrides);
     let (Some(summary), Ok(scene)) = (summary, scene) else {
         return false;
