@@ -557,6 +557,39 @@ fn a_run_that_stops_keeps_its_last_good_state_as_a_checkpoint() {
     assert_eq!(first_cause, cause(&text(&resumed.stderr)));
 }
 
+/// Starts `crumble` with `args`, its output piped, without waiting for it to end.
+#[cfg(unix)]
+fn spawn_crumble(args: &[&str]) -> std::process::Child {
+    Command::new(env!("CARGO_BIN_EXE_crumble"))
+        .args(args)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("the binary starts")
+}
+
+/// Sends Ctrl-C (SIGINT, by `kill -INT`) to `running` `after_ms` milliseconds after the folder
+/// `folder` appears (a command makes it once it catches Ctrl-C), and waits for it to end.
+#[cfg(unix)]
+fn interrupt_once_made(
+    running: std::process::Child,
+    folder: &std::path::Path,
+    after_ms: u64,
+) -> std::process::Output {
+    let started = std::time::Instant::now();
+    while !folder.is_dir() {
+        assert!(started.elapsed().as_secs() < 60, "no folder {folder:?}");
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(after_ms));
+    let sent = Command::new("kill")
+        .args(["-INT", &running.id().to_string()])
+        .status()
+        .expect("kill runs");
+    assert!(sent.success());
+    running.wait_with_output().expect("the command ends")
+}
+
 /// Ctrl-C (SIGINT, sent here by `kill -INT` once the run's folder is made) stops a run after
 /// its step: its outputs are written, with a history row at the step it reached, its summary
 /// says it was interrupted, and its state is kept as a checkpoint. Run on from that checkpoint,
@@ -569,31 +602,16 @@ fn ctrl_c_stops_a_run_keeping_a_state_it_runs_on_from() {
     let d = |name: &str| dir.join(name).to_str().expect("utf-8").to_owned();
     let run = |out: &str, steps: u64, extra: &[&str]| {
         let steps = steps.to_string();
-        let args = [
-            &["run", "paper-b-small", "--steps", &steps, "--out", out][..],
-            extra,
-        ]
-        .concat();
-        Command::new(env!("CARGO_BIN_EXE_crumble"))
-            .args(args)
-            .stdout(std::process::Stdio::piped())
-            .stderr(std::process::Stdio::piped())
-            .spawn()
-            .expect("the binary starts")
+        spawn_crumble(
+            &[
+                &["run", "paper-b-small", "--steps", &steps, "--out", out][..],
+                extra,
+            ]
+            .concat(),
+        )
     };
     let running = run(&d("a"), 10_000_000, &[]);
-    let started = std::time::Instant::now();
-    while !dir.join("a").is_dir() {
-        assert!(started.elapsed().as_secs() < 60, "the run made no folder");
-        std::thread::sleep(std::time::Duration::from_millis(10));
-    }
-    std::thread::sleep(std::time::Duration::from_millis(300));
-    let sent = Command::new("kill")
-        .args(["-INT", &running.id().to_string()])
-        .status()
-        .expect("kill runs");
-    assert!(sent.success());
-    let stopped = running.wait_with_output().expect("the run ends");
+    let stopped = interrupt_once_made(running, &dir.join("a"), 300);
     assert_eq!(stopped.status.code(), Some(1));
     let said = text(&stopped.stderr);
     let checkpoint = d("a/last-good-state.json");
@@ -625,6 +643,77 @@ fn ctrl_c_stops_a_run_keeping_a_state_it_runs_on_from() {
     assert_eq!(on["steps"], reached + 2000);
     assert_eq!(on["steps"], whole["steps"]);
     assert_eq!(on["state_hash"], whole["state_hash"]);
+}
+
+/// Ctrl-C stops a study's tests after their step; with `--state DIR` each keeps its state
+/// there, the report is not written, and the same command run again goes on from the states
+/// (each test says the step it stopped at, past the start) to the report of a study never
+/// interrupted: the same table, to the last digit, since a test resumed from its state runs on
+/// bit for bit.
+#[cfg(unix)]
+#[test]
+fn ctrl_c_stops_a_study_whose_tests_go_on_from_their_states() {
+    let dir = scratch("interrupted-study");
+    let d = |name: &str| dir.join(name).to_str().expect("utf-8").to_owned();
+    let study = |report: &str, state: &[&str]| {
+        let args = [
+            &[
+                "strength-study",
+                "--scene",
+                "paper-b-small",
+                "--factors",
+                "8",
+                "--report",
+                report,
+            ][..],
+            state,
+        ]
+        .concat();
+        spawn_crumble(&args)
+    };
+    let (report, state) = (d("kept.md"), d("state"));
+    let running = study(&report, &["--state", &state]);
+    let stopped = interrupt_once_made(running, &dir.join("state"), 1000);
+    assert_eq!(stopped.status.code(), Some(1));
+    let said = text(&stopped.stderr);
+    assert!(
+        said.contains(&format!(
+            "error: interrupted (Ctrl-C) before the report was written; each test's state is \
+             kept in {state}: the same command run again goes on from there"
+        )),
+        "{said}"
+    );
+    let step = said
+        .split("stopped by Ctrl-C at step ")
+        .nth(1)
+        .and_then(|rest| rest.split(',').next())
+        .and_then(|n| n.parse::<u64>().ok())
+        .unwrap_or_else(|| panic!("no step said in {said}"));
+    assert!(step > 0, "{said}");
+    assert!(
+        !dir.join("kept.md").exists(),
+        "an interrupted study wrote its report"
+    );
+    let kept = std::fs::read_dir(dir.join("state"))
+        .expect("the state folder")
+        .count();
+    assert_eq!(kept, 1, "one state file per test");
+    let on = study(&report, &["--state", &state]).wait_with_output();
+    let on = on.expect("the study ends");
+    assert!(on.status.success(), "{}", text(&on.stderr));
+    let whole = study(&d("whole.md"), &[]).wait_with_output();
+    let whole = whole.expect("the study ends");
+    assert!(whole.status.success(), "{}", text(&whole.stderr));
+    let table = |name: &str| -> Vec<String> {
+        std::fs::read_to_string(dir.join(name))
+            .expect("the report")
+            .lines()
+            .filter(|line| line.starts_with('|'))
+            .map(str::to_owned)
+            .collect()
+    };
+    assert!(table("kept.md").len() > 2, "no rows in the report");
+    assert_eq!(table("kept.md"), table("whole.md"));
 }
 
 /// A body that its first step would fling further than its radius is a problem of the scene,

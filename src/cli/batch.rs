@@ -1,10 +1,11 @@
 //! Runs of whole tests for the reports (`compare-paper`, `strength-study`): each scene run to
 //! the end of its protocol on its own thread, kept as a [`Test`] to be read.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+use super::interrupt;
 use crate::analysis::History;
 use crate::analysis::biaxial::AXIAL_STRAIN;
 use crate::analysis::gradation::Gradation;
@@ -135,19 +136,21 @@ impl Test {
     }
 }
 
-/// Runs every scene to the end of its test, each on its own thread; the tests in order, or
-/// the first run's error.
-pub fn run_all(scenes: &[Scene]) -> Result<Vec<Test>, String> {
-    run_each(scenes).into_iter().collect()
+/// Runs every scene to the end of its test, each on its own thread, keeping each test's state
+/// in the folder `state` if one is given ([`run_kept`]); the tests in order, or the first
+/// run's error.
+pub fn run_all(scenes: &[Scene], state: Option<&Path>) -> Result<Vec<Test>, String> {
+    run_each(scenes, state).into_iter().collect()
 }
 
-/// Runs every scene to the end of its test, each on its own thread; each test or its run's
-/// error, in order.
-pub fn run_each(scenes: &[Scene]) -> Vec<Result<Test, String>> {
+/// Runs every scene to the end of its test, each on its own thread, keeping each test's state
+/// in the folder `state` if one is given ([`run_kept`]); each test or its run's error, in
+/// order.
+pub fn run_each(scenes: &[Scene], state: Option<&Path>) -> Vec<Result<Test, String>> {
     each_on_its_thread(
         scenes
             .iter()
-            .map(|scene| move || run_to_end(scene))
+            .map(|scene| move || run_kept(scene, u64::MAX, state))
             .collect(),
     )
 }
@@ -169,9 +172,82 @@ pub fn each_on_its_thread<T: Send>(
     })
 }
 
-/// Runs a scene until its protocol's test is over.
-pub fn run_to_end(scene: &Scene) -> Result<Test, String> {
-    run_to_end_with(scene, u64::MAX, None)
+/// Steps between two writes of a test's state kept in a `--state` folder (a few minutes of
+/// `paper-b` on this machine; a write takes well under a second). Ctrl-C writes it at once.
+pub const SAVE_EVERY: u64 = 100_000;
+
+/// The file in the `--state` folder `folder` that keeps the state of the test of `scene`: named
+/// after the scene (with what a file name should not hold written as `_`) and its
+/// [`fingerprint`](checkpoint::fingerprint), so that the tests of a batch, which differ in
+/// their scenes, have files of their own, and a test of a scene changed since starts afresh.
+pub fn state_file(folder: &Path, scene: &Scene) -> PathBuf {
+    let name: String = scene
+        .name
+        .chars()
+        .map(|c| {
+            if c.is_alphanumeric() || c == '-' || c == '.' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    folder.join(format!(
+        "test-{name}-{}.json",
+        checkpoint::fingerprint(scene)
+    ))
+}
+
+/// [`run_to_end_with`], keeping the test's state in the folder `state` if one is given
+/// ([`state_file`], written every [`SAVE_EVERY`] steps and when Ctrl-C stops the test).
+pub fn run_kept(scene: &Scene, max_steps: u64, state: Option<&Path>) -> Result<Test, String> {
+    let path = state.map(|folder| state_file(folder, scene));
+    let resume = path.as_deref().map(|path| Resume {
+        path,
+        every: SAVE_EVERY,
+    });
+    run_to_end_with(scene, max_steps, resume)
+}
+
+/// The flag `--state DIR` as a report's command line quotes it (nothing without a folder).
+pub fn state_flag(state: Option<&Path>) -> String {
+    state
+        .map(|folder| format!(" --state {}", folder.display()))
+        .unwrap_or_default()
+}
+
+/// Catches Ctrl-C for a command that runs tests to their end ([`interrupt::catch`]): the
+/// first press stops every test after its step, keeping its state if there is a folder
+/// `state` to keep it in.
+pub fn stop_tests_on_ctrl_c(state: Option<&Path>) {
+    interrupt::catch(match state {
+        Some(folder) => format!(
+            "the tests stop after this step, keeping their states in {}",
+            folder.display()
+        ),
+        None => "the tests stop after this step".to_owned(),
+    });
+}
+
+/// What a command whose tests Ctrl-C stopped ([`stop_tests_on_ctrl_c`]) says in place of
+/// writing its report (`None` if Ctrl-C was not pressed): where the tests' states are kept and
+/// that the same command goes on from them, or, without a `--state` folder, that the work is
+/// lost and how to keep it next time.
+pub fn stopped_by_ctrl_c(state: Option<&Path>) -> Option<String> {
+    if !interrupt::pressed() {
+        return None;
+    }
+    Some(match state {
+        Some(folder) => format!(
+            "interrupted (Ctrl-C) before the report was written; each test's state is kept in \
+             {}: the same command run again goes on from there",
+            folder.display()
+        ),
+        None => "interrupted (Ctrl-C) before the report was written, and the tests' work is \
+                 lost: with --state DIR each test keeps its state in DIR, and the same command \
+                 run again goes on from there"
+            .to_owned(),
+    })
 }
 
 /// Where a long test keeps its state, so that a run stopped with its process resumes where it
@@ -277,6 +353,19 @@ pub fn run_to_end_with(
         None => Ok(()),
     };
     while !run.simulation.finished() {
+        if interrupt::pressed() {
+            save(&run)?;
+            let kept = resume.map_or(String::new(), |r| {
+                format!(", its state kept in {}", r.path.display())
+            });
+            let stopped = format!(
+                "{}: stopped by Ctrl-C at step {}{kept}",
+                scene.name,
+                run.simulation.world.step_count()
+            );
+            eprintln!("{stopped}");
+            return Err(stopped);
+        }
         let simulation = &mut run.simulation;
         if simulation.world.step_count() >= max_steps {
             let why = match simulation.protocol.stall(&simulation.world) {

@@ -14,7 +14,10 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use super::batch::{Resume, Test, run_to_end_with};
+use super::batch::{
+    Resume, SAVE_EVERY, Test, run_to_end_with, state_flag, stop_tests_on_ctrl_c, stopped_by_ctrl_c,
+};
+use super::interrupt;
 use crate::analysis::biaxial::{AXIAL_STRAIN, SIN_PHI, VOLUMETRIC_STRAIN};
 use crate::analysis::record::{BONDS_TOTAL, broken_name};
 use crate::export::checkpoint::SceneMark;
@@ -48,10 +51,6 @@ const MAX_STEPS_TO_SHEAR: u64 = 150_000;
 /// The test is not run when its estimate (the trial's steps to shear plus the shear stage's
 /// duration over dt) exceeds the cap.
 pub const MAX_STEPS_WHOLE_TEST: u64 = 1_500_000;
-
-/// Steps between two writes of the whole test's state with `--state` (a few minutes of
-/// `paper-b` on this machine; a write takes well under a second).
-const WHOLE_TEST_SAVE_EVERY: u64 = 100_000;
 
 /// The starting bracket of λ for a glue stiffness when `--bracket` is not given.
 ///
@@ -172,6 +171,8 @@ pub fn run(options: &Options) -> Result<(), String> {
         ));
     }
     let (origin, text) = (origin.as_str(), text.as_str());
+    let state = options.state.as_deref();
+    stop_tests_on_ctrl_c(state);
     let (calibrations, bond_only) = std::thread::scope(|scope| {
         let handles: Vec<_> = options
             .glues
@@ -191,6 +192,9 @@ pub fn run(options: &Options) -> Result<(), String> {
             .unwrap_or_else(|_| Err("the bond-only run panicked".to_owned()));
         (calibrations, bond_only)
     });
+    if let Some(stopped) = stopped_by_ctrl_c(state) {
+        return Err(stopped);
+    }
     let (calibrations, bond_only) = (calibrations?, bond_only?);
     let report = write_report(options, &calibrations, &bond_only);
     crate::export::write_file(&options.report, report)?;
@@ -295,7 +299,7 @@ fn calibrate(
         Err(format!(
             "at dt = {:.3e} s it would take about {estimate} steps, above the cap of \
              {cap} (`--whole-test-steps {estimate}` runs it; with `--state DIR` it can be \
-             stopped and resumed, its state written every {WHOLE_TEST_SAVE_EVERY} steps)",
+             stopped and resumed, its state written every {SAVE_EVERY} steps)",
             chosen.dt
         ))
     } else {
@@ -305,7 +309,7 @@ fn calibrate(
             .map(|dir| dir.join(format!("whole-test-{}.json", glue.name())));
         let resume = path.as_deref().map(|path| Resume {
             path,
-            every: WHOLE_TEST_SAVE_EVERY,
+            every: SAVE_EVERY,
         });
         run_to_end_with(&scene, cap, resume)
     };
@@ -476,6 +480,9 @@ fn run_to_shear(scene: &Scene, lambda: f64, limits: TrialLimits) -> Result<Trial
     loop {
         if simulation.finished() {
             return Err(format!("{}: the test ended before shear", scene.name));
+        }
+        if interrupt::pressed() {
+            return Err(format!("{}: stopped by Ctrl-C", scene.name));
         }
         let stage = simulation.stage().map_or("none", |s| s.name());
         if simulation.world.step_count() >= limits.steps {
@@ -703,11 +710,7 @@ fn write_report(
     } else {
         format!(" --whole-test-steps {}", options.whole_test_steps)
     };
-    let state = options
-        .state
-        .as_ref()
-        .map(|dir| format!(" --state {}", dir.display()))
-        .unwrap_or_default();
+    let state = state_flag(options.state.as_deref());
     let tolerance = if options.tolerance > 0.0 {
         format!(" --tolerance {}", options.tolerance)
     } else {

@@ -10,7 +10,7 @@ use std::fmt::Write as _;
 use std::ops::RangeInclusive;
 use std::path::{Path, PathBuf};
 
-use super::batch::{Test, run_all};
+use super::batch::{Test, run_all, state_flag, stop_tests_on_ctrl_c, stopped_by_ctrl_c};
 use crate::analysis::biaxial::{
     A, A_N, A_T, BOND_UTILISATION_MAX, COORDINATION, COORDINATION_SUBPARTICLE, SIN_PHI,
     SIN_PHI_SFF, VOLUMETRIC_STRAIN,
@@ -59,6 +59,9 @@ pub struct Options {
     pub small: bool,
     /// A folder for each test's history (`<scene>.csv`), if wanted.
     pub histories: Option<PathBuf>,
+    /// A folder keeping each test's state, to go on from after Ctrl-C, if wanted
+    /// ([`super::batch::run_kept`]).
+    pub state: Option<PathBuf>,
 }
 
 /// Runs `paper-a` and `paper-b` (or their small variants) side by side, writes the SVG plots
@@ -69,13 +72,23 @@ pub fn run(options: &Options) -> Result<(), String> {
     if let Some(folder) = &options.histories {
         create_folder(folder)?;
     }
+    let state = options.state.as_deref();
+    // Before the state folder is made: once it is there, Ctrl-C keeps the tests' states.
+    stop_tests_on_ctrl_c(state);
+    if let Some(folder) = state {
+        create_folder(folder)?;
+    }
     let suffix = if options.small { "-small" } else { "" };
     let names = [format!("paper-a{suffix}"), format!("paper-b{suffix}")];
     let scenes = names
         .iter()
         .map(|name| scene::load(name).map_err(|e| e.to_string()))
         .collect::<Result<Vec<_>, _>>()?;
-    let mut tests = run_all(&scenes)?;
+    let tests = run_all(&scenes, state);
+    if let Some(stopped) = stopped_by_ctrl_c(state) {
+        return Err(stopped);
+    }
+    let mut tests = tests?;
     let b = tests.pop().ok_or("no test B")?;
     let a = tests.pop().ok_or("no test A")?;
     if let Some(folder) = &options.histories {
@@ -550,13 +563,14 @@ fn report(a: &Test, b: &Test, options: &Options) -> String {
     );
     let _ = writeln!(
         text,
-        "Written by `cargo run --release -- compare-paper{} --out {} --report {}` from the \
+        "Written by `cargo run --release -- compare-paper{} --out {} --report {}{}` from the \
          presets `{}` and `{}`. The plots (against the axial strain, shear stage) are in `{}/`. \
          Every measured value, verdict and reason below is computed from the histories of that \
          run.\n",
         if options.small { " --small" } else { "" },
         options.out.display(),
         options.report.display(),
+        state_flag(options.state.as_deref()),
         a.name,
         b.name,
         options.out.display()

@@ -1,6 +1,7 @@
-//! Ctrl-C during `crumble run`: the first press stops the run after the step it is taking, as a
-//! run that failed stops (its outputs written, its state kept as a checkpoint to resume from);
-//! a second press ends the program at once.
+//! Ctrl-C during `crumble run` and the commands that run tests to their end (the studies,
+//! `compare-paper`, `calibrate`'s whole test): the first press stops the runs after the step
+//! they are taking, keeping their states to go on from (a run as a run that failed stops, a
+//! test in its `--state` folder); a second press ends the program at once.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -12,17 +13,14 @@ static PRESSED: AtomicBool = AtomicBool::new(false);
 const QUIT_AT_ONCE: i32 = 130;
 
 /// Catches Ctrl-C (SIGINT) for the rest of the program: the first press is noted
-/// ([`pressed`]) and said on the terminal, the second ends the program. Where a handler cannot
-/// be set (one already is), Ctrl-C keeps its meaning.
-pub fn catch() {
-    let _ = ctrlc::set_handler(|| {
+/// ([`pressed`]) and said on the terminal as "Ctrl-C: " and `what_happens`, the second ends the
+/// program. Where a handler cannot be set (one already is), Ctrl-C keeps its meaning.
+pub fn catch(what_happens: String) {
+    let _ = ctrlc::set_handler(move || {
         if PRESSED.swap(true, Ordering::SeqCst) {
             std::process::exit(QUIT_AT_ONCE);
         }
-        eprintln!(
-            "\nCtrl-C: the run stops after this step and keeps its state (Ctrl-C again quits at \
-             once)"
-        );
+        eprintln!("\nCtrl-C: {what_happens} (Ctrl-C again quits at once)");
     });
 }
 

@@ -63,6 +63,16 @@ pub struct Cli {
     pub command: Option<Command>,
 }
 
+/// Where the commands that run tests to their end (`compare-paper`, the studies) keep them.
+#[derive(Args, Debug, Clone)]
+pub struct StateArgs {
+    /// A folder that keeps each test's state (written as the test goes, and when Ctrl-C stops
+    /// it; created if missing): the same command run again goes on from there, and a finished
+    /// test gives its result at once.
+    #[arg(long, value_name = "DIR")]
+    pub state: Option<PathBuf>,
+}
+
 /// How frames are drawn (`run --frames-every`, `snapshot`).
 #[derive(Args, Debug, Clone)]
 pub struct FrameArgs {
@@ -210,6 +220,9 @@ pub enum Command {
         /// Also write each test's history into this folder, as `<scene>.csv`.
         #[arg(long)]
         histories: Option<PathBuf>,
+        /// Where the tests keep their states.
+        #[command(flatten)]
+        state: StateArgs,
     },
     /// Run a breakable biaxial scene with its bond strengths divided by each factor and
     /// tabulate the breakage by stage and mode (how much weaker the bonds must be for a
@@ -224,6 +237,9 @@ pub enum Command {
         /// The report.
         #[arg(long, default_value = "docs/strength-study.md")]
         report: PathBuf,
+        /// Where the tests keep their states.
+        #[command(flatten)]
+        state: StateArgs,
     },
     /// Run a breakable biaxial scene as it is and with one model choice changed at a time (cut
     /// pattern, piece size, glue width and stiffness) and tabulate the failure modes by stage:
@@ -235,6 +251,9 @@ pub enum Command {
         /// The report.
         #[arg(long, default_value = "docs/mode-study.md")]
         report: PathBuf,
+        /// Where the tests keep their states.
+        #[command(flatten)]
+        state: StateArgs,
     },
     /// Bisect the parallel bond's patch fraction λ on the share of bonds broken at the start of
     /// shear (the paper's Fig. 5: 48 %) for each glue stiffness, run the whole test at the
@@ -543,18 +562,25 @@ pub fn execute(command: Command) -> Result<(), String> {
             report,
             small,
             histories,
+            state,
         } => compare::run(&compare::Options {
             out,
             report,
             small,
             histories,
+            state: state.state,
         }),
         Command::StrengthStudy {
             scene,
             factors,
             report,
-        } => study::run(&scene, &factors, &report),
-        Command::ModeStudy { scene, report } => modes::run(&scene, &report),
+            state,
+        } => study::run(&scene, &factors, &report, state.state.as_deref()),
+        Command::ModeStudy {
+            scene,
+            report,
+            state,
+        } => modes::run(&scene, &report, state.state.as_deref()),
         Command::Calibrate {
             scene,
             target,

@@ -9,7 +9,10 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use super::batch::{Failure, Test, each_on_its_thread, run_to_end_with};
+use super::batch::{
+    Failure, Test, each_on_its_thread, run_kept, state_flag, stop_tests_on_ctrl_c,
+    stopped_by_ctrl_c,
+};
 use crate::analysis::biaxial::SIN_PHI;
 use crate::analysis::wedging::WEDGE_REACH;
 use crate::protocol::Stage;
@@ -104,8 +107,9 @@ fn variants(base: &Scene) -> Vec<Variant> {
 }
 
 /// Runs `scene_name` and each variant to the end of its test (each on its own thread) and
-/// writes the report to `report`.
-pub fn run(scene_name: &str, report: &Path) -> Result<(), String> {
+/// writes the report to `report`; with a folder `state`, each run keeps its state there
+/// ([`run_kept`]).
+pub fn run(scene_name: &str, report: &Path, state: Option<&Path>) -> Result<(), String> {
     let (origin, text) = scene::read(scene_name).map_err(|e| e.to_string())?;
     let base = scene::from_toml(&origin, &text).map_err(|e| e.to_string())?;
     if base.world.bonds().is_empty() || base.biaxial.is_none() {
@@ -114,6 +118,11 @@ pub fn run(scene_name: &str, report: &Path) -> Result<(), String> {
         ));
     }
     crate::export::make_room_for(report, "the report")?;
+    // Before the state folder is made: once it is there, Ctrl-C keeps the tests' states.
+    stop_tests_on_ctrl_c(state);
+    if let Some(folder) = state {
+        crate::export::create_folder(folder)?;
+    }
     let variants = variants(&base);
     let scenes: Vec<Result<Scene, String>> = variants
         .iter()
@@ -130,12 +139,15 @@ pub fn run(scene_name: &str, report: &Path) -> Result<(), String> {
                     scene
                         .as_ref()
                         .map_err(Clone::clone)
-                        .and_then(|s| run_to_end_with(s, MAX_STEPS, None))
+                        .and_then(|s| run_kept(s, MAX_STEPS, state))
                 }
             })
             .collect(),
     );
-    let text = write_report(scene_name, report, &variants, &tests);
+    if let Some(stopped) = stopped_by_ctrl_c(state) {
+        return Err(stopped);
+    }
+    let text = write_report(scene_name, (report, state), &variants, &tests);
     crate::export::write_file(report, text)
 }
 
@@ -193,7 +205,7 @@ fn wedging_verdict([wedged, wedged_tension, free, free_tension]: [usize; 4]) -> 
 /// The Markdown report.
 fn write_report(
     scene_name: &str,
-    report: &Path,
+    (report, state): (&Path, Option<&Path>),
     variants: &[Variant],
     tests: &[Result<Test, String>],
 ) -> String {
@@ -201,7 +213,7 @@ fn write_report(
     let _ = writeln!(
         text,
         "# Failure modes of `{scene_name}` under one change at a time\n\n\
-         Written by `cargo run --release -- mode-study --scene {scene_name} --report {}`. \
+         Written by `cargo run --release -- mode-study --scene {scene_name} --report {}{}`. \
          Each row runs the whole test (compaction, confinement, shear) of the scene with the \
          one change named. Failures are percentages of all the sample's bonds, as tension / \
          compression / shear; \"in shear\" counts the failures during the shear stage only. \
@@ -214,7 +226,8 @@ fn write_report(
          within {WEDGE_REACH} of the edge's length from a cut end (where a corner would pry the \
          cut open), and how many of those wedged failures, and of the others, were in tension: \
          were wedging what opens the cuts, the wedged ones would fail in tension more often.\n",
-        report.display()
+        report.display(),
+        state_flag(state)
     );
     let _ = writeln!(
         text,

@@ -269,7 +269,7 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<(), String> {
     let limit = step_limit(scene, options.steps, &simulation)?;
     let out = options.out.as_path();
     // Before the output folder is made: once it is there, Ctrl-C keeps the run's state.
-    interrupt::catch();
+    interrupt::catch("the run stops after this step and keeps its state".to_owned());
     create_folder(out)?;
     let mut periodic = PeriodicOutputs::new(out, &scene.name, options.periodic)?;
     let first_step = simulation.world.step_count();

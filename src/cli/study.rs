@@ -8,7 +8,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use super::batch::{Test, run_each};
+use super::batch::{Test, run_each, state_flag, stop_tests_on_ctrl_c, stopped_by_ctrl_c};
 use crate::analysis::biaxial::{SIN_PHI, VOLUMETRIC_STRAIN};
 use crate::protocol::Stage;
 use crate::scene::spec::BondSpec;
@@ -25,12 +25,30 @@ fn strengths(bonds: &BondSpec) -> [(&'static str, f64); 3] {
 }
 
 /// Runs `scene_name` once per factor in `factors` (in parallel) with its bond strengths
-/// divided by the factor, and writes the table of breakage by stage and mode to `report`.
-pub fn run(scene_name: &str, factors: &[f64], report: &Path) -> Result<(), String> {
+/// divided by the factor, and writes the table of breakage by stage and mode to `report`; with
+/// a folder `state`, each run keeps its state there ([`super::batch::run_kept`]).
+pub fn run(
+    scene_name: &str,
+    factors: &[f64],
+    report: &Path,
+    state: Option<&Path>,
+) -> Result<(), String> {
     if factors.is_empty() || factors.iter().any(|f| !(f.is_finite() && *f >= 1.0)) {
         return Err("--factors must be numbers ≥ 1, e.g. 1,8,16,32".to_owned());
     }
+    if let Some(twice) = factors
+        .iter()
+        .enumerate()
+        .find_map(|(k, f)| factors[..k].contains(f).then_some(f))
+    {
+        return Err(format!("--factors lists {twice} twice"));
+    }
     crate::export::make_room_for(report, "the report")?;
+    // Before the state folder is made: once it is there, Ctrl-C keeps the tests' states.
+    stop_tests_on_ctrl_c(state);
+    if let Some(folder) = state {
+        crate::export::create_folder(folder)?;
+    }
     let (origin, text) = scene::read(scene_name).map_err(|e| e.to_string())?;
     let base = scene::from_toml(&origin, &text).map_err(|e| e.to_string())?;
     if base.world.bonds().is_empty() {
@@ -51,8 +69,11 @@ pub fn run(scene_name: &str, factors: &[f64], report: &Path) -> Result<(), Strin
             scene::from_toml(&format!("{origin} / {factor}"), &text).map_err(|e| e.to_string())
         })
         .collect::<Result<Vec<_>, String>>()?;
-    let tests = run_each(&scenes);
-    let text = table(&base, scene_name, factors, &tests, report);
+    let tests = run_each(&scenes, state);
+    if let Some(stopped) = stopped_by_ctrl_c(state) {
+        return Err(stopped);
+    }
+    let text = table(&base, scene_name, factors, &tests, (report, state));
     crate::export::write_file(report, text)
 }
 
@@ -63,7 +84,7 @@ fn table(
     scene_name: &str,
     factors: &[f64],
     tests: &[Result<Test, String>],
-    report: &Path,
+    (report, state): (&Path, Option<&Path>),
 ) -> String {
     let factor_list: Vec<String> = factors.iter().map(|f| format!("{f}")).collect();
     let strength = base.spec.bonds.strength();
@@ -75,13 +96,14 @@ fn table(
         text,
         "# Breakage of `{scene_name}` with the bond strengths divided by a factor\n\n\
          Written by `cargo run --release -- strength-study --scene {scene_name} --factors {} \
-         --report {}`. Each run divides the scene's σ_t = {} MPa, σ_c = {} MPa and c = {} MPa \
+         --report {}{}`. Each run divides the scene's σ_t = {} MPa, σ_c = {} MPa and c = {} MPa \
          by the factor (μ_b = {} stays), which is the same as multiplying every bond stress by \
          it. Counts are broken bonds (percent of all bonds) at the end of confinement \
          (compaction included) and at the end of shear{end_of_shear}. The paper's statements \
          on breakage are checked in docs/paper-comparison.md (`crumble compare-paper`).\n",
         factor_list.join(","),
         report.display(),
+        state_flag(state),
         strength.tensile / 1e6,
         strength.compressive / 1e6,
         strength.cohesion / 1e6,
@@ -151,7 +173,7 @@ mod tests {
             "paper-b-small",
             &[32.0],
             &[Err(why.to_owned())],
-            Path::new("report.md"),
+            (Path::new("report.md"), None),
         );
         let tensile = base.spec.bonds.strength().tensile / 32.0 / 1e6;
         assert!(
