@@ -646,8 +646,8 @@ fn ctrl_c_stops_a_run_keeping_a_state_it_runs_on_from() {
 }
 
 /// Ctrl-C stops a study's tests after their step; with `--state DIR` each keeps its state
-/// there, the report is not written, and the same command run again goes on from the states
-/// (each test says the step it stopped at, past the start) to the report of a study never
+/// there, the report is not written (a line for each test says the step it stopped at, past the
+/// start), and the same command run again goes on from the states to the report of a study never
 /// interrupted: the same table, to the last digit, since a test resumed from its state runs on
 /// bit for bit.
 #[cfg(unix)]
@@ -684,7 +684,7 @@ fn ctrl_c_stops_a_study_whose_tests_go_on_from_their_states() {
         "{said}"
     );
     let step = said
-        .split("stopped by Ctrl-C at step ")
+        .split("\n- factor 8: paper-b-small: stopped by Ctrl-C at step ")
         .nth(1)
         .and_then(|rest| rest.split(',').next())
         .and_then(|n| n.parse::<u64>().ok())

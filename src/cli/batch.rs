@@ -137,13 +137,6 @@ impl Test {
 }
 
 /// Runs every scene to the end of its test, each on its own thread, keeping each test's state
-/// in the folder `state` if one is given ([`run_kept`]); the tests in order, or the first
-/// run's error.
-pub fn run_all(scenes: &[Scene], state: Option<&Path>) -> Result<Vec<Test>, String> {
-    run_each(scenes, state).into_iter().collect()
-}
-
-/// Runs every scene to the end of its test, each on its own thread, keeping each test's state
 /// in the folder `state` if one is given ([`run_kept`]); each test or its run's error, in
 /// order.
 pub fn run_each(scenes: &[Scene], state: Option<&Path>) -> Vec<Result<Test, String>> {
@@ -232,12 +225,16 @@ pub fn stop_tests_on_ctrl_c(state: Option<&Path>) {
 /// What a command whose tests Ctrl-C stopped ([`stop_tests_on_ctrl_c`]) says in place of
 /// writing its report (`None` if Ctrl-C was not pressed): where the tests' states are kept and
 /// that the same command goes on from them, or, without a `--state` folder, that the work is
-/// lost and how to keep it next time.
-pub fn stopped_by_ctrl_c(state: Option<&Path>) -> Option<String> {
+/// lost and how to keep it next time; then a line for each of `tests` (its label in the
+/// command's words, and its result): finished, or where it stopped.
+pub fn stopped_by_ctrl_c<'a>(
+    state: Option<&Path>,
+    tests: impl IntoIterator<Item = (String, &'a Result<Test, String>)>,
+) -> Option<String> {
     if !interrupt::pressed() {
         return None;
     }
-    Some(match state {
+    let headline = match state {
         Some(folder) => format!(
             "interrupted (Ctrl-C) before the report was written; each test's state is kept in \
              {}: the same command run again goes on from there",
@@ -247,7 +244,12 @@ pub fn stopped_by_ctrl_c(state: Option<&Path>) -> Option<String> {
                  lost: with --state DIR each test keeps its state in DIR, and the same command \
                  run again goes on from there"
             .to_owned(),
-    })
+    };
+    let lines = tests.into_iter().map(|(label, result)| match result {
+        Ok(_) => format!("\n- {label}: finished"),
+        Err(why) => format!("\n- {label}: {why}"),
+    });
+    Some(std::iter::once(headline).chain(lines).collect())
 }
 
 /// Where a long test keeps its state, so that a run stopped with its process resumes where it
@@ -358,13 +360,11 @@ pub fn run_to_end_with(
             let kept = resume.map_or(String::new(), |r| {
                 format!(", its state kept in {}", r.path.display())
             });
-            let stopped = format!(
+            return Err(format!(
                 "{}: stopped by Ctrl-C at step {}{kept}",
                 scene.name,
                 run.simulation.world.step_count()
-            );
-            eprintln!("{stopped}");
-            return Err(stopped);
+            ));
         }
         let simulation = &mut run.simulation;
         if simulation.world.step_count() >= max_steps {

@@ -192,7 +192,7 @@ pub fn run(options: &Options) -> Result<(), String> {
             .unwrap_or_else(|_| Err("the bond-only run panicked".to_owned()));
         (calibrations, bond_only)
     });
-    if let Some(stopped) = stopped_by_ctrl_c(state) {
+    if let Some(stopped) = stopped_by_ctrl_c(state, []) {
         return Err(stopped);
     }
     let (calibrations, bond_only) = (calibrations?, bond_only?);

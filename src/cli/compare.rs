@@ -10,7 +10,7 @@ use std::fmt::Write as _;
 use std::ops::RangeInclusive;
 use std::path::{Path, PathBuf};
 
-use super::batch::{Test, run_all, state_flag, stop_tests_on_ctrl_c, stopped_by_ctrl_c};
+use super::batch::{Test, run_each, state_flag, stop_tests_on_ctrl_c, stopped_by_ctrl_c};
 use crate::analysis::biaxial::{
     A, A_N, A_T, BOND_UTILISATION_MAX, COORDINATION, COORDINATION_SUBPARTICLE, SIN_PHI,
     SIN_PHI_SFF, VOLUMETRIC_STRAIN,
@@ -84,11 +84,17 @@ pub fn run(options: &Options) -> Result<(), String> {
         .iter()
         .map(|name| scene::load(name).map_err(|e| e.to_string()))
         .collect::<Result<Vec<_>, _>>()?;
-    let tests = run_all(&scenes, state);
-    if let Some(stopped) = stopped_by_ctrl_c(state) {
+    let tests = run_each(&scenes, state);
+    if let Some(stopped) = stopped_by_ctrl_c(
+        state,
+        ["test A", "test B"]
+            .map(String::from)
+            .into_iter()
+            .zip(&tests),
+    ) {
         return Err(stopped);
     }
-    let mut tests = tests?;
+    let mut tests = tests.into_iter().collect::<Result<Vec<_>, _>>()?;
     let b = tests.pop().ok_or("no test B")?;
     let a = tests.pop().ok_or("no test A")?;
     if let Some(folder) = &options.histories {

@@ -144,7 +144,8 @@ pub fn run(scene_name: &str, report: &Path, state: Option<&Path>) -> Result<(), 
             })
             .collect(),
     );
-    if let Some(stopped) = stopped_by_ctrl_c(state) {
+    let labels = variants.iter().map(|v| v.name.clone());
+    if let Some(stopped) = stopped_by_ctrl_c(state, labels.zip(&tests)) {
         return Err(stopped);
     }
     let text = write_report(scene_name, (report, state), &variants, &tests);

@@ -70,7 +70,8 @@ pub fn run(
         })
         .collect::<Result<Vec<_>, String>>()?;
     let tests = run_each(&scenes, state);
-    if let Some(stopped) = stopped_by_ctrl_c(state) {
+    let labels = factors.iter().map(|f| format!("factor {f}"));
+    if let Some(stopped) = stopped_by_ctrl_c(state, labels.zip(&tests)) {
         return Err(stopped);
     }
     let text = table(&base, scene_name, factors, &tests, (report, state));
