@@ -1,5 +1,7 @@
-//! Runs of whole tests for the reports (`compare-paper`, `strength-study`): each scene run to
-//! the end of its protocol on its own thread, kept as a [`Test`] to be read.
+//! Runs of whole tests for the reports (`compare-paper`, the studies, `calibrate`'s whole test):
+//! each scene run to the end of its protocol on its own thread, kept as a [`Test`] to be read;
+//! with a `--state` folder each keeps its state there to go on from, after Ctrl-C or a stopped
+//! process.
 
 use std::path::{Path, PathBuf};
 
@@ -173,7 +175,7 @@ pub const SAVE_EVERY: u64 = 100_000;
 /// after the scene (with what a file name should not hold written as `_`) and its
 /// [`fingerprint`](checkpoint::fingerprint), so that the tests of a batch, which differ in
 /// their scenes, have files of their own, and a test of a scene changed since starts afresh.
-pub fn state_file(folder: &Path, scene: &Scene) -> PathBuf {
+fn state_file(folder: &Path, scene: &Scene) -> PathBuf {
     let name: String = scene
         .name
         .chars()
