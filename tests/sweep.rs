@@ -136,6 +136,79 @@ fn a_local_sweep_runs_every_grid_point_skips_finished_runs_and_collects() {
     assert!(shorter.iter().all(|r| r[steps] == "200"), "{shorter:?}");
 }
 
+/// Ctrl-C at a terminal (SIGINT to the sweep's whole process group, as a terminal sends it)
+/// stops the runs under way after their step, each writing a summary that says so (a sweep runs
+/// such a run again, as the test above checks). The sweep starts no more runs, waits for those
+/// under way, and fails saying how many finished and how to go on, without collecting.
+#[cfg(unix)]
+#[test]
+fn ctrl_c_stops_a_sweep_once_its_runs_under_way_have_stopped() {
+    use std::os::unix::process::CommandExt as _;
+    let dir = scratch("sweep-interrupted");
+    let file = dir.join("sweep.toml");
+    std::fs::write(
+        &file,
+        "scenes = [\"paper-b-small\"]\njobs = 2\n\
+         [values]\n\"damping.translational\" = [50.0, 60.0, 70.0]\n",
+    )
+    .expect("write the sweep file");
+    let out = dir.join("out");
+    let sweep = Command::new(env!("CARGO_BIN_EXE_crumble"))
+        .args([
+            "sweep",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .process_group(0)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("the binary starts");
+    let run = |damping: &str| {
+        out.join(format!(
+            "runs/paper-b-small/damping.translational={damping}"
+        ))
+    };
+    let started = std::time::Instant::now();
+    while !(run("50.0").is_dir() && run("60.0").is_dir()) {
+        assert!(
+            started.elapsed().as_secs() < 60,
+            "the sweep started no runs"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    // Time for the runs to start stepping (and so to catch Ctrl-C).
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let group = format!("-{}", sweep.id());
+    let sent = Command::new("kill")
+        .args(["-INT", "--", &group])
+        .status()
+        .expect("kill runs");
+    assert!(sent.success());
+    let stopped = sweep.wait_with_output().expect("the sweep ends");
+    let said = text(&stopped.stderr);
+    assert_eq!(stopped.status.code(), Some(1), "{said}");
+    assert!(
+        said.contains(
+            "error: interrupted (Ctrl-C): 0 of the 3 run(s) to do finished, and the sweep was \
+             not collected; run the sweep again to run the 3 other(s)"
+        ),
+        "{said}"
+    );
+    assert_eq!(said.matches("] interrupted runs/").count(), 2, "{said}");
+    for damping in ["50.0", "60.0"] {
+        let summary = std::fs::read_to_string(run(damping).join("summary.json")).expect("summary");
+        let summary: serde_json::Value = serde_json::from_str(&summary).expect("json");
+        assert_eq!(summary["stopped"], "interrupted", "{summary}");
+    }
+    assert!(!run("70.0").exists(), "a run started after Ctrl-C");
+    assert!(
+        !out.join("sweep.csv").exists(),
+        "an interrupted sweep was collected"
+    );
+}
+
 #[test]
 fn the_slurm_job_array_runs_the_same_grid_bit_for_bit() {
     let dir = scratch("sweep-slurm");

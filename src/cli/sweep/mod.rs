@@ -14,6 +14,8 @@ use std::time::{Duration, Instant};
 
 use plan::{Plan, PlannedRun};
 
+use super::interrupt;
+
 use crate::export::checkpoint::fingerprint;
 use crate::export::summary::{self, FILE as SUMMARY};
 
@@ -86,8 +88,15 @@ fn finished_as_planned(out: &Path, plan: &Plan, run: &PlannedRun) -> bool {
 }
 
 /// Runs every unfinished run of `plan`, `plan.jobs` processes at a time, each `crumble run`
-/// on one thread with its log in its folder.
+/// on one thread with its log in its folder. After Ctrl-C it starts no more runs and waits for
+/// those under way (which a terminal's Ctrl-C stops after their step too), then fails saying
+/// how many finished.
 fn run_locally(plan: &Plan, out: &Path) -> Result<(), String> {
+    interrupt::catch(
+        "the sweep starts no more runs and waits for those under way (a terminal's Ctrl-C \
+         stops them after their step too)"
+            .to_owned(),
+    );
     let exe = std::env::current_exe().map_err(|e| format!("cannot find this program: {e}"))?;
     let mut pending: Vec<&PlannedRun> = Vec::new();
     for run in &plan.runs {
@@ -110,8 +119,9 @@ fn run_locally(plan: &Plan, out: &Path) -> Result<(), String> {
     let mut active: Vec<(&PlannedRun, Child, Instant)> = Vec::new();
     let mut failures = Vec::new();
     let mut done = 0;
+    let mut interrupted = Vec::new();
     loop {
-        while active.len() < plan.jobs.max(1) {
+        while active.len() < plan.jobs.max(1) && !interrupt::pressed() {
             let Some(run) = queue.next() else { break };
             active.push((run, spawn(&exe, plan, out, run)?, Instant::now()));
         }
@@ -133,6 +143,13 @@ fn run_locally(plan: &Plan, out: &Path) -> Result<(), String> {
             let seconds = started.elapsed().as_secs_f64();
             if finished(out, run) {
                 eprintln!("[{done}/{total}] {} ({seconds:.1} s)", run.dir);
+            } else if summary_of(out, run).is_some() {
+                eprintln!(
+                    "[{done}/{total}] interrupted {} ({seconds:.1} s); it runs again when the \
+                     sweep does",
+                    run.dir
+                );
+                interrupted.push(run.dir.clone());
             } else {
                 eprintln!(
                     "[{done}/{total}] FAILED {} ({status}); see its log.txt",
@@ -142,6 +159,24 @@ fn run_locally(plan: &Plan, out: &Path) -> Result<(), String> {
             }
         }
         std::thread::sleep(Duration::from_millis(50));
+    }
+    if interrupt::pressed() {
+        let finished_now = done - interrupted.len() - failures.len();
+        let no_summary = if failures.is_empty() {
+            String::new()
+        } else {
+            format!(
+                ", {} wrote no summary ({})",
+                failures.len(),
+                failures.join(", ")
+            )
+        };
+        return Err(format!(
+            "interrupted (Ctrl-C): {finished_now} of the {total} run(s) to do finished{no_summary}, \
+             and the sweep was not collected; run the sweep again to run the {} other(s) \
+             (finished runs are skipped)",
+            total - finished_now
+        ));
     }
     if failures.is_empty() {
         Ok(())
