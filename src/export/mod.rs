@@ -78,10 +78,27 @@ fn is_device(_file_type: &std::fs::FileType) -> bool {
     false
 }
 
-/// Creates the folder `folder` and its parents, if missing; the error names the folder.
+/// Creates the folder `folder` and its parents, if missing; the error names the folder, and
+/// the file in the way if there is one ("it is a file", "f is a file, not a folder").
 pub fn create_folder(folder: &Path) -> Result<(), String> {
-    std::fs::create_dir_all(folder)
-        .map_err(|e| format!("{}: cannot create the folder: {e}", folder.display()))
+    let refused = |why: String| format!("{}: cannot create the folder: {why}", folder.display());
+    if let Some(file) = file_in_the_way(folder) {
+        return Err(refused(if file == folder {
+            "it is a file".to_owned()
+        } else {
+            format!("{} is a file, not a folder", file.display())
+        }));
+    }
+    std::fs::create_dir_all(folder).map_err(|e| refused(e.to_string()))
+}
+
+/// The file (anything but a folder) that stands at `folder` or at a folder above it, if one
+/// does: the folder cannot be made through it.
+fn file_in_the_way(folder: &Path) -> Option<&Path> {
+    folder
+        .ancestors()
+        .find(|a| a.exists())
+        .filter(|a| !a.is_dir())
 }
 
 /// Makes room for the file `path` that a command writes as `what` ("the report") once its work
@@ -95,11 +112,7 @@ pub fn make_room_for(path: &Path, what: &str) -> Result<(), String> {
         return Err(refused("it is a folder".to_owned()));
     }
     if let Some(folder) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
-        if let Some(file) = folder
-            .ancestors()
-            .find(|a| a.exists())
-            .filter(|a| !a.is_dir())
-        {
+        if let Some(file) = file_in_the_way(folder) {
             return Err(refused(format!(
                 "{} is a file, not a folder",
                 file.display()
@@ -155,6 +168,35 @@ mod tests {
                 new.display()
             )
         );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// A folder is made with its parents; a file where it would be, or where a folder above
+    /// it would be, is refused with the path and the file in the way.
+    #[test]
+    fn a_folder_is_made_or_refused_naming_the_file_in_its_way() {
+        let dir = std::env::temp_dir().join(format!("crumble-folder-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let nested = dir.join("a").join("b");
+        create_folder(&nested).unwrap();
+        assert!(nested.is_dir());
+        create_folder(&nested).unwrap();
+        let file = dir.join("f");
+        std::fs::write(&file, "kept").unwrap();
+        assert_eq!(
+            create_folder(&file).unwrap_err(),
+            format!("{}: cannot create the folder: it is a file", file.display())
+        );
+        let under = file.join("sub");
+        assert_eq!(
+            create_folder(&under).unwrap_err(),
+            format!(
+                "{}: cannot create the folder: {} is a file, not a folder",
+                under.display(),
+                file.display()
+            )
+        );
+        assert_eq!(std::fs::read_to_string(&file).unwrap(), "kept");
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }
