@@ -1,7 +1,8 @@
 //! Ctrl-C during `crumble run` and the commands that run tests to their end (the studies,
-//! `compare-paper`, `calibrate`'s whole test): the first press stops the runs after the step
-//! they are taking, keeping their states to go on from (a run as a run that failed stops, a
-//! test in its `--state` folder); a second press ends the program at once.
+//! `compare-paper`, `calibrate`): the first press stops the runs after the step they are
+//! taking, keeping their states to go on from (a run as a run that failed stops, a test in its
+//! `--state` folder), and a local `sweep` starts no more runs and waits for those under way; a
+//! second press ends the program at once.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 

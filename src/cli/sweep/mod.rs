@@ -15,7 +15,6 @@ use std::time::{Duration, Instant};
 use plan::{Plan, PlannedRun};
 
 use super::interrupt;
-
 use crate::export::checkpoint::fingerprint;
 use crate::export::summary::{self, FILE as SUMMARY};
 
