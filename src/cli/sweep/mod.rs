@@ -58,7 +58,27 @@ pub fn run(options: &SweepOptions) -> Result<(), String> {
 /// error has one too, and would stop the same way again; a run interrupted by Ctrl-C has not
 /// finished).
 pub fn finished(out: &Path, run: &PlannedRun) -> bool {
-    summary_of(out, run).is_some_and(|summary| summary["stopped"] != summary::INTERRUPTED)
+    ended(out, run) == Ended::Finished
+}
+
+/// How a run of the sweep ended, as its summary says.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Ended {
+    /// It wrote its summary ([`finished`]).
+    Finished,
+    /// Ctrl-C stopped it: its summary says so, and it runs again when the sweep does.
+    Interrupted,
+    /// It wrote no summary that reads.
+    WithoutSummary,
+}
+
+/// How the run `run` of the sweep in `out` ended.
+fn ended(out: &Path, run: &PlannedRun) -> Ended {
+    match summary_of(out, run) {
+        Some(summary) if summary["stopped"] == summary::INTERRUPTED => Ended::Interrupted,
+        Some(_) => Ended::Finished,
+        None => Ended::WithoutSummary,
+    }
 }
 
 /// The summary a run of the sweep in `out` wrote, if it wrote one that reads as JSON.
@@ -118,7 +138,7 @@ fn run_locally(plan: &Plan, out: &Path) -> Result<(), String> {
     let mut active: Vec<(&PlannedRun, Child, Instant)> = Vec::new();
     let mut failures = Vec::new();
     let mut done = 0;
-    let mut interrupted = Vec::new();
+    let mut interrupted = 0;
     loop {
         while active.len() < plan.jobs.max(1) && !interrupt::pressed() {
             let Some(run) = queue.next() else { break };
@@ -140,27 +160,31 @@ fn run_locally(plan: &Plan, out: &Path) -> Result<(), String> {
             let (run, _, started) = active.swap_remove(k);
             done += 1;
             let seconds = started.elapsed().as_secs_f64();
-            if finished(out, run) {
-                eprintln!("[{done}/{total}] {} ({seconds:.1} s)", run.dir);
-            } else if summary_of(out, run).is_some() {
-                eprintln!(
-                    "[{done}/{total}] interrupted {} ({seconds:.1} s); it runs again when the \
-                     sweep does",
-                    run.dir
-                );
-                interrupted.push(run.dir.clone());
-            } else {
-                eprintln!(
-                    "[{done}/{total}] FAILED {} ({status}); see its log.txt",
-                    run.dir
-                );
-                failures.push(run.dir.clone());
+            match ended(out, run) {
+                Ended::Finished => {
+                    eprintln!("[{done}/{total}] {} ({seconds:.1} s)", run.dir);
+                }
+                Ended::Interrupted => {
+                    eprintln!(
+                        "[{done}/{total}] interrupted {} ({seconds:.1} s); it runs again when \
+                         the sweep does",
+                        run.dir
+                    );
+                    interrupted += 1;
+                }
+                Ended::WithoutSummary => {
+                    eprintln!(
+                        "[{done}/{total}] FAILED {} ({status}); see its log.txt",
+                        run.dir
+                    );
+                    failures.push(run.dir.clone());
+                }
             }
         }
         std::thread::sleep(Duration::from_millis(50));
     }
     if interrupt::pressed() {
-        let finished_now = done - interrupted.len() - failures.len();
+        let finished_now = done - interrupted - failures.len();
         let no_summary = if failures.is_empty() {
             String::new()
         } else {
