@@ -501,6 +501,17 @@ fn run_steps_flag_overrides_the_scene_end_and_checkpoints_resume() {
     assert_eq!(summary("b")["steps"], 400);
     assert_eq!(summary("b")["steps_run"], 150);
     assert_eq!(summary("full")["state_hash"], summary("b")["state_hash"]);
+    // The checkpoint carries the run's history, which the resumed run goes on with: the whole
+    // run's, without the row the first run added at its last step (off the output interval).
+    let history = |folder: &str| {
+        std::fs::read_to_string(dir.join(folder).join("history.csv")).expect("history.csv")
+    };
+    assert!(history("a").lines().last().unwrap().starts_with("250,"));
+    assert!(
+        !history("full").contains("\n250,"),
+        "250 is off the output interval"
+    );
+    assert_eq!(history("b"), history("full"));
 }
 
 /// A run that stops keeps its last good state as a checkpoint in its folder, unasked (here
@@ -592,9 +603,10 @@ fn interrupt_once_made(
 
 /// Ctrl-C (SIGINT, sent here by `kill -INT` once the run's folder is made) stops a run after
 /// its step: its outputs are written, with a history row at the step it reached, its summary
-/// says it was interrupted, and its state is kept as a checkpoint. Run on from that checkpoint,
-/// it ends in the state of a run never interrupted, bit for bit (the same state hash at the
-/// same step).
+/// says it was interrupted, and its state is kept as a checkpoint. Run on from that checkpoint
+/// as the message says (the same command, with `--resume` and the steps still to run), it ends
+/// in the state of a run never interrupted, bit for bit (the same state hash at the same step),
+/// and its outputs are that run's: the same history and breaks, byte for byte.
 #[cfg(unix)]
 #[test]
 fn ctrl_c_stops_a_run_keeping_a_state_it_runs_on_from() {
@@ -610,14 +622,22 @@ fn ctrl_c_stops_a_run_keeping_a_state_it_runs_on_from() {
             .concat(),
         )
     };
-    let running = run(&d("a"), 10_000_000, &[]);
+    let planned = 30_000;
+    let running = run(&d("a"), planned, &[]);
     let stopped = interrupt_once_made(running, &dir.join("a"), 300);
     assert_eq!(stopped.status.code(), Some(1));
     let said = text(&stopped.stderr);
     let checkpoint = d("a/last-good-state.json");
+    let to_run: u64 = said
+        .split(&format!(
+            "the same command with --resume {checkpoint} and --steps "
+        ))
+        .nth(1)
+        .and_then(|rest| rest.split(' ').next())
+        .and_then(|steps| steps.parse().ok())
+        .unwrap_or_else(|| panic!("no --resume and --steps in: {said}"));
     assert!(
-        said.contains("error: interrupted (Ctrl-C) at step ")
-            && said.contains(&format!("with --resume {checkpoint} and another --out")),
+        said.contains("error: interrupted (Ctrl-C) at step "),
         "{said}"
     );
     let summary = |folder: &str| -> serde_json::Value {
@@ -629,20 +649,28 @@ fn ctrl_c_stops_a_run_keeping_a_state_it_runs_on_from() {
     let interrupted = summary("a");
     assert_eq!(interrupted["stopped"], "interrupted");
     let reached = interrupted["steps"].as_u64().expect("steps");
-    assert!(reached > 0 && reached < 10_000_000, "{reached}");
-    let history = std::fs::read_to_string(dir.join("a/history.csv")).expect("history.csv");
-    let last_row = history.lines().last().expect("a row");
+    assert!(reached > 0 && reached < planned, "{reached}");
+    assert_eq!(to_run, planned - reached);
+    let read = |path: &str| std::fs::read_to_string(dir.join(path)).expect("an output");
+    let last_row = read("a/history.csv")
+        .lines()
+        .last()
+        .expect("a row")
+        .to_owned();
     assert!(last_row.starts_with(&format!("{reached},")), "{last_row}");
-    let on = run(&d("b"), 2000, &["--resume", &checkpoint]).wait_with_output();
+    let on = run(&d("a"), to_run, &["--resume", &checkpoint]).wait_with_output();
     let on = on.expect("the run ends");
     assert!(on.status.success(), "{}", text(&on.stderr));
-    let whole = run(&d("c"), reached + 2000, &[]).wait_with_output();
+    let whole = run(&d("c"), planned, &[]).wait_with_output();
     let whole = whole.expect("the run ends");
     assert!(whole.status.success(), "{}", text(&whole.stderr));
-    let (on, whole) = (summary("b"), summary("c"));
-    assert_eq!(on["steps"], reached + 2000);
+    let (on, whole) = (summary("a"), summary("c"));
+    assert_eq!(on["steps"], planned);
     assert_eq!(on["steps"], whole["steps"]);
     assert_eq!(on["state_hash"], whole["state_hash"]);
+    assert_eq!(on["peak_sin_phi"], whole["peak_sin_phi"]);
+    assert_eq!(read("a/history.csv"), read("c/history.csv"));
+    assert_eq!(read("a/breaks.csv"), read("c/breaks.csv"));
 }
 
 /// Ctrl-C stops a study's tests after their step; with `--state DIR` each keeps its state

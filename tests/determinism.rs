@@ -68,7 +68,7 @@ fn same_scene_same_hash() {
 }
 
 /// Saving at step k (`export::checkpoint`, the format of `crumble run --save`), loading and
-/// continuing ends in the same state as never stopping; the checkpoint also round-trips
+/// continuing ends in the same state, with the same history, as never stopping; the checkpoint also round-trips
 /// exactly. The stability limit the step guard reads (a power iteration re-estimated every
 /// `LIMIT_REFRESH_STEPS` steps from the last estimate's mode) is the same to the bit too: k
 /// falls between two estimates, so a resumed run that estimated afresh would take its
@@ -99,6 +99,10 @@ fn checkpoint_resume_is_bit_identical() {
         "save → load → save is the identity"
     );
     assert_eq!(advance(&mut resumed, 8_987), expected);
+    assert_eq!(
+        resumed.history, uninterrupted.history,
+        "the checkpoint carries the history, which the resumed run goes on with"
+    );
     assert_eq!(
         resumed.world.stability_limit().time_step.to_bits(),
         limit.time_step.to_bits(),

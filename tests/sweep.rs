@@ -82,8 +82,8 @@ fn a_local_sweep_runs_every_grid_point_skips_finished_runs_and_collects() {
         before
     );
 
-    // A run interrupted by Ctrl-C (its summary says so) has not finished: it runs again, to
-    // the same end.
+    // A run interrupted by Ctrl-C (its summary says so) has not finished: without a state kept
+    // in its folder to go on from, it runs again from its start, to the same end.
     let finished = std::fs::read_to_string(&summary).expect("summary");
     let interrupted = finished.replace("\"stopped\": \"end\"", "\"stopped\": \"interrupted\"");
     assert_ne!(interrupted, finished, "{finished}");
@@ -137,29 +137,35 @@ fn a_local_sweep_runs_every_grid_point_skips_finished_runs_and_collects() {
 }
 
 /// Ctrl-C at a terminal (SIGINT to the sweep's whole process group, as a terminal sends it)
-/// stops the runs under way after their step, each writing a summary that says so (a sweep runs
-/// such a run again, as the test above checks). The sweep starts no more runs, waits for those
-/// under way, and fails saying how many finished and how to go on, without collecting.
+/// stops the runs under way after their step, each writing a summary that says so and keeping
+/// its state. The sweep starts no more runs, waits for those under way, and fails saying how
+/// many finished and how to go on, without collecting. Run again, it resumes each interrupted
+/// run from its state: the collected table is that of a sweep never interrupted, to the last
+/// digit (the state hashes too), but for the wall-clock time, which adds up the runs' sessions.
 #[cfg(unix)]
 #[test]
-fn ctrl_c_stops_a_sweep_once_its_runs_under_way_have_stopped() {
+fn ctrl_c_stops_a_sweep_whose_interrupted_runs_then_go_on_from_their_states() {
     use std::os::unix::process::CommandExt as _;
     let dir = scratch("sweep-interrupted");
     let file = dir.join("sweep.toml");
     std::fs::write(
         &file,
-        "scenes = [\"paper-b-small\"]\njobs = 2\n\
+        "scenes = [\"paper-b-small\"]\nsteps = 40000\njobs = 2\n\
          [values]\n\"damping.translational\" = [50.0, 60.0, 70.0]\n",
     )
     .expect("write the sweep file");
     let out = dir.join("out");
-    let sweep = Command::new(env!("CARGO_BIN_EXE_crumble"))
-        .args([
+    let sweep_into = |folder: &Path| {
+        let mut command = Command::new(env!("CARGO_BIN_EXE_crumble"));
+        command.args([
             "sweep",
             file.to_str().unwrap(),
             "--out",
-            out.to_str().unwrap(),
-        ])
+            folder.to_str().unwrap(),
+        ]);
+        command
+    };
+    let sweep = sweep_into(&out)
         .process_group(0)
         .stdout(std::process::Stdio::piped())
         .stderr(std::process::Stdio::piped())
@@ -206,6 +212,51 @@ fn ctrl_c_stops_a_sweep_once_its_runs_under_way_have_stopped() {
     assert!(
         !out.join("sweep.csv").exists(),
         "an interrupted sweep was collected"
+    );
+
+    let again = sweep_into(&out).output().expect("the sweep runs");
+    let said = text(&again.stderr);
+    assert!(again.status.success(), "{said}");
+    assert_eq!(said.matches("resumed at step ").count(), 2, "{said}");
+    let whole = dir.join("whole");
+    let never_stopped = sweep_into(&whole).output().expect("the sweep runs");
+    assert!(
+        never_stopped.status.success(),
+        "{}",
+        text(&never_stopped.stderr)
+    );
+    let (header, resumed) = csv(&out.join("sweep.csv"));
+    let (_, uninterrupted) = csv(&whole.join("sweep.csv"));
+    let seconds = column(&header, "wall_clock_seconds");
+    let without_time = |rows: &[Vec<String>]| -> Vec<Vec<String>> {
+        rows.iter()
+            .map(|r| [&r[..seconds], &r[seconds + 1..]].concat())
+            .collect()
+    };
+    assert_eq!(without_time(&resumed), without_time(&uninterrupted));
+    let steps = column(&header, "steps");
+    assert!(resumed.iter().all(|r| r[steps] == "40000"), "{resumed:?}");
+    // The interrupted session's summary is kept beside the last one, and its time counted.
+    let sessions: Vec<_> = std::fs::read_dir(run("50.0"))
+        .expect("the run's folder")
+        .filter_map(|e| e.ok()?.file_name().into_string().ok())
+        .filter(|name| name.starts_with("summary-until-step-"))
+        .collect();
+    assert_eq!(sessions.len(), 1, "{sessions:?}");
+    let first: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(run("50.0").join(&sessions[0])).expect("the earlier summary"),
+    )
+    .expect("json");
+    let last: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(run("50.0").join("summary.json")).expect("summary"),
+    )
+    .expect("json");
+    let total: f64 = resumed[0][seconds].parse().expect("seconds");
+    let sum = first["wall_clock_seconds"].as_f64().unwrap()
+        + last["wall_clock_seconds"].as_f64().unwrap();
+    assert!(
+        (total - sum).abs() <= 0.05 + 1e-3 * sum,
+        "{total} against {sum}"
     );
 }
 

@@ -35,7 +35,7 @@ impl History {
     }
 
     /// This history's columns with `rows` and their `stages` instead of its own (a saved
-    /// record of the same table, `export::checkpoint::load_run`); an error if a row has not
+    /// record of the same table, `export::checkpoint::load`); an error if a row has not
     /// one value per column or the stages do not match the rows.
     pub fn with_rows(
         self,

@@ -272,7 +272,7 @@ struct TestState {
     /// The scene it is a state of, checked on resuming.
     #[serde(flatten)]
     made_from: SceneMark,
-    /// The run's checkpoint with its record ([`checkpoint::save_run`]).
+    /// The run's checkpoint, with its record ([`checkpoint::save`]).
     run: String,
     pairs_at_shear_start: Option<Pairs>,
     failures: Vec<Failure>,
@@ -291,7 +291,7 @@ impl TestState {
     fn save(path: &Path, scene: &Scene, run: &TestRun) -> Result<(), String> {
         let state = Self {
             made_from: SceneMark::of(scene),
-            run: checkpoint::save_run(&run.simulation),
+            run: checkpoint::save(scene, &run.simulation),
             pairs_at_shear_start: run.pairs_at_shear_start,
             failures: run.failures.clone(),
         };
@@ -321,7 +321,7 @@ impl TestState {
             return Err(bad(why));
         }
         Ok(Some(TestRun {
-            simulation: checkpoint::load_run(scene, &state.run).map_err(bad)?,
+            simulation: checkpoint::load(scene, &state.run).map_err(bad)?,
             pairs_at_shear_start: state.pairs_at_shear_start,
             failures: state.failures,
         }))

@@ -215,7 +215,7 @@ pub fn fidelity_set(fidelity: Option<String>) -> Vec<String> {
 }
 
 /// The checkpoint a run that stopped writes into its output folder, when `--save` names none.
-const STOPPED_CHECKPOINT: &str = "last-good-state.json";
+pub(super) const STOPPED_CHECKPOINT: &str = "last-good-state.json";
 
 /// The options of `crumble run` besides the scene.
 #[derive(Clone, Debug)]
@@ -238,11 +238,12 @@ pub struct RunOptions {
     pub plots: bool,
 }
 
-/// How a run went: why it ended early (a stability error, Ctrl-C), if it did, and its
-/// wall-clock time.
+/// How a run went: why it ended early (a stability error, Ctrl-C), if it did, its wall-clock
+/// time, and whether its last step has no history row yet.
 struct Outcome {
     early: Option<EarlyEnd>,
     seconds: f64,
+    unrecorded: bool,
 }
 
 /// Runs a scene (or a checkpoint of one) and writes its outputs: `history.csv`,
@@ -280,6 +281,22 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<(), String> {
         options.contacts_every,
         &mut periodic,
     )?;
+    // A run that stopped keeps its last good state as a checkpoint even unasked, to be
+    // looked at in the viewer (`view --resume`) or, interrupted, to be run on (`--resume`).
+    let checkpoint = options.save.clone().or_else(|| {
+        outcome
+            .early
+            .is_some()
+            .then(|| out.join(STOPPED_CHECKPOINT))
+    });
+    // Its record is the run's history as a run that went on would have it: without the row of
+    // the step it ended at when that step is off the output interval, which the outputs show.
+    let saved = checkpoint
+        .as_ref()
+        .map(|path| (path, checkpoint::save(scene, &simulation)));
+    if outcome.unrecorded && !matches!(outcome.early, Some(EarlyEnd::Failed(_))) {
+        simulation.record();
+    }
     let steps_run = simulation.world.step_count() - first_step;
     let summary = summary::of_run(
         scene,
@@ -296,16 +313,8 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<(), String> {
             &simulation.protocol,
         )?;
     }
-    // A run that stopped keeps its last good state as a checkpoint even unasked, to be
-    // looked at in the viewer (`view --resume`) or, interrupted, to be run on (`--resume`).
-    let checkpoint = options.save.clone().or_else(|| {
-        outcome
-            .early
-            .is_some()
-            .then(|| out.join(STOPPED_CHECKPOINT))
-    });
-    if let Some(path) = &checkpoint {
-        write_file(path, checkpoint::save(scene, &simulation))?;
+    if let Some((path, text)) = saved {
+        write_file(path, text)?;
     }
     eprintln!(
         "{}: {} in {:.2} s ({:.0} steps/s), now at step {}{}; outputs in {}",
@@ -332,9 +341,13 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<(), String> {
             }
             EarlyEnd::Interrupted => format!(
                 "interrupted (Ctrl-C) at step {}; the run's state {kept} (to run on from it: \
-                 `crumble run` on the same scene and --set, with --resume {path} and another \
-                 --out, as a resumed run's history starts at its step; to look at it: {view})",
-                simulation.world.step_count()
+                 the same command with --resume {path}{}, whose outputs are the whole run's; \
+                 to look at it: {view})",
+                simulation.world.step_count(),
+                options.steps.map_or(String::new(), |steps| format!(
+                    " and --steps {} (the steps still to run)",
+                    steps - steps_run
+                ))
             ),
         });
     }
@@ -359,12 +372,15 @@ pub fn resumed(scene: &Scene, path: &Path) -> Result<Simulation, String> {
     checkpoint::load(scene, &text).map_err(|e| format!("{}: {e}", path.display()))
 }
 
-/// How many steps to run: `steps` if given, else the scene's own end; a protocol that ends by
-/// itself (a biaxial test) runs until it does.
+/// How many steps to run: `steps` if given, else up to the scene's own end (its step, whatever
+/// step a resumed run starts from); a protocol that ends by itself (a biaxial test) runs until
+/// it does.
 fn step_limit(scene: &Scene, steps: Option<u64>, simulation: &Simulation) -> Result<u64, String> {
     match (steps, scene.end) {
         (Some(steps), _) => Ok(steps),
-        (None, Some(end)) => Ok(end.steps(simulation.world.params().dt)),
+        (None, Some(end)) => Ok(end
+            .steps(simulation.world.params().dt)
+            .saturating_sub(simulation.world.step_count())),
         (None, None) if simulation.protocol.ends_by_itself() => Ok(u64::MAX),
         (None, None) => Err(format!(
             "{}: the scene has no end condition (time.steps or time.duration): give --steps",
@@ -373,10 +389,11 @@ fn step_limit(scene: &Scene, steps: Option<u64>, simulation: &Simulation) -> Res
     }
 }
 
-/// Advances up to `limit` steps (or to the run's own end), with a history row at the last
-/// step, a contacts dump into `out/contacts/` every `contacts_every` steps and the
+/// Advances up to `limit` steps (or to the run's own end, or Ctrl-C), with a contacts dump
+/// into `out/contacts/` every `contacts_every` steps (each with its history row) and the
 /// `periodic` outputs when they are due (from the first step on), showing a progress bar on
-/// a terminal.
+/// a terminal. The row of the step it ends at, when that step has none, is left to the caller
+/// (its checkpoint is taken without it).
 fn advance(
     simulation: &mut Simulation,
     limit: u64,
@@ -396,9 +413,6 @@ fn advance(
     let mut unrecorded = false;
     for k in 0..limit {
         if interrupt::pressed() {
-            if unrecorded {
-                simulation.record();
-            }
             early = Some(EarlyEnd::Interrupted);
             break;
         }
@@ -416,9 +430,6 @@ fn advance(
                         simulation.record()
                     };
                     dump_contacts(out, &records, step)?;
-                    unrecorded = false;
-                } else if !recorded && k + 1 == limit {
-                    simulation.record();
                     unrecorded = false;
                 } else {
                     unrecorded = !recorded;
@@ -440,7 +451,11 @@ fn advance(
     if let Some(bar) = progress {
         bar.finish_and_clear();
     }
-    Ok(Outcome { early, seconds })
+    Ok(Outcome {
+        early,
+        seconds,
+        unrecorded,
+    })
 }
 
 /// Writes `out/contacts/contacts-<step>.csv`.

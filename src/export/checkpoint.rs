@@ -1,15 +1,14 @@
 //! Checkpoints: the whole state of a [`Simulation`] — its World, the World's last estimate of
 //! its stability limit (which the World's own serde leaves out, so that a scene's fingerprint
-//! is not changed by it) and the state of its protocol — as JSON, whose f64 values round-trip
-//! exactly, so that resuming gives the same future, bit for bit, as never having stopped.
-//! This is the one checkpoint format (`crumble run --save`,
-//! `--resume`). Its history is not saved: a resumed run records from where it resumes. The
-//! checkpoint of a run ([`save_run`], [`load_run`]: a long test that must outlive its
-//! process, `crumble calibrate --state`) adds the run's record so far — its history and the
-//! gradations at the ends of its stages — so that the resumed run's record is the whole run's.
-//! A checkpoint names the scene it was saved from ([`SceneMark`]) and is resumed only by the
-//! same scene: a resumed run keeps the checkpoint's bodies, parameters and test, so another
-//! scene or other `--set` overrides would otherwise be silently ignored.
+//! is not changed by it), the state of its protocol and the run's record so far (its history
+//! and the gradations at the ends of its stages) — as JSON, whose f64 values round-trip
+//! exactly, so that resuming gives the same future, bit for bit, as never having stopped, and
+//! the resumed run's record is the whole run's. This is the one checkpoint format (`crumble
+//! run --save`, `--resume`, the state a stopped run keeps, the test states of `--state DIR`).
+//! A checkpoint of an older Crumble has no record: its resumed run records from where it
+//! resumes. A checkpoint names the scene it was saved from ([`SceneMark`]) and is resumed only
+//! by the same scene: a resumed run keeps the checkpoint's bodies, parameters and test, so
+//! another scene or other `--set` overrides would otherwise be silently ignored.
 
 use serde::{Deserialize, Serialize};
 
@@ -73,8 +72,8 @@ pub fn fingerprint(scene: &Scene) -> String {
 /// What a checkpoint holds.
 #[derive(Deserialize)]
 struct Checkpoint {
-    /// The scene it was saved from; none in a checkpoint of an older Crumble or of a run's
-    /// state (whose file marks it, [`load_run`]).
+    /// The scene it was saved from; none in a checkpoint of an older Crumble (or a test state
+    /// of one, whose file marks it).
     #[serde(default)]
     made_from: Option<SceneMark>,
     world: World,
@@ -83,7 +82,7 @@ struct Checkpoint {
     #[serde(default)]
     stability_limit: LimitEstimate,
     protocol: Protocol,
-    /// The run's record, in the checkpoint of a run.
+    /// The run's record; none in a checkpoint of an older Crumble.
     #[serde(default)]
     record: Option<Record>,
 }
@@ -91,13 +90,11 @@ struct Checkpoint {
 /// [`Checkpoint`] by reference, for saving without a copy.
 #[derive(Serialize)]
 struct CheckpointRef<'a> {
-    #[serde(skip_serializing_if = "Option::is_none")]
-    made_from: Option<SceneMark>,
+    made_from: SceneMark,
     world: &'a World,
     stability_limit: &'a LimitEstimate,
     protocol: &'a Protocol,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    record: Option<RecordRef<'a>>,
+    record: RecordRef<'a>,
 }
 
 /// A run's record so far: its history's rows and their stages, and the gradations at the ends
@@ -117,64 +114,33 @@ struct RecordRef<'a> {
     stage_gradations: &'a [(Stage, u64, Gradation)],
 }
 
-/// The checkpoint of `simulation`, a run of `scene`, as JSON text.
+/// The checkpoint of `simulation`, a run of `scene`, with its record so far, as JSON text.
 pub fn save(scene: &Scene, simulation: &Simulation) -> String {
     serde_json::to_string(&CheckpointRef {
-        made_from: Some(SceneMark::of(scene)),
+        made_from: SceneMark::of(scene),
         world: &simulation.world,
         stability_limit: simulation.world.limit_estimate(),
         protocol: &simulation.protocol,
-        record: None,
-    })
-    .expect("a simulation always serialises")
-}
-
-/// The checkpoint of `simulation` with its record so far (its history and stage gradations).
-pub fn save_run(simulation: &Simulation) -> String {
-    serde_json::to_string(&CheckpointRef {
-        made_from: None,
-        world: &simulation.world,
-        stability_limit: simulation.world.limit_estimate(),
-        protocol: &simulation.protocol,
-        record: Some(RecordRef {
+        record: RecordRef {
             rows: simulation.history.rows(),
             stages: simulation.history.stages(),
             stage_gradations: &simulation.stage_gradations,
-        }),
+        },
     })
     .expect("a simulation always serialises")
 }
 
-/// The run of `scene` resumed from a checkpoint written by [`save_run`], its record as it was
-/// saved; an error if the text is not such a checkpoint of this scene's table.
-pub fn load_run(scene: &Scene, text: &str) -> Result<Simulation, String> {
-    let Checkpoint {
-        mut world,
-        stability_limit,
-        protocol,
-        record,
-        ..
-    } = serde_json::from_str(text).map_err(|e| e.to_string())?;
-    let record = record.ok_or("a checkpoint without the run's record (not written by save_run)")?;
-    holds_together(scene, &mut world, stability_limit, &protocol)?;
-    let mut simulation = Simulation::from_state(scene, world, protocol);
-    simulation.history = std::mem::take(&mut simulation.history)
-        .with_rows(record.rows, record.stages)
-        .map_err(|e| format!("the checkpoint's history does not fit the scene's table: {e}"))?;
-    simulation.stage_gradations = record.stage_gradations;
-    Ok(simulation)
-}
-
-/// The simulation of `scene` resumed from a checkpoint written by [`save`], with a first
-/// history row at the step it resumes from; an error if the text is not a checkpoint, or is
-/// one of another scene (or of this one with other parameters).
+/// The simulation of `scene` resumed from a checkpoint written by [`save`], its record as it
+/// was saved (from an older Crumble's, which has none: a first history row at the step it
+/// resumes from); an error if the text is not a checkpoint, or is one of another scene (or of
+/// this one with other parameters).
 pub fn load(scene: &Scene, text: &str) -> Result<Simulation, String> {
     let Checkpoint {
         made_from,
         mut world,
         stability_limit,
         protocol,
-        ..
+        record,
     } = serde_json::from_str(text).map_err(|e| format!("not a Crumble checkpoint: {e}"))?;
     if let Some(why) = made_from.and_then(|mark| mark.differs_from(&SceneMark::of(scene))) {
         return Err(format!(
@@ -184,7 +150,14 @@ pub fn load(scene: &Scene, text: &str) -> Result<Simulation, String> {
         ));
     }
     holds_together(scene, &mut world, stability_limit, &protocol)?;
-    Ok(Simulation::from_state(scene, world, protocol))
+    let mut simulation = Simulation::from_state(scene, world, protocol);
+    if let Some(record) = record {
+        simulation.history = std::mem::take(&mut simulation.history)
+            .with_rows(record.rows, record.stages)
+            .map_err(|e| format!("the checkpoint's history does not fit the scene's table: {e}"))?;
+        simulation.stage_gradations = record.stage_gradations;
+    }
+    Ok(simulation)
 }
 
 /// Whether a checkpoint's world, its stability limit's estimate (taken up by the world) and

@@ -1,6 +1,6 @@
 //! `crumble sweep SWEEP.toml`: a grid of `--set` overrides of one or more scenes, run as
 //! parallel processes on this machine (resumable: a run whose `summary.json` exists is
-//! skipped), or written as a Slurm job array (`--slurm`) for a cluster to run; then every
+//! skipped, and one that Ctrl-C interrupted goes on from the state it kept), or written as a Slurm job array (`--slurm`) for a cluster to run; then every
 //! run's summary collected into `sweep.csv`, with plots of peak sin φ and breakage against
 //! each swept value (`--collect DIR` collects a folder a cluster filled).
 
@@ -15,6 +15,7 @@ use std::time::{Duration, Instant};
 use plan::{Plan, PlannedRun};
 
 use super::interrupt;
+use super::run::STOPPED_CHECKPOINT;
 use crate::export::checkpoint::fingerprint;
 use crate::export::summary::{self, FILE as SUMMARY};
 
@@ -66,7 +67,8 @@ pub fn finished(out: &Path, run: &PlannedRun) -> bool {
 enum Ended {
     /// It wrote its summary ([`finished`]).
     Finished,
-    /// Ctrl-C stopped it: its summary says so, and it runs again when the sweep does.
+    /// Ctrl-C stopped it: its summary says so, and it goes on from its state (or, without one,
+    /// runs again) when the sweep runs again.
     Interrupted,
     /// It wrote no summary that reads.
     WithoutSummary,
@@ -81,10 +83,86 @@ fn ended(out: &Path, run: &PlannedRun) -> Ended {
     }
 }
 
-/// The summary a run of the sweep in `out` wrote, if it wrote one that reads as JSON.
+/// The summary a run of the sweep in `out` wrote, if it wrote one that reads as JSON, with
+/// `wall_clock_seconds` the time of all its sessions: a run interrupted and then resumed by
+/// the sweep ran in several, each but the last summed up in a file of its own
+/// ([`earlier_session`]).
 fn summary_of(out: &Path, run: &PlannedRun) -> Option<serde_json::Value> {
-    let text = std::fs::read_to_string(out.join(&run.dir).join(SUMMARY)).ok()?;
-    serde_json::from_str(&text).ok()
+    let dir = out.join(&run.dir);
+    let mut summary = read_summary(&dir.join(SUMMARY))?;
+    let earlier: f64 = earlier_sessions(&dir)
+        .iter()
+        .filter_map(|path| read_summary(path)?["wall_clock_seconds"].as_f64())
+        .sum();
+    if earlier > 0.0
+        && let Some(seconds) = summary["wall_clock_seconds"].as_f64()
+    {
+        summary["wall_clock_seconds"] = (seconds + earlier).into();
+    }
+    Some(summary)
+}
+
+/// The summary at `path`, if it reads as JSON.
+fn read_summary(path: &Path) -> Option<serde_json::Value> {
+    serde_json::from_str(&std::fs::read_to_string(path).ok()?).ok()
+}
+
+/// Where the summary of a run interrupted at `step` is kept once the sweep resumes the run.
+fn earlier_session(dir: &Path, step: u64) -> PathBuf {
+    dir.join(format!("summary-until-step-{step}.json"))
+}
+
+/// The summaries of a run's earlier sessions ([`earlier_session`]), if any.
+fn earlier_sessions(dir: &Path) -> Vec<PathBuf> {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return Vec::new();
+    };
+    entries
+        .filter_map(|entry| Some(entry.ok()?.path()))
+        .filter(|path| {
+            path.file_name()
+                .and_then(|name| name.to_str())
+                .is_some_and(|name| name.starts_with("summary-until-step-"))
+        })
+        .collect()
+}
+
+/// The step an interrupted run of the sweep goes on from, if it can: its summary says it was
+/// interrupted, by the scene the plan asks for now (the same [`fingerprint`]), and it kept its
+/// state in its folder.
+fn resume_point(out: &Path, run: &PlannedRun) -> Option<u64> {
+    let dir = out.join(&run.dir);
+    let summary = read_summary(&dir.join(SUMMARY))?;
+    let scene = super::run::load_with_overrides(&run.scene_source, &run.overrides).ok()?;
+    let same_scene = summary["scene_fingerprint"].as_str() == Some(fingerprint(&scene).as_str());
+    (summary["stopped"] == summary::INTERRUPTED
+        && same_scene
+        && dir.join(STOPPED_CHECKPOINT).is_file())
+    .then(|| summary["steps"].as_u64())
+    .flatten()
+}
+
+/// Readies the folder of a run that is to run: one resumed at `resume` keeps its interrupted
+/// summary as an earlier session's; one run from its start loses every summary it had.
+fn ready_to_run(out: &Path, run: &PlannedRun, resume: Option<u64>) -> Result<(), String> {
+    let dir = out.join(&run.dir);
+    let summary = dir.join(SUMMARY);
+    match resume {
+        Some(step) => {
+            let kept = earlier_session(&dir, step);
+            std::fs::rename(&summary, &kept).map_err(|e| {
+                let (from, to) = (summary.display(), kept.display());
+                format!("{from}: cannot move it to {to}: {e}")
+            })
+        }
+        None => earlier_sessions(&dir)
+            .into_iter()
+            .chain(summary.is_file().then_some(summary))
+            .try_for_each(|path| {
+                std::fs::remove_file(&path)
+                    .map_err(|e| format!("{}: cannot remove it: {e}", path.display()))
+            }),
+    }
 }
 
 /// Whether a finished run was made as the plan asks for it now: by the same scene (the
@@ -103,7 +181,7 @@ fn finished_as_planned(out: &Path, plan: &Plan, run: &PlannedRun) -> bool {
     let limit = plan
         .steps
         .or_else(|| scene.end.map(|end| end.steps(scene.world.params().dt)));
-    summary["stopped"] != "end" || limit.is_none_or(|l| summary["steps_run"].as_u64() == Some(l))
+    summary["stopped"] != "end" || limit.is_none_or(|l| summary["steps"].as_u64() == Some(l))
 }
 
 /// Runs every unfinished run of `plan`, `plan.jobs` processes at a time, each `crumble run`
@@ -117,10 +195,15 @@ fn run_locally(plan: &Plan, out: &Path) -> Result<(), String> {
             .to_owned(),
     );
     let exe = std::env::current_exe().map_err(|e| format!("cannot find this program: {e}"))?;
-    let mut pending: Vec<&PlannedRun> = Vec::new();
+    // Each run to do, and the step it resumes from (none: its start).
+    let mut pending: Vec<(&PlannedRun, Option<u64>)> = Vec::new();
     for run in &plan.runs {
         if !finished(out, run) {
-            pending.push(run);
+            let resume = resume_point(out, run);
+            if let Some(step) = resume {
+                eprintln!("resumed at step {step} (interrupted before): {}", run.dir);
+            }
+            pending.push((run, resume));
         } else if finished_as_planned(out, plan, run) {
             eprintln!("skipped (finished before): {}", run.dir);
         } else {
@@ -128,9 +211,7 @@ fn run_locally(plan: &Plan, out: &Path) -> Result<(), String> {
                 "rerun (finished before, but with another scene or step limit than planned now): {}",
                 run.dir
             );
-            let summary = out.join(&run.dir).join(SUMMARY);
-            std::fs::remove_file(&summary).map_err(|e| format!("{}: {e}", summary.display()))?;
-            pending.push(run);
+            pending.push((run, None));
         }
     }
     let total = pending.len();
@@ -141,8 +222,11 @@ fn run_locally(plan: &Plan, out: &Path) -> Result<(), String> {
     let mut interrupted = 0;
     loop {
         while active.len() < plan.jobs.max(1) && !interrupt::pressed() {
-            let Some(run) = queue.next() else { break };
-            active.push((run, spawn(&exe, plan, out, run)?, Instant::now()));
+            let Some((run, resume)) = queue.next() else {
+                break;
+            };
+            ready_to_run(out, run, resume)?;
+            active.push((run, spawn(&exe, plan, out, run, resume)?, Instant::now()));
         }
         if active.is_empty() {
             break;
@@ -166,8 +250,8 @@ fn run_locally(plan: &Plan, out: &Path) -> Result<(), String> {
                 }
                 Ended::Interrupted => {
                     eprintln!(
-                        "[{done}/{total}] interrupted {} ({seconds:.1} s); it runs again when \
-                         the sweep does",
+                        "[{done}/{total}] interrupted {} ({seconds:.1} s); it goes on from its \
+                         state when the sweep runs again",
                         run.dir
                     );
                     interrupted += 1;
@@ -197,7 +281,7 @@ fn run_locally(plan: &Plan, out: &Path) -> Result<(), String> {
         return Err(format!(
             "interrupted (Ctrl-C): {finished_now} of the {total} run(s) to do finished{no_summary}, \
              and the sweep was not collected; run the sweep again to run the {} other(s) \
-             (finished runs are skipped)",
+             (finished runs are skipped, interrupted ones go on from their state)",
             total - finished_now
         ));
     }
@@ -213,12 +297,24 @@ fn run_locally(plan: &Plan, out: &Path) -> Result<(), String> {
 }
 
 /// Starts one run: `crumble run SCENE --set … --out DIR --threads 1`, its output into
-/// `DIR/log.txt`.
-fn spawn(exe: &Path, plan: &Plan, out: &Path, run: &PlannedRun) -> Result<Child, String> {
+/// `DIR/log.txt`; resumed at step `resume`, from the state it kept there (with `--resume`, the
+/// plan's steps less those it ran, its log added to).
+fn spawn(
+    exe: &Path,
+    plan: &Plan,
+    out: &Path,
+    run: &PlannedRun,
+    resume: Option<u64>,
+) -> Result<Child, String> {
     let dir = out.join(&run.dir);
     crate::export::create_folder(&dir)?;
     let log_path = dir.join("log.txt");
-    let log = std::fs::File::create(&log_path)
+    let log = std::fs::OpenOptions::new()
+        .create(true)
+        .write(true)
+        .append(resume.is_some())
+        .truncate(resume.is_none())
+        .open(&log_path)
         .map_err(|e| format!("{}: cannot create: {e}", log_path.display()))?;
     let log_err = log.try_clone().map_err(|e| e.to_string())?;
     let mut command = Command::new(exe);
@@ -231,8 +327,12 @@ fn spawn(exe: &Path, plan: &Plan, out: &Path, run: &PlannedRun) -> Result<Child,
     for o in &run.overrides {
         command.arg("--set").arg(o);
     }
+    if resume.is_some() {
+        command.arg("--resume").arg(dir.join(STOPPED_CHECKPOINT));
+    }
     if let Some(steps) = plan.steps {
-        command.arg("--steps").arg(steps.to_string());
+        let to_run = steps.saturating_sub(resume.unwrap_or(0));
+        command.arg("--steps").arg(to_run.to_string());
     }
     command
         .stdin(Stdio::null())
