@@ -514,6 +514,48 @@ fn run_steps_flag_overrides_the_scene_end_and_checkpoints_resume() {
     assert_eq!(history("b"), history("full"));
 }
 
+/// Without `--steps` a run goes to the scene's own end (`collision`: `time.duration`), and a
+/// resumed one to the same end step, not as many steps again: run 100 steps, then resumed, it
+/// ends where the run in one go does, in the same state and with the same history.
+#[test]
+fn a_resumed_run_without_steps_ends_at_the_scenes_own_end_step() {
+    let dir = scratch("resume-to-scene-end");
+    let d = |name: &str| dir.join(name).to_str().expect("utf-8").to_owned();
+    let whole = crumble(&["run", "collision", "--out", &d("whole")]);
+    assert!(whole.status.success(), "{}", text(&whole.stderr));
+    let first = crumble(&[
+        "run",
+        "collision",
+        "--steps",
+        "100",
+        "--out",
+        &d("a"),
+        "--save",
+        &d("ckpt.json"),
+    ]);
+    assert!(first.status.success(), "{}", text(&first.stderr));
+    let rest = crumble(&[
+        "run",
+        "collision",
+        "--out",
+        &d("b"),
+        "--resume",
+        &d("ckpt.json"),
+    ]);
+    assert!(rest.status.success(), "{}", text(&rest.stderr));
+    let read = |path: &str| std::fs::read_to_string(dir.join(path)).expect("an output");
+    let summary = |folder: &str| -> serde_json::Value {
+        serde_json::from_str(&read(&format!("{folder}/summary.json"))).expect("json")
+    };
+    let (whole, rest) = (summary("whole"), summary("b"));
+    let end = whole["steps"].as_u64().expect("steps");
+    assert!(end > 100, "{end}");
+    assert_eq!(rest["steps"], end);
+    assert_eq!(rest["steps_run"], end - 100);
+    assert_eq!(rest["state_hash"], whole["state_hash"]);
+    assert_eq!(read("b/history.csv"), read("whole/history.csv"));
+}
+
 /// A run that stops keeps its last good state as a checkpoint in its folder, unasked (here
 /// `pile` with contacts far too soft: a body sinks into the floor). Resumed, the checkpoint is
 /// the state the summary describes (the same state hash, at the same step) and its first step
