@@ -463,55 +463,61 @@ fn a_closed_standard_output_stops_no_command() {
     assert!(summary.contains("\"stopped\": \"end\""), "{summary}");
 }
 
+/// A run, its summary and its history.
+struct Finished {
+    summary: serde_json::Value,
+    history: String,
+}
+
+/// `scene` run in one go (`--steps` `whole`, or to its own end), and run `first` steps saved
+/// into a checkpoint, then resumed from it (`--steps` `rest`, or to its own end): the whole
+/// run, the first part and the resumed run.
+fn whole_and_resumed(
+    dir: &std::path::Path,
+    scene: &str,
+    (whole, first, rest): (Option<&str>, &str, Option<&str>),
+) -> [Finished; 3] {
+    let d = |name: &str| dir.join(name).to_str().expect("utf-8").to_owned();
+    fn steps(steps: Option<&str>) -> Vec<&str> {
+        steps.map_or(Vec::new(), |n| vec!["--steps", n])
+    }
+    let checkpoint = d("ckpt.json");
+    let runs = [
+        ("whole", steps(whole), vec![]),
+        ("a", steps(Some(first)), vec!["--save", &checkpoint]),
+        ("b", steps(rest), vec!["--resume", &checkpoint]),
+    ];
+    runs.map(|(folder, steps, extra)| {
+        let out = d(folder);
+        let run = crumble(&[&["run", scene, "--out", &out][..], &steps, &extra].concat());
+        assert!(run.status.success(), "{}", text(&run.stderr));
+        let read = |file: &str| std::fs::read_to_string(dir.join(folder).join(file)).expect(file);
+        Finished {
+            summary: serde_json::from_str(&read("summary.json")).expect("json"),
+            history: read("history.csv"),
+        }
+    })
+}
+
+/// `--steps` overrides the scene's end, and a checkpoint resumes bit for bit: 250 steps saved,
+/// then 150 resumed, end in the state of 400 in one go. The checkpoint carries the run's
+/// history, which the resumed run goes on with: the whole run's, without the row the first
+/// run added at its last step (off the output interval).
 #[test]
 fn run_steps_flag_overrides_the_scene_end_and_checkpoints_resume() {
     let dir = scratch("run-resume");
-    let d = |name: &str| dir.join(name).to_str().expect("utf-8").to_owned();
-    let full = crumble(&["run", "servo-box", "--steps", "400", "--out", &d("full")]);
-    assert!(full.status.success(), "{}", text(&full.stderr));
-    let first = crumble(&[
-        "run",
-        "servo-box",
-        "--steps",
-        "250",
-        "--out",
-        &d("a"),
-        "--save",
-        &d("ckpt.json"),
-    ]);
-    assert!(first.status.success(), "{}", text(&first.stderr));
-    let second = crumble(&[
-        "run",
-        "servo-box",
-        "--steps",
-        "150",
-        "--out",
-        &d("b"),
-        "--resume",
-        &d("ckpt.json"),
-    ]);
-    assert!(second.status.success(), "{}", text(&second.stderr));
-    let summary = |folder: &str| -> serde_json::Value {
-        serde_json::from_str(
-            &std::fs::read_to_string(dir.join(folder).join("summary.json")).expect("summary"),
-        )
-        .expect("json")
-    };
-    assert_eq!(summary("full")["steps"], 400);
-    assert_eq!(summary("b")["steps"], 400);
-    assert_eq!(summary("b")["steps_run"], 150);
-    assert_eq!(summary("full")["state_hash"], summary("b")["state_hash"]);
-    // The checkpoint carries the run's history, which the resumed run goes on with: the whole
-    // run's, without the row the first run added at its last step (off the output interval).
-    let history = |folder: &str| {
-        std::fs::read_to_string(dir.join(folder).join("history.csv")).expect("history.csv")
-    };
-    assert!(history("a").lines().last().unwrap().starts_with("250,"));
+    let [full, first, resumed] =
+        whole_and_resumed(&dir, "servo-box", (Some("400"), "250", Some("150")));
+    assert_eq!(full.summary["steps"], 400);
+    assert_eq!(resumed.summary["steps"], 400);
+    assert_eq!(resumed.summary["steps_run"], 150);
+    assert_eq!(full.summary["state_hash"], resumed.summary["state_hash"]);
+    assert!(first.history.lines().last().unwrap().starts_with("250,"));
     assert!(
-        !history("full").contains("\n250,"),
+        !full.history.contains("\n250,"),
         "250 is off the output interval"
     );
-    assert_eq!(history("b"), history("full"));
+    assert_eq!(resumed.history, full.history);
 }
 
 /// Without `--steps` a run goes to the scene's own end (`collision`: `time.duration`), and a
@@ -520,40 +526,13 @@ fn run_steps_flag_overrides_the_scene_end_and_checkpoints_resume() {
 #[test]
 fn a_resumed_run_without_steps_ends_at_the_scenes_own_end_step() {
     let dir = scratch("resume-to-scene-end");
-    let d = |name: &str| dir.join(name).to_str().expect("utf-8").to_owned();
-    let whole = crumble(&["run", "collision", "--out", &d("whole")]);
-    assert!(whole.status.success(), "{}", text(&whole.stderr));
-    let first = crumble(&[
-        "run",
-        "collision",
-        "--steps",
-        "100",
-        "--out",
-        &d("a"),
-        "--save",
-        &d("ckpt.json"),
-    ]);
-    assert!(first.status.success(), "{}", text(&first.stderr));
-    let rest = crumble(&[
-        "run",
-        "collision",
-        "--out",
-        &d("b"),
-        "--resume",
-        &d("ckpt.json"),
-    ]);
-    assert!(rest.status.success(), "{}", text(&rest.stderr));
-    let read = |path: &str| std::fs::read_to_string(dir.join(path)).expect("an output");
-    let summary = |folder: &str| -> serde_json::Value {
-        serde_json::from_str(&read(&format!("{folder}/summary.json"))).expect("json")
-    };
-    let (whole, rest) = (summary("whole"), summary("b"));
-    let end = whole["steps"].as_u64().expect("steps");
+    let [whole, _, rest] = whole_and_resumed(&dir, "collision", (None, "100", None));
+    let end = whole.summary["steps"].as_u64().expect("steps");
     assert!(end > 100, "{end}");
-    assert_eq!(rest["steps"], end);
-    assert_eq!(rest["steps_run"], end - 100);
-    assert_eq!(rest["state_hash"], whole["state_hash"]);
-    assert_eq!(read("b/history.csv"), read("whole/history.csv"));
+    assert_eq!(rest.summary["steps"], end);
+    assert_eq!(rest.summary["steps_run"], end - 100);
+    assert_eq!(rest.summary["state_hash"], whole.summary["state_hash"]);
+    assert_eq!(rest.history, whole.history);
 }
 
 /// A run that stops keeps its last good state as a checkpoint in its folder, unasked (here
@@ -1353,28 +1332,28 @@ fn video_without_ffmpeg_fails_the_run_at_once_saying_how_to_install_it() {
 /// `crumble run collision --steps 20 --out DIR --frames-every 10 --video DIR/run.mp4` with the
 /// program `ffmpeg` as its ffmpeg.
 fn video_run(dir: &std::path::Path, ffmpeg: &std::path::Path) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_crumble"))
-        .args([
-            "run",
-            "collision",
-            "--steps",
-            "20",
-            "--out",
-            dir.to_str().unwrap(),
-            "--frames-every",
-            "10",
-            "--frame-size",
-            "64x48",
-            "--video",
-        ])
-        .arg(dir.join("run.mp4"))
+    let video = dir.join("run.mp4");
+    framed_run(dir, "20", &["--video", video.to_str().unwrap()])
         .env("CRUMBLE_FFMPEG", ffmpeg)
         .output()
         .expect("the binary runs")
 }
 
+/// `crumble run collision --steps STEPS --out DIR --frames-every 10` (small frames) and
+/// `extra`.
+fn framed_run(dir: &std::path::Path, steps: &str, extra: &[&str]) -> Command {
+    let mut command = Command::new(env!("CARGO_BIN_EXE_crumble"));
+    command
+        .args(["run", "collision", "--steps", steps, "--out"])
+        .arg(dir)
+        .args(["--frames-every", "10", "--frame-size", "64x48"])
+        .args(extra);
+    command
+}
+
 /// An ffmpeg that runs (its `-version` succeeds) but fails to encode fails the run after it,
-/// with ffmpeg's words, and keeps the frames.
+/// with ffmpeg's words, and keeps the frames. A run resumed into the folder of the run it goes
+/// on from gives its video the frames of that run's steps too.
 #[cfg(unix)]
 #[test]
 fn a_failing_ffmpeg_keeps_the_frames() {
@@ -1400,6 +1379,26 @@ fn a_failing_ffmpeg_keeps_the_frames() {
     assert!(!dir.join("run.mp4").exists());
     // The run's own outputs are written before the video is tried.
     assert!(dir.join("history.csv").exists());
+
+    let on = scratch("run-video-resumed");
+    let checkpoint = on.join("ckpt.json");
+    let checkpoint = checkpoint.to_str().unwrap();
+    let first = framed_run(&on, "10", &["--save", checkpoint])
+        .output()
+        .expect("the binary runs");
+    assert!(first.status.success(), "{}", text(&first.stderr));
+    let video = on.join("run.mp4");
+    let resumed = framed_run(&on, "20", &["--resume", checkpoint, "--video"])
+        .arg(video)
+        .env("CRUMBLE_FFMPEG", &ffmpeg)
+        .output()
+        .expect("the binary runs");
+    let stderr = text(&resumed.stderr);
+    assert!(stderr.contains("the 4 frames are kept"), "{stderr}");
+    assert_eq!(
+        steps_of(&on.join("frames"), "frame-", ".png"),
+        [0, 10, 20, 30]
+    );
 }
 
 #[test]

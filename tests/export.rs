@@ -435,7 +435,7 @@ fn the_links_vtp_has_a_line_per_bond_and_contact_with_forces() {
 fn a_vtk_series_lists_its_files_in_order_in_the_pvd() {
     let folder = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("vtk-series");
     let _ = std::fs::remove_dir_all(&folder);
-    let mut series = VtkSeries::new(&folder).unwrap();
+    let mut series = VtkSeries::new(&folder, 0).unwrap();
     let mut simulation = Simulation::new(&scene::load("paper-b-small").unwrap());
     let mut times = Vec::new();
     for _ in 0..3 {
@@ -443,17 +443,20 @@ fn a_vtk_series_lists_its_files_in_order_in_the_pvd() {
         times.push((simulation.world.step_count(), simulation.world.time()));
         simulation = stepped(simulation, 25);
     }
-    let text = std::fs::read_to_string(folder.join(VtkSeries::COLLECTION)).unwrap();
-    let document = roxmltree::Document::parse(&text).expect("the .pvd is XML");
-    let data_sets: Vec<DataSet> = document
-        .descendants()
-        .filter(|n| n.has_tag_name("DataSet"))
-        .map(|n| DataSet {
-            time: n.attribute("timestep").unwrap().parse().unwrap(),
-            part: n.attribute("part").unwrap().parse().unwrap(),
-            file: n.attribute("file").unwrap().to_owned(),
-        })
-        .collect();
+    let listed = || {
+        let text = std::fs::read_to_string(folder.join(VtkSeries::COLLECTION)).unwrap();
+        let document = roxmltree::Document::parse(&text).expect("the .pvd is XML");
+        document
+            .descendants()
+            .filter(|n| n.has_tag_name("DataSet"))
+            .map(|n| DataSet {
+                time: n.attribute("timestep").unwrap().parse().unwrap(),
+                part: n.attribute("part").unwrap().parse().unwrap(),
+                file: n.attribute("file").unwrap().to_owned(),
+            })
+            .collect::<Vec<_>>()
+    };
+    let data_sets = listed();
     let expected: Vec<DataSet> = times
         .iter()
         .flat_map(|&(step, time)| {
@@ -476,6 +479,21 @@ fn a_vtk_series_lists_its_files_in_order_in_the_pvd() {
         let file = std::fs::read_to_string(folder.join(&data_set.file)).unwrap();
         roxmltree::Document::parse(&file).expect("each listed file is XML");
     }
+    // A series going on from step 25 in the same folder (a run resumed there) keeps the data
+    // sets of step 0, to the bit of their times, and drops those of steps 25 and 50.
+    let mut resumed = VtkSeries::new(&folder, 25).unwrap();
+    resumed.write(&simulation.world).unwrap();
+    let step = simulation.world.step_count();
+    assert_eq!(step, 75);
+    let mut kept = expected[..2].to_vec();
+    for (part, file) in [
+        (0, format!("particles-{step}.vtp")),
+        (1, format!("links-{step}.vtp")),
+    ] {
+        let time = simulation.world.time();
+        kept.push(DataSet { time, part, file });
+    }
+    assert_eq!(listed(), kept);
 }
 
 #[test]

@@ -176,6 +176,28 @@ pub fn check_interval(flag: &str, every: Option<u64>) -> Result<(), String> {
     }
 }
 
+/// The frames `frame-<step>.png` in `folder` of the steps before `before` that are multiples
+/// of `every`, in order of their steps.
+fn earlier_frames(folder: &Path, every: u64, before: u64) -> Vec<PathBuf> {
+    let Ok(entries) = std::fs::read_dir(folder) else {
+        return Vec::new();
+    };
+    let mut frames: Vec<(u64, PathBuf)> = entries
+        .filter_map(|entry| {
+            let path = entry.ok()?.path();
+            let name = path.file_name()?.to_str()?;
+            let step: u64 = name
+                .strip_prefix("frame-")?
+                .strip_suffix(".png")?
+                .parse()
+                .ok()?;
+            (step < before && step.is_multiple_of(every)).then_some((step, path))
+        })
+        .collect();
+    frames.sort_unstable();
+    frames.into_iter().map(|(_, path)| path).collect()
+}
+
 /// The periodic outputs of a run in progress.
 #[derive(Debug)]
 pub struct PeriodicOutputs {
@@ -187,9 +209,16 @@ pub struct PeriodicOutputs {
 }
 
 impl PeriodicOutputs {
-    /// The outputs of a run of `scene` into `out` (its sub-folders created as needed); an
-    /// interval of 0 is an error.
-    pub fn new(out: &Path, scene: &str, options: PeriodicOptions) -> Result<Self, String> {
+    /// The outputs of a run of `scene` into `out` (its sub-folders created as needed) from step
+    /// `from_step` on: a run resumed into its own folder goes on with the frames (for its
+    /// video) and VTK collection that the folder holds of earlier steps. An interval of 0 is an
+    /// error.
+    pub fn new(
+        out: &Path,
+        scene: &str,
+        options: PeriodicOptions,
+        from_step: u64,
+    ) -> Result<Self, String> {
         for (flag, every) in [
             ("--frames-every", options.frames_every),
             ("--roses-every", options.roses_every),
@@ -197,14 +226,18 @@ impl PeriodicOutputs {
         ] {
             check_interval(flag, every)?;
         }
-        if options.frames_every.is_some() {
-            create_folder(&out.join("frames"))?;
-        }
+        let frames = match options.frames_every {
+            Some(every) => {
+                create_folder(&out.join("frames"))?;
+                earlier_frames(&out.join("frames"), every, from_step)
+            }
+            None => Vec::new(),
+        };
         if options.roses_every.is_some() {
             create_folder(&out.join("roses"))?;
         }
         let vtk = match options.vtk_every {
-            Some(_) => Some(VtkSeries::new(&out.join("vtk"))?),
+            Some(_) => Some(VtkSeries::new(&out.join("vtk"), from_step)?),
             None => None,
         };
         Ok(Self {
@@ -212,7 +245,7 @@ impl PeriodicOutputs {
             out: out.to_owned(),
             scene: scene.to_owned(),
             vtk,
-            frames: Vec::new(),
+            frames,
         })
     }
 

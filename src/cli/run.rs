@@ -272,8 +272,8 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<(), String> {
     // Before the output folder is made: once it is there, Ctrl-C keeps the run's state.
     interrupt::catch("the run stops after this step and keeps its state".to_owned());
     create_folder(out)?;
-    let mut periodic = PeriodicOutputs::new(out, &scene.name, options.periodic)?;
     let first_step = simulation.world.step_count();
+    let mut periodic = PeriodicOutputs::new(out, &scene.name, options.periodic, first_step)?;
     let outcome = advance(
         &mut simulation,
         limit,

@@ -312,6 +312,35 @@ pub fn write_collection(w: &mut impl Write, data_sets: &[DataSet]) -> io::Result
     writeln!(w, "</Collection>\n</VTKFile>")
 }
 
+/// The data sets a `.pvd` collection written by [`write_collection`] lists, in order (a line
+/// that does not read as one is left out).
+fn read_collection(text: &str) -> Vec<DataSet> {
+    let attribute = |line: &str, name: &str| -> Option<String> {
+        let start = line.find(&format!(" {name}=\""))? + name.len() + 3;
+        let length = line[start..].find('"')?;
+        Some(line[start..start + length].to_owned())
+    };
+    text.lines()
+        .filter(|line| line.starts_with("<DataSet "))
+        .filter_map(|line| {
+            Some(DataSet {
+                time: attribute(line, "timestep")?.parse().ok()?,
+                part: attribute(line, "part")?.parse().ok()?,
+                file: attribute(line, "file")?,
+            })
+        })
+        .collect()
+}
+
+/// The step of a series' file (`particles-<step>.vtp`, `links-<step>.vtp`).
+fn step_of(file: &str) -> Option<u64> {
+    let name = file.strip_suffix(".vtp")?;
+    let step = name
+        .strip_prefix("particles-")
+        .or_else(|| name.strip_prefix("links-"))?;
+    step.parse().ok()
+}
+
 /// A time series of VTK files in one folder: `particles-<step>.vtp` and `links-<step>.vtp`
 /// for each step written, and `crumble.pvd` listing them all (rewritten after each step, so
 /// that it is whole even if the run stops).
@@ -325,12 +354,20 @@ impl VtkSeries {
     /// The name of the collection file.
     pub const COLLECTION: &'static str = "crumble.pvd";
 
-    /// A series in `folder` (created if missing).
-    pub fn new(folder: &Path) -> Result<Self, String> {
+    /// A series in `folder` (created if missing) that goes on from step `from_step`: the data
+    /// sets its collection already lists of earlier steps are kept (a run resumed into its own
+    /// folder), those of later steps dropped.
+    pub fn new(folder: &Path, from_step: u64) -> Result<Self, String> {
         super::create_folder(folder)?;
+        let listed = std::fs::read_to_string(folder.join(Self::COLLECTION))
+            .map(|text| read_collection(&text))
+            .unwrap_or_default();
         Ok(Self {
             folder: folder.to_owned(),
-            data_sets: Vec::new(),
+            data_sets: listed
+                .into_iter()
+                .filter(|set| step_of(&set.file).is_some_and(|step| step < from_step))
+                .collect(),
         })
     }
 
