@@ -82,12 +82,16 @@ fn a_local_sweep_runs_every_grid_point_skips_finished_runs_and_collects() {
         before
     );
 
-    // A run interrupted by Ctrl-C (its summary says so) has not finished: without a state kept
-    // in its folder to go on from, it runs again from its start, to the same end.
+    // A run interrupted by Ctrl-C (its summary says so) has not finished. It goes on from the
+    // state kept in its folder only if it stopped before the sweep's step limit: this one says
+    // it stopped at the limit (as when the sweep file's `steps` was lowered since), so it runs
+    // again from its start, to the same end, and its state file is not read.
     let finished = std::fs::read_to_string(&summary).expect("summary");
     let interrupted = finished.replace("\"stopped\": \"end\"", "\"stopped\": \"interrupted\"");
     assert_ne!(interrupted, finished, "{finished}");
     std::fs::write(&summary, interrupted).expect("mark the run interrupted");
+    let state = summary.with_file_name("last-good-state.json");
+    std::fs::write(&state, "not a checkpoint").expect("write a state file");
     let resumed = crumble(&[
         "sweep",
         file.to_str().unwrap(),

@@ -1,8 +1,9 @@
 //! `crumble sweep SWEEP.toml`: a grid of `--set` overrides of one or more scenes, run as
 //! parallel processes on this machine (resumable: a run whose `summary.json` exists is
-//! skipped, and one that Ctrl-C interrupted goes on from the state it kept), or written as a Slurm job array (`--slurm`) for a cluster to run; then every
-//! run's summary collected into `sweep.csv`, with plots of peak sin φ and breakage against
-//! each swept value (`--collect DIR` collects a folder a cluster filled).
+//! skipped, and one that Ctrl-C interrupted goes on from the state it kept), or written as a
+//! Slurm job array (`--slurm`) for a cluster to run; then every run's summary collected into
+//! `sweep.csv`, with plots of peak sin φ and breakage against each swept value (`--collect
+//! DIR` collects a folder a cluster filled).
 
 pub mod collect;
 pub mod plan;
@@ -128,18 +129,19 @@ fn earlier_sessions(dir: &Path) -> Vec<PathBuf> {
 }
 
 /// The step an interrupted run of the sweep goes on from, if it can: its summary says it was
-/// interrupted, by the scene the plan asks for now (the same [`fingerprint`]), and it kept its
-/// state in its folder.
-fn resume_point(out: &Path, run: &PlannedRun) -> Option<u64> {
+/// interrupted, by the scene the plan asks for now (the same [`fingerprint`]), before the
+/// plan's step limit, and it kept its state in its folder.
+fn resume_point(out: &Path, plan: &Plan, run: &PlannedRun) -> Option<u64> {
     let dir = out.join(&run.dir);
     let summary = read_summary(&dir.join(SUMMARY))?;
     let scene = super::run::load_with_overrides(&run.scene_source, &run.overrides).ok()?;
     let same_scene = summary["scene_fingerprint"].as_str() == Some(fingerprint(&scene).as_str());
+    let step = summary["steps"].as_u64()?;
     (summary["stopped"] == summary::INTERRUPTED
         && same_scene
+        && plan.steps.is_none_or(|limit| step < limit)
         && dir.join(STOPPED_CHECKPOINT).is_file())
-    .then(|| summary["steps"].as_u64())
-    .flatten()
+    .then_some(step)
 }
 
 /// Readies the folder of a run that is to run: one resumed at `resume` keeps its interrupted
@@ -199,7 +201,7 @@ fn run_locally(plan: &Plan, out: &Path) -> Result<(), String> {
     let mut pending: Vec<(&PlannedRun, Option<u64>)> = Vec::new();
     for run in &plan.runs {
         if !finished(out, run) {
-            let resume = resume_point(out, run);
+            let resume = resume_point(out, plan, run);
             if let Some(step) = resume {
                 eprintln!("resumed at step {step} (interrupted before): {}", run.dir);
             }
