@@ -115,17 +115,20 @@ pub enum Command {
     Run {
         /// Scene file or preset name.
         scene: String,
-        /// Number of steps (default: the scene's own end condition).
+        /// Number of steps to run (default: up to the scene's own end condition, also when
+        /// resumed).
         #[arg(long)]
         steps: Option<u64>,
         /// Output folder (created if missing).
         #[arg(long)]
         out: PathBuf,
-        /// Start from this checkpoint (written by --save, with the protocol's state) instead
+        /// Start from this checkpoint (written by --save, or by a run that stopped, with the
+        /// protocol's state and the run's history so far, which the outputs go on with) instead
         /// of the scene's step 0.
         #[arg(long)]
         resume: Option<PathBuf>,
-        /// Write a checkpoint of the final World here.
+        /// Write a checkpoint of the final World here (with the protocol's state and the run's
+        /// history).
         #[arg(long)]
         save: Option<PathBuf>,
         /// Worker threads (with the `parallel` feature; results do not depend on it).
