@@ -16,7 +16,7 @@ use crate::export::frame::{self, FrameOptions};
 use crate::export::roses::{self, RoseCaption};
 use crate::export::svg::{Series, history_plots, line_plot};
 use crate::export::vtk::VtkSeries;
-use crate::export::{create_folder, make_room_for, write_file};
+use crate::export::{create_folder, make_room_for, step_in_name, write_file};
 use crate::protocol::Protocol;
 use crate::simulation::Simulation;
 
@@ -185,12 +185,7 @@ fn earlier_frames(folder: &Path, every: u64, before: u64) -> Vec<PathBuf> {
     let mut frames: Vec<(u64, PathBuf)> = entries
         .filter_map(|entry| {
             let path = entry.ok()?.path();
-            let name = path.file_name()?.to_str()?;
-            let step: u64 = name
-                .strip_prefix("frame-")?
-                .strip_suffix(".png")?
-                .parse()
-                .ok()?;
+            let step = step_in_name(path.file_name()?.to_str()?, "frame-", ".png")?;
             (step < before && step.is_multiple_of(every)).then_some((step, path))
         })
         .collect();

@@ -101,6 +101,15 @@ fn file_in_the_way(folder: &Path) -> Option<&Path> {
         .filter(|a| !a.is_dir())
 }
 
+/// The step in the name of a file of a series, `<prefix><step><suffix>` (`frame-40.png`), if
+/// the name is one.
+pub fn step_in_name(name: &str, prefix: &str, suffix: &str) -> Option<u64> {
+    name.strip_prefix(prefix)?
+        .strip_suffix(suffix)?
+        .parse()
+        .ok()
+}
+
 /// Makes room for the file `path` that a command writes as `what` ("the report") once its work
 /// is done: creates the file's folder and opens the file for appending, which leaves a file
 /// already there as it was (a file it had to create is removed again). A command calls it before

@@ -334,11 +334,8 @@ fn read_collection(text: &str) -> Vec<DataSet> {
 
 /// The step of a series' file (`particles-<step>.vtp`, `links-<step>.vtp`).
 fn step_of(file: &str) -> Option<u64> {
-    let name = file.strip_suffix(".vtp")?;
-    let step = name
-        .strip_prefix("particles-")
-        .or_else(|| name.strip_prefix("links-"))?;
-    step.parse().ok()
+    super::step_in_name(file, "particles-", ".vtp")
+        .or_else(|| super::step_in_name(file, "links-", ".vtp"))
 }
 
 /// A time series of VTK files in one folder: `particles-<step>.vtp` and `links-<step>.vtp`

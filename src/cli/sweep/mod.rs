@@ -108,9 +108,12 @@ fn read_summary(path: &Path) -> Option<serde_json::Value> {
     serde_json::from_str(&std::fs::read_to_string(path).ok()?).ok()
 }
 
+/// How the name of an earlier session's summary begins ([`earlier_session`]).
+const EARLIER_SESSION: &str = "summary-until-step-";
+
 /// Where the summary of a run interrupted at `step` is kept once the sweep resumes the run.
 fn earlier_session(dir: &Path, step: u64) -> PathBuf {
-    dir.join(format!("summary-until-step-{step}.json"))
+    dir.join(format!("{EARLIER_SESSION}{step}.json"))
 }
 
 /// The summaries of a run's earlier sessions ([`earlier_session`]), if any.
@@ -123,7 +126,7 @@ fn earlier_sessions(dir: &Path) -> Vec<PathBuf> {
         .filter(|path| {
             path.file_name()
                 .and_then(|name| name.to_str())
-                .is_some_and(|name| name.starts_with("summary-until-step-"))
+                .is_some_and(|name| name.starts_with(EARLIER_SESSION))
         })
         .collect()
 }
