@@ -19,6 +19,7 @@ use super::interrupt;
 use super::run::STOPPED_CHECKPOINT;
 use crate::export::checkpoint::fingerprint;
 use crate::export::summary::{self, FILE as SUMMARY};
+use crate::scene::Scene;
 
 /// What `crumble sweep` was asked to do.
 pub struct SweepOptions {
@@ -132,19 +133,24 @@ fn earlier_sessions(dir: &Path) -> Vec<PathBuf> {
 }
 
 /// The step an interrupted run of the sweep goes on from, if it can: its summary says it was
-/// interrupted, by the scene the plan asks for now (the same [`fingerprint`]), before the
+/// interrupted, by the scene the plan asks for now ([`made_by_planned_scene`]), before the
 /// plan's step limit, and it kept its state in its folder.
 fn resume_point(out: &Path, plan: &Plan, run: &PlannedRun) -> Option<u64> {
-    let dir = out.join(&run.dir);
-    let summary = read_summary(&dir.join(SUMMARY))?;
-    let scene = super::run::load_with_overrides(&run.scene_source, &run.overrides).ok()?;
-    let same_scene = summary["scene_fingerprint"].as_str() == Some(fingerprint(&scene).as_str());
+    let summary = summary_of(out, run)?;
+    made_by_planned_scene(&summary, run)?;
     let step = summary["steps"].as_u64()?;
     (summary["stopped"] == summary::INTERRUPTED
-        && same_scene
         && plan.steps.is_none_or(|limit| step < limit)
-        && dir.join(STOPPED_CHECKPOINT).is_file())
+        && out.join(&run.dir).join(STOPPED_CHECKPOINT).is_file())
     .then_some(step)
+}
+
+/// The scene `run` of the plan is made by now, if the run's `summary` says it was made by it:
+/// the same [`fingerprint`] of its scene file with its overrides, which an edit of the file or
+/// of the sweep's fixed overrides changes (a summary of an older Crumble has none).
+fn made_by_planned_scene(summary: &serde_json::Value, run: &PlannedRun) -> Option<Scene> {
+    let scene = super::run::load_with_overrides(&run.scene_source, &run.overrides).ok()?;
+    (summary["scene_fingerprint"].as_str() == Some(fingerprint(&scene).as_str())).then_some(scene)
 }
 
 /// Readies the folder of a run that is to run: one resumed at `resume` keeps its interrupted
@@ -170,19 +176,16 @@ fn ready_to_run(out: &Path, run: &PlannedRun, resume: Option<u64>) -> Result<(),
     }
 }
 
-/// Whether a finished run was made as the plan asks for it now: by the same scene (the
-/// [`fingerprint`] of its scene file with its overrides, which an edit of the file or of the
-/// sweep's fixed overrides changes) and, if it stopped at its step limit, at the limit the plan
-/// or the scene gives now. A summary of an older Crumble, without a fingerprint, is not.
+/// Whether a finished run was made as the plan asks for it now: by the same scene
+/// ([`made_by_planned_scene`]) and, if it stopped at its step limit, at the limit the plan or
+/// the scene gives now.
 fn finished_as_planned(out: &Path, plan: &Plan, run: &PlannedRun) -> bool {
-    let summary = summary_of(out, run);
-    let scene = super::run::load_with_overrides(&run.scene_source, &run.overrides);
-    let (Some(summary), Ok(scene)) = (summary, scene) else {
+    let Some(summary) = summary_of(out, run) else {
         return false;
     };
-    if summary["scene_fingerprint"].as_str() != Some(fingerprint(&scene).as_str()) {
+    let Some(scene) = made_by_planned_scene(&summary, run) else {
         return false;
-    }
+    };
     let limit = plan
         .steps
         .or_else(|| scene.end.map(|end| end.steps(scene.world.params().dt)));
