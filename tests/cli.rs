@@ -624,41 +624,36 @@ fn interrupt_once_made(
 
 /// Ctrl-C (SIGINT, sent here by `kill -INT` once the run's folder is made) stops a run after
 /// its step: its outputs are written, with a history row at the step it reached, its summary
-/// says it was interrupted, and its state is kept as a checkpoint. Run on from that checkpoint
-/// as the message says (the same command, with `--resume` and the steps still to run), it ends
-/// in the state of a run never interrupted, bit for bit (the same state hash at the same step),
-/// and its outputs are that run's: the same history and breaks, byte for byte.
+/// says it was interrupted, and its state is kept as a checkpoint. The same command run again
+/// with `--continue`, as the message says, goes on from that state and ends in the state of a
+/// run never interrupted, bit for bit (the same state hash at the same step), with that run's
+/// outputs: the same history and breaks, byte for byte. The stopped session's state is gone
+/// once the run has finished, and the command run once more leaves the finished run as it is.
 #[cfg(unix)]
 #[test]
-fn ctrl_c_stops_a_run_keeping_a_state_it_runs_on_from() {
+fn ctrl_c_stops_a_run_that_the_same_command_with_continue_finishes() {
     let dir = scratch("interrupted-run");
     let d = |name: &str| dir.join(name).to_str().expect("utf-8").to_owned();
-    let run = |out: &str, steps: u64, extra: &[&str]| {
-        let steps = steps.to_string();
+    let planned = 30_000.to_string();
+    let run = |out: &str, extra: &[&str]| {
         spawn_crumble(
             &[
-                &["run", "paper-b-small", "--steps", &steps, "--out", out][..],
+                &["run", "paper-b-small", "--steps", &planned, "--out", out][..],
                 extra,
             ]
             .concat(),
         )
     };
-    let planned = 30_000;
-    let running = run(&d("a"), planned, &[]);
+    let running = run(&d("a"), &["--continue"]);
     let stopped = interrupt_once_made(running, &dir.join("a"), 300);
     assert_eq!(stopped.status.code(), Some(1));
     let said = text(&stopped.stderr);
-    let checkpoint = d("a/last-good-state.json");
-    let to_run: u64 = said
-        .split(&format!(
-            "the same command with --resume {checkpoint} and --steps "
-        ))
-        .nth(1)
-        .and_then(|rest| rest.split(' ').next())
-        .and_then(|steps| steps.parse().ok())
-        .unwrap_or_else(|| panic!("no --resume and --steps in: {said}"));
     assert!(
-        said.contains("error: interrupted (Ctrl-C) at step "),
+        said.contains("error: interrupted (Ctrl-C or SIGTERM) at step "),
+        "{said}"
+    );
+    assert!(
+        said.contains("(to run on from it: the same command with --continue, whose outputs"),
         "{said}"
     );
     let summary = |folder: &str| -> serde_json::Value {
@@ -670,8 +665,7 @@ fn ctrl_c_stops_a_run_keeping_a_state_it_runs_on_from() {
     let interrupted = summary("a");
     assert_eq!(interrupted["stopped"], "interrupted");
     let reached = interrupted["steps"].as_u64().expect("steps");
-    assert!(reached > 0 && reached < planned, "{reached}");
-    assert_eq!(to_run, planned - reached);
+    assert!(reached > 0 && reached < 30_000, "{reached}");
     let read = |path: &str| std::fs::read_to_string(dir.join(path)).expect("an output");
     let last_row = read("a/history.csv")
         .lines()
@@ -679,19 +673,107 @@ fn ctrl_c_stops_a_run_keeping_a_state_it_runs_on_from() {
         .expect("a row")
         .to_owned();
     assert!(last_row.starts_with(&format!("{reached},")), "{last_row}");
-    let on = run(&d("a"), to_run, &["--resume", &checkpoint]).wait_with_output();
+    assert!(dir.join("a/last-good-state.json").is_file());
+    let on = run(&d("a"), &["--continue"]).wait_with_output();
     let on = on.expect("the run ends");
-    assert!(on.status.success(), "{}", text(&on.stderr));
-    let whole = run(&d("c"), planned, &[]).wait_with_output();
+    let said = text(&on.stderr);
+    assert!(on.status.success(), "{said}");
+    assert!(
+        said.contains(&format!(
+            "the run goes on from step {reached}, where it stopped"
+        )),
+        "{said}"
+    );
+    let whole = run(&d("c"), &[]).wait_with_output();
     let whole = whole.expect("the run ends");
     assert!(whole.status.success(), "{}", text(&whole.stderr));
     let (on, whole) = (summary("a"), summary("c"));
-    assert_eq!(on["steps"], planned);
+    assert_eq!(on["steps"], 30_000);
     assert_eq!(on["steps"], whole["steps"]);
     assert_eq!(on["state_hash"], whole["state_hash"]);
     assert_eq!(on["peak_sin_phi"], whole["peak_sin_phi"]);
     assert_eq!(read("a/history.csv"), read("c/history.csv"));
     assert_eq!(read("a/breaks.csv"), read("c/breaks.csv"));
+    assert!(
+        !dir.join("a/last-good-state.json").exists(),
+        "the stopped session's state outlived the finished run"
+    );
+    let history = read("a/history.csv");
+    let once_more = run(&d("a"), &["--continue"]).wait_with_output();
+    let once_more = once_more.expect("the command ends");
+    let said = text(&once_more.stderr);
+    assert!(once_more.status.success(), "{said}");
+    assert!(
+        said.contains("it holds this run, which ended at step 30000 (end): nothing to run"),
+        "{said}"
+    );
+    assert_eq!(read("a/history.csv"), history);
+    assert_eq!(summary("a")["state_hash"], whole["state_hash"]);
+}
+
+/// `--continue` on a folder that holds no run of the command's scene runs from step 0, saying
+/// why it does not go on with what it found: another scene's run, a run stopped at or past the
+/// step limit asked now, or one stopped without its state. It does not take `--resume`.
+#[test]
+fn continue_runs_from_step_0_what_it_cannot_go_on_with() {
+    let dir = scratch("continue-stale");
+    let out = dir.join("out");
+    let out = out.to_str().expect("utf-8");
+    let run = |scene: &str, steps: &str| {
+        crumble(&["run", scene, "--steps", steps, "--out", out, "--continue"])
+    };
+    let first = run("collision", "40");
+    assert!(first.status.success(), "{}", text(&first.stderr));
+    let other = run("pile", "20");
+    let said = text(&other.stderr);
+    assert!(other.status.success(), "{said}");
+    assert!(
+        said.contains(
+            "it holds a run of another scene or other --set values; the run starts \
+             again at step 0"
+        ),
+        "{said}"
+    );
+    let summary = || -> serde_json::Value {
+        serde_json::from_str(
+            &std::fs::read_to_string(dir.join("out/summary.json")).expect("summary"),
+        )
+        .expect("json")
+    };
+    assert_eq!(summary()["scene"], "pile");
+    assert_eq!(summary()["steps"], 20);
+    let longer = run("pile", "30");
+    let said = text(&longer.stderr);
+    assert!(longer.status.success(), "{said}");
+    assert!(
+        said.contains("it holds a run that ended at step 20, not at the step limit 30"),
+        "{said}"
+    );
+    assert_eq!(summary()["steps"], 30);
+    // Marked as stopped early, without the state it would go on from.
+    let text_now = std::fs::read_to_string(dir.join("out/summary.json")).expect("summary");
+    let marked = text_now.replace("\"stopped\": \"end\"", "\"stopped\": \"interrupted\"");
+    assert_ne!(marked, text_now);
+    std::fs::write(dir.join("out/summary.json"), marked).expect("mark it");
+    let stateless = run("pile", "40");
+    let said = text(&stateless.stderr);
+    assert!(stateless.status.success(), "{said}");
+    assert!(
+        said.contains("it holds a run stopped at step 30 that kept no last-good-state.json"),
+        "{said}"
+    );
+    assert_eq!(summary()["steps"], 40);
+    let both = crumble(&[
+        "run",
+        "pile",
+        "--out",
+        out,
+        "--continue",
+        "--resume",
+        "x.json",
+    ]);
+    assert_eq!(both.status.code(), Some(2), "{}", text(&both.stderr));
+    assert!(text(&both.stderr).contains("cannot be used with"));
 }
 
 /// Ctrl-C stops a study's tests after their step; with `--state DIR` each keeps its state
@@ -727,13 +809,13 @@ fn ctrl_c_stops_a_study_whose_tests_go_on_from_their_states() {
     let said = text(&stopped.stderr);
     assert!(
         said.contains(&format!(
-            "error: interrupted (Ctrl-C) before the report was written; each test's state is \
+            "error: interrupted (Ctrl-C or SIGTERM) before the report was written; each test's state is \
              kept in {state}: the same command run again goes on from there"
         )),
         "{said}"
     );
     let step = said
-        .split("\n- factor 8: paper-b-small: stopped by Ctrl-C at step ")
+        .split("\n- factor 8: paper-b-small: stopped by Ctrl-C or SIGTERM at step ")
         .nth(1)
         .and_then(|rest| rest.split(',').next())
         .and_then(|n| n.parse::<u64>().ok())

@@ -122,7 +122,11 @@ fn a_local_sweep_runs_every_grid_point_skips_finished_runs_and_collects() {
         assert!(edited.status.success(), "{}", text(&edited.stderr));
         let log = text(&edited.stderr);
         assert_eq!(log.matches("skipped (finished before)").count(), 0, "{log}");
-        assert_eq!(log.matches("rerun (finished before").count(), 2, "{log}");
+        assert_eq!(
+            log.matches("rerun from step 0 (it holds a run ").count(),
+            2,
+            "{log}"
+        );
         csv(&out.join("sweep.csv")).1
     };
     let rubbed = rerun(
@@ -201,7 +205,7 @@ fn ctrl_c_stops_a_sweep_whose_interrupted_runs_then_go_on_from_their_states() {
     assert_eq!(stopped.status.code(), Some(1), "{said}");
     assert!(
         said.contains(
-            "error: interrupted (Ctrl-C): 0 of the 3 run(s) to do finished, and the sweep was \
+            "error: interrupted (Ctrl-C or SIGTERM): 0 of the 3 run(s) to do finished, and the sweep was \
              not collected; run the sweep again to run the 3 other(s)"
         ),
         "{said}"
@@ -264,6 +268,28 @@ fn ctrl_c_stops_a_sweep_whose_interrupted_runs_then_go_on_from_their_states() {
     );
 }
 
+/// `crumble sweep FILE --out CLUSTER --slurm`, which must succeed.
+fn write_job_array(file: &Path, cluster: &Path) {
+    let out = crumble(&[
+        "sweep",
+        file.to_str().unwrap(),
+        "--out",
+        cluster.to_str().unwrap(),
+        "--slurm",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+}
+
+/// Task `k` of the job array in `cluster`, run by bash as Slurm would run it.
+fn slurm_task(cluster: &Path, k: usize) -> Command {
+    let mut command = Command::new("bash");
+    command
+        .arg(cluster.join("sweep.slurm"))
+        .env("SLURM_ARRAY_TASK_ID", k.to_string())
+        .env("CRUMBLE", env!("CARGO_BIN_EXE_crumble"));
+    command
+}
+
 #[test]
 fn the_slurm_job_array_runs_the_same_grid_bit_for_bit() {
     let dir = scratch("sweep-slurm");
@@ -276,14 +302,7 @@ fn the_slurm_job_array_runs_the_same_grid_bit_for_bit() {
         local.to_str().unwrap(),
     ]);
     assert!(out.status.success(), "{}", text(&out.stderr));
-    let out = crumble(&[
-        "sweep",
-        file.to_str().unwrap(),
-        "--out",
-        cluster.to_str().unwrap(),
-        "--slurm",
-    ]);
-    assert!(out.status.success(), "{}", text(&out.stderr));
+    write_job_array(&file, &cluster);
     assert!(
         !cluster.join("runs").exists(),
         "--slurm runs nothing itself"
@@ -297,10 +316,7 @@ fn the_slurm_job_array_runs_the_same_grid_bit_for_bit() {
     assert!(std::fs::read_to_string(&task).unwrap().contains("60.0"));
     // Run the array's tasks as Slurm would.
     for k in 0..2 {
-        let status = Command::new("bash")
-            .arg(cluster.join("sweep.slurm"))
-            .env("SLURM_ARRAY_TASK_ID", k.to_string())
-            .env("CRUMBLE", env!("CARGO_BIN_EXE_crumble"))
+        let status = slurm_task(&cluster, k)
             .output()
             .expect("bash runs the job script");
         assert!(
@@ -321,6 +337,99 @@ fn the_slurm_job_array_runs_the_same_grid_bit_for_bit() {
         );
     }
     assert_eq!(local_rows.len(), cluster_rows.len());
+}
+
+/// A Slurm task stopped by SIGTERM (as Slurm stops a task at its time limit, sent here to the
+/// task's process once its run's folder is made) keeps its state; the job script submitted
+/// again goes on from it, to the state and history of the run never stopped, bit for bit; a
+/// third submission finds the task finished and ends at once, leaving it as it is.
+#[cfg(unix)]
+#[test]
+fn a_slurm_task_stopped_by_sigterm_goes_on_when_submitted_again() {
+    let dir = scratch("sweep-slurm-sigterm");
+    let file = dir.join("sweep.toml");
+    std::fs::write(
+        &file,
+        "scenes = [\"paper-b-small\"]\nsteps = 30000\n\
+         [values]\n\"damping.translational\" = [50.0]\n",
+    )
+    .expect("write the sweep file");
+    let cluster = dir.join("cluster");
+    write_job_array(&file, &cluster);
+    let task = || {
+        let mut command = slurm_task(&cluster, 0);
+        command
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped());
+        command
+    };
+    let running = task().spawn().expect("bash runs the job script");
+    let folder = cluster.join("runs/paper-b-small/damping.translational=50.0");
+    let started = std::time::Instant::now();
+    while !folder.is_dir() {
+        assert!(started.elapsed().as_secs() < 60, "the task made no folder");
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    let sent = Command::new("kill")
+        .args(["-TERM", &running.id().to_string()])
+        .status()
+        .expect("kill runs");
+    assert!(sent.success());
+    let stopped = running.wait_with_output().expect("the task ends");
+    let said = text(&stopped.stderr);
+    assert_eq!(stopped.status.code(), Some(1), "{said}");
+    assert!(
+        said.contains("error: interrupted (Ctrl-C or SIGTERM) at step "),
+        "{said}"
+    );
+    let summary = || -> serde_json::Value {
+        serde_json::from_str(
+            &std::fs::read_to_string(folder.join("summary.json")).expect("summary"),
+        )
+        .expect("json")
+    };
+    let reached = summary()["steps"].as_u64().expect("steps");
+    assert!(reached > 0 && reached < 30_000, "{reached}");
+    let again = task().output().expect("bash runs the job script");
+    let said = text(&again.stderr);
+    assert!(again.status.success(), "{said}");
+    assert!(
+        said.contains(&format!(
+            "the run goes on from step {reached}, where it stopped"
+        )),
+        "{said}"
+    );
+    let whole = dir.join("whole");
+    let never_stopped = crumble(&[
+        "run",
+        "paper-b-small",
+        "--set",
+        "damping.translational=50.0",
+        "--steps",
+        "30000",
+        "--threads",
+        "1",
+        "--out",
+        whole.to_str().unwrap(),
+    ]);
+    assert!(
+        never_stopped.status.success(),
+        "{}",
+        text(&never_stopped.stderr)
+    );
+    let read = |path: &Path| std::fs::read_to_string(path).expect("an output");
+    let whole_summary: serde_json::Value =
+        serde_json::from_str(&read(&whole.join("summary.json"))).expect("json");
+    assert_eq!(summary()["steps"], 30_000);
+    assert_eq!(summary()["state_hash"], whole_summary["state_hash"]);
+    let history = read(&folder.join("history.csv"));
+    assert_eq!(history, read(&whole.join("history.csv")));
+    let third = task().output().expect("bash runs the job script");
+    let said = text(&third.stderr);
+    assert!(third.status.success(), "{said}");
+    assert!(said.contains("nothing to run"), "{said}");
+    assert_eq!(read(&folder.join("history.csv")), history);
 }
 
 #[test]

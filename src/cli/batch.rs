@@ -236,16 +236,18 @@ pub fn stopped_by_ctrl_c<'a>(
     if !interrupt::pressed() {
         return None;
     }
+    let signals = interrupt::SIGNALS;
     let headline = match state {
         Some(folder) => format!(
-            "interrupted (Ctrl-C) before the report was written; each test's state is kept in \
-             {}: the same command run again goes on from there",
+            "interrupted ({signals}) before the report was written; each test's state is kept \
+             in {}: the same command run again goes on from there",
             folder.display()
         ),
-        None => "interrupted (Ctrl-C) before the report was written, and the tests' work is \
-                 lost: with --state DIR each test keeps its state in DIR, and the same command \
-                 run again goes on from there"
-            .to_owned(),
+        None => format!(
+            "interrupted ({signals}) before the report was written, and the tests' work is \
+             lost: with --state DIR each test keeps its state in DIR, and the same command run \
+             again goes on from there"
+        ),
     };
     let lines = tests.into_iter().map(|(label, result)| match result {
         Ok(_) => format!("\n- {label}: finished"),
@@ -363,8 +365,9 @@ pub fn run_to_end_with(
                 format!(", its state kept in {}", r.path.display())
             });
             return Err(format!(
-                "{}: stopped by Ctrl-C at step {}{kept}",
+                "{}: stopped by {} at step {}{kept}",
                 scene.name,
+                interrupt::SIGNALS,
                 run.simulation.world.step_count()
             ));
         }

@@ -482,7 +482,7 @@ fn run_to_shear(scene: &Scene, lambda: f64, limits: TrialLimits) -> Result<Trial
             return Err(format!("{}: the test ended before shear", scene.name));
         }
         if interrupt::pressed() {
-            return Err(format!("{}: stopped by Ctrl-C", scene.name));
+            return Err(format!("{}: stopped by {}", scene.name, interrupt::SIGNALS));
         }
         let stage = simulation.stage().map_or("none", |s| s.name());
         if simulation.world.step_count() >= limits.steps {

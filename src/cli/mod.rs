@@ -26,6 +26,7 @@ pub mod batch;
 pub mod bench;
 pub mod calibrate;
 pub mod compare;
+pub mod continuation;
 pub mod interrupt;
 pub mod modes;
 pub mod pictures;
@@ -131,6 +132,12 @@ pub enum Command {
         /// history).
         #[arg(long)]
         save: Option<PathBuf>,
+        /// Go on with the run that DIR holds: one stopped early (Ctrl-C, SIGTERM) goes on from
+        /// the state it kept there, one that finished is left as it is, and anything else is
+        /// run from step 0. --steps then counts from step 0, as for a run from its start, so
+        /// the same command run again finishes the run, whose outputs are then the whole run's.
+        #[arg(long = "continue", conflicts_with = "resume")]
+        go_on: bool,
         /// Worker threads (with the `parallel` feature; results do not depend on it).
         #[arg(long)]
         threads: Option<usize>,
@@ -510,6 +517,7 @@ pub fn execute(command: Command) -> Result<(), String> {
             out,
             resume,
             save,
+            go_on,
             threads,
             contacts_every,
             mut set,
@@ -538,6 +546,7 @@ pub fn execute(command: Command) -> Result<(), String> {
                 },
                 video,
                 plots,
+                go_on,
             };
             // The whole run on a thread of the pool, the pool's other threads helping
             // throughout: a large world's steps then split their loops among threads that are

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use super::pictures::{self, PeriodicOptions, PeriodicOutputs};
-use super::{interrupt, video};
+use super::{continuation, interrupt, video};
 use crate::analysis::stress::{ContactRecord, contact_records};
 use crate::export::csv::{write_breaks, write_contacts, write_history};
 use crate::export::{
@@ -236,6 +236,9 @@ pub struct RunOptions {
     pub video: Option<PathBuf>,
     /// Whether to plot the history's columns into `plots/`.
     pub plots: bool,
+    /// Go on with the run the output folder holds ([`continuation::session`]): `steps`
+    /// counts from step 0, as for a run from its start.
+    pub go_on: bool,
 }
 
 /// How a run went: why it ended early (a stability error, Ctrl-C), if it did, its wall-clock
@@ -248,10 +251,21 @@ struct Outcome {
 
 /// Runs a scene (or a checkpoint of one) and writes its outputs: `history.csv`,
 /// `summary.json`, `breaks.csv` (with breakage), a checkpoint (with `--save`; a run that
-/// stopped writes [`STOPPED_CHECKPOINT`] in the folder without it), contacts
-/// dumps every `contacts_every` steps (each with its history row), the periodic frames, roses
-/// and VTK files, the history's plots (with `plots`), and at the end the video of the frames.
+/// stopped also writes [`STOPPED_CHECKPOINT`] in the folder), contacts dumps every
+/// `contacts_every` steps (each with its history row), the periodic frames, roses and VTK files, the history's plots (with `plots`), and at the end the video of the frames.
+/// With `go_on`, the session [`continuation::session`] finds to run, if any.
 pub fn run(scene: &Scene, options: &RunOptions) -> Result<(), String> {
+    if !options.go_on {
+        return run_session(scene, options);
+    }
+    match continuation::session(scene, options)? {
+        Some(session) => run_session(scene, &session),
+        None => Ok(()),
+    }
+}
+
+/// [`run`] of one session: from the scene's step 0 or from `options.resume`.
+fn run_session(scene: &Scene, options: &RunOptions) -> Result<(), String> {
     if options.video.is_some() && options.periodic.frames_every.is_none() {
         return Err("--video needs --frames-every K: the video is made of the frames".to_owned());
     }
@@ -281,19 +295,16 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<(), String> {
         options.contacts_every,
         &mut periodic,
     )?;
-    // A run that stopped keeps its last good state as a checkpoint even unasked, to be
-    // looked at in the viewer (`view --resume`) or, interrupted, to be run on (`--resume`).
-    let checkpoint = options.save.clone().or_else(|| {
-        outcome
-            .early
-            .is_some()
-            .then(|| out.join(STOPPED_CHECKPOINT))
-    });
-    // Its record is the run's history as a run that went on would have it: without the row of
-    // the step it ended at when that step is off the output interval, which the outputs show.
-    let saved = checkpoint
-        .as_ref()
-        .map(|path| (path, checkpoint::save(scene, &simulation)));
+    // A run that stopped keeps its last good state in its folder (besides --save's file), to
+    // be looked at in the viewer (`view --resume`) or, interrupted, to be gone on with.
+    let stopped_state = outcome
+        .early
+        .is_some()
+        .then(|| out.join(STOPPED_CHECKPOINT));
+    let checkpoints: Vec<&PathBuf> = options.save.iter().chain(&stopped_state).collect();
+    // Their record is the run's history as a run that went on would have it: without the row
+    // of the step it ended at when that step is off the output interval, which the outputs show.
+    let saved = (!checkpoints.is_empty()).then(|| checkpoint::save(scene, &simulation));
     if outcome.unrecorded && !matches!(outcome.early, Some(EarlyEnd::Failed(_))) {
         simulation.record();
     }
@@ -313,8 +324,15 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<(), String> {
             &simulation.protocol,
         )?;
     }
-    if let Some((path, text)) = saved {
-        write_file(path, text)?;
+    if let Some(text) = saved {
+        for path in checkpoints {
+            write_file(path, text.clone())?;
+        }
+    }
+    let stale_state = out.join(STOPPED_CHECKPOINT);
+    if options.go_on && stopped_state.is_none() && options.save.as_ref() != Some(&stale_state) {
+        // The state a session stopped with, once the run has gone on to its end.
+        remove_if_there(&stale_state)?;
     }
     eprintln!(
         "{}: {} in {:.2} s ({:.0} steps/s), now at step {}{}; outputs in {}",
@@ -328,8 +346,7 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<(), String> {
             .map_or(String::new(), |s| format!(", stage {}", s.name())),
         out.display()
     );
-    // A run that stopped always has its checkpoint (above).
-    if let (Some(early), Some(path)) = (outcome.early, checkpoint) {
+    if let (Some(early), Some(path)) = (outcome.early, stopped_state) {
         let path = path.display();
         let kept = format!("is in {} and in the checkpoint {path}", out.display());
         let view = format!("`crumble view` on the same scene and --set, with --resume {path}");
@@ -340,14 +357,21 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<(), String> {
                 )
             }
             EarlyEnd::Interrupted => format!(
-                "interrupted (Ctrl-C) at step {}; the run's state {kept} (to run on from it: \
-                 the same command with --resume {path}{}, whose outputs are the whole run's; \
-                 to look at it: {view})",
+                "interrupted ({}) at step {}; the run's state {kept} (to run on from it: {}, \
+                 whose outputs are then the whole run's; to look at it: {view})",
+                interrupt::SIGNALS,
                 simulation.world.step_count(),
-                options.steps.map_or(String::new(), |steps| format!(
-                    " and --steps {} (the steps still to run)",
-                    steps - steps_run
-                ))
+                if options.go_on || options.resume.is_none() {
+                    "the same command with --continue".to_owned()
+                } else {
+                    format!(
+                        "the same command with --resume {path}{}",
+                        options.steps.map_or(String::new(), |steps| format!(
+                            " and --steps {} (the steps still to run)",
+                            steps - steps_run
+                        ))
+                    )
+                }
             ),
         });
     }
@@ -456,6 +480,16 @@ fn advance(
         seconds,
         unrecorded,
     })
+}
+
+/// Removes the file at `path` if there is one.
+fn remove_if_there(path: &Path) -> Result<(), String> {
+    match std::fs::remove_file(path) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+            Err(format!("{}: cannot remove it: {e}", path.display()))
+        }
+        _ => Ok(()),
+    }
 }
 
 /// Writes `out/contacts/contacts-<step>.csv`.

@@ -23,8 +23,15 @@ pub enum EarlyEnd {
     Interrupted,
 }
 
-/// `stopped` of the summary of a run that the user interrupted (Ctrl-C): it did not finish.
+/// `stopped` of the summary of a run that the user interrupted (Ctrl-C, SIGTERM): it did not
+/// finish.
 pub const INTERRUPTED: &str = "interrupted";
+
+/// `stopped` of the summary of a run that a step failed (a stability error).
+pub const FAILED: &str = "error";
+
+/// `stopped` of the summary of a run that ran its steps (to its step limit).
+pub const AT_LIMIT: &str = "end";
 
 /// The summary of a run: scene (and its [`fingerprint`](super::checkpoint::fingerprint)),
 /// seed, steps, wall-clock time and speed, the final state (bodies, bonds, particles,
@@ -42,11 +49,11 @@ pub fn of_run(
 ) -> Value {
     let world = &simulation.world;
     let (stopped, failure) = match early {
-        Some(EarlyEnd::Failed(error)) => ("error", Some(error.as_str())),
+        Some(EarlyEnd::Failed(error)) => (FAILED, Some(error.as_str())),
         Some(EarlyEnd::Interrupted) => (INTERRUPTED, None),
         None if simulation.stage() == Some(Stage::Done) => ("done", None),
         None if simulation.finished() => ("all bonds broken", None),
-        None => ("end", None),
+        None => (AT_LIMIT, None),
     };
     let mut summary = json!({
         "scene": scene.name,

@@ -15,11 +15,9 @@ use std::time::{Duration, Instant};
 
 use plan::{Plan, PlannedRun};
 
+use super::continuation::{self, Held};
 use super::interrupt;
-use super::run::STOPPED_CHECKPOINT;
-use crate::export::checkpoint::fingerprint;
-use crate::export::summary::{self, FILE as SUMMARY};
-use crate::scene::Scene;
+use crate::export::summary;
 
 /// What `crumble sweep` was asked to do.
 pub struct SweepOptions {
@@ -57,20 +55,13 @@ pub fn run(options: &SweepOptions) -> Result<(), String> {
     collect::collect(&plan, &options.out, options.report.as_deref())
 }
 
-/// Whether a run has finished (its summary is written; a run that stopped on a stability
-/// error has one too, and would stop the same way again; a run interrupted by Ctrl-C has not
-/// finished).
-pub fn finished(out: &Path, run: &PlannedRun) -> bool {
-    ended(out, run) == Ended::Finished
-}
-
 /// How a run of the sweep ended, as its summary says.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Ended {
-    /// It wrote its summary ([`finished`]).
+    /// It wrote its summary, and finished.
     Finished,
-    /// Ctrl-C stopped it: its summary says so, and it goes on from its state (or, without one,
-    /// runs again) when the sweep runs again.
+    /// Ctrl-C (or SIGTERM) stopped it: its summary says so, and it goes on from its state (or,
+    /// without one, runs again) when the sweep runs again.
     Interrupted,
     /// It wrote no summary that reads.
     WithoutSummary,
@@ -86,110 +77,19 @@ fn ended(out: &Path, run: &PlannedRun) -> Ended {
 }
 
 /// The summary a run of the sweep in `out` wrote, if it wrote one that reads as JSON, with
-/// `wall_clock_seconds` the time of all its sessions: a run interrupted and then resumed by
-/// the sweep ran in several, each but the last summed up in a file of its own
-/// ([`earlier_session`]).
+/// `wall_clock_seconds` the time of all its sessions (a run interrupted and then gone on with
+/// ran in several).
 fn summary_of(out: &Path, run: &PlannedRun) -> Option<serde_json::Value> {
-    let dir = out.join(&run.dir);
-    let mut summary = read_summary(&dir.join(SUMMARY))?;
-    let earlier: f64 = earlier_sessions(&dir)
-        .iter()
-        .filter_map(|path| read_summary(path)?["wall_clock_seconds"].as_f64())
-        .sum();
-    if earlier > 0.0
-        && let Some(seconds) = summary["wall_clock_seconds"].as_f64()
-    {
-        summary["wall_clock_seconds"] = (seconds + earlier).into();
-    }
-    Some(summary)
+    continuation::summary_of_sessions(&out.join(&run.dir))
 }
 
-/// The summary at `path`, if it reads as JSON.
-fn read_summary(path: &Path) -> Option<serde_json::Value> {
-    serde_json::from_str(&std::fs::read_to_string(path).ok()?).ok()
-}
-
-/// How the name of an earlier session's summary begins ([`earlier_session`]).
-const EARLIER_SESSION: &str = "summary-until-step-";
-
-/// Where the summary of a run interrupted at `step` is kept once the sweep resumes the run.
-fn earlier_session(dir: &Path, step: u64) -> PathBuf {
-    dir.join(format!("{EARLIER_SESSION}{step}.json"))
-}
-
-/// The summaries of a run's earlier sessions ([`earlier_session`]), if any.
-fn earlier_sessions(dir: &Path) -> Vec<PathBuf> {
-    let Ok(entries) = std::fs::read_dir(dir) else {
-        return Vec::new();
-    };
-    entries
-        .filter_map(|entry| Some(entry.ok()?.path()))
-        .filter(|path| {
-            path.file_name()
-                .and_then(|name| name.to_str())
-                .is_some_and(|name| name.starts_with(EARLIER_SESSION))
-        })
-        .collect()
-}
-
-/// The step an interrupted run of the sweep goes on from, if it can: its summary says it was
-/// interrupted, by the scene the plan asks for now ([`made_by_planned_scene`]), before the
-/// plan's step limit, and it kept its state in its folder.
-fn resume_point(out: &Path, plan: &Plan, run: &PlannedRun) -> Option<u64> {
-    let summary = summary_of(out, run)?;
-    made_by_planned_scene(&summary, run)?;
-    let step = summary["steps"].as_u64()?;
-    (summary["stopped"] == summary::INTERRUPTED
-        && plan.steps.is_none_or(|limit| step < limit)
-        && out.join(&run.dir).join(STOPPED_CHECKPOINT).is_file())
-    .then_some(step)
-}
-
-/// The scene `run` of the plan is made by now, if the run's `summary` says it was made by it:
-/// the same [`fingerprint`] of its scene file with its overrides, which an edit of the file or
-/// of the sweep's fixed overrides changes (a summary of an older Crumble has none).
-fn made_by_planned_scene(summary: &serde_json::Value, run: &PlannedRun) -> Option<Scene> {
+/// What the folder of `run` holds of the run the plan asks for now ([`continuation::held`]):
+/// of the same scene with its overrides, to the plan's step limit or the scene's own end
+/// (`None` if the scene does not build now; its run will say why).
+fn held(out: &Path, plan: &Plan, run: &PlannedRun) -> Option<Held> {
     let scene = super::run::load_with_overrides(&run.scene_source, &run.overrides).ok()?;
-    (summary["scene_fingerprint"].as_str() == Some(fingerprint(&scene).as_str())).then_some(scene)
-}
-
-/// Readies the folder of a run that is to run: one resumed at `resume` keeps its interrupted
-/// summary as an earlier session's; one run from its start loses every summary it had.
-fn ready_to_run(out: &Path, run: &PlannedRun, resume: Option<u64>) -> Result<(), String> {
-    let dir = out.join(&run.dir);
-    let summary = dir.join(SUMMARY);
-    match resume {
-        Some(step) => {
-            let kept = earlier_session(&dir, step);
-            std::fs::rename(&summary, &kept).map_err(|e| {
-                let (from, to) = (summary.display(), kept.display());
-                format!("{from}: cannot move it to {to}: {e}")
-            })
-        }
-        None => earlier_sessions(&dir)
-            .into_iter()
-            .chain(summary.is_file().then_some(summary))
-            .try_for_each(|path| {
-                std::fs::remove_file(&path)
-                    .map_err(|e| format!("{}: cannot remove it: {e}", path.display()))
-            }),
-    }
-}
-
-/// Whether a finished run was made as the plan asks for it now: by the same scene
-/// ([`made_by_planned_scene`]) and, if it stopped at its step limit, at the limit the plan or
-/// the scene gives now.
-fn finished_as_planned(out: &Path, plan: &Plan, run: &PlannedRun) -> bool {
-    let Some(summary) = summary_of(out, run) else {
-        return false;
-    };
-    let Some(scene) = made_by_planned_scene(&summary, run) else {
-        return false;
-    };
-    let limit = plan
-        .steps
-        .or_else(|| scene.end.map(|end| end.steps(scene.world.params().dt)));
-    summary["stopped"] != "end" || limit.is_none_or(|l| summary["steps"].as_u64() == Some(l))
+    let limit = continuation::step_limit(&scene, plan.steps);
+    Some(continuation::held(&out.join(&run.dir), &scene, limit))
 }
 
 /// Runs every unfinished run of `plan`, `plan.jobs` processes at a time, each `crumble run`
@@ -203,23 +103,20 @@ fn run_locally(plan: &Plan, out: &Path) -> Result<(), String> {
             .to_owned(),
     );
     let exe = std::env::current_exe().map_err(|e| format!("cannot find this program: {e}"))?;
-    // Each run to do, and the step it resumes from (none: its start).
-    let mut pending: Vec<(&PlannedRun, Option<u64>)> = Vec::new();
+    // Each run to do, and whether it goes on from where it stopped.
+    let mut pending: Vec<(&PlannedRun, bool)> = Vec::new();
     for run in &plan.runs {
-        if !finished(out, run) {
-            let resume = resume_point(out, plan, run);
-            if let Some(step) = resume {
+        match held(out, plan, run) {
+            Some(Held::Finished { .. }) => eprintln!("skipped (finished before): {}", run.dir),
+            Some(Held::Interrupted { step }) => {
                 eprintln!("resumed at step {step} (interrupted before): {}", run.dir);
+                pending.push((run, true));
             }
-            pending.push((run, resume));
-        } else if finished_as_planned(out, plan, run) {
-            eprintln!("skipped (finished before): {}", run.dir);
-        } else {
-            eprintln!(
-                "rerun (finished before, but with another scene or step limit than planned now): {}",
-                run.dir
-            );
-            pending.push((run, None));
+            Some(Held::Stale(reason)) => {
+                eprintln!("rerun from step 0 ({reason}): {}", run.dir);
+                pending.push((run, false));
+            }
+            Some(Held::Nothing) | None => pending.push((run, false)),
         }
     }
     let total = pending.len();
@@ -230,11 +127,10 @@ fn run_locally(plan: &Plan, out: &Path) -> Result<(), String> {
     let mut interrupted = 0;
     loop {
         while active.len() < plan.jobs.max(1) && !interrupt::pressed() {
-            let Some((run, resume)) = queue.next() else {
+            let Some((run, resumed)) = queue.next() else {
                 break;
             };
-            ready_to_run(out, run, resume)?;
-            active.push((run, spawn(&exe, plan, out, run, resume)?, Instant::now()));
+            active.push((run, spawn(&exe, plan, out, run, resumed)?, Instant::now()));
         }
         if active.is_empty() {
             break;
@@ -287,9 +183,10 @@ fn run_locally(plan: &Plan, out: &Path) -> Result<(), String> {
             )
         };
         return Err(format!(
-            "interrupted (Ctrl-C): {finished_now} of the {total} run(s) to do finished{no_summary}, \
-             and the sweep was not collected; run the sweep again to run the {} other(s) \
-             (finished runs are skipped, interrupted ones go on from their state)",
+            "interrupted ({}): {finished_now} of the {total} run(s) to do \
+             finished{no_summary}, and the sweep was not collected; run the sweep again to run \
+             the {} other(s) (finished runs are skipped, interrupted ones go on from their state)",
+            interrupt::SIGNALS,
             total - finished_now
         ));
     }
@@ -304,15 +201,15 @@ fn run_locally(plan: &Plan, out: &Path) -> Result<(), String> {
     }
 }
 
-/// Starts one run: `crumble run SCENE --set … --out DIR --threads 1`, its output into
-/// `DIR/log.txt`; resumed at step `resume`, from the state it kept there (with `--resume`, the
-/// plan's steps less those it ran, its log added to).
+/// Starts one run: `crumble run SCENE --set … --out DIR --threads 1 --continue` (to the plan's
+/// steps), its output into `DIR/log.txt`, which a run that goes on from where it stopped
+/// (`resumed`) adds to.
 fn spawn(
     exe: &Path,
     plan: &Plan,
     out: &Path,
     run: &PlannedRun,
-    resume: Option<u64>,
+    resumed: bool,
 ) -> Result<Child, String> {
     let dir = out.join(&run.dir);
     crate::export::create_folder(&dir)?;
@@ -320,8 +217,8 @@ fn spawn(
     let log = std::fs::OpenOptions::new()
         .create(true)
         .write(true)
-        .append(resume.is_some())
-        .truncate(resume.is_none())
+        .append(resumed)
+        .truncate(!resumed)
         .open(&log_path)
         .map_err(|e| format!("{}: cannot create: {e}", log_path.display()))?;
     let log_err = log.try_clone().map_err(|e| e.to_string())?;
@@ -331,16 +228,12 @@ fn spawn(
         .arg(&run.scene_source)
         .arg("--out")
         .arg(&dir)
-        .args(["--threads", "1"]);
+        .args(["--threads", "1", "--continue"]);
     for o in &run.overrides {
         command.arg("--set").arg(o);
     }
-    if resume.is_some() {
-        command.arg("--resume").arg(dir.join(STOPPED_CHECKPOINT));
-    }
     if let Some(steps) = plan.steps {
-        let to_run = steps.saturating_sub(resume.unwrap_or(0));
-        command.arg("--steps").arg(to_run.to_string());
+        command.arg("--steps").arg(steps.to_string());
     }
     command
         .stdin(Stdio::null())

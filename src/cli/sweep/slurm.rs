@@ -1,7 +1,9 @@
 //! `crumble sweep --slurm`: the sweep as a Slurm job array. Each run becomes a scene file with
 //! its overrides applied (`tasks/task-K.toml`), and `sweep.slurm` runs task
 //! `$SLURM_ARRAY_TASK_ID` into the run's folder, so that `crumble sweep --collect DIR` gathers
-//! the results as it does after a local sweep.
+//! the results as it does after a local sweep. A task that Slurm stops (SIGTERM, at its time
+//! limit or on preemption) keeps its state, and the script submitted again goes on with it
+//! (`run --continue`; a finished task then ends at once).
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -52,17 +54,22 @@ pub fn write(plan: &Plan, out: &Path) -> Result<(), String> {
     Ok(())
 }
 
-/// The job-array script: one task per run, one CPU each, `plan.jobs` at a time.
+/// The job-array script: one task per run, one CPU each, `plan.jobs` at a time, each
+/// `crumble run --continue` in place of the shell (`exec`: the task is the run, which Slurm's
+/// SIGTERM stops after its step), its log added to in each submission.
 fn script_text(plan: &Plan, out: &Path) -> Result<String, String> {
     let root = std::path::absolute(out).map_err(|e| format!("{}: {e}", out.display()))?;
     let mut text = format!(
         "#!/bin/bash\n\
          # A Crumble sweep as a Slurm job array, written by `crumble sweep --slurm`.\n\
          # Submit with `sbatch {SCRIPT}`; `CRUMBLE` names the program (default: crumble on PATH).\n\
+         # A task that Slurm stops (SIGTERM: its time limit, preemption) keeps its state; submit\n\
+         # the script again and each task goes on from where it stopped (finished ones end at once).\n\
          #SBATCH --job-name=crumble-sweep\n\
          #SBATCH --array=0-{}%{}\n\
          #SBATCH --cpus-per-task=1\n\
          #SBATCH --output={}/logs/task-%a.log\n\
+         #SBATCH --open-mode=append\n\
          set -euo pipefail\n\
          ROOT='{}'\n\
          DIRS=(\n",
@@ -81,7 +88,7 @@ fn script_text(plan: &Plan, out: &Path) -> Result<String, String> {
         text,
         ")\n\
          K=\"${{SLURM_ARRAY_TASK_ID:?set by Slurm (or by hand to run one task)}}\"\n\
-         \"${{CRUMBLE:-crumble}}\" run \"$ROOT/tasks/task-$K.toml\" --out \"$ROOT/${{DIRS[$K]}}\" --threads 1{steps}\n"
+         exec \"${{CRUMBLE:-crumble}}\" run \"$ROOT/tasks/task-$K.toml\" --out \"$ROOT/${{DIRS[$K]}}\" --threads 1 --continue{steps}\n"
     );
     Ok(text)
 }
