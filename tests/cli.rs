@@ -587,6 +587,18 @@ fn a_run_that_stops_keeps_its_last_good_state_as_a_checkpoint() {
     let first_cause = cause(&said);
     assert!(first_cause.is_some(), "{said}");
     assert_eq!(first_cause, cause(&text(&resumed.stderr)));
+    // The same command with --continue runs nothing: the run would stop the same way again.
+    let again = run(&d("a"), &["--continue"]);
+    let said = text(&again.stderr);
+    assert_eq!(again.status.code(), Some(1), "{said}");
+    assert!(
+        said.contains(&format!(
+            "it holds this run, which stopped at step {} on a stability error",
+            first["steps"]
+        )),
+        "{said}"
+    );
+    assert_eq!(summary("a"), first);
 }
 
 /// Starts `crumble` with `args`, its output piped, without waiting for it to end.

@@ -268,6 +268,66 @@ fn ctrl_c_stops_a_sweep_whose_interrupted_runs_then_go_on_from_their_states() {
     );
 }
 
+/// A second signal ends the program at once, with the status a shell gives a program Ctrl-C
+/// ended (130): here the sweep, sent SIGINT alone (not its runs, as `kill` sends it), waits
+/// for its run under way after the first, and the second ends it while that run goes on.
+#[cfg(unix)]
+#[test]
+fn a_second_signal_quits_at_once() {
+    use std::os::unix::process::CommandExt as _;
+    let dir = scratch("sweep-second-signal");
+    let file = dir.join("sweep.toml");
+    std::fs::write(
+        &file,
+        "scenes = [\"paper-b-small\"]\nsteps = 4000000\njobs = 1\n\
+         [values]\n\"damping.translational\" = [50.0]\n",
+    )
+    .expect("write the sweep file");
+    let out = dir.join("out");
+    let sweep = Command::new(env!("CARGO_BIN_EXE_crumble"))
+        .args([
+            "sweep",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .process_group(0)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("the binary starts");
+    let group = format!("-{}", sweep.id());
+    let run = out.join("runs/paper-b-small/damping.translational=50.0");
+    let started = std::time::Instant::now();
+    while !run.join("log.txt").is_file() {
+        assert!(started.elapsed().as_secs() < 60, "the sweep started no run");
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    let signal = || {
+        let sent = Command::new("kill")
+            .args(["-INT", &sweep.id().to_string()])
+            .status()
+            .expect("kill runs");
+        assert!(sent.success());
+        std::thread::sleep(std::time::Duration::from_millis(500));
+    };
+    signal();
+    signal();
+    let ended = sweep.wait_with_output().expect("the sweep ends");
+    let run_went_on = !run.join("summary.json").exists();
+    // The run, which no signal reached, is ended here.
+    let _ = Command::new("kill").args(["-KILL", "--", &group]).status();
+    let said = text(&ended.stderr);
+    assert_eq!(ended.status.code(), Some(130), "{said}");
+    assert!(
+        said.contains(
+            "Ctrl-C or SIGTERM: the sweep starts no more runs and waits for those under way"
+        ),
+        "{said}"
+    );
+    assert!(run_went_on, "the sweep waited for its run: {said}");
+}
+
 /// `crumble sweep FILE --out CLUSTER --slurm`, which must succeed.
 fn write_job_array(file: &Path, cluster: &Path) {
     let out = crumble(&[
