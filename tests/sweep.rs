@@ -369,6 +369,12 @@ fn the_slurm_job_array_runs_the_same_grid_bit_for_bit() {
     );
     let script = std::fs::read_to_string(cluster.join("sweep.slurm")).unwrap();
     assert!(script.contains("#SBATCH --array=0-1%2"), "{script}");
+    // Slurm's SIGTERM reaches the run itself (the shell is replaced by it) before the limit.
+    assert!(script.contains("#SBATCH --signal=B:TERM@120"), "{script}");
+    assert!(
+        script.contains("\nexec \"${CRUMBLE:-crumble}\" run "),
+        "{script}"
+    );
     // Each task scene is a valid scene with its override applied.
     let task = cluster.join("tasks/task-1.toml");
     let check = crumble(&["check", task.to_str().unwrap()]);

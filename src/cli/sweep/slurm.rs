@@ -54,22 +54,30 @@ pub fn write(plan: &Plan, out: &Path) -> Result<(), String> {
     Ok(())
 }
 
+/// How long before a task's time limit Slurm sends it SIGTERM, s: time for the run to stop
+/// after its step and write its outputs and its state before the limit.
+const GRACE_SECONDS: u32 = 120;
+
 /// The job-array script: one task per run, one CPU each, `plan.jobs` at a time, each
-/// `crumble run --continue` in place of the shell (`exec`: the task is the run, which Slurm's
-/// SIGTERM stops after its step), its log added to in each submission.
+/// `crumble run --continue` in place of the shell (`exec`: the task is the run, which the
+/// SIGTERM Slurm sends the batch shell [`GRACE_SECONDS`] before the time limit stops after its
+/// step), requeued on preemption, its log added to in each session.
 fn script_text(plan: &Plan, out: &Path) -> Result<String, String> {
     let root = std::path::absolute(out).map_err(|e| format!("{}: {e}", out.display()))?;
     let mut text = format!(
         "#!/bin/bash\n\
          # A Crumble sweep as a Slurm job array, written by `crumble sweep --slurm`.\n\
          # Submit with `sbatch {SCRIPT}`; `CRUMBLE` names the program (default: crumble on PATH).\n\
-         # A task that Slurm stops (SIGTERM: its time limit, preemption) keeps its state; submit\n\
-         # the script again and each task goes on from where it stopped (finished ones end at once).\n\
+         # A task that Slurm stops (SIGTERM: {GRACE_SECONDS} s before its time limit, or on\n\
+         # preemption) keeps its state; a requeued task, or the script submitted again, goes on\n\
+         # from where it stopped (a finished task ends at once).\n\
          #SBATCH --job-name=crumble-sweep\n\
          #SBATCH --array=0-{}%{}\n\
          #SBATCH --cpus-per-task=1\n\
          #SBATCH --output={}/logs/task-%a.log\n\
          #SBATCH --open-mode=append\n\
+         #SBATCH --signal=B:TERM@{GRACE_SECONDS}\n\
+         #SBATCH --requeue\n\
          set -euo pipefail\n\
          ROOT='{}'\n\
          DIRS=(\n",
