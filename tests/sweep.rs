@@ -221,6 +221,23 @@ fn ctrl_c_stops_a_sweep_whose_interrupted_runs_then_go_on_from_their_states() {
         !out.join("sweep.csv").exists(),
         "an interrupted sweep was collected"
     );
+    // Collected as it stands, its runs stopped early are in the table, marked, and not plotted.
+    let collected = crumble(&["sweep", "--collect", out.to_str().unwrap()]);
+    let said = text(&collected.stderr);
+    assert!(collected.status.success(), "{said}");
+    assert!(
+        said.contains("collected 2 of 3 runs into ")
+            && said.contains("; 2 of them stopped early (\"interrupted\" in the stopped column"),
+        "{said}"
+    );
+    let (header, rows) = csv(&out.join("sweep.csv"));
+    let stopped = column(&header, "stopped");
+    let marks: Vec<&str> = rows.iter().map(|r| r[stopped].as_str()).collect();
+    assert_eq!(marks, ["interrupted", "interrupted", "not run"]);
+    assert!(
+        !out.join("plots").exists(),
+        "runs stopped early were plotted"
+    );
 
     let again = sweep_into(&out).output().expect("the sweep runs");
     let said = text(&again.stderr);

@@ -92,8 +92,8 @@ pub fn session(scene: &Scene, options: &RunOptions) -> Result<Option<RunOptions>
     let limit = step_limit(scene, options.steps);
     match held(dir, scene, limit) {
         Held::Finished { step, stopped } if stopped == summary::FAILED => Err(format!(
-            "{}: it holds this run, which stopped at step {step} on a stability error (its {SUMMARY} \
-             gives it): it would stop the same way again",
+            "{}: it holds this run, which stopped at step {step} on a stability error (its \
+             {SUMMARY} gives it): it would stop the same way again",
             dir.display()
         )),
         Held::Finished { step, stopped } => {

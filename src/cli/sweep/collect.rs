@@ -1,7 +1,8 @@
 //! Gathers a sweep's results: every run's `summary.json` into `sweep.csv` (one row a run, the
 //! swept values first), plots of peak sin φ and of the share of broken bonds against each
-//! numeric swept value (one line per scene and combination of the other values), and a
-//! Markdown table.
+//! numeric swept value (one line per scene and combination of the other values; a run
+//! stopped early, whose figures are those of its stop, is in the table but not in the plots),
+//! and a Markdown table.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -9,6 +10,7 @@ use std::path::{Path, PathBuf};
 use serde_json::Value;
 
 use super::plan::{Plan, PlannedRun};
+use crate::export::summary::INTERRUPTED;
 use crate::export::svg::{Series, line_plot};
 use crate::export::{create_folder, write_file};
 
@@ -70,6 +72,11 @@ impl Row<'_> {
             .unwrap_or("")
     }
 
+    /// Whether the run was stopped early (Ctrl-C, SIGTERM) and is still to be gone on with.
+    fn interrupted(&self) -> bool {
+        self.stopped() == INTERRUPTED
+    }
+
     fn stopped(&self) -> &str {
         self.summary
             .as_ref()
@@ -92,11 +99,21 @@ pub fn collect(plan: &Plan, out: &Path, report: Option<&Path>) -> Result<(), Str
         .collect();
     let csv_path = out.join("sweep.csv");
     write_file(&csv_path, csv(plan, &rows))?;
-    let finished = rows.iter().filter(|r| r.summary.is_some()).count();
+    let collected = rows.iter().filter(|r| r.summary.is_some()).count();
+    let interrupted = rows.iter().filter(|r| r.interrupted()).count();
     eprintln!(
-        "collected {finished} of {} runs into {}",
+        "collected {collected} of {} runs into {}{}",
         rows.len(),
-        csv_path.display()
+        csv_path.display(),
+        if interrupted == 0 {
+            String::new()
+        } else {
+            format!(
+                "; {interrupted} of them stopped early (\"{INTERRUPTED}\" in the stopped column, \
+                 left out of the plots): run the sweep again, or submit its job array again, \
+                 to finish them"
+            )
+        }
     );
     let plot_dir = report.map_or_else(|| out.join("plots"), |r| r.with_extension(""));
     let plots = plot(plan, &rows, &plot_dir)?;
@@ -146,10 +163,11 @@ fn numeric_axes(plan: &Plan, rows: &[Row]) -> Vec<usize> {
 }
 
 /// `figure` against the value of swept key `axis`: one line per scene and combination of
-/// the other swept values, sorted by x; runs without the figure are left out.
+/// the other swept values, sorted by x; runs without the figure, and runs stopped early, are
+/// left out.
 fn series_of(rows: &[Row], axis: usize, figure: &str) -> Vec<Series> {
     let mut series: Vec<Series> = Vec::new();
-    for row in rows {
+    for row in rows.iter().filter(|row| !row.interrupted()) {
         let Some(y) = row.figure(figure) else {
             continue;
         };
