@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 
 use super::run::{RunOptions, STOPPED_CHECKPOINT};
 use crate::export::checkpoint::fingerprint;
+use crate::export::remove_if_there;
 use crate::export::summary::{self, FILE as SUMMARY};
 use crate::scene::Scene;
 
@@ -143,11 +144,8 @@ pub fn ready(dir: &Path, resumed_at: Option<u64>) -> Result<(), String> {
         }
         None => earlier_sessions(dir)
             .into_iter()
-            .chain(summary.is_file().then_some(summary))
-            .try_for_each(|path| {
-                std::fs::remove_file(&path)
-                    .map_err(|e| format!("{}: cannot remove it: {e}", path.display()))
-            }),
+            .chain([summary])
+            .try_for_each(|path| remove_if_there(&path)),
     }
 }
 

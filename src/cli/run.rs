@@ -9,8 +9,8 @@ use super::{continuation, interrupt, video};
 use crate::analysis::stress::{ContactRecord, contact_records};
 use crate::export::csv::{write_breaks, write_contacts, write_history};
 use crate::export::{
-    checkpoint, create_folder, make_room_for, read_text_file, summary, summary::EarlyEnd, to_file,
-    write_file,
+    checkpoint, create_folder, make_room_for, read_text_file, remove_if_there, summary,
+    summary::EarlyEnd, to_file, write_file,
 };
 use crate::protocol::BiaxialSpec;
 use crate::scene::{self, Scene, presets};
@@ -480,16 +480,6 @@ fn advance(
         seconds,
         unrecorded,
     })
-}
-
-/// Removes the file at `path` if there is one.
-fn remove_if_there(path: &Path) -> Result<(), String> {
-    match std::fs::remove_file(path) {
-        Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
-            Err(format!("{}: cannot remove it: {e}", path.display()))
-        }
-        _ => Ok(()),
-    }
 }
 
 /// Writes `out/contacts/contacts-<step>.csv`.

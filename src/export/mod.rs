@@ -146,6 +146,16 @@ pub fn make_room_for(path: &Path, what: &str) -> Result<(), String> {
     Ok(())
 }
 
+/// Removes the file at `path` if there is one; an error, naming the file, if it cannot.
+pub fn remove_if_there(path: &Path) -> Result<(), String> {
+    match std::fs::remove_file(path) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+            Err(format!("{}: cannot remove it: {e}", path.display()))
+        }
+        _ => Ok(()),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
