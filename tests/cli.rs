@@ -4,7 +4,7 @@ mod common;
 
 use std::process::Command;
 
-use common::{crumble, scratch, text};
+use common::{crumble, scratch, succeeded_saying, text};
 
 #[test]
 fn presets_lists_one_preset_a_line_name_first() {
@@ -688,13 +688,9 @@ fn ctrl_c_stops_a_run_that_the_same_command_with_continue_finishes() {
     assert!(dir.join("a/last-good-state.json").is_file());
     let on = run(&d("a"), &["--continue"]).wait_with_output();
     let on = on.expect("the run ends");
-    let said = text(&on.stderr);
-    assert!(on.status.success(), "{said}");
-    assert!(
-        said.contains(&format!(
-            "the run goes on from step {reached}, where it stopped"
-        )),
-        "{said}"
+    succeeded_saying(
+        &on,
+        &format!("the run goes on from step {reached}, where it stopped"),
     );
     let whole = run(&d("c"), &[]).wait_with_output();
     let whole = whole.expect("the run ends");
@@ -713,11 +709,9 @@ fn ctrl_c_stops_a_run_that_the_same_command_with_continue_finishes() {
     let history = read("a/history.csv");
     let once_more = run(&d("a"), &["--continue"]).wait_with_output();
     let once_more = once_more.expect("the command ends");
-    let said = text(&once_more.stderr);
-    assert!(once_more.status.success(), "{said}");
-    assert!(
-        said.contains("it holds this run, which ended at step 30000 (end): nothing to run"),
-        "{said}"
+    succeeded_saying(
+        &once_more,
+        "it holds this run, which ended at step 30000 (end): nothing to run",
     );
     assert_eq!(read("a/history.csv"), history);
     assert_eq!(summary("a")["state_hash"], whole["state_hash"]);
@@ -737,14 +731,9 @@ fn continue_runs_from_step_0_what_it_cannot_go_on_with() {
     let first = run("collision", "40");
     assert!(first.status.success(), "{}", text(&first.stderr));
     let other = run("pile", "20");
-    let said = text(&other.stderr);
-    assert!(other.status.success(), "{said}");
-    assert!(
-        said.contains(
-            "it holds a run of another scene or other --set values; the run starts \
-             again at step 0"
-        ),
-        "{said}"
+    succeeded_saying(
+        &other,
+        "it holds a run of another scene or other --set values; the run starts again at step 0",
     );
     let summary = || -> serde_json::Value {
         serde_json::from_str(
@@ -755,11 +744,9 @@ fn continue_runs_from_step_0_what_it_cannot_go_on_with() {
     assert_eq!(summary()["scene"], "pile");
     assert_eq!(summary()["steps"], 20);
     let longer = run("pile", "30");
-    let said = text(&longer.stderr);
-    assert!(longer.status.success(), "{said}");
-    assert!(
-        said.contains("it holds a run that ended at step 20, not at the step limit 30"),
-        "{said}"
+    succeeded_saying(
+        &longer,
+        "it holds a run that ended at step 20, not at the step limit 30",
     );
     assert_eq!(summary()["steps"], 30);
     // Marked as stopped early, without the state it would go on from.
@@ -768,11 +755,9 @@ fn continue_runs_from_step_0_what_it_cannot_go_on_with() {
     assert_ne!(marked, text_now);
     std::fs::write(dir.join("out/summary.json"), marked).expect("mark it");
     let stateless = run("pile", "40");
-    let said = text(&stateless.stderr);
-    assert!(stateless.status.success(), "{said}");
-    assert!(
-        said.contains("it holds a run stopped at step 30 that kept no last-good-state.json"),
-        "{said}"
+    succeeded_saying(
+        &stateless,
+        "it holds a run stopped at step 30 that kept no last-good-state.json",
     );
     assert_eq!(summary()["steps"], 40);
     let both = crumble(&[

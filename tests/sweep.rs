@@ -7,7 +7,7 @@ mod common;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use common::{crumble, scratch, text};
+use common::{crumble, scratch, succeeded_saying, text};
 
 /// A two-run sweep of the small rigid test, 300 steps each, over the damping.
 fn sweep_file(dir: &Path) -> PathBuf {
@@ -475,13 +475,9 @@ fn a_slurm_task_stopped_by_sigterm_goes_on_when_submitted_again() {
     let reached = summary()["steps"].as_u64().expect("steps");
     assert!(reached > 0 && reached < 30_000, "{reached}");
     let again = task().output().expect("bash runs the job script");
-    let said = text(&again.stderr);
-    assert!(again.status.success(), "{said}");
-    assert!(
-        said.contains(&format!(
-            "the run goes on from step {reached}, where it stopped"
-        )),
-        "{said}"
+    succeeded_saying(
+        &again,
+        &format!("the run goes on from step {reached}, where it stopped"),
     );
     let whole = dir.join("whole");
     let never_stopped = crumble(&[
@@ -509,9 +505,7 @@ fn a_slurm_task_stopped_by_sigterm_goes_on_when_submitted_again() {
     let history = read(&folder.join("history.csv"));
     assert_eq!(history, read(&whole.join("history.csv")));
     let third = task().output().expect("bash runs the job script");
-    let said = text(&third.stderr);
-    assert!(third.status.success(), "{said}");
-    assert!(said.contains("nothing to run"), "{said}");
+    succeeded_saying(&third, "nothing to run");
     assert_eq!(read(&folder.join("history.csv")), history);
 }
 

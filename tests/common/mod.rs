@@ -16,6 +16,15 @@ pub fn text(bytes: &[u8]) -> String {
     String::from_utf8_lossy(bytes).into_owned()
 }
 
+/// Asserts that a command succeeded and said `words` on its standard error; returns what it
+/// said there.
+pub fn succeeded_saying(out: &Output, words: &str) -> String {
+    let said = text(&out.stderr);
+    assert!(out.status.success(), "{said}");
+    assert!(said.contains(words), "no {words:?} in: {said}");
+    said
+}
+
 /// A fresh folder for one test's outputs.
 pub fn scratch(name: &str) -> PathBuf {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
